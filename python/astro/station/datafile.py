@@ -1,0 +1,186 @@
+"""Data files from the dump after each data-taking run (WPVSECS.C, SPEC §4).
+
+Two files per run, written together:
+- the 1990 format, byte for byte as WPVSECS.C printed it: a blank line, the desired roll and
+  pitch (`%4d\\t%4d`), the sample count (`%4ld`), then one line per sample of seven raw
+  counts each followed by a tab (four gauges, three gyros);
+- a CSV with a header row: sample, time, raw counts and engineering units.
+
+Rules: an existing file is never overwritten (the next free name `stem_1`, `stem_2`, … is
+chosen and reported), and a file appears on disk only complete (temp file, fsync, then a
+hard link onto the final name, which also refuses to replace anything).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from .state import gyro_rates_dps
+
+Row = Sequence[int]  # seven raw counts: g1, g2, g3, g4, gyro roll, pitch, yaw (0–4095)
+AttitudeFn = Callable[[Sequence[int]], tuple[float, float, float]]  # gauges → roll°, pitch°, depth ft
+
+CSV_COLUMNS = (
+    "sample",
+    "time_s",
+    "desired_roll_deg",
+    "desired_pitch_deg",
+    "gauge1_counts",
+    "gauge2_counts",
+    "gauge3_counts",
+    "gauge4_counts",
+    "gyro_roll_counts",
+    "gyro_pitch_counts",
+    "gyro_yaw_counts",
+    "roll_deg",
+    "pitch_deg",
+    "depth_ft",
+    "roll_rate_dps",
+    "pitch_rate_dps",
+    "yaw_rate_dps",
+)
+
+
+@dataclass(frozen=True)
+class Run:
+    """A run as read back from a 1990 file: desired angles [deg] and raw sample rows."""
+
+    euler: tuple[int, int]
+    rows: list[tuple[int, ...]]
+
+
+def format_1990(euler: Sequence[int], rows: Sequence[Row]) -> str:
+    """The text WPVSECS.C wrote for one run (desired roll/pitch in degrees, raw counts)."""
+    out = ["\n%4d\t%4d" % (euler[0], euler[1]), "\n%4d\n" % len(rows)]
+    for row in rows:
+        if len(row) != 7:
+            raise ValueError(f"a sample row has 7 counts, got {len(row)}")
+        out.append("".join("%4d\t" % v for v in row) + "\n")
+    return "".join(out)
+
+
+def parse_1990(text: str) -> Run:
+    """Read a 1990-format run back; raises ValueError naming what is wrong."""
+    try:
+        nums = [int(tok) for tok in text.split()]
+    except ValueError as exc:
+        raise ValueError(f"1990 data file holds a non-integer: {exc}") from None
+    if len(nums) < 3:
+        raise ValueError("1990 data file is too short: needs desired roll, pitch and a count")
+    count = nums[2]
+    body = nums[3:]
+    if len(body) != 7 * count:
+        raise ValueError(f"1990 data file announces {count} samples but holds {len(body) / 7:g}")
+    rows = [tuple(body[7 * k : 7 * k + 7]) for k in range(count)]
+    return Run((nums[0], nums[1]), rows)
+
+
+def read_1990(path: str | os.PathLike) -> Run:
+    """Read a 1990-format file written by the station (or by the 1990 SECS)."""
+    with open(path, encoding="ascii") as fh:
+        return parse_1990(fh.read())
+
+
+def format_csv(
+    euler: Sequence[int], rows: Sequence[Row], period_s: float, attitude: AttitudeFn
+) -> str:
+    """CSV text: one line per sample, time = index × `period_s` [s] (the vehicle's cycle)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for k, row in enumerate(rows):
+        roll, pitch, depth = attitude(row[:4])
+        rates = gyro_rates_dps(row[4:7])
+        w.writerow(
+            [k, f"{k * period_s:.3f}", euler[0], euler[1], *row]
+            + [f"{roll:.3f}", f"{pitch:.3f}", f"{depth:.4f}"]
+            + [f"{r:.3f}" for r in rates]
+        )
+    return buf.getvalue()
+
+
+def _fsync_dir(folder: str) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # e.g. Windows: directories cannot be opened
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_new(path: str | os.PathLike, text: str) -> None:
+    """Write `text` to `path` atomically; FileExistsError if `path` already exists."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="ascii", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        try:
+            os.link(tmp, path)  # atomic and never replaces an existing file
+        except FileExistsError:
+            raise
+        except OSError:
+            # No hard links here: reserve the name exclusively, then replace our own reservation.
+            os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            os.replace(tmp, path)
+        _fsync_dir(folder)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def file_pair(name: str) -> tuple[str, str]:
+    """The 1990 file and CSV names for operator name `name` (".dat" added if no extension)."""
+    stem, ext = os.path.splitext(name)
+    if ext.lower() == ".csv":
+        return stem + ".dat", name
+    return (name if ext else name + ".dat"), stem + ".csv"
+
+
+def free_pair(name: str) -> tuple[str, str]:
+    """`file_pair(name)`, or the first `stem_N` variant for which neither file exists."""
+    dat, csv_name = file_pair(name)
+    n = 0
+    while os.path.exists(dat) or os.path.exists(csv_name):
+        n += 1
+        stem, ext = os.path.splitext(file_pair(name)[0])
+        dat, csv_name = file_pair(f"{stem}_{n}{ext}")
+    return dat, csv_name
+
+
+def write_run(
+    name: str,
+    euler: Sequence[int],
+    rows: Sequence[Row],
+    period_s: float,
+    attitude: AttitudeFn,
+) -> tuple[str, str]:
+    """Write the 1990 file and the CSV for one run; returns the two paths actually used.
+
+    If `name` (or its CSV sibling) exists, the next free `stem_N` name is used instead.
+    """
+    for _ in range(100):  # another writer may take a name between the check and the link
+        dat, csv_name = free_pair(name)
+        try:
+            write_new(dat, format_1990(euler, rows))
+        except FileExistsError:
+            continue
+        try:
+            write_new(csv_name, format_csv(euler, rows, period_s, attitude))
+        except FileExistsError:
+            os.unlink(dat)
+            continue
+        return dat, csv_name
+    raise FileExistsError(f"no free file name found near {name!r}")

@@ -1,0 +1,176 @@
+"""The station's model: everything SECS knows, nothing about how it is shown or sent.
+
+Names follow PVSECS.H (SPanel, Stats, Iris, eulerdes, propgain, ...). Gains default to the
+final gains of Table 5.2.1 (SPEC §3, defect 10), not the listing's SecsInit values.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+from dataclasses import dataclass, field
+
+# Switch panel byte, SPEC §3 (bit, short name, label shown to the operator).
+SWITCHES: tuple[tuple[int, str, str], ...] = (
+    (0x80, "power", "Main power"),
+    (0x40, "p", "Proportional"),
+    (0x20, "d", "Derivative"),
+    (0x10, "zero", "Zero reset"),
+    (0x08, "depth", "Depth hold"),
+    (0x04, "i", "Integral"),
+    (0x02, "hcoff", "HC disabled"),
+    (0x01, "data", "Take data"),
+)
+SWITCH_BITS: dict[str, int] = {name: bit for bit, name, _ in SWITCHES}
+TKDATA = 0x01  # PVSECS.H
+
+# Status byte from RXSTATS (PVSECS.H: LK_CNTRL, LK_CAMERA, LK_BATBOX, DATADUMP).
+DATADUMP = 0x01
+LEAK_BOXES: tuple[tuple[int, str], ...] = ((0x04, "control"), (0x02, "camera"), (0x08, "battery"))
+LEAKS = 0x0E
+
+HC_CENTRE = 0x80  # hand-controller byte at rest (SecsInit)
+IRIS_MAX = 0x0F  # camera aperture is the low nibble of RXCAMERA
+
+# Per-axis gyro display formulas of SECSMSGS.C RX_Gyros: rate [deg/s] = a + b * counts.
+GYRO_FORMULAS: tuple[tuple[float, float], ...] = (
+    (-89.668, 0.043714),
+    (-89.737, 0.043595),
+    (-90.218, 0.043846),
+)
+
+
+def gyro_rates_dps(counts: tuple[int, int, int] | list[int]) -> tuple[float, float, float]:
+    """Gyro counts (0–4095) → roll, pitch, yaw rates [deg/s] with the station's formulas."""
+    return tuple(a + b * float(c) for (a, b), c in zip(GYRO_FORMULAS, counts))  # type: ignore[return-value]
+
+
+def switch_names(panel: int) -> list[str]:
+    """Short names of the switches that are on in `panel` (a switch-panel byte)."""
+    return [name for bit, name, _ in SWITCHES if panel & bit]
+
+
+@dataclass
+class Gains:
+    """Controller gains as the operator sets them (each 0–255, dimensionless, Table 5.2.1)."""
+
+    prop: list[int] = field(default_factory=lambda: [8, 8, 8])  # roll, pitch, yaw
+    rate: list[int] = field(default_factory=lambda: [8, 8, 10])  # roll, pitch, yaw
+    integral: list[int] = field(default_factory=lambda: [6, 7])  # roll, pitch
+    depth: list[int] = field(default_factory=lambda: [40, 40, 40])  # x, y, z
+
+
+@dataclass
+class Sample:
+    """One telemetry point for the strip charts: station time [s], roll/pitch [deg], depth [ft]."""
+
+    t: float
+    roll: float
+    pitch: float
+    depth: float
+
+
+@dataclass
+class Dump:
+    """The data dump in progress after a run (SECSMSGS.C RX_Count / RX_PGauge / RX_Gyros)."""
+
+    announced: int = 0  # count from RXCOUNT
+    gauges: list[tuple[int, int, int, int]] = field(default_factory=list)  # data[p][0..3]
+    gyros: list[tuple[int, int, int]] = field(default_factory=list)  # data[g][4..6]
+    euler: tuple[int, int] = (0, 0)  # desired roll, pitch [deg] when the run started
+
+    def complete_samples(self) -> list[tuple[int, ...]]:
+        """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
+        n = min(len(self.gauges), len(self.gyros))
+        return [self.gauges[k] + self.gyros[k] for k in range(n)]
+
+
+@dataclass
+class LinkHealth:
+    """What the operator sees of the link (filled from the PIVECS link statistics)."""
+
+    rx_messages: int = 0
+    tx_messages: int = 0
+    bad_messages: int = 0
+    rx_rate: float = 0.0  # messages/s received
+    tx_rate: float = 0.0  # messages/s sent
+    last_heard: float | None = None  # station time [s] of the last good message
+
+
+@dataclass
+class StationState:
+    """Everything the station holds. Mutated only by `commands` and `protocol`."""
+
+    switches: int = 0  # SPanel
+    thc: list[int] = field(default_factory=lambda: [HC_CENTRE] * 3)  # x, y, z (0–255)
+    rhc: list[int] = field(default_factory=lambda: [HC_CENTRE] * 3)  # roll, pitch, yaw (0–255)
+    iris: int = 0  # camera aperture 0–15
+    euler_des: list[int] = field(default_factory=lambda: [0, 0])  # roll, pitch [deg]
+    gains: Gains = field(default_factory=Gains)
+    display: bool = False  # the optional display of `s`
+    alarm_sound: bool = True  # toggled by `o` (the listing's `nobeep`)
+    data_file: str | None = None  # name from `a`
+    status: int = 0  # Stats from RXSTATS
+    status_known: bool = False
+    gauges: tuple[int, int, int, int] | None = None  # latest live gauge counts
+    gyros: tuple[int, int, int] | None = None  # latest live gyro counts
+    attitude: tuple[float, float, float] | None = None  # roll [deg], pitch [deg], depth [ft]
+    dump: Dump | None = None
+    dumps_done: int = 0
+    last_file: str | None = None  # last data file written (1990 format)
+    link: LinkHealth = field(default_factory=LinkHealth)
+    link_lost: bool = False
+    history: collections.deque = field(default_factory=lambda: collections.deque(maxlen=600))
+    log: collections.deque = field(default_factory=lambda: collections.deque(maxlen=50))
+    quit: bool = False
+
+    # ---- switches -------------------------------------------------------------------
+    def switch_on(self, name: str) -> bool:
+        """Whether the switch called `name` (see SWITCHES) is on."""
+        return bool(self.switches & SWITCH_BITS[name])
+
+    def set_switch(self, name: str, on: bool) -> int:
+        """Set one switch; returns the new panel byte. Unknown names raise ValueError."""
+        try:
+            bit = SWITCH_BITS[name]
+        except KeyError:
+            raise ValueError(
+                f"unknown switch {name!r}; switches are {', '.join(SWITCH_BITS)}"
+            ) from None
+        self.switches = (self.switches | bit) if on else (self.switches & ~bit & 0xFF)
+        return self.switches
+
+    # ---- status ---------------------------------------------------------------------
+    @property
+    def dumping(self) -> bool:
+        return bool(self.status & DATADUMP)
+
+    def leaks(self) -> list[str]:
+        """Boxes reporting water ("control", "camera", "battery"), from the status byte."""
+        return [box for bit, box in LEAK_BOXES if self.status & bit]
+
+    def note(self, text: str) -> None:
+        """Add a line to the operator's message log."""
+        self.log.append(text)
+
+    def snapshot(self) -> "StationState":
+        """A copy safe to read from another thread (deques and lists copied)."""
+        snap = dataclasses.replace(
+            self,
+            thc=list(self.thc),
+            rhc=list(self.rhc),
+            euler_des=list(self.euler_des),
+            gains=Gains(
+                list(self.gains.prop),
+                list(self.gains.rate),
+                list(self.gains.integral),
+                list(self.gains.depth),
+            ),
+            link=dataclasses.replace(self.link),
+            history=collections.deque(self.history, maxlen=self.history.maxlen),
+            log=collections.deque(self.log, maxlen=self.log.maxlen),
+            dump=None
+            if self.dump is None
+            else Dump(self.dump.announced, list(self.dump.gauges), list(self.dump.gyros), self.dump.euler),
+        )
+        return snap

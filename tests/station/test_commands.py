@@ -1,0 +1,115 @@
+"""Table 2.3.1 keyboard commands: effects on the station state and input validation."""
+
+import pytest
+
+from astro.station.commands import COMMANDS, ESC, CommandError, execute, parse_values
+from astro.station.state import StationState
+
+
+def test_t_transmits_euler_and_r_sets_rate_gains():
+    # GIVEN a station with desired angles entered (SPEC defect 1)
+    s = StationState()
+    execute(s, "e", "45 0")
+    # WHEN t is pressed THEN the Euler message is sent and no gain changes
+    assert execute(s, "t").sends == ("RXEULER",)
+    assert s.gains.rate == [8, 8, 10]
+    # WHEN r is given three values THEN the rate gains change and are sent
+    out = execute(s, "r", "7 9 11")
+    assert out.sends == ("RXRGAIN",)
+    assert s.gains.rate == [7, 9, 11]
+
+
+def test_e_stores_without_sending():
+    s = StationState()
+    out = execute(s, "e", "-30, 45")
+    assert out.sends == ()
+    assert s.euler_des == [-30, 45]
+
+
+@pytest.mark.parametrize(
+    "key,text,attr,expected,msg",
+    [
+        ("p", "9 9 9", "prop", [9, 9, 9], "RXPGAIN"),
+        ("j", "0 255", "integral", [0, 255], "RXIGAIN"),
+        ("l", "30,31,32", "depth", [30, 31, 32], "RXDPGAIN"),
+    ],
+)
+def test_gain_commands_store_and_send(key, text, attr, expected, msg):
+    s = StationState()
+    out = execute(s, key, text)
+    assert getattr(s.gains, attr) == expected
+    assert out.sends == (msg,)
+
+
+@pytest.mark.parametrize(
+    "key,text,needle",
+    [
+        ("p", "256 8 8", "outside 0…255"),
+        ("p", "-1 8 8", "outside 0…255"),
+        ("p", "8 8", "needs 3"),
+        ("j", "6 7 8", "needs 2"),
+        ("r", "8 x 8", "'x' is not a whole number"),
+        ("r", "8 8.5 8", "not a whole number"),
+        ("e", "181 0", "roll 181 is outside"),
+        ("e", "0 -91", "pitch -91 is outside"),
+        ("e", "", "needs 2"),
+    ],
+)
+def test_invalid_input_is_refused_and_changes_nothing(key, text, needle):
+    s = StationState()
+    before = (list(s.gains.prop), list(s.gains.rate), list(s.gains.integral), list(s.euler_des))
+    with pytest.raises(CommandError, match=needle):
+        execute(s, key, text)
+    assert before == (s.gains.prop, s.gains.rate, s.gains.integral, s.euler_des)
+
+
+def test_limits_are_accepted():
+    s = StationState()
+    execute(s, "e", "-180 90")
+    assert s.euler_des == [-180, 90]
+    execute(s, "e", "180 -90")
+    assert s.euler_des == [180, -90]
+
+
+def test_iris_steps_and_saturates():
+    s = StationState()
+    assert execute(s, "d").sends == ("RXCAMERA",)
+    assert s.iris == 0
+    for _ in range(20):
+        execute(s, "i")
+    assert s.iris == 15
+
+
+def test_toggles_and_escape():
+    s = StationState()
+    execute(s, "s")
+    execute(s, "o")
+    assert s.display is True and s.alarm_sound is False
+    assert execute(s, ESC).quit and s.quit
+
+
+def test_file_name_validation(tmp_path):
+    s = StationState()
+    with pytest.raises(CommandError, match="empty"):
+        execute(s, "a", "  ")
+    with pytest.raises(CommandError, match="directory"):
+        execute(s, "a", str(tmp_path))
+    with pytest.raises(CommandError, match="does not exist"):
+        execute(s, "a", str(tmp_path / "nope" / "x.dat"))
+    (tmp_path / "old.dat").write_text("x")
+    out = execute(s, "a", str(tmp_path / "old.dat"))
+    assert "never overwritten" in out.note
+    assert s.data_file == str(tmp_path / "old.dat")
+
+
+def test_unknown_key_and_missing_input():
+    s = StationState()
+    with pytest.raises(CommandError, match="unknown command key"):
+        execute(s, "z")
+    with pytest.raises(CommandError, match="needs input"):
+        execute(s, "p")
+
+
+def test_every_table_2_3_1_key_is_bound():
+    assert set("idsoaetprjl") | {ESC} == set(COMMANDS)
+    assert parse_values(COMMANDS["l"], "1 2 3") == (1, 2, 3)

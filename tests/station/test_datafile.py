@@ -1,0 +1,93 @@
+"""Data files: the 1990 layout, the CSV, never overwriting, atomic writes."""
+
+import csv
+import os
+import subprocess
+import sys
+
+import pytest
+
+from astro.station import datafile
+
+ROWS = [(2048, 2049, 2100, 4095, 2048, 0, 4095), (1, 2, 3, 4, 5, 6, 7)]
+
+
+def flat(gauges):
+    return (float(gauges[0]), 0.0, 1.5)
+
+
+def test_1990_layout_is_byte_exact():
+    text = datafile.format_1990((45, -3), ROWS)
+    assert text == (
+        "\n  45\t  -3\n   2\n"
+        "2048\t2049\t2100\t4095\t2048\t   0\t4095\t\n"
+        "   1\t   2\t   3\t   4\t   5\t   6\t   7\t\n"
+    )
+    run = datafile.parse_1990(text)
+    assert run.euler == (45, -3) and run.rows == ROWS
+
+
+def test_parse_refuses_truncated_file():
+    text = datafile.format_1990((0, 0), ROWS)
+    with pytest.raises(ValueError, match="announces 2 samples"):
+        datafile.parse_1990(text[: text.rindex("4")])
+
+
+def test_write_run_writes_both_files(tmp_path):
+    dat, csv_name = datafile.write_run(str(tmp_path / "run1.dat"), (45, 0), ROWS, 0.4, flat)
+    assert dat.endswith("run1.dat") and csv_name.endswith("run1.csv")
+    assert datafile.read_1990(dat).rows == ROWS
+    with open(csv_name, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2
+    assert rows[1]["time_s"] == "0.400"
+    assert rows[0]["gauge4_counts"] == "4095"
+    assert rows[0]["roll_deg"] == "2048.000"
+    # station formula: -89.668 + 0.043714 * 2048
+    assert float(rows[0]["roll_rate_dps"]) == pytest.approx(-89.668 + 0.043714 * 2048, abs=1e-3)
+    assert list(rows[0])[:2] == ["sample", "time_s"]
+
+
+def test_existing_file_is_never_overwritten(tmp_path):
+    target = tmp_path / "run.dat"
+    target.write_text("precious")
+    dat, csv_name = datafile.write_run(str(target), (0, 0), ROWS, 0.4, flat)
+    assert target.read_text() == "precious"
+    assert dat == str(tmp_path / "run_1.dat") and csv_name == str(tmp_path / "run_1.csv")
+    dat2, _ = datafile.write_run(str(target), (0, 0), ROWS, 0.4, flat)
+    assert dat2 == str(tmp_path / "run_2.dat")
+
+
+def test_csv_sibling_blocks_the_name_too(tmp_path):
+    (tmp_path / "run.csv").write_text("precious")
+    dat, csv_name = datafile.write_run(str(tmp_path / "run"), (0, 0), ROWS, 0.4, flat)
+    assert (tmp_path / "run.csv").read_text() == "precious"
+    assert dat == str(tmp_path / "run_1.dat")
+
+
+def test_write_new_refuses_existing_and_leaves_no_temp(tmp_path):
+    p = tmp_path / "x.dat"
+    datafile.write_new(p, "one")
+    with pytest.raises(FileExistsError):
+        datafile.write_new(p, "two")
+    assert p.read_text() == "one"
+    assert os.listdir(tmp_path) == ["x.dat"]
+
+
+def test_file_is_complete_when_killed_right_after(tmp_path):
+    # GIVEN a process that writes a run and is SIGKILLed the instant write_run returns
+    code = (
+        "import os, signal, sys\n"
+        "from astro.station import datafile\n"
+        "rows = [(k, k, k, k, 2048, 2048, 2048) for k in range(500)]\n"
+        f"datafile.write_run({str(tmp_path / 'k.dat')!r}, (45, 0), rows, 0.4, lambda g: (0.0, 0.0, 0.0))\n"
+        "os.kill(os.getpid(), signal.SIGKILL)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True)
+    assert proc.returncode == -9
+    # THEN both files are complete and readable, and no temp file remains
+    run = datafile.read_1990(tmp_path / "k.dat")
+    assert len(run.rows) == 500
+    with open(tmp_path / "k.csv") as fh:
+        assert len(fh.read().splitlines()) == 501
+    assert sorted(os.listdir(tmp_path)) == ["k.csv", "k.dat"]
