@@ -1,0 +1,156 @@
+"""The headless script format (`astro-run --headless --script FILE`; docs/station.md).
+
+One step per line; `#` starts a comment. Times are station seconds (scaled by --time-scale).
+
+    switch NAME on|off|toggle     NAME: power p d zero depth i hcoff data
+    key K [VALUES...]             a Table 2.3.1 key with its input: key e 45 0, key p 8 8 8,
+                                  key a run1.dat, key t, key s, key i, key esc
+    thc X Y Z                     translational hand controller, offsets from centre −128…127
+    rhc ROLL PITCH YAW            rotational hand controller, offsets from centre −128…127
+    wait SECONDS                  let the link run
+    wait heard [TIMEOUT]          until the vehicle has answered (default 30 s)
+    wait dump [TIMEOUT]           until the next data dump is written to disk (default 300 s)
+    wait roll|pitch|depth LO HI [TIMEOUT]
+                                  until that quantity (°, °, ft) is within LO…HI (default 60 s)
+    print                         print a telemetry line now
+    quit                          stop here (the end of the script does the same)
+
+Every line is checked before anything runs: a mistake is reported with its line number.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .commands import COMMANDS, ESC, CommandError, parse_file_name, parse_values
+from .state import SWITCH_BITS
+
+
+class ScriptError(ValueError):
+    """A script line that cannot be run; the message names the file, line and problem."""
+
+
+@dataclass(frozen=True)
+class Step:
+    line: int
+    verb: str  # switch key thc rhc wait print quit
+    args: tuple = ()
+
+
+VERBS = ("switch", "key", "thc", "rhc", "wait", "print", "quit")
+QUANTITIES = ("roll", "pitch", "depth")
+DEFAULT_TIMEOUTS = {"heard": 30.0, "dump": 300.0, "roll": 60.0, "pitch": 60.0, "depth": 60.0}
+
+
+def _num(tok: str, what: str) -> float:
+    try:
+        v = float(tok)
+    except ValueError:
+        raise ValueError(f"{what} {tok!r} is not a number") from None
+    if not v == v or v in (float("inf"), float("-inf")):
+        raise ValueError(f"{what} {tok!r} is not a finite number")
+    return v
+
+
+def _offsets(toks: list[str], names: tuple[str, ...]) -> tuple[int, ...]:
+    if len(toks) != 3:
+        raise ValueError(f"needs 3 offsets ({' '.join(names)}), got {len(toks)}")
+    out = []
+    for n, t in zip(names, toks):
+        try:
+            v = int(t)
+        except ValueError:
+            raise ValueError(f"{n} {t!r} is not a whole number") from None
+        if not -128 <= v <= 127:
+            raise ValueError(f"{n} {v} is outside −128…127")
+        out.append(v)
+    return tuple(out)
+
+
+def _parse_line(verb: str, toks: list[str]) -> tuple:
+    if verb == "switch":
+        if len(toks) != 2:
+            raise ValueError("usage: switch NAME on|off|toggle")
+        name, how = toks[0].lower(), toks[1].lower()
+        if name not in SWITCH_BITS:
+            raise ValueError(f"unknown switch {name!r}; switches are {', '.join(SWITCH_BITS)}")
+        if how not in ("on", "off", "toggle"):
+            raise ValueError(f"switch state {how!r} must be on, off or toggle")
+        return (name, how)
+    if verb == "key":
+        if not toks:
+            raise ValueError("usage: key K [VALUES...]")
+        k = ESC if toks[0].lower() in ("esc", "escape") else toks[0]
+        cmd = COMMANDS.get(k)
+        if cmd is None:
+            raise ValueError(f"unknown key {toks[0]!r}; keys are {' '.join('idsoaetprjl')} esc")
+        rest = " ".join(toks[1:])
+        try:
+            if cmd.takes_name:
+                return (k, parse_file_name(rest))
+            if cmd.fields:
+                parse_values(cmd, rest)
+                return (k, rest)
+        except CommandError as e:
+            raise ValueError(str(e)) from None
+        if toks[1:]:
+            raise ValueError(f"key {k} takes no values")
+        return (k, None)
+    if verb in ("thc", "rhc"):
+        names = ("x", "y", "z") if verb == "thc" else ("roll", "pitch", "yaw")
+        return _offsets(toks, names)
+    if verb == "wait":
+        if not toks:
+            raise ValueError("usage: wait SECONDS | wait heard|dump [TIMEOUT] | wait roll|pitch|depth LO HI [TIMEOUT]")
+        what = toks[0].lower()
+        if what in ("heard", "dump"):
+            if len(toks) > 2:
+                raise ValueError(f"usage: wait {what} [TIMEOUT]")
+            t = _num(toks[1], "timeout") if len(toks) == 2 else DEFAULT_TIMEOUTS[what]
+            return (what, t)
+        if what in QUANTITIES:
+            if len(toks) not in (3, 4):
+                raise ValueError(f"usage: wait {what} LO HI [TIMEOUT]")
+            lo, hi = _num(toks[1], "low bound"), _num(toks[2], "high bound")
+            if lo > hi:
+                raise ValueError(f"low bound {lo:g} is above high bound {hi:g}")
+            t = _num(toks[3], "timeout") if len(toks) == 4 else DEFAULT_TIMEOUTS[what]
+            return (what, lo, hi, t)
+        if len(toks) != 1:
+            raise ValueError("usage: wait SECONDS")
+        s = _num(toks[0], "wait")
+        if s < 0:
+            raise ValueError(f"wait {s:g} is negative")
+        return ("time", s)
+    if toks:
+        raise ValueError(f"{verb} takes no arguments")
+    return ()
+
+
+def parse(text: str, source: str = "<script>") -> list[Step]:
+    """All steps of a script; raises ScriptError naming `source` and the line."""
+    steps = []
+    for n, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        toks = line.split()
+        verb = toks[0].lower()
+        if verb not in VERBS:
+            raise ScriptError(f"{source}:{n}: unknown step {toks[0]!r}; steps are {', '.join(VERBS)}")
+        try:
+            args = _parse_line(verb, toks[1:])
+        except ValueError as e:
+            raise ScriptError(f"{source}:{n}: {e}") from None
+        steps.append(Step(n, verb, args))
+    return steps
+
+
+def load(path: str) -> list[Step]:
+    """Parse the script file at `path`; a missing file is a ScriptError too."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+    except OSError as e:
+        raise ScriptError(f"cannot read script {path}: {e.strerror}") from None
+    return parse(text, path)

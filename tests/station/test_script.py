@@ -1,0 +1,59 @@
+"""Headless script format: every line checked up front, errors name the line."""
+
+import pytest
+
+from astro.station.script import ScriptError, parse
+
+GOOD = """
+# a data-taking run
+switch power on
+key p 8 8 8      # gains
+key e 45 0
+key t
+key a run.dat
+thc 0 -5 10
+wait 2.5
+wait heard 10
+wait roll 35 55 20
+wait dump
+print
+key esc
+quit
+"""
+
+
+def test_good_script_parses_to_steps():
+    steps = parse(GOOD)
+    assert [s.verb for s in steps] == [
+        "switch", "key", "key", "key", "key", "thc", "wait", "wait", "wait", "wait", "print", "key", "quit",
+    ]
+    assert steps[0].args == ("power", "on") and steps[0].line == 3
+    assert steps[2].args == ("e", "45 0")
+    assert steps[5].args == (0, -5, 10)
+    assert steps[6].args == ("time", 2.5)
+    assert steps[8].args == ("roll", 35.0, 55.0, 20.0)
+    assert steps[9].args == ("dump", 300.0)
+    assert steps[11].args == ("escape", None)
+
+
+@pytest.mark.parametrize(
+    "line,needle",
+    [
+        ("swich power on", "unknown step 'swich'"),
+        ("switch warp on", "unknown switch 'warp'"),
+        ("switch power maybe", "on, off or toggle"),
+        ("key p 300 8 8", "outside 0…255"),
+        ("key e 0 95", "pitch 95 is outside"),
+        ("key z", "unknown key 'z'"),
+        ("key t 5", "takes no values"),
+        ("thc 0 0 200", "outside −128…127"),
+        ("wait -1", "negative"),
+        ("wait soon", "not a number"),
+        ("wait roll 50 40", "above high bound"),
+        ("print now", "takes no arguments"),
+    ],
+)
+def test_bad_line_is_reported_with_its_number(line, needle):
+    with pytest.raises(ScriptError, match=needle) as info:
+        parse("switch power on\n" + line, "run.txt")
+    assert str(info.value).startswith("run.txt:2:")
