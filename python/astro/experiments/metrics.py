@@ -1,0 +1,204 @@
+"""Response metrics of the thesis's chapter 5, on sampled signals (pure numpy).
+
+Every function takes the sample times ``t`` (s, increasing) and the signal sampled at
+them.  Angles are degrees, depths feet, rates °/s; the unit of a result is the unit of
+its input unless stated.  Windows are ``t_from <= t <= t_to`` in the same clock as ``t``.
+Times returned are measured from ``t_from`` (or from the disturbance release); ``nan``
+means "never" — the caller judges that as a miss, never as a pass.
+
+"Settles" follows SPEC §5: the error stays inside the band for the rest of the run.  The
+thesis judged its plots "except for an occasional spike" (§5.2, §5.4): excursions shorter
+than ``tolerate_s`` may be ignored by passing it (default 0: nothing ignored).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+NAN = float("nan")
+
+
+def _window(t, x, t_from=-np.inf, t_to=np.inf):
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.shape != x.shape or t.ndim != 1:
+        raise ValueError(f"t and signal must be 1-D of equal length, got {t.shape} and {x.shape}")
+    m = (t >= t_from) & (t <= t_to)
+    return t[m], x[m]
+
+
+def abs_percentile(x, q: float = 95.0) -> float:
+    """The ``q``-th percentile of |x| (``nan`` for an empty signal)."""
+    x = np.asarray(x, dtype=float)
+    return float(np.percentile(np.abs(x), q)) if x.size else NAN
+
+
+def hold_band(t, err, t_from=-np.inf, t_to=np.inf, q: float = 95.0) -> float:
+    """SPEC §5 "p95": the 95th percentile of |error| inside the window (error's unit)."""
+    return abs_percentile(_window(t, err, t_from, t_to)[1], q)
+
+
+def steady_offset(t, err, t_from=-np.inf, t_to=np.inf) -> float:
+    """Mean error in the window (signed): the §5.1 offset the PD controller left."""
+    x = _window(t, err, t_from, t_to)[1]
+    return float(np.mean(x)) if x.size else NAN
+
+
+def peak_overshoot(t, y, target: float, start: float, t_from=-np.inf, t_to=np.inf) -> float:
+    """How far ``y`` passes ``target`` going away from ``start`` (≥ 0; 0 if it never does).
+
+    For a 45° step from 0 this is max(y) − 45 (Fig. 5.2.2's "~35°" overshoot)."""
+    x = _window(t, y, t_from, t_to)[1]
+    if not x.size:
+        return NAN
+    direction = 1.0 if target >= start else -1.0
+    return float(max(0.0, np.max(direction * (x - target))))
+
+
+def time_to_reach(t, y, target: float, band: float = 5.0, t_from=-np.inf) -> float:
+    """First time after ``t_from`` that |y − target| ≤ band (§5.1's "response time")."""
+    tt, x = _window(t, y, t_from)
+    hit = np.nonzero(np.abs(x - target) <= band)[0]
+    if not hit.size:
+        return NAN
+    return float(tt[hit[0]] - (t_from if np.isfinite(t_from) else tt[0]))
+
+
+def _settle_index(tt, inside, tolerate_s: float) -> int | None:
+    """Index from which ``inside`` holds for the rest, ignoring short outside runs."""
+    n = inside.size
+    if n == 0:
+        return None
+    dt = float(np.median(np.diff(tt))) if n > 1 else 0.0
+    settle = 0
+    k = 0
+    while k < n:
+        if inside[k]:
+            k += 1
+            continue
+        j = k
+        while j < n and not inside[j]:
+            j += 1
+        # A run of (j - k) samples outside lasts (j - k)·dt; a run touching the end of the
+        # record is never forgiven: the run ends outside the band.
+        if j >= n or (j - k) * dt > tolerate_s:
+            settle = j
+        k = j
+    return settle if settle < n else None
+
+
+def time_to_settle(t, y, target: float, band: float = 5.0, t_from=-np.inf,
+                   tolerate_s: float = 0.0) -> float:
+    """Time after ``t_from`` from which |y − target| ≤ band for the rest of the record."""
+    tt, x = _window(t, y, t_from)
+    k = _settle_index(tt, np.abs(x - target) <= band, tolerate_s)
+    if k is None:
+        return NAN
+    return float(tt[k] - (t_from if np.isfinite(t_from) else tt[0]))
+
+
+def recovery_time(t, err, t_release: float, band: float = 7.5, tolerate_s: float = 0.0) -> float:
+    """Time after a disturbance ends (``t_release``) until |err| stays ≤ band for good."""
+    return time_to_settle(t, err, 0.0, band, t_from=t_release, tolerate_s=tolerate_s)
+
+
+def peak_to_peak(t, y, t_from=-np.inf, t_to=np.inf, q: float = 2.5) -> float:
+    """Robust peak-to-peak: the (100−q)th minus the q-th percentile in the window.
+
+    Percentiles rather than max − min so one gauge spike does not decide a limit cycle."""
+    x = _window(t, y, t_from, t_to)[1]
+    if not x.size:
+        return NAN
+    return float(np.percentile(x, 100.0 - q) - np.percentile(x, q))
+
+
+def depth_band(t, depth_ft, hold_ft: float, t_from=-np.inf, t_to=np.inf) -> float:
+    """p95 of |depth − hold depth| (ft): §5.3's "within ±0.5 feet most of the time"."""
+    tt, x = _window(t, depth_ft, t_from, t_to)
+    return abs_percentile(x - hold_ft)
+
+
+def mean_abs(t, x, t_from=-np.inf, t_to=np.inf) -> float:
+    """Mean |x| in the window, e.g. the yaw rate about the pool vertical (°/s) of §6."""
+    x = _window(t, x, t_from, t_to)[1]
+    return float(np.mean(np.abs(x))) if x.size else NAN
+
+
+def noise_band(x, q: float = 95.0) -> float:
+    """Noise half-range about the median: q-th percentile of |x − median(x)|.
+
+    §5.4 read "±5 points", "±2 to 3 degrees", "±0.5 to 1.0 degrees per second" off plots of
+    signals at rest; this is that half-width with the rare spikes left out by the percentile."""
+    x = np.asarray(x, dtype=float)
+    return abs_percentile(x - np.median(x), q) if x.size else NAN
+
+
+def spike_count(x, threshold: float) -> int:
+    """Samples farther than ``threshold`` from the median of their 9-sample neighbourhood."""
+    x = np.asarray(x, dtype=float)
+    if x.size < 3:
+        return 0
+    pad = np.pad(x, 4, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(pad, 9)
+    return int(np.count_nonzero(np.abs(x - np.median(windows, axis=1)) > threshold))
+
+
+def drift(t, x, frac: float = 0.2) -> float:
+    """Median of the last ``frac`` of the record minus the median of the first (x's unit)."""
+    x = np.asarray(x, dtype=float)
+    n = max(1, int(len(x) * frac))
+    return float(np.median(x[-n:]) - np.median(x[:n])) if x.size else NAN
+
+
+@dataclass(frozen=True)
+class Oscillation:
+    """Result of :func:`limit_cycle`."""
+
+    sustained: bool
+    period_s: float  # nan when no periodicity was found
+    amplitude: float  # half the robust peak-to-peak of the detrended window
+    correlation: float  # normalised autocorrelation at the period
+    decay: float  # RMS of the second half over the first (≈1 sustained, → 0 decaying)
+
+
+def limit_cycle(t, y, t_from=-np.inf, t_to=np.inf, min_amplitude: float = 2.0,
+                min_correlation: float = 0.4, min_decay: float = 0.6) -> Oscillation:
+    """Detect a sustained oscillation (a limit cycle, §5.1) in ``y`` inside the window.
+
+    Sustained means: the detrended signal's autocorrelation has a clear peak after its
+    first zero crossing (periodic, not noise), the amplitude is at least ``min_amplitude``
+    (y's unit) and the second half of the window is not much quieter than the first."""
+    tt, x = _window(t, y, t_from, t_to)
+    n = x.size
+    if n < 8:
+        return Oscillation(False, NAN, NAN, NAN, NAN)
+    x = x - np.polyval(np.polyfit(tt, x, 1), tt)
+    amp = 0.5 * float(np.percentile(x, 97.5) - np.percentile(x, 2.5))
+    half = n // 2
+    r1, r2 = np.sqrt(np.mean(x[:half] ** 2)), np.sqrt(np.mean(x[half:] ** 2))
+    decay = float(r2 / r1) if r1 > 0 else NAN
+    f = np.fft.rfft(x, 2 * n)
+    ac = np.fft.irfft(f * np.conj(f))[:n]
+    if ac[0] <= 0:
+        return Oscillation(False, NAN, amp, NAN, decay)
+    ac = ac / ac[0] * n / (n - np.arange(n))  # unbiased estimate, normalised to 1 at lag 0
+    lim = (3 * n) // 4  # long lags rest on few products
+    neg = np.nonzero(ac[1:lim] < 0)[0]
+    if not neg.size:
+        return Oscillation(False, NAN, amp, NAN, decay)
+    # The period is the top of the first positive lobe after the first zero crossing.
+    start = neg[0] + 1
+    pos = np.nonzero(ac[start:lim] > 0)[0]
+    if not pos.size:
+        return Oscillation(False, NAN, amp, NAN, decay)
+    lobe_start = start + pos[0]
+    after = np.nonzero(ac[lobe_start:lim] <= 0)[0]
+    lobe_end = lobe_start + (after[0] if after.size else lim - lobe_start)
+    lag = lobe_start + int(np.argmax(ac[lobe_start:lobe_end]))
+    corr = float(ac[lag])
+    dt = float(np.median(np.diff(tt)))
+    periodic = np.isfinite(corr) and corr >= min_correlation
+    sustained = bool(periodic and amp >= min_amplitude and np.isfinite(decay) and decay >= min_decay)
+    return Oscillation(sustained, lag * dt if periodic else NAN, amp, corr, decay)

@@ -1,0 +1,310 @@
+"""The chapter 5 test programme (SPEC §6) loaded from ``scenarios.toml`` and validated.
+
+Scenarios are data: this module only reads, checks and expands them (sweeps become one
+scenario per gain value).  Nothing here runs a simulation.  Units: seconds, degrees,
+newtons, newton-metres, feet, raw hand-controller bytes (0..255, 0x80 centre).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+DEFAULT_FILE = Path(__file__).with_name("scenarios.toml")
+
+#: SPEC §3 switch-panel bits by name.
+PANEL_BITS = {
+    "power": 0x80,
+    "p": 0x40,
+    "d": 0x20,
+    "zero_reset": 0x10,
+    "depth": 0x08,
+    "integral": 0x04,
+    "hc_off": 0x02,
+    "take_data": 0x01,
+}
+
+GROUPS = (
+    "error_analysis", "pd", "integral", "step", "regulation",
+    "disturbance", "free_flight", "depth",
+)
+
+_SCENARIO_KEYS = {
+    "name", "group", "figure", "depth_figure", "title", "panel", "p", "d", "i", "depth",
+    "desired", "desired_before", "start_attitude", "start_depth_ft", "cycle_s",
+    "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction", "sweep",
+}
+_EVENT_KEYS = {"t_s", "kind", "duration_s", "torque_nm", "force_n", "frame"}
+
+
+class ScenarioError(ValueError):
+    """A scenario file entry is malformed; the message names the entry and the key."""
+
+
+@dataclass(frozen=True)
+class Event:
+    """A diver's push: constant force (N) and torque (N·m) from ``t_s`` for ``duration_s``."""
+
+    t_s: float
+    kind: str
+    duration_s: float
+    force_n: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    torque_nm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    frame: str = "body"  # "body" or "pool"
+
+
+@dataclass(frozen=True)
+class Hold:
+    """Vehicle held still at an attitude (deg), e.g. weighted down on the bottom (§5.4)."""
+
+    roll: float
+    pitch: float
+    at: str = "bottom"  # "bottom" or "depth" (held at start_depth_ft)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One data-taking run as the thesis ran it.  t = 0 is the take-data up-clock."""
+
+    name: str
+    group: str
+    figure: str
+    title: str
+    panel: int  # SPEC §3 switch byte during the run (take_data implied while recording)
+    p: tuple[int, int, int]
+    d: tuple[int, int, int]
+    i: tuple[int, int]
+    depth: tuple[int, int, int]
+    desired: tuple[int, int]  # deg [roll, pitch] from t = 0
+    desired_before: tuple[int, int]  # deg, during the pre-roll
+    start_attitude: tuple[float, float]  # deg, plant's attitude when the pre-roll begins
+    start_depth_ft: float
+    cycle_s: float
+    pre_roll_s: float
+    record_s: float
+    events: tuple[Event, ...] = ()
+    hold: Hold | None = None
+    thc: tuple[tuple[float, int, int, int], ...] = ()  # (t_s, x, y, z) steps
+    yaw_correction: bool = False
+    depth_figure: str | None = None
+    sweep: str | None = None  # name of the sweep this member belongs to
+    sweep_value: int | None = None
+
+    @property
+    def n_cycles(self) -> int:
+        """Recorded control cycles (samples in the data file)."""
+        return int(round(self.record_s / self.cycle_s))
+
+    @property
+    def powered(self) -> bool:
+        return bool(self.panel & PANEL_BITS["power"])
+
+    @property
+    def depth_hold(self) -> bool:
+        return bool(self.panel & PANEL_BITS["depth"])
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A gain swept over ``values`` on every axis of ``gain`` ("p", "d" or "i")."""
+
+    name: str
+    base: str
+    figure: str
+    title: str
+    gain: str
+    values: tuple[int, ...]
+    members: tuple[Scenario, ...] = field(default=())
+
+
+@dataclass(frozen=True)
+class Programme:
+    scenarios: tuple[Scenario, ...]
+    sweeps: tuple[Sweep, ...]
+
+    def get(self, name: str) -> Scenario:
+        for s in self.all_runs():
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    def all_runs(self) -> tuple[Scenario, ...]:
+        """Every run of the programme: the scenarios, then every sweep member."""
+        return self.scenarios + tuple(m for sw in self.sweeps for m in sw.members)
+
+    def names(self) -> list[str]:
+        return [s.name for s in self.scenarios] + [sw.name for sw in self.sweeps]
+
+
+def _fail(where: str, msg: str) -> ScenarioError:
+    return ScenarioError(f"{where}: {msg}")
+
+
+def _ints(where, key, v, n, lo, hi) -> tuple[int, ...]:
+    if not isinstance(v, list) or len(v) != n:
+        raise _fail(where, f"{key} must be a list of {n} integers, got {v!r}")
+    for k, x in enumerate(v):
+        if isinstance(x, bool) or not isinstance(x, int) or not lo <= x <= hi:
+            raise _fail(where, f"{key}[{k}] = {x!r} must be an integer in {lo}..{hi}")
+    return tuple(v)
+
+
+def _num(where, key, v, lo, hi) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+        raise _fail(where, f"{key} = {v!r} must be a number in {lo}..{hi}")
+    return float(v)
+
+
+def _vec3(where, key, v) -> tuple[float, float, float]:
+    if not isinstance(v, list) or len(v) != 3:
+        raise _fail(where, f"{key} must be a list of 3 numbers, got {v!r}")
+    return tuple(_num(where, f"{key}[{k}]", x, -1e4, 1e4) for k, x in enumerate(v))
+
+
+def _angles(where, key, v) -> tuple[int, int]:
+    roll, pitch = _ints(where, key, v, 2, -180, 180)
+    if not -90 <= pitch <= 90:
+        raise _fail(where, f"{key}[1] = {pitch} (pitch) must be in -90..90")
+    return roll, pitch
+
+
+def _panel(where, v) -> int:
+    if not isinstance(v, list):
+        raise _fail(where, f"panel must be a list of switch names, got {v!r}")
+    byte = 0
+    for name in v:
+        if name not in PANEL_BITS:
+            raise _fail(where, f"panel switch {name!r} unknown (known: {', '.join(PANEL_BITS)})")
+        byte |= PANEL_BITS[name]
+    return byte
+
+
+def _event(where, k, e, record_s) -> Event:
+    w = f"{where} events[{k}]"
+    if not isinstance(e, dict):
+        raise _fail(w, "must be a table")
+    unknown = set(e) - _EVENT_KEYS
+    if unknown:
+        raise _fail(w, f"unknown key(s) {sorted(unknown)}")
+    if e.get("kind") != "push":
+        raise _fail(w, f"kind = {e.get('kind')!r}; only 'push' is defined")
+    t = _num(w, "t_s", e.get("t_s"), 0.0, record_s)
+    dur = _num(w, "duration_s", e.get("duration_s"), 1e-3, record_s)
+    frame = e.get("frame", "body")
+    if frame not in ("body", "pool"):
+        raise _fail(w, f"frame = {frame!r} must be 'body' or 'pool'")
+    force = _vec3(w, "force_n", e.get("force_n", [0.0, 0.0, 0.0]))
+    torque = _vec3(w, "torque_nm", e.get("torque_nm", [0.0, 0.0, 0.0]))
+    if not any(force) and not any(torque):
+        raise _fail(w, "a push needs a non-zero force_n or torque_nm")
+    return Event(t, "push", dur, force, torque, frame)
+
+
+def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
+    where = f"scenario {raw.get('name', '?')!r}"
+    unknown = set(raw) - _SCENARIO_KEYS
+    if unknown:
+        raise _fail(where, f"unknown key(s) {sorted(unknown)}")
+    c = {**defaults, **raw}
+    for key in ("name", "group", "figure", "title", "desired"):
+        if key not in c:
+            raise _fail(where, f"missing key {key!r}")
+    if c["group"] not in GROUPS:
+        raise _fail(where, f"group = {c['group']!r} unknown (known: {', '.join(GROUPS)})")
+    record_s = _num(where, "record_s", c["record_s"], 1.0, 3600.0)
+    cycle_s = _num(where, "cycle_s", c["cycle_s"], 0.005, 2.0)
+    desired = _angles(where, "desired", c["desired"])
+    before = _angles(where, "desired_before", c["desired_before"])
+    start = c.get("start_attitude", list(before))
+    start_att = tuple(_num(where, f"start_attitude[{k}]", x, -180, 180) for k, x in enumerate(start))
+    if len(start_att) != 2:
+        raise _fail(where, "start_attitude must be [roll, pitch]")
+    events = tuple(_event(where, k, e, record_s) for k, e in enumerate(c.get("events", [])))
+    hold = None
+    if "hold" in c:
+        h = c["hold"]
+        at = h.get("at", "bottom")
+        if at not in ("bottom", "depth"):
+            raise _fail(where, f"hold.at = {at!r} must be 'bottom' or 'depth'")
+        hold = Hold(_num(where, "hold.roll", h.get("roll"), -180, 180),
+                    _num(where, "hold.pitch", h.get("pitch"), -90, 90), at)
+    thc = []
+    last_t = -1.0
+    for k, row in enumerate(c.get("thc", [])):
+        if not isinstance(row, list) or len(row) != 4:
+            raise _fail(where, f"thc[{k}] must be [t_s, x, y, z]")
+        t = _num(where, f"thc[{k}][0]", row[0], 0.0, record_s)
+        if t < last_t:
+            raise _fail(where, f"thc[{k}] time {t} goes backwards")
+        last_t = t
+        thc.append((t, *_ints(where, f"thc[{k}][1:]", row[1:], 3, 0, 255)))
+    yaw = c.get("yaw_correction", False)
+    if not isinstance(yaw, bool):
+        raise _fail(where, f"yaw_correction = {yaw!r} must be true or false")
+    return Scenario(
+        name=str(c["name"]), group=c["group"], figure=str(c["figure"]), title=str(c["title"]),
+        panel=_panel(where, c["panel"]),
+        p=_ints(where, "p", c["p"], 3, 0, 255), d=_ints(where, "d", c["d"], 3, 0, 255),
+        i=_ints(where, "i", c["i"], 2, 0, 255), depth=_ints(where, "depth", c["depth"], 3, 0, 255),
+        desired=desired, desired_before=before, start_attitude=start_att,
+        start_depth_ft=_num(where, "start_depth_ft", c["start_depth_ft"], 0.5, 40.0),
+        cycle_s=cycle_s, pre_roll_s=_num(where, "pre_roll_s", c["pre_roll_s"], 0.0, 600.0),
+        record_s=record_s, events=events, hold=hold, thc=tuple(thc), yaw_correction=yaw,
+        depth_figure=c.get("depth_figure"),
+    )
+
+
+def _sweep(raw: dict[str, Any], by_name: dict[str, Scenario]) -> Sweep:
+    where = f"sweep {raw.get('name', '?')!r}"
+    for key in ("name", "base", "figure", "title", "gain", "values"):
+        if key not in raw:
+            raise _fail(where, f"missing key {key!r}")
+    if raw["base"] not in by_name:
+        raise _fail(where, f"base = {raw['base']!r} is not a scenario")
+    gain = raw["gain"]
+    if gain not in ("p", "d", "i"):
+        raise _fail(where, f"gain = {gain!r} must be 'p', 'd' or 'i'")
+    values = raw["values"]
+    _ints(where, "values", values, len(values) if isinstance(values, list) else -1, 0, 255)
+    if not values:
+        raise _fail(where, "values is empty")
+    base = by_name[raw["base"]]
+    width = 2 if gain == "i" else 3
+    members = tuple(
+        replace(base, name=f"{raw['name']}_{v}", **{gain: (v,) * width},
+                title=f"{raw['title']} — {gain.upper()} = {v}",
+                sweep=raw["name"], sweep_value=v)
+        for v in values
+    )
+    return Sweep(raw["name"], raw["base"], str(raw["figure"]), str(raw["title"]), gain,
+                 tuple(values), members)
+
+
+def load(path: str | Path = DEFAULT_FILE) -> Programme:
+    """Read and validate a scenario file; raises ScenarioError naming the bad entry."""
+    path = Path(path)
+    try:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    return from_dict(doc)
+
+
+def from_dict(doc: dict[str, Any]) -> Programme:
+    defaults = doc.get("defaults", {})
+    scenarios = tuple(_scenario(raw, defaults) for raw in doc.get("scenario", []))
+    by_name: dict[str, Scenario] = {}
+    for s in scenarios:
+        if s.name in by_name:
+            raise ScenarioError(f"scenario {s.name!r} is defined twice")
+        by_name[s.name] = s
+    sweeps = tuple(_sweep(raw, by_name) for raw in doc.get("sweep", []))
+    names = set(by_name)
+    for sw in sweeps:
+        for m in sw.members:
+            if m.name in names or sw.name in names:
+                raise ScenarioError(f"sweep {sw.name!r}: name {m.name!r} clashes")
+            names.add(m.name)
+    return Programme(scenarios, sweeps)

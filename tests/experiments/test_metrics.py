@@ -1,0 +1,157 @@
+"""Metrics on synthetic signals whose answers are known in closed form."""
+
+import math
+
+import numpy as np
+import pytest
+
+from astro.experiments import metrics as m
+
+DT = 0.4
+
+
+def times(duration, dt=DT):
+    return np.arange(0.0, duration + 1e-9, dt)
+
+
+def second_order_step(t, target=45.0, zeta=0.3, wn=0.8):
+    """Unit-step response of an underdamped 2nd-order system scaled to ``target``."""
+    wd = wn * math.sqrt(1 - zeta**2)
+    phi = math.acos(zeta)
+    return target * (1 - np.exp(-zeta * wn * t) * np.sin(wd * t + phi) / math.sqrt(1 - zeta**2))
+
+
+def test_hold_band_is_p95_of_abs_error():
+    # GIVEN an error that is uniformly spread over -10..10 (1001 samples)
+    t = np.arange(1001.0)
+    err = np.linspace(-10, 10, 1001)
+    # THEN p95 |e| is 9.5
+    assert m.hold_band(t, err) == pytest.approx(9.5, abs=0.02)
+    # AND the window excludes what lies before t_from (only the positive half remains)
+    assert m.hold_band(t, err, t_from=500) == pytest.approx(9.5, abs=0.03)
+    assert m.hold_band(t, err, t_from=900) == pytest.approx(10 - 0.05 * 2, abs=0.05)
+
+
+def test_peak_overshoot_of_second_order_step_matches_closed_form():
+    # GIVEN a 45° step through an underdamped 2nd-order response, zeta 0.3
+    t = times(60, dt=0.01)
+    y = second_order_step(t, 45.0, zeta=0.3)
+    # THEN overshoot = 45·exp(-π ζ / sqrt(1-ζ²))
+    expected = 45.0 * math.exp(-math.pi * 0.3 / math.sqrt(1 - 0.09))
+    assert m.peak_overshoot(t, y, 45.0, 0.0) == pytest.approx(expected, rel=1e-3)
+    # AND a step downwards is measured the other way
+    assert m.peak_overshoot(t, -y, -45.0, 0.0) == pytest.approx(expected, rel=1e-3)
+    # AND a monotone approach has no overshoot
+    assert m.peak_overshoot(t, 45 * (1 - np.exp(-t)), 45.0, 0.0) == 0.0
+
+
+def test_time_to_reach_and_settle_for_first_order_step():
+    # GIVEN y = 45(1 - e^{-t/τ}), τ = 2 s, sampled finely
+    t = times(40, dt=0.001)
+    y = 45 * (1 - np.exp(-t / 2.0))
+    # THEN it enters ±5° at t = τ ln(45/5) and never leaves
+    expected = 2.0 * math.log(9.0)
+    assert m.time_to_reach(t, y, 45.0, 5.0) == pytest.approx(expected, abs=2e-3)
+    assert m.time_to_settle(t, y, 45.0, 5.0) == pytest.approx(expected, abs=2e-3)
+
+
+def test_settle_waits_for_the_last_exit_of_an_oscillation():
+    # GIVEN a decaying oscillation about 45 that last leaves ±7.5 late
+    t = times(60, dt=0.01)
+    y = second_order_step(t, 45.0, zeta=0.2, wn=1.0)
+    env_outside = np.abs(y - 45) > 7.5
+    last_out = t[np.nonzero(env_outside)[0][-1]]
+    # THEN reach is the first entry, settle the sample after the last exit
+    assert m.time_to_reach(t, y, 45.0, 7.5) < last_out
+    assert m.time_to_settle(t, y, 45.0, 7.5) == pytest.approx(last_out + 0.01, abs=1e-6)
+
+
+def test_settle_forgives_short_spikes_only_when_asked():
+    # GIVEN a signal at rest inside ±5 with one 1-sample spike at 30 s
+    t = times(60)
+    y = np.zeros_like(t)
+    k = int(30 / DT)
+    y[k] = 20.0
+    # THEN strictly it settles after the spike; with 0.8 s tolerance at once
+    assert m.time_to_settle(t, y, 0.0, 5.0) == pytest.approx(t[k + 1])
+    assert m.time_to_settle(t, y, 0.0, 5.0, tolerate_s=0.8) == 0.0
+    # AND a long excursion (3 s) is not forgiven
+    y[k:k + 8] = 20.0
+    assert m.time_to_settle(t, y, 0.0, 5.0, tolerate_s=0.8) == pytest.approx(t[k + 8])
+
+
+def test_never_settling_or_reaching_is_nan():
+    t = times(20)
+    y = np.full_like(t, 30.0)
+    assert math.isnan(m.time_to_reach(t, y, 45.0, 5.0))
+    assert math.isnan(m.time_to_settle(t, y, 45.0, 5.0))
+    # ending outside the band is never forgiven, however short
+    y2 = np.full_like(t, 45.0)
+    y2[-1] = 0.0
+    assert math.isnan(m.time_to_settle(t, y2, 45.0, 5.0, tolerate_s=5.0))
+
+
+def test_recovery_time_measured_from_release():
+    # GIVEN an error that jumps to 40° at release (t = 45) and decays with τ = 2 s
+    t = times(120, dt=0.01)
+    err = np.where(t < 45, 0.0, 40 * np.exp(-(t - 45) / 2.0))
+    # THEN recovery into ±7.5 takes τ ln(40/7.5)
+    assert m.recovery_time(t, err, 45.0, 7.5) == pytest.approx(2 * math.log(40 / 7.5), abs=0.02)
+
+
+def test_steady_offset_and_peak_to_peak():
+    # GIVEN a 4° offset with a ±3° sine on it
+    t = times(200, dt=0.05)
+    y = 4 + 3 * np.sin(2 * np.pi * t / 5)
+    assert m.steady_offset(t, y) == pytest.approx(4.0, abs=0.02)
+    # robust p2p of a sine: 2·3·sin(π(0.5 - 0.025)) = 6 cos(0.025π)
+    assert m.peak_to_peak(t, y) == pytest.approx(6 * math.cos(0.025 * math.pi), abs=0.02)
+
+
+def test_depth_band_and_mean_abs():
+    t = np.arange(1001.0)
+    depth = 6.0 + np.linspace(-1, 1, 1001)
+    assert m.depth_band(t, depth, 6.0) == pytest.approx(0.95, abs=0.003)
+    assert m.mean_abs(t, np.linspace(-1, 1, 1001)) == pytest.approx(0.5, abs=0.002)
+
+
+def test_noise_band_spikes_and_drift():
+    # GIVEN Gaussian noise σ = 2 on a slope of 3 units over the record, with 3 spikes
+    rng = np.random.default_rng(1)
+    x = rng.normal(0, 2.0, 20000)
+    assert m.noise_band(x) == pytest.approx(1.96 * 2.0, rel=0.03)
+    y = x.copy()
+    y[[100, 5000, 15000]] += 40
+    assert m.spike_count(y, 25.0) == 3
+    ramp = np.linspace(0, 3, 20000)
+    # the median of the last fifth minus the first fifth of a ramp is 0.8 of its rise
+    assert m.drift(np.arange(20000), ramp) == pytest.approx(2.4, abs=0.01)
+
+
+def test_limit_cycle_detects_sustained_sine_with_its_period():
+    rng = np.random.default_rng(2)
+    t = times(120)
+    y = 6 * np.sin(2 * np.pi * t / 4.0) + rng.normal(0, 1.0, t.size)
+    osc = m.limit_cycle(t, y, t_from=20)
+    assert osc.sustained
+    assert osc.period_s == pytest.approx(4.0, abs=0.41)
+
+
+def test_limit_cycle_rejects_noise_and_decaying_ringing():
+    rng = np.random.default_rng(3)
+    t = times(120)
+    assert not m.limit_cycle(t, rng.normal(0, 3.0, t.size)).sustained
+    ringing = 20 * np.exp(-t / 10) * np.sin(2 * np.pi * t / 4.0)
+    osc = m.limit_cycle(t, ringing)
+    assert not osc.sustained
+    assert osc.decay < 0.6
+
+
+def test_limit_cycle_rejects_small_oscillation():
+    t = times(120)
+    assert not m.limit_cycle(t, 0.5 * np.sin(2 * np.pi * t / 4.0), min_amplitude=2.0).sustained
+
+
+def test_window_shape_mismatch_is_a_clear_error():
+    with pytest.raises(ValueError, match="equal length"):
+        m.hold_band([0, 1, 2], [0, 1])
