@@ -1,0 +1,159 @@
+//! Equivalent angle-axis error (thesis §3.2): R_correction = R_desiredᵀ·R_current (Eq. 8),
+//! with angle and axis read off the matrix (Eq. (12)–(13)).
+//!
+//! The reference (python/astro/reference) evaluates the closed forms of Eq. (14)–(15) instead;
+//! agreeing with it from a different derivation is the point of the comparison (SPEC §3.2).
+//! The listing's quirks are replicated on the matrix-derived values: the argument of `acos` is
+//! clamped to [−1, 1] (defect 9), and inside the 1° window `sintemp = 1.0`, so k is the raw
+//! skew part, not a unit vector.
+
+use nalgebra::Rotation3;
+
+use super::Profile;
+
+/// Body-to-pool rotation for roll γ and pitch β (radians), yaw 0: R = Ry(β)·Rx(γ) (Eq. (3)
+/// with SPEC §3.1 defect 6 fixed: R32 = +cosβ·sinγ).
+///
+/// ```
+/// use astro_core::controller::angle_axis::rotation;
+/// let r = rotation(0.3, -0.2);
+/// assert!((r[(2, 1)] - (-0.2f64).cos() * 0.3f64.sin()).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn rotation(gamma: f64, beta: f64) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(gamma, beta, 0.0)
+}
+
+/// R_correction = R_desiredᵀ · R_current (Eq. 8).
+///
+/// ```
+/// use astro_core::controller::angle_axis::{correction, rotation};
+/// let r = correction(&rotation(0.5, 0.1), &rotation(0.5, 0.1));
+/// assert!((r.matrix().trace() - 3.0).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn correction(desired: &Rotation3<f64>, current: &Rotation3<f64>) -> Rotation3<f64> {
+    desired.inverse() * current
+}
+
+/// Angle and axis of the correction, as `FPropCtl` uses them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleAxis {
+    /// θe, radians (Eq. (12)).
+    pub theta_e: f64,
+    /// θe in degrees with the profile's π (`thetaed`).
+    pub theta_ed: f64,
+    /// `sintemp`: 1/(2·sinθe), or 1.0 inside the window.
+    pub sintemp: f64,
+    /// k (Eq. (13)), dimensionless; not unit length inside the window.
+    pub k: [f64; 3],
+}
+
+/// θe from the trace (Eq. (12)), k from the skew part (Eq. (13)), with the listing's window
+/// `|θed| < window_deg ⇒ sintemp = 1.0` and the acos clamp.
+///
+/// ```
+/// use astro_core::controller::{angle_axis::{angle_axis, correction, rotation}, Profile};
+/// let p = Profile::thesis();
+/// let aa = angle_axis(&correction(&rotation(0.0, 0.0), &rotation(0.5, 0.0)), &p);
+/// assert!((aa.theta_e - 0.5).abs() < 1e-12);
+/// assert!((aa.k[0] - 1.0).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
+    let m = r.matrix();
+    // r22 last: in the degenerate γd − γc = π case r11 + r33 cancels exactly, as the closed
+    // form's cos(βd−βc)·(1 + cos(γd−γc)) does.
+    let trace = m[(1, 1)] + (m[(0, 0)] + m[(2, 2)]);
+    let c = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0);
+    let theta_e = c.acos();
+    let theta_ed = theta_e * 180.0 / profile.pi;
+    let sintemp = if theta_ed < profile.window_deg && theta_ed > -profile.window_deg {
+        1.0
+    } else {
+        1.0 / (2.0 * theta_e.sin())
+    };
+    let k = [
+        sintemp * (m[(2, 1)] - m[(1, 2)]),
+        sintemp * (m[(0, 2)] - m[(2, 0)]),
+        sintemp * (m[(1, 0)] - m[(0, 1)]),
+    ];
+    AngleAxis { theta_e, theta_ed, sintemp, k }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn closed_form(gd: f64, bd: f64, gc: f64, bc: f64) -> (f64, [f64; 3]) {
+        // Eq. (14)–(15) with defect 7 fixed, outside the window
+        let (cdb, cdg) = ((bd - bc).cos(), (gd - gc).cos());
+        let (sdg, sdb) = ((gd - gc).sin(), (bd - bc).sin());
+        let th = ((cdb * (1.0 + cdg) + cdg - 1.0) / 2.0).acos();
+        let s = 1.0 / (2.0 * th.sin());
+        (th, [s * (-sdg * (cdb + 1.0)), s * (-sdb * (gc.cos() + gd.cos())), s * (sdb * (gd.sin() + gc.sin()))])
+    }
+
+    #[test]
+    fn matrix_agrees_with_closed_form() {
+        // GIVEN a spread of desired and current attitudes
+        let p = Profile::thesis();
+        let mut n = 0;
+        for gd in [-170.0f64, -45.0, 0.0, 30.0, 120.0] {
+            for bd in [-80.0f64, -10.0, 0.0, 45.0] {
+                for gc in [-150.0f64, -20.0, 5.0, 60.0, 179.0] {
+                    for bc in [-60.0f64, 0.0, 15.0, 85.0] {
+                        let (gd, bd, gc, bc) = (gd.to_radians(), bd.to_radians(), gc.to_radians(), bc.to_radians());
+                        // WHEN angle and axis are taken from the matrix
+                        let aa = angle_axis(&correction(&rotation(gd, bd), &rotation(gc, bc)), &p);
+                        let (th, k) = closed_form(gd, bd, gc, bc);
+                        // outside the window, and away from θe = 180° where the axis of a
+                        // half turn is not defined by the skew part (0/0)
+                        if aa.theta_ed.abs() < 1.0 || th.sin() < 1e-3 {
+                            continue;
+                        }
+                        n += 1;
+                        // THEN they match Eq. (14)–(15) to rounding
+                        assert!((aa.theta_e - th).abs() < 1e-12, "{gd} {bd} {gc} {bc}");
+                        for i in 0..3 {
+                            assert!((aa.k[i] - k[i]).abs() < 1e-9, "k[{i}] {} vs {} at {gd} {bd} {gc} {bc} th {}", aa.k[i], k[i], aa.theta_ed);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(n > 300);
+    }
+
+    #[test]
+    fn identity_gives_zero_angle_and_window() {
+        // GIVEN desired = current WHEN decomposed THEN θe = 0, sintemp = 1, k = 0
+        let p = Profile::thesis();
+        let aa = angle_axis(&correction(&rotation(0.0, 0.0), &rotation(0.0, 0.0)), &p);
+        assert_eq!((aa.theta_e, aa.sintemp, aa.k), (0.0, 1.0, [0.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn window_keeps_raw_skew_part() {
+        // GIVEN a 0.5° roll error WHEN decomposed THEN sintemp = 1 and kx = 2·sin(θ) (not unit)
+        let p = Profile::thesis();
+        let g = 0.5f64.to_radians();
+        let aa = angle_axis(&correction(&rotation(0.0, 0.0), &rotation(g, 0.0)), &p);
+        assert_eq!(aa.sintemp, 1.0);
+        assert!((aa.k[0] - 2.0 * g.sin()).abs() < 1e-15);
+        // and just outside the window k is a unit vector
+        let g = 1.5f64.to_radians();
+        let aa = angle_axis(&correction(&rotation(0.0, 0.0), &rotation(g, 0.0)), &p);
+        assert!((aa.k[0] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn half_turn_roll_has_finite_axis() {
+        // GIVEN γd − γc = −π exactly (upside down, desired level) WHEN decomposed
+        let p = Profile::thesis();
+        let aa = angle_axis(&correction(&rotation(0.0, 0.2), &rotation(std::f64::consts::PI, 0.1)), &p);
+        // THEN the acos argument is clamped/exact at −1 and k stays finite
+        assert_eq!(aa.theta_e, std::f64::consts::PI);
+        assert!(aa.k.iter().all(|v| v.is_finite()));
+    }
+}
