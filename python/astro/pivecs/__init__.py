@@ -9,12 +9,13 @@ Public API (see docs/pivecs.md):
   ``Status``
 * parser: ``Parser``, ``Message``, ``ParserStats``
 * dispatcher: ``Endpoint``, ``LinkStats``
-* links: ``open_serial``, ``SerialLink``, ``PtyBridge``, ``MemoryLink``, ``memory_link_pair``,
-  ``ManualClock``
+* links: ``open_serial``, ``SerialLink``, ``PtyBridge`` (``pty_pair``), ``MemoryLink``,
+  ``memory_link_pair``, ``ManualClock``, ``bits_per_byte``, ``LinkError``
 """
 
 from .codec import (
     LEAKS,
+    RawBytes,
     DepthGains,
     Euler,
     Gains3,
@@ -28,10 +29,26 @@ from .codec import (
     header,
     split_header,
 )
+from .dispatcher import WLEN, Endpoint, LinkStats, Watch
+from .links import (
+    LinkError,
+    ManualClock,
+    MemoryLink,
+    PtyBridge,
+    SerialLink,
+    bits_per_byte,
+    memory_link_pair,
+    open_serial,
+    pty_pair,
+)
+from .parser import Message, Parser, ParserStats
 from .tables import STATION_TABLE, TABLES, VEHICLE_TABLE, MessageSpec, MessageTable, Side, table_for
 
 __all__ = [
     "LEAKS", "DepthGains", "Euler", "Gains3", "Gauges", "Gyros", "IntegralGains", "Rotation",
     "Status", "SwitchPanel", "Translation", "header", "split_header",
+    "RawBytes", "WLEN", "Endpoint", "LinkStats", "Watch", "LinkError", "ManualClock", "MemoryLink",
+    "PtyBridge", "SerialLink", "bits_per_byte", "memory_link_pair", "open_serial", "pty_pair",
+    "Message", "Parser", "ParserStats",
     "STATION_TABLE", "TABLES", "VEHICLE_TABLE", "MessageSpec", "MessageTable", "Side", "table_for",
 ]
