@@ -1,0 +1,100 @@
+"""Figures drawn like the thesis's chapter 5 plots (matplotlib, Agg backend).
+
+One PNG per run: (a) roll angle γ and (b) pitch angle β against time with the desired
+angle and its ±5° band marked, and (c) depth against time with the ±0.5 ft band about the
+hold depth (§5.2, §5.3).  Units: seconds, degrees, feet.  Files are written atomically.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ANGLE_BAND_DEG = 5.0  # §5.2 / §6: "maintained within ±5 degrees"
+DEPTH_BAND_FT = 0.5  # §5.3: "within ±0.5 feet of the desired depth"
+
+
+def _band(ax, centre, half, label):
+    ax.axhline(centre, color="0.3", lw=0.8, ls="--", label=label)
+    ax.axhspan(centre - half, centre + half, color="tab:green", alpha=0.12,
+               label=f"±{half:g}")
+
+
+def attitude_figure(t, roll, pitch, desired, title, depth_ft=None, hold_ft=None,
+                    depth_label="hold depth"):
+    """A Figure with roll γ, pitch β (deg) and optionally depth (ft) against time (s).
+
+    ``desired`` is (roll, pitch) in degrees, either constant or arrays the length of ``t``."""
+    rows = 3 if depth_ft is not None else 2
+    fig, axes = plt.subplots(rows, 1, figsize=(7.0, 2.4 * rows), sharex=True)
+    t = np.asarray(t, dtype=float)
+    for ax, y, d, name in ((axes[0], roll, desired[0], "(a) Roll Angle Gamma"),
+                           (axes[1], pitch, desired[1], "(b) Pitch Angle Beta")):
+        d = np.broadcast_to(np.asarray(d, dtype=float), t.shape)
+        ax.plot(t, y, color="k", lw=0.9)
+        ax.plot(t, d, color="0.3", lw=0.8, ls="--", label="desired")
+        ax.fill_between(t, d - ANGLE_BAND_DEG, d + ANGLE_BAND_DEG, color="tab:green",
+                        alpha=0.12, label=f"±{ANGLE_BAND_DEG:g}°")
+        ax.set_ylabel("degrees")
+        ax.set_title(name, fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    if depth_ft is not None:
+        ax = axes[2]
+        ax.plot(t, depth_ft, color="k", lw=0.9)
+        if hold_ft is not None:
+            _band(ax, hold_ft, DEPTH_BAND_FT, depth_label)
+        ax.invert_yaxis()  # depth grows downwards, as in Fig. 5.3.1
+        ax.set_ylabel("depth (ft)")
+        ax.set_title("(c) Average Depth", fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def save_png(fig, path, force: bool = False) -> Path:
+    """Write ``fig`` to ``path`` atomically; FileExistsError unless ``force``."""
+    path = Path(path)
+    if path.exists() and not force:
+        plt.close(fig)
+        raise FileExistsError(f"{path} exists (use --force to replace it)")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=110)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def write_text_atomic(path, text: str, force: bool = False) -> Path:
+    """Write ``text`` (UTF-8) atomically; FileExistsError unless ``force``."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise FileExistsError(f"{path} exists (use --force to replace it)")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path

@@ -1,0 +1,160 @@
+"""`astro-plot FILE [--out PNG]`: plot a data file the station wrote, like the thesis did.
+
+Reads either format of SPEC §4 / WPVSECS.C: the 1990 text (desired roll and pitch, the
+sample count, then seven raw counts per line) or the station's CSV (header row, columns
+``gauge1_counts`` … ``gyro_yaw_counts``).  Roll and pitch are recomputed from the raw gauge
+counts with the reference estimator (astro.reference, Eq. (5)–(6)) in both cases, so a
+CSV and its 1990 twin plot identically; depth is the mean gauge count (FDepthCtl's
+``cdepth``) over ``--counts-per-foot``.  Sample times are index × ``--period`` (0.40 s, §4.0).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from astro.reference.gauges import attitude
+
+DEFAULT_PERIOD_S = 0.40  # §4.0: the measured cycle time of the 1990 flight software
+DEFAULT_COUNTS_PER_FT = 14.0  # §5.3: gain 40 saturates FDepthCtl at ~2 ft ⇒ ≈14 counts/ft
+GAUGE_COLS = ("gauge1_counts", "gauge2_counts", "gauge3_counts", "gauge4_counts")
+GYRO_COLS = ("gyro_roll_counts", "gyro_pitch_counts", "gyro_yaw_counts")
+
+
+class DataFileError(ValueError):
+    """The file is not a station data file; the message says what is wrong."""
+
+
+@dataclass(frozen=True)
+class StationData:
+    desired: tuple[int, int]  # deg [roll, pitch] sent when data taking started
+    raw: np.ndarray  # (N, 7) int: gauges 1-4, gyros roll/pitch/yaw (counts 0..4095)
+    fmt: str  # "1990" or "csv"
+
+
+def parse_1990(text: str) -> StationData:
+    try:
+        nums = [int(tok) for tok in text.split()]
+    except ValueError as exc:
+        raise DataFileError(f"1990 data file holds a non-integer ({exc})") from None
+    if len(nums) < 3:
+        raise DataFileError("1990 data file is too short: needs desired roll, pitch and a count")
+    count, body = nums[2], nums[3:]
+    if count < 0 or len(body) != 7 * count:
+        raise DataFileError(
+            f"1990 data file announces {count} samples but holds {len(body) / 7:g}")
+    raw = np.asarray(body, dtype=np.int64).reshape(count, 7)
+    return StationData((nums[0], nums[1]), raw, "1990")
+
+
+def parse_csv(text: str) -> StationData:
+    reader = csv.DictReader(io.StringIO(text))
+    missing = [c for c in GAUGE_COLS + GYRO_COLS if c not in (reader.fieldnames or [])]
+    if missing:
+        raise DataFileError(f"CSV lacks column(s) {', '.join(missing)}")
+    rows, desired = [], (0, 0)
+    for k, row in enumerate(reader):
+        try:
+            rows.append([int(row[c]) for c in GAUGE_COLS + GYRO_COLS])
+            if k == 0 and "desired_roll_deg" in row:
+                desired = (int(float(row["desired_roll_deg"])), int(float(row["desired_pitch_deg"])))
+        except (TypeError, ValueError):
+            raise DataFileError(f"CSV row {k + 1} has a non-integer count") from None
+    raw = np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
+    return StationData(desired, raw, "csv")
+
+
+def read(path: str | Path) -> StationData:
+    """Read a station data file of either format; DataFileError if it is neither."""
+    try:
+        text = Path(path).read_text(encoding="ascii")
+    except UnicodeDecodeError:
+        raise DataFileError(f"{path} is not a text data file") from None
+    data = parse_csv(text) if text.lstrip().startswith("sample") or "," in text[:200] \
+        else parse_1990(text)
+    if data.raw.size and (data.raw.min() < 0 or data.raw.max() > 4095):
+        raise DataFileError(f"{path}: raw counts outside 0..4095")
+    if not len(data.raw):
+        raise DataFileError(f"{path} holds no samples")
+    return data
+
+
+def engineering(raw: np.ndarray, counts_per_ft: float):
+    """Raw rows → roll, pitch (deg, reference estimator) and depth (ft, mean count / scale)."""
+    angles = np.array([attitude(tuple(int(v) for v in r[:4])) for r in raw])
+    roll, pitch = np.degrees(angles[:, 0]), np.degrees(angles[:, 1])
+    depth_ft = raw[:, :4].mean(axis=1) / counts_per_ft
+    return roll, pitch, depth_ft
+
+
+def plot(data: StationData, title: str, period_s: float, counts_per_ft: float):
+    from .figures import attitude_figure
+
+    roll, pitch, depth = engineering(data.raw, counts_per_ft)
+    t = np.arange(len(data.raw)) * period_s
+    # The hold depth was captured before data taking and is not in the file: the run's
+    # median depth stands in for it, and the axis says so.
+    rel = depth - np.median(depth)
+    return attitude_figure(t, roll, pitch, data.desired, title, depth_ft=rel, hold_ft=0.0,
+                           depth_label="run median")
+
+
+def _positive(name):
+    def conv(s):
+        try:
+            v = float(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {s!r}") from None
+        if not math.isfinite(v) or v <= 0:
+            raise argparse.ArgumentTypeError(f"{name} must be > 0, got {s!r}")
+        return v
+    return conv
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one clear line, exit 2, no usage dump
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+def main(argv=None) -> int:
+    ap = _Parser(prog="astro-plot", description=__doc__.splitlines()[0])
+    ap.add_argument("file", help="station data file (1990 format or CSV)")
+    ap.add_argument("--out", help="PNG to write (default: FILE with .png)")
+    ap.add_argument("--period", type=_positive("--period"), default=DEFAULT_PERIOD_S,
+                    help="seconds per sample (default 0.40, the thesis cycle)")
+    ap.add_argument("--counts-per-foot", type=_positive("--counts-per-foot"),
+                    default=DEFAULT_COUNTS_PER_FT, help="gauge counts per foot of depth")
+    ap.add_argument("--force", action="store_true", help="replace an existing PNG")
+    args = ap.parse_args(argv)
+    src = Path(args.file)
+    out = Path(args.out) if args.out else src.with_suffix(".png")
+    try:
+        if not src.is_file():
+            raise DataFileError(f"{src}: no such file")
+        if out.exists() and not args.force:
+            raise DataFileError(f"{out} exists (use --force to replace it)")
+        if not out.parent.is_dir():
+            raise DataFileError(f"{out.parent}: no such directory")
+        data = read(src)
+        from .figures import save_png
+
+        fig = plot(data, f"{src.name}  (desired {data.desired[0]}°, {data.desired[1]}°; "
+                         f"{len(data.raw)} samples, {data.fmt})", args.period, args.counts_per_foot)
+        save_png(fig, out, force=args.force)
+    except (DataFileError, OSError) as exc:
+        sys.stderr.write(f"astro-plot: error: {exc}\n")
+        return 2
+    print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

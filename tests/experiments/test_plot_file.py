@@ -1,0 +1,88 @@
+"""astro-plot on small generated station files (1990 format and CSV)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from astro.experiments import plot_file
+from astro.station import datafile
+from astro.station.units import attitude_fn
+
+# Gauge counts for a vehicle rolled by atan2(20, 36) ≈ 29.05° (Eq. (5): roll from
+# Δp12 over Δp43), pitch 0 (equal pair sums), gyros at their zeros.
+ROW = (2020, 2000, 1992, 2028, 2048, 2048, 2048)
+
+
+def rows(n=25):
+    out = []
+    for k in range(n):
+        dz = k % 3  # the whole vehicle sinks and rises by a few counts
+        out.append((ROW[0] + dz, ROW[1] + dz, ROW[2] + dz, ROW[3] + dz, *ROW[4:]))
+    return out
+
+
+@pytest.fixture
+def files(tmp_path):
+    dat = tmp_path / "run.dat"
+    csv_path = tmp_path / "run.csv"
+    dat.write_text(datafile.format_1990((30, 0), rows()), encoding="ascii")
+    csv_path.write_text(datafile.format_csv((30, 0), rows(), 0.4, attitude_fn(14.0, 0.0)),
+                        encoding="ascii")
+    return dat, csv_path
+
+
+def test_1990_and_csv_read_to_the_same_raw_counts(files):
+    dat, csv_path = files
+    a, b = plot_file.read(dat), plot_file.read(csv_path)
+    assert (a.fmt, b.fmt) == ("1990", "csv")
+    assert a.desired == b.desired == (30, 0)
+    assert np.array_equal(a.raw, np.asarray(rows()))
+    assert np.array_equal(a.raw, b.raw)
+
+
+def test_engineering_units_from_raw_gauges(files):
+    data = plot_file.read(files[0])
+    roll, pitch, depth = plot_file.engineering(data.raw, counts_per_ft=14.0)
+    assert roll == pytest.approx(np.full(len(roll), math.degrees(math.atan2(20, 36))), abs=1e-9)
+    assert np.all(pitch == 0.0)  # equal pair sums: no pitch
+    # mean count of ROW is 2010, +dz for each sample
+    assert depth[:3] == pytest.approx(np.array([2010, 2011, 2012]) / 14.0)
+
+
+def test_cli_writes_png_and_never_overwrites(files, capsys):
+    dat, csv_path = files
+    assert plot_file.main([str(dat)]) == 0
+    png = dat.with_suffix(".png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    before = png.stat().st_mtime_ns
+    assert plot_file.main([str(dat)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert png.stat().st_mtime_ns == before
+    assert plot_file.main([str(dat), "--force"]) == 0
+    out = dat.parent / "other.png"
+    assert plot_file.main([str(csv_path), "--out", str(out)]) == 0
+    assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("text, msg", [
+    ("\n  30\t   0\n   3\n1 2 3 4 5 6 7\n", "announces 3 samples"),
+    ("\n  30\t   0\n   1\n1 2 x 4 5 6 7\n", "non-integer"),
+    ("\n  30\t   0\n   1\n1 2 3 4 5 6 9999\n", "outside 0..4095"),
+    ("sample,time_s\n0,0.0\n", "lacks column"),
+])
+def test_bad_files_are_one_line_errors(tmp_path, capsys, text, msg):
+    bad = tmp_path / "bad.dat"
+    bad.write_text(text, encoding="ascii")
+    assert plot_file.main([str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_missing_file_and_bad_option(tmp_path, capsys):
+    assert plot_file.main([str(tmp_path / "nope.dat")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        plot_file.main([str(tmp_path / "x.dat"), "--period", "-1"])
+    assert exc.value.code == 2
+    assert "--period must be > 0" in capsys.readouterr().err
