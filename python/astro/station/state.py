@@ -78,6 +78,7 @@ class Dump:
     gauges: list[tuple[int, int, int, int]] = field(default_factory=list)  # data[p][0..3]
     gyros: list[tuple[int, int, int]] = field(default_factory=list)  # data[g][4..6]
     euler: tuple[int, int] = (0, 0)  # desired roll, pitch [deg] when the run started
+    finished: bool = False  # the dumping bit has cleared and the run was written
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
@@ -171,6 +172,6 @@ class StationState:
             log=collections.deque(self.log, maxlen=self.log.maxlen),
             dump=None
             if self.dump is None
-            else Dump(self.dump.announced, list(self.dump.gauges), list(self.dump.gyros), self.dump.euler),
+            else Dump(self.dump.announced, list(self.dump.gauges), list(self.dump.gyros), self.dump.euler, self.dump.finished),
         )
         return snap

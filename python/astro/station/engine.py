@@ -1,0 +1,78 @@
+"""The station's link loop: an Endpoint, the StationProtocol and a lock, in one thread.
+
+The console (textual, its own event loop) and the headless runner both drive the station
+through `StationEngine`: `run_in_thread()` services the link continuously, and every
+operator action goes through `call()`, which holds the lock so handlers and actions never
+interleave. `snapshot()` gives the UI a consistent copy of the state.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from astro.pivecs import Side
+from astro.pivecs.dispatcher import Endpoint
+
+from .protocol import StationProtocol
+from .state import StationState
+
+
+class StationEngine:
+    """Owns the station state, its protocol and the Endpoint on `link`.
+
+    `clock` gives station seconds (loop time, `time_scale` × wall time); `wlen` is the WLEN
+    of PVSECS.H. The Endpoint keeps the link's own (wall) clock, so byte timing is real.
+    """
+
+    def __init__(self, link, *, clock: Callable[[], float], time_scale: float = 1.0, wlen: int = 5,
+                 **protocol_opts: Any) -> None:
+        self.state = StationState()
+        self.clock = clock
+        self.lock = threading.RLock()
+        self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
+        self.endpoint = Endpoint(Side.STATION, link)
+        self.protocol.attach(self.endpoint, wlen=wlen,
+                             watch_timeout=self.protocol.resend_after / time_scale)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.error: BaseException | None = None
+
+    def step(self, timeout: float = 0.01) -> None:
+        """Service the link once: read, handle, answer, re-poll; then the protocol timers."""
+        with self.lock:
+            msgs = self.endpoint.poll(timeout=timeout)
+            now = self.clock()
+            if msgs:
+                self.protocol.heard(now)
+            self.protocol.tick(now)
+
+    def call(self, fn: Callable, *args: Any, **kwargs: Any) -> Any:
+        """Run an operator action (e.g. `engine.call(engine.protocol.command, "p", "8 8 8")`)."""
+        with self.lock:
+            return fn(*args, **kwargs)
+
+    def snapshot(self) -> StationState:
+        with self.lock:
+            return self.state.snapshot()
+
+    def run_in_thread(self) -> threading.Thread:
+        """Service the link in a daemon thread until `stop()`; an exception stops it and is kept."""
+
+        def loop() -> None:
+            try:
+                while not self._stop.is_set():
+                    self.step()
+            except BaseException as e:  # surfaced by the caller via .error
+                self.error = e
+
+        self._thread = threading.Thread(target=loop, name="station-link", daemon=True)
+        self._thread.start()
+        return self._thread
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+

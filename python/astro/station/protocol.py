@@ -1,0 +1,311 @@
+"""The station's side of PIVECS: SECSMSGS.C handlers and the WPVSECS.C polling loop.
+
+`StationProtocol.attach(endpoint)` registers everything on an `astro.pivecs.Endpoint` of
+side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
+
+- answers the vehicle's requests TXTHC, TXRHC, TXSPANEL, TXEULER, TXPGAIN, TXRGAIN,
+  TXIGAIN, TXDPGAIN with the current values (TX_THC … TX_DpGain);
+- polls TXSTATS (not while dumping), TXPGAUGE and TXGYROS with the endpoint's WLEN watch:
+  a value not heard within WLEN received messages, or for `resend_after` seconds, is asked
+  for again (WPVSECS.C main loop; the time limit keeps a quiet link from stalling);
+- gauges are decoded exactly as TX_PGauge packs them (SPEC defect 3, done by the codec);
+- take-data switch: on the up edge it remembers and transmits the desired Euler angles, on
+  the down edge it zeroes them and transmits (WPVSECS.C "Data Acquisition");
+- the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
+  next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
+  bit clears the run is written (datafile.write_run: the 1990 file and a CSV).
+
+Message handling itself is `on_message(name, value, now)`, so it can be driven without a link.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from typing import Any
+
+from . import commands, datafile
+from .state import DATADUMP, LEAK_BOXES, LEAKS, TKDATA, Dump, Sample, StationState
+
+POLLS = ("TXSTATS", "TXPGAUGE", "TXGYROS")
+ANSWERS = ("TXTHC", "TXRHC", "TXSPANEL", "TXEULER", "TXPGAIN", "TXRGAIN", "TXIGAIN", "TXDPGAIN")
+DATA = ("RXSTATS", "RXPGAUGE", "RXGYROS", "RXCOUNT", "COMAOK", "SHUTDN", "STOP")
+
+
+class StationProtocol:
+    """Station message handling and polling over one Endpoint; owns no thread.
+
+    Times are station seconds from `clock` (loop time: scaled by --time-scale when the
+    vehicle is simulated faster than real time). `period_s` is the vehicle's sample period
+    [s], used for the CSV time column. `attitude(gauges) -> (roll°, pitch°, depth ft)`.
+    """
+
+    def __init__(
+        self,
+        state: StationState,
+        *,
+        clock: Callable[[], float] = time.monotonic,
+        poll: str = "always",
+        resend_after: float = 0.5,
+        link_lost_after: float = 2.0,
+        period_s: float = 0.40,
+        data_dir: str = ".",
+        file_pattern: str = "astro_%Y%m%d_%H%M%S.dat",
+        attitude: Callable | None = None,
+        counts_per_foot: float = 150.0,
+        depth_zero_counts: float = 0.0,
+    ) -> None:
+        from .units import attitude_fn
+
+        self.state = state
+        self.clock = clock
+        self.poll = poll
+        self.resend_after = resend_after
+        self.link_lost_after = link_lost_after
+        self.period_s = period_s
+        self.data_dir = data_dir
+        self.file_pattern = file_pattern
+        self.attitude = attitude or attitude_fn(counts_per_foot, depth_zero_counts)
+        self.endpoint = None
+        self.started = clock()
+        self._dump_activity = float("-inf")
+        self._run_euler: tuple[int, int] | None = None
+        self.files: list[tuple[str, str]] = []  # (1990 file, CSV) written so far
+
+    # ---- wiring ------------------------------------------------------------------------
+    def attach(self, endpoint, *, wlen: int = 5, watch_timeout: float | None = None) -> None:
+        """Register handlers, request answers and WLEN watches on a STATION Endpoint.
+
+        `wlen` [messages] is PVSECS.H's WLEN; `watch_timeout` is `resend_after` in the
+        endpoint's own clock (wall seconds; differs when the station clock is scaled).
+        """
+        self.endpoint = endpoint
+        wt = self.resend_after if watch_timeout is None else watch_timeout
+        for req in ANSWERS:
+            endpoint.on_request(req, lambda req=req: self.value_of("RX" + req[2:]))
+        for name in DATA:
+            endpoint.on(name, lambda msg, name=name: self.on_message(name, msg.value, self.clock()))
+        endpoint.watch("TXSTATS", enabled=lambda: not self._dump_active(), wlen=wlen, timeout=wt)
+        for req in ("TXPGAUGE", "TXGYROS"):
+            endpoint.watch(req, enabled=self._live_polls, wlen=wlen, timeout=wt)
+
+    def _live_polls(self) -> bool:
+        return not self._dump_active() and (self.poll == "always" or self.state.display)
+
+    def _out(self, name: str, value: Any = None) -> None:
+        if self.endpoint is None:
+            return
+        if value is None and name.startswith("TX"):
+            self.endpoint.request(name)
+        else:
+            self.endpoint.send(name, value)
+
+    def send(self, name: str) -> None:
+        """Send vehicle-table message `name` with its value taken from the state."""
+        self._out(name, self.value_of(name))
+
+    def value_of(self, name: str) -> Any:
+        """The value the station sends for `name` (a vehicle-table message)."""
+        s = self.state
+        g = s.gains
+        return {
+            "RXTHC": lambda: tuple(s.thc),
+            "RXRHC": lambda: tuple(s.rhc),
+            "RXSPANEL": lambda: s.switches,
+            "RXCAMERA": lambda: s.iris,
+            "RXEULER": lambda: tuple(s.euler_des),
+            "RXPGAIN": lambda: tuple(g.prop),
+            "RXRGAIN": lambda: tuple(g.rate),
+            "RXIGAIN": lambda: tuple(g.integral),
+            "RXDPGAIN": lambda: tuple(g.depth),
+        }[name]()
+
+    # ---- operator actions --------------------------------------------------------------
+    def command(self, key: str, text: str | None = None) -> commands.Outcome:
+        """Run a Table 2.3.1 command and send what it asks for; CommandError if refused."""
+        out = commands.execute(self.state, key, text)
+        for name in out.sends:
+            self.send(name)
+        if out.note:
+            self.state.note(out.note)
+        return out
+
+    def set_switch(self, name: str, on: bool | None = None) -> int:
+        """Set (on=None: toggle) a switch and send the panel; returns the new panel byte."""
+        s = self.state
+        old = s.switches
+        s.set_switch(name, (not s.switch_on(name)) if on is None else on)
+        changed = old ^ s.switches
+        if changed & TKDATA and s.switches & TKDATA:
+            # up clock pulse: the step is applied when data taking starts (SPEC §6)
+            s.display = False  # WPVSECS.C: the optional display is off during acquisition
+            s.dump = None
+            self._run_euler = (s.euler_des[0], s.euler_des[1])
+            self.send("RXEULER")
+            self.send("RXSPANEL")
+            s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
+        elif changed & TKDATA:
+            self.send("RXSPANEL")
+            s.euler_des = [0, 0]  # down clock pulse: back to (0, 0)
+            self.send("RXEULER")
+            s.note("data taking stopped; waiting for the dump")
+        elif changed:
+            self.send("RXSPANEL")
+        return s.switches
+
+    def set_hand_controllers(self, thc=None, rhc=None) -> None:
+        """New hand-controller bytes (0–255, 0x80 centre); sent at once if they changed."""
+        s = self.state
+        if thc is not None and [int(v) for v in thc] != s.thc:
+            s.thc = [max(0, min(255, int(v))) for v in thc]
+            self.send("RXTHC")
+        if rhc is not None and [int(v) for v in rhc] != s.rhc:
+            s.rhc = [max(0, min(255, int(v))) for v in rhc]
+            self.send("RXRHC")
+
+    # ---- receiving ---------------------------------------------------------------------
+    def on_message(self, name: str, value: Any, now: float) -> None:
+        """Handle one data message from the station's table (decoded by the codec)."""
+        s = self.state
+        s.link.last_heard = now
+        if s.link_lost:
+            s.link_lost = False
+            s.note("link restored")
+        key = name[2:] if name.startswith("RX") else name
+        handler = getattr(self, "_rx_" + key.lower(), None)
+        if handler is not None:
+            handler(value, now)
+
+    def heard(self, now: float) -> None:
+        """Any message at all arrived (requests included): the link is alive."""
+        s = self.state
+        s.link.last_heard = now
+        if s.link_lost:
+            s.link_lost = False
+            s.note("link restored")
+
+    def _rx_shutdn(self, value, now) -> None:
+        self.state.note("vehicle sent SHUTDN")
+
+    def _rx_stats(self, value, now) -> None:
+        s = self.state
+        new = int(value)
+        changed = (s.status ^ new) if s.status_known else new
+        s.status, s.status_known = new, True
+        if changed & LEAKS:
+            for bit, box in LEAK_BOXES:
+                if changed & bit:
+                    s.note(f"Water in {box.capitalize()} Box!" if new & bit else f"{box} box dry")
+        if changed & DATADUMP:
+            if new & DATADUMP:
+                if not self._dump_active():
+                    self._start_dump(None, now)
+            elif self._dump_active():
+                self._finish_dump()
+
+    def _rx_count(self, value, now) -> None:
+        self._start_dump(int(value), now)
+        self._out("TXPGAUGE")
+        self._out("TXGYROS")
+
+    def _start_dump(self, count: int | None, now: float) -> None:
+        s = self.state
+        euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
+        if not self._dump_active():
+            s.dump = Dump(announced=count or 0, euler=euler)
+            s.note(f"dump started: {count if count is not None else '?'} samples")
+        elif count is not None:
+            s.dump.announced = count
+        self._dump_activity = now
+        if count is None:
+            self._out("TXCOUNT")
+
+    def _dump_active(self) -> bool:
+        d = self.state.dump
+        return d is not None and not d.finished
+
+    def _rx_pgauge(self, value, now) -> None:
+        s = self.state
+        g = tuple(int(v) for v in value)
+        if self._dump_active():
+            s.dump.gauges.append(g)
+            self._dump_activity = now
+            if len(s.dump.gauges) < s.dump.announced:
+                self._out("TXPGAUGE")
+            return
+        s.gauges = g
+        roll, pitch, depth = self.attitude(g)
+        s.attitude = (roll, pitch, depth)
+        s.history.append(Sample(now, roll, pitch, depth))
+
+    def _rx_gyros(self, value, now) -> None:
+        s = self.state
+        g = tuple(int(v) for v in value)
+        if self._dump_active():
+            s.dump.gyros.append(g)
+            self._dump_activity = now
+            if len(s.dump.gyros) < s.dump.announced:
+                self._out("TXGYROS")
+            return
+        s.gyros = g
+
+    def _finish_dump(self) -> None:
+        s = self.state
+        d = s.dump
+        d.finished = True
+        self._run_euler = None
+        rows = d.complete_samples()
+        name = s.data_file or os.path.join(self.data_dir, time.strftime(self.file_pattern))
+        try:
+            dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude)
+        except OSError as e:
+            s.note(f"DATA NOT SAVED: cannot write {name}: {e.strerror or e}")
+            return
+        self.files.append((dat, csv_name))
+        s.last_file = dat
+        s.dumps_done += 1
+        short = f" (vehicle announced {d.announced})" if len(rows) != d.announced else ""
+        wanted = datafile.file_pair(name)[0]
+        renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
+        s.note(f"wrote {len(rows)} samples to {dat} and {csv_name}{short}{renamed}")
+
+    # ---- timers ------------------------------------------------------------------------
+    def tick(self, now: float | None = None) -> None:
+        """Dump re-requests on a stalled dump, link health, link-loss alarm. Call often."""
+        now = self.clock() if now is None else now
+        s = self.state
+        if self._dump_active() and now - self._dump_activity > self.resend_after:
+            d = s.dump
+            self._dump_activity = now
+            if d.announced == 0 and not d.gauges:
+                self._out("TXCOUNT")
+            if len(d.gauges) < d.announced and len(d.gauges) <= len(d.gyros):
+                self._out("TXPGAUGE")
+            if len(d.gyros) < d.announced and len(d.gyros) <= len(d.gauges):
+                self._out("TXGYROS")
+            if len(d.gauges) >= d.announced and len(d.gyros) >= d.announced:
+                self._out("TXSTATS")  # all in: ask whether the dump is over
+        self._update_link(now)
+        heard = s.link.last_heard
+        since = now - (self.started if heard is None else heard)
+        if since > self.link_lost_after and not s.link_lost:
+            s.link_lost = True
+            s.note(f"LINK LOST: nothing heard for {since:.1f} s")
+
+    def _update_link(self, now: float) -> None:
+        ep = self.endpoint
+        st = getattr(ep, "stats", None)
+        if st is None:
+            return
+        link = self.state.link
+        rx = getattr(st, "messages_rx", 0)
+        tx = getattr(st, "messages_tx", 0)
+        prev = getattr(self, "_rate_mark", None)
+        if prev is None or now - prev[0] >= 1.0:
+            if prev is not None and now > prev[0]:
+                link.rx_rate = (rx - prev[1]) / (now - prev[0])
+                link.tx_rate = (tx - prev[2]) / (now - prev[0])
+            self._rate_mark = (now, rx, tx)
+        link.rx_messages, link.tx_messages = rx, tx
+        link.bad_messages = getattr(st, "bad", 0) + getattr(st, "dropped", 0)

@@ -1,0 +1,139 @@
+"""Station protocol over a real PIVECS link pair against a scripted vehicle Endpoint."""
+
+from astro.pivecs import Gauges, Gyros, ManualClock, Side, Status, memory_link_pair
+from astro.pivecs.dispatcher import Endpoint
+from astro.station import datafile
+from astro.station.engine import StationEngine
+
+
+class Bench:
+    """A station engine and a bare vehicle Endpoint that records what it receives."""
+
+    def __init__(self, tmp_path=None, **opts):
+        self.clock = ManualClock()
+        veh_link, stn_link = memory_link_pair(clock=self.clock)
+        self.engine = StationEngine(stn_link, clock=self.clock, data_dir=str(tmp_path or "."), **opts)
+        self.p = self.engine.protocol
+        self.s = self.engine.state
+        self.veh = Endpoint(Side.VEHICLE, veh_link)
+        self.got = []  # (name, value) received by the vehicle
+        for spec in self.veh.recv_table:
+            if spec.name != "COMTEST":
+                self.veh.on(spec.name, lambda m: self.got.append((m.name, m.value)))
+
+    def run(self, seconds=0.2):
+        end = self.clock() + seconds
+        while self.clock() < end:
+            self.engine.step(0.005)
+            self.veh.poll(0.005)
+
+    def names(self):
+        return [n for n, _ in self.got]
+
+
+def test_station_answers_the_vehicle_requests():
+    b = Bench()
+    for name in ("P", "D", "I", "depth", "power"):
+        b.s.set_switch(name if name in ("depth", "power") else name.lower(), True)
+    b.s.euler_des = [-30, 45]
+    b.s.thc = [1, 2, 3]
+    raw = []
+    b.veh.on("RXSPANEL", lambda m: raw.append(m.frame))
+    for req in ("TXSPANEL", "TXEULER", "TXTHC", "TXPGAIN", "TXRGAIN", "TXIGAIN", "TXDPGAIN", "TXRHC"):
+        b.veh.request(req)
+    b.run(0.3)
+    got = dict(b.got)
+    assert raw == [bytes.fromhex("B1EC")]  # SPEC §4 test vector: power+P+D+I+depth
+    assert tuple(got["RXEULER"]) == (-30, 45)
+    assert tuple(got["RXTHC"]) == (1, 2, 3)
+    assert tuple(got["RXRHC"]) == (128, 128, 128)
+    assert tuple(got["RXPGAIN"]) == (8, 8, 8)
+    assert tuple(got["RXRGAIN"]) == (8, 8, 10)
+    assert tuple(got["RXIGAIN"]) == (6, 7)
+    assert tuple(got["RXDPGAIN"]) == (40, 40, 40)
+
+
+def test_station_polls_status_gauges_gyros_and_decodes_gauges_as_packed():
+    b = Bench()
+    b.veh.on_request("TXPGAUGE", lambda: Gauges(2048, 2049, 2100, 4095))
+    b.veh.on_request("TXGYROS", lambda: Gyros(2048, 0, 4095))
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.run(1.0)
+    assert b.s.gauges == (2048, 2049, 2100, 4095)  # defect 3: high nibbles kept
+    assert b.s.gyros == (2048, 0, 4095)
+    assert b.s.status_known and b.s.history
+    assert b.engine.endpoint.stats.tx_by_name["TXSTATS"] >= 1
+
+
+def test_leak_status_names_the_box():
+    b = Bench()
+    b.veh.on_request("TXSTATS", lambda: Status.CONTROL_LEAK | Status.BATTERY_LEAK)
+    b.run(0.5)
+    assert b.s.leaks() == ["control", "battery"]
+    assert any("Water in Control Box!" in line for line in b.s.log)
+
+
+def test_take_data_edges_send_euler_and_panel():
+    b = Bench()
+    b.p.command("e", "45 0")
+    b.got.clear()
+    b.p.set_switch("data", True)
+    b.run(0.1)
+    assert ("RXEULER", (45, 0)) in [(n, tuple(v)) for n, v in b.got if n == "RXEULER"]
+    assert int(dict(b.got)["RXSPANEL"]) & 0x01
+    b.got.clear()
+    b.p.set_switch("data", False)
+    b.run(0.1)
+    assert [tuple(v) for n, v in b.got if n == "RXEULER"] == [(0, 0)]
+    assert b.s.euler_des == [0, 0]
+
+
+def test_dump_is_collected_and_written(tmp_path):
+    # GIVEN a vehicle holding three stored samples that dumps them as ASTROMSG.C does
+    b = Bench(tmp_path)
+    stored = [((100 + k, 200, 300, 400), (2048, 2048 + k, 2000)) for k in range(3)]
+    idx = {"g": 0, "y": 0}
+    status = {"v": Status.NONE}
+
+    def next_gauge():
+        k = idx["g"]
+        idx["g"] += 1
+        return Gauges(*stored[k][0]) if k < 3 else None
+
+    def next_gyro():
+        k = idx["y"]
+        idx["y"] += 1
+        if k == 2:
+            status["v"] = Status.NONE
+        return Gyros(*stored[k][1]) if k < 3 else None
+
+    b.veh.on_request("TXSTATS", lambda: status["v"])
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    b.p.set_switch("data", True)
+    b.run(0.2)
+    b.p.set_switch("data", False)
+    b.run(0.2)
+    b.veh.on_request("TXPGAUGE", next_gauge)
+    b.veh.on_request("TXGYROS", next_gyro)
+    status["v"] = Status.DUMPING
+    b.veh.send("RXCOUNT", 3)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.run(0.5)
+    b.veh.send("RXSTATS", status["v"])
+    b.run(0.3)
+    # THEN the 1990 file holds the desired angles of the run and the three samples in order
+    run = datafile.read_1990(tmp_path / "run.dat")
+    assert run.euler == (45, 0)
+    assert run.rows == [g + y for g, y in stored]
+    assert (tmp_path / "run.csv").exists()
+    assert b.s.dumps_done == 1 and b.s.last_file.endswith("run.dat")
+
+
+def test_link_loss_is_flagged_and_cleared():
+    b = Bench(link_lost_after=0.5)
+    b.run(0.8)  # the vehicle endpoint answers nothing
+    assert b.s.link_lost
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.run(0.5)
+    assert not b.s.link_lost
