@@ -62,8 +62,9 @@ def test_table_2_1_1_roll_rows_by_proportional_term(impl, desired, row):
 
 @pytest.mark.parametrize("raw,row", [((2048, 0, 2048), "+Pitch"), ((2048, 2048, 4095), "+Yaw")])
 def test_table_2_1_1_rows_by_derivative_term(impl, raw, row):
-    """GIVEN D only WHEN the vehicle pitches nose up (pitch gyro at 0) / yaws clockwise (yaw gyro
-    raw 4095 → flipped 0) THEN D opposes it at +15 and the +Pitch / +Yaw row fires."""
+    """GIVEN D only WHEN the vehicle pitches nose up (pitch gyro raw 0 = −90 °/s) / yaws
+    negatively (yaw raw 4095, flipped to 0 = −90 °/s) THEN D opposes the rate at +15 and the
+    +Pitch / +Yaw row fires."""
     ctl = impl.Controller()
     ctl.set_panel(POWER | 0x20)
     out = ctl.step(LEVEL, list(raw))
