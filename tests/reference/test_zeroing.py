@@ -69,3 +69,16 @@ def test_reset_without_pair_bits_keeps_gauge_adjusts(impl, counts):
     ctl.set_panel(RESET)
     ctl.step(counts(10, 0), REST)
     assert tuple(ctl.pgadj) == adj == (BIAS[1] - BIAS[0], 0, 0)
+
+
+def test_gyro_adjust_floor_and_wrap_are_the_listings(impl):
+    """GIVEN gyro zeros (53, −58, 453) from a reset at raw (2100, 1990, 2500)
+    WHEN raw roll 10 (≤ its zero 53) and raw pitch 4095 (4095 + 58 = 4153) arrive
+    THEN roll floors at 0 before the flip and reads 4095, and pitch wraps by & 0xFFF to 57
+    (both kept from RdAtoD); raw yaw 0 (≤ 453) also floors at 0 and reads 4095."""
+    ctl = impl.Controller()
+    ctl.set_panel(RESET)
+    ctl.step([2048] * 4, [2100, 1990, 2500])
+    ctl.set_panel(0)
+    out = ctl.step([2048] * 4, [10, 4095, 0])
+    assert tuple(out.gyros) == (4095, 57, 4095)
