@@ -1,0 +1,282 @@
+"""Sensor/thruster backends: what the flight software reads and drives (thesis §2.2).
+
+One small interface, :class:`Backend`:
+
+* ``read(t)`` → :class:`SensorFrame`: the seven 12-bit A/D counts exactly as ``RdAtoD``
+  reads them (``adnum[0..3]`` gauges, ``adnum[4..6]`` gyros, before any zeroing or flipping)
+  and the leak bits of PORT3B (``LKMASK`` 0x0E: 0x02 camera, 0x04 control, 0x08 battery box);
+* ``write(motors)`` ← 8 ints −15…15 in the listing's order LSX USX LPX UPX LY UY SZ PZ
+  (negative = reverse); the loop does the reversal-through-zero step of ``FireMotors`` itself by
+  writing twice;
+* ``set_power(on)``: main thruster power (``FirePneu``: CNTRL3 bit 7); ``set_iris(n)``: camera
+  iris nibble 0–15 (``FireCamera``: PORT2B); ``close()``.
+
+:class:`SimBackend` runs ``astro_core.Plant``; :class:`BoardBackend` is the seam for real
+hardware: it needs a :class:`Board` (seven A/D channels, leak bits, five thruster port words,
+power, iris); :class:`PortIOBoard` is an example skeleton of the 1990 AMPRO/8255/AD363 board
+driven through ``inp``/``outp`` callables.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any, Callable, Protocol, Sequence
+
+__all__ = ["SensorFrame", "Backend", "SimBackend", "Board", "BoardBackend", "PortIOBoard",
+           "port_words", "NullBackend"]
+
+N_MOTORS = 8
+TMAX = 15  # PVASTRO.H: largest thruster magnitude
+
+
+@dataclass(frozen=True)
+class SensorFrame:
+    """One sensor reading (A/D counts 0–4095, leak bits as in the RXSTATS byte)."""
+
+    gauges: tuple[int, int, int, int]
+    gyros: tuple[int, int, int]
+    leaks: int = 0
+
+
+def check_motors(motors: Sequence[int]) -> tuple[int, ...]:
+    """Validate a thruster command: 8 ints −15…15 (ValueError naming the index)."""
+    m = tuple(motors)
+    if len(m) != N_MOTORS:
+        raise ValueError(f"motors must have 8 values (LSX USX LPX UPX LY UY SZ PZ), got {len(m)}")
+    for i, v in enumerate(m):
+        if isinstance(v, bool) or not isinstance(v, int) or not -TMAX <= v <= TMAX:
+            raise ValueError(f"motors[{i}] = {v!r} is outside -15..15")
+    return m
+
+
+class Backend(ABC):
+    """Sensors in, thrusters out. Implementations must not raise on ordinary bad data:
+    a stuck or noisy sensor is reported as counts and judged by the failsafes."""
+
+    @abstractmethod
+    def read(self, t: float) -> SensorFrame:
+        """Sensors at loop time ``t`` (seconds since start, simulated when time-scaled)."""
+
+    @abstractmethod
+    def write(self, motors: Sequence[int]) -> None:
+        """Thruster command, 8 ints −15…15 (see module doc for order and sign)."""
+
+    def set_power(self, on: bool) -> None:
+        """Main thruster power on/off."""
+
+    def set_iris(self, iris: int) -> None:
+        """Camera iris, 0–15."""
+
+    def close(self) -> None:
+        """Release the hardware; thrusters must be left at zero."""
+
+
+class NullBackend(Backend):
+    """Level vehicle at rest with no thrusters: for wiring tests and the station's dry runs."""
+
+    def __init__(self, gauges=(2048, 2048, 2048, 2048), gyros=(2048, 2048, 2048), leaks=0):
+        self.frame = SensorFrame(tuple(gauges), tuple(gyros), leaks)
+        self.motors: tuple[int, ...] = (0,) * N_MOTORS
+        self.power = False
+        self.iris = 0
+
+    def read(self, t: float) -> SensorFrame:
+        return self.frame
+
+    def write(self, motors: Sequence[int]) -> None:
+        self.motors = check_motors(motors)
+
+    def set_power(self, on: bool) -> None:
+        self.power = bool(on)
+
+    def set_iris(self, iris: int) -> None:
+        self.iris = iris
+
+
+class SimBackend(Backend):
+    """``astro_core.Plant`` as the vehicle: each ``read(t)`` advances the simulated world to
+    ``t`` holding the last thruster command (zero while main power is off), in sub-steps of at
+    most ``max_dt`` seconds, then returns its sensors.
+
+    ``plant`` is anything with ``step(motors, dt)`` returning an object with ``gauges`` (4 ints)
+    and ``gyros`` (3 ints), and optionally ``leaks`` (int bits) — ``astro_core.Plant(seed)``.
+    """
+
+    def __init__(self, plant: Any, max_dt: float = 0.05):
+        if max_dt <= 0:
+            raise ValueError(f"max_dt = {max_dt!r} must be > 0 s")
+        self.plant = plant
+        self.max_dt = max_dt
+        self.t = 0.0
+        self.motors: tuple[int, ...] = (0,) * N_MOTORS
+        self.power = False
+        self.iris = 0
+        self._last: SensorFrame | None = None
+
+    @classmethod
+    def from_config(cls, plant_cfg: Any) -> "SimBackend":
+        """A plant built from a ``[plant]`` config section (seed, leak schedule)."""
+        import astro_core
+
+        plant = astro_core.Plant(seed=int(plant_cfg.seed))
+        for box in ("camera", "control", "battery"):
+            at = float(getattr(plant_cfg, f"leak_{box}_at"))
+            if at >= 0:
+                schedule = getattr(plant, "schedule_leak", None)
+                if schedule is None:
+                    raise ValueError(f"plant.leak_{box}_at is set but this astro_core.Plant "
+                                     "has no schedule_leak()")
+                schedule(box, at)
+        return cls(plant)
+
+    def read(self, t: float) -> SensorFrame:
+        dt = t - self.t
+        if dt <= 0.0:
+            if self._last is not None:
+                return self._last
+            dt = 1e-6  # the very first reading: the plant needs a step to produce sensors
+        cmd = list(self.motors) if self.power else [0] * N_MOTORS
+        n = max(1, math.ceil(dt / self.max_dt - 1e-9))
+        for _ in range(n):
+            reading = self.plant.step(cmd, dt / n)
+        self.t += dt
+        self._last = SensorFrame(tuple(int(v) for v in reading.gauges),
+                                 tuple(int(v) for v in reading.gyros),
+                                 int(getattr(reading, "leaks", 0)))
+        return self._last
+
+    def write(self, motors: Sequence[int]) -> None:
+        self.motors = check_motors(motors)
+
+    def set_power(self, on: bool) -> None:
+        self.power = bool(on)
+
+    def set_iris(self, iris: int) -> None:
+        self.iris = iris
+
+
+# ---------------------------------------------------------------------------------------------
+# The hardware seam.
+
+
+class Board(Protocol):
+    """What a real vehicle's I/O board must provide (the 1990 one: AMPRO + three 8255s + AD363).
+
+    * ``read_adc(channel)`` → 12-bit count of channel 0–6 (gauges 1–4, gyros roll/pitch/yaw);
+    * ``read_leaks()`` → leak bits (0x02 camera, 0x04 control, 0x08 battery box);
+    * ``write_ports(words)`` ← the five EngageMotors words PORT1A (UY|LY), PORT1B (UPX|LPX),
+      PORT1C (USX|LSX), PORT2A (PZ|SZ), PORT2C (direction bits), see :func:`port_words`;
+    * ``set_power(on)``, ``set_iris(n)``.
+    """
+
+    def read_adc(self, channel: int) -> int: ...
+    def read_leaks(self) -> int: ...
+    def write_ports(self, words: Sequence[int]) -> None: ...
+    def set_power(self, on: bool) -> None: ...
+    def set_iris(self, iris: int) -> None: ...
+
+
+def port_words(motors: Sequence[int]) -> tuple[int, int, int, int, int]:
+    """EngageMotors (ASTROFN1.C): magnitudes two to a byte, upper motor in the high nibble,
+    and the direction byte (bit i ⇔ motor i reversed) — the byte the 1990 listing replaced by
+    ``motormags[0]`` (SPEC §3.1 defect 5)."""
+    m = check_motors(motors)
+    mag = [abs(v) for v in m]
+    signs = sum(1 << i for i, v in enumerate(m) if v < 0)
+    return ((mag[5] << 4) | mag[4], (mag[3] << 4) | mag[2], (mag[1] << 4) | mag[0],
+            (mag[7] << 4) | mag[6], signs)
+
+
+class BoardBackend(Backend):
+    """A :class:`Board` as a backend. Channel read errors (``OSError``/``TimeoutError``) yield
+    the last good count so the failsafes, not an exception, deal with a flaky converter."""
+
+    def __init__(self, board: Board):
+        self.board = board
+        self._last = [2048] * 7
+        self.read_errors = 0
+
+    def read(self, t: float) -> SensorFrame:
+        counts = []
+        for ch in range(7):
+            try:
+                counts.append(int(self.board.read_adc(ch)) & 0xFFF)
+            except (OSError, TimeoutError):
+                self.read_errors += 1
+                counts.append(self._last[ch])
+        self._last = counts
+        try:
+            leaks = int(self.board.read_leaks()) & 0x0E
+        except (OSError, TimeoutError):
+            self.read_errors += 1
+            leaks = 0
+        return SensorFrame(tuple(counts[:4]), tuple(counts[4:]), leaks)
+
+    def write(self, motors: Sequence[int]) -> None:
+        self.board.write_ports(port_words(motors))
+
+    def set_power(self, on: bool) -> None:
+        self.board.set_power(on)
+
+    def set_iris(self, iris: int) -> None:
+        self.board.set_iris(iris & 0x0F)
+
+    def close(self) -> None:
+        self.write((0,) * N_MOTORS)
+        self.board.set_power(False)
+
+
+class PortIOBoard:
+    """Example skeleton of the 1990 board (PVASTRO.H port map, ``AstroInit``, ``RdAtoD``,
+    ``EngageMotors``, ``FirePneu``, ``FireCamera``) over ``outp(addr, byte)`` and
+    ``inp(addr) -> byte`` callables — on a PC-104 today these would wrap ``/dev/port`` or a
+    vendor driver. Untested against real hardware; the A/D handshake follows the listing.
+    """
+
+    PORT1A, PORT1B, PORT1C, CNTRL1 = 0x300, 0x301, 0x302, 0x303
+    PORT2A, PORT2B, PORT2C, CNTRL2 = 0x304, 0x305, 0x306, 0x307
+    PORT3A, PORT3B, PORT3C, CNTRL3 = 0x308, 0x309, 0x30A, 0x30B
+    HTGGLE, LTGGLE = 0x09, 0x08  # 8255 bit set/reset of PC4: A/D start-convert pulse
+    BIT7 = 0x0E  # bit set/reset command word for PC7, the main power relay
+    LKMASK = 0x0E
+
+    def __init__(self, outp: Callable[[int, int], None], inp: Callable[[int], int],
+                 busy_limit: int = 10000):
+        self.outp, self.inp = outp, inp
+        self.busy_limit = busy_limit
+        self.power = False
+        # AstroInit: ports 1 and 2 all output, port 3 A/B input, C output.
+        outp(self.CNTRL1, 0x80)
+        outp(self.CNTRL2, 0x80)
+        outp(self.CNTRL3, 0x92)
+
+    def read_adc(self, channel: int) -> int:
+        mask = 0x80 if self.power else 0x00  # keep PC7 (power) as it is while selecting
+        self.outp(self.PORT3C, channel | mask)
+        self.outp(self.CNTRL3, self.HTGGLE)
+        self.outp(self.CNTRL3, self.LTGGLE)
+        for _ in range(self.busy_limit):
+            if not self.inp(self.PORT3B) & 0x01:
+                break
+        else:
+            raise TimeoutError(f"A/D channel {channel} stayed busy")
+        hi = self.inp(self.PORT3B)
+        lo = self.inp(self.PORT3A)
+        return ((hi << 4) + lo) & 0xFFF
+
+    def read_leaks(self) -> int:
+        return self.inp(self.PORT3B) & self.LKMASK
+
+    def write_ports(self, words: Sequence[int]) -> None:
+        for addr, w in zip((self.PORT1A, self.PORT1B, self.PORT1C, self.PORT2A, self.PORT2C),
+                           words):
+            self.outp(addr, w & 0xFF)
+
+    def set_power(self, on: bool) -> None:
+        self.power = bool(on)
+        self.outp(self.CNTRL3, self.BIT7 | (1 if on else 0))
+
+    def set_iris(self, iris: int) -> None:
+        self.outp(self.PORT2B, iris & 0x0F)
