@@ -1,1 +1,338 @@
-//! placeholder
+//! The simulated ASTRO (SPEC §5, issue 4): what the flight software flies when no vehicle
+//! is attached.
+//!
+//! [`Plant::step`] takes the eight thruster levels (SPEC §2 order, −15…15) and a duration,
+//! integrates the 6-DOF body with fixed-step RK4 at `physics_dt_s` (1 kHz by default)
+//! sub-stepped inside the call, and returns the raw 12-bit gauge and gyro counts sampled at
+//! the end. [`Plant::truth`] gives the true state. Divers, jets and leaks are scheduled on
+//! the plant's own clock. Two seeded random streams (sensors, environment) make a run a
+//! function of its seed and its calls only.
+
+pub mod divers;
+pub mod params;
+pub mod pool;
+pub mod rigid_body;
+// pub mod runner;
+pub mod sensors;
+pub mod thrusters;
+
+use divers::{Divers, Hold, Push};
+use nalgebra::{Vector3, Vector6};
+pub use params::{ParamError, ParamInfo, Params, PARAM_TABLE};
+use params::{FT, G};
+use pool::{Jet, Pool};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, StandardNormal, UnitSphere};
+use rand_pcg::Pcg64Mcg;
+use rigid_body::{euler_zyx, quat_zyx, BodyModel, BodyState};
+pub use sensors::LeakBox;
+use sensors::{gauge_positions, Gauges, Gyros};
+use thrusters::Thrusters;
+
+/// Raw sensor counts, as RdAtoD reads them from the A/D (before any zero adjustment).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reading {
+    pub gauges: [u16; 4],
+    pub gyros: [u16; 3],
+}
+
+/// The true state, in the public API's units (degrees, feet, SI otherwise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// Plant clock, s.
+    pub t: f64,
+    /// ZYX Euler angles, degrees (SPEC §2).
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    /// Depth of the body origin (centre of the gauges), ft, positive down.
+    pub depth: f64,
+    /// Body origin in the pool frame, m (z up, surface at 0).
+    pub position_m: [f64; 3],
+    /// Body-frame velocity [u v w], m/s.
+    pub velocity_mps: [f64; 3],
+    /// Body-frame rates [p q r], deg/s.
+    pub omega_dps: [f64; 3],
+    /// Pool-frame velocity, m/s.
+    pub pool_velocity_mps: [f64; 3],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlantError {
+    Motor { index: usize, value: i64 },
+    Dt(f64),
+    Arg(String),
+}
+
+impl std::fmt::Display for PlantError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlantError::Motor { index, value } => write!(
+                f,
+                "motors[{index}] ({}) = {value} is outside -15..15",
+                thrusters::NAMES[*index]
+            ),
+            PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600"),
+            PlantError::Arg(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+impl std::error::Error for PlantError {}
+
+/// Check a motor vector from an outside caller.
+pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
+    if m.len() != 8 {
+        return Err(PlantError::Arg(format!("motors must have 8 values, got {}", m.len())));
+    }
+    let mut out = [0i8; 8];
+    for (i, &v) in m.iter().enumerate() {
+        if !(-15..=15).contains(&v) {
+            return Err(PlantError::Motor { index: i, value: v });
+        }
+        out[i] = v as i8;
+    }
+    Ok(out)
+}
+
+#[derive(Debug, Clone)]
+pub struct Plant {
+    params: Params,
+    body: BodyModel,
+    state: BodyState,
+    thrusters: Thrusters,
+    pool: Pool,
+    divers: Divers,
+    gauges: Gauges,
+    gyros: Gyros,
+    gauge_pos: [Vector3<f64>; 4],
+    leaks: Vec<(f64, LeakBox)>,
+    gusts: Vec<f64>,
+    rng_sensor: Pcg64Mcg,
+    rng_env: Pcg64Mcg,
+    t: f64,
+    last_sample: f64,
+    h: f64,
+}
+
+impl Plant {
+    /// A plant at rest, level, at the trim depth in the middle of the pool.
+    pub fn new(params: Params, seed: u64) -> Self {
+        let mut rng_sensor = Pcg64Mcg::seed_from_u64(seed.wrapping_mul(2).wrapping_add(0x5eed));
+        let rng_env = Pcg64Mcg::seed_from_u64(seed.wrapping_mul(2).wrapping_add(0x5eee));
+        let body = BodyModel::new(&params);
+        let gyros = Gyros::new(&params, &mut rng_sensor);
+        let start = Vector3::new(0.0, 0.0, -params.trim_depth_ft * FT);
+        Plant {
+            body,
+            state: BodyState::at_rest(start, quat_zyx(0.0, 0.0, 0.0)),
+            thrusters: Thrusters::new(&params),
+            pool: Pool::new(&params),
+            divers: Divers::new(&params),
+            gauges: Gauges::new(&params),
+            gyros,
+            gauge_pos: gauge_positions(&params),
+            leaks: Vec::new(),
+            gusts: Vec::new(),
+            rng_sensor,
+            rng_env,
+            t: 0.0,
+            last_sample: 0.0,
+            h: params.physics_dt_s,
+            params,
+        }
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m.
+    pub fn set_pose(&mut self, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) {
+        let q = quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
+        self.state = BodyState::at_rest(Vector3::new(x_m, y_m, -depth_ft * FT), q);
+    }
+
+    /// Set body velocities: [u v w] m/s, [p q r] deg/s.
+    pub fn set_velocity(&mut self, v_mps: [f64; 3], omega_dps: [f64; 3]) {
+        for k in 0..3 {
+            self.state.nu[k] = v_mps[k];
+            self.state.nu[k + 3] = omega_dps[k].to_radians();
+        }
+    }
+
+    pub fn add_push(&mut self, p: Push) {
+        self.divers.pushes.push(p);
+    }
+
+    /// A push in a random direction (environment stream): |force| N and |torque| N m.
+    pub fn add_random_push(&mut self, t_start: f64, duration: f64, force_n: f64, torque_nm: f64) {
+        let f: [f64; 3] = UnitSphere.sample(&mut self.rng_env);
+        let m: [f64; 3] = UnitSphere.sample(&mut self.rng_env);
+        self.add_push(Push {
+            t_start,
+            duration,
+            force: Vector3::from(f) * force_n,
+            torque: Vector3::from(m) * torque_nm,
+            pool_frame: false,
+        });
+    }
+
+    pub fn add_hold(&mut self, h: Hold) {
+        self.divers.holds.push(h);
+    }
+
+    pub fn add_jet(&mut self, j: Jet) {
+        self.pool.jets.push(j);
+        self.gusts.push(1.0);
+    }
+
+    /// A box starts leaking at `t`: its sensor bit sets and water adds weight there.
+    pub fn add_leak(&mut self, t: f64, which: LeakBox) {
+        self.leaks.push((t, which));
+    }
+
+    /// RXSTATS leak bits (SPEC §4) at the plant's current time.
+    pub fn leak_bits(&self) -> u8 {
+        self.leaks.iter().filter(|(t, _)| self.t >= *t).fold(0, |b, (_, w)| b | w.bit())
+    }
+
+    /// True while divers are holding the vehicle.
+    pub fn holding(&self) -> bool {
+        self.divers.holding(self.t)
+    }
+
+    /// Kinetic energy of body, carried and sloshing water, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.body.kinetic_energy(&self.state, self.params.slosh_inertia)
+    }
+
+    pub fn truth(&self) -> Truth {
+        let r = self.state.rot();
+        let (roll, pitch, yaw) = euler_zyx(&r);
+        let pv = r * self.state.v();
+        let w = self.state.w();
+        Truth {
+            t: self.t,
+            roll: roll.to_degrees(),
+            pitch: pitch.to_degrees(),
+            yaw: yaw.to_degrees(),
+            depth: -self.state.pos.z / FT,
+            position_m: self.state.pos.into(),
+            velocity_mps: self.state.v().into(),
+            omega_dps: [w.x.to_degrees(), w.y.to_degrees(), w.z.to_degrees()],
+            pool_velocity_mps: pv.into(),
+        }
+    }
+
+    /// Run `dt` seconds with `motors` held, then sample the sensors.
+    pub fn step(&mut self, motors: &[i8; 8], dt: f64) -> Result<Reading, PlantError> {
+        self.advance(motors, dt)?;
+        Ok(self.sample())
+    }
+
+    /// Run `dt` seconds with `motors` held (levels already −15…15), without sampling.
+    pub fn advance(&mut self, motors: &[i8; 8], dt: f64) -> Result<(), PlantError> {
+        if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
+            return Err(PlantError::Dt(dt));
+        }
+        if let Some(i) = motors.iter().position(|m| !(-15..=15).contains(m)) {
+            return Err(PlantError::Motor { index: i, value: i64::from(motors[i]) });
+        }
+        self.thrusters.command(motors);
+        let n = (dt / self.h - 1e-9).ceil().max(1.0) as usize;
+        let h = dt / n as f64;
+        for _ in 0..n {
+            self.substep(h);
+        }
+        Ok(())
+    }
+
+    /// Sample the sensors now (their drift catches up with the time since the last sample).
+    pub fn sample(&mut self) -> Reading {
+        let dt = self.t - self.last_sample;
+        if dt > 0.0 {
+            self.gauges.drift(&mut self.rng_sensor, dt);
+            self.gyros.drift(&mut self.rng_sensor, dt);
+            self.last_sample = self.t;
+        }
+        let r = self.state.rot();
+        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+        let depths = self.gauge_pos.map(|g| -(self.state.pos.z + up.dot(&g)));
+        Reading {
+            gauges: self.gauges.sample(&mut self.rng_sensor, &depths),
+            gyros: self.gyros.sample(&mut self.rng_sensor, &self.state.w()),
+        }
+    }
+
+    fn loads(&mut self, r: &nalgebra::Matrix3<f64>) -> Vector6<f64> {
+        let s = &self.state;
+        let mut c = self.thrusters.wrench(s.pos.z, r) + self.divers.push_wrench(self.t, r);
+        if !self.pool.jets.is_empty() {
+            for (g, j) in self.gusts.iter_mut().zip(&self.pool.jets) {
+                // Gusting: an Ornstein–Uhlenbeck factor about 1 with a 2 s memory.
+                let a = self.h / 2.0;
+                let x: f64 = StandardNormal.sample(&mut self.rng_env);
+                *g = 1.0 + (*g - 1.0) * (1.0 - a) + j.gust * (2.0 * a).sqrt() * x;
+            }
+            c += self.pool.jet_wrench(self.t, &s.pos, r, &self.gusts);
+        }
+        for &(t0, which) in &self.leaks {
+            if self.t > t0 {
+                let kg = (self.params.leak_rate_kg_s * (self.t - t0)).min(30.0);
+                let f = r.transpose() * Vector3::new(0.0, 0.0, -kg * G);
+                let m = which.position().cross(&f);
+                for k in 0..3 {
+                    c[k] += f[k];
+                    c[k + 3] += m[k];
+                }
+            }
+        }
+        c
+    }
+
+    fn substep(&mut self, h: f64) {
+        let r0 = self.state.rot();
+        let holding = self.divers.holding(self.t);
+        if holding {
+            self.divers.latch(self.t, &self.state.pos);
+        }
+        let c = self.loads(&r0);
+        let t = self.t;
+        let (body, pool, divers) = (&self.body, &self.pool, &self.divers);
+        let f = |s: &BodyState| {
+            let r = s.rot();
+            let mut tau = c + pool.contact(&s.pos, &r, &s.v(), &s.w());
+            if holding {
+                tau += divers.hold_wrench(t, s, &r);
+            }
+            body.deriv(s, &r, &tau)
+        };
+        let s0 = self.state;
+        let k1 = f(&s0);
+        let k2 = f(&s0.add(&k1, 0.5 * h));
+        let k3 = f(&s0.add(&k2, 0.5 * h));
+        let k4 = f(&s0.add(&k3, h));
+        let mut s = s0;
+        s.pos += (k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos) * (h / 6.0);
+        s.quat += (k1.quat + (k2.quat + k3.quat) * 2.0 + k4.quat) * (h / 6.0);
+        s.nu += (k1.nu + (k2.nu + k3.nu) * 2.0 + k4.nu) * (h / 6.0);
+        s.slosh += (k1.slosh + (k2.slosh + k3.slosh) * 2.0 + k4.slosh) * (h / 6.0);
+        s.quat /= s.quat.norm();
+        self.state = s;
+        self.thrusters.advance(h);
+        self.t += h;
+    }
+
+    /// Random draws for callers that need reproducible randomness tied to this plant.
+    pub fn env_uniform(&mut self) -> f64 {
+        self.rng_env.random::<f64>()
+    }
+}
+
+#[cfg(test)]
+mod tests;

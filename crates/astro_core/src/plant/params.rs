@@ -1,0 +1,264 @@
+//! Every number the plant uses, in one documented parameter set (SPEC §5, issue 4).
+//!
+//! Each entry carries its units, a first-pass value, the plausible range an experiment may
+//! fit it within, and its source:
+//! - **thesis**: a figure printed in the thesis (section named);
+//! - **scaled**: a published ROV model (Fossen 2011 §7 box-shaped ROV coefficients, and
+//!   open-frame ROV identifications of comparable size) scaled to ASTRO's 32 in × 31 in body;
+//! - **fit**: chosen so that the thesis controller lands in the SPEC §5 bands; the
+//!   experiments issue refits these.
+//!
+//! Frames (SPEC §2): body x forward, y port, z up, origin at the centre of the gauge array;
+//! pool frame z up with the surface at z = 0 (depth = −z). SI units inside the plant except
+//! where a name says ft, in, counts or levels.
+
+use std::fmt;
+
+/// Metadata of one parameter: what the Python `params()` dict and the docs show.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub default: f64,
+    pub min: f64,
+    pub max: f64,
+    pub source: &'static str,
+    pub doc: &'static str,
+}
+
+/// A failed override: unknown name or a value outside its plausible range.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamError {
+    Unknown(String),
+    OutOfRange { name: String, value: f64, min: f64, max: f64 },
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamError::Unknown(n) => write!(f, "unknown plant parameter {n:?}"),
+            ParamError::OutOfRange { name, value, min, max } => {
+                write!(f, "plant parameter {name} = {value} is outside {min}..{max}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+macro_rules! param_set {
+    ($( $(#[$m:meta])* $name:ident : $unit:literal = $def:expr, [$lo:expr, $hi:expr], $src:literal, $doc:literal; )*) => {
+        /// The plant's parameter set; field docs give units, range and source.
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Params { $( $(#[$m])* #[doc = $doc] pub $name: f64, )* }
+
+        impl Default for Params {
+            fn default() -> Self { Params { $( $name: $def, )* } }
+        }
+
+        /// One row per parameter, in declaration order.
+        pub const PARAM_TABLE: &[ParamInfo] = &[ $( ParamInfo {
+            name: stringify!($name), unit: $unit, default: $def, min: $lo, max: $hi,
+            source: $src, doc: $doc,
+        }, )* ];
+
+        impl Params {
+            /// The value of a parameter by name.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name { $( stringify!($name) => Some(self.$name), )* _ => None }
+            }
+
+            fn slot(&mut self, name: &str) -> Option<&mut f64> {
+                match name { $( stringify!($name) => Some(&mut self.$name), )* _ => None }
+            }
+        }
+    };
+}
+
+param_set! {
+    // --- geometry (thesis §2.1, §3.2) ---
+    shell_across_in: "in" = 32.0, [32.0, 32.0], "thesis §2.1", "octagonal shell across flats";
+    shell_length_in: "in" = 22.25, [22.25, 22.25], "thesis §2.1", "shell (tube) length along x";
+    battery_box_depth_in: "in" = 8.25, [8.25, 8.25], "thesis §2.1", "battery box on the back, same section as the shell";
+    front_lid_depth_in: "in" = 3.0, [0.0, 8.0], "fit", "front lid / manipulator mount depth";
+    gauge_spacing_in: "in" = 31.5, [30.0, 33.0], "thesis §3.2", "distance L between gauges 1-2, 3-4 and the pair midpoints";
+
+    // --- mass and inertia (scaled) ---
+    mass_dry_kg: "kg" = 180.0, [120.0, 260.0], "scaled", "mass of all solid parts (frame, shell, foam, boxes, 12 batteries, thrusters, lead)";
+    water_carried_kg: "kg" = 110.0, [40.0, 200.0], "scaled", "water inside the flooded frame that moves rigidly with the vehicle";
+    inertia_xx: "kg m^2" = 17.0, [8.0, 40.0], "scaled", "dry roll inertia about the body origin";
+    inertia_yy: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry pitch inertia about the body origin";
+    inertia_zz: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry yaw inertia about the body origin";
+    water_inertia: "kg m^2" = 6.0, [0.0, 20.0], "scaled", "rigidly carried water's inertia (each axis)";
+    slosh_inertia: "kg m^2" = 4.0, [0.0, 20.0], "fit", "inertia of the internal water that lags the frame (sloshes), each axis";
+    slosh_time_s: "s" = 0.8, [0.05, 5.0], "fit", "time constant coupling the sloshing water to the frame";
+    added_mass_x: "kg" = 90.0, [20.0, 300.0], "scaled", "added mass -X_udot";
+    added_mass_y: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Y_vdot";
+    added_mass_z: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Z_wdot";
+    added_inertia_x: "kg m^2" = 7.0, [0.0, 30.0], "scaled", "added inertia -K_pdot";
+    added_inertia_y: "kg m^2" = 8.0, [0.0, 30.0], "scaled", "added inertia -M_qdot";
+    added_inertia_z: "kg m^2" = 8.0, [0.0, 30.0], "scaled", "added inertia -N_rdot";
+
+    // --- centres of gravity and buoyancy (fit: trimmed, never perfectly, thesis §2.1) ---
+    cg_x_m: "m" = -0.048, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
+    cg_y_m: "m" = 0.0015, [-0.01, 0.01], "fit", "centre of gravity y: residual lateral imbalance";
+    cg_z_m: "m" = -0.006, [-0.03, 0.0], "fit", "centre of gravity z (below the centre of buoyancy: weak righting)";
+    cb_x_m: "m" = -0.050, [-0.15, 0.05], "fit", "centre of buoyancy x";
+    cb_y_m: "m" = 0.0, [-0.01, 0.01], "fit", "centre of buoyancy y";
+    cb_z_m: "m" = 0.0, [-0.02, 0.02], "fit", "centre of buoyancy z";
+    net_buoyancy_n: "N" = 1.5, [-80.0, 20.0], "fit", "buoyancy minus weight at the trim depth (positive floats); negative = weighted down";
+    trim_depth_ft: "ft" = 6.0, [0.0, 40.0], "fit", "depth at which net_buoyancy_n holds (where it was trimmed)";
+    gas_volume_l: "L" = 2.0, [0.0, 10.0], "fit", "compressible gas (sealed boxes, tank regulator, foam) at trim depth; Boyle's law";
+    hull_half_height_m: "m" = 0.41, [0.3, 0.5], "thesis §2.1", "half of the 32 in section: band over which the hull breaches the surface";
+
+    // --- hydrodynamic damping (scaled; linear + quadratic, Fossen 2011 §7.4) ---
+    damp_lin_x: "N s/m" = 25.0, [0.0, 200.0], "scaled", "linear surge damping";
+    damp_lin_y: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear sway damping";
+    damp_lin_z: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear heave damping";
+    damp_lin_roll: "N m s/rad" = 4.0, [0.0, 60.0], "scaled", "linear roll damping";
+    damp_lin_pitch: "N m s/rad" = 4.0, [0.0, 60.0], "scaled", "linear pitch damping";
+    damp_lin_yaw: "N m s/rad" = 4.0, [0.0, 60.0], "scaled", "linear yaw damping";
+    damp_quad_x: "N s^2/m^2" = 200.0, [20.0, 1000.0], "scaled", "quadratic surge damping (flooded frame, Cd A ~ 0.4 m^2)";
+    damp_quad_y: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic sway damping";
+    damp_quad_z: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic heave damping";
+    damp_quad_roll: "N m s^2/rad^2" = 30.0, [2.0, 200.0], "scaled", "quadratic roll damping";
+    damp_quad_pitch: "N m s^2/rad^2" = 30.0, [2.0, 200.0], "scaled", "quadratic pitch damping";
+    damp_quad_yaw: "N m s^2/rad^2" = 30.0, [2.0, 200.0], "scaled", "quadratic yaw damping";
+
+    // --- thrusters (thesis §2.1: Minnkota trolling motors in screened ducts, 15 levels) ---
+    thrust_fwd_n: "N" = 30.0, [5.0, 120.0], "fit", "one unit's thrust at level +15";
+    reverse_ratio: "1" = 0.7, [0.3, 1.0], "fit", "reverse / forward thrust at the same level";
+    speed_exponent: "1" = 0.75, [0.5, 1.0], "fit", "prop speed ~ (level/15)^e; thrust ~ speed^2";
+    spinup_time_s: "s" = 0.3, [0.02, 1.5], "fit", "first-order prop speed time constant";
+    duct_radius_m: "m" = 0.06, [0.03, 0.12], "scaled", "duct radius: band over which a unit breaching the surface loses thrust";
+    x_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of the four X units";
+    x_units_y_m: "m" = 0.30, [0.2, 0.41], "fit", "lateral offset |y| of the X units";
+    x_units_upper_z_m: "m" = 0.30, [0.2, 0.41], "fit", "height of the upper X units (USX, UPX)";
+    x_units_lower_z_m: "m" = -0.26, [-0.41, -0.2], "fit", "height of the lower X units (LSX, LPX); asymmetry makes x commands pitch (thesis §5.2)";
+    y_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of LY, UY; offset from the CG makes y commands yaw (thesis §5.2)";
+    y_units_z_m: "m" = 0.33, [0.2, 0.41], "fit", "|z| of LY (below) and UY (above)";
+    z_units_x_m: "m" = -0.04, [-0.3, 0.3], "fit", "x position of SZ, PZ";
+    z_units_y_m: "m" = 0.33, [0.2, 0.41], "fit", "|y| of SZ (starboard) and PZ (port)";
+
+    // --- pool (thesis §4.0, §5.1) ---
+    pool_depth_ft: "ft" = 12.0, [4.0, 60.0], "thesis §5.1", "water depth: 12 ft pool; 40 for the neutral-buoyancy tank";
+    pool_length_m: "m" = 22.86, [5.0, 60.0], "fit", "pool length along pool x (25 yd)";
+    pool_width_m: "m" = 12.0, [5.0, 60.0], "fit", "pool width along pool y";
+    contact_stiffness: "N/m" = 2.0e5, [1.0e4, 1.0e6], "fit", "penalty stiffness of the hull against bottom and walls";
+    contact_damping: "N s/m" = 6.0e3, [1.0e2, 5.0e4], "fit", "penalty damping (normal)";
+    contact_friction: "1" = 0.5, [0.0, 1.5], "fit", "Coulomb friction coefficient, regularised";
+    water_density: "kg/m^3" = 998.0, [990.0, 1030.0], "thesis §5.4", "fresh pool water";
+
+    // --- divers holding the vehicle (thesis §4.0) ---
+    hold_stiffness_att: "N m/rad" = 600.0, [10.0, 5000.0], "fit", "how firmly divers hold an attitude";
+    hold_damping_att: "N m s/rad" = 250.0, [1.0, 3000.0], "fit", "divers' damping of rotation while holding";
+    hold_stiffness_pos: "N/m" = 800.0, [10.0, 5000.0], "fit", "how firmly divers hold a position";
+    hold_damping_pos: "N s/m" = 800.0, [1.0, 5000.0], "fit", "divers' damping of translation while holding";
+
+    // --- pressure gauges (thesis §2.2, §5.4; Omega PX242-030G-5V into a 12-bit A/D) ---
+    gauge_counts_per_ft: "counts/ft" = 14.0, [9.4, 18.8], "fit", "gauge sensitivity; thesis §5.3: depth gain 40 gives full thrust at ~2 ft";
+    gauge_offset_1: "counts" = 2048.0, [0.0, 3000.0], "fit", "gauge 1 reading at zero depth";
+    gauge_offset_2: "counts" = 2051.0, [0.0, 3000.0], "fit", "gauge 2 reading at zero depth";
+    gauge_offset_3: "counts" = 2046.0, [0.0, 3000.0], "fit", "gauge 3 reading at zero depth";
+    gauge_offset_4: "counts" = 2050.0, [0.0, 3000.0], "fit", "gauge 4 reading at zero depth";
+    gauge_noise_common: "counts" = 1.5, [0.0, 5.0], "fit", "std of noise shared by all four gauges (common regulator, surface waves); thesis §5.4 ±5";
+    gauge_noise_indep: "counts" = 0.45, [0.0, 3.0], "fit", "std of each gauge's own noise; sets the angle noise (thesis §5.4 ±2-3°)";
+    gauge_spike_prob: "1/sample" = 0.003, [0.0, 0.05], "fit", "probability per gauge per sample of a spike (thesis §5.4, §5.2)";
+    gauge_spike_counts: "counts" = 30.0, [0.0, 200.0], "fit", "largest spike; spikes are uniform in ±(1/3..1)x this";
+    gauge_drift_rate: "counts/sqrt(min)" = 0.6, [0.0, 5.0], "fit", "random-walk drift of each gauge (thesis §5.4: small)";
+    gauge_drift_tau_s: "s" = 1800.0, [60.0, 36000.0], "fit", "mean reversion of the gauge drift";
+
+    // --- rate gyros (thesis §2.2, §5.4; Humphrey RT02-0608-1, ±5 V for ±90 °/s) ---
+    gyro_counts_per_dps: "counts/(deg/s)" = 22.876, [20.0, 25.0], "thesis App. B", "1/0.043714 from the station display formula (SPEC §2)";
+    gyro_zero_counts: "counts" = 2048.0, [1900.0, 2200.0], "thesis App. A", "count at zero rate (0x800 in RdAtoD)";
+    gyro_range_dps: "deg/s" = 90.0, [90.0, 90.0], "thesis §2.2", "saturation of each gyro";
+    gyro_noise: "counts" = 6.0, [0.0, 30.0], "fit", "white noise std (thesis §5.4: ±0.5-1 °/s)";
+    gyro_zero_error: "counts" = 10.0, [0.0, 60.0], "fit", "std of each gyro's initial zero error";
+    gyro_drift_rate: "counts/sqrt(min)" = 3.0, [0.0, 30.0], "fit", "random-walk drift of the zero (thesis §2.2, §5.4: reset often)";
+    gyro_scale_error: "1" = 0.01, [0.0, 0.05], "thesis §2.2", "std of scale factor error (±1 % of full scale)";
+
+    // --- leaks ---
+    leak_rate_kg_s: "kg/s" = 0.005, [0.0, 1.0], "fit", "water entering a leaking box (adds weight at that box)";
+
+    // --- integration ---
+    physics_dt_s: "s" = 0.001, [0.0001, 0.001], "issue 4", "fixed RK4 step (>= 1 kHz), sub-stepped inside each call";
+}
+
+impl Params {
+    /// Override one parameter by name, checking name and plausible range.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        let info = PARAM_TABLE
+            .iter()
+            .find(|p| p.name == name)
+            .ok_or_else(|| ParamError::Unknown(name.to_string()))?;
+        if !value.is_finite() || value < info.min || value > info.max {
+            return Err(ParamError::OutOfRange {
+                name: name.to_string(),
+                value,
+                min: info.min,
+                max: info.max,
+            });
+        }
+        *self.slot(name).expect("table and struct share one macro") = value;
+        Ok(())
+    }
+
+    /// Apply a list of overrides in order; the first failure is returned.
+    pub fn with_overrides<'a, I>(mut self, items: I) -> Result<Self, ParamError>
+    where
+        I: IntoIterator<Item = (&'a str, f64)>,
+    {
+        for (k, v) in items {
+            self.set(k, v)?;
+        }
+        Ok(self)
+    }
+
+    /// (name, value) pairs in table order.
+    pub fn entries(&self) -> Vec<(&'static str, f64)> {
+        PARAM_TABLE.iter().map(|p| (p.name, self.get(p.name).unwrap())).collect()
+    }
+}
+
+/// Feet → metres.
+pub const FT: f64 = 0.3048;
+/// Inches → metres.
+pub const INCH: f64 = 0.0254;
+/// Standard gravity, m/s².
+pub const G: f64 = 9.80665;
+/// Atmospheric pressure at the pool surface, Pa.
+pub const P_ATM: f64 = 101_325.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn given_defaults_then_every_default_lies_in_its_range() {
+        for p in PARAM_TABLE {
+            assert!(p.min <= p.default && p.default <= p.max, "{}", p.name);
+            assert_eq!(Params::default().get(p.name), Some(p.default));
+        }
+    }
+
+    #[test]
+    fn given_unknown_or_out_of_range_when_set_then_error_names_it() {
+        let mut p = Params::default();
+        let e = p.set("thrust_fwd", 3.0).unwrap_err();
+        assert!(e.to_string().contains("thrust_fwd"));
+        let e = p.set("thrust_fwd_n", 1e6).unwrap_err();
+        assert!(e.to_string().contains("thrust_fwd_n"));
+        assert!(p.set("thrust_fwd_n", f64::NAN).is_err());
+        p.set("thrust_fwd_n", 40.0).unwrap();
+        assert_eq!(p.thrust_fwd_n, 40.0);
+    }
+
+    #[test]
+    fn names_are_unique() {
+        let mut names: Vec<_> = PARAM_TABLE.iter().map(|p| p.name).collect();
+        names.sort();
+        let n = names.len();
+        names.dedup();
+        assert_eq!(n, names.len());
+    }
+}

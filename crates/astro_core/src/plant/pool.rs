@@ -1,0 +1,178 @@
+//! The pool: surface at z = 0, a flat bottom (12 ft by default, 40 ft for the tank option),
+//! four walls, and water jets at the sides (thesis §5.1).
+//!
+//! The surface needs no contact: buoyancy fades as the hull breaches (rigid_body.rs) and
+//! units above it stop pushing (thrusters.rs), so a light vehicle floats there. Bottom and
+//! walls push back on the sixteen corners of the octagonal hull through a stiff,
+//! well-damped penalty spring with regularised friction: smooth forces, so the fixed-step
+//! RK4 is never reset or upset.
+
+use super::params::{Params, FT, INCH};
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// A water jet at the pool side: pushes the vehicle along `dir` when it is near `pos`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jet {
+    /// Nozzle position, pool frame, m.
+    pub pos: Vector3<f64>,
+    /// Unit direction of the flow, pool frame.
+    pub dir: Vector3<f64>,
+    /// Force on the vehicle at the nozzle, N.
+    pub strength_n: f64,
+    /// e-folding distance of the force, m.
+    pub radius_m: f64,
+    /// Relative unsteadiness (std of the gusting factor, 0 = steady).
+    pub gust: f64,
+    pub t_start: f64,
+    pub t_end: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Pool {
+    /// Bottom at z = −depth, m.
+    pub depth_m: f64,
+    pub half_len: f64,
+    pub half_wid: f64,
+    hull: [Vector3<f64>; 16],
+    radius: f64,
+    k: f64,
+    c: f64,
+    mu: f64,
+    pub jets: Vec<Jet>,
+}
+
+/// The outward normals of the surfaces the hull can hit, and their offsets: n·x ≥ −d inside.
+fn planes(p: &Pool) -> [(Vector3<f64>, f64); 5] {
+    [
+        (Vector3::z(), p.depth_m),
+        (Vector3::x(), p.half_len),
+        (-Vector3::x(), p.half_len),
+        (Vector3::y(), p.half_wid),
+        (-Vector3::y(), p.half_wid),
+    ]
+}
+
+impl Pool {
+    pub fn new(p: &Params) -> Self {
+        let len = (p.shell_length_in + p.battery_box_depth_in + p.front_lid_depth_in) * INCH;
+        let circ = p.shell_across_in * INCH / (2.0 * (std::f64::consts::PI / 8.0).cos());
+        let mut hull = [Vector3::zeros(); 16];
+        for k in 0..8 {
+            let a = std::f64::consts::PI / 8.0 + k as f64 * std::f64::consts::PI / 4.0;
+            let (s, c) = a.sin_cos();
+            hull[k] = Vector3::new(0.5 * len, circ * c, circ * s);
+            hull[k + 8] = Vector3::new(-0.5 * len, circ * c, circ * s);
+        }
+        Pool {
+            depth_m: p.pool_depth_ft * FT,
+            half_len: 0.5 * p.pool_length_m,
+            half_wid: 0.5 * p.pool_width_m,
+            hull,
+            radius: ((0.5 * len).powi(2) + circ * circ).sqrt(),
+            k: p.contact_stiffness,
+            c: p.contact_damping,
+            mu: p.contact_friction,
+            jets: Vec::new(),
+        }
+    }
+
+    /// Contact wrench on the body, body frame about the origin, for pose (pos, r) and body
+    /// velocities (v, w).
+    pub fn contact(&self, pos: &Vector3<f64>, r: &Matrix3<f64>, v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {
+        let mut out = Vector6::zeros();
+        for (n, d) in planes(self) {
+            // Most of the time the hull is nowhere near a surface: one dot product decides.
+            if n.dot(pos) + d > self.radius {
+                continue;
+            }
+            for rb in &self.hull {
+                let x = pos + r * rb;
+                let pen = -(n.dot(&x) + d);
+                if pen <= 0.0 {
+                    continue;
+                }
+                let vel = r * (v + w.cross(rb));
+                let vn = n.dot(&vel);
+                let fn_ = (self.k * pen - self.c * vn).max(0.0);
+                let vt = vel - n * vn;
+                // Coulomb friction, regularised below 1 cm/s so sticking is a stiff damper.
+                let ft = -vt * (self.mu * fn_ / (vt.norm_squared() + 1e-4).sqrt());
+                let f_body = r.transpose() * (n * fn_ + ft);
+                let m = rb.cross(&f_body);
+                for k in 0..3 {
+                    out[k] += f_body[k];
+                    out[k + 3] += m[k];
+                }
+            }
+        }
+        out
+    }
+
+    /// Jet wrench at time t, body frame about the origin; `gusts[i]` is jet i's current
+    /// gust factor (1 = mean).
+    pub fn jet_wrench(&self, t: f64, pos: &Vector3<f64>, r: &Matrix3<f64>, gusts: &[f64]) -> Vector6<f64> {
+        let mut out = Vector6::zeros();
+        for (j, g) in self.jets.iter().zip(gusts) {
+            if t < j.t_start || t >= j.t_end {
+                continue;
+            }
+            let rel = pos - j.pos;
+            let mag = j.strength_n * (-rel.norm_squared() / (j.radius_m * j.radius_m)).exp() * g.max(0.0);
+            if mag < 1e-9 {
+                continue;
+            }
+            let f_body = r.transpose() * (j.dir * mag);
+            // The flow hits the face turned toward the nozzle, off the centre: a torque too.
+            let toward = r.transpose() * (-rel).normalize() * 0.3;
+            let m = toward.cross(&f_body);
+            for k in 0..3 {
+                out[k] += f_body[k];
+                out[k + 3] += m[k];
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn given_hull_through_bottom_then_pushed_up_and_clear_then_nothing() {
+        let pool = Pool::new(&Params::default());
+        let z0 = Vector3::zeros();
+        let deep = Vector3::new(0.0, 0.0, -pool.depth_m + 0.40);
+        let w = pool.contact(&deep, &Matrix3::identity(), &z0, &z0);
+        assert!(w[2] > 100.0, "{w:?}");
+        let mid = Vector3::new(0.0, 0.0, -pool.depth_m * 0.5);
+        assert_eq!(pool.contact(&mid, &Matrix3::identity(), &z0, &z0), Vector6::zeros());
+    }
+
+    #[test]
+    fn given_sliding_on_bottom_then_friction_opposes() {
+        let pool = Pool::new(&Params::default());
+        let deep = Vector3::new(0.0, 0.0, -pool.depth_m + 0.40);
+        let w = pool.contact(&deep, &Matrix3::identity(), &Vector3::new(0.2, 0.0, 0.0), &Vector3::zeros());
+        assert!(w[0] < 0.0);
+    }
+
+    #[test]
+    fn given_jet_then_force_along_it_and_fading_with_distance() {
+        let mut pool = Pool::new(&Params::default());
+        pool.jets.push(Jet {
+            pos: Vector3::new(0.0, pool.half_wid, -1.0),
+            dir: -Vector3::y(),
+            strength_n: 20.0,
+            radius_m: 2.0,
+            gust: 0.0,
+            t_start: 0.0,
+            t_end: 10.0,
+        });
+        let near = pool.jet_wrench(1.0, &Vector3::new(0.0, pool.half_wid - 1.0, -1.0), &Matrix3::identity(), &[1.0]);
+        let far = pool.jet_wrench(1.0, &Vector3::new(0.0, 0.0, -1.0), &Matrix3::identity(), &[1.0]);
+        assert!(near[1] < -5.0 && far[1] > near[1]);
+        let off = pool.jet_wrench(11.0, &Vector3::new(0.0, pool.half_wid - 1.0, -1.0), &Matrix3::identity(), &[1.0]);
+        assert_eq!(off, Vector6::zeros());
+    }
+}

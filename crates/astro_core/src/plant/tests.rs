@@ -1,0 +1,153 @@
+//! Plant-level physical invariants (GIVEN / WHEN / THEN).
+
+use super::*;
+
+fn balanced() -> Params {
+    let mut p = Params::default();
+    p.cg_x_m = p.cb_x_m;
+    p.cg_y_m = p.cb_y_m;
+    p.cg_z_m = p.cb_z_m;
+    p.net_buoyancy_n = 0.0;
+    p.gas_volume_l = 0.0;
+    p
+}
+
+const OFF: [i8; 8] = [0; 8];
+
+#[test]
+fn given_balanced_vehicle_at_rest_when_run_then_it_stays_at_rest() {
+    let mut plant = Plant::new(balanced(), 1);
+    plant.advance(&OFF, 20.0).unwrap();
+    let t = plant.truth();
+    assert!(t.roll.abs() < 1e-6 && t.pitch.abs() < 1e-6, "{t:?}");
+    assert!((t.depth - 6.0).abs() < 1e-6, "{t:?}");
+    assert!(plant.kinetic_energy() < 1e-12);
+}
+
+#[test]
+fn given_spinning_vehicle_without_thrust_then_kinetic_energy_only_decays() {
+    let mut plant = Plant::new(balanced(), 1);
+    plant.set_velocity([0.3, -0.2, 0.1], [20.0, -15.0, 25.0]);
+    let mut last = plant.kinetic_energy();
+    let first = last;
+    for _ in 0..600 {
+        plant.advance(&OFF, 0.1).unwrap();
+        let e = plant.kinetic_energy();
+        assert!(e <= last + 1e-9, "energy rose {last} -> {e}");
+        last = e;
+    }
+    assert!(last < 0.05 * first);
+}
+
+#[test]
+fn given_positive_net_buoyancy_then_it_rises_and_negative_then_it_sinks() {
+    for (nb, sign) in [(10.0, 1.0), (-10.0, -1.0)] {
+        let mut p = balanced();
+        p.net_buoyancy_n = nb;
+        let mut plant = Plant::new(p, 2);
+        plant.advance(&OFF, 5.0).unwrap();
+        let dz = -(plant.truth().depth - 6.0);
+        assert!(dz * sign > 0.05, "net {nb}: rose {dz} ft");
+    }
+}
+
+#[test]
+fn given_gas_when_deeper_then_net_buoyancy_falls() {
+    // Boyle (thesis §5.3): trimmed neutral at 6 ft, heavier below it.
+    let mut p = balanced();
+    p.gas_volume_l = 5.0;
+    let mut plant = Plant::new(p, 2);
+    plant.set_pose(0.0, 0.0, 0.0, 9.0, 0.0, 0.0);
+    plant.advance(&OFF, 5.0).unwrap();
+    assert!(plant.truth().depth > 9.05);
+}
+
+#[test]
+fn given_heavy_vehicle_then_it_comes_to_rest_on_the_bottom() {
+    let mut p = balanced();
+    p.net_buoyancy_n = -60.0;
+    let mut plant = Plant::new(p.clone(), 3);
+    plant.advance(&OFF, 40.0).unwrap();
+    let t = plant.truth();
+    let bottom_ft = p.pool_depth_ft;
+    // The octagon rests on its bottom flat, half the 32 in section below the origin.
+    let half_ft = 16.0 / 12.0;
+    assert!((t.depth - (bottom_ft - half_ft)).abs() < 0.02, "{t:?}");
+    assert!(t.pool_velocity_mps.iter().all(|v| v.abs() < 1e-3), "{t:?}");
+}
+
+#[test]
+fn given_light_vehicle_then_it_floats_at_the_surface() {
+    let mut p = balanced();
+    p.net_buoyancy_n = 20.0;
+    let mut plant = Plant::new(p, 3);
+    plant.advance(&OFF, 120.0).unwrap();
+    let t = plant.truth();
+    // Afloat: the top of the hull (16 in above the origin) at the surface, not above it.
+    assert!(t.depth > 0.9 && t.depth < 16.0 / 12.0 + 0.05, "{t:?}");
+    assert!(t.pool_velocity_mps[2].abs() < 0.01, "{t:?}");
+}
+
+#[test]
+fn given_wall_ahead_when_thrusting_forward_then_it_stops_at_the_wall() {
+    let mut plant = Plant::new(balanced(), 4);
+    let half = plant.params().pool_length_m / 2.0;
+    plant.set_pose(0.0, 0.0, 0.0, 6.0, half - 1.0, 0.0);
+    plant.advance(&[15, 15, 15, 15, 0, 0, 0, 0], 30.0).unwrap();
+    let x = plant.truth().position_m[0];
+    assert!(x < half - 0.40 && x > half - 0.50, "x = {x}");
+}
+
+#[test]
+fn given_same_seed_and_calls_then_same_readings_and_different_seed_differs() {
+    let run = |seed| {
+        let mut plant = Plant::new(Params::default(), seed);
+        (0..50).map(|i| plant.step(&[(i % 31 - 15) as i8, 3, -4, 5, 6, -7, 8, 9], 0.4).unwrap()).collect::<Vec<_>>()
+    };
+    assert_eq!(run(7), run(7));
+    assert_ne!(run(7), run(8));
+}
+
+#[test]
+fn given_bad_motor_or_dt_then_error_names_it() {
+    let mut plant = Plant::new(Params::default(), 0);
+    let e = plant.step(&[0, 0, 16, 0, 0, 0, 0, 0], 0.1).unwrap_err();
+    assert!(e.to_string().contains("motors[2]") && e.to_string().contains("LPX"));
+    assert!(plant.step(&OFF, f64::NAN).is_err());
+    assert!(plant.step(&OFF, 0.0).is_err());
+}
+
+#[test]
+fn given_hold_at_45_roll_then_vehicle_goes_there() {
+    let mut plant = Plant::new(Params::default(), 0);
+    plant.add_hold(Hold::at_degrees(0.0, 30.0, 45.0, 0.0, None));
+    plant.advance(&OFF, 20.0).unwrap();
+    let t = plant.truth();
+    assert!((t.roll - 45.0).abs() < 1.0 && t.pitch.abs() < 1.0, "{t:?}");
+}
+
+#[test]
+fn given_leak_then_bit_sets_at_its_time() {
+    let mut plant = Plant::new(Params::default(), 0);
+    plant.add_leak(1.0, LeakBox::Camera);
+    assert_eq!(plant.leak_bits(), 0);
+    plant.advance(&OFF, 1.5).unwrap();
+    assert_eq!(plant.leak_bits(), 0x02);
+}
+
+#[test]
+fn given_random_commands_for_many_steps_then_state_stays_finite() {
+    // 10^5 physics steps here (debug build); the 10^6 run is in tests/plant via the runner.
+    let mut plant = Plant::new(Params::default(), 9);
+    let mut x: u64 = 12345;
+    for _ in 0..100 {
+        let mut m = [0i8; 8];
+        for v in &mut m {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *v = ((x >> 33) % 31) as i8 - 15;
+        }
+        plant.step(&m, 1.0).unwrap();
+    }
+    let t = plant.truth();
+    assert!(t.roll.is_finite() && t.depth.is_finite() && t.omega_dps.iter().all(|w| w.is_finite()));
+}

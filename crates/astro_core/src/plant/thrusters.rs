@@ -1,0 +1,168 @@
+//! The eight ducted trolling-motor units (thesis §2.1, Table 2.1.1; SPEC §2 order and
+//! directions): LSX USX LPX UPX push +x, LY UY push +y (port), SZ PZ push +z (up).
+//!
+//! A level −15…15 sets a target prop speed (level/15)^e; the prop spins up first-order;
+//! thrust goes with speed², weaker in reverse. A unit whose duct is above the surface pushes
+//! nothing (thesis §5.1: "at least one thruster was not thrusting against the water").
+//! The X units' upper and lower heights and the Y units' x position miss the centre of mass,
+//! so an x command pitches and a y command yaws (thesis §5.2).
+
+use super::params::Params;
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// Motor names in SPEC §2 order.
+pub const NAMES: [&str; 8] = ["LSX", "USX", "LPX", "UPX", "LY", "UY", "SZ", "PZ"];
+
+#[derive(Debug, Clone)]
+pub struct Thrusters {
+    /// Body positions of the units, m.
+    pub pos: [Vector3<f64>; 8],
+    /// Unit thrust directions for a forward command, body frame.
+    pub dir: [Vector3<f64>; 8],
+    /// Normalised prop speed, −1…1.
+    pub speed: [f64; 8],
+    target: [f64; 8],
+    f_fwd: f64,
+    f_rev: f64,
+    exponent: f64,
+    tau: f64,
+    duct_r: f64,
+}
+
+impl Thrusters {
+    pub fn new(p: &Params) -> Self {
+        let (xx, xy, xu, xl) = (p.x_units_x_m, p.x_units_y_m, p.x_units_upper_z_m, p.x_units_lower_z_m);
+        let pos = [
+            Vector3::new(xx, -xy, xl),               // LSX
+            Vector3::new(xx, -xy, xu),               // USX
+            Vector3::new(xx, xy, xl),                // LPX
+            Vector3::new(xx, xy, xu),                // UPX
+            Vector3::new(p.y_units_x_m, 0.0, -p.y_units_z_m), // LY
+            Vector3::new(p.y_units_x_m, 0.0, p.y_units_z_m),  // UY
+            Vector3::new(p.z_units_x_m, -p.z_units_y_m, 0.0), // SZ
+            Vector3::new(p.z_units_x_m, p.z_units_y_m, 0.0),  // PZ
+        ];
+        let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
+        Thrusters {
+            pos,
+            dir: [ex, ex, ex, ex, ey, ey, ez, ez],
+            speed: [0.0; 8],
+            target: [0.0; 8],
+            f_fwd: p.thrust_fwd_n,
+            f_rev: p.thrust_fwd_n * p.reverse_ratio,
+            exponent: p.speed_exponent,
+            tau: p.spinup_time_s,
+            duct_r: p.duct_radius_m,
+        }
+    }
+
+    /// Set the commanded levels (already checked to lie in −15…15).
+    pub fn command(&mut self, levels: &[i8; 8]) {
+        for (t, &l) in self.target.iter_mut().zip(levels) {
+            let mag = (f64::from(l).abs() / 15.0).powf(self.exponent);
+            *t = mag.copysign(f64::from(l));
+        }
+    }
+
+    /// Advance the spin-up over `dt` seconds (exact first-order step).
+    pub fn advance(&mut self, dt: f64) {
+        let a = 1.0 - (-dt / self.tau).exp();
+        for (n, t) in self.speed.iter_mut().zip(&self.target) {
+            *n += (t - *n) * a;
+        }
+    }
+
+    /// Thrust of one unit, N, at normalised speed `n` (negative = reverse).
+    pub fn thrust(&self, n: f64) -> f64 {
+        if n >= 0.0 { self.f_fwd * n * n } else { -self.f_rev * n * n }
+    }
+
+    /// Total wrench about the body origin, body frame, with the body at `pos_z` (pool z, m)
+    /// and attitude `r`; units out of the water lose their thrust over one duct radius.
+    pub fn wrench(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
+        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+        let mut w = Vector6::zeros();
+        for i in 0..8 {
+            let z = pos_z + up.dot(&self.pos[i]);
+            let wet = (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0);
+            if wet == 0.0 {
+                continue;
+            }
+            let f = self.dir[i] * (self.thrust(self.speed[i]) * wet);
+            let m = self.pos[i].cross(&f);
+            for k in 0..3 {
+                w[k] += f[k];
+                w[k + 3] += m[k];
+            }
+        }
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spun_up(levels: [i8; 8]) -> Thrusters {
+        let mut t = Thrusters::new(&Params::default());
+        t.command(&levels);
+        for _ in 0..10_000 {
+            t.advance(0.001);
+        }
+        t
+    }
+
+    /// Table 2.1.1 in the SPEC frame: forward (+15) and reverse (−15) units per row, and
+    /// the wrench component that must come out positive.
+    #[test]
+    fn given_table_2_1_1_rows_then_each_gives_its_axis_positive() {
+        let rows: [(&str, [i8; 8], usize); 6] = [
+            ("+X", [15, 15, 15, 15, 0, 0, 0, 0], 0),
+            ("+Y", [0, 0, 0, 0, 15, 15, 0, 0], 1),
+            ("+Z", [0, 0, 0, 0, 0, 0, 15, 15], 2),
+            ("+Roll", [0, 0, 0, 0, 15, -15, -15, 15], 3),
+            ("+Pitch", [-15, 15, -15, 15, 0, 0, 0, 0], 4),
+            ("+Yaw", [15, 15, -15, -15, 0, 0, 0, 0], 5),
+        ];
+        let level = Matrix3::identity();
+        for (name, cmd, axis) in rows {
+            let w = spun_up(cmd).wrench(-2.0, &level);
+            assert!(w[axis] > 1.0, "{name}: {w:?}");
+            let neg: [i8; 8] = cmd.map(|c| -c);
+            let w = spun_up(neg).wrench(-2.0, &level);
+            assert!(w[axis] < -1.0, "-{name}: {w:?}");
+        }
+    }
+
+    #[test]
+    fn given_reverse_then_weaker_and_spin_up_is_gradual() {
+        let t = spun_up([0; 8]);
+        assert!(t.thrust(-1.0).abs() < t.thrust(1.0));
+        let mut t = Thrusters::new(&Params::default());
+        t.command(&[15; 8]);
+        t.advance(0.05);
+        assert!(t.speed[0] > 0.0 && t.speed[0] < 0.5);
+    }
+
+    #[test]
+    fn given_unit_above_surface_then_no_thrust() {
+        let t = spun_up([0, 0, 0, 0, 0, 0, 15, 15]);
+        let w = t.wrench(1.0, &Matrix3::identity());
+        assert_eq!(w, Vector6::zeros());
+    }
+
+    #[test]
+    fn given_x_command_then_it_pitches_and_y_command_then_it_yaws() {
+        // Moments about the default CG, not the origin (thesis §5.2).
+        let p = Params::default();
+        let cg = Vector3::new(p.cg_x_m, p.cg_y_m, p.cg_z_m);
+        let about_cg = |w: Vector6<f64>| {
+            let f = Vector3::new(w[0], w[1], w[2]);
+            Vector3::new(w[3], w[4], w[5]) - cg.cross(&f)
+        };
+        let mx = about_cg(spun_up([15, 15, 15, 15, 0, 0, 0, 0]).wrench(-2.0, &Matrix3::identity()));
+        assert!(mx.y.abs() > 0.5, "{mx:?}");
+        let my = about_cg(spun_up([0, 0, 0, 0, 15, 15, 0, 0]).wrench(-2.0, &Matrix3::identity()));
+        assert!(my.z.abs() > 0.5, "{my:?}");
+    }
+}
