@@ -65,6 +65,16 @@ class Hold:
 
 
 @dataclass(frozen=True)
+class YawOperator:
+    """The free-flight operator's yaw stick: levels (of 15) per deg of heading lost and per
+    °/s of turn, capped at ``max_levels``."""
+
+    levels_per_deg: float
+    levels_per_dps: float
+    max_levels: int
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One data-taking run as the thesis ran it.  t = 0 is the take-data up-clock."""
 
@@ -87,7 +97,7 @@ class Scenario:
     events: tuple[Event, ...] = ()
     hold: Hold | None = None
     thc: tuple[tuple[float, int, int, int], ...] = ()  # (t_s, x, y, z) steps
-    yaw_correction: bool = False
+    yaw_correction: YawOperator | None = None  # operator's yaw-only corrections (§5.2)
     depth_figure: str | None = None
     sweep: str | None = None  # name of the sweep this member belongs to
     sweep_value: int | None = None
@@ -240,9 +250,14 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
             raise _fail(where, f"thc[{k}] time {t} goes backwards")
         last_t = t
         thc.append((t, *_ints(where, f"thc[{k}][1:]", row[1:], 3, 0, 255)))
-    yaw = c.get("yaw_correction", False)
-    if not isinstance(yaw, bool):
-        raise _fail(where, f"yaw_correction = {yaw!r} must be true or false")
+    yaw = c.get("yaw_correction")
+    if yaw is not None:
+        if not isinstance(yaw, dict) or set(yaw) != {"levels_per_deg", "levels_per_dps", "max_levels"}:
+            raise _fail(where, "yaw_correction must be a table with levels_per_deg, "
+                               "levels_per_dps and max_levels")
+        yaw = YawOperator(_num(where, "yaw_correction.levels_per_deg", yaw["levels_per_deg"], 0, 15),
+                          _num(where, "yaw_correction.levels_per_dps", yaw["levels_per_dps"], 0, 15),
+                          int(_num(where, "yaw_correction.max_levels", yaw["max_levels"], 0, 15)))
     return Scenario(
         name=str(c["name"]), group=c["group"], figure=str(c["figure"]), title=str(c["title"]),
         panel=_panel(where, c["panel"]),

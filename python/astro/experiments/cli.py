@@ -1,0 +1,114 @@
+"""`astro-experiments --out DIR [--scenario NAME] [--profile thesis] [--seed N] [--force]`
+
+Runs the thesis's chapter 5 programme (SPEC §6) in the simulator, judges every SPEC §5
+target it has the runs for, and writes DIR/report.md with figures.  User errors print one
+line and exit with status 2; an existing report is never replaced without --force.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+PROFILES = ("thesis",)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one clear line, exit 2
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+class Progress:
+    """A one-line text progress bar on stderr (no dependency; quiet when not a TTY)."""
+
+    def __init__(self, total: int, stream=None, width: int = 30):
+        self.total, self.done, self.width = max(total, 1), 0, width
+        self.stream = stream or sys.stderr
+        self.t0 = time.monotonic()
+
+    def __call__(self, name: str) -> None:
+        self.done += 1
+        frac = self.done / self.total
+        bar = "#" * int(frac * self.width)
+        tty = getattr(self.stream, "isatty", lambda: False)()
+        line = (f"[{bar:<{self.width}}] {self.done}/{self.total} {name:<28.28} "
+                f"{time.monotonic() - self.t0:5.1f} s")
+        self.stream.write(("\r" + line) if tty else (line + "\n"))
+        if tty and self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _seed(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seed must be an integer, got {s!r}") from None
+    if not 0 <= v < 2**32:
+        raise argparse.ArgumentTypeError(f"--seed must be in 0..{2**32 - 1}, got {v}")
+    return v
+
+
+def main(argv=None) -> int:
+    from pathlib import Path
+
+    from . import report, run, scenarios
+
+    ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True, help="directory for report.md and figures/")
+    ap.add_argument("--scenario", action="append", metavar="NAME",
+                    help="run only this scenario or sweep (repeatable; default: all)")
+    ap.add_argument("--profile", default="thesis", help="controller profile (default thesis)")
+    ap.add_argument("--seed", type=_seed, default=0, help="plant seed (default 0)")
+    ap.add_argument("--params", metavar="TOML",
+                    help="plant parameter overrides (default: the committed fitted set)")
+    ap.add_argument("--defaults", action="store_true",
+                    help="fly the plant's own defaults instead of the fitted set")
+    ap.add_argument("--force", action="store_true", help="replace an existing report")
+    ap.add_argument("--list", action="store_true", help="list scenario and sweep names, then exit")
+    args = ap.parse_args(argv)
+
+    try:
+        prog = scenarios.load()
+        if args.list:
+            for name in prog.names():
+                print(name)
+            return 0
+        if args.profile not in PROFILES:
+            raise ValueError(f"unknown profile {args.profile!r} (known: {', '.join(PROFILES)})")
+        names = args.scenario or None
+        if names:
+            unknown = [n for n in names if n not in prog.names()]
+            if unknown:
+                raise ValueError(f"unknown scenario {unknown[0]!r} (see --list)")
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out {out} is not a directory")
+        if (out / "report.md").exists() and not args.force:
+            raise ValueError(f"{out / 'report.md'} exists (use --force to replace it)")
+        if args.params and args.defaults:
+            raise ValueError("--params and --defaults exclude each other")
+        params, note = run.resolve_params(args.params, use_defaults=args.defaults)
+        selected = run.select(prog, names)
+        out.mkdir(parents=True, exist_ok=True)
+        t0 = time.monotonic()
+        runs = run.run_many(selected, seed=args.seed, params=params, profile=args.profile,
+                            progress=Progress(len(selected)))
+        from .judge import judge
+
+        results = judge(runs)
+        path = report.write(out, prog, runs, results, profile=args.profile, seed=args.seed,
+                            params_note=note, force=args.force,
+                            runtime_s=time.monotonic() - t0)
+    except (ValueError, FileExistsError, OSError, run.RunnerUnavailable) as exc:
+        sys.stderr.write(f"astro-experiments: error: {exc}\n")
+        return 2
+    print(report.table_text(results))
+    print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; report: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,155 @@
+"""DIR/report.md: the simulated chapter 5 beside the thesis's figures, and one table.
+
+The table has one row per SPEC §5 target: test, thesis figure, what the thesis says, the
+band, the simulated thesis-profile value and whether it is in the band.  Then one section
+per run with its PNG (figures.py) and its own numbers.  Nothing is overwritten unless
+``force``; every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+
+from . import metrics as m
+from .figures import attitude_figure, save_png, write_text_atomic
+from .scenarios import Programme, Scenario
+from .targets import Target
+from .trajectory import Trajectory
+
+import matplotlib.pyplot as plt  # noqa: E402  (figures.py selected the Agg backend)
+
+
+def _fmt(v: float) -> str:
+    if v is None or not math.isfinite(v):
+        return "never" if v is not None and math.isnan(v) else "∞"
+    return f"{v:.3g}"
+
+
+def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
+    """The per-run numbers the report lists (deg, s, ft, °/s)."""
+    out = {
+        "p95 |roll error| (deg)": m.hold_band(r.t, r.err_roll),
+        "p95 |pitch error| (deg)": m.hold_band(r.t, r.err_pitch),
+        "p95 |depth error| (ft)": m.hold_band(r.t, r.depth_err_ft),
+        "mean |yaw rate about pool vertical| (°/s)": m.mean_abs(r.t, r.yaw_rate_pool),
+    }
+    for axis, name in ((0, "roll"), (1, "pitch")):
+        if scn.desired[axis] != scn.desired_before[axis]:
+            y = r.roll if axis == 0 else r.pitch
+            out[f"{name}: time to ±5° (s)"] = m.time_to_reach(r.t, y, scn.desired[axis], 5.0, 0.0)
+            out[f"{name}: settles within ±7.5° (s)"] = m.time_to_settle(
+                r.t, y, scn.desired[axis], 7.5, 0.0, tolerate_s=0.8)
+            out[f"{name}: peak overshoot (deg)"] = m.peak_overshoot(
+                r.t, y, scn.desired[axis], scn.desired_before[axis])
+            out[f"{name}: offset, last half (deg)"] = m.steady_offset(
+                r.t, r.err_roll if axis == 0 else r.err_pitch, t_from=r.t[-1] / 2)
+            osc = m.limit_cycle(r.t, y, t_from=20.0)
+            out[f"{name}: sustained oscillation after 20 s (1 = yes)"] = float(osc.sustained)
+            out[f"{name}: peak-to-peak after 20 s (deg)"] = m.peak_to_peak(r.t, y, t_from=20.0)
+    if r.releases:
+        out["recovery within ±7.5° after release (s)"] = m.recovery_time(
+            r.t, r.err_max, max(r.releases), 7.5, 0.8)
+    return out
+
+
+def _figure(scn: Scenario, r: Trajectory, path: Path, force: bool) -> Path:
+    fig = attitude_figure(
+        r.t, r.roll, r.pitch, scn.desired,
+        f"Fig. {scn.figure} (simulated): {scn.title}",
+        depth_ft=r.depth_ft if scn.powered else None,
+        hold_ft=r.hold_counts / r.counts_per_ft if scn.depth_hold else None)
+    return save_png(fig, path, force=force)
+
+
+def _sweep_figure(prog: Programme, runs: Mapping[str, Trajectory], path: Path, force: bool):
+    sweeps = [sw for sw in prog.sweeps if all(mm.name in runs for mm in sw.members)]
+    if not sweeps:
+        return None
+    fig, axes = plt.subplots(1, len(sweeps), figsize=(3.2 * len(sweeps), 3.0), squeeze=False)
+    for ax, sw in zip(axes[0], sweeps):
+        axis = 0 if sw.members[0].desired[0] else 1
+        p2p = [m.peak_to_peak(runs[mm.name].t, (runs[mm.name].roll, runs[mm.name].pitch)[axis],
+                              t_from=20.0) for mm in sw.members]
+        p95 = [m.hold_band(runs[mm.name].t, (runs[mm.name].err_roll, runs[mm.name].err_pitch)[axis],
+                           t_from=20.0) for mm in sw.members]
+        ax.plot(sw.values, p2p, "o-", color="k", label="peak-to-peak")
+        ax.plot(sw.values, p95, "s--", color="tab:blue", label="p95 |error|")
+        ax.set_xlabel(f"{sw.gain.upper()} gain")
+        ax.set_ylabel("degrees after 20 s")
+        ax.set_title(f"{sw.name} (Fig. {sw.figure})", fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return save_png(fig, path, force=force)
+
+
+def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
+          results: Sequence[tuple[Target, float, bool]], *, profile: str, seed: int,
+          params_note: str, force: bool = False, runtime_s: float | None = None) -> Path:
+    """Write report.md and figures/ into ``out_dir``; returns the report's path."""
+    out = Path(out_dir)
+    report = out / "report.md"
+    if report.exists() and not force:
+        raise FileExistsError(f"{report} exists (use --force to replace it)")
+    figdir = out / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+
+    passed = sum(ok for _, _, ok in results)
+    lines = [
+        "# ASTRO chapter 5 test programme, simulated",
+        "",
+        f"Controller profile **{profile}**, plant seed {seed}, 0.40 s cycle; plant parameters: "
+        f"{params_note}.  Thesis: W. M. Power, MIT 1990, chapter 5 (figures cited by number).",
+    ]
+    if runtime_s is not None:
+        lines.append(f"Whole run took {runtime_s:.1f} s.")
+    lines += [
+        "",
+        f"## Targets (SPEC §5): {passed} of {len(results)} in band",
+        "",
+        "| test | thesis figure | thesis | band | simulated (" + profile + ") | in band |",
+        "|---|---|---|---|---|---|",
+    ]
+    for t, v, ok in results:
+        lines.append(f"| {t.test} | {t.figure} | {t.thesis} | {t.band_text()} | "
+                     f"{_fmt(v)} {t.unit} | {'yes' if ok else '**no**'} |")
+    lines += ["", "How each value is measured:", ""]
+    lines += [f"- `{t.key}`: {t.note}" for t, _, _ in results]
+
+    sweep_png = _sweep_figure(prog, runs, figdir / "sweeps.png", force)
+    if sweep_png:
+        lines += ["", "## Gain sweeps (§5.1, §5.2 first session)", "",
+                  f"![gain sweeps](figures/{sweep_png.name})", ""]
+
+    lines += ["", "## Runs", ""]
+    for scn in prog.scenarios:
+        if scn.name not in runs:
+            continue
+        r = runs[scn.name]
+        png = _figure(scn, r, figdir / f"{scn.name}.png", force)
+        figs = f"Fig. {scn.figure}" + (f", depth Fig. {scn.depth_figure}" if scn.depth_figure else "")
+        lines += [f"### {scn.title} ({figs})", "",
+                  f"`{scn.name}`: {scn.record_s:g} s recorded after {scn.pre_roll_s:g} s of "
+                  f"pre-roll; desired ({scn.desired[0]}°, {scn.desired[1]}°); gains P "
+                  f"{'/'.join(map(str, scn.p))} D {'/'.join(map(str, scn.d))} I "
+                  f"{'/'.join(map(str, scn.i))} depth {'/'.join(map(str, scn.depth))}; "
+                  f"panel 0x{scn.panel:02X}.", "",
+                  f"![{scn.name}](figures/{png.name})", ""]
+        lines += [f"- {k}: {_fmt(v)}" for k, v in run_summary(scn, r).items()]
+        lines.append("")
+    write_text_atomic(report, "\n".join(lines) + "\n", force=force)
+    return report
+
+
+def table_text(results: Sequence[tuple[Target, float, bool]]) -> str:
+    """The targets as plain text lines (value against band), for the terminal."""
+    w = max((len(t.key) for t, _, _ in results), default=10)
+    rows = [f"{t.key:<{w}}  {_fmt(v):>8} {t.unit:<12} band {t.band_text():<22} "
+            f"{'ok' if ok else 'MISS'}" for t, v, ok in results]
+    return "\n".join(rows)
+
+
+__all__ = ["write", "table_text", "run_summary"]
