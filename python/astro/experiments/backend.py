@@ -75,8 +75,10 @@ class _Schedule:
         return ZERO_RESET | bit
 
 
-def fly(scn: Scenario, *, seed: int, params: dict, profile: str = "thesis") -> Trajectory:
-    core = _core()
+def fly(scn: Scenario, *, seed: int, params: dict, profile: str = "thesis",
+        core=None) -> Trajectory:
+    """Fly ``scn`` cycle by cycle; ``core`` stands in for astro_core (tests pass a fake)."""
+    core = core or _core()
     if profile != "thesis":
         raise ValueError(f"profile {profile!r} is not available")
     try:

@@ -57,7 +57,7 @@ def main(argv=None) -> int:
     from . import report, run, scenarios
 
     ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
-    ap.add_argument("--out", required=True, help="directory for report.md and figures/")
+    ap.add_argument("--out", help="directory for report.md and figures/ (required)")
     ap.add_argument("--scenario", action="append", metavar="NAME",
                     help="run only this scenario or sweep (repeatable; default: all)")
     ap.add_argument("--profile", default="thesis", help="controller profile (default thesis)")
@@ -76,6 +76,8 @@ def main(argv=None) -> int:
             for name in prog.names():
                 print(name)
             return 0
+        if not args.out:
+            raise ValueError("--out DIR is required")
         if args.profile not in PROFILES:
             raise ValueError(f"unknown profile {args.profile!r} (known: {', '.join(PROFILES)})")
         names = args.scenario or None

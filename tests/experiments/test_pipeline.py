@@ -1,0 +1,122 @@
+"""The run protocol, report and CLI, exercised on the toy plant of conftest.py.
+
+These check plumbing (what is recorded when, what the files say, how errors surface), not
+the simulator's physics — that is test_thesis_profile.py, on astro_core's own plant."""
+
+import math
+
+import numpy as np
+import pytest
+
+from astro.experiments import backend, cli, judge, report, run, scenarios
+from astro.reference.mixer import strip
+
+
+@pytest.fixture(scope="module")
+def prog():
+    return scenarios.load()
+
+
+def test_hc_byte_is_the_inverse_of_jetselect_strip():
+    for level in range(-15, 16):
+        assert strip(backend.hc_byte(level)) == level
+
+
+def test_pool_yaw_rate_projects_body_rates_on_the_vertical():
+    assert backend.pool_yaw_rate(0, 0, (3, 4, 5)) == pytest.approx(5)
+    assert backend.pool_yaw_rate(90, 0, (3, 4, 5)) == pytest.approx(4)  # roll 90: body y up
+    assert backend.pool_yaw_rate(0, 90, (3, 4, 5)) == pytest.approx(-3)  # nose down: -x up
+
+
+def test_step_is_applied_when_data_taking_starts(fake_core, prog):
+    scn = prog.get("roll_step")
+    tr = run.simulate(scn, seed=3)
+    assert len(tr.t) == scn.n_cycles == 225 and tr.t[0] == 0.0
+    assert tr.t[1] - tr.t[0] == pytest.approx(0.40)
+    assert abs(tr.roll[0]) < 1.0  # still at (0,0) on the first recorded cycle
+    assert tr.roll[-1] == pytest.approx(45.0, abs=2.0)  # the toy plant follows the step
+    assert tr.desired == (45.0, 0.0)
+    assert math.isfinite(tr.hold_counts)  # depth hold captured before data taking
+
+
+def test_power_off_run_never_fires_a_thruster(fake_core, prog):
+    tr = run.simulate(prog.get("power_off_45_0"), seed=1)
+    assert not np.any(tr.motors)
+    assert np.median(tr.roll) == pytest.approx(45.0, abs=2.0)  # held at its attitude
+
+
+def test_disturbance_push_lands_after_45_s(fake_core, prog):
+    tr = run.simulate(prog.get("roll_disturbance"), seed=1)
+    before = np.abs(tr.err_roll[tr.t < 45.0]).max()
+    after = np.abs(tr.err_roll[(tr.t > 45.0) & (tr.t < 50.0)]).max()
+    assert before < 5.0 and after > 10.0  # one gauge count is ~1.6° of roll
+    assert tr.releases == (46.0,)
+
+
+def test_run_seeds_differ_per_run_and_are_stable():
+    assert run.run_seed(0, "a") == run.run_seed(0, "a")
+    assert run.run_seed(0, "a") != run.run_seed(0, "b")
+    assert run.run_seed(0, "a") != run.run_seed(1, "a")
+
+
+def test_judge_skips_targets_without_their_runs(fake_core, prog):
+    runs = run.run_many([prog.get("roll_step")], seed=0)
+    keys = [t.key for t, _, _ in judge.judge(runs)]
+    assert keys == ["roll_step_settle", "roll_step_overshoot"]
+
+
+def test_params_file_forms(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text('[params]\na = 1.5\nb = { value = 2, source = "fit" }\n', encoding="utf-8")
+    assert run.load_params(f) == {"a": 1.5, "b": 2.0}
+    f.write_text('[params]\na = "x"\n', encoding="utf-8")
+    with pytest.raises(ValueError, match="params.a must be a number"):
+        run.load_params(f)
+    with pytest.raises(ValueError, match="no such parameter file"):
+        run.load_params(tmp_path / "none.toml")
+
+
+def test_cli_writes_report_and_refuses_to_overwrite(fake_core, tmp_path, capsys):
+    out = tmp_path / "rep"
+    rc = cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"])
+    assert rc == 0
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert "| 45° roll step, final gains: settle | 5.2.2 |" in text
+    assert "figures/roll_step.png" in text
+    assert (out / "figures" / "roll_step.png").read_bytes()[:4] == b"\x89PNG"
+    stamp = (out / "report.md").stat().st_mtime_ns
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 2
+    err = capsys.readouterr().err
+    assert "exists (use --force" in err and "Traceback" not in err
+    assert (out / "report.md").stat().st_mtime_ns == stamp
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults", "--force"]) == 0
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--scenario", "roll_step"], "--out DIR is required"),
+    (["--out", "X", "--scenario", "nope"], "unknown scenario 'nope'"),
+    (["--out", "X", "--profile", "turbo"], "unknown profile 'turbo'"),
+    (["--out", "X", "--params", "missing.toml"], "no such parameter file"),
+    (["--out", "X", "--params", "a.toml", "--defaults"], "exclude each other"),
+])
+def test_cli_user_errors_are_one_line_exit_2(fake_core, tmp_path, monkeypatch, capsys, argv, msg):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_cli_bad_seed_exits_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--out", "x", "--seed", "banana"])
+    assert exc.value.code == 2
+    assert "--seed must be an integer" in capsys.readouterr().err
+
+
+def test_report_table_text_marks_misses(fake_core, prog):
+    runs = run.run_many([prog.get("roll_step")], seed=0)
+    results = judge.judge(runs)
+    txt = report.table_text(results)
+    for t, v, ok in results:
+        assert t.key in txt
+    assert txt.count("ok") + txt.count("MISS") == len(results)
