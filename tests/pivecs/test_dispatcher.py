@@ -1,0 +1,159 @@
+"""Endpoint: handlers per side, pvRequest, answers, the WLEN re-request rule, timeouts, stats.
+
+All on a paced in-memory link with a manual clock, so time is exact and nothing sleeps.
+"""
+
+import math
+
+import pytest
+
+from astro.pivecs import (
+    WLEN,
+    Endpoint,
+    Gauges,
+    ManualClock,
+    Side,
+    Status,
+    SwitchPanel,
+    memory_link_pair,
+)
+
+
+@pytest.fixture
+def pair():
+    clock = ManualClock()
+    a, b = memory_link_pair(clock=clock)
+    return clock, Endpoint(Side.VEHICLE, a), Endpoint(Side.STATION, b)
+
+
+def settle(clock, *endpoints, seconds=0.2, step=0.001):
+    """Advance time in small steps, polling every endpoint, until ``seconds`` have passed."""
+    end = clock() + seconds
+    while clock() < end:
+        clock.advance(step)
+        for ep in endpoints:
+            ep.poll()
+
+
+def test_handlers_are_per_side_and_by_name(pair):
+    clock, veh, stn = pair
+    seen = []
+    veh.on("RXSPANEL", lambda m: seen.append(("veh", m.name, m.value)))
+    stn.on("RXSTATS", lambda m: seen.append(("stn", m.name, m.value)))
+    stn.send("RXSPANEL", SwitchPanel.MAIN_POWER | SwitchPanel.P)
+    veh.send("RXSTATS", Status.DUMPING)
+    settle(clock, veh, stn)
+    assert sorted(seen) == [
+        ("stn", "RXSTATS", Status.DUMPING),
+        ("veh", "RXSPANEL", SwitchPanel.MAIN_POWER | SwitchPanel.P),
+    ]
+    # 0xB1 is RXSPANEL to the vehicle and RXSTATS to the station: each side uses its own table
+
+
+def test_unknown_names_are_value_errors_naming_the_table(pair):
+    _, veh, stn = pair
+    with pytest.raises(ValueError, match="vehicle recognises"):
+        veh.on("RXPGAUGE", print)  # a station message
+    with pytest.raises(ValueError, match="station recognises"):
+        veh.send("RXTHC", (1, 2, 3))  # the vehicle does not send RXTHC
+    with pytest.raises(ValueError, match="a request is a header without data"):
+        veh.request("RXPGAUGE")
+    with pytest.raises(ValueError, match="not a request"):
+        veh.watch("RXPGAUGE")
+    with pytest.raises(ValueError, match="Gauges"):
+        veh.send("RXPGAUGE", (1, 2, 3))
+    with pytest.raises(ValueError, match="side must be"):
+        Endpoint("boat", None)
+
+
+def test_request_is_a_header_without_data_and_is_answered(pair):
+    clock, veh, stn = pair
+    veh.on_request("TXPGAUGE", lambda: Gauges(2048, 2049, 2100, 4095))
+    got = []
+    stn.on("RXPGAUGE", lambda m: got.append(m))
+    stn.request("TXPGAUGE")
+    assert stn.stats.bytes_tx == 1 and stn.stats.requests == 1
+    settle(clock, veh, stn)
+    assert [m.value for m in got] == [Gauges(2048, 2049, 2100, 4095)]
+    assert got[0].frame == bytes.fromhex("BF 80 00 80 01 34 8F FF")
+    # the answer took the request byte plus 8 answer bytes at 11/9600 s each
+    assert got[0].time >= 9 * 11 / 9600
+
+
+def test_provider_returning_none_sends_nothing(pair):
+    clock, veh, stn = pair
+    veh.on_request("TXCOUNT", lambda: None)
+    stn.request("TXCOUNT")
+    settle(clock, veh, stn)
+    assert veh.stats.messages_rx == 1 and veh.stats.bytes_tx == 0
+
+
+def test_comtest_is_answered_with_comaok(pair):
+    clock, veh, stn = pair
+    stn.request("COMTEST")
+    settle(clock, veh, stn)
+    assert stn.stats.rx_by_name["COMAOK"] == 1
+
+
+def test_wlen_rule_re_requests_after_more_than_five_messages(pair):
+    # WPVASTRO.C: if ((CurrMsg - LastSPanel) > WLEN) pvRequest(TXSPANEL)
+    clock, veh, stn = pair
+    requests = []
+    stn.on("TXSPANEL", lambda m: requests.append(stn.message_count))  # station never answers
+    veh.watch("TXSPANEL", initial=False, timeout=None)
+    for i in range(2 * WLEN + 2):
+        stn.send("RXCAMERA", i % 16)  # unrelated traffic the vehicle counts
+        settle(clock, veh, stn, seconds=0.01)
+    # the vehicle re-requested after message 6 (6 - 0 > 5) and again after message 12
+    assert veh.stats.re_requests == 2
+    assert veh.stats.tx_by_name["TXSPANEL"] == 2
+
+
+def test_answer_resets_the_wlen_count(pair):
+    clock, veh, stn = pair
+    stn.on_request("TXSPANEL", lambda: SwitchPanel.MAIN_POWER)
+    veh.watch("TXSPANEL", initial=False, timeout=None)
+    for i in range(WLEN + 1):
+        stn.send("RXCAMERA", 1)
+        settle(clock, veh, stn, seconds=0.01)
+    assert veh.stats.re_requests == 1
+    # the answer came back; WLEN more unrelated messages do not trigger another request
+    for i in range(WLEN - 1):
+        stn.send("RXCAMERA", 1)
+        settle(clock, veh, stn, seconds=0.01)
+    assert veh.stats.re_requests == 1 and veh.stats.rx_by_name["RXSPANEL"] == 1
+
+
+def test_silent_link_is_re_polled_by_the_wall_clock_timeout(pair):
+    clock, veh, stn = pair
+    veh.watch("TXSPANEL", timeout=0.5, initial=True)
+    settle(clock, veh, stn, seconds=0.01)
+    assert veh.stats.re_requests == 1  # initial request
+    settle(clock, veh, stn, seconds=0.45)
+    assert veh.stats.re_requests == 1
+    settle(clock, veh, stn, seconds=0.1)
+    assert veh.stats.re_requests == 2  # no answer within 0.5 s: asked again
+
+
+def test_disabled_watch_sends_nothing(pair):
+    clock, veh, stn = pair
+    power = {"on": False}
+    veh.watch("TXTHC", enabled=lambda: power["on"], timeout=0.1)
+    settle(clock, veh, stn, seconds=0.5)
+    assert veh.stats.requests == 0
+    power["on"] = True
+    settle(clock, veh, stn, seconds=0.01)
+    assert veh.stats.requests == 1
+
+
+def test_link_statistics_account_both_ways(pair):
+    clock, veh, stn = pair
+    assert stn.stats.since_heard(clock()) == math.inf
+    veh.send("RXCOUNT", 3)  # 3 bytes
+    veh.send_frame(b"\xff\xbf\x80")  # 1 bad byte, then a partial RXPGAUGE that stalls
+    settle(clock, veh, stn, seconds=0.5)
+    s = stn.stats
+    assert (s.messages_rx, s.bytes_rx, s.bad, s.dropped, s.dropped_bytes) == (1, 6, 1, 1, 2)
+    assert veh.stats.bytes_tx == 6 and veh.stats.messages_tx == 1
+    assert s.unhandled == 1  # nobody registered RXCOUNT
+    assert s.since_heard(clock()) == pytest.approx(0.5 - 3 * 11 / 9600, abs=0.002)
