@@ -70,13 +70,19 @@ class FakePlant:
         return types.SimpleNamespace(gauges=tuple(int(x) for x in g),
                                      gyros=tuple(int(x) for x in rates))
 
+    def sample(self):
+        return self._reading()
+
+    def advance(self, motors, dt):
+        self.step(motors, dt)
+
     def step(self, motors, dt):
         m = np.asarray(motors, float)
         tq = np.array([m[4] + m[7] - m[5] - m[6], m[1] + m[3] - m[0] - m[2],
                        m[0] + m[1] - m[2] - m[3]]) * 0.8  # deg/s² per level (toy)
         heave = (m[6] + m[7]) * 0.01  # ft/s² per level, up
         h = 0.01
-        for _ in range(int(round(dt / h))):
+        for _ in range(max(1, int(round(dt / h)))):
             acc = tq - 1.2 * self.w
             for t0, dur, *f in self.pushes:
                 if t0 <= self.t < t0 + dur:

@@ -1,8 +1,20 @@
-"""Flying one scenario: the zeroing, the pre-roll and the recorded run (see run.py).
+"""Flying one scenario on astro_core: the Rust closed-loop runner, or cycle by cycle.
 
-This module is the only place that talks to ``astro_core.Plant`` / the controller; what a
-scenario *means* is in scenarios.toml.  Times on the plant clock (s) start at 0 with the
-zeroing; the record starts at ``t_rec0``.
+This is the only module that talks to ``astro_core``; what a scenario *means* is in
+scenarios.toml.  Both paths follow the plant runner's protocol (crates/astro_core/src/
+plant/runner.rs, docs/plant.md): §4.0 zeroing with the divers holding the vehicle
+(level + PGADJ1, 90° roll + PGADJ4, 45° roll + PGADJ23, level again for the gyro zeros),
+then the vehicle is put at the scenario's start pose at rest and runner time t = 0 begins;
+each cycle samples the sensors, steps the controller, and keeps the previous thruster
+command on for the first ``ACTUATION_DELAY`` of the period.
+
+Our scenario's t = 0 (take data) is runner time ``pre_roll_s``: the pre-roll flies at
+``desired_before`` with the scenario's panel, then take-data goes up and the desired angles
+are sent again (TX_Euler on the up-clock, WPVSECS.C: this also clears the integral).
+
+The cycle-by-cycle path exists for the free-flight operator, whose yaw stick reacts to
+each cycle (a schedule cannot); it is cross-checked against the runner in the tests.
+Units: s, deg, ft, N, N·m.
 """
 
 from __future__ import annotations
@@ -15,18 +27,13 @@ from .scenarios import PANEL_BITS, Scenario
 from .trajectory import Trajectory
 
 CENTRE = 0x80
-ZERO_RESET = PANEL_BITS["zero_reset"]
-PGADJ1, PGADJ4, PGADJ23 = 0x08, 0x04, 0x02  # in zero-reset mode (SPEC §3)
 TAKE_DATA = PANEL_BITS["take_data"]
-
-# §4.0 zeroing, as the divers did it: each position held ZERO_HOLD_S, the levelling bit on
-# for the last ZERO_CAPTURE_S of it.  Level last, so the gyro zeros (recaptured in every
-# zero-reset cycle) are taken with the vehicle still.
-ZERO_POSITIONS = (((90.0, 0.0), PGADJ4), ((45.0, 0.0), PGADJ23), ((0.0, 0.0), PGADJ1))
-ZERO_HOLD_S = 6.0
-ZERO_CAPTURE_S = 1.2
-RELEASE_HOLD_S = 3.0  # divers hold the run's start attitude, then let go as power comes on
+ZERO_PHASES = ((0.0, 0x18), (90.0, 0x14), (45.0, 0x12), (0.0, 0x10))  # runner.rs `zero`
+ZERO_PHASE_S = 6.0
+ZERO_CAPTURE_CYCLES = 3
+ACTUATION_DELAY = 0.75  # of the period: the 1990 loop computes before FireMotors (runner.rs)
 BOTTOM_CLEARANCE_FT = 2.0  # §5.4: "weighted down and placed at the bottom of the pool"
+HOLD_FOREVER_S = 1.0e5
 
 
 def _core():
@@ -50,125 +57,197 @@ def hc_byte(level: int) -> int:
 
 
 def pool_yaw_rate(roll_deg, pitch_deg, omega_dps):
-    """Rotation rate about the pool vertical (°/s) from body rates [p q r]: row 3 of
-    R = Rz·Ry·Rx (SPEC §2) dotted with ω."""
-    g, b = math.radians(roll_deg), math.radians(pitch_deg)
-    p, q, r = omega_dps
-    return -math.sin(b) * p + math.cos(b) * math.sin(g) * q + math.cos(b) * math.cos(g) * r
+    """Rotation rate about the pool vertical (°/s) from body rates [p q r]: the third row
+    of R = Rz·Ry·Rx (SPEC §2) dotted with ω.  Works elementwise on arrays."""
+    g, b = np.radians(roll_deg), np.radians(pitch_deg)
+    w = np.asarray(omega_dps, dtype=float)
+    p, q, r = w[..., 0], w[..., 1], w[..., 2]
+    return -np.sin(b) * p + np.cos(b) * np.sin(g) * q + np.cos(b) * np.cos(g) * r
 
 
 def _wrap180(a: float) -> float:
     return (a + 180.0) % 360.0 - 180.0
 
 
-class _Schedule:
-    """Panel byte and hold by plant time for the zeroing phase."""
+def start_depth(scn: Scenario, pool_depth_ft: float) -> float:
+    if scn.hold is not None and scn.hold.at == "bottom":
+        return pool_depth_ft - BOTTOM_CLEARANCE_FT
+    return scn.start_depth_ft
 
-    def __init__(self):
-        self.zero_end = ZERO_HOLD_S * len(ZERO_POSITIONS)
 
-    def panel(self, t: float) -> int:
-        k = int(t // ZERO_HOLD_S)
-        if k >= len(ZERO_POSITIONS):
-            return 0
-        bit = ZERO_POSITIONS[k][1] if t - k * ZERO_HOLD_S >= ZERO_HOLD_S - ZERO_CAPTURE_S else 0
-        return ZERO_RESET | bit
+def start_attitude(scn: Scenario) -> tuple[float, float]:
+    return (scn.hold.roll, scn.hold.pitch) if scn.hold is not None else scn.start_attitude
+
+
+def runner_scenario(scn: Scenario, pool_depth_ft: float) -> dict:
+    """The scenario as the Rust runner's dict (docs/plant.md), runner time t = 0 at release."""
+    pre = scn.pre_roll_s
+    roll0, pitch0 = start_attitude(scn)
+    d = {
+        "duration_s": pre + scn.record_s,
+        "control_period_s": scn.cycle_s,
+        "panel": [(0.0, scn.panel & ~TAKE_DATA), (pre, scn.panel | TAKE_DATA)],
+        "euler": [(0.0, *scn.desired_before), (pre, *scn.desired)],
+        "gains": [(0.0, {"p": list(scn.p), "d": list(scn.d), "i": list(scn.i),
+                         "depth": list(scn.depth)})],
+        "thc": [(pre + t, [x, y, z]) for t, x, y, z in scn.thc],
+        "pushes": [{"t_start": pre + e.t_s, "duration": e.duration_s,
+                    "force": list(e.force_n), "torque": list(e.torque_nm),
+                    "pool_frame": e.frame == "pool"} for e in scn.events],
+        "holds": ([{"t_start": 0.0, "duration": HOLD_FOREVER_S, "roll": scn.hold.roll,
+                    "pitch": scn.hold.pitch}] if scn.hold is not None else []),
+        "initial": [roll0, pitch0, 0.0, start_depth(scn, pool_depth_ft), 0.0, 0.0],
+        "zero_first": True,
+    }
+    return d
+
+
+def _trajectory(scn: Scenario, t, est_roll, est_pitch, gauges, gyros, motors, hold_depth,
+                roll, pitch, depth, omega, counts_per_ft, pgauge=None) -> Trajectory:
+    """Cut the record (runner t ≥ pre_roll_s) out of a whole run and shift t to 0 there."""
+    t = np.asarray(t, dtype=float)
+    k0 = int(np.searchsorted(t, scn.pre_roll_s - 1e-9))
+    sl = slice(k0, k0 + scn.n_cycles)
+    raw = np.asarray(gauges, dtype=float)
+    hold = np.asarray(hold_depth, dtype=float)
+    if pgauge is not None:
+        adj = np.asarray(pgauge, dtype=float)[sl]
+    else:
+        # Without the controller's adjusted gauges: zero adjusts only shift the mean gauge
+        # count by a constant, which the capture cycle reveals (hold = trunc(adjusted mean)).
+        kc = _capture_index(hold)
+        shift = hold[kc] - raw[kc].mean() if kc is not None else 0.0
+        adj = raw[sl] + shift
+    return Trajectory(
+        name=scn.name, t=t[sl] - t[k0], desired=tuple(map(float, scn.desired)),
+        roll=np.asarray(est_roll, float)[sl], pitch=np.asarray(est_pitch, float)[sl],
+        gauges=adj, gyros=np.asarray(gyros, float)[sl], motors=np.asarray(motors, int)[sl],
+        hold_counts=float(hold[sl][0]) if hold.size else math.nan,
+        counts_per_ft=counts_per_ft,
+        true_roll=np.asarray(roll, float)[sl], true_pitch=np.asarray(pitch, float)[sl],
+        true_depth_ft=np.asarray(depth, float)[sl],
+        yaw_rate_pool=pool_yaw_rate(np.asarray(roll)[sl], np.asarray(pitch)[sl],
+                                    np.asarray(omega, float)[sl]),
+        releases=tuple(e.t_s + e.duration_s for e in scn.events),
+    )
+
+
+def _capture_index(hold: np.ndarray):
+    """First cycle at which the held depth (counts) takes a new value: the capture."""
+    if hold.size == 0:
+        return None
+    changes = np.nonzero(np.diff(hold) != 0)[0]
+    return int(changes[0] + 1) if changes.size else 0
 
 
 def fly(scn: Scenario, *, seed: int, params: dict, profile: str = "thesis",
         core=None) -> Trajectory:
-    """Fly ``scn`` cycle by cycle; ``core`` stands in for astro_core (tests pass a fake)."""
+    """Fly ``scn``: through the Rust runner when it can, else cycle by cycle."""
     core = core or _core()
     if profile != "thesis":
         raise ValueError(f"profile {profile!r} is not available")
+    if scn.yaw_correction is None and hasattr(core, "run_scenario"):
+        return fly_runner(scn, seed=seed, params=params, core=core)
+    return fly_stepped(scn, seed=seed, params=params, core=core)
+
+
+def _plant(core, seed, params):
     try:
-        plant = core.Plant(seed=seed, params=dict(params) if params else None)
+        return core.Plant(seed=seed, params=dict(params) if params else None)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"plant parameters rejected: {exc}") from None
-    pp = plant.params()
-    counts_per_ft = float(pp["gauge_counts_per_ft"])
-    depth_ft = scn.start_depth_ft
-    if scn.hold is not None and scn.hold.at == "bottom":
-        depth_ft = float(pp["pool_depth_ft"]) - BOTTOM_CLEARANCE_FT
-    plant.set_pose(0.0, 0.0, 0.0, depth_ft, 0.0, 0.0)
 
-    sched = _Schedule()
-    for k, ((roll, pitch), _) in enumerate(ZERO_POSITIONS):
-        plant.add_hold(k * ZERO_HOLD_S, ZERO_HOLD_S, roll, pitch)
-    t_release = sched.zero_end + RELEASE_HOLD_S
-    if scn.hold is not None:  # held for the whole run (power-off error analysis)
-        plant.add_hold(sched.zero_end, 1e6, scn.hold.roll, scn.hold.pitch)
+
+def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:
+    core = core or _core()
+    pp = _plant(core, seed, params).params()
+    d = runner_scenario(scn, float(pp["pool_depth_ft"]))
+    d["params"] = dict(params)
+    out = core.run_scenario(d, seed=seed)
+    return _trajectory(scn, out["t"], out["est_roll"], out["est_pitch"], out["gauges"],
+                       out["gyros"], out["motors"], out["hold_depth"], out["roll"],
+                       out["pitch"], out["depth"], out["omega"],
+                       float(pp["gauge_counts_per_ft"]), out.get("pgauge"))
+
+
+def _sample(plant):
+    """Sensors now; a plant without ``sample`` is sampled by a 1 ms step with thrust off."""
+    return plant.sample() if hasattr(plant, "sample") else plant.step([0] * 8, 1e-3)
+
+
+def _advance(plant, motors, dt: float) -> None:
+    if hasattr(plant, "advance"):
+        plant.advance(list(motors), dt)
     else:
-        plant.add_hold(sched.zero_end, RELEASE_HOLD_S, *scn.start_attitude)
-    t_rec0 = t_release + scn.pre_roll_s
-    for e in scn.events:
-        plant.add_push(t_rec0 + e.t_s, e.duration_s, list(e.force_n), list(e.torque_nm),
-                       e.frame == "pool")
+        plant.step(list(motors), dt)
 
-    ctl = core.Controller()
-    ctl.set_gains(p=scn.p, d=scn.d, i=scn.i, depth=scn.depth)
+
+def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:
+    """The runner's protocol in Python, one control cycle at a time (see module doc)."""
+    core = core or _core()
+    plant = _plant(core, seed, params)
+    pp = plant.params()
     dt = scn.cycle_s
-    n_pre = int(round(t_rec0 / dt))
-    n = scn.n_cycles
-    rec = {k: [] for k in ("roll", "pitch", "gauges", "gyros", "motors", "troll", "tpitch",
-                           "tdepth", "yawrate")}
-    reading = plant.step([0] * 8, dt)
-    truth = plant.truth()
-    phase = None
+    depth0 = start_depth(scn, float(pp["pool_depth_ft"]))
+    ctl = core.Controller()
+    plant.set_pose(0.0, 0.0, 0.0, depth0, 0.0, 0.0)
+    # §4.0 zeroing, as runner.rs `zero` does it.
+    n_zero = max(1, round(ZERO_PHASE_S / dt))
+    t0 = 0.0
+    for roll, bits in ZERO_PHASES:
+        plant.add_hold(t0, ZERO_PHASE_S, roll, 0.0)
+        ctl.set_panel(0x00)
+        for k in range(n_zero):
+            if k == n_zero - ZERO_CAPTURE_CYCLES:
+                ctl.set_panel(bits)
+            reading = _sample(plant)
+            ctl.step(list(reading.gauges), list(reading.gyros))
+            _advance(plant, [0] * 8, dt)
+        t0 += n_zero * dt
+    ctl.set_panel(0x00)
+    roll0, pitch0 = start_attitude(scn)
+    plant.set_pose(roll0, pitch0, 0.0, depth0, 0.0, 0.0)
+    if scn.hold is not None:
+        plant.add_hold(t0, HOLD_FOREVER_S, scn.hold.roll, scn.hold.pitch)
+    pre = scn.pre_roll_s
+    for e in scn.events:
+        plant.add_push(t0 + pre + e.t_s, e.duration_s, list(e.force_n), list(e.torque_nm),
+                       e.frame == "pool")
+    ctl.set_gains(p=scn.p, d=scn.d, i=scn.i, depth=scn.depth)
+    n_pre = int(round(pre / dt))
+    rec = {k: [] for k in ("t", "er", "ep", "g", "y", "m", "h", "r", "p", "d", "w", "pg")}
+    motors = [0] * 8
     yaw0 = 0.0
-    hold_counts = math.nan
-    for k in range(n_pre + n):
+    op = scn.yaw_correction
+    for k in range(n_pre + scn.n_cycles):
         t = k * dt
-        recording = k >= n_pre
-        if t < sched.zero_end:
-            panel = sched.panel(t)
-        elif t < t_release:
-            panel = 0
-        elif not recording:
-            panel = scn.panel & ~TAKE_DATA
-        else:
-            panel = scn.panel | TAKE_DATA
-        if panel != phase:
-            ctl.set_panel(panel)
-            phase = panel
-        if k == int(round(t_release / dt)):
+        reading = _sample(plant)
+        truth = plant.truth()
+        if k == 0:
             ctl.set_euler(*scn.desired_before)
+            ctl.set_panel(scn.panel & ~TAKE_DATA)
         if k == n_pre:
-            ctl.set_euler(*scn.desired)  # TX_Euler on the TKDATA up-clock (WPVSECS.C)
+            ctl.set_euler(*scn.desired)
+            ctl.set_panel(scn.panel | TAKE_DATA)
             yaw0 = truth.yaw
         thc = rhc = (CENTRE, CENTRE, CENTRE)
-        tr = t - t_rec0
-        if recording and scn.thc:
-            row = [r for r in scn.thc if r[0] <= tr + 1e-9]
-            if row:
-                thc = tuple(row[-1][1:])
-        w_pool = pool_yaw_rate(truth.roll, truth.pitch, truth.omega_dps)
-        if recording and scn.yaw_correction is not None:
-            op = scn.yaw_correction
-            lv = -op.levels_per_deg * _wrap180(truth.yaw - yaw0) - op.levels_per_dps * w_pool
-            lv = max(-op.max_levels, min(op.max_levels, round(lv)))
-            rhc = (CENTRE, CENTRE, hc_byte(lv))
+        if k >= n_pre:
+            rows = [r for r in scn.thc if r[0] <= t - pre + 1e-9]
+            if rows:
+                thc = tuple(rows[-1][1:])
+            if op is not None:
+                w = float(pool_yaw_rate(truth.roll, truth.pitch, truth.omega_dps))
+                lv = -op.levels_per_deg * _wrap180(truth.yaw - yaw0) - op.levels_per_dps * w
+                rhc = (CENTRE, CENTRE, hc_byte(max(-op.max_levels, min(op.max_levels, round(lv)))))
         out = ctl.step(list(reading.gauges), list(reading.gyros), thc=thc, rhc=rhc)
-        if recording:
-            if k == n_pre:
-                hold_counts = float(ctl.hold_depth)
-            rec["roll"].append(out.roll)
-            rec["pitch"].append(out.pitch)
-            rec["gauges"].append(out.pgauge)
-            rec["gyros"].append(out.gyros)
-            rec["motors"].append(out.motors)
-            rec["troll"].append(truth.roll)
-            rec["tpitch"].append(truth.pitch)
-            rec["tdepth"].append(truth.depth)
-            rec["yawrate"].append(w_pool)
-        reading = plant.step(list(out.motors), dt)
-        truth = plant.truth()
-    a = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
-    return Trajectory(
-        name=scn.name, t=np.arange(n) * dt, desired=tuple(map(float, scn.desired)),
-        roll=a["roll"], pitch=a["pitch"], gauges=a["gauges"], gyros=a["gyros"],
-        motors=a["motors"].astype(int), hold_counts=hold_counts, counts_per_ft=counts_per_ft,
-        true_roll=a["troll"], true_pitch=a["tpitch"], true_depth_ft=a["tdepth"],
-        yaw_rate_pool=a["yawrate"],
-        releases=tuple(e.t_s + e.duration_s for e in scn.events),
-    )
+        for key, v in (("t", t), ("er", out.roll), ("ep", out.pitch), ("g", reading.gauges),
+                       ("y", reading.gyros), ("m", out.motors), ("h", ctl.hold_depth),
+                       ("r", truth.roll), ("p", truth.pitch), ("d", truth.depth),
+                       ("w", truth.omega_dps), ("pg", out.pgauge)):
+            rec[key].append(v)
+        _advance(plant, motors, ACTUATION_DELAY * dt)
+        motors = list(out.motors)
+        _advance(plant, motors, (1.0 - ACTUATION_DELAY) * dt)
+    return _trajectory(scn, rec["t"], rec["er"], rec["ep"], rec["g"], rec["y"], rec["m"],
+                       rec["h"], rec["r"], rec["p"], rec["d"], rec["w"],
+                       float(pp["gauge_counts_per_ft"]), rec["pg"])
