@@ -41,8 +41,10 @@ class StationEngine:
 
     def step(self, timeout: float = 0.01) -> None:
         """Service the link once: read, handle, answer, re-poll; then the protocol timers."""
+        if timeout > 0:
+            self.endpoint.link.wait(timeout)  # outside the lock: the UI must never wait on it
         with self.lock:
-            msgs = self.endpoint.poll(timeout=timeout)
+            msgs = self.endpoint.poll()
             now = self.clock()
             if msgs:
                 self.protocol.heard(now)

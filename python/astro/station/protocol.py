@@ -53,7 +53,7 @@ class StationProtocol:
         data_dir: str = ".",
         file_pattern: str = "astro_%Y%m%d_%H%M%S.dat",
         attitude: Callable | None = None,
-        counts_per_foot: float = 150.0,
+        counts_per_foot: float = 14.0,
         depth_zero_counts: float = 0.0,
     ) -> None:
         from .units import attitude_fn

@@ -1,0 +1,296 @@
+"""The operator console (textual): Fig. 2.3.3's displays plus what the video told the operator.
+
+Panels: the Fig. 2.3.3 status (leaks by box, data status and sample counter, camera
+aperture, P/D/I/depth gains, desired Euler angles, data file name); the optional `s`
+display (hand controllers, switch byte, gyro rates in °/s with the station's formulas,
+gauge counts); roll, pitch and depth from the uplinked gauges; link health; strip charts;
+the eight switches. Keys are Table 2.3.1's plus switch toggles 1–8 and jog keys (see
+BINDINGS and docs/station.md). Leak and link-loss alarms turn red and ring the bell until
+muted with `o`.
+
+All station logic lives in StationEngine / StationProtocol; this module only shows the
+state and turns keys into engine calls.
+"""
+
+from __future__ import annotations
+
+from textual.app import App, ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.widgets import Footer, Input, Sparkline, Static, Switch
+
+from .commands import COMMANDS, CommandError
+from .engine import StationEngine
+from .state import HC_CENTRE, SWITCHES, TKDATA, StationState, gyro_rates_dps
+
+# Jog keys: (key, hand controller, axis index, direction, label)
+JOGS = (
+    ("up", "thc", 0, +1, "THC x+"),
+    ("down", "thc", 0, -1, "THC x−"),
+    ("left", "thc", 1, +1, "THC y+ (port)"),
+    ("right", "thc", 1, -1, "THC y−"),
+    ("pageup", "thc", 2, +1, "THC z+ (up)"),
+    ("pagedown", "thc", 2, -1, "THC z−"),
+    ("shift+right", "rhc", 0, +1, "RHC roll+"),
+    ("shift+left", "rhc", 0, -1, "RHC roll−"),
+    ("shift+down", "rhc", 1, +1, "RHC pitch+ (nose down)"),
+    ("shift+up", "rhc", 1, -1, "RHC pitch−"),
+    ("comma", "rhc", 2, +1, "RHC yaw+"),
+    ("full_stop", "rhc", 2, -1, "RHC yaw−"),
+)
+BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
+
+
+def _fmt_gains(values) -> str:
+    return " ".join(f"{v:4d}" for v in values)
+
+
+def status_text(s: StationState) -> str:
+    """The Fig. 2.3.3 panel as text (also used by the headless printer's tests)."""
+    leaks = s.leaks()
+    lines = []
+    for box in ("control", "camera", "battery"):
+        mark = "[b white on red] WATER! [/]" if box in leaks else "[green]dry[/]"
+        lines.append(f"{box.capitalize():8s} box  {mark}")
+    lines.append("")
+    lines.append(f"Data      {data_status(s)}")
+    lines.append(f"Aperture  {s.iris:02X}")
+    lines.append(f"Euler des roll {s.euler_des[0]:4d}°  pitch {s.euler_des[1]:4d}°")
+    g = s.gains
+    lines.append(f"Prop      {_fmt_gains(g.prop)}")
+    lines.append(f"Rate      {_fmt_gains(g.rate)}")
+    lines.append(f"Intgrl    {_fmt_gains(g.integral)}")
+    lines.append(f"Depth     {_fmt_gains(g.depth)}")
+    lines.append(f"File      {s.data_file or '(automatic name)'}")
+    if s.last_file:
+        lines.append(f"Last file {s.last_file}")
+    return "\n".join(lines)
+
+
+def data_status(s: StationState) -> str:
+    """Data taking / dump status with the sample counters (RX_PGauge p, RX_Gyros g)."""
+    d = s.dump
+    if d is not None and not d.finished:
+        return f"[b yellow]DUMPING[/] {len(d.gauges)}/{len(d.gyros)} of {d.announced}"
+    if s.switches & TKDATA:
+        return "[b yellow]TAKING DATA[/]"
+    if s.dumps_done:
+        n = len(d.complete_samples()) if d is not None else 0
+        return f"idle (last run {n} samples)"
+    return "idle"
+
+
+def uplink_text(s: StationState) -> str:
+    """The optional `s` display: THC, RHC, switches, gyros (°/s), gauges (counts)."""
+    if not s.display:
+        return "[dim]uplink display off (s)[/]"
+    thc = " ".join(f"{v - HC_CENTRE:4d}" for v in s.thc)
+    rhc = " ".join(f"{v - HC_CENTRE:4d}" for v in s.rhc)
+    gyro = "  ".join(f"{r:6.2f}" for r in gyro_rates_dps(s.gyros)) if s.gyros else "—"
+    gauges = " ".join(f"{v:4d}" for v in s.gauges) if s.gauges else "—"
+    return (f"THC:      {thc}\nRHC:      {rhc}\nSwitches: {s.switches:02X}\n"
+            f"Gyros:    {gyro} °/s\nPGauges:  {gauges}")
+
+
+def attitude_text(s: StationState, now: float) -> str:
+    """Roll, pitch, depth from the uplinked gauges, and link health."""
+    if s.attitude:
+        r, p, d = s.attitude
+        att = f"Roll  {r:7.1f}°\nPitch {p:7.1f}°\nDepth {d:7.2f} ft"
+    else:
+        att = "Roll      —\nPitch     —\nDepth     —"
+    L = s.link
+    heard = "never" if L.last_heard is None else f"{now - L.last_heard:5.1f} s ago"
+    state = "[b white on red] LINK LOST [/]" if s.link_lost else "[green]up[/]"
+    return (f"{att}\n\nLink  {state}\nrx {L.rx_rate:5.1f}/s  tx {L.tx_rate:5.1f}/s\n"
+            f"bad {L.bad_messages}   heard {heard}")
+
+
+class SecsConsole(App):
+    """`astro-run` without --headless. `engine` must already be built; the app starts its thread."""
+
+    TITLE = "ASTRO — SECS control station"
+    CSS = """
+    Screen { layout: vertical; }
+    #top { height: auto; }
+    .panel { border: round $accent; padding: 0 1; height: auto; width: 1fr; }
+    #switches { height: auto; }
+    .sw { width: 1fr; height: auto; }
+    .sw Static { width: auto; padding: 1 0 0 0; }
+    .chart-row { height: 3; }
+    .chart-label { width: 26; padding: 1 1 0 0; }
+    Sparkline { width: 1fr; height: 3; }
+    #prompt { display: none; }
+    #prompt.shown { display: block; }
+    #message { height: 2; padding: 0 1; }
+    .alarm { background: $error; }
+    """
+    BINDINGS = [
+        *[Binding(k, f"command('{k}')", COMMANDS[k].text.split(" (")[0], show=k in "eptrjla")
+          for k in "idsoaetprjl"],
+        Binding("escape", "escape", "Quit"),
+        *[Binding(str(n + 1), f"toggle({n})", SWITCHES[n][2], show=False) for n in range(8)],
+        *[Binding(k, f"jog('{hc}', {axis}, {d})", label, show=False) for k, hc, axis, d, label in JOGS],
+        Binding("c", "centre", "Centre HCs", show=False),
+    ]
+
+    def __init__(self, engine: StationEngine, *, refresh: float = 0.2, chart_span: float = 60.0,
+                 jog_step: int = 16, bell: bool = True, gamepad=None) -> None:
+        super().__init__()
+        self.engine = engine
+        self.refresh_period = refresh
+        self.chart_span = chart_span
+        self.jog_step = jog_step
+        self.bell_enabled = bell
+        self.gamepad = gamepad
+        self._prompt_key: str | None = None
+        self._syncing = False
+        self._last_bell = float("-inf")
+
+    # ---- layout ------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="top"):
+            yield Static(id="status", classes="panel")
+            yield Static(id="attitude", classes="panel")
+            yield Static(id="uplink", classes="panel")
+        with Horizontal(id="switches"):
+            for n, (bit, name, label) in enumerate(SWITCHES):
+                with Horizontal(classes="sw"):
+                    yield Switch(False, id=f"sw-{name}")
+                    yield Static(f"{n + 1} {label}")
+        for q, unit in (("roll", "°"), ("pitch", "°"), ("depth", "ft")):
+            with Horizontal(classes="chart-row"):
+                yield Static(id=f"label-{q}", classes="chart-label")
+                yield Sparkline([0.0], id=f"chart-{q}")
+        yield Input(id="prompt", disabled=True)
+        yield Static(id="message")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.engine.run_in_thread()
+        self.set_interval(self.refresh_period, self.refresh_view)
+        self.refresh_view()
+
+    def on_unmount(self) -> None:
+        self.engine.stop()
+
+    # ---- view --------------------------------------------------------------------------
+    def refresh_view(self) -> None:
+        if self.engine.error is not None:
+            self.exit(message=f"link failed: {self.engine.error}", return_code=1)
+            return
+        if self.gamepad is not None:
+            thc, rhc = self.gamepad.read()
+            self.engine.call(self.engine.protocol.set_hand_controllers, thc, rhc)
+        s = self.engine.snapshot()
+        now = self.engine.clock()
+        status = self.query_one("#status", Static)
+        status.update(status_text(s))
+        status.set_class(bool(s.leaks()), "alarm")
+        att = self.query_one("#attitude", Static)
+        att.update(attitude_text(s, now))
+        att.set_class(s.link_lost, "alarm")
+        self.query_one("#uplink", Static).update(uplink_text(s))
+        self._syncing = True
+        try:
+            for bit, name, _ in SWITCHES:
+                sw = self.query_one(f"#sw-{name}", Switch)
+                if sw.value != bool(s.switches & bit):
+                    with sw.prevent(Switch.Changed):
+                        sw.value = bool(s.switches & bit)
+        finally:
+            self._syncing = False
+        recent = [h for h in s.history if h.t >= now - self.chart_span]
+        for q, unit in (("roll", "°"), ("pitch", "°"), ("depth", "ft")):
+            data = [getattr(h, q) for h in recent] or [0.0]
+            self.query_one(f"#chart-{q}", Sparkline).data = data
+            rng = f"{min(data):.1f}…{max(data):.1f}" if recent else "—"
+            self.query_one(f"#label-{q}", Static).update(f"{q:5s} {rng} {unit}")
+        if not self._prompt_key:
+            self.query_one("#message", Static).update("\n".join(list(s.log)[-2:]))
+        alarm = bool(s.leaks()) or s.link_lost
+        if alarm and s.alarm_sound and self.bell_enabled and now - self._last_bell >= BELL_EVERY:
+            self._last_bell = now
+            self.bell()
+
+    def _say(self, text: str, error: bool = False) -> None:
+        self.query_one("#message", Static).update(f"[b red]{text}[/]" if error else text)
+
+    # ---- actions -----------------------------------------------------------------------
+    def action_command(self, key: str) -> None:
+        cmd = COMMANDS[key]
+        if cmd.needs_input:
+            self._open_prompt(key)
+            return
+        self._run(key, None)
+
+    def _open_prompt(self, key: str) -> None:
+        cmd = COMMANDS[key]
+        s = self.engine.snapshot()
+        g = s.gains
+        current = {"e": s.euler_des, "p": g.prop, "r": g.rate, "j": g.integral, "l": g.depth}.get(key)
+        box = self.query_one("#prompt", Input)
+        box.placeholder = cmd.prompt
+        box.border_title = cmd.prompt
+        box.value = " ".join(map(str, current)) if current is not None else (s.data_file or "")
+        box.disabled = False
+        box.add_class("shown")
+        self._prompt_key = key
+        self._say(f"{cmd.prompt} — Enter to send, Esc to cancel")
+        box.focus()
+
+    def _close_prompt(self) -> None:
+        box = self.query_one("#prompt", Input)
+        box.remove_class("shown")
+        box.disabled = True
+        self._prompt_key = None
+        self.set_focus(None)
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        key = self._prompt_key
+        if key is None:
+            return
+        if self._run(key, event.value):
+            self._close_prompt()
+
+    def _run(self, key: str, text: str | None) -> bool:
+        try:
+            out = self.engine.call(self.engine.protocol.command, key, text)
+        except CommandError as e:
+            self._say(f"refused: {e}", error=True)
+            return False
+        self._say(out.note)
+        self.refresh_view()
+        return True
+
+    def action_escape(self) -> None:
+        if self._prompt_key is not None:
+            self._close_prompt()
+            self._say("cancelled")
+            return
+        self.engine.call(self.engine.protocol.command, "escape")
+        self.exit()
+
+    def action_toggle(self, n: int) -> None:
+        name = SWITCHES[n][1]
+        self.engine.call(self.engine.protocol.set_switch, name)
+        self.refresh_view()
+
+    def on_switch_changed(self, event: Switch.Changed) -> None:
+        if self._syncing or event.switch.id is None:
+            return
+        name = event.switch.id.removeprefix("sw-")
+        self.engine.call(self.engine.protocol.set_switch, name, event.value)
+
+    def action_jog(self, hc: str, axis: int, direction: int) -> None:
+        s = self.engine.snapshot()
+        values = list(getattr(s, hc))
+        values[axis] = max(0, min(255, values[axis] + direction * self.jog_step))
+        p = self.engine.protocol
+        self.engine.call(p.set_hand_controllers, **{hc: values})
+        self._say(f"{hc.upper()} {' '.join(f'{v - HC_CENTRE:+d}' for v in values)}")
+
+    def action_centre(self) -> None:
+        p = self.engine.protocol
+        self.engine.call(p.set_hand_controllers, [HC_CENTRE] * 3, [HC_CENTRE] * 3)
+        self._say("hand controllers centred")

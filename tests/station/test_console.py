@@ -1,0 +1,124 @@
+"""Console keys with textual's Pilot: each command sends the right bytes; bad input is refused."""
+
+import asyncio
+import time
+
+from astro.pivecs import Side, Status, memory_link_pair
+from astro.pivecs.dispatcher import Endpoint
+from astro.station.console import SecsConsole
+from astro.station.engine import StationEngine
+
+
+def make(tmp_path):
+    veh_link, stn_link = memory_link_pair(baudrate=1_000_000)  # fast line: short test
+    engine = StationEngine(stn_link, clock=time.monotonic, data_dir=str(tmp_path))
+    veh = Endpoint(Side.VEHICLE, veh_link)
+    frames = []
+    for spec in veh.recv_table:
+        if spec.name != "COMTEST":
+            veh.on(spec.name, lambda m: frames.append(m.frame))
+    return SecsConsole(engine, refresh=0.1, bell=False), veh, frames
+
+
+async def pump(pilot, veh, seconds=0.15):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        veh.poll()
+        await pilot.pause(0.02)
+
+
+def sent(frames, header):
+    return [f for f in frames if f[0] == header]
+
+
+async def _keys(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("i")
+        await pump(pilot, veh)
+        assert sent(frames, 0xB9)[-1] == bytes.fromhex("B901")  # RXCAMERA iris 1
+        await pilot.press("d")
+        await pump(pilot, veh)
+        assert sent(frames, 0xB9)[-1] == bytes.fromhex("B900")
+
+        # e opens a prompt; typed values are stored, t transmits (defect 1)
+        await pilot.press("e")
+        app.query_one("#prompt").value = ""
+        await pilot.press(*"-30 45", "enter")
+        await pump(pilot, veh)
+        assert not sent(frames, 0xC4)
+        await pilot.press("t")
+        await pump(pilot, veh)
+        assert sent(frames, 0xC4)[-1] == bytes.fromhex("C41E2D0100")  # SPEC §4 vector
+
+        for key, text, frame in (
+            ("p", "9 9 9", "CB090909"),
+            ("r", "7 8 11", "D307080B"),
+            ("j", "5 6", "DA0506"),
+            ("l", "30 31 32", "E31E1F20"),
+        ):
+            await pilot.press(key)
+            app.query_one("#prompt").value = text  # typing is exercised above with `e`
+            await pilot.press("enter")
+            await pump(pilot, veh, 0.2)
+            assert sent(frames, int(frame[:2], 16))[-1] == bytes.fromhex(frame), key
+
+        # switches 1 (power), 2 (P), 3 (D), 5 (depth), 6 (I): the SPEC's B1 EC
+        for n in "12356":
+            await pilot.press(n)
+        await pump(pilot, veh)
+        assert sent(frames, 0xB1)[-1] == bytes.fromhex("B1EC")
+        assert app.query_one("#sw-power").value is True
+
+        # jog: THC x up one step of 16 from centre
+        await pilot.press("up")
+        await pump(pilot, veh)
+        assert sent(frames, 0xA3)[-1] == bytes((0xA3, 0x90, 0x80, 0x80))
+
+
+async def _invalid(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("p")
+        app.query_one("#prompt").value = "300 8 8"
+        await pilot.press("enter")
+        await pump(pilot, veh, 0.2)
+        message = str(app.query_one("#message").render())
+        assert "refused" in message and "outside 0…255" in message
+        assert not sent(frames, 0xCB)
+        assert app.engine.state.gains.prop == [8, 8, 8]
+        assert "shown" in app.query_one("#prompt").classes  # still open to correct
+        await pilot.press("escape")  # cancels the prompt, does not quit
+        await pump(pilot, veh, 0.1)
+        assert app.is_running and "shown" not in app.query_one("#prompt").classes
+        await pilot.press("e")
+        app.query_one("#prompt").value = "0 95"
+        await pilot.press("enter")
+        await pump(pilot, veh, 0.1)
+        assert "pitch 95 is outside" in str(app.query_one("#message").render())
+
+
+async def _leak(tmp_path):
+    app, veh, frames = make(tmp_path)
+    veh.on_request("TXSTATS", lambda: Status.CAMERA_LEAK)
+    async with app.run_test() as pilot:
+        await pump(pilot, veh, 0.8)
+        status = app.query_one("#status")
+        text = str(status.render())
+        assert "WATER!" in text and "alarm" in status.classes
+        assert app.engine.state.leaks() == ["camera"]
+        await pilot.press("o")
+        await pump(pilot, veh, 0.1)
+        assert app.engine.state.alarm_sound is False
+
+
+def test_keys_send_the_right_bytes(tmp_path):
+    asyncio.run(_keys(tmp_path))
+
+
+def test_invalid_input_is_refused_with_a_message(tmp_path):
+    asyncio.run(_invalid(tmp_path))
+
+
+def test_leak_status_shows_the_alarm(tmp_path):
+    asyncio.run(_leak(tmp_path))
