@@ -1,1 +1,42 @@
-fn main() {}
+//! One full thesis-profile controller cycle (all terms on, reversal bookkeeping, port words).
+//!
+//! `cargo bench -p astro_core --bench controller`
+
+use std::hint::black_box;
+
+use astro_core::controller::{Controller, Profile, RawInput};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn samples() -> Vec<RawInput> {
+    // A small deterministic spread of attitudes so branches and libm arguments vary.
+    (0..64u16)
+        .map(|i| RawInput {
+            gauges: [1800 + 7 * i, 2000 - 3 * i, 1900 + (i * 13) % 200, 2300 - (i * 11) % 300],
+            gyros: [2048 + 9 * i, 2000 + (i * 17) % 100, 2100 - 5 * i],
+            thc: [0x80, 0x80 + (i as u8 % 16), 0x80],
+            rhc: [0x80, 0x80, 0x70 + (i as u8 % 32)],
+        })
+        .collect()
+}
+
+fn bench_cycle(c: &mut Criterion) {
+    let inputs = samples();
+    let mut ctl = Controller::new(Profile::thesis());
+    ctl.set_euler(45, 10);
+    ctl.step(&inputs[0]);
+    ctl.set_panel(0xEC); // power, P, D, depth, integral
+    let mut i = 0usize;
+    c.bench_function("controller_cycle_all_terms", |b| {
+        b.iter(|| {
+            i = (i + 1) & 63;
+            black_box(ctl.step(black_box(&inputs[i])))
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = bench_cycle
+}
+criterion_main!(benches);

@@ -7,7 +7,7 @@
 //! clamped to [−1, 1] (defect 9), and inside the 1° window `sintemp = 1.0`, so k is the raw
 //! skew part, not a unit vector.
 
-use nalgebra::Rotation3;
+use nalgebra::{Matrix3, Rotation3};
 
 use super::Profile;
 
@@ -22,6 +22,31 @@ use super::Profile;
 #[inline]
 pub fn rotation(gamma: f64, beta: f64) -> Rotation3<f64> {
     Rotation3::from_euler_angles(gamma, beta, 0.0)
+}
+
+/// The same rotation as [`rotation`] from already computed sines and cosines of γ and β
+/// (entry for entry identical to nalgebra's ZYX construction with yaw 0; saves four libm calls
+/// per cycle because RdAtoD computes them anyway).
+///
+/// ```
+/// use astro_core::controller::angle_axis::{rotation, rotation_from_sin_cos};
+/// let (g, b) = (0.7f64, -0.3f64);
+/// let r = rotation_from_sin_cos(g.sin(), g.cos(), b.sin(), b.cos());
+/// assert_eq!(r, rotation(g, b));
+/// ```
+#[inline]
+pub fn rotation_from_sin_cos(sg: f64, cg: f64, sb: f64, cb: f64) -> Rotation3<f64> {
+    Rotation3::from_matrix_unchecked(Matrix3::new(
+        cb,
+        sb * sg,
+        sb * cg,
+        0.0,
+        cg,
+        -sg,
+        -sb,
+        cb * sg,
+        cb * cg,
+    ))
 }
 
 /// R_correction = R_desiredᵀ · R_current (Eq. 8).
@@ -123,6 +148,18 @@ mod tests {
             }
         }
         assert!(n > 300);
+    }
+
+    #[test]
+    fn sin_cos_construction_matches_nalgebra_euler() {
+        // GIVEN angles over the whole range WHEN built both ways THEN bit-identical matrices
+        for i in -40..=40 {
+            for j in -20..=20 {
+                let (g, b) = (i as f64 * 0.0787, j as f64 * 0.0785);
+                let r = rotation_from_sin_cos(g.sin(), g.cos(), b.sin(), b.cos());
+                assert_eq!(r.matrix(), rotation(g, b).matrix(), "{g} {b}");
+            }
+        }
     }
 
     #[test]

@@ -93,6 +93,14 @@ pub struct GaugeAttitude {
     pub x: i32,
     /// `Δp_q = (pg3+pg4)/2 − (pg1+pg2)/2`, counts (integer divisions).
     pub q: i32,
+    /// sin γc, cos γc (`singc`, `cosgc`), computed once and reused by R_current and depth.
+    pub singc: f64,
+    /// cos γc.
+    pub cosgc: f64,
+    /// sin βc.
+    pub sinbc: f64,
+    /// cos βc.
+    pub cosbc: f64,
     /// `q2 = Δp12/sinγ` or `Δp34/cosγ`, counts (kept as a double: docs/controller.md §4).
     pub q2: f64,
 }
@@ -116,13 +124,15 @@ pub fn attitude(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
     let (lo, hi) = profile.beta_branch_deg;
     // The listing declares q2 `long` (truncating it); docs/controller.md §4 and the reference
     // keep the double, and the reference is the oracle.
+    let (singc, cosgc) = (gammac.sin(), gammac.cos());
     let q2 = if (deg > lo && deg < hi) || (deg < -lo && deg > -hi) {
-        y as f64 / gammac.sin()
+        y as f64 / singc
     } else {
-        x as f64 / gammac.cos()
+        x as f64 / cosgc
     };
     let betac = (-(q as f64)).atan2(q2);
-    GaugeAttitude { gammac, betac, y, x, q, q2 }
+    let (sinbc, cosbc) = (betac.sin(), betac.cos());
+    GaugeAttitude { gammac, betac, singc, cosgc, sinbc, cosbc, y, x, q, q2 }
 }
 
 #[cfg(test)]

@@ -265,7 +265,7 @@ impl Controller {
         if panel & panel::ZERO_RESET == 0 {
             if panel & panel::POWER != 0 {
                 if panel & panel::PROP != 0 {
-                    let rc = angle_axis::rotation(att.gammac, att.betac);
+                    let rc = angle_axis::rotation_from_sin_cos(att.singc, att.cosgc, att.sinbc, att.cosbc);
                     let aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
                     theta_e = aa.theta_ed;
                     k = aa.k;
@@ -276,8 +276,7 @@ impl Controller {
                 }
                 if panel & panel::DEPTH != 0 {
                     // Eq. (23): the third row of R_current (yaw 0), as the listing writes it.
-                    let (sb, cb) = (att.betac.sin(), att.betac.cos());
-                    let zpool = [-sb, cb * att.gammac.sin(), cb * att.gammac.cos()];
+                    let zpool = [-att.sinbc, att.cosbc * att.singc, att.cosbc * att.cosgc];
                     t.depth = depth::depth_commands(depth::mean_depth(&pgauge), self.ddepth, &zpool, &self.gains.depth, p);
                 }
                 if panel & panel::INTEGRAL != 0 {

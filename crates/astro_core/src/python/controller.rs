@@ -1,5 +1,890 @@
-use pyo3::prelude::*;
+//! Python bindings of the controller core: `Controller`, `Output`, `step`, `step_batch`,
+//! `ControllerBank`, `step_bank` (API contract: docs/controller.md; stubs:
+//! python/astro_core/__init__.pyi).
+//!
+//! Every argument is validated before any state changes; bad input raises `ValueError` naming
+//! the argument (docs/controller.md §8) and nothing panics across the boundary. Batch calls
+//! release the GIL while stepping.
 
-pub fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyOverflowError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyFloat, PyList, PyTuple};
+
+use crate::controller::{Controller, CycleOutput, Gains, Profile, RawInput};
+
+// ---------------------------------------------------------------------------------------
+// Validation helpers
+// ---------------------------------------------------------------------------------------
+
+fn err(msg: String) -> PyErr {
+    PyValueError::new_err(msg)
+}
+
+fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into())
+}
+
+/// An integer (Python int or anything with `__index__`, never a float) in lo..=hi.
+fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -> PyResult<i64> {
+    if obj.is_instance_of::<PyFloat>() {
+        return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
+    }
+    let v = match obj.extract::<i64>() {
+        Ok(v) => v,
+        Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => {
+            return Err(err(format!("{} = {} is outside {lo}..{hi}", name(), repr(obj))));
+        }
+        Err(_) => return Err(err(format!("{} = {} is not an integer", name(), repr(obj)))),
+    };
+    if v < lo || v > hi {
+        return Err(err(format!("{} = {v} is outside {lo}..{hi}", name())));
+    }
+    Ok(v)
+}
+
+/// A sequence of exactly N integers in lo..=hi (tuples and lists on a fast path).
+fn int_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<[i64; N]> {
+    let mut out = [0i64; N];
+    let check_len = |n: usize| -> PyResult<()> {
+        if n != N {
+            Err(err(format!("{name} must have {N} values, got {n}")))
+        } else {
+            Ok(())
+        }
+    };
+    if let Ok(t) = obj.cast::<PyTuple>() {
+        check_len(t.len())?;
+        for (i, item) in t.iter().enumerate() {
+            out[i] = int_in(&item, &|| format!("{name}[{i}]"), lo, hi)?;
+        }
+    } else if let Ok(l) = obj.cast::<PyList>() {
+        check_len(l.len())?;
+        for (i, item) in l.iter().enumerate() {
+            out[i] = int_in(&item, &|| format!("{name}[{i}]"), lo, hi)?;
+        }
+    } else {
+        let not_seq = || err(format!("{name} must be a sequence of {N} integers, got {}", repr(obj)));
+        let iter = obj.try_iter().map_err(|_| not_seq())?;
+        let items: Vec<Bound<'_, PyAny>> = iter.collect::<PyResult<_>>().map_err(|_| not_seq())?;
+        check_len(items.len())?;
+        for (i, item) in items.iter().enumerate() {
+            out[i] = int_in(item, &|| format!("{name}[{i}]"), lo, hi)?;
+        }
+    }
+    Ok(out)
+}
+
+fn u8s<const N: usize>(v: [i64; N]) -> [u8; N] {
+    v.map(|x| x as u8)
+}
+
+fn u16s<const N: usize>(v: [i64; N]) -> [u16; N] {
+    v.map(|x| x as u16)
+}
+
+/// One validated raw input from Python sequences (None for a hand controller = centred).
+fn raw_input(
+    gauges: &Bound<'_, PyAny>,
+    gyros: &Bound<'_, PyAny>,
+    thc: Option<&Bound<'_, PyAny>>,
+    rhc: Option<&Bound<'_, PyAny>>,
+) -> PyResult<RawInput> {
+    let g = int_seq::<4>(gauges, "gauges", 0, 4095)?;
+    let r = int_seq::<3>(gyros, "gyros", 0, 4095)?;
+    let t = match thc {
+        Some(o) if !o.is_none() => u8s(int_seq::<3>(o, "thc", 0, 255)?),
+        _ => [0x80; 3],
+    };
+    let h = match rhc {
+        Some(o) if !o.is_none() => u8s(int_seq::<3>(o, "rhc", 0, 255)?),
+        _ => [0x80; 3],
+    };
+    Ok(RawInput { gauges: u16s(g), gyros: u16s(r), thc: t, rhc: h })
+}
+
+// ---------------------------------------------------------------------------------------
+// Output
+// ---------------------------------------------------------------------------------------
+
+/// One controller cycle's result (read-only; docs/controller.md §7).
+#[pyclass(name = "Output", module = "astro_core", frozen)]
+#[derive(Clone)]
+pub struct PyOutput {
+    inner: CycleOutput,
+}
+
+fn tuple<'py, T: IntoPyObject<'py> + Copy>(py: Python<'py>, v: &[T]) -> PyResult<Bound<'py, PyTuple>> {
+    PyTuple::new(py, v.iter().copied())
+}
+
+#[pymethods]
+impl PyOutput {
+    /// 8 thruster commands −15..15 (LSX USX LPX UPX LY UY SZ PZ; negative = reversed).
+    #[getter]
+    fn motors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.motors)
+    }
+    /// JetSelect direction byte (bit i set ⇔ motor i reversed).
+    #[getter]
+    fn signs(&self) -> u8 {
+        self.inner.signs
+    }
+    /// `signs ^ OldSigns` when FireMotors ran, else 0.
+    #[getter]
+    fn flips(&self) -> u8 {
+        self.inner.flips
+    }
+    /// True when a reversal-through-zero step was output first.
+    #[getter]
+    fn reversal(&self) -> bool {
+        self.inner.reversal
+    }
+    /// Final EngageMotors words PORT1A, PORT1B, PORT1C, PORT2A, PORT2C.
+    #[getter]
+    fn port_words<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.port_words)
+    }
+    /// The reversal zero step's 5 port words, or None.
+    #[getter]
+    fn zero_step_ports<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        self.inner.zero_step_ports.map(|z| tuple(py, &z)).transpose()
+    }
+    /// Current roll, degrees (γc·180/3.14159).
+    #[getter]
+    fn roll(&self) -> f64 {
+        self.inner.roll
+    }
+    /// Current pitch, degrees (βc·180/3.14159).
+    #[getter]
+    fn pitch(&self) -> f64 {
+        self.inner.pitch
+    }
+    /// Angle-axis error θe, degrees (0.0 when P did not run).
+    #[getter]
+    fn theta_e(&self) -> f64 {
+        self.inner.theta_e
+    }
+    /// Axis k, 3 floats (zeros when P did not run).
+    #[getter]
+    fn k<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.k)
+    }
+    /// Proportional terms roll, pitch, yaw (thruster steps).
+    #[getter]
+    fn prop<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.prop)
+    }
+    /// Derivative terms roll, pitch, yaw (thruster steps).
+    #[getter]
+    fn deriv<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.deriv)
+    }
+    /// Integral terms roll, pitch (thruster steps).
+    #[getter]
+    fn integ<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.integ)
+    }
+    /// Depth terms x, y, z (thruster steps).
+    #[getter]
+    fn depth<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.depth)
+    }
+    /// Integral sums roll, pitch after the cycle, degree-seconds.
+    #[getter]
+    fn esum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.esum)
+    }
+    /// Adjusted gauges, counts.
+    #[getter]
+    fn pgauge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.pgauge)
+    }
+    /// Adjusted, flipped gyros, counts (2048 = zero rate).
+    #[getter]
+    fn gyros<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.gyros)
+    }
+
+    /// All fields as a dict (field name → value).
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(slf.py());
+        for name in FIELDS {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok(d)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        match other.cast::<PyOutput>() {
+            Ok(o) => o.get().inner == self.inner,
+            Err(_) => false,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let o = &self.inner;
+        format!(
+            "Output(motors={:?}, signs={}, roll={}, pitch={}, theta_e={}, prop={:?}, deriv={:?}, integ={:?}, depth={:?})",
+            o.motors, o.signs, o.roll, o.pitch, o.theta_e, o.prop, o.deriv, o.integ, o.depth
+        )
+    }
+}
+
+const FIELDS: [&str; 17] = [
+    "motors",
+    "signs",
+    "flips",
+    "reversal",
+    "port_words",
+    "zero_step_ports",
+    "roll",
+    "pitch",
+    "theta_e",
+    "k",
+    "prop",
+    "deriv",
+    "integ",
+    "depth",
+    "esum",
+    "pgauge",
+    "gyros",
+];
+
+// ---------------------------------------------------------------------------------------
+// Controller
+// ---------------------------------------------------------------------------------------
+
+/// Thesis-profile controller (Table 5.2.1 gains), one vehicle's flight-software state.
+#[pyclass(name = "Controller", module = "astro_core")]
+#[derive(Clone)]
+pub struct PyController {
+    inner: Controller,
+}
+
+fn gains_arg(
+    current: Gains,
+    p: Option<&Bound<'_, PyAny>>,
+    d: Option<&Bound<'_, PyAny>>,
+    i: Option<&Bound<'_, PyAny>>,
+    depth: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Gains> {
+    let mut g = current;
+    // all validated before the caller applies any
+    if let Some(o) = p.filter(|o| !o.is_none()) {
+        g.p = u8s(int_seq::<3>(o, "p", 0, 255)?);
+    }
+    if let Some(o) = d.filter(|o| !o.is_none()) {
+        g.d = u8s(int_seq::<3>(o, "d", 0, 255)?);
+    }
+    if let Some(o) = i.filter(|o| !o.is_none()) {
+        g.i = u8s(int_seq::<2>(o, "i", 0, 255)?);
+    }
+    if let Some(o) = depth.filter(|o| !o.is_none()) {
+        g.depth = u8s(int_seq::<3>(o, "depth", 0, 255)?);
+    }
+    Ok(g)
+}
+
+fn panel_arg(panel: &Bound<'_, PyAny>) -> PyResult<u8> {
+    Ok(int_in(panel, &|| "panel".into(), 0, 255)? as u8)
+}
+
+fn euler_args(roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>) -> PyResult<(i32, i32)> {
+    let r = int_in(roll, &|| "roll".into(), -255, 255)? as i32;
+    let p = int_in(pitch, &|| "pitch".into(), -255, 255)? as i32;
+    Ok((r, p))
+}
+
+fn gains_dict<'py>(py: Python<'py>, g: &Gains) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("p", tuple(py, &g.p)?)?;
+    d.set_item("d", tuple(py, &g.d)?)?;
+    d.set_item("i", tuple(py, &g.i)?)?;
+    d.set_item("depth", tuple(py, &g.depth)?)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PyController {
+    /// A controller at start-up: thesis profile, panel 0, desired (0°, 0°).
+    #[new]
+    fn new() -> Self {
+        PyController { inner: Controller::new(Profile::thesis()) }
+    }
+
+    /// Replace the gains of the terms given (ints 0..255; None keeps a term's gains).
+    #[pyo3(signature = (p=None, d=None, i=None, depth=None))]
+    fn set_gains(
+        &mut self,
+        p: Option<&Bound<'_, PyAny>>,
+        d: Option<&Bound<'_, PyAny>>,
+        i: Option<&Bound<'_, PyAny>>,
+        depth: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let g = gains_arg(self.inner.gains(), p, d, i, depth)?;
+        self.inner.set_gains(g);
+        Ok(())
+    }
+
+    /// RX_SPanel: the switch byte 0..255 (SPEC §3).
+    fn set_panel(&mut self, panel: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = panel_arg(panel)?;
+        self.inner.set_panel(v);
+        Ok(())
+    }
+
+    /// RX_Euler: desired roll and pitch, integer degrees −255..255; clears the integral sums.
+    fn set_euler(&mut self, roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (r, p) = euler_args(roll, pitch)?;
+        self.inner.set_euler(r, p);
+        Ok(())
+    }
+
+    /// One cycle on a raw sample (gauges: 4 counts, gyros: 3 counts, thc/rhc: 3 bytes).
+    #[pyo3(signature = (gauges, gyros, thc=None, rhc=None))]
+    fn step(
+        &mut self,
+        gauges: &Bound<'_, PyAny>,
+        gyros: &Bound<'_, PyAny>,
+        thc: Option<&Bound<'_, PyAny>>,
+        rhc: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyOutput> {
+        let raw = raw_input(gauges, gyros, thc, rhc)?;
+        Ok(PyOutput { inner: self.inner.step(&raw) })
+    }
+
+    /// An independent copy of this controller's whole state.
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// The switch byte.
+    #[getter]
+    fn panel(&self) -> u8 {
+        self.inner.panel()
+    }
+    /// Integral sums roll, pitch, degree-seconds.
+    #[getter]
+    fn esum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.esum())
+    }
+    /// Hold depth (ddepth), mean gauge counts, integer-valued.
+    #[getter]
+    fn hold_depth(&self) -> f64 {
+        self.inner.hold_depth() as f64
+    }
+    /// Gauge adjusts, counts: (1 to 2, 4 to 3, 2 to 3).
+    #[getter]
+    fn pgadj<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.zeros().pgadj)
+    }
+    /// Gyro zero offsets roll, pitch, yaw, counts.
+    #[getter]
+    fn gyroadj<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        tuple(py, &self.inner.zeros().gyroadj)
+    }
+    /// Gains as a fresh dict {"p": 3, "d": 3, "i": 2, "depth": 3} of int tuples.
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        gains_dict(py, &self.inner.gains())
+    }
+    /// Profile name ("thesis").
+    #[getter]
+    fn profile(&self) -> &'static str {
+        self.inner.profile().name
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Controller(profile={:?}, panel=0x{:02X})", self.inner.profile().name, self.inner.panel())
+    }
+}
+
+/// Module-level form of `Controller.step` (same arguments and units).
+#[pyfunction]
+#[pyo3(signature = (ctl, gauges, gyros, thc=None, rhc=None))]
+fn step(
+    ctl: &Bound<'_, PyAny>,
+    gauges: &Bound<'_, PyAny>,
+    gyros: &Bound<'_, PyAny>,
+    thc: Option<&Bound<'_, PyAny>>,
+    rhc: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyOutput> {
+    let c = ctl
+        .cast::<PyController>()
+        .map_err(|_| err(format!("ctl must be an astro_core.Controller, got {}", type_name(ctl))))?;
+    let raw = raw_input(gauges, gyros, thc, rhc)?;
+    let mut c = c.try_borrow_mut().map_err(|_| err("ctl is already in use".into()))?;
+    Ok(PyOutput { inner: c.inner.step(&raw) })
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
+}
+
+// ---------------------------------------------------------------------------------------
+// Batch inputs and outputs
+// ---------------------------------------------------------------------------------------
+
+/// An (N, cols) integer array in lo..=hi, as contiguous i64 (floats, NaN, objects refused).
+fn int_array<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    cols: usize,
+    lo: i64,
+    hi: i64,
+) -> PyResult<PyReadonlyArray2<'py, i64>> {
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|_| err(format!("{name} must be an integer array of shape (N, {cols}), got {}", repr(obj))))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "i" | "u" | "b") {
+        let dt = repr(&arr.getattr("dtype")?);
+        return Err(err(format!("{name} must be an integer array of shape (N, {cols}), got dtype {dt}")));
+    }
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    if shape.len() != 2 || shape[1] != cols {
+        return Err(err(format!("{name} must have shape (N, {cols}), got {shape:?}")));
+    }
+    let int64 = np.getattr("int64")?;
+    let conv = np.call_method1("ascontiguousarray", (&arr, int64));
+    let conv = conv.map_err(|_| err(format!("{name} values do not fit a 64-bit integer")))?;
+    // uint64 values above i64::MAX wrap in the conversion; they are caught as out of range
+    // by comparing with the original maximum below.
+    if kind == "u" && shape[0] > 0 {
+        let mx: u64 = arr.call_method0("max")?.extract()?;
+        if mx > hi as u64 {
+            return Err(err(format!("{name} has a value {mx} outside {lo}..{hi}")));
+        }
+    }
+    let ro: PyReadonlyArray2<'py, i64> = conv
+        .extract()
+        .map_err(|_| err(format!("{name} could not be read as an (N, {cols}) integer array")))?;
+    let s = ro.as_slice().map_err(|_| err(format!("{name} is not contiguous")))?;
+    for (idx, &v) in s.iter().enumerate() {
+        if v < lo || v > hi {
+            return Err(err(format!("{name}[{}, {}] = {v} is outside {lo}..{hi}", idx / cols, idx % cols)));
+        }
+    }
+    Ok(ro)
+}
+
+/// Column buffers for N cycles.
+struct Batch {
+    n: usize,
+    motors: Vec<i8>,
+    signs: Vec<u8>,
+    flips: Vec<u8>,
+    reversal: Vec<bool>,
+    port_words: Vec<u8>,
+    zero_step_ports: Vec<u8>,
+    roll: Vec<f64>,
+    pitch: Vec<f64>,
+    theta_e: Vec<f64>,
+    k: Vec<f64>,
+    prop: Vec<i8>,
+    deriv: Vec<i8>,
+    integ: Vec<i8>,
+    depth: Vec<i8>,
+    esum: Vec<f64>,
+    pgauge: Vec<i32>,
+    gyros: Vec<i32>,
+}
+
+impl Batch {
+    fn with_capacity(n: usize) -> Self {
+        Batch {
+            n,
+            motors: Vec::with_capacity(8 * n),
+            signs: Vec::with_capacity(n),
+            flips: Vec::with_capacity(n),
+            reversal: Vec::with_capacity(n),
+            port_words: Vec::with_capacity(5 * n),
+            zero_step_ports: Vec::with_capacity(5 * n),
+            roll: Vec::with_capacity(n),
+            pitch: Vec::with_capacity(n),
+            theta_e: Vec::with_capacity(n),
+            k: Vec::with_capacity(3 * n),
+            prop: Vec::with_capacity(3 * n),
+            deriv: Vec::with_capacity(3 * n),
+            integ: Vec::with_capacity(2 * n),
+            depth: Vec::with_capacity(3 * n),
+            esum: Vec::with_capacity(2 * n),
+            pgauge: Vec::with_capacity(4 * n),
+            gyros: Vec::with_capacity(3 * n),
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, o: &CycleOutput) {
+        self.motors.extend_from_slice(&o.motors);
+        self.signs.push(o.signs);
+        self.flips.push(o.flips);
+        self.reversal.push(o.reversal);
+        self.port_words.extend_from_slice(&o.port_words);
+        self.zero_step_ports.extend_from_slice(&o.zero_step_ports.unwrap_or([0; 5]));
+        self.roll.push(o.roll);
+        self.pitch.push(o.pitch);
+        self.theta_e.push(o.theta_e);
+        self.k.extend_from_slice(&o.k);
+        // terms are clamped to ±15 (profile term_limit), so int8 holds them
+        self.prop.extend(o.prop.iter().map(|&v| v as i8));
+        self.deriv.extend(o.deriv.iter().map(|&v| v as i8));
+        self.integ.extend(o.integ.iter().map(|&v| v as i8));
+        self.depth.extend(o.depth.iter().map(|&v| v as i8));
+        self.esum.extend_from_slice(&o.esum);
+        self.pgauge.extend_from_slice(&o.pgauge);
+        self.gyros.extend_from_slice(&o.gyros);
+    }
+
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        fn put<'py, T: numpy::Element>(
+            py: Python<'py>,
+            d: &Bound<'py, PyDict>,
+            name: &str,
+            v: Vec<T>,
+            n: usize,
+            cols: usize,
+        ) -> PyResult<()> {
+            let a = PyArray1::from_vec(py, v);
+            if cols == 0 {
+                d.set_item(name, a)
+            } else {
+                d.set_item(name, a.reshape([n, cols])?)
+            }
+        }
+        let n = self.n;
+        let d = PyDict::new(py);
+        put(py, &d, "motors", self.motors, n, 8)?;
+        put(py, &d, "signs", self.signs, n, 0)?;
+        put(py, &d, "flips", self.flips, n, 0)?;
+        put(py, &d, "reversal", self.reversal, n, 0)?;
+        put(py, &d, "port_words", self.port_words, n, 5)?;
+        put(py, &d, "zero_step_ports", self.zero_step_ports, n, 5)?;
+        put(py, &d, "roll", self.roll, n, 0)?;
+        put(py, &d, "pitch", self.pitch, n, 0)?;
+        put(py, &d, "theta_e", self.theta_e, n, 0)?;
+        put(py, &d, "k", self.k, n, 3)?;
+        put(py, &d, "prop", self.prop, n, 3)?;
+        put(py, &d, "deriv", self.deriv, n, 3)?;
+        put(py, &d, "integ", self.integ, n, 2)?;
+        put(py, &d, "depth", self.depth, n, 3)?;
+        put(py, &d, "esum", self.esum, n, 2)?;
+        put(py, &d, "pgauge", self.pgauge, n, 4)?;
+        put(py, &d, "gyros", self.gyros, n, 3)?;
+        Ok(d)
+    }
+}
+
+/// Validated batch inputs as flat slices (hand controllers None → centred).
+struct BatchIn<'py> {
+    n: usize,
+    gauges: PyReadonlyArray2<'py, i64>,
+    gyros: PyReadonlyArray2<'py, i64>,
+    thc: Option<PyReadonlyArray2<'py, i64>>,
+    rhc: Option<PyReadonlyArray2<'py, i64>>,
+}
+
+impl<'py> BatchIn<'py> {
+    fn new(
+        py: Python<'py>,
+        gauges: &Bound<'py, PyAny>,
+        gyros: &Bound<'py, PyAny>,
+        thc: Option<&Bound<'py, PyAny>>,
+        rhc: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        let g = int_array(py, gauges, "gauges", 4, 0, 4095)?;
+        let n = g.shape()[0];
+        let r = int_array(py, gyros, "gyros", 3, 0, 4095)?;
+        let opt = |o: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Option<PyReadonlyArray2<'py, i64>>> {
+            match o {
+                Some(o) if !o.is_none() => Ok(Some(int_array(py, o, name, 3, 0, 255)?)),
+                _ => Ok(None),
+            }
+        };
+        let t = opt(thc, "thc")?;
+        let h = opt(rhc, "rhc")?;
+        for (name, rows) in [
+            ("gyros", Some(r.shape()[0])),
+            ("thc", t.as_ref().map(|a| a.shape()[0])),
+            ("rhc", h.as_ref().map(|a| a.shape()[0])),
+        ] {
+            if let Some(m) = rows {
+                if m != n {
+                    return Err(err(format!("{name} has {m} rows but gauges has {n}")));
+                }
+            }
+        }
+        Ok(BatchIn { n, gauges: g, gyros: r, thc: t, rhc: h })
+    }
+
+    fn slices(&self) -> Slices<'_> {
+        // contiguity was ensured by int_array
+        Slices {
+            gauges: self.gauges.as_slice().unwrap_or(&[]),
+            gyros: self.gyros.as_slice().unwrap_or(&[]),
+            thc: self.thc.as_ref().and_then(|a| a.as_slice().ok()),
+            rhc: self.rhc.as_ref().and_then(|a| a.as_slice().ok()),
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Slices<'a> {
+    gauges: &'a [i64],
+    gyros: &'a [i64],
+    thc: Option<&'a [i64]>,
+    rhc: Option<&'a [i64]>,
+}
+
+impl Slices<'_> {
+    #[inline]
+    fn row(&self, j: usize) -> RawInput {
+        let g = &self.gauges[4 * j..4 * j + 4];
+        let r = &self.gyros[3 * j..3 * j + 3];
+        let hc = |s: Option<&[i64]>| match s {
+            Some(s) => [s[3 * j] as u8, s[3 * j + 1] as u8, s[3 * j + 2] as u8],
+            None => [0x80; 3],
+        };
+        RawInput {
+            gauges: [g[0] as u16, g[1] as u16, g[2] as u16, g[3] as u16],
+            gyros: [r[0] as u16, r[1] as u16, r[2] as u16],
+            thc: hc(self.thc),
+            rhc: hc(self.rhc),
+        }
+    }
+}
+
+/// Step one controller through N cycles. gauges (N, 4) and gyros (N, 3) raw counts 0..4095,
+/// thc/rhc (N, 3) bytes 0..255 or None (centred). Returns a dict of numpy arrays named as the
+/// Output fields, one row per cycle (zero_step_ports rows are zeros where reversal is False).
+#[pyfunction]
+#[pyo3(signature = (ctl, gauges, gyros, thc=None, rhc=None))]
+fn step_batch<'py>(
+    py: Python<'py>,
+    ctl: &Bound<'py, PyAny>,
+    gauges: &Bound<'py, PyAny>,
+    gyros: &Bound<'py, PyAny>,
+    thc: Option<&Bound<'py, PyAny>>,
+    rhc: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = ctl
+        .cast::<PyController>()
+        .map_err(|_| err(format!("ctl must be an astro_core.Controller, got {}", type_name(ctl))))?;
+    let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
+    let mut guard = c.try_borrow_mut().map_err(|_| err("ctl is already in use".into()))?;
+    let mut work = guard.inner.clone();
+    let s = input.slices();
+    let n = input.n;
+    let batch = py.detach(|| {
+        let mut b = Batch::with_capacity(n);
+        for j in 0..n {
+            let o = work.step(&s.row(j));
+            b.push(&o);
+        }
+        (b, work)
+    });
+    guard.inner = batch.1;
+    batch.0.into_dict(py)
+}
+
+// ---------------------------------------------------------------------------------------
+// Bank of independent controllers
+// ---------------------------------------------------------------------------------------
+
+/// M independent controllers stepped together, one cycle each, by `step_bank`.
+#[pyclass(name = "ControllerBank", module = "astro_core")]
+pub struct PyBank {
+    ctls: Vec<Controller>,
+}
+
+impl PyBank {
+    fn targets(&self, index: Option<&Bound<'_, PyAny>>) -> PyResult<std::ops::Range<usize>> {
+        match index {
+            Some(o) if !o.is_none() => {
+                let m = self.ctls.len() as i64;
+                let i = int_in(o, &|| "index".into(), 0, (m - 1).max(-1))? as usize;
+                Ok(i..i + 1)
+            }
+            _ => Ok(0..self.ctls.len()),
+        }
+    }
+}
+
+#[pymethods]
+impl PyBank {
+    /// `n` controllers at start-up (thesis profile), or copies of the given Controllers.
+    #[new]
+    #[pyo3(signature = (n=None, controllers=None))]
+    fn new(n: Option<&Bound<'_, PyAny>>, controllers: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        if let Some(cs) = controllers.filter(|o| !o.is_none()) {
+            return Ok(PyBank { ctls: controllers_of(cs)?.into_iter().map(|c| c.inner).collect() });
+        }
+        let n = match n {
+            Some(o) if !o.is_none() => int_in(o, &|| "n".into(), 0, 1 << 24)? as usize,
+            _ => return Err(err("n (number of controllers) or controllers is required".into())),
+        };
+        Ok(PyBank { ctls: vec![Controller::new(Profile::thesis()); n] })
+    }
+
+    fn __len__(&self) -> usize {
+        self.ctls.len()
+    }
+
+    /// Gains for every controller, or only `index`.
+    #[pyo3(signature = (p=None, d=None, i=None, depth=None, index=None))]
+    fn set_gains(
+        &mut self,
+        p: Option<&Bound<'_, PyAny>>,
+        d: Option<&Bound<'_, PyAny>>,
+        i: Option<&Bound<'_, PyAny>>,
+        depth: Option<&Bound<'_, PyAny>>,
+        index: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let r = self.targets(index)?;
+        let mut new = Vec::with_capacity(r.len());
+        for j in r.clone() {
+            new.push(gains_arg(self.ctls[j].gains(), p, d, i, depth)?);
+        }
+        for (j, g) in r.zip(new) {
+            self.ctls[j].set_gains(g);
+        }
+        Ok(())
+    }
+
+    /// Switch byte for every controller, or only `index`.
+    #[pyo3(signature = (panel, index=None))]
+    fn set_panel(&mut self, panel: &Bound<'_, PyAny>, index: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let v = panel_arg(panel)?;
+        for j in self.targets(index)? {
+            self.ctls[j].set_panel(v);
+        }
+        Ok(())
+    }
+
+    /// Desired roll and pitch (integer degrees) for every controller, or only `index`.
+    #[pyo3(signature = (roll, pitch, index=None))]
+    fn set_euler(&mut self, roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>, index: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let (r, p) = euler_args(roll, pitch)?;
+        for j in self.targets(index)? {
+            self.ctls[j].set_euler(r, p);
+        }
+        Ok(())
+    }
+
+    /// A copy of controller `index` as a standalone Controller.
+    fn controller(&self, index: &Bound<'_, PyAny>) -> PyResult<PyController> {
+        let r = self.targets(Some(index))?;
+        Ok(PyController { inner: self.ctls[r.start].clone() })
+    }
+
+    /// Step every controller one cycle: row j of each array feeds controller j.
+    #[pyo3(signature = (gauges, gyros, thc=None, rhc=None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        gauges: &Bound<'py, PyAny>,
+        gyros: &Bound<'py, PyAny>,
+        thc: Option<&Bound<'py, PyAny>>,
+        rhc: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
+        if input.n != self.ctls.len() {
+            return Err(err(format!("gauges has {} rows but the bank has {} controllers", input.n, self.ctls.len())));
+        }
+        let s = input.slices();
+        let ctls = &mut self.ctls;
+        let b = py.detach(|| bank_cycle(ctls, s));
+        b.into_dict(py)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("ControllerBank({} controllers)", self.ctls.len())
+    }
+}
+
+fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>) -> Batch {
+    let mut b = Batch::with_capacity(ctls.len());
+    for (j, c) in ctls.iter_mut().enumerate() {
+        let o = c.step(&s.row(j));
+        b.push(&o);
+    }
+    b
+}
+
+fn controllers_of<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Vec<PyController>> {
+    let not_seq = || err(format!("ctls must be a ControllerBank or a sequence of Controllers, got {}", type_name(obj)));
+    let iter = obj.try_iter().map_err(|_| not_seq())?;
+    let mut out = Vec::new();
+    for (i, item) in iter.enumerate() {
+        let item = item.map_err(|_| not_seq())?;
+        let c = item
+            .cast::<PyController>()
+            .map_err(|_| err(format!("ctls[{i}] must be an astro_core.Controller, got {}", type_name(&item))))?;
+        out.push(c.borrow().clone());
+    }
+    Ok(out)
+}
+
+/// Step many independent controllers one cycle each. `ctls` is a ControllerBank or a
+/// sequence of Controllers (each updated in place); row j of gauges (M, 4), gyros (M, 3),
+/// thc/rhc (M, 3) or None feeds controller j. Returns the same dict as `step_batch`.
+#[pyfunction]
+#[pyo3(signature = (ctls, gauges, gyros, thc=None, rhc=None))]
+fn step_bank<'py>(
+    py: Python<'py>,
+    ctls: &Bound<'py, PyAny>,
+    gauges: &Bound<'py, PyAny>,
+    gyros: &Bound<'py, PyAny>,
+    thc: Option<&Bound<'py, PyAny>>,
+    rhc: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if let Ok(bank) = ctls.cast::<PyBank>() {
+        let mut bank = bank.try_borrow_mut().map_err(|_| err("ctls is already in use".into()))?;
+        return bank.step(py, gauges, gyros, thc, rhc);
+    }
+    // A sequence of Controller objects: collect, refuse duplicates, step copies, write back.
+    let not_seq = || err(format!("ctls must be a ControllerBank or a sequence of Controllers, got {}", type_name(ctls)));
+    let items: Vec<Bound<'py, PyAny>> = ctls.try_iter().map_err(|_| not_seq())?.collect::<PyResult<_>>().map_err(|_| not_seq())?;
+    let mut refs = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        let c = item
+            .cast::<PyController>()
+            .map_err(|_| err(format!("ctls[{i}] must be an astro_core.Controller, got {}", type_name(item))))?;
+        let r = c
+            .try_borrow_mut()
+            .map_err(|_| err(format!("ctls[{i}] appears more than once (or is in use)")))?;
+        refs.push(r);
+    }
+    let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
+    if input.n != refs.len() {
+        return Err(err(format!("gauges has {} rows but ctls has {} controllers", input.n, refs.len())));
+    }
+    let mut work: Vec<Controller> = refs.iter().map(|r| r.inner.clone()).collect();
+    let s = input.slices();
+    let b = py.detach(|| bank_cycle(&mut work, s));
+    for (r, c) in refs.iter_mut().zip(work) {
+        r.inner = c;
+    }
+    b.into_dict(py)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyController>()?;
+    m.add_class::<PyOutput>()?;
+    m.add_class::<PyBank>()?;
+    m.add_function(wrap_pyfunction!(step, m)?)?;
+    m.add_function(wrap_pyfunction!(step_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(step_bank, m)?)?;
     Ok(())
 }
