@@ -1,0 +1,237 @@
+"""Fit the simulator's free parameters so the thesis profile lands in the SPEC §5 bands.
+
+    python -m astro.experiments.fit [--budget N] [--seeds 0,1] [--write] [--check]
+
+Two stages, each a seeded (1+1) evolution strategy in normalised parameter space, over
+the parameters listed in ``STAGES`` and inside the ranges given there (each inside the
+plant's own documented plausible range, docs/plant.md; narrowed where the thesis says
+more).  Stage "sensors" fits the §5.4 noise targets on the power-off runs; stage
+"dynamics" fits everything else on the runs those targets need.  The objective is the
+sum over targets and seeds of the squared distance outside each band, in band widths.
+
+``--write`` saves the result to fitted_params.toml with, for every number, its unit, range,
+the plant default it replaces and the targets that decided it.  ``--check`` only evaluates
+the committed set and prints every target against its band (exit 1 on any miss).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import run, scenarios
+from .judge import judge
+from .targets import TARGETS, runs_needed
+
+
+@dataclass(frozen=True)
+class Free:
+    name: str
+    lo: float
+    hi: float
+    unit: str
+    log: bool = False  # search in log space (positive ranges spanning a decade or more)
+    why: str = ""
+
+
+SENSOR_TARGETS = ("gauge_noise", "gauge_spikes", "gauge_drift", "angle_noise", "rate_noise",
+                  "rate_zero")
+
+STAGES: dict[str, tuple[tuple[str, ...], tuple[Free, ...]]] = {
+    "sensors": (SENSOR_TARGETS, (
+        Free("gauge_noise_common", 0.3, 4.0, "counts", why="gauge ±5 counts (§5.4)"),
+        Free("gauge_noise_indep", 0.1, 2.5, "counts", why="angle noise ±2–3° (§5.4)"),
+        Free("gauge_spike_prob", 2e-4, 0.01, "1/sample", log=True, why="a few spikes (§5.4)"),
+        Free("gauge_spike_counts", 15.0, 80.0, "counts", why="spikes visible above ±5"),
+        Free("gauge_drift_rate", 0.05, 3.0, "counts/sqrt(min)", log=True, why="slow drift"),
+        Free("gyro_noise", 1.0, 25.0, "counts", why="rate noise ±0.5–1 °/s (§5.4)"),
+        Free("gyro_drift_rate", 0.2, 20.0, "counts/sqrt(min)", log=True,
+             why="zero drifts between re-zeroings (§5.4)"),
+    )),
+    "dynamics": (tuple(t.key for t in TARGETS if t.key not in SENSOR_TARGETS), (
+        Free("thrust_fwd_n", 10.0, 80.0, "N", why="step speed and overshoot (Fig. 5.2.2-3)"),
+        Free("reverse_ratio", 0.4, 1.0, "1", why="unequal forward/reverse thrust (§2.1)"),
+        Free("spinup_time_s", 0.05, 1.0, "s", why="phase lag: overshoot, limit cycles"),
+        Free("damp_quad_roll", 5.0, 150.0, "N m s^2/rad^2", log=True, why="roll decay"),
+        Free("damp_quad_pitch", 5.0, 150.0, "N m s^2/rad^2", log=True, why="pitch decay"),
+        Free("damp_quad_yaw", 5.0, 150.0, "N m s^2/rad^2", log=True, why="yaw rate (§6)"),
+        Free("slosh_inertia", 0.0, 15.0, "kg m^2", why="flooded frame's lagging water"),
+        Free("cg_z_m", -0.03, 0.0, "m", why="righting moment: PD offset (Fig. 5.1.1)"),
+        Free("net_buoyancy_n", -15.0, 15.0, "N", why="depth hold band (§5.3)"),
+        Free("gas_volume_l", 0.0, 6.0, "L", why="buoyancy change with depth (§5.3)"),
+        Free("z_units_x_m", -0.2, 0.2, "m", why="heave-pitch coupling under depth hold"),
+    )),
+}
+
+
+def _encode(free, x):
+    """Physical value → [0, 1] search coordinate."""
+    if free.log:
+        return (math.log(x) - math.log(free.lo)) / (math.log(free.hi) - math.log(free.lo))
+    return (x - free.lo) / (free.hi - free.lo)
+
+
+def _decode(free, u):
+    u = min(1.0, max(0.0, u))
+    if free.log:
+        return math.exp(math.log(free.lo) + u * (math.log(free.hi) - math.log(free.lo)))
+    return free.lo + u * (free.hi - free.lo)
+
+
+def miss(target, value) -> float:
+    """Distance outside the band in band widths (0 inside; 10 for "never"/nan)."""
+    if value is None or not math.isfinite(value):
+        return 10.0  # "never" (nan) or a degenerate ratio: judged a miss, as Target.holds does
+    width = (target.hi - target.lo) if math.isfinite(target.hi) else max(target.lo, 1e-9)
+    if value < target.lo:
+        return (target.lo - value) / width
+    if value > target.hi:
+        return (value - target.hi) / width
+    return 0.0
+
+
+class Evaluator:
+    """Runs what the given targets need, on several seeds, and scores a parameter set."""
+
+    def __init__(self, keys, seeds, prog=None):
+        self.keys = tuple(keys)
+        self.seeds = tuple(seeds)
+        self.prog = prog or scenarios.load()
+        self.scns = [self.prog.get(n) for n in runs_needed(self.keys)]
+        self.calls = 0
+
+    def results(self, params, seed):
+        runs = run.run_many(self.scns, seed=seed, params=params)
+        return judge(runs, keys=self.keys)
+
+    def score(self, params) -> float:
+        self.calls += 1
+        total = 0.0
+        for s in self.seeds:
+            for t, v, _ in self.results(params, s):
+                total += miss(t, v) ** 2
+        return total
+
+
+def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
+    """(1+1)-ES with the 1/5th success rule; returns (best params, best score)."""
+    x = np.array([_encode(f, base.get(f.name, (f.lo + f.hi) / 2)) for f in frees]).clip(0, 1)
+
+    def params_of(u):
+        p = dict(base)
+        p.update({f.name: _decode(f, ui) for f, ui in zip(frees, u)})
+        return p
+
+    best = ev.score(params_of(x))
+    sigma = 0.15
+    log(f"  start score {best:.4f}")
+    for k in range(budget):
+        if best == 0.0:
+            break
+        cand = (x + rng.normal(0, sigma, x.size)).clip(0, 1)
+        sc = ev.score(params_of(cand))
+        if sc <= best:
+            x, best = cand, sc
+            sigma = min(0.4, sigma * 1.5)
+            log(f"  eval {k + 1}: score {best:.4f} (sigma {sigma:.3f})")
+        else:
+            sigma = max(0.01, sigma * 0.9)
+    return params_of(x), best
+
+
+def fit(budget: int, seeds, start: dict, log=print) -> tuple[dict, dict[str, float]]:
+    rng = np.random.default_rng(20261214)
+    params = dict(start)
+    scores = {}
+    for stage, (keys, frees) in STAGES.items():
+        log(f"stage {stage}: {len(frees)} parameters, {len(keys)} targets")
+        ev = Evaluator(keys, seeds)
+        params, scores[stage] = search(ev, frees, params, budget, rng, log)
+        log(f"stage {stage}: score {scores[stage]:.4f} after {ev.calls} evaluations")
+    return params, scores
+
+
+def print_table(params, seeds, out=sys.stdout) -> bool:
+    """Every target against its band for each seed; True if all are in band."""
+    from .report import table_text
+
+    ok_all = True
+    prog = scenarios.load()
+    scns = [prog.get(n) for n in runs_needed()]
+    for s in seeds:
+        res = judge(run.run_many(scns, seed=s, params=params))
+        ok_all &= all(ok for *_, ok in res)
+        out.write(f"seed {s}: {sum(ok for *_, ok in res)} of {len(res)} targets in band\n")
+        out.write(table_text(res) + "\n")
+    return ok_all
+
+
+def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
+    lines = [
+        "# Plant parameters fitted so the thesis-profile controller lands in the SPEC §5 bands.",
+        f"# Written by `python -m astro.experiments.fit --budget {budget} --seeds "
+        f"{','.join(map(str, seeds))} --write` on {_dt.date.today().isoformat()}.",
+        "# Each entry overrides the plant default of the same name (docs/plant.md) and stays",
+        "# inside its plausible range; `targets` are the SPEC §5 rows that decided it.",
+        "# Scores (sum of squared band misses over seeds; 0 = all in band): "
+        + ", ".join(f"{k} {v:.4f}" for k, v in scores.items()),
+        "",
+        "[params]",
+    ]
+    for stage, (keys, frees) in STAGES.items():
+        lines.append(f"# stage {stage}")
+        for f in frees:
+            if f.name not in params:
+                continue
+            lines.append(
+                f'{f.name} = {{ value = {params[f.name]:.6g}, unit = "{f.unit}", '
+                f"range = [{f.lo:g}, {f.hi:g}], plant_default = {defaults.get(f.name, math.nan):g}, "
+                f'source = "fit: {f.why}", targets = "{stage}: {" ".join(keys)}" }}')
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m astro.experiments.fit",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=int, default=60, help="evaluations per stage (default 60)")
+    ap.add_argument("--seeds", default="0,1", help="plant seeds the score sums over")
+    ap.add_argument("--from-defaults", action="store_true",
+                    help="start from the plant defaults, not the committed fitted set")
+    ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
+    ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
+    args = ap.parse_args(argv)
+    try:
+        seeds = tuple(int(s) for s in args.seeds.split(","))
+    except ValueError:
+        sys.stderr.write("fit: error: --seeds must be integers separated by commas\n")
+        return 2
+    try:
+        start, note = run.resolve_params(None, use_defaults=args.from_defaults)
+        if args.check:
+            print(f"plant parameters: {note}")
+            return 0 if print_table(start, seeds) else 1
+        from .backend import _core
+
+        core = _core()
+        defaults = dict(core.Plant(seed=0).params())
+        params, scores = fit(args.budget, seeds, start)
+        ok = print_table(params, seeds)
+        if args.write:
+            from .figures import write_text_atomic
+
+            write_text_atomic(run.FITTED_FILE, to_toml(params, defaults, seeds, scores,
+                                                       args.budget), force=True)
+            print(f"wrote {run.FITTED_FILE}")
+    except (ValueError, run.RunnerUnavailable) as exc:
+        sys.stderr.write(f"fit: error: {exc}\n")
+        return 2
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

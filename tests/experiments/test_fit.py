@@ -1,0 +1,43 @@
+"""The fit's scoring and its output file (the search itself is a command, not a test)."""
+
+import math
+
+import pytest
+
+from astro.experiments import fit, run
+from astro.experiments.targets import BY_KEY
+
+
+def test_miss_is_zero_inside_and_grows_in_band_widths_outside():
+    t = BY_KEY["roll_step_settle"]  # 6-14 s
+    assert fit.miss(t, 6.0) == fit.miss(t, 14.0) == 0.0
+    assert fit.miss(t, 4.0) == pytest.approx(2 / 8)
+    assert fit.miss(t, 18.0) == pytest.approx(4 / 8)
+    assert fit.miss(t, math.nan) == 10.0  # "never settled" is the worst miss
+    one_sided = BY_KEY["integral_11"]  # >= 1.3
+    assert fit.miss(one_sided, 5.0) == 0.0
+    assert fit.miss(one_sided, 0.65) == pytest.approx(0.5)
+
+
+def test_search_coordinates_round_trip_and_clip():
+    for _, frees in fit.STAGES.values():
+        for f in frees:
+            for x in (f.lo, f.hi, (f.lo + f.hi) / 2):
+                assert fit._decode(f, fit._encode(f, x)) == pytest.approx(x, rel=1e-9, abs=1e-12)
+            assert fit._decode(f, 1.7) == pytest.approx(f.hi)
+            assert fit._decode(f, -0.2) == pytest.approx(f.lo)
+
+
+def test_every_target_is_fitted_in_exactly_one_stage():
+    keys = [k for ks, _ in fit.STAGES.values() for k in ks]
+    assert sorted(keys) == sorted(BY_KEY)
+
+
+def test_written_file_reads_back_with_provenance(tmp_path):
+    params = {f.name: (f.lo + f.hi) / 2 for _, fr in fit.STAGES.values() for f in fr}
+    text = fit.to_toml(params, {"gyro_noise": 6.0}, (0, 1), {"sensors": 0.0, "dynamics": 0.5}, 10)
+    p = tmp_path / "fitted.toml"
+    p.write_text(text, encoding="utf-8")
+    back = run.load_params(p)
+    assert back == pytest.approx(params)
+    assert 'source = "fit: rate noise' in text and "plant_default = 6" in text
