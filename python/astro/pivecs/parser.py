@@ -8,7 +8,7 @@ dropped (header and the data that did arrive) and counted; the next byte starts 
 
 Speed: one compiled regular expression per table tokenises a whole chunk in C (a token is a
 complete message, a single unrecognised byte, or a partial message at the end of the chunk);
-lookup and filtering run through ``map``/``compress``/``zip``, so Python code runs per chunk,
+lookup and filtering run through ``map``/``compress``, so Python code runs per chunk,
 not per byte or per message (``feed_frames``). ``feed`` never raises on any input.
 """
 
