@@ -50,15 +50,16 @@ class FakePlant:
     def params(self):
         return dict(self.p)
 
-    def set_pose(self, roll, pitch, yaw, depth_ft, x_m, y_m):
+    def set_pose(self, roll=0.0, pitch=0.0, yaw=0.0, depth=None, x=0.0, y=0.0):
         self.att = np.array([roll, pitch, yaw], float)
-        self.depth = depth_ft
+        self.depth = 6.0 if depth is None else depth
 
-    def add_hold(self, t_start, duration, roll, pitch):
+    def hold(self, t_start, duration, roll=0.0, pitch=0.0, yaw=None, position=None):
         self.holds.append((t_start, duration, roll, pitch))
 
-    def add_push(self, t_start, duration, force_n, torque_nm, pool_frame):
-        self.pushes.append((t_start, duration, np.array(force_n), np.array(torque_nm)))
+    def push(self, t_start, duration, force=None, torque=None, frame="body"):
+        self.pushes.append((t_start, duration, np.array(force or [0, 0, 0.0]),
+                            np.array(torque or [0, 0, 0.0])))
 
     def _reading(self):
         r = rot(*self.att)
@@ -99,7 +100,7 @@ class FakePlant:
 
     def truth(self):
         return types.SimpleNamespace(roll=self.att[0], pitch=self.att[1], yaw=self.att[2],
-                                     depth=self.depth, omega_dps=tuple(self.w))
+                                     depth=self.depth, omega=tuple(self.w))
 
 
 @pytest.fixture

@@ -79,27 +79,28 @@ def start_attitude(scn: Scenario) -> tuple[float, float]:
     return (scn.hold.roll, scn.hold.pitch) if scn.hold is not None else scn.start_attitude
 
 
-def runner_scenario(scn: Scenario, pool_depth_ft: float) -> dict:
-    """The scenario as the Rust runner's dict (docs/plant.md), runner time t = 0 at release."""
+def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = None) -> dict:
+    """The scenario as ``astro_core.run_closed_loop``'s dict (docs/plant.md); runner time
+    t = 0 is when the divers let go after zeroing."""
     pre = scn.pre_roll_s
     roll0, pitch0 = start_attitude(scn)
-    d = {
-        "duration_s": pre + scn.record_s,
-        "control_period_s": scn.cycle_s,
-        "panel": [(0.0, scn.panel & ~TAKE_DATA), (pre, scn.panel | TAKE_DATA)],
-        "euler": [(0.0, *scn.desired_before), (pre, *scn.desired)],
-        "gains": [(0.0, {"p": list(scn.p), "d": list(scn.d), "i": list(scn.i),
-                         "depth": list(scn.depth)})],
-        "thc": [(pre + t, [x, y, z]) for t, x, y, z in scn.thc],
-        "pushes": [{"t_start": pre + e.t_s, "duration": e.duration_s,
-                    "force": list(e.force_n), "torque": list(e.torque_nm),
-                    "pool_frame": e.frame == "pool"} for e in scn.events],
-        "holds": ([{"t_start": 0.0, "duration": HOLD_FOREVER_S, "roll": scn.hold.roll,
+    return {
+        "duration": pre + scn.record_s,
+        "control_period": scn.cycle_s,
+        "params": dict(params or {}),
+        "panel": [[0.0, scn.panel & ~TAKE_DATA], [pre, scn.panel | TAKE_DATA]],
+        "euler": [[0.0, *scn.desired_before], [pre, *scn.desired]],
+        "gains": [[0.0, {"p": list(scn.p), "d": list(scn.d), "i": list(scn.i),
+                         "depth": list(scn.depth)}]],
+        "thc": [[pre + t, x, y, z] for t, x, y, z in scn.thc] or [[0.0, CENTRE, CENTRE, CENTRE]],
+        "pushes": [{"t": pre + e.t_s, "duration": e.duration_s, "force": list(e.force_n),
+                    "torque": list(e.torque_nm), "frame": e.frame} for e in scn.events],
+        "holds": ([{"t": 0.0, "duration": HOLD_FOREVER_S, "roll": scn.hold.roll,
                     "pitch": scn.hold.pitch}] if scn.hold is not None else []),
-        "initial": [roll0, pitch0, 0.0, start_depth(scn, pool_depth_ft), 0.0, 0.0],
+        "initial": {"roll": roll0, "pitch": pitch0, "yaw": 0.0,
+                    "depth": start_depth(scn, pool_depth_ft), "x": 0.0, "y": 0.0},
         "zero_first": True,
     }
-    return d
 
 
 def _trajectory(scn: Scenario, t, est_roll, est_pitch, gauges, gyros, motors, hold_depth,
@@ -146,7 +147,7 @@ def fly(scn: Scenario, *, seed: int, params: dict, profile: str = "thesis",
     core = core or _core()
     if profile != "thesis":
         raise ValueError(f"profile {profile!r} is not available")
-    if scn.yaw_correction is None and hasattr(core, "run_scenario"):
+    if scn.yaw_correction is None and hasattr(core, "run_closed_loop"):
         return fly_runner(scn, seed=seed, params=params, core=core)
     return fly_stepped(scn, seed=seed, params=params, core=core)
 
@@ -161,9 +162,11 @@ def _plant(core, seed, params):
 def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:
     core = core or _core()
     pp = _plant(core, seed, params).params()
-    d = runner_scenario(scn, float(pp["pool_depth_ft"]))
-    d["params"] = dict(params)
-    out = core.run_scenario(d, seed=seed)
+    d = runner_scenario(scn, float(pp["pool_depth_ft"]), params)
+    try:
+        out = core.run_closed_loop(d, seed=seed)
+    except ValueError as exc:
+        raise ValueError(f"scenario {scn.name!r}: the runner refused it: {exc}") from None
     return _trajectory(scn, out["t"], out["est_roll"], out["est_pitch"], out["gauges"],
                        out["gyros"], out["motors"], out["hold_depth"], out["roll"],
                        out["pitch"], out["depth"], out["omega"],
@@ -190,12 +193,12 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
     dt = scn.cycle_s
     depth0 = start_depth(scn, float(pp["pool_depth_ft"]))
     ctl = core.Controller()
-    plant.set_pose(0.0, 0.0, 0.0, depth0, 0.0, 0.0)
+    plant.set_pose(roll=0.0, pitch=0.0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
     # §4.0 zeroing, as runner.rs `zero` does it.
     n_zero = max(1, round(ZERO_PHASE_S / dt))
     t0 = 0.0
     for roll, bits in ZERO_PHASES:
-        plant.add_hold(t0, ZERO_PHASE_S, roll, 0.0)
+        plant.hold(t0, ZERO_PHASE_S, roll=roll, pitch=0.0)
         ctl.set_panel(0x00)
         for k in range(n_zero):
             if k == n_zero - ZERO_CAPTURE_CYCLES:
@@ -206,13 +209,13 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
         t0 += n_zero * dt
     ctl.set_panel(0x00)
     roll0, pitch0 = start_attitude(scn)
-    plant.set_pose(roll0, pitch0, 0.0, depth0, 0.0, 0.0)
+    plant.set_pose(roll=roll0, pitch=pitch0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
     if scn.hold is not None:
-        plant.add_hold(t0, HOLD_FOREVER_S, scn.hold.roll, scn.hold.pitch)
+        plant.hold(t0, HOLD_FOREVER_S, roll=scn.hold.roll, pitch=scn.hold.pitch)
     pre = scn.pre_roll_s
     for e in scn.events:
-        plant.add_push(t0 + pre + e.t_s, e.duration_s, list(e.force_n), list(e.torque_nm),
-                       e.frame == "pool")
+        plant.push(t0 + pre + e.t_s, e.duration_s, force=list(e.force_n),
+                   torque=list(e.torque_nm), frame=e.frame)
     ctl.set_gains(p=scn.p, d=scn.d, i=scn.i, depth=scn.depth)
     n_pre = int(round(pre / dt))
     rec = {k: [] for k in ("t", "er", "ep", "g", "y", "m", "h", "r", "p", "d", "w", "pg")}
@@ -236,14 +239,14 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
             if rows:
                 thc = tuple(rows[-1][1:])
             if op is not None:
-                w = float(pool_yaw_rate(truth.roll, truth.pitch, truth.omega_dps))
+                w = float(pool_yaw_rate(truth.roll, truth.pitch, truth.omega))
                 lv = -op.levels_per_deg * _wrap180(truth.yaw - yaw0) - op.levels_per_dps * w
                 rhc = (CENTRE, CENTRE, hc_byte(max(-op.max_levels, min(op.max_levels, round(lv)))))
         out = ctl.step(list(reading.gauges), list(reading.gyros), thc=thc, rhc=rhc)
         for key, v in (("t", t), ("er", out.roll), ("ep", out.pitch), ("g", reading.gauges),
                        ("y", reading.gyros), ("m", out.motors), ("h", ctl.hold_depth),
                        ("r", truth.roll), ("p", truth.pitch), ("d", truth.depth),
-                       ("w", truth.omega_dps), ("pg", out.pgauge)):
+                       ("w", truth.omega), ("pg", out.pgauge)):
             rec[key].append(v)
         _advance(plant, motors, ACTUATION_DELAY * dt)
         motors = list(out.motors)

@@ -1,9 +1,9 @@
 """One recorded run: what the station's data file held, plus the simulator's truth.
 
-Arrays are per recorded control cycle (t = 0 at the take-data up-clock).  ``gauges`` and
-``gyros`` are the counts the vehicle stored (WPVASTRO.C ``data[count][]``: adjusted gauges,
-adjusted and flipped gyros); ``roll``/``pitch`` the controller's gauge estimates (deg), as
-the thesis's figures show them.  Truth comes from the plant and is used only where the
+Arrays are per recorded control cycle (t = 0 at the take-data up-clock).  ``gauges`` are
+the zero-adjusted gauge counts the vehicle stored (WPVASTRO.C ``data[count][]``, RdAtoD's
+pgauge); ``gyros`` the raw gyro counts as sampled; ``roll``/``pitch`` the controller's gauge
+estimates (deg), as the thesis's figures show them.  Truth comes from the plant and is used only where the
 thesis had no sensor (yaw rate about the pool vertical, §6).
 """
 
@@ -25,8 +25,8 @@ class Trajectory:
     desired: tuple[float, float]  # deg [roll, pitch] during the record
     roll: np.ndarray  # deg, controller estimate (gammac)
     pitch: np.ndarray  # deg, controller estimate (betac)
-    gauges: np.ndarray  # (N, 4) counts
-    gyros: np.ndarray  # (N, 3) counts
+    gauges: np.ndarray  # (N, 4) counts, zero-adjusted (pgauge)
+    gyros: np.ndarray  # (N, 3) counts, raw
     motors: np.ndarray  # (N, 8) levels -15..15
     hold_counts: float  # FDepthCtl ddepth (mean gauge count held), counts
     counts_per_ft: float  # simulated gauges' sensitivity, counts/ft
