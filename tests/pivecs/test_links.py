@@ -5,7 +5,7 @@ import time
 import pytest
 import serial
 
-from astro.pivecs import LinkError, ManualClock, bits_per_byte, memory_link_pair, open_serial
+from astro.pivecs import LinkError, ManualClock, PtyBridge, bits_per_byte, memory_link_pair, open_serial
 
 RATE_8O1 = 9600 / 11  # bytes/s
 
@@ -106,3 +106,19 @@ def test_memory_link_configurable_rate():
     assert len(b.read_available()) == 100
     with pytest.raises(ValueError, match="baudrate"):
         memory_link_pair(baudrate=-1)
+
+
+def test_paced_pty_bridge_delivers_at_9600_8o1_through_pyserial():
+    # a feature deadline on the wall clock, like the memory link above
+    n = 300
+    with PtyBridge(baudrate=9600) as bridge:
+        with open_serial(bridge.port_a) as a, open_serial(bridge.port_b) as b:
+            t0 = time.monotonic()
+            a.write(bytes(range(256)) + bytes(n - 256))
+            got = b""
+            while len(got) < n and time.monotonic() - t0 < 5:
+                b.wait(0.05)
+                got += b.read_available()
+            elapsed = time.monotonic() - t0
+    assert got == bytes(range(256)) + bytes(n - 256)  # raw: no echo, no CR/LF translation
+    assert n / elapsed == pytest.approx(RATE_8O1, rel=0.05)

@@ -155,36 +155,46 @@ class PtyBridge:
             tty.setraw(fd)  # no echo, no line editing, no output translation before anyone opens it
         self.port_a = os.ttyname(sa)
         self.port_b = os.ttyname(sb)
-        self._masters = (ma, mb)
         self._stop_r, self._stop_w = os.pipe()
-        self._thread = threading.Thread(target=self._relay, name="pty-bridge", daemon=True)
-        self._thread.start()
+        self._threads = [
+            threading.Thread(target=self._pump, args=(src, dst), name=f"pty-bridge-{i}", daemon=True)
+            for i, (src, dst) in enumerate(((ma, mb), (mb, ma)))
+        ]
+        for t in self._threads:
+            t.start()
 
-    def _relay(self) -> None:
-        ma, mb = self._masters
-        peer = {ma: mb, mb: ma}
+    def _pump(self, src: int, dst: int) -> None:
+        """Relay one direction; when paced, byte i of a burst leaves at start + (i+1)·byte time."""
+        bt = self._byte_time
+        busy_until = 0.0
         while True:
             try:
-                ready, _, _ = select.select([ma, mb, self._stop_r], [], [])
+                ready, _, _ = select.select([src, self._stop_r], [], [])
+                if self._stop_r in ready:
+                    return
+                data = os.read(src, 4096)
             except (OSError, ValueError):
                 return
-            if self._stop_r in ready:
-                return
-            for fd in ready:
+            start = max(time.monotonic(), busy_until)
+            view = memoryview(data)
+            sent = 0
+            while sent < len(data):
+                piece = view[sent : sent + 8] if bt else view[sent:]
+                if bt:
+                    delay = start + (sent + len(piece)) * bt - time.monotonic()
+                    if delay > 0:
+                        time.sleep(delay)
                 try:
-                    data = os.read(fd, 4096)
-                    view = memoryview(data)
-                    while view:
-                        view = view[os.write(peer[fd], view) :]
+                    sent += os.write(dst, piece)
                 except OSError:
-                    continue
-                if self._byte_time:
-                    time.sleep(len(data) * self._byte_time)
+                    return
+            busy_until = start + len(data) * bt
 
     def close(self) -> None:
         if self._fds:
-            os.write(self._stop_w, b"x")
-            self._thread.join(timeout=1.0)
+            os.write(self._stop_w, b"x")  # stays readable: both pumps see it
+            for t in self._threads:
+                t.join(timeout=1.0)
             for fd in (*self._fds, self._stop_r, self._stop_w):
                 try:
                     os.close(fd)
