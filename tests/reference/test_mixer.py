@@ -33,7 +33,9 @@ def _expected(forward, reverse, mag=15):
     return motors, signs
 
 
-@pytest.mark.parametrize("row,hc,axis,byte,forward,reverse", TABLE_2_1_1, ids=[r[0] for r in TABLE_2_1_1])
+@pytest.mark.parametrize(
+    "row,hc,axis,byte,forward,reverse", TABLE_2_1_1, ids=[r[0] for r in TABLE_2_1_1]
+)
 def test_table_2_1_1_rows_by_hand_controller(impl, row, hc, axis, byte, forward, reverse):
     """GIVEN power on, no closed loop WHEN one hand-controller axis is at full deflection
     THEN exactly the row's thrusters run at 15, forward or reversed, with matching sign bits."""
@@ -107,7 +109,9 @@ def test_wide_motor_sums_do_not_wrap(impl, counts):
     ctl.set_panel(ALL_ON)
     for _ in range(10):
         out = ctl.step(
-            counts(60, 40, depth_ft=1.0), [2048, 4095, 4095], thc=[FULL, CENTRE, CENTRE],
+            counts(60, 40, depth_ft=1.0),
+            [2048, 4095, 4095],
+            thc=[FULL, CENTRE, CENTRE],
             rhc=[CENTRE, BACK, FULL],
         )
     assert tuple(out.prop) == (0, -15, 15)

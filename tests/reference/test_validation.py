@@ -66,7 +66,9 @@ def test_set_panel_rejects_bad_byte(impl, value):
         impl.Controller().set_panel(value)
 
 
-@pytest.mark.parametrize("kwargs,name", [({"roll": 1.5, "pitch": 0}, "roll"), ({"roll": 0, "pitch": 300}, "pitch")])
+@pytest.mark.parametrize(
+    "kwargs,name", [({"roll": 1.5, "pitch": 0}, "roll"), ({"roll": 0, "pitch": 300}, "pitch")]
+)
 def test_set_euler_rejects_bad_angle(impl, kwargs, name):
     """GIVEN a controller WHEN an Euler angle is not an integer in −255..255 THEN ValueError
     names it."""

@@ -15,7 +15,7 @@ from .depth import depth_cmd, mean_depth
 from .gauges import gauge_zeros, gyro_zeros, rd_atod
 from .mixer import fire_motors, jet_select, signed_motors
 from .pid import deriv_cmd, integral_step, prop_cmd
-from .validate import integer, ranged, vector
+from .validate import ranged, vector
 
 ZERO_PORTS = (0, 0, 0, 0, 0)
 
