@@ -1,0 +1,47 @@
+"""Fly a recorded sequence of raw samples through the controller core and print what it does.
+
+The sequence is a short pool run made on the simulated vehicle (astro_core.Plant): the
+vehicle starts level, the desired roll is set to 45° (RXEULER) with power, P, D, I and depth
+control engaged (switch byte 0xEC, SPEC §3), and each 0.40 s cycle's raw gauge and gyro
+counts are recorded. Replaying those counts through `astro_core.step()` shows the estimated
+roll and pitch (Eq. (5)–(6)) and the eight thruster commands (LSX USX LPX UPX LY UY SZ PZ)
+the thesis-profile controller issues for them. Usage: python3 examples/fly_recorded.py [SECONDS]
+"""
+
+import sys
+
+import astro_core
+
+CYCLE_S = 0.40  # the thesis's control period (§3.5)
+
+
+def record(seconds: float, seed: int = 0) -> list[tuple[list[int], list[int]]]:
+    """Record raw (gauges, gyros) counts of a closed-loop 45° roll step on the simulator."""
+    plant = astro_core.Plant(seed=seed)
+    ctl = astro_core.Controller()
+    ctl.set_panel(0xEC)
+    ctl.set_euler(roll=45, pitch=0)
+    reading = plant.step([0] * 8, CYCLE_S)
+    samples = []
+    for _ in range(int(seconds / CYCLE_S)):
+        samples.append((list(reading.gauges), list(reading.gyros)))
+        out = astro_core.step(ctl, gauges=reading.gauges, gyros=reading.gyros,
+                              thc=[128] * 3, rhc=[128] * 3)
+        reading = plant.step(list(out.motors), CYCLE_S)
+    return samples
+
+
+def main() -> None:
+    seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0
+    ctl = astro_core.Controller()
+    ctl.set_panel(0xEC)
+    ctl.set_euler(roll=45, pitch=0)
+    print(" time   roll°  pitch°   LSX USX LPX UPX  LY  UY  SZ  PZ")
+    for n, (gauges, gyros) in enumerate(record(seconds)):
+        out = astro_core.step(ctl, gauges=gauges, gyros=gyros, thc=[128] * 3, rhc=[128] * 3)
+        motors = " ".join(f"{m:3d}" for m in out.motors)
+        print(f"{n * CYCLE_S:5.1f} {out.roll:7.1f} {out.pitch:7.1f}   {motors}")
+
+
+if __name__ == "__main__":
+    main()
