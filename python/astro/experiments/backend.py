@@ -23,6 +23,8 @@ import math
 
 import numpy as np
 
+from astro.reference.gauges import adjust_gauges
+
 from .scenarios import PANEL_BITS, Scenario
 from .trajectory import Trajectory
 
@@ -79,13 +81,19 @@ def start_attitude(scn: Scenario) -> tuple[float, float]:
     return (scn.hold.roll, scn.hold.pitch) if scn.hold is not None else scn.start_attitude
 
 
+def pre_roll(scn: Scenario) -> float:
+    """The pre-roll rounded to whole control cycles (s): take-data rises on a cycle."""
+    return round(scn.pre_roll_s / scn.cycle_s) * scn.cycle_s
+
+
 def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = None) -> dict:
     """The scenario as ``astro_core.run_closed_loop``'s dict (docs/plant.md); runner time
     t = 0 is when the divers let go after zeroing."""
-    pre = scn.pre_roll_s
+    pre = pre_roll(scn)
     roll0, pitch0 = start_attitude(scn)
     return {
-        "duration": pre + scn.record_s,
+        # half a cycle spare so the runner's floor(duration / period) keeps the last cycle
+        "duration": pre + (scn.n_cycles + 0.5) * scn.cycle_s,
         "control_period": scn.cycle_s,
         "params": dict(params or {}),
         "panel": [[0.0, scn.panel & ~TAKE_DATA], [pre, scn.panel | TAKE_DATA]],
@@ -107,18 +115,10 @@ def _trajectory(scn: Scenario, t, est_roll, est_pitch, gauges, gyros, motors, ho
                 roll, pitch, depth, omega, counts_per_ft, pgauge=None) -> Trajectory:
     """Cut the record (runner t ≥ pre_roll_s) out of a whole run and shift t to 0 there."""
     t = np.asarray(t, dtype=float)
-    k0 = int(np.searchsorted(t, scn.pre_roll_s - 1e-9))
+    k0 = int(np.searchsorted(t, pre_roll(scn) - 1e-6))
     sl = slice(k0, k0 + scn.n_cycles)
-    raw = np.asarray(gauges, dtype=float)
     hold = np.asarray(hold_depth, dtype=float)
-    if pgauge is not None:
-        adj = np.asarray(pgauge, dtype=float)[sl]
-    else:
-        # Without the controller's adjusted gauges: zero adjusts only shift the mean gauge
-        # count by a constant, which the capture cycle reveals (hold = trunc(adjusted mean)).
-        kc = _capture_index(hold)
-        shift = hold[kc] - raw[kc].mean() if kc is not None else 0.0
-        adj = raw[sl] + shift
+    adj = np.asarray(pgauge, dtype=float)[sl]
     return Trajectory(
         name=scn.name, t=t[sl] - t[k0], desired=tuple(map(float, scn.desired)),
         roll=np.asarray(est_roll, float)[sl], pitch=np.asarray(est_pitch, float)[sl],
@@ -131,14 +131,6 @@ def _trajectory(scn: Scenario, t, est_roll, est_pitch, gauges, gyros, motors, ho
                                     np.asarray(omega, float)[sl]),
         releases=tuple(e.t_s + e.duration_s for e in scn.events),
     )
-
-
-def _capture_index(hold: np.ndarray):
-    """First cycle at which the held depth (counts) takes a new value: the capture."""
-    if hold.size == 0:
-        return None
-    changes = np.nonzero(np.diff(hold) != 0)[0]
-    return int(changes[0] + 1) if changes.size else 0
 
 
 def fly(scn: Scenario, *, seed: int, params: dict, profile: str = "thesis",
@@ -167,10 +159,44 @@ def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajecto
         out = core.run_closed_loop(d, seed=seed)
     except ValueError as exc:
         raise ValueError(f"scenario {scn.name!r}: the runner refused it: {exc}") from None
+    pgauge = out.get("pgauge")
+    if pgauge is None:
+        # The runner does not return RdAtoD's adjusted gauges (what the vehicle stores):
+        # replay its zeroing, which is deterministic for the seed, to get the same adjusts.
+        adj = zero_adjusts(core, seed, params, start_depth(scn, float(pp["pool_depth_ft"])),
+                           scn.cycle_s)
+        pgauge = [adjust_gauges(tuple(int(v) for v in g), adj) for g in out["gauges"]]
     return _trajectory(scn, out["t"], out["est_roll"], out["est_pitch"], out["gauges"],
                        out["gyros"], out["motors"], out["hold_depth"], out["roll"],
                        out["pitch"], out["depth"], out["omega"],
-                       float(pp["gauge_counts_per_ft"]), out.get("pgauge"))
+                       float(pp["gauge_counts_per_ft"]), pgauge)
+
+
+def _zero(plant, ctl, dt: float) -> float:
+    """runner.rs `zero`: the §4.0 procedure with the divers holding; returns its length (s)."""
+    n_zero = max(1, round(ZERO_PHASE_S / dt))
+    t0 = 0.0
+    for roll, bits in ZERO_PHASES:
+        plant.hold(t0, ZERO_PHASE_S, roll=roll, pitch=0.0)
+        ctl.set_panel(0x00)
+        for k in range(n_zero):
+            if k == n_zero - ZERO_CAPTURE_CYCLES:
+                ctl.set_panel(bits)
+            reading = _sample(plant)
+            ctl.step(list(reading.gauges), list(reading.gyros))
+            _advance(plant, [0] * 8, dt)
+        t0 += n_zero * dt
+    ctl.set_panel(0x00)
+    return t0
+
+
+def zero_adjusts(core, seed: int, params: dict, depth_ft: float, dt: float) -> tuple:
+    """The gauge adjusts (pgadj, counts) the runner's zeroing leaves for this seed."""
+    plant = _plant(core, seed, params)
+    plant.set_pose(roll=0.0, pitch=0.0, yaw=0.0, depth=depth_ft, x=0.0, y=0.0)
+    ctl = core.Controller()
+    _zero(plant, ctl, dt)
+    return tuple(ctl.pgadj)
 
 
 def _sample(plant):
@@ -194,25 +220,12 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
     depth0 = start_depth(scn, float(pp["pool_depth_ft"]))
     ctl = core.Controller()
     plant.set_pose(roll=0.0, pitch=0.0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
-    # §4.0 zeroing, as runner.rs `zero` does it.
-    n_zero = max(1, round(ZERO_PHASE_S / dt))
-    t0 = 0.0
-    for roll, bits in ZERO_PHASES:
-        plant.hold(t0, ZERO_PHASE_S, roll=roll, pitch=0.0)
-        ctl.set_panel(0x00)
-        for k in range(n_zero):
-            if k == n_zero - ZERO_CAPTURE_CYCLES:
-                ctl.set_panel(bits)
-            reading = _sample(plant)
-            ctl.step(list(reading.gauges), list(reading.gyros))
-            _advance(plant, [0] * 8, dt)
-        t0 += n_zero * dt
-    ctl.set_panel(0x00)
+    t0 = _zero(plant, ctl, dt)
     roll0, pitch0 = start_attitude(scn)
     plant.set_pose(roll=roll0, pitch=pitch0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
     if scn.hold is not None:
         plant.hold(t0, HOLD_FOREVER_S, roll=scn.hold.roll, pitch=scn.hold.pitch)
-    pre = scn.pre_roll_s
+    pre = pre_roll(scn)
     for e in scn.events:
         plant.push(t0 + pre + e.t_s, e.duration_s, force=list(e.force_n),
                    torque=list(e.torque_nm), frame=e.frame)
