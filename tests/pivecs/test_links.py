@@ -1,5 +1,6 @@
 """Links: 9600 8O1 defaults, pyserial URLs, and the paced in-memory pair's rate and latency."""
 
+import os
 import time
 
 import pytest
@@ -122,3 +123,14 @@ def test_paced_pty_bridge_delivers_at_9600_8o1_through_pyserial():
             elapsed = time.monotonic() - t0
     assert got == bytes(range(256)) + bytes(n - 256)  # raw: no echo, no CR/LF translation
     assert n / elapsed == pytest.approx(RATE_8O1, rel=0.05)
+
+
+def test_a_port_that_dies_mid_run_raises_link_error_naming_it():
+    with PtyBridge() as bridge:
+        link = open_serial(bridge.port_a)
+        os.close(link.serial.fd)  # what an unplugged adapter looks like to the process
+        with pytest.raises(LinkError, match=bridge.port_a):
+            link.read_available()
+        with pytest.raises(LinkError, match=bridge.port_a):
+            link.write(b"\x00")
+        link.serial.fd = None  # already closed above

@@ -81,7 +81,7 @@ class SerialLink:
     def write(self, data: bytes) -> None:
         try:
             self.serial.write(data)
-        except serial.SerialException as exc:
+        except (serial.SerialException, OSError) as exc:  # e.g. the USB adapter was unplugged
             raise LinkError(f"write to {self.name} failed: {exc}") from exc
 
     def read_available(self) -> bytes:
@@ -90,7 +90,7 @@ class SerialLink:
             if not n:
                 return b""
             return self.serial.read(max(n, 4096))  # timeout 0: returns what is there
-        except serial.SerialException as exc:
+        except (serial.SerialException, OSError) as exc:
             raise LinkError(f"read from {self.name} failed: {exc}") from exc
 
     def wait(self, timeout: float) -> None:
