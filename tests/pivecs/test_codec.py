@@ -103,6 +103,9 @@ def test_status_bits_are_the_pvsecs_h_names():
         (STATION_TABLE, "RXCOUNT", 65536, "count"),
         (VEHICLE_TABLE, "RXSPANEL", 256, "SwitchPanel"),
         (VEHICLE_TABLE, "TXSTATS", 1, "no data"),
+        (VEHICLE_TABLE, "RXEULER", (1, 2, 3), "roll, pitch"),
+        (STATION_TABLE, "RXGYROS", None, "RXGYROS: cannot encode None"),
+        (VEHICLE_TABLE, "RXTHC", 5, "RXTHC: cannot encode 5"),
     ],
 )
 def test_encoders_name_the_bad_field(table, name, bad, match):

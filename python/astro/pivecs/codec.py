@@ -190,7 +190,10 @@ class SignMagnitudeEuler(Codec):
     length = 4
 
     def encode(self, value: Iterable[int]) -> bytes:
-        roll, pitch = tuple(value)
+        values = tuple(value)
+        if len(values) != 2:
+            raise ValueError(f"Euler needs (roll, pitch), got {values!r}")
+        roll, pitch = values
         out = []
         for name, v in (("roll", roll), ("pitch", pitch)):
             if isinstance(v, bool) or not isinstance(v, int) or not -255 <= v <= 255:

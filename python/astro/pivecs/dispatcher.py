@@ -89,8 +89,8 @@ class Endpoint:
             self.side = Side(side)
         except ValueError:
             raise ValueError(f"side must be 'vehicle' or 'station', got {side!r}") from None
-        self.recv_table = recv_table or table_for(self.side)
-        self.send_table = send_table or table_for(self.side.peer)
+        self.recv_table = table_for(self.side) if recv_table is None else recv_table
+        self.send_table = table_for(self.side.peer) if send_table is None else send_table
         if self.recv_table.side is not self.side or self.send_table.side is not self.side.peer:
             raise ValueError(f"the {self.side.value} receives its own table and sends the peer's")
         self.link = link

@@ -86,8 +86,14 @@ class MessageSpec:
         return self.answers is not None
 
     def encode(self, value=None) -> bytes:
-        """Full wire frame (header + data) carrying ``value``."""
-        return bytes((self.header,)) + self.codec.encode(value)
+        """Full wire frame (header + data) carrying ``value`` (ValueError naming what is wrong)."""
+        try:
+            data = self.codec.encode(value)
+        except ValueError as exc:
+            raise ValueError(f"{self.name}: {exc}") from None
+        except TypeError:  # e.g. None or an int where a tuple of fields belongs
+            raise ValueError(f"{self.name}: cannot encode {value!r} ({self.doc})") from None
+        return bytes((self.header,)) + data
 
     def decode(self, data: bytes):
         """Value of the data bytes (without header)."""
