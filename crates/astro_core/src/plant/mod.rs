@@ -12,7 +12,7 @@ pub mod divers;
 pub mod params;
 pub mod pool;
 pub mod rigid_body;
-// pub mod runner;
+pub mod runner;
 pub mod sensors;
 pub mod thrusters;
 

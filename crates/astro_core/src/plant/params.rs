@@ -100,9 +100,9 @@ param_set! {
     added_inertia_z: "kg m^2" = 8.0, [0.0, 30.0], "scaled", "added inertia -N_rdot";
 
     // --- centres of gravity and buoyancy (fit: trimmed, never perfectly, thesis §2.1) ---
-    cg_x_m: "m" = -0.048, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
-    cg_y_m: "m" = 0.0015, [-0.01, 0.01], "fit", "centre of gravity y: residual lateral imbalance";
-    cg_z_m: "m" = -0.006, [-0.03, 0.0], "fit", "centre of gravity z (below the centre of buoyancy: weak righting)";
+    cg_x_m: "m" = -0.0492, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
+    cg_y_m: "m" = 0.0005, [-0.01, 0.01], "fit", "centre of gravity y: residual lateral imbalance";
+    cg_z_m: "m" = -0.003, [-0.03, 0.0], "fit", "centre of gravity z (below the centre of buoyancy: weak righting)";
     cb_x_m: "m" = -0.050, [-0.15, 0.05], "fit", "centre of buoyancy x";
     cb_y_m: "m" = 0.0, [-0.01, 0.01], "fit", "centre of buoyancy y";
     cb_z_m: "m" = 0.0, [-0.02, 0.02], "fit", "centre of buoyancy z";

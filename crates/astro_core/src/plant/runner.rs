@@ -1,0 +1,313 @@
+//! Closed-loop runner: the plant flown by the Rust controller core on a scenario, returning
+//! whole trajectories (for the experiments issue's batch runs and fits).
+//!
+//! One control cycle at t_k: sample the sensors (RdAtoD), apply the scenario's schedule
+//! (panel, Euler angles, gains, hand controllers), run the controller, record, then fly:
+//! the previous motor commands stay on for `actuation_delay_s` (the 1990 loop spends most of
+//! its 0.40 s computing before FireMotors), the new ones for the rest of the period.
+//!
+//! With `zero_first`, divers first hold the vehicle for the §4.0 zeroing procedure: level
+//! with PGADJ1 (gauges 1 to 2), on its side (90° roll) with PGADJ4 (4 to 3), at 45° roll with
+//! PGADJ23 (2 to 3), then level again in plain zero-reset to capture the gyro zeros. That
+//! takes [`ZERO_PHASE_S`] × 4 of plant time before the scenario's t = 0.
+
+use super::divers::{Hold, Push};
+use super::pool::Jet;
+use super::{LeakBox, Params, Plant, PlantError, Reading, Truth};
+use crate::controller::{Controller, Gains, Profile, RawInput};
+
+/// Length of each zeroing phase, s.
+pub const ZERO_PHASE_S: f64 = 6.0;
+
+/// A random-direction push: (t_start s, duration s, |force| N, |torque| N m).
+pub type RandomPush = (f64, f64, f64, f64);
+
+/// Everything a closed-loop run needs; times are scenario seconds from t = 0.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub duration_s: f64,
+    /// Control cycle, s (0.40 for the 1990 loop, 0.02 for 50 Hz).
+    pub control_period_s: f64,
+    /// Time from a sample to its thruster command, s; `None` = 0.75 × period.
+    pub actuation_delay_s: Option<f64>,
+    /// Replace the profile's integral step (0.395 s in the thesis profile); `None` = keep.
+    pub tsample_s: Option<f64>,
+    pub params: Params,
+    pub profile: Profile,
+    /// (t, switch byte), applied at the first cycle at or after t.
+    pub panel: Vec<(f64, u8)>,
+    /// (t, roll°, pitch°): RX_Euler.
+    pub euler: Vec<(f64, i32, i32)>,
+    pub gains: Vec<(f64, Gains)>,
+    pub thc: Vec<(f64, [u8; 3])>,
+    pub rhc: Vec<(f64, [u8; 3])>,
+    pub pushes: Vec<Push>,
+    pub random_pushes: Vec<RandomPush>,
+    pub holds: Vec<Hold>,
+    pub jets: Vec<Jet>,
+    pub leaks: Vec<(f64, LeakBox)>,
+    /// Initial pose at rest: roll°, pitch°, yaw°, depth ft, x m, y m.
+    pub initial: [f64; 6],
+    pub zero_first: bool,
+}
+
+impl Default for Scenario {
+    /// 60 s at (0°, 0°), thesis cycle, power + P + D + I + depth on, zeroed first.
+    fn default() -> Self {
+        let params = Params::default();
+        let depth = params.trim_depth_ft;
+        Scenario {
+            duration_s: 60.0,
+            control_period_s: 0.40,
+            actuation_delay_s: None,
+            tsample_s: None,
+            params,
+            profile: Profile::thesis(),
+            panel: vec![(0.0, 0xEC)],
+            euler: Vec::new(),
+            gains: Vec::new(),
+            thc: Vec::new(),
+            rhc: Vec::new(),
+            pushes: Vec::new(),
+            random_pushes: Vec::new(),
+            holds: Vec::new(),
+            jets: Vec::new(),
+            leaks: Vec::new(),
+            initial: [0.0, 0.0, 0.0, depth, 0.0, 0.0],
+            zero_first: true,
+        }
+    }
+}
+
+/// Per-cycle records, each `Vec` of length `n` (× width for the multi-column ones).
+#[derive(Debug, Clone, Default)]
+pub struct Trajectory {
+    pub n: usize,
+    /// Scenario time of each sample, s.
+    pub t: Vec<f64>,
+    /// True ZYX angles, degrees; depth ft; position m; body rates deg/s.
+    pub roll: Vec<f64>,
+    pub pitch: Vec<f64>,
+    pub yaw: Vec<f64>,
+    pub depth: Vec<f64>,
+    pub position: Vec<[f64; 3]>,
+    pub omega: Vec<[f64; 3]>,
+    /// Raw counts as sampled.
+    pub gauges: Vec<[u16; 4]>,
+    pub gyros: Vec<[u16; 3]>,
+    /// Controller output of the cycle.
+    pub motors: Vec<[i8; 8]>,
+    pub est_roll: Vec<f64>,
+    pub est_pitch: Vec<f64>,
+    pub theta_e: Vec<f64>,
+    pub prop: Vec<[i32; 3]>,
+    pub deriv: Vec<[i32; 3]>,
+    pub integ: Vec<[i32; 2]>,
+    pub depth_cmd: Vec<[i32; 3]>,
+    pub esum: Vec<[f64; 2]>,
+    pub panel: Vec<u8>,
+    pub leaks: Vec<u8>,
+    /// Controller hold depth, mean gauge counts.
+    pub hold_depth: Vec<i64>,
+}
+
+impl Trajectory {
+    fn push(&mut self, t: f64, tr: &Truth, rd: &Reading, c: &crate::controller::CycleOutput, panel: u8, leaks: u8, hold: i64) {
+        self.n += 1;
+        self.t.push(t);
+        self.roll.push(tr.roll);
+        self.pitch.push(tr.pitch);
+        self.yaw.push(tr.yaw);
+        self.depth.push(tr.depth);
+        self.position.push(tr.position_m);
+        self.omega.push(tr.omega_dps);
+        self.gauges.push(rd.gauges);
+        self.gyros.push(rd.gyros);
+        self.motors.push(c.motors);
+        self.est_roll.push(c.roll);
+        self.est_pitch.push(c.pitch);
+        self.theta_e.push(c.theta_e);
+        self.prop.push(c.prop);
+        self.deriv.push(c.deriv);
+        self.integ.push(c.integ);
+        self.depth_cmd.push(c.depth);
+        self.esum.push(c.esum);
+        self.panel.push(panel);
+        self.leaks.push(leaks);
+        self.hold_depth.push(hold);
+    }
+}
+
+fn check(s: &Scenario) -> Result<(), PlantError> {
+    let bad = |m: String| Err(PlantError::Arg(m));
+    if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 1.0e5) {
+        return bad(format!("duration = {} s must be in (0, 1e5]", s.duration_s));
+    }
+    if !(s.control_period_s.is_finite() && s.control_period_s >= s.params.physics_dt_s && s.control_period_s <= 10.0) {
+        return bad(format!("control_period = {} s must be in [physics_dt, 10]", s.control_period_s));
+    }
+    if let Some(d) = s.actuation_delay_s {
+        if !(d.is_finite() && (0.0..=s.control_period_s).contains(&d)) {
+            return bad(format!("actuation_delay = {d} s must be in [0, control_period]"));
+        }
+    }
+    if let Some(ts) = s.tsample_s {
+        if !(ts.is_finite() && ts > 0.0 && ts <= 10.0) {
+            return bad(format!("tsample = {ts} s must be in (0, 10]"));
+        }
+    }
+    Ok(())
+}
+
+/// Value of a step schedule at time t (last entry with time ≤ t), if any is due.
+fn due<T: Copy>(sched: &[(f64, T)], next: &mut usize, t: f64) -> Option<T> {
+    let mut out = None;
+    while *next < sched.len() && sched[*next].0 <= t + 1e-9 {
+        out = Some(sched[*next].1);
+        *next += 1;
+    }
+    out
+}
+
+/// The §4.0 zeroing procedure on plant time [0, 4·ZERO_PHASE_S); returns its length.
+fn zero(plant: &mut Plant, ctl: &mut Controller, period: f64) -> Result<f64, PlantError> {
+    let phases: [(f64, u8); 4] = [(0.0, 0x18), (90.0, 0x14), (45.0, 0x12), (0.0, 0x10)];
+    let mut t0 = plant.time();
+    for (roll, panel) in phases {
+        plant.add_hold(Hold::at_degrees(t0, ZERO_PHASE_S, roll, 0.0, None));
+        let n = (ZERO_PHASE_S / period).round().max(1.0) as usize;
+        // Move to the attitude with the power off, then zero over the last cycles.
+        ctl.set_panel(0x00);
+        for k in 0..n {
+            if k == n.saturating_sub(3) {
+                ctl.set_panel(panel);
+            }
+            let rd = plant.sample();
+            ctl.step(&RawInput { gauges: rd.gauges, gyros: rd.gyros, thc: [0x80; 3], rhc: [0x80; 3] });
+            plant.advance(&[0; 8], period)?;
+        }
+        t0 = plant.time();
+    }
+    ctl.set_panel(0x00);
+    Ok(t0)
+}
+
+/// Fly `s` with seed `seed`.
+pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
+    check(s)?;
+    let mut plant = Plant::new(s.params.clone(), seed);
+    let [r0, p0, y0, d0, x0, yy0] = s.initial;
+    let mut profile = s.profile.clone();
+    if let Some(ts) = s.tsample_s {
+        profile.tsample = ts;
+    }
+    let mut ctl = Controller::new(profile);
+    let period = s.control_period_s;
+    let offset = if s.zero_first {
+        plant.set_pose(0.0, 0.0, y0, d0, x0, yy0);
+        let off = zero(&mut plant, &mut ctl, period)?;
+        // Divers put it where the scenario starts, at rest.
+        plant.set_pose(r0, p0, y0, d0, x0, yy0);
+        off
+    } else {
+        plant.set_pose(r0, p0, y0, d0, x0, yy0);
+        0.0
+    };
+    for p in &s.pushes {
+        plant.add_push(Push { t_start: p.t_start + offset, ..*p });
+    }
+    for &(t, d, f, m) in &s.random_pushes {
+        plant.add_random_push(t + offset, d, f, m);
+    }
+    for h in &s.holds {
+        plant.add_hold(Hold { t_start: h.t_start + offset, ..*h });
+    }
+    for j in &s.jets {
+        plant.add_jet(Jet { t_start: j.t_start + offset, t_end: j.t_end + offset, ..*j });
+    }
+    for &(t, b) in &s.leaks {
+        plant.add_leak(t + offset, b);
+    }
+    let delay = s.actuation_delay_s.unwrap_or(0.75 * period).min(period);
+    let n = (s.duration_s / period + 1e-9).floor() as usize;
+    let mut traj = Trajectory::default();
+    let (mut ip, mut ie, mut ig, mut it, mut ir) = (0, 0, 0, 0, 0);
+    let (mut thc, mut rhc) = ([0x80u8; 3], [0x80u8; 3]);
+    let mut motors = [0i8; 8];
+    for k in 0..n {
+        let t = k as f64 * period;
+        let rd = plant.sample();
+        if let Some(g) = due(&s.gains, &mut ig, t) {
+            ctl.set_gains(g);
+        }
+        if let Some((r, p)) = due(&s.euler.iter().map(|&(t, r, p)| (t, (r, p))).collect::<Vec<_>>(), &mut ie, t) {
+            ctl.set_euler(r, p);
+        }
+        if let Some(b) = due(&s.panel, &mut ip, t) {
+            ctl.set_panel(b);
+        }
+        if let Some(v) = due(&s.thc, &mut it, t) {
+            thc = v;
+        }
+        if let Some(v) = due(&s.rhc, &mut ir, t) {
+            rhc = v;
+        }
+        let out = ctl.step(&RawInput { gauges: rd.gauges, gyros: rd.gyros, thc, rhc });
+        traj.push(t, &plant.truth(), &rd, &out, ctl.panel(), plant.leak_bits(), ctl.hold_depth());
+        if delay > 0.0 {
+            plant.advance(&motors, delay)?;
+        }
+        motors = out.motors;
+        if period - delay > 1e-12 {
+            plant.advance(&motors, period - delay)?;
+        }
+    }
+    Ok(traj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step45(seed: u64) -> Trajectory {
+        let s = Scenario { duration_s: 40.0, euler: vec![(0.0, 45, 0)], ..Scenario::default() };
+        run(&s, seed).unwrap()
+    }
+
+    #[test]
+    fn given_zeroing_then_level_vehicle_reads_near_level() {
+        // Power off, divers holding it level: the estimate must match the truth.
+        let s = Scenario {
+            duration_s: 20.0,
+            panel: vec![(0.0, 0x00)],
+            holds: vec![Hold::at_degrees(0.0, 30.0, 0.0, 0.0, None)],
+            ..Scenario::default()
+        };
+        let tr = run(&s, 3).unwrap();
+        let err: f64 = tr.est_roll.iter().zip(&tr.roll).map(|(e, r)| e - r).sum::<f64>() / tr.n as f64;
+        let perr: f64 = tr.est_pitch.iter().zip(&tr.pitch).map(|(e, r)| e - r).sum::<f64>() / tr.n as f64;
+        assert!(err.abs() < 2.0 && perr.abs() < 2.0, "estimate bias roll {err} pitch {perr}");
+    }
+
+    #[test]
+    fn given_45_roll_step_then_vehicle_rolls_toward_45_and_stays_finite() {
+        let tr = step45(1);
+        let last: f64 = tr.roll[tr.n - 25..].iter().sum::<f64>() / 25.0;
+        assert!((last - 45.0).abs() < 12.0, "late mean roll {last}");
+        assert!(tr.roll.iter().all(|r| r.is_finite()));
+    }
+
+    #[test]
+    fn given_same_seed_then_same_trajectory() {
+        let a = step45(5);
+        let b = step45(5);
+        assert_eq!(a.roll, b.roll);
+        assert_eq!(a.motors, b.motors);
+    }
+
+    #[test]
+    fn given_bad_scenario_then_error_names_field() {
+        let s = Scenario { control_period_s: 0.0, ..Scenario::default() };
+        assert!(run(&s, 0).unwrap_err().to_string().contains("control_period"));
+    }
+}
