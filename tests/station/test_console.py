@@ -66,12 +66,14 @@ async def _keys(tmp_path):
         # switches 1 (power), 2 (P), 3 (D), 5 (depth), 6 (I): the SPEC's B1 EC
         for n in "12356":
             await pilot.press(n)
+        veh.request("TXSPANEL")  # the panel goes out when the vehicle asks (TX_SPanel)
         await pump(pilot, veh)
         assert sent(frames, 0xB1)[-1] == bytes.fromhex("B1EC")
         assert app.query_one("#sw-power").value is True
 
         # jog: THC x up one step of 16 from centre
         await pilot.press("up")
+        veh.request("TXTHC")
         await pump(pilot, veh)
         assert sent(frames, 0xA3)[-1] == bytes((0xA3, 0x90, 0x80, 0x80))
 

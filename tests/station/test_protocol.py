@@ -79,7 +79,10 @@ def test_take_data_edges_send_euler_and_panel():
     b.got.clear()
     b.p.set_switch("data", True)
     b.run(0.1)
-    assert ("RXEULER", (45, 0)) in [(n, tuple(v)) for n, v in b.got if n == "RXEULER"]
+    assert [tuple(v) for n, v in b.got if n == "RXEULER"] == [(45, 0)]
+    assert "RXSPANEL" not in b.names()  # unasked panels would start vehicle request chains
+    b.veh.request("TXSPANEL")
+    b.run(0.1)
     assert int(dict(b.got)["RXSPANEL"]) & 0x01
     b.got.clear()
     b.p.set_switch("data", False)

@@ -22,19 +22,18 @@ from .state import StationState
 class StationEngine:
     """Owns the station state, its protocol and the Endpoint on `link`.
 
-    `clock` gives station seconds (loop time, `time_scale` × wall time); `wlen` is the WLEN
-    of PVSECS.H. The Endpoint keeps the link's own (wall) clock, so byte timing is real.
+    `clock` gives station seconds (loop time: wall time × the time scale); the link must
+    stamp its bytes with the same clock (`open_serial(url, clock=clock)`, `memory_link_pair(
+    clock=...)`), so every duration is in one time base. `wlen` is the WLEN of PVSECS.H.
     """
 
-    def __init__(self, link, *, clock: Callable[[], float], time_scale: float = 1.0, wlen: int = 5,
-                 **protocol_opts: Any) -> None:
+    def __init__(self, link, *, clock: Callable[[], float], wlen: int = 5, **protocol_opts: Any) -> None:
         self.state = StationState()
         self.clock = clock
         self.lock = threading.RLock()
         self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
-        self.endpoint = Endpoint(Side.STATION, link)
-        self.protocol.attach(self.endpoint, wlen=wlen,
-                             watch_timeout=self.protocol.resend_after / time_scale)
+        self.endpoint = Endpoint(Side.STATION, link, clock=clock)
+        self.protocol.attach(self.endpoint, wlen=wlen)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.error: BaseException | None = None

@@ -71,6 +71,10 @@ class StationProtocol:
         self.started = clock()
         self._dump_activity = float("-inf")
         self._run_euler: tuple[int, int] | None = None
+        self._count_known = False
+        self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
+        # a dump request may wait behind a full link; re-ask only after this long [s]
+        self.dump_resend_after = max(2.0, 4 * resend_after)
         self.files: list[tuple[str, str]] = []  # (1990 file, CSV) written so far
 
     # ---- wiring ------------------------------------------------------------------------
@@ -132,7 +136,12 @@ class StationProtocol:
         return out
 
     def set_switch(self, name: str, on: bool | None = None) -> int:
-        """Set (on=None: toggle) a switch and send the panel; returns the new panel byte."""
+        """Set (on=None: toggle) a switch; returns the new panel byte.
+
+        The panel is not pushed: as in 1990 (TX_SPanel is a request handler) it goes out when
+        the vehicle asks, which it does continuously. An unasked RXSPANEL would make the
+        vehicle's RX_SPanel start one more request chain that never ends.
+        """
         s = self.state
         old = s.switches
         s.set_switch(name, (not s.switch_on(name)) if on is None else on)
@@ -143,26 +152,21 @@ class StationProtocol:
             s.dump = None
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self.send("RXEULER")
-            self.send("RXSPANEL")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
         elif changed & TKDATA:
-            self.send("RXSPANEL")
             s.euler_des = [0, 0]  # down clock pulse: back to (0, 0)
             self.send("RXEULER")
             s.note("data taking stopped; waiting for the dump")
-        elif changed:
-            self.send("RXSPANEL")
         return s.switches
 
     def set_hand_controllers(self, thc=None, rhc=None) -> None:
-        """New hand-controller bytes (0–255, 0x80 centre); sent at once if they changed."""
+        """New hand-controller bytes (0–255, 0x80 centre), sent when the vehicle asks (TX_THC,
+        TX_RHC; the vehicle polls them while main power is on and they are enabled)."""
         s = self.state
-        if thc is not None and [int(v) for v in thc] != s.thc:
+        if thc is not None:
             s.thc = [max(0, min(255, int(v))) for v in thc]
-            self.send("RXTHC")
-        if rhc is not None and [int(v) for v in rhc] != s.rhc:
+        if rhc is not None:
             s.rhc = [max(0, min(255, int(v))) for v in rhc]
-            self.send("RXRHC")
 
     # ---- receiving ---------------------------------------------------------------------
     def on_message(self, name: str, value: Any, now: float) -> None:
@@ -206,33 +210,55 @@ class StationProtocol:
 
     def _rx_count(self, value, now) -> None:
         self._start_dump(int(value), now)
-        self._out("TXPGAUGE")
-        self._out("TXGYROS")
 
     def _start_dump(self, count: int | None, now: float) -> None:
+        """RXCOUNT (count known) or the dumping bit (count asked for with TXCOUNT)."""
         s = self.state
         euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
             s.dump = Dump(announced=count or 0, euler=euler)
+            self._count_known = False
+            self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
             s.note(f"dump started: {count if count is not None else '?'} samples")
-        elif count is not None:
-            s.dump.announced = count
         self._dump_activity = now
         if count is None:
-            self._out("TXCOUNT")
+            if not self._count_known:
+                self._out("TXCOUNT")
+            return
+        s.dump.announced = count
+        self._count_known = True
+        self._next_sample("TXPGAUGE")
+        self._next_sample("TXGYROS")
+
+    def _next_sample(self, req: str) -> None:
+        """Ask for the next stored sample of one stream (RX_Count / RX_PGauge / RX_Gyros).
+
+        One request at a time per stream: an answer already on its way is not asked for
+        again, so a slow link does not fetch samples twice.
+        """
+        d = self.state.dump
+        have = len(d.gauges) if req == "TXPGAUGE" else len(d.gyros)
+        if self._count_known and self._outstanding[req] == 0 and have < d.announced:
+            self._outstanding[req] += 1
+            self._out(req)
 
     def _dump_active(self) -> bool:
         d = self.state.dump
         return d is not None and not d.finished
 
+    def _store(self, req: str, rows: list, value: tuple, now: float) -> None:
+        d = self.state.dump
+        self._outstanding[req] = max(0, self._outstanding[req] - 1)
+        self._dump_activity = now
+        if not self._count_known or len(rows) < d.announced:
+            rows.append(value)  # answers beyond the announced count are ignored
+        self._next_sample(req)
+
     def _rx_pgauge(self, value, now) -> None:
         s = self.state
         g = tuple(int(v) for v in value)
         if self._dump_active():
-            s.dump.gauges.append(g)
-            self._dump_activity = now
-            if len(s.dump.gauges) < s.dump.announced:
-                self._out("TXPGAUGE")
+            self._store("TXPGAUGE", s.dump.gauges, g, now)
             return
         s.gauges = g
         roll, pitch, depth = self.attitude(g)
@@ -243,10 +269,7 @@ class StationProtocol:
         s = self.state
         g = tuple(int(v) for v in value)
         if self._dump_active():
-            s.dump.gyros.append(g)
-            self._dump_activity = now
-            if len(s.dump.gyros) < s.dump.announced:
-                self._out("TXGYROS")
+            self._store("TXGYROS", s.dump.gyros, g, now)
             return
         s.gyros = g
 
@@ -275,17 +298,18 @@ class StationProtocol:
         """Dump re-requests on a stalled dump, link health, link-loss alarm. Call often."""
         now = self.clock() if now is None else now
         s = self.state
-        if self._dump_active() and now - self._dump_activity > self.resend_after:
+        if self._dump_active() and now - self._dump_activity > self.dump_resend_after:
+            # nothing for a while: assume the request or its answer was lost
             d = s.dump
             self._dump_activity = now
-            if d.announced == 0 and not d.gauges:
+            if not self._count_known:
                 self._out("TXCOUNT")
-            if len(d.gauges) < d.announced and len(d.gauges) <= len(d.gyros):
-                self._out("TXPGAUGE")
-            if len(d.gyros) < d.announced and len(d.gyros) <= len(d.gauges):
-                self._out("TXGYROS")
-            if len(d.gauges) >= d.announced and len(d.gyros) >= d.announced:
-                self._out("TXSTATS")  # all in: ask whether the dump is over
+            else:
+                self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
+                self._next_sample("TXPGAUGE")
+                self._next_sample("TXGYROS")
+                if len(d.gauges) >= d.announced and len(d.gyros) >= d.announced:
+                    self._out("TXSTATS")  # all in: ask whether the dump is over
         self._update_link(now)
         heard = s.link.last_heard
         since = now - (self.started if heard is None else heard)

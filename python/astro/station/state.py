@@ -123,6 +123,7 @@ class StationState:
     link_lost: bool = False
     history: collections.deque = field(default_factory=lambda: collections.deque(maxlen=600))
     log: collections.deque = field(default_factory=lambda: collections.deque(maxlen=50))
+    log_total: int = 0  # lines ever added to `log` (the deque keeps the last 50)
     quit: bool = False
 
     # ---- switches -------------------------------------------------------------------
@@ -153,6 +154,7 @@ class StationState:
     def note(self, text: str) -> None:
         """Add a line to the operator's message log."""
         self.log.append(text)
+        self.log_total += 1
 
     def snapshot(self) -> "StationState":
         """A copy safe to read from another thread (deques and lists copied)."""

@@ -1,0 +1,228 @@
+"""`astro-run`: the operator station (SECS).
+
+    astro-run                         console, flying the built-in simulated vehicle
+    astro-run --port /dev/ttyUSB0     console on a real link (any pyserial URL)
+    astro-run --headless --script run.txt
+    astro-run --headless              keep the link alive, print telemetry until Ctrl-C
+
+User errors (bad option, config, script, port) print one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import sys
+from collections.abc import Sequence
+
+PROG = "astro-run"
+
+EPILOG = """\
+keys (console): i/d camera aperture, s uplink display, o alarm sound, a data file name,
+e set Euler angles, t transmit them, p/r/j/l proportional/rate/integral/depth gains,
+1-8 switches (power P D zero depth I hc-off data), arrows/PgUp/PgDn THC x/y/z,
+shift+arrows RHC roll/pitch, ',' '.' RHC yaw, c centre, Esc quit.
+Script format and files: docs/station.md.
+"""
+
+
+class UsageError(Exception):
+    """A mistake of the user's: reported as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one clear line, no usage dump
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="ASTRO operator station (SECS, thesis §2.3). Without "
+                "--port it flies the simulated vehicle in this process over a paced "
+                "9600-baud in-memory link, in real time.", epilog=EPILOG,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--port", metavar="URL", help="link to a real vehicle (or astro-vehicle): a "
+                   "device (/dev/ttyUSB0, COM3) or any pyserial URL (socket://host:port, "
+                   "rfc2217://…); default [link] port, else the built-in simulated vehicle")
+    p.add_argument("--config", metavar="FILE", help="TOML configuration file ([station], "
+                   "[link], [vehicle], [plant], … sections)")
+    p.add_argument("--headless", action="store_true", help="no console: run --script, or keep "
+                   "the link alive, and print telemetry lines")
+    p.add_argument("--script", metavar="FILE", help="headless script of keys, switch changes "
+                   "and waits (format: docs/station.md); needs --headless")
+    p.add_argument("--time-scale", metavar="K", type=float, help="run K× faster than real "
+                   "time: station timers and, without --port, the simulated vehicle (tests, "
+                   "demos; default [vehicle] time_scale = 1)")
+    p.add_argument("--data-dir", metavar="DIR", help="folder for automatically named data files "
+                   "(default [station] data_dir)")
+    p.add_argument("--vehicle-log", metavar="FILE", help="append the simulated vehicle's event "
+                   "log to FILE (default: discarded in the console, stderr when headless)")
+    p.add_argument("--print-config", action="store_true", help="print every configuration key "
+                   "with its default as TOML and exit")
+    return p
+
+
+def _configure(args):
+    from astro import config as cfgmod
+
+    import astro.station.config  # noqa: F401  registers [station]
+
+    try:
+        cfg = cfgmod.load(args.config) if args.config else cfgmod.defaults()
+        over: dict = {}
+        if args.time_scale is not None:
+            if not (math.isfinite(args.time_scale) and args.time_scale > 0):
+                raise UsageError(f"--time-scale {args.time_scale} must be a number > 0")
+            over["vehicle"] = {"time_scale": args.time_scale}
+        if args.data_dir is not None:
+            over["station"] = {"data_dir": args.data_dir}
+        if over:
+            cfg = cfg.with_values(over)
+    except cfgmod.ConfigError as e:
+        raise UsageError(str(e).replace("override: vehicle.time_scale", "--time-scale")) from None
+    if not os.path.isdir(cfg.station.data_dir):
+        raise UsageError(f"data folder {cfg.station.data_dir!r} does not exist")
+    return cfg
+
+
+def _open_link(cfg, url: str, clock):
+    import serial
+
+    from astro.pivecs import open_serial
+    from astro.pivecs.links import LinkError
+    from astro.vehicle.pacing import PacedLink
+
+    parity = {"none": serial.PARITY_NONE, "odd": serial.PARITY_ODD,
+              "even": serial.PARITY_EVEN}[cfg.link.parity]
+    try:
+        link = open_serial(url, baudrate=cfg.link.baud, parity=parity,
+                           stopbits=cfg.link.stopbits, clock=clock.now)
+    except (LinkError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    if cfg.link.pace:
+        bits = 1 + 8 + (0 if parity == serial.PARITY_NONE else 1) + cfg.link.stopbits
+        link = PacedLink(link, cfg.link.baud, bits, clock=clock.now, wall_per_clock=1.0 / clock.scale)
+    return link
+
+
+def _engine(cfg, link, clock):
+    from .engine import StationEngine
+
+    st = cfg.station
+    return StationEngine(
+        link, clock=clock.now, wlen=st.wlen, poll=st.poll, resend_after=st.resend_after,
+        link_lost_after=st.link_lost_after, period_s=cfg.vehicle.period, data_dir=st.data_dir,
+        file_pattern=st.file_pattern, counts_per_foot=st.counts_per_foot,
+        depth_zero_counts=st.depth_zero_counts,
+    )
+
+
+def run(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.print_config:
+        from astro import config as cfgmod
+
+        import astro.station.config  # noqa: F401
+
+        sys.stdout.write(cfgmod.describe())
+        return 0
+    if args.script and not args.headless:
+        raise UsageError("--script needs --headless")
+    cfg = _configure(args)
+    steps = None
+    if args.script:
+        from .script import ScriptError, load
+
+        try:
+            steps = load(args.script)
+        except ScriptError as e:
+            raise UsageError(str(e)) from None
+    if not args.headless and not (sys.stdin.isatty() and sys.stdout.isatty()):
+        raise UsageError("the console needs a terminal; use --headless (with --script FILE) "
+                         "when there is none")
+    gamepad = None
+    if cfg.station.gamepad and not args.headless:
+        from .gamepad import GamepadError, open_gamepad
+
+        try:
+            gamepad = open_gamepad(cfg.station)
+        except GamepadError as e:
+            raise UsageError(str(e)) from None
+
+    from astro.vehicle.loop import ScaledClock
+
+    clock = ScaledClock(cfg.vehicle.time_scale)
+    url = args.port or cfg.link.port
+    vehicle = None
+    log_stream = None
+    if url:
+        link = _open_link(cfg, url, clock)
+    else:
+        from astro.pivecs import memory_link_pair
+        from astro.vehicle import EventLog, Vehicle
+
+        veh_link, link = memory_link_pair(baudrate=cfg.link.baud, clock=clock.now, sleep=clock.sleep)
+        if args.vehicle_log:
+            try:
+                log_stream = open(args.vehicle_log, "a", encoding="utf-8", buffering=1)
+            except OSError as e:
+                raise UsageError(f"cannot open vehicle log {args.vehicle_log}: {e.strerror}") from None
+        elif args.headless:
+            log_stream = sys.stderr
+        try:
+            vehicle = Vehicle(cfg, veh_link, clock=clock, log=EventLog(log_stream))
+        except (ImportError, ValueError) as e:
+            raise UsageError(f"cannot start the simulated vehicle: {e}") from None
+        vehicle.start()
+
+    engine = _engine(cfg, link, clock)
+    try:
+        if args.headless:
+            return _run_headless(engine, steps, cfg)
+        from .console import SecsConsole
+
+        st = cfg.station
+        app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
+                          jog_step=st.jog_step, bell=st.bell, gamepad=gamepad)
+        code = app.run()
+        return code if isinstance(code, int) else (app.return_code or 0)
+    finally:
+        engine.stop()
+        if vehicle is not None:
+            vehicle.stop()
+        try:
+            link.close()
+        except OSError:
+            pass
+        if log_stream not in (None, sys.stderr):
+            log_stream.close()
+
+
+def _run_headless(engine, steps, cfg) -> int:
+    from .headless import HeadlessRunner
+
+    def _term(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _term)
+    engine.run_in_thread()
+    runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval)
+    try:
+        return runner.run(steps)
+    except KeyboardInterrupt:
+        return 0
+    except RuntimeError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        code = run(argv)
+    except UsageError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        code = 2
+    except KeyboardInterrupt:
+        code = 0
+    sys.exit(code)

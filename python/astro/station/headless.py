@@ -1,0 +1,166 @@
+"""`astro-run --headless`: the station without a screen, driven by a script (script.py).
+
+Output, one line each, flushed at once (so a pipe or a test sees it live):
+
+    tlm t=12.40 roll=44.8 pitch=-0.3 depth=2.31 panel=EC status=00 leaks=- data=taking
+        samples=0 rx=35.0/s tx=20.1/s bad=0 heard=0.02 link=up
+    evt t=12.40 wrote 80 samples to run.dat and run.csv
+    cmd t=3.00 line 4: key p 8 8 8
+    err t=3.00 line 4: refused: ...
+
+`t` is station time [s] (loop time, scaled by --time-scale). Telemetry lines come every
+`telemetry_interval` seconds of station time. With no script the station keeps the link
+alive (answers, polls) and prints telemetry until stopped (Ctrl-C / SIGTERM).
+Exit status: 0 done, 1 a `wait` timed out or the link failed.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from typing import TextIO
+
+from .commands import CommandError
+from .engine import StationEngine
+from .script import Step
+from .state import HC_CENTRE, StationState
+
+
+def telemetry_line(s: StationState, now: float) -> str:
+    """One `tlm` line from a state snapshot."""
+    if s.attitude:
+        r, p, d = s.attitude
+        att = f"roll={r:.1f} pitch={p:.1f} depth={d:.2f}"
+    else:
+        att = "roll=- pitch=- depth=-"
+    d = s.dump
+    if d is not None and not d.finished:
+        data, samples = "dumping", min(len(d.gauges), len(d.gyros))
+    elif s.switches & 0x01:
+        data, samples = "taking", 0
+    else:
+        data, samples = "idle", 0
+    L = s.link
+    heard = "-" if L.last_heard is None else f"{now - L.last_heard:.2f}"
+    status = f"{s.status:02X}" if s.status_known else "--"
+    return (f"tlm t={now:.2f} {att} panel={s.switches:02X} status={status} "
+            f"leaks={','.join(s.leaks()) or '-'} data={data} samples={samples} "
+            f"files={s.dumps_done} rx={L.rx_rate:.1f}/s tx={L.tx_rate:.1f}/s bad={L.bad_messages} "
+            f"heard={heard} link={'LOST' if s.link_lost else 'up'}")
+
+
+class HeadlessRunner:
+    """Runs script steps against a StationEngine whose link thread is already running."""
+
+    def __init__(self, engine: StationEngine, *, out: TextIO = sys.stdout,
+                 telemetry_interval: float = 1.0, sleep: Callable[[float], None] | None = None) -> None:
+        self.engine = engine
+        self.out = out
+        self.interval = telemetry_interval
+        self.clock = engine.clock
+        self._sleep = sleep or (lambda dt: time.sleep(dt))
+        self._next_tlm = self.clock()
+        self._log_seen = 0
+        self._dumps_expected = 0
+        self.failures = 0
+
+    # ---- output ------------------------------------------------------------------------
+    def _print(self, line: str) -> None:
+        self.out.write(line + "\n")
+        self.out.flush()
+
+    def _events(self, s: StationState) -> None:
+        # state.log is a bounded deque: what is new is counted by the total ever added
+        new = min(s.log_total - self._log_seen, len(s.log))
+        for line in list(s.log)[len(s.log) - new:]:
+            self._print(f"evt t={self.clock():.2f} {line}")
+        self._log_seen = s.log_total
+
+    def service(self) -> StationState:
+        """Print new events and, when due, a telemetry line; returns a fresh snapshot."""
+        if self.engine.error is not None:
+            raise RuntimeError(f"link failed: {self.engine.error}")
+        s = self.engine.snapshot()
+        self._events(s)
+        now = self.clock()
+        if now >= self._next_tlm:
+            self._print(telemetry_line(s, now))
+            self._next_tlm = now + self.interval
+        return s
+
+    def idle(self, seconds: float, until: Callable[[StationState], bool] | None = None) -> bool:
+        """Let the link run `seconds` of station time (or until `until(state)`); True if met."""
+        end = self.clock() + seconds
+        while True:
+            s = self.service()
+            if until is not None and until(s):
+                return True
+            now = self.clock()
+            if now >= end:
+                return until is None
+            self._sleep(min(0.02, end - now))
+
+    # ---- steps -------------------------------------------------------------------------
+    def run(self, steps: list[Step] | None) -> int:
+        """Run `steps` (None: keep the link alive until interrupted); returns the exit status."""
+        if steps is None:
+            while True:
+                self.idle(3600.0)
+        for step in steps:
+            if not self.do(step):
+                break
+        self.service()
+        return 1 if self.failures else 0
+
+    def do(self, step: Step) -> bool:
+        """Run one step; False means stop (quit, key esc)."""
+        e, p = self.engine, self.engine.protocol
+        words = " ".join(str(a) for a in step.args if a is not None)
+        self._print(f"cmd t={self.clock():.2f} line {step.line}: {step.verb} {words}".rstrip())
+        if step.verb == "quit":
+            return False
+        if step.verb == "switch":
+            name, how = step.args
+            before = e.state.switches & 0x01
+            e.call(p.set_switch, name, None if how == "toggle" else how == "on")
+            if before and not e.state.switches & 0x01:
+                self._dumps_expected += 1
+        elif step.verb == "key":
+            key, text = step.args
+            try:
+                out = e.call(p.command, key, text)
+            except CommandError as err:
+                self._print(f"err t={self.clock():.2f} line {step.line}: refused: {err}")
+                self.failures += 1
+                return True
+            if out.quit:
+                return False
+        elif step.verb in ("thc", "rhc"):
+            values = [HC_CENTRE + v for v in step.args]
+            e.call(p.set_hand_controllers, **{step.verb: values})
+        elif step.verb == "print":
+            s = e.snapshot()
+            self._print(telemetry_line(s, self.clock()))
+        elif step.verb == "wait":
+            return self._wait(step)
+        return True
+
+    def _wait(self, step: Step) -> bool:
+        what = step.args[0]
+        if what == "time":
+            self.idle(step.args[1])
+            return True
+        if what == "heard":
+            ok = self.idle(step.args[1], lambda s: s.link.last_heard is not None and s.status_known)
+        elif what == "dump":
+            want = max(1, self._dumps_expected)
+            ok = self.idle(step.args[1], lambda s: s.dumps_done >= want)
+        else:
+            _, lo, hi, timeout = step.args
+            idx = ("roll", "pitch", "depth").index(what)
+            ok = self.idle(timeout, lambda s: s.attitude is not None and lo <= s.attitude[idx] <= hi)
+        if not ok:
+            self.failures += 1
+            self._print(f"err t={self.clock():.2f} line {step.line}: wait {what} timed out")
+        return True
