@@ -1,0 +1,73 @@
+"""astro-run: user errors are one line and exit status 2; --help is complete."""
+
+import subprocess
+import sys
+
+import pytest
+
+from astro.station import cli
+from astro.station.gamepad import GamepadError, axis_to_byte, map_axes, open_gamepad
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(args)
+    err = capsys.readouterr().err
+    return info.value.code, err
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--script", "x.txt"], "--script needs --headless"),
+        (["--headless", "--time-scale", "-1"], "--time-scale"),
+        (["--headless", "--config", "/nonexistent.toml"], "does not exist"),
+        (["--headless", "--data-dir", "/nonexistent"], "data folder"),
+        (["--bogus"], "unrecognized arguments"),
+        (["--headless", "--port", "/dev/nonexistent-tty"], "cannot open serial link"),
+    ],
+)
+def test_user_errors_are_one_line_exit_2(args, needle, capsys):
+    code, err = run(args, capsys)
+    assert code == 2
+    assert needle in err and err.startswith("astro-run: error:")
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_bad_config_value_and_script_line(tmp_path, capsys):
+    cfg = tmp_path / "a.toml"
+    cfg.write_text("[station]\nwlen = 0\n")
+    code, err = run(["--headless", "--config", str(cfg)], capsys)
+    assert code == 2 and "station.wlen" in err
+    script = tmp_path / "s.txt"
+    script.write_text("switch power on\nkey p 8 8 300\n")
+    code, err = run(["--headless", "--script", str(script)], capsys)
+    assert code == 2 and f"{script}:2:" in err and "outside 0…255" in err
+
+
+def test_console_without_a_terminal_says_use_headless():
+    proc = subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()"],
+                          stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "needs a terminal" in proc.stderr and "--headless" in proc.stderr
+
+
+def test_help_names_every_option(capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--help"])
+    out = capsys.readouterr().out
+    assert info.value.code == 0
+    for opt in ("--port", "--config", "--headless", "--script", "--time-scale", "--data-dir"):
+        assert opt in out
+
+
+def test_gamepad_mapping_and_missing_pygame(monkeypatch):
+    assert axis_to_byte(0.0) == 128 and axis_to_byte(1.0) == 255 and axis_to_byte(-1.0) == 1
+    assert axis_to_byte(0.05, deadzone=0.08) == 128
+    assert axis_to_byte(1.0, invert=True) == 1
+    thc, rhc = map_axes([0.5, -1.0, 0.0], axes=(1, 0, -1, 2, 7, 0), invert=(False,) * 6,
+                        deadzone=0.0)
+    assert thc == [1, 192, 128] and rhc == [128, 128, 192]
+    monkeypatch.setitem(sys.modules, "pygame", None)  # import pygame -> ImportError
+    with pytest.raises(GamepadError, match=r"pip install 'astro\[gamepad\]'"):
+        open_gamepad(object())
