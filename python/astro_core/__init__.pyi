@@ -1,0 +1,212 @@
+"""Type stubs for astro_core (the Rust core, native module astro_core._native).
+
+Hand-written. Sections are owned by their areas: keep edits inside your own section.
+"""
+
+from collections.abc import Sequence
+from typing import SupportsIndex
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+# ==========================================================================================
+# BEGIN controller section (owner: controller core; docs/controller.md is the contract)
+# ==========================================================================================
+
+_Int = int | SupportsIndex
+_IntArray = npt.ArrayLike  # an (N, k) array of integers; floats / NaN / objects are refused
+
+class Output:
+    """One controller cycle's result (read-only; equality by value; docs/controller.md §7)."""
+
+    @property
+    def motors(self) -> tuple[int, int, int, int, int, int, int, int]:
+        """Thruster commands −15..15 (steps), order LSX USX LPX UPX LY UY SZ PZ; negative = reversed."""
+    @property
+    def signs(self) -> int:
+        """JetSelect direction byte: bit i set ⇔ motor i reversed."""
+    @property
+    def flips(self) -> int:
+        """MotorFlips = signs ^ previous signs (0 when FireMotors did not run)."""
+    @property
+    def reversal(self) -> bool:
+        """True when a reversal-through-zero step was output first (flips != 0)."""
+    @property
+    def port_words(self) -> tuple[int, int, int, int, int]:
+        """Final EngageMotors bytes: PORT1A UY|LY, PORT1B UPX|LPX, PORT1C USX|LSX, PORT2A PZ|SZ, PORT2C direction bits."""
+    @property
+    def zero_step_ports(self) -> tuple[int, int, int, int, int] | None:
+        """The five port bytes of the reversal zero step, or None when there was none."""
+    @property
+    def roll(self) -> float:
+        """Current roll γc, degrees (·180/3.14159), every cycle."""
+    @property
+    def pitch(self) -> float:
+        """Current pitch βc, degrees (·180/3.14159), every cycle."""
+    @property
+    def theta_e(self) -> float:
+        """Angle-axis error θe, degrees; 0.0 when P did not run."""
+    @property
+    def k(self) -> tuple[float, float, float]:
+        """Rotation axis k (dimensionless; not unit length inside the 1° window); zeros when P did not run."""
+    @property
+    def prop(self) -> tuple[int, int, int]:
+        """Proportional terms roll, pitch, yaw, thruster steps −15..15."""
+    @property
+    def deriv(self) -> tuple[int, int, int]:
+        """Derivative terms roll, pitch, yaw, thruster steps −15..15."""
+    @property
+    def integ(self) -> tuple[int, int]:
+        """Integral terms roll, pitch, thruster steps −15..15."""
+    @property
+    def depth(self) -> tuple[int, int, int]:
+        """Depth terms x, y, z, thruster steps −15..15."""
+    @property
+    def esum(self) -> tuple[float, float]:
+        """Integral sums roll, pitch after the cycle, degree-seconds (±200)."""
+    @property
+    def pgauge(self) -> tuple[int, int, int, int]:
+        """Adjusted pressure gauges, counts."""
+    @property
+    def gyros(self) -> tuple[int, int, int]:
+        """Adjusted, flipped gyros roll, pitch, yaw, counts 0..4095 (2048 = zero rate)."""
+    def to_dict(self) -> dict[str, object]:
+        """All fields by name."""
+    def __eq__(self, other: object) -> bool: ...
+
+class Controller:
+    """Thesis-profile controller (SPEC §3) with the Table 5.2.1 gains P 8/8/8 D 8/8/10 I 6/7 depth 40/40/40."""
+
+    def __init__(self) -> None: ...
+    def set_gains(
+        self,
+        p: Sequence[_Int] | None = None,
+        d: Sequence[_Int] | None = None,
+        i: Sequence[_Int] | None = None,
+        depth: Sequence[_Int] | None = None,
+    ) -> None:
+        """Replace the gains of the terms given (p, d, depth: 3 ints; i: 2 ints; each 0..255, dimensionless).
+
+        None keeps a term's gains. All are validated before any is applied (ValueError naming e.g. ``p[0]``).
+        """
+    def set_panel(self, panel: _Int) -> None:
+        """RX_SPanel: the switch byte 0..255 (0x80 power, 0x40 P, 0x20 D, 0x10 zero reset, 0x08 depth,
+        0x04 integral, 0x02 hand controllers off, 0x01 take data). Toggling 0x04 clears the integral
+        sums; toggling 0x08 captures the mean adjusted gauge count as the hold depth."""
+    def set_euler(self, roll: _Int, pitch: _Int) -> None:
+        """RX_Euler: desired roll and pitch, integer degrees −255..255; clears the integral sums."""
+    def step(
+        self,
+        gauges: Sequence[_Int],
+        gyros: Sequence[_Int],
+        thc: Sequence[_Int] | None = None,
+        rhc: Sequence[_Int] | None = None,
+    ) -> Output:
+        """One control cycle. gauges: 4 raw counts 0..4095; gyros: 3 raw counts 0..4095 (roll, pitch, yaw);
+        thc, rhc: 3 hand-controller bytes 0..255 (0x80 centre; None = centred)."""
+    def copy(self) -> Controller:
+        """An independent copy of the whole state."""
+    def __copy__(self) -> Controller: ...
+    def __deepcopy__(self, memo: object) -> Controller: ...
+    @property
+    def panel(self) -> int:
+        """The switch byte."""
+    @property
+    def esum(self) -> tuple[float, float]:
+        """Integral sums roll, pitch, degree-seconds."""
+    @property
+    def hold_depth(self) -> float:
+        """Depth held by depth control (ddepth), mean gauge counts (integer-valued)."""
+    @property
+    def pgadj(self) -> tuple[int, int, int]:
+        """Gauge adjusts, counts: PGADJ1 (1 to 2), PGADJ4 (4 to 3), PGADJ23 (2 to 3)."""
+    @property
+    def gyroadj(self) -> tuple[int, int, int]:
+        """Gyro zero offsets roll, pitch, yaw, counts."""
+    @property
+    def gains(self) -> dict[str, tuple[int, ...]]:
+        """A fresh dict {"p": (3), "d": (3), "i": (2), "depth": (3)} of ints 0..255."""
+    @property
+    def profile(self) -> str:
+        """Profile name ("thesis")."""
+
+def step(
+    ctl: Controller,
+    gauges: Sequence[_Int],
+    gyros: Sequence[_Int],
+    thc: Sequence[_Int] | None = None,
+    rhc: Sequence[_Int] | None = None,
+) -> Output:
+    """Module-level form of ``Controller.step`` (counts 0..4095, bytes 0..255)."""
+
+def step_batch(
+    ctl: Controller,
+    gauges: _IntArray,
+    gyros: _IntArray,
+    thc: _IntArray | None = None,
+    rhc: _IntArray | None = None,
+) -> dict[str, np.ndarray]:
+    """Step one controller through N cycles (GIL released).
+
+    gauges (N, 4) and gyros (N, 3): raw counts 0..4095; thc, rhc (N, 3): bytes 0..255 or None
+    (centred). Returns arrays named as the Output fields, one row per cycle: motors (N, 8) int8,
+    signs/flips (N,) uint8, reversal (N,) bool, port_words/zero_step_ports (N, 5) uint8 (zero rows
+    where reversal is False), roll/pitch/theta_e (N,) float64 degrees, k (N, 3) float64,
+    prop/deriv/depth (N, 3) and integ (N, 2) int8 steps, esum (N, 2) float64 degree-seconds,
+    pgauge (N, 4) and gyros (N, 3) int32 counts. Identical to N calls of ``step``.
+    """
+
+class ControllerBank:
+    """M independent controllers stepped one cycle each by ``step_bank``."""
+
+    def __init__(self, n: _Int | None = None, controllers: Sequence[Controller] | None = None) -> None:
+        """``n`` new thesis-profile controllers, or copies of ``controllers``."""
+    def __len__(self) -> int: ...
+    def set_gains(
+        self,
+        p: Sequence[_Int] | None = None,
+        d: Sequence[_Int] | None = None,
+        i: Sequence[_Int] | None = None,
+        depth: Sequence[_Int] | None = None,
+        index: _Int | None = None,
+    ) -> None:
+        """As ``Controller.set_gains``, for every controller or only ``index``."""
+    def set_panel(self, panel: _Int, index: _Int | None = None) -> None:
+        """As ``Controller.set_panel``, for every controller or only ``index``."""
+    def set_euler(self, roll: _Int, pitch: _Int, index: _Int | None = None) -> None:
+        """As ``Controller.set_euler`` (integer degrees), for every controller or only ``index``."""
+    def controller(self, index: _Int) -> Controller:
+        """A copy of controller ``index``."""
+    def step(
+        self,
+        gauges: _IntArray,
+        gyros: _IntArray,
+        thc: _IntArray | None = None,
+        rhc: _IntArray | None = None,
+    ) -> dict[str, np.ndarray]:
+        """Same as ``step_bank(self, ...)``."""
+
+def step_bank(
+    ctls: ControllerBank | Sequence[Controller],
+    gauges: _IntArray,
+    gyros: _IntArray,
+    thc: _IntArray | None = None,
+    rhc: _IntArray | None = None,
+) -> dict[str, np.ndarray]:
+    """Step M independent controllers one cycle each (GIL released): row j of gauges (M, 4),
+    gyros (M, 3) raw counts 0..4095 and thc/rhc (M, 3) bytes 0..255 (or None) feeds controller j.
+    A sequence of Controllers is updated in place. Returns the same arrays as ``step_batch``."""
+
+# ==========================================================================================
+# END controller section
+# ==========================================================================================
+
+# ==========================================================================================
+# BEGIN plant section (owner: plant simulator) — append Plant stubs below this line
+# ==========================================================================================
+
+# ==========================================================================================
+# END plant section
+# ==========================================================================================
