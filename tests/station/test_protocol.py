@@ -140,3 +140,21 @@ def test_link_loss_is_flagged_and_cleared():
     b.veh.on_request("TXSTATS", lambda: Status.NONE)
     b.run(0.5)
     assert not b.s.link_lost
+
+
+def test_unexpected_count_is_ignored_and_empty_dump_finishes(tmp_path):
+    # GIVEN no data run has ended: a stray RXCOUNT (e.g. a mis-framed byte) starts nothing
+    b = Bench(tmp_path)
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.veh.send("RXCOUNT", 0)
+    b.run(0.3)
+    assert b.s.dump is None and any("ignored RXCOUNT" in line for line in b.s.log)
+    # WHEN a run with no samples ends THEN an empty, valid file is written
+    b.p.set_switch("data", True)
+    b.p.set_switch("data", False)
+    b.veh.send("RXCOUNT", 0)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    assert b.s.dumps_done == 1
+    assert datafile.read_1990(b.s.last_file).rows == []

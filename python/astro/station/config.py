@@ -30,8 +30,8 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
     Key("counts_per_foot", float, 14.0, "gauge counts per foot of depth, for the displayed "
         "depth (≈ 14: §5.3, depth gain 40 saturates at ~2 ft; the plant uses 14)", unit="counts/ft",
         range=(1.0, 10000.0)),
-    Key("depth_zero_counts", float, 0.0, "mean gauge count at 0 ft (surface), for the "
-        "displayed depth", unit="counts", range=(-4096.0, 4096.0)),
+    Key("depth_zero_counts", float, 2048.0, "mean gauge count at 0 ft (surface), for the "
+        "displayed depth (the simulator's gauges read ≈ 2048 at the surface)", unit="counts", range=(-4096.0, 4096.0)),
     Key("bell", bool, True, "ring the terminal bell on leak and link-loss alarms (`o` mutes)"),
     Key("gamepad", bool, False, "read the hand controllers from a gamepad (needs the 'gamepad' "
         "extra: pip install 'astro[gamepad]')"),

@@ -38,6 +38,7 @@ JOGS = (
     ("comma", "rhc", 2, +1, "RHC yaw+"),
     ("full_stop", "rhc", 2, -1, "RHC yaw−"),
 )
+SHORT = ("Power", "P", "D", "Zero", "Depth", "I", "HC off", "Data")  # switch labels on screen
 BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
 
 
@@ -117,9 +118,9 @@ class SecsConsole(App):
     #switches { height: auto; }
     .sw { width: 1fr; height: auto; }
     .sw Static { width: auto; padding: 1 0 0 0; }
-    .chart-row { height: 3; }
-    .chart-label { width: 26; padding: 1 1 0 0; }
-    Sparkline { width: 1fr; height: 3; }
+    .chart-row { height: 5; }
+    .chart-label { width: 24; padding: 2 1 0 0; }
+    Sparkline { width: 1fr; height: 5; }
     #prompt { display: none; }
     #prompt.shown { display: block; }
     #message { height: 2; padding: 0 1; }
@@ -157,7 +158,7 @@ class SecsConsole(App):
             for n, (bit, name, label) in enumerate(SWITCHES):
                 with Horizontal(classes="sw"):
                     yield Switch(False, id=f"sw-{name}")
-                    yield Static(f"{n + 1} {label}")
+                    yield Static(f"{n + 1} {SHORT[n]}")
         for q, unit in (("roll", "°"), ("pitch", "°"), ("depth", "ft")):
             with Horizontal(classes="chart-row"):
                 yield Static(id=f"label-{q}", classes="chart-label")

@@ -19,20 +19,28 @@ from .protocol import StationProtocol
 from .state import StationState
 
 
+INTER_BYTE_WALL_S = 0.5  # wall seconds before a half-received message is dropped
+
+
 class StationEngine:
     """Owns the station state, its protocol and the Endpoint on `link`.
 
     `clock` gives station seconds (loop time: wall time × the time scale); the link must
     stamp its bytes with the same clock (`open_serial(url, clock=clock)`, `memory_link_pair(
-    clock=...)`), so every duration is in one time base. `wlen` is the WLEN of PVSECS.H.
+    clock=...)`), so every duration is in one time base. `wlen` is the WLEN of PVSECS.H;
+    `time_scale` = station seconds per wall second.
     """
 
-    def __init__(self, link, *, clock: Callable[[], float], wlen: int = 5, **protocol_opts: Any) -> None:
+    def __init__(self, link, *, clock: Callable[[], float], wlen: int = 5, time_scale: float = 1.0,
+                 **protocol_opts: Any) -> None:
         self.state = StationState()
         self.clock = clock
         self.lock = threading.RLock()
         self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
-        self.endpoint = Endpoint(Side.STATION, link, clock=clock)
+        # The parser times a stalled message at read time, so a UI thread holding the GIL
+        # while a frame is half read must not count as a stall: allow 0.5 s of wall time.
+        self.endpoint = Endpoint(Side.STATION, link, clock=clock,
+                                 inter_byte_timeout=INTER_BYTE_WALL_S * time_scale)
         self.protocol.attach(self.endpoint, wlen=wlen)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None

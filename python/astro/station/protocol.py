@@ -54,7 +54,7 @@ class StationProtocol:
         file_pattern: str = "astro_%Y%m%d_%H%M%S.dat",
         attitude: Callable | None = None,
         counts_per_foot: float = 14.0,
-        depth_zero_counts: float = 0.0,
+        depth_zero_counts: float = 2048.0,
     ) -> None:
         from .units import attitude_fn
 
@@ -72,10 +72,13 @@ class StationProtocol:
         self._dump_activity = float("-inf")
         self._run_euler: tuple[int, int] | None = None
         self._count_known = False
+        self._expect_dump = False  # a run ended: the vehicle will announce its count
+        self._seen_dumping = False  # the status dumping bit was seen during this dump
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
         self.dump_resend_after = max(2.0, 4 * resend_after)
         self.files: list[tuple[str, str]] = []  # (1990 file, CSV) written so far
+        state.note("Don't forget to zero pgauges and gyros!")  # SecsInit's reminder
 
     # ---- wiring ------------------------------------------------------------------------
     def attach(self, endpoint, *, wlen: int = 5, watch_timeout: float | None = None) -> None:
@@ -154,6 +157,7 @@ class StationProtocol:
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
         elif changed & TKDATA:
+            self._expect_dump = True
             s.euler_des = [0, 0]  # down clock pulse: back to (0, 0)
             self.send("RXEULER")
             s.note("data taking stopped; waiting for the dump")
@@ -201,14 +205,22 @@ class StationProtocol:
             for bit, box in LEAK_BOXES:
                 if changed & bit:
                     s.note(f"Water in {box.capitalize()} Box!" if new & bit else f"{box} box dry")
-        if changed & DATADUMP:
-            if new & DATADUMP:
-                if not self._dump_active():
-                    self._start_dump(None, now)
-            elif self._dump_active():
-                self._finish_dump()
+        if new & DATADUMP:
+            if not self._dump_active():
+                self._start_dump(None, now)
+            self._seen_dumping = True
+        elif self._dump_active() and (self._seen_dumping or self._all_in()):
+            self._finish_dump()
+
+    def _all_in(self) -> bool:
+        d = self.state.dump
+        return self._count_known and min(len(d.gauges), len(d.gyros)) >= d.announced
 
     def _rx_count(self, value, now) -> None:
+        if not (self._dump_active() or self._expect_dump):
+            # only a run that ended (or a dump in progress) makes the vehicle send a count
+            self.state.note(f"ignored RXCOUNT {int(value)}: no data run has ended")
+            return
         self._start_dump(int(value), now)
 
     def _start_dump(self, count: int | None, now: float) -> None:
@@ -217,6 +229,8 @@ class StationProtocol:
         euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
             s.dump = Dump(announced=count or 0, euler=euler)
+            self._expect_dump = False
+            self._seen_dumping = False
             self._count_known = False
             self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
             s.note(f"dump started: {count if count is not None else '?'} samples")

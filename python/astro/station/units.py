@@ -16,7 +16,7 @@ from astro.reference.gauges import attitude
 
 
 def gauge_attitude(
-    gauges: Sequence[int], counts_per_foot: float = 14.0, zero_counts: float = 0.0
+    gauges: Sequence[int], counts_per_foot: float = 14.0, zero_counts: float = 2048.0
 ) -> tuple[float, float, float]:
     """Gauge counts (4, 0–4095) → roll [deg], pitch [deg], depth [ft]."""
     gamma, beta = attitude(tuple(gauges))
