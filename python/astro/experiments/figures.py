@@ -55,7 +55,8 @@ def attitude_figure(t, roll, pitch, desired, title, depth_ft=None, hold_ft=None,
         ax.set_ylabel("depth (ft)")
         ax.set_title("(c) Average Depth", fontsize=9, loc="left")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        if hold_ft is not None:
+            ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()

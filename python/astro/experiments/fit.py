@@ -54,13 +54,19 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[Free, ...]]] = {
              why="zero drifts between re-zeroings (§5.4)"),
     )),
     "dynamics": (tuple(t.key for t in TARGETS if t.key not in SENSOR_TARGETS), (
-        Free("thrust_fwd_n", 10.0, 80.0, "N", why="step speed and overshoot (Fig. 5.2.2-3)"),
+        Free("thrust_fwd_n", 8.0, 80.0, "N", log=True,
+             why="step speed and overshoot (Fig. 5.2.2-3)"),
         Free("reverse_ratio", 0.4, 1.0, "1", why="unequal forward/reverse thrust (§2.1)"),
-        Free("spinup_time_s", 0.05, 1.0, "s", why="phase lag: overshoot, limit cycles"),
-        Free("damp_quad_roll", 5.0, 150.0, "N m s^2/rad^2", log=True, why="roll decay"),
-        Free("damp_quad_pitch", 5.0, 150.0, "N m s^2/rad^2", log=True, why="pitch decay"),
-        Free("damp_quad_yaw", 5.0, 150.0, "N m s^2/rad^2", log=True, why="yaw rate (§6)"),
+        Free("spinup_time_s", 0.05, 1.0, "s", log=True, why="phase lag: overshoot, limit cycles"),
+        Free("inertia_xx", 8.0, 40.0, "kg m^2", why="roll step speed (Fig. 5.2.2)"),
+        Free("inertia_yy", 8.0, 40.0, "kg m^2", why="pitch step speed (Fig. 5.2.3)"),
+        Free("damp_lin_roll", 0.5, 60.0, "N m s/rad", log=True, why="roll decay"),
+        Free("damp_lin_pitch", 0.5, 60.0, "N m s/rad", log=True, why="pitch decay"),
+        Free("damp_quad_roll", 3.0, 200.0, "N m s^2/rad^2", log=True, why="roll decay"),
+        Free("damp_quad_pitch", 3.0, 200.0, "N m s^2/rad^2", log=True, why="pitch decay"),
+        Free("damp_quad_yaw", 3.0, 200.0, "N m s^2/rad^2", log=True, why="yaw rate (§6)"),
         Free("slosh_inertia", 0.0, 15.0, "kg m^2", why="flooded frame's lagging water"),
+        Free("slosh_time_s", 0.1, 4.0, "s", log=True, why="flooded frame's lagging water"),
         Free("cg_z_m", -0.03, 0.0, "m", why="righting moment: PD offset (Fig. 5.1.1)"),
         Free("net_buoyancy_n", -15.0, 15.0, "N", why="depth hold band (§5.3)"),
         Free("gas_volume_l", 0.0, 6.0, "L", why="buoyancy change with depth (§5.3)"),
@@ -119,6 +125,7 @@ class Evaluator:
 
 
 def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
+    # A start point outside a range (e.g. a plant default) is pulled to its edge.
     """(1+1)-ES with the 1/5th success rule; returns (best params, best score)."""
     x = np.array([_encode(f, base.get(f.name, (f.lo + f.hi) / 2)) for f in frees]).clip(0, 1)
 
@@ -129,7 +136,7 @@ def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
 
     best = ev.score(params_of(x))
     sigma = 0.15
-    log(f"  start score {best:.4f}")
+    log(f"  start score {best:.4f}", flush=True)
     for k in range(budget):
         if best == 0.0:
             break
@@ -138,17 +145,19 @@ def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
         if sc <= best:
             x, best = cand, sc
             sigma = min(0.4, sigma * 1.5)
-            log(f"  eval {k + 1}: score {best:.4f} (sigma {sigma:.3f})")
+            log(f"  eval {k + 1}: score {best:.4f} (sigma {sigma:.3f})", flush=True)
         else:
             sigma = max(0.01, sigma * 0.9)
     return params_of(x), best
 
 
-def fit(budget: int, seeds, start: dict, log=print) -> tuple[dict, dict[str, float]]:
+def fit(budget: int, seeds, start: dict, log=print, stages=None) -> tuple[dict, dict[str, float]]:
     rng = np.random.default_rng(20261214)
     params = dict(start)
     scores = {}
     for stage, (keys, frees) in STAGES.items():
+        if stages and stage not in stages:
+            continue
         log(f"stage {stage}: {len(frees)} parameters, {len(keys)} targets")
         ev = Evaluator(keys, seeds)
         params, scores[stage] = search(ev, frees, params, budget, rng, log)
@@ -202,6 +211,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", default="0,1", help="plant seeds the score sums over")
     ap.add_argument("--from-defaults", action="store_true",
                     help="start from the plant defaults, not the committed fitted set")
+    ap.add_argument("--stage", action="append", choices=list(STAGES),
+                    help="fit only this stage (repeatable; default: all)")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
     ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
     args = ap.parse_args(argv)
@@ -219,7 +230,7 @@ def main(argv=None) -> int:
 
         core = _core()
         defaults = dict(core.Plant(seed=0).params())
-        params, scores = fit(args.budget, seeds, start)
+        params, scores = fit(args.budget, seeds, start, stages=args.stage)
         ok = print_table(params, seeds)
         if args.write:
             from .figures import write_text_atomic
