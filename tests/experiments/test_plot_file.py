@@ -46,8 +46,10 @@ def test_engineering_units_from_raw_gauges(files):
     roll, pitch, depth = plot_file.engineering(data.raw, counts_per_ft=14.0)
     assert roll == pytest.approx(np.full(len(roll), math.degrees(math.atan2(20, 36))), abs=1e-9)
     assert np.all(pitch == 0.0)  # equal pair sums: no pitch
-    # mean count of ROW is 2010, +dz for each sample
-    assert depth[:3] == pytest.approx(np.array([2010, 2011, 2012]) / 14.0)
+    # mean count of ROW is 2010, +dz for each sample; the surface reads 2048 by default
+    assert depth[:3] == pytest.approx((np.array([2010, 2011, 2012]) - 2048) / 14.0)
+    _, _, d0 = plot_file.engineering(data.raw, counts_per_ft=10.0, zero_counts=0.0)
+    assert d0[0] == pytest.approx(201.0)
 
 
 def test_cli_writes_png_and_never_overwrites(files, capsys):

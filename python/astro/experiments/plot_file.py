@@ -24,6 +24,7 @@ from astro.reference.gauges import attitude
 
 DEFAULT_PERIOD_S = 0.40  # §4.0: the measured cycle time of the 1990 flight software
 DEFAULT_COUNTS_PER_FT = 14.0  # §5.3: gain 40 saturates FDepthCtl at ~2 ft ⇒ ≈14 counts/ft
+DEFAULT_ZERO_COUNTS = 2048.0  # mean gauge count at the surface (station calibration)
 GAUGE_COLS = ("gauge1_counts", "gauge2_counts", "gauge3_counts", "gauge4_counts")
 GYRO_COLS = ("gyro_roll_counts", "gyro_pitch_counts", "gyro_yaw_counts")
 
@@ -86,24 +87,25 @@ def read(path: str | Path) -> StationData:
     return data
 
 
-def engineering(raw: np.ndarray, counts_per_ft: float):
-    """Raw rows → roll, pitch (deg, reference estimator) and depth (ft, mean count / scale)."""
+def engineering(raw: np.ndarray, counts_per_ft: float, zero_counts: float = DEFAULT_ZERO_COUNTS):
+    """Raw rows → roll, pitch (deg, reference estimator) and depth (ft: mean gauge count
+    less the surface count, over counts per foot)."""
     angles = np.array([attitude(tuple(int(v) for v in r[:4])) for r in raw])
     roll, pitch = np.degrees(angles[:, 0]), np.degrees(angles[:, 1])
-    depth_ft = raw[:, :4].mean(axis=1) / counts_per_ft
+    depth_ft = (raw[:, :4].mean(axis=1) - zero_counts) / counts_per_ft
     return roll, pitch, depth_ft
 
 
-def plot(data: StationData, title: str, period_s: float, counts_per_ft: float):
+def plot(data: StationData, title: str, period_s: float, counts_per_ft: float,
+         zero_counts: float = DEFAULT_ZERO_COUNTS):
     from .figures import attitude_figure
 
-    roll, pitch, depth = engineering(data.raw, counts_per_ft)
+    roll, pitch, depth = engineering(data.raw, counts_per_ft, zero_counts)
     t = np.arange(len(data.raw)) * period_s
     # The hold depth was captured before data taking and is not in the file: the run's
-    # median depth stands in for it, and the axis says so.
-    rel = depth - np.median(depth)
-    return attitude_figure(t, roll, pitch, data.desired, title, depth_ft=rel, hold_ft=0.0,
-                           depth_label="run median")
+    # median depth stands in for it, and the legend says so.
+    return attitude_figure(t, roll, pitch, data.desired, title, depth_ft=depth,
+                           hold_ft=float(np.median(depth)), depth_label="run median")
 
 
 def _positive(name):
@@ -132,6 +134,8 @@ def main(argv=None) -> int:
                     help="seconds per sample (default 0.40, the thesis cycle)")
     ap.add_argument("--counts-per-foot", type=_positive("--counts-per-foot"),
                     default=DEFAULT_COUNTS_PER_FT, help="gauge counts per foot of depth")
+    ap.add_argument("--zero-counts", type=float, default=DEFAULT_ZERO_COUNTS,
+                    help="mean gauge count at the surface (default 2048)")
     ap.add_argument("--force", action="store_true", help="replace an existing PNG")
     args = ap.parse_args(argv)
     src = Path(args.file)
@@ -147,7 +151,8 @@ def main(argv=None) -> int:
         from .figures import save_png
 
         fig = plot(data, f"{src.name}  (desired {data.desired[0]}°, {data.desired[1]}°; "
-                         f"{len(data.raw)} samples, {data.fmt})", args.period, args.counts_per_foot)
+                         f"{len(data.raw)} samples, {data.fmt})", args.period, args.counts_per_foot,
+                   args.zero_counts)
         save_png(fig, out, force=args.force)
     except (DataFileError, OSError) as exc:
         sys.stderr.write(f"astro-plot: error: {exc}\n")

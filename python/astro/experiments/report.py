@@ -60,7 +60,7 @@ def _figure(scn: Scenario, r: Trajectory, path: Path, force: bool) -> Path:
         r.t, r.roll, r.pitch, scn.desired,
         f"Fig. {scn.figure} (simulated): {scn.title}",
         depth_ft=r.depth_ft if scn.powered else None,
-        hold_ft=r.hold_counts / r.counts_per_ft if scn.depth_hold else None)
+        hold_ft=r.hold_ft if scn.depth_hold else None)
     return save_png(fig, path, force=force)
 
 

@@ -16,6 +16,7 @@ import numpy as np
 # Station display formulas (WPVSECS.C / SPEC §2): rate °/s = a + b·count per axis.
 GYRO_B = 0.043714
 GYRO_A = -89.668
+DEPTH_ZERO_COUNTS = 2048.0  # station calibration: mean gauge count at the surface
 
 
 @dataclass
@@ -57,8 +58,14 @@ class Trajectory:
 
     @property
     def depth_ft(self) -> np.ndarray:
-        """Mean gauge depth (ft below the zero-count surface), as Fig. 5.3.1 plots it."""
-        return self.gauges.mean(axis=1) / self.counts_per_ft
+        """Mean gauge depth (ft), as Fig. 5.3.1 plots it, with the station's calibration
+        (2048 counts at the surface, docs/station.md)."""
+        return (self.gauges.mean(axis=1) - DEPTH_ZERO_COUNTS) / self.counts_per_ft
+
+    @property
+    def hold_ft(self) -> float:
+        """The held depth (ft) on the same scale as :attr:`depth_ft`."""
+        return (self.hold_counts - DEPTH_ZERO_COUNTS) / self.counts_per_ft
 
     @property
     def depth_err_ft(self) -> np.ndarray:
