@@ -219,6 +219,9 @@ class StationProtocol:
     def _rx_count(self, value, now) -> None:
         if not (self._dump_active() or self._expect_dump):
             # only a run that ended (or a dump in progress) makes the vehicle send a count
+            d = self.state.dump
+            if d is not None and d.finished and int(value) == d.announced:
+                return  # a late answer to our own TXCOUNT for the dump just written
             self.state.note(f"ignored RXCOUNT {int(value)}: no data run has ended")
             return
         self._start_dump(int(value), now)
