@@ -246,6 +246,7 @@ impl Plant {
         self.thrusters.command(motors);
         let n = (dt / self.h - 1e-9).ceil().max(1.0) as usize;
         let h = dt / n as f64;
+        self.thrusters.set_step(h);
         for _ in 0..n {
             self.substep(h);
         }
@@ -303,10 +304,15 @@ impl Plant {
         }
         let c = self.loads(&r0);
         let t = self.t;
+        // Contact only matters near a surface; within one step the origin moves < 1 cm.
+        let touching = self.pool.near(&self.state.pos, 0.05 + self.state.v().norm() * h);
         let (body, pool, divers) = (&self.body, &self.pool, &self.divers);
         let f = |s: &BodyState| {
             let r = s.rot();
-            let mut tau = c + pool.contact(&s.pos, &r, &s.v(), &s.w());
+            let mut tau = c;
+            if touching {
+                tau += pool.contact(&s.pos, &r, &s.v(), &s.w());
+            }
             if holding {
                 tau += divers.hold_wrench(t, s, &r);
             }
@@ -324,7 +330,7 @@ impl Plant {
         s.slosh += (k1.slosh + (k2.slosh + k3.slosh) * 2.0 + k4.slosh) * (h / 6.0);
         s.quat /= s.quat.norm();
         self.state = s;
-        self.thrusters.advance(h);
+        self.thrusters.advance();
         self.t += h;
     }
 

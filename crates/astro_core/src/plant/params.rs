@@ -115,21 +115,21 @@ param_set! {
     damp_lin_x: "N s/m" = 25.0, [0.0, 200.0], "scaled", "linear surge damping";
     damp_lin_y: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear sway damping";
     damp_lin_z: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear heave damping";
-    damp_lin_roll: "N m s/rad" = 4.0, [0.0, 60.0], "scaled", "linear roll damping";
-    damp_lin_pitch: "N m s/rad" = 4.0, [0.0, 60.0], "scaled", "linear pitch damping";
-    damp_lin_yaw: "N m s/rad" = 4.0, [0.0, 60.0], "scaled", "linear yaw damping";
+    damp_lin_roll: "N m s/rad" = 10.0, [0.0, 60.0], "scaled", "linear roll damping";
+    damp_lin_pitch: "N m s/rad" = 10.0, [0.0, 60.0], "scaled", "linear pitch damping";
+    damp_lin_yaw: "N m s/rad" = 10.0, [0.0, 60.0], "scaled", "linear yaw damping";
     damp_quad_x: "N s^2/m^2" = 200.0, [20.0, 1000.0], "scaled", "quadratic surge damping (flooded frame, Cd A ~ 0.4 m^2)";
     damp_quad_y: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic sway damping";
     damp_quad_z: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic heave damping";
-    damp_quad_roll: "N m s^2/rad^2" = 30.0, [2.0, 200.0], "scaled", "quadratic roll damping";
-    damp_quad_pitch: "N m s^2/rad^2" = 30.0, [2.0, 200.0], "scaled", "quadratic pitch damping";
-    damp_quad_yaw: "N m s^2/rad^2" = 30.0, [2.0, 200.0], "scaled", "quadratic yaw damping";
+    damp_quad_roll: "N m s^2/rad^2" = 25.0, [2.0, 200.0], "scaled", "quadratic roll damping";
+    damp_quad_pitch: "N m s^2/rad^2" = 25.0, [2.0, 200.0], "scaled", "quadratic pitch damping";
+    damp_quad_yaw: "N m s^2/rad^2" = 25.0, [2.0, 200.0], "scaled", "quadratic yaw damping";
 
     // --- thrusters (thesis §2.1: Minnkota trolling motors in screened ducts, 15 levels) ---
-    thrust_fwd_n: "N" = 30.0, [5.0, 120.0], "fit", "one unit's thrust at level +15";
+    thrust_fwd_n: "N" = 20.0, [5.0, 120.0], "fit", "one unit's thrust at level +15";
     reverse_ratio: "1" = 0.7, [0.3, 1.0], "fit", "reverse / forward thrust at the same level";
     speed_exponent: "1" = 0.75, [0.5, 1.0], "fit", "prop speed ~ (level/15)^e; thrust ~ speed^2";
-    spinup_time_s: "s" = 0.3, [0.02, 1.5], "fit", "first-order prop speed time constant";
+    spinup_time_s: "s" = 0.2, [0.02, 1.5], "fit", "first-order prop speed time constant";
     duct_radius_m: "m" = 0.06, [0.03, 0.12], "scaled", "duct radius: band over which a unit breaching the surface loses thrust";
     x_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of the four X units";
     x_units_y_m: "m" = 0.30, [0.2, 0.41], "fit", "lateral offset |y| of the X units";
@@ -162,8 +162,8 @@ param_set! {
     gauge_offset_3: "counts" = 2046.0, [0.0, 3000.0], "fit", "gauge 3 reading at zero depth";
     gauge_offset_4: "counts" = 2050.0, [0.0, 3000.0], "fit", "gauge 4 reading at zero depth";
     gauge_noise_common: "counts" = 1.5, [0.0, 5.0], "fit", "std of noise shared by all four gauges (common regulator, surface waves); thesis §5.4 ±5";
-    gauge_noise_indep: "counts" = 0.45, [0.0, 3.0], "fit", "std of each gauge's own noise; sets the angle noise (thesis §5.4 ±2-3°)";
-    gauge_spike_prob: "1/sample" = 0.003, [0.0, 0.05], "fit", "probability per gauge per sample of a spike (thesis §5.4, §5.2)";
+    gauge_noise_indep: "counts" = 0.35, [0.0, 3.0], "fit", "std of each gauge's own noise; sets the angle noise (thesis §5.4 ±2-3°)";
+    gauge_spike_prob: "1/sample" = 0.001, [0.0, 0.05], "fit", "probability per gauge per sample of a spike (thesis §5.4, §5.2)";
     gauge_spike_counts: "counts" = 30.0, [0.0, 200.0], "fit", "largest spike; spikes are uniform in ±(1/3..1)x this";
     gauge_drift_rate: "counts/sqrt(min)" = 0.6, [0.0, 5.0], "fit", "random-walk drift of each gauge (thesis §5.4: small)";
     gauge_drift_tau_s: "s" = 1800.0, [60.0, 36000.0], "fit", "mean reversion of the gauge drift";

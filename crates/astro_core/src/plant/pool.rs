@@ -76,6 +76,11 @@ impl Pool {
         }
     }
 
+    /// Could the hull touch bottom or a wall within `margin` m of the body origin's motion?
+    pub fn near(&self, pos: &Vector3<f64>, margin: f64) -> bool {
+        planes(self).iter().any(|(n, d)| n.dot(pos) + d <= self.radius + margin)
+    }
+
     /// Contact wrench on the body, body frame about the origin, for pose (pos, r) and body
     /// velocities (v, w).
     pub fn contact(&self, pos: &Vector3<f64>, r: &Matrix3<f64>, v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {

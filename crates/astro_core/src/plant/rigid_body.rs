@@ -104,6 +104,10 @@ pub fn quat_zyx(roll: f64, pitch: f64, yaw: f64) -> Quaternion<f64> {
 #[derive(Debug, Clone)]
 pub struct BodyModel {
     pub m: Matrix6<f64>,
+    /// Diagonals of M's translational and rotational blocks, and m·r_m for its coupling.
+    m_t: Vector3<f64>,
+    m_r: Vector3<f64>,
+    m_rm: Vector3<f64>,
     pub minv: Matrix6<f64>,
     /// Dry weight, N, acting at `r_g`.
     pub weight: f64,
@@ -156,6 +160,9 @@ impl BodyModel {
         let len = (p.shell_length_in + p.battery_box_depth_in + p.front_lid_depth_in) * INCH;
         let circ = p.shell_across_in * INCH / (2.0 * (std::f64::consts::PI / 8.0).cos());
         BodyModel {
+            m_t: mt.diagonal(),
+            m_r: i_o.diagonal(),
+            m_rm: r_m * m_rb,
             m,
             minv,
             weight,
@@ -205,10 +212,9 @@ impl BodyModel {
         let f_w = up * (-self.weight);
         let f_rest = f_b + f_w;
         let m_rest = self.r_b.cross(&f_b) + self.r_g.cross(&f_w);
-        // Kirchhoff Coriolis / centripetal terms.
-        let h = self.m * s.nu;
-        let h1 = Vector3::new(h[0], h[1], h[2]);
-        let h2 = Vector3::new(h[3], h[4], h[5]);
+        // Kirchhoff Coriolis / centripetal terms, h = M·ν from M's block structure.
+        let h1 = self.m_t.component_mul(&v) - self.m_rm.cross(&w);
+        let h2 = self.m_r.component_mul(&w) + self.m_rm.cross(&v);
         let c1 = w.cross(&h1);
         let c2 = w.cross(&h2) + v.cross(&h1);
         // Sloshing water drags on the frame through a viscous coupling.

@@ -21,6 +21,11 @@ pub struct Thrusters {
     pub dir: [Vector3<f64>; 8],
     /// Normalised prop speed, −1…1.
     pub speed: [f64; 8],
+    /// Wrench of each unit per newton of thrust, body frame about the origin.
+    unit: [Vector6<f64>; 8],
+    reach: f64,
+    step: f64,
+    alpha: f64,
     target: [f64; 8],
     f_fwd: f64,
     f_rev: f64,
@@ -43,9 +48,18 @@ impl Thrusters {
             Vector3::new(p.z_units_x_m, p.z_units_y_m, 0.0),  // PZ
         ];
         let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
+        let dir = [ex, ex, ex, ex, ey, ey, ez, ez];
+        let unit = std::array::from_fn(|i| {
+            let m = pos[i].cross(&dir[i]);
+            Vector6::new(dir[i].x, dir[i].y, dir[i].z, m.x, m.y, m.z)
+        });
         Thrusters {
+            step: 0.0,
+            alpha: 0.0,
+            reach: pos.iter().map(|p| p.norm()).fold(0.0, f64::max) + p.duct_radius_m,
+            unit,
             pos,
-            dir: [ex, ex, ex, ex, ey, ey, ez, ez],
+            dir,
             speed: [0.0; 8],
             target: [0.0; 8],
             f_fwd: p.thrust_fwd_n,
@@ -64,11 +78,18 @@ impl Thrusters {
         }
     }
 
-    /// Advance the spin-up over `dt` seconds (exact first-order step).
-    pub fn advance(&mut self, dt: f64) {
-        let a = 1.0 - (-dt / self.tau).exp();
+    /// Fix the step length for [`Thrusters::advance`] (one exp per call, not per step).
+    pub fn set_step(&mut self, dt: f64) {
+        if dt != self.step {
+            self.step = dt;
+            self.alpha = 1.0 - (-dt / self.tau).exp();
+        }
+    }
+
+    /// Advance the spin-up by one step (exact first-order step).
+    pub fn advance(&mut self) {
         for (n, t) in self.speed.iter_mut().zip(&self.target) {
-            *n += (t - *n) * a;
+            *n += (t - *n) * self.alpha;
         }
     }
 
@@ -81,19 +102,17 @@ impl Thrusters {
     /// and attitude `r`; units out of the water lose their thrust over one duct radius.
     pub fn wrench(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
         let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+        // Well under water (the usual case) every unit is wet: skip the per-unit check.
+        let deep = pos_z + self.reach < 0.0;
         let mut w = Vector6::zeros();
         for i in 0..8 {
-            let z = pos_z + up.dot(&self.pos[i]);
-            let wet = (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0);
-            if wet == 0.0 {
-                continue;
-            }
-            let f = self.dir[i] * (self.thrust(self.speed[i]) * wet);
-            let m = self.pos[i].cross(&f);
-            for k in 0..3 {
-                w[k] += f[k];
-                w[k + 3] += m[k];
-            }
+            let wet = if deep {
+                1.0
+            } else {
+                let z = pos_z + up.dot(&self.pos[i]);
+                (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
+            };
+            w += self.unit[i] * (self.thrust(self.speed[i]) * wet);
         }
         w
     }
@@ -106,8 +125,9 @@ mod tests {
     fn spun_up(levels: [i8; 8]) -> Thrusters {
         let mut t = Thrusters::new(&Params::default());
         t.command(&levels);
+        t.set_step(0.001);
         for _ in 0..10_000 {
-            t.advance(0.001);
+            t.advance();
         }
         t
     }
@@ -140,7 +160,8 @@ mod tests {
         assert!(t.thrust(-1.0).abs() < t.thrust(1.0));
         let mut t = Thrusters::new(&Params::default());
         t.command(&[15; 8]);
-        t.advance(0.05);
+        t.set_step(0.05);
+        t.advance();
         assert!(t.speed[0] > 0.0 && t.speed[0] < 0.5);
     }
 
