@@ -1,0 +1,128 @@
+"""The Python contract of the plant (issue 4) and its error handling: ValueError naming
+what was wrong, never a panic."""
+
+import astro_core
+import numpy as np
+import pytest
+
+
+def test_given_step_then_reading_has_4_gauges_and_3_gyros_as_ints():
+    r = astro_core.Plant(seed=0).step([0] * 8, 0.4)
+    assert len(r.gauges) == 4 and len(r.gyros) == 3
+    assert all(isinstance(v, int) for v in r.gauges + r.gyros)
+
+
+def test_given_truth_then_it_has_angles_depth_position_velocity():
+    t = astro_core.Plant(seed=0).truth()
+    for name in ("roll", "pitch", "yaw", "depth", "t"):
+        assert isinstance(getattr(t, name), float)
+    assert len(t.position) == len(t.velocity) == len(t.omega) == len(t.pool_velocity) == 3
+    assert t.depth == pytest.approx(6.0)
+
+
+def test_given_params_override_then_it_is_used_and_reported():
+    p = astro_core.Plant(params={"pool_depth_ft": 40.0, "thrust_fwd_n": 25.0})
+    d = p.params()
+    assert d["pool_depth_ft"] == 40.0 and d["thrust_fwd_n"] == 25.0
+    assert d["gauge_spacing_in"] == 31.5
+
+
+def test_given_param_table_then_every_entry_has_units_range_and_source():
+    table = astro_core.plant_param_table()
+    assert {e["name"] for e in table} == set(astro_core.Plant().params())
+    for e in table:
+        assert e["unit"] and e["source"] and e["doc"]
+        assert e["min"] <= e["default"] <= e["max"]
+
+
+@pytest.mark.parametrize("params, needle", [
+    ({"thrust": 3.0}, "thrust"),
+    ({"thrust_fwd_n": 1e6}, "thrust_fwd_n"),
+    ({"thrust_fwd_n": float("nan")}, "thrust_fwd_n"),
+    ({"thrust_fwd_n": "x"}, "thrust_fwd_n"),
+    ([1, 2], "params"),
+])
+def test_given_bad_params_then_value_error_names_it(params, needle):
+    with pytest.raises(ValueError, match=needle):
+        astro_core.Plant(params=params)
+
+
+@pytest.mark.parametrize("motors, needle", [
+    ([0] * 7, "8 values"),
+    ([0, 0, 16, 0, 0, 0, 0, 0], r"motors\[2\]"),
+    ([0, 0, 0, 0, 0, 0, 0, 1.5], r"motors\[7\]"),
+    ("abcdefgh", "motors"),
+    (None, "motors"),
+])
+def test_given_bad_motors_then_value_error_names_them(motors, needle):
+    with pytest.raises(ValueError, match=needle):
+        astro_core.Plant().step(motors, 0.1)
+
+
+@pytest.mark.parametrize("dt", [0.0, -1.0, float("nan"), float("inf"), 1e9])
+def test_given_bad_dt_then_value_error(dt):
+    with pytest.raises(ValueError, match="dt"):
+        astro_core.Plant().step([0] * 8, dt)
+
+
+def test_given_bad_schedule_calls_then_value_error():
+    p = astro_core.Plant()
+    with pytest.raises(ValueError, match="frame"):
+        p.push(0.0, 1.0, force=(1, 0, 0), frame="world")
+    with pytest.raises(ValueError, match="box"):
+        p.leak(1.0, "galley")
+    with pytest.raises(ValueError, match="direction"):
+        p.jet((0, 6, -1), (0, 0, 0), 10.0)
+    with pytest.raises(ValueError, match="force"):
+        p.push(0.0, 1.0, force=(1, 0))
+
+
+def test_given_same_seed_then_identical_readings_and_other_seed_differs():
+    def run(seed):
+        p = astro_core.Plant(seed=seed)
+        p.random_push(1.0, 2.0, force=20.0, torque=10.0)
+        p.jet((0.0, 5.0, -2.0), (0.0, -1.0, 0.0), 10.0, gust=0.3)
+        return [p.step([3, -3, 2, -2, 1, -1, 4, -4], 0.4).gauges for _ in range(40)], p.truth().roll
+
+    assert run(11) == run(11)
+    assert run(11) != run(12)
+
+
+def test_given_scenario_then_arrays_have_one_row_per_cycle():
+    r = astro_core.run_closed_loop({"duration": 8.0, "control_period": 0.4, "euler": [10, 0]}, seed=0)
+    n = 20
+    for k in ("t", "roll", "pitch", "yaw", "depth", "est_roll", "est_pitch", "theta_e", "panel"):
+        assert r[k].shape == (n,), k
+    assert r["motors"].shape == (n, 8) and r["gauges"].shape == (n, 4) and r["gyros"].shape == (n, 3)
+    assert r["position"].shape == (n, 3) and r["omega"].shape == (n, 3)
+    assert np.allclose(np.diff(r["t"]), 0.4)
+    assert np.all(np.abs(r["motors"]) <= 15)
+
+
+def test_given_same_seed_then_runner_is_deterministic():
+    sc = {"duration": 20.0, "euler": [[0, 45, 0], [10, 0, 0]],
+          "pushes": [{"t": 5, "duration": 1, "random": True, "torque": 30.0}]}
+    a = astro_core.run_closed_loop(sc, seed=3)
+    b = astro_core.run_closed_loop(sc, seed=3)
+    c = astro_core.run_closed_loop(sc, seed=4)
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert not np.array_equal(a["gauges"], c["gauges"])
+
+
+@pytest.mark.parametrize("scenario, needle", [
+    ({"duratoin": 5}, "duratoin"),
+    ({"duration": -1}, "duration"),
+    ({"control_period": 0}, "control_period"),
+    ({"panel": 300}, "panel"),
+    ({"euler": [[0, 45]]}, "euler"),
+    ({"gains": {"p": [8, 8]}}, "gains"),
+    ({"gains": {"q": [8, 8, 8]}}, "q"),
+    ({"pushes": [{"t": 0, "bogus": 1}]}, "bogus"),
+    ({"leaks": [{"t": 0, "box": "hull"}]}, "box"),
+    ({"params": {"nope": 1}}, "nope"),
+    ({"initial": {"depth": "deep"}}, "depth"),
+    ("not a dict", "scenario"),
+])
+def test_given_bad_scenario_then_value_error_names_the_field(scenario, needle):
+    with pytest.raises(ValueError, match=needle):
+        astro_core.run_closed_loop(scenario)
