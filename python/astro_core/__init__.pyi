@@ -207,6 +207,134 @@ def step_bank(
 # BEGIN plant section (owner: plant simulator) — append Plant stubs below this line
 # ==========================================================================================
 
+# --- plant --- (docs/plant.md is the contract; units in every docstring)
+
+from typing import Any, TypedDict  # noqa: E402
+
+class PlantReading:
+    """Raw sensor counts sampled at the end of a step, as RdAtoD reads the A/D."""
+
+    @property
+    def gauges(self) -> tuple[int, int, int, int]:
+        """Gauges 1–4, 12-bit counts (0..4095), growing with depth."""
+    @property
+    def gyros(self) -> tuple[int, int, int]:
+        """Roll, pitch, yaw gyros, 12-bit counts; 2048 ≈ 0 °/s, ≈22.9 counts per °/s;
+        raw roll and yaw counts fall with positive body rate (RdAtoD flips them)."""
+
+class PlantTruth:
+    """The simulated vehicle's true state."""
+
+    @property
+    def t(self) -> float:
+        """Plant clock, s."""
+    @property
+    def roll(self) -> float:
+        """ZYX roll γ, degrees (positive lowers the starboard side)."""
+    @property
+    def pitch(self) -> float:
+        """ZYX pitch β, degrees (positive lowers the nose)."""
+    @property
+    def yaw(self) -> float:
+        """ZYX yaw α, degrees (not measured by any sensor)."""
+    @property
+    def depth(self) -> float:
+        """Depth of the gauge centre (body origin), ft, positive down."""
+    @property
+    def position(self) -> tuple[float, float, float]:
+        """Body origin in the pool frame, m (z up, surface at 0)."""
+    @property
+    def velocity(self) -> tuple[float, float, float]:
+        """Body-frame velocity (u, v, w), m/s."""
+    @property
+    def omega(self) -> tuple[float, float, float]:
+        """Body rates (p, q, r), deg/s."""
+    @property
+    def pool_velocity(self) -> tuple[float, float, float]:
+        """Pool-frame velocity, m/s."""
+
+class Plant:
+    """The simulated ASTRO (6-DOF body, thrusters, pool, divers, sensors).
+
+    ``params`` overrides named parameters (see ``plant_param_table()``); an unknown name or
+    a value outside its plausible range raises ValueError naming it."""
+
+    def __init__(self, seed: int = 0, params: dict[str, float] | None = None) -> None: ...
+    def step(self, motors: Sequence[int], dt: float) -> PlantReading:
+        """Fly ``dt`` s (RK4 at physics_dt_s, 1 kHz default) with 8 thruster levels −15..15
+        (LSX USX LPX UPX LY UY SZ PZ), then sample the sensors."""
+    def advance(self, motors: Sequence[int], dt: float) -> None:
+        """Fly ``dt`` s without sampling."""
+    def sample(self) -> PlantReading:
+        """Sample the sensors now."""
+    def truth(self) -> PlantTruth: ...
+    @property
+    def time(self) -> float:
+        """Plant clock, s."""
+    @property
+    def holding(self) -> bool:
+        """True while divers hold the vehicle."""
+    def set_pose(self, roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0,
+                 depth: float | None = None, x: float = 0.0, y: float = 0.0) -> None:
+        """Place at rest: degrees, depth ft (None = trim depth), x/y m (pool frame)."""
+    def set_velocity(self, velocity: Sequence[float] | None = None,
+                     omega: Sequence[float] | None = None) -> None:
+        """Set body velocity (m/s) and body rates (deg/s)."""
+    def push(self, t_start: float, duration: float, force: Sequence[float] | None = None,
+             torque: Sequence[float] | None = None, frame: str = "body") -> None:
+        """Diver push: force N ('body' or 'pool' frame) and torque N m (body) from t_start s."""
+    def random_push(self, t_start: float, duration: float, force: float = 0.0,
+                    torque: float = 0.0) -> None:
+        """Push of |force| N and |torque| N m in seeded random directions."""
+    def hold(self, t_start: float, duration: float, roll: float = 0.0, pitch: float = 0.0,
+             yaw: float | None = None, position: Sequence[float] | None = None) -> None:
+        """Divers hold the vehicle at (roll, pitch[, yaw]) degrees and at ``position`` (m,
+        pool frame; None = where it is when the hold starts), as for zeroing (§4.0)."""
+    def jet(self, position: Sequence[float], direction: Sequence[float], strength: float,
+            radius: float = 2.0, t_start: float = 0.0, t_end: float = ...,
+            gust: float = 0.0) -> None:
+        """Side water jet at ``position`` (pool m) flowing along ``direction``: ``strength`` N
+        at the nozzle, fading as exp(−d²/radius²); ``gust`` = relative unsteadiness."""
+    def leak(self, t: float, box: str) -> None:
+        """Box 'control' | 'camera' | 'battery' starts leaking at t s."""
+    def leak_bits(self) -> int:
+        """RXSTATS leak bits now: 0x04 control, 0x02 camera, 0x08 battery."""
+    def kinetic_energy(self) -> float:
+        """Kinetic energy of body, carried/sloshing water and added mass, J."""
+    def params(self) -> dict[str, float]:
+        """The parameter set in use, name → value (units: plant_param_table())."""
+
+class PlantParamInfo(TypedDict):
+    name: str
+    unit: str
+    default: float
+    min: float
+    max: float
+    source: str
+    doc: str
+
+def plant_param_table() -> list[PlantParamInfo]:
+    """Every plant parameter with units, default, plausible range and source."""
+
+def run_closed_loop(scenario: dict[str, Any], seed: int = 0) -> dict[str, np.ndarray]:
+    """Fly a scenario closed-loop (plant + Rust thesis controller), GIL released.
+
+    Scenario keys (all optional): duration s (60), control_period s (0.40),
+    actuation_delay s (0.75·period), tsample s (profile's 0.395), params dict, panel
+    (byte or [[t, byte], …]; default 0xEC), euler ([roll, pitch] or [[t, roll, pitch], …]),
+    gains (dict p/d/i/depth or [[t, dict], …]; partial dicts keep the rest), thc / rhc
+    ([x, y, z] bytes or [[t, x, y, z], …]), pushes [{t, duration, force, torque, frame} |
+    {t, duration, random: True, force: N, torque: N m}], holds [{t, duration, roll, pitch,
+    yaw?, position?}], jets [{position, direction, strength, radius, t_start, t_end, gust}],
+    leaks [{t, box}], initial {roll, pitch, yaw, depth ft, x, y}, zero_first (True: the §4.0
+    zeroing with divers' holds before t = 0).
+
+    Returns arrays with one row per control cycle: t, roll, pitch, yaw (deg), depth (ft),
+    position (N, 3) m, omega (N, 3) deg/s, gauges (N, 4), gyros (N, 3), motors (N, 8),
+    est_roll, est_pitch, theta_e (deg), prop/deriv/depth_cmd (N, 3), integ (N, 2),
+    esum (N, 2) deg·s, panel, leaks, hold_depth (counts)."""
+
+
 # ==========================================================================================
 # END plant section
 # ==========================================================================================
