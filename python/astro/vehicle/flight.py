@@ -46,6 +46,7 @@ __all__ = ["Vehicle", "make_controller", "describe_panel"]
 
 ZERO8 = (0,) * 8
 MEMORY_POLL_SLICE = 0.001  # wall s between polls of a memory link
+LINK_ERRORS_FATAL = 50  # consecutive failed polls after which the link is declared dead
 CENTRE = (0x80, 0x80, 0x80)
 _PANEL_NAMES = ((0x80, "power"), (0x40, "P"), (0x20, "D"), (0x10, "zero-reset"),
                 (0x08, "depth"), (0x04, "I"), (0x02, "no-HC"), (0x01, "take-data"))
@@ -131,6 +132,9 @@ class Vehicle:
         self.power = False
         self.cycles = 0
         self.controller_errors = 0
+        self.handler_errors = 0
+        self.link_errors = 0
+        self._link_error_run = 0
         self._full_logged = False
         self._next_status = 0.0
         self._next_stats = vc.stats_interval if vc.stats_interval > 0 else None
@@ -271,8 +275,14 @@ class Vehicle:
             timeout = min(timeout, MEMORY_POLL_SLICE)
         try:
             msgs = self.endpoint.poll(timeout * self._wait_scale)
-        except Exception as e:  # a handler or link failure must not kill the loop
-            self.log("ERROR", f"link/handler: {type(e).__name__}: {e}")
+            self._link_error_run = 0
+        except OSError as e:  # a link that keeps failing is gone: stop (CLI exit status 1)
+            self.link_errors += 1
+            self._link_error_run += 1
+            if self._link_error_run == 1:
+                self.log("ERROR", f"link: {e}")
+            if self._link_error_run >= LINK_ERRORS_FATAL:
+                raise
             self.clock.sleep(min(timeout, 0.01) * self.clock.scale)
             return
         if msgs:
@@ -411,4 +421,5 @@ class Vehicle:
                 "failsafe_trips": self.watchdog.trips,
                 "sensor_faults": self.sensors.counts.total(),
                 "controller_errors": self.controller_errors,
+                "handler_errors": self.handler_errors, "link_errors": self.link_errors,
             }

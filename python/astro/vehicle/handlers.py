@@ -106,15 +106,26 @@ def install(v: "Vehicle") -> None:
     def stop(msg: "Message") -> None:
         v.log("LINK", "STOP received: ignored (the 1990 vehicle handled it as BadMsg)")
 
+    def guard(name, fn):
+        # One bad message must not lose the rest of the batch or stop the loop.
+        def run(*a):
+            try:
+                return fn(*a)
+            except Exception as e:
+                v.handler_errors += 1
+                v.log("ERROR", f"{name} handler: {type(e).__name__}: {e}")
+                return None
+        return run
+
     for name, fn in (("RXSPANEL", rx_spanel), ("RXTHC", rx_thc), ("RXRHC", rx_rhc),
                      ("RXCAMERA", rx_camera), ("RXEULER", rx_euler), ("RXPGAIN", rx_pgain),
                      ("RXRGAIN", rx_rgain), ("RXIGAIN", rx_igain), ("RXDPGAIN", rx_dpgain),
                      ("COMTEST", comtest), ("COMAOK", comaok), ("SHUTDN", shutdn),
                      ("STOP", stop)):
-        ep.on(name, fn)
+        ep.on(name, guard(name, fn))
     for name, fn in (("TXSTATS", tx_stats), ("TXPGAUGE", tx_pgauge), ("TXGYROS", tx_gyros),
                      ("TXCOUNT", tx_count)):
-        ep.on_request(name, fn)
+        ep.on_request(name, guard(name, fn))
 
     # WLEN policy (WPVASTRO.C main loop): the panel always, the hand controllers while polled.
     # A lost request is re-sent after half the link timeout, before the watchdog trips.

@@ -22,6 +22,8 @@ from typing import Callable
 
 __all__ = ["ScaledClock", "LoopStats", "StatsReport", "FixedRateLoop"]
 
+_EPS = 1e-9  # s
+
 
 class ScaledClock:
     """Loop time in seconds since ``start()``: wall time × ``scale``.
@@ -182,8 +184,8 @@ class FixedRateLoop:
         while not self._stop.is_set():
             deadline = t0 + n * self.period
             now = clock.now()
-            if now >= deadline:
-                late = now - deadline
+            if now >= deadline - _EPS:  # a sleep may end a rounding error short of it
+                late = max(0.0, now - deadline)
                 if late >= self.period:  # missed whole slots: skip them, do not burst
                     missed = int(late // self.period)
                     self.stats.skipped += missed
@@ -191,7 +193,7 @@ class FixedRateLoop:
                     deadline = t0 + n * self.period
                 w0 = clock.wall()
                 self.cycle(now)
-                self.stats.record(now, clock.to_wall(now - deadline), clock.wall() - w0)
+                self.stats.record(now, clock.to_wall(max(0.0, now - deadline)), clock.wall() - w0)
                 n += 1
                 done += 1
                 if max_cycles is not None and done >= max_cycles:
@@ -199,7 +201,7 @@ class FixedRateLoop:
                 continue
             target = deadline
             wake = self.wake_at() if self.wake_at else None
-            if wake is not None and wake <= now and self.on_wake:
+            if wake is not None and wake <= now + _EPS and self.on_wake:
                 self.on_wake(now)
                 wake = self.wake_at() if self.wake_at else None
             if wake is not None and now < wake < target:

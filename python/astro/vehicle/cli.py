@@ -1,0 +1,229 @@
+"""``astro-vehicle``: the flight software on a serial link, flying the simulator.
+
+User errors (a bad option, a missing or invalid config file, a port that will not open) print
+one line ``astro-vehicle: error: …`` and exit with status 2; no traceback. SIGINT/SIGTERM stop
+the loop cleanly (thrusters zero, final STATS line); SIGUSR1 writes a STATS line at once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import sys
+import threading
+from typing import Sequence
+
+PROG = "astro-vehicle"
+
+DESCRIPTION = """\
+Run ASTRO's flight software (thesis Appendix A: WPVASTRO.C, ASTROMSG.C) on a PIVECS link.
+It reads the sensors, runs the controller core every period (0.40 s, the thesis cycle, by
+default), drives the thrusters, answers the station's messages and polls its switch panel and
+hand controllers. With --plant sim (the default) the vehicle is the astro_core.Plant simulator.
+"""
+
+EPILOG = """\
+examples:
+  astro-vehicle --port /dev/ttyUSB0
+  astro-vehicle --port /dev/pts/7 --time-scale 10 --log vehicle.log
+  astro-vehicle --port socket://localhost:7000 --config astro.toml --period 0.05
+  astro-vehicle --print-config > astro.toml
+
+configuration: one TOML file shared with the station (sections [vehicle], [link],
+[controller], [gains], [plant], ...); see docs/config.md or --print-config. Command-line options
+override the file. All durations are in loop seconds: with --time-scale K the simulated world,
+the control loop and the link watchdog run K times faster than the wall clock.
+
+log: plain lines "<loop s> <wall s> <EVENT> <details>" (START, SWITCH, EULER, GAINS, DATA,
+DUMP, FAILSAFE, LEAK, SENSOR, STATS, STOP, ...), to --log FILE (appended) or standard error.
+
+exit status: 0 after a clean stop (SIGINT, SIGTERM, --duration), 2 on a usage or
+configuration error, 1 if the link fails while running.
+"""
+
+
+class UsageError(Exception):
+    """A user error: reported in one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, no usage dump
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description=DESCRIPTION, epilog=EPILOG,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--port", metavar="URL",
+                   help="the link: a device (/dev/ttyUSB0, /dev/pts/N) or any pyserial URL "
+                        "(socket://host:port, rfc2217://host:port, loop://); default [link] port")
+    p.add_argument("--plant", choices=("sim",), default="sim",
+                   help="what the flight software flies: 'sim' = astro_core.Plant "
+                        "(the only plant this program drives; real hardware plugs in through "
+                        "astro.vehicle.backends.Board, see docs/vehicle.md)")
+    p.add_argument("--backend", metavar="MODULE:CALLABLE",
+                   help="instead of --plant: import MODULE and call CALLABLE(config) for an "
+                        "astro.vehicle.backends.Backend — the seam where a real ADC/PWM board "
+                        "plugs in (docs/vehicle.md)")
+    p.add_argument("--time-scale", metavar="K", type=float,
+                   help="run the simulated world and the loop K times faster than real time "
+                        "(default [vehicle] time_scale = 1)")
+    p.add_argument("--config", metavar="FILE", help="TOML configuration file")
+    p.add_argument("--log", metavar="FILE", help="append the event log to FILE (default stderr)")
+    p.add_argument("--period", metavar="S", type=float,
+                   help="control period in loop seconds (default [vehicle] period = 0.40; "
+                        "0.005 = 200 Hz)")
+    p.add_argument("--seed", metavar="N", type=int, help="simulator seed (default [plant] seed)")
+    p.add_argument("--duration", metavar="S", type=float,
+                   help="stop after S loop seconds (default: run until SIGINT/SIGTERM)")
+    p.add_argument("--print-config", action="store_true",
+                   help="print every configuration key with its default and allowed range "
+                        "as a TOML file, and exit")
+    return p
+
+
+def _configure(args: argparse.Namespace):
+    from astro import config as cfgmod
+
+    try:
+        cfg = cfgmod.load(args.config) if args.config else cfgmod.defaults()
+        over: dict[str, dict] = {"vehicle": {}, "plant": {}}
+        if args.time_scale is not None:
+            over["vehicle"]["time_scale"] = args.time_scale
+        if args.period is not None:
+            over["vehicle"]["period"] = args.period
+        if args.seed is not None:
+            over["plant"]["seed"] = args.seed
+        cfg = cfg.with_values(over)
+    except cfgmod.ConfigError as e:
+        msg = str(e).replace("override: vehicle.time_scale", "--time-scale") \
+                    .replace("override: vehicle.period", "--period") \
+                    .replace("override: plant.seed", "--seed")
+        raise UsageError(msg) from None
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise UsageError(f"--duration {args.duration} must be a number of seconds > 0")
+    return cfg
+
+
+def _open_log(path: str | None):
+    if path is None:
+        return sys.stderr
+    try:
+        return open(path, "a", encoding="utf-8", buffering=1)
+    except OSError as e:
+        raise UsageError(f"cannot open log file {path}: {e.strerror}") from None
+
+
+def _open_link(cfg, url: str, clock):
+    import serial
+
+    from astro.pivecs import open_serial
+    from astro.pivecs.links import LinkError
+
+    from .pacing import PacedLink
+
+    parity = {"none": serial.PARITY_NONE, "odd": serial.PARITY_ODD,
+              "even": serial.PARITY_EVEN}[cfg.link.parity]
+    try:
+        link = open_serial(url, baudrate=cfg.link.baud, parity=parity,
+                           stopbits=cfg.link.stopbits, clock=clock.now)
+    except (LinkError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    if cfg.link.pace:
+        bits = 1 + 8 + (0 if parity == serial.PARITY_NONE else 1) + cfg.link.stopbits
+        link = PacedLink(link, cfg.link.baud, bits, clock=clock.now,
+                         wall_per_clock=1.0 / clock.scale)
+    return link
+
+
+def _load_backend(spec: str, cfg):
+    import importlib
+
+    from .backends import Backend
+
+    mod_name, sep, attr = spec.partition(":")
+    if not sep or not mod_name or not attr:
+        raise UsageError(f"--backend {spec!r} must look like MODULE:CALLABLE")
+    try:
+        factory = getattr(importlib.import_module(mod_name), attr)
+    except ImportError as e:
+        raise UsageError(f"--backend: cannot import {mod_name}: {e}") from None
+    except AttributeError:
+        raise UsageError(f"--backend: {mod_name} has no {attr}") from None
+    try:
+        backend = factory(cfg)
+    except Exception as e:
+        raise UsageError(f"--backend: {spec}(config) failed: {type(e).__name__}: {e}") from None
+    if not isinstance(backend, Backend):
+        raise UsageError(f"--backend: {spec}(config) returned {type(backend).__name__}, "
+                         "not an astro.vehicle.backends.Backend")
+    return backend
+
+
+def run(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.print_config:
+        from astro import config as cfgmod
+
+        sys.stdout.write(cfgmod.describe())
+        return 0
+    cfg = _configure(args)
+    url = args.port or cfg.link.port
+    if not url:
+        raise UsageError("no link: give --port URL (or [link] port in the config file)")
+
+    from .backends import SimBackend
+    from .eventlog import EventLog
+    from .flight import Vehicle
+    from .loop import ScaledClock
+
+    clock = ScaledClock(cfg.vehicle.time_scale)
+    backend = _load_backend(args.backend, cfg) if args.backend else None
+    if backend is None:
+        try:
+            backend = SimBackend.from_config(cfg.plant)
+        except (ImportError, AttributeError, ValueError, TypeError) as e:
+            raise UsageError(f"cannot start the simulator (--plant sim): {e}") from None
+    link = _open_link(cfg, url, clock)
+    stream = _open_log(args.log)
+    log = EventLog(stream)
+    vehicle = Vehicle(cfg, link, backend, clock=clock, log=log)
+    log("START", f"link {url}" + (f", config {cfg.source}" if cfg.source else "")
+        + f", pid {os.getpid()}")
+
+    def _stop(signum, frame):
+        vehicle.loop.stop()
+
+    signal.signal(signal.SIGINT, _stop)
+    signal.signal(signal.SIGTERM, _stop)
+    if hasattr(signal, "SIGUSR1"):
+        signal.signal(signal.SIGUSR1, lambda s, f: log("STATS", vehicle.loop_stats().line()))
+    if args.duration is not None:
+        timer = threading.Timer(clock.to_wall(args.duration), vehicle.loop.stop)
+        timer.daemon = True
+        timer.start()
+    try:
+        vehicle.run()
+    except OSError as e:
+        log("ERROR", f"link failed: {e}")
+        print(f"{PROG}: error: link failed: {e}", file=sys.stderr)
+        return 1
+    finally:
+        try:
+            link.close()
+        except OSError:
+            pass
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        code = run(argv)
+    except UsageError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        code = 2
+    except KeyboardInterrupt:
+        code = 0
+    sys.exit(code)

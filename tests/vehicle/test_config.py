@@ -1,0 +1,129 @@
+"""Shared TOML configuration (astro.config): schema, validation messages, registration."""
+
+import sys
+import types
+
+import pytest
+
+from astro import config as c
+
+
+def test_defaults_are_the_thesis_values():
+    # GIVEN no file  WHEN defaults are read  THEN thesis cycle, WLEN 5, Table 5.2.1 gains, 9600 8O1
+    cfg = c.load(None)
+    assert cfg.vehicle.period == 0.40
+    assert cfg.vehicle.wlen == 5
+    assert cfg.vehicle.link_timeout == 1.0
+    assert cfg.gains.p == (8, 8, 8) and cfg.gains.d == (8, 8, 10)
+    assert cfg.gains.i == (6, 7) and cfg.gains.depth == (40, 40, 40)
+    assert (cfg.link.baud, cfg.link.parity, cfg.link.stopbits) == (9600, "odd", 1)
+
+
+def test_file_values_override_defaults_and_keep_the_rest(tmp_path):
+    f = tmp_path / "astro.toml"
+    f.write_text("[vehicle]\nperiod = 0.005\n[gains]\np = [9, 9, 9]\n", encoding="utf-8")
+    cfg = c.load(f)
+    assert cfg.vehicle.period == 0.005  # 200 Hz is allowed
+    assert cfg.gains.p == (9, 9, 9)
+    assert cfg.gains.d == (8, 8, 10)
+    assert cfg["vehicle"]["wlen"] == 5
+    assert cfg.source == str(f)
+
+
+def test_integers_are_accepted_for_float_keys():
+    assert c.load(text="[vehicle]\nperiod = 1\n").vehicle.period == 1.0
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[vehicle]\nperiod = 0.0001\n", ["vehicle.period", "0.004..10.0", "(s)"]),
+    ("[vehicle]\nwlen = 0\n", ["vehicle.wlen", "1..255"]),
+    ("[gains]\np = [8, 8, 300]\n", ["gains.p[2]", "300", "0..255"]),
+    ("[gains]\ni = [6]\n", ["gains.i", "list of 2"]),
+    ("[link]\nparity = \"mark\"\n", ["link.parity", "'odd'"]),
+    ("[vehicle]\nperiod = \"fast\"\n", ["vehicle.period", "must be a number"]),
+    ("[vehicle]\nchain_requests = 1\n", ["vehicle.chain_requests", "true/false"]),
+    ("[gains]\np = [8, 8, 8.5]\n", ["gains.p[2]", "integer"]),
+])
+def test_bad_values_name_the_key_and_the_allowed_range(text, words):
+    with pytest.raises(c.ConfigError) as e:
+        c.load(text=text)
+    for w in words:
+        assert w in str(e.value)
+
+
+def test_unknown_key_and_section_suggest_the_near_miss():
+    with pytest.raises(c.ConfigError, match=r"unknown key vehicle\.perod .*did you mean vehicle\.period"):
+        c.load(text="[vehicle]\nperod = 0.4\n")
+    with pytest.raises(c.ConfigError, match=r"unknown section \[vehicel\].*did you mean \[vehicle\]"):
+        c.load(text="[vehicel]\nperiod = 0.4\n")
+
+
+def test_bad_toml_and_missing_file_are_config_errors(tmp_path):
+    with pytest.raises(c.ConfigError, match="not valid TOML"):
+        c.load(text="[vehicle\n")
+    with pytest.raises(c.ConfigError, match="does not exist"):
+        c.load(tmp_path / "none.toml")
+    with pytest.raises(c.ConfigError, match="must be a \\[section\\] table"):
+        c.load(text="period = 0.4\n")
+
+
+def test_a_section_registered_elsewhere_validates_like_ours():
+    # GIVEN another module registers [demo]  WHEN a file uses it  THEN it is validated too
+    sec = c.register(c.Section("demo_reg", "test section", [
+        c.Key("rate", float, 5.0, "a rate", unit="Hz", range=(1.0, 10.0))]), replace=True)
+    try:
+        assert c.load(text="[demo_reg]\nrate = 2\n")["demo_reg"]["rate"] == 2.0
+        assert c.defaults().demo_reg.rate == 5.0
+        with pytest.raises(c.ConfigError, match=r"demo_reg\.rate = 11.0 is outside 1.0..10.0 \(Hz\)"):
+            c.load(text="[demo_reg]\nrate = 11.0\n")
+    finally:
+        c._REGISTRY.pop(sec.name)
+
+
+def test_a_section_module_is_imported_on_demand(monkeypatch):
+    # GIVEN the convention astro.<section>.config registers [<section>] when imported
+    pkg = types.ModuleType("astro.lazysec")
+    pkg.__path__ = []
+    mod = types.ModuleType("astro.lazysec.config")
+
+    def _register():
+        c.register(c.Section("lazysec", "lazy", [c.Key("n", int, 1, "n", range=(0, 3))]),
+                   replace=True)
+
+    import importlib
+    real_import = importlib.import_module
+
+    def fake_import(name, *a):
+        if name == "astro.lazysec.config":
+            _register()
+            sys.modules[name] = mod
+            return mod
+        return real_import(name, *a)
+
+    monkeypatch.setattr(c.importlib, "import_module", fake_import)
+    try:
+        # WHEN a file names [lazysec] before anyone imported it  THEN it loads and validates
+        assert c.load(text="[lazysec]\nn = 3\n")["lazysec"]["n"] == 3
+    finally:
+        c._REGISTRY.pop("lazysec", None)
+        sys.modules.pop("astro.lazysec.config", None)
+
+
+def test_registering_a_taken_name_or_a_bad_default_is_refused():
+    with pytest.raises(ValueError, match="already registered"):
+        c.register(c.Section("vehicle", "again", []))
+    with pytest.raises(c.ConfigError, match="outside"):
+        c.Key("x", int, 7, "x", range=(0, 5))
+
+
+def test_describe_is_a_valid_file_of_the_defaults():
+    text = c.describe()
+    assert "[vehicle]" in text and "0.004..10.0 (s)" in text
+    assert c.load(text=text).as_dict() == c.defaults().as_dict()
+
+
+def test_with_values_validates_overrides():
+    cfg = c.defaults().with_values({"vehicle": {"time_scale": 10}})
+    assert cfg.vehicle.time_scale == 10.0
+    with pytest.raises(c.ConfigError, match="vehicle.time_scale"):
+        c.defaults().with_values({"vehicle": {"time_scale": 0}})
