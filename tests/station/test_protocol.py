@@ -158,3 +158,23 @@ def test_unexpected_count_is_ignored_and_empty_dump_finishes(tmp_path):
     b.run(0.3)
     assert b.s.dumps_done == 1
     assert datafile.read_1990(b.s.last_file).rows == []
+
+
+def test_repeated_request_for_an_unchanged_value_is_answered_once():
+    # GIVEN a burst of duplicate TXSPANEL requests (multiplied vehicle request chains)
+    b = Bench(min_answer_interval=0.05)
+    for _ in range(5):
+        b.veh.request("TXSPANEL")
+    b.run(0.02)
+    # THEN one answer goes out, not five
+    assert b.names().count("RXSPANEL") == 1
+    # WHEN the panel changes THEN the next request is answered at once with the new byte
+    b.p.set_switch("power", True)
+    b.veh.request("TXSPANEL")
+    b.run(0.02)
+    assert [int(v) for n, v in b.got if n == "RXSPANEL"] == [0x00, 0x80]
+    # AND an unchanged value is answered again once the interval has passed
+    b.run(0.1)
+    b.veh.request("TXSPANEL")
+    b.run(0.02)
+    assert b.names().count("RXSPANEL") == 3

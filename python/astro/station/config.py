@@ -15,6 +15,9 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
     Key("resend_after", float, 0.5, "with nothing received for this long, re-send the polls "
         "(WLEN counts messages, so a silent link would otherwise never be re-asked)",
         unit="s", range=(0.01, 60.0)),
+    Key("min_answer_interval", float, 0.05, "a vehicle request for an unchanged value answered "
+        "less than this long ago is not answered again (keeps duplicate request chains from "
+        "filling the line); 0 answers every request, as in 1990", unit="s", range=(0.0, 5.0)),
     Key("link_lost_after", float, 2.0, "no message for this long raises the link-loss alarm",
         unit="s", range=(0.1, 600.0)),
     Key("data_dir", str, ".", "folder for data files when the name from `a` has no folder"),

@@ -55,6 +55,7 @@ class StationProtocol:
         attitude: Callable | None = None,
         counts_per_foot: float = 14.0,
         depth_zero_counts: float = 2048.0,
+        min_answer_interval: float = 0.05,
     ) -> None:
         from .units import attitude_fn
 
@@ -68,6 +69,9 @@ class StationProtocol:
         self.file_pattern = file_pattern
         self.attitude = attitude or attitude_fn(counts_per_foot, depth_zero_counts)
         self.endpoint = None
+        self.min_answer_interval = min_answer_interval
+        self._last_answer: dict[str, tuple[float, Any]] = {}
+        self.skipped_answers = 0
         self.started = clock()
         self._dump_activity = float("-inf")
         self._run_euler: tuple[int, int] | None = None
@@ -90,12 +94,30 @@ class StationProtocol:
         self.endpoint = endpoint
         wt = self.resend_after if watch_timeout is None else watch_timeout
         for req in ANSWERS:
-            endpoint.on_request(req, lambda req=req: self.value_of("RX" + req[2:]))
+            endpoint.on_request(req, lambda req=req: self._answer("RX" + req[2:]))
         for name in DATA:
             endpoint.on(name, lambda msg, name=name: self.on_message(name, msg.value, self.clock()))
         endpoint.watch("TXSTATS", enabled=lambda: not self._dump_active(), wlen=wlen, timeout=wt)
         for req in ("TXPGAUGE", "TXGYROS"):
             endpoint.watch(req, enabled=self._live_polls, wlen=wlen, timeout=wt)
+
+    def _answer(self, name: str) -> Any:
+        """The answer to a vehicle request, or None (send nothing) for a repeat.
+
+        A request for a value that has not changed since it was answered less than
+        `min_answer_interval` ago is not answered again: duplicate request chains on the
+        vehicle (each answer re-requested, plus WLEN re-requests) would otherwise multiply
+        until the station → vehicle line is full and commands queue for seconds. A changed
+        value is always answered at once; the vehicle re-asks a dropped request itself.
+        """
+        value = self.value_of(name)
+        now = self.clock()
+        last = self._last_answer.get(name)
+        if last is not None and last[1] == value and now - last[0] < self.min_answer_interval:
+            self.skipped_answers += 1
+            return None
+        self._last_answer[name] = (now, value)
+        return value
 
     def _live_polls(self) -> bool:
         return not self._dump_active() and (self.poll == "always" or self.state.display)
