@@ -51,7 +51,8 @@ def install(v: "Vehicle") -> None:
 
     def rx_spanel(msg: "Message") -> None:
         v.apply_panel(int(msg.value), v.now())
-        ep.request("TXSPANEL")
+        if v.config.vehicle.chain_requests:
+            ep.request("TXSPANEL")
 
     def rx_thc(msg: "Message") -> None:
         v.thc = tuple(msg.value)

@@ -1,0 +1,58 @@
+"""A vehicle on a memory link driven step by step with a fake wall clock (no threads)."""
+
+from astro.config import defaults
+from astro.pivecs import memory_link_pair
+from astro.vehicle import EventLog, ScaledClock, SimBackend, Vehicle
+
+from .fakeplant import FakePlant
+
+
+class FakeWall:
+    def __init__(self):
+        self.t = 1000.0
+
+    def __call__(self):
+        return self.t
+
+    def sleep(self, dt):
+        self.t += max(dt, 0.0)
+
+
+class Harness:
+    """``send(bytes)`` as the station, ``pump()`` lets the vehicle handle it, ``wire()`` is
+    what the vehicle sent back since the last call, ``cycle()`` runs one control cycle."""
+
+    def __init__(self, plant=None, **vehicle_cfg):
+        vc = {"wlen": 255, "link_timeout": 60.0, "chain_requests": False}
+        vc.update(vehicle_cfg)
+        self.cfg = defaults().with_values({"vehicle": vc, "controller": {"implementation": "core"}})
+        self.wall = FakeWall()
+        self.clock = ScaledClock(1.0, monotonic=self.wall, sleep=self.wall.sleep)
+        self.veh_link, self.stn_link = memory_link_pair(clock=self.clock.now, sleep=self.clock.sleep)
+        self.plant = plant or FakePlant()
+        self.backend = SimBackend(self.plant)
+        self.log = EventLog()
+        self.v = Vehicle(self.cfg, self.veh_link, self.backend, clock=self.clock, log=self.log)
+        self.v.watchdog.heard(self.clock.now())
+        self.pump()
+        self.wire()  # the watches' first requests
+
+    def advance(self, dt):
+        self.wall.t += dt
+
+    def send(self, data):
+        self.stn_link.write(bytes(data))
+        self.pump()
+
+    def pump(self):
+        self.advance(0.05)  # 46 byte times at 9600 8O1: everything in flight has arrived
+        self.v._idle(0.0)
+
+    def wire(self):
+        self.advance(0.05)
+        return self.stn_link.read_available()
+
+    def cycle(self, n=1, dt=0.4):
+        for _ in range(n):
+            self.advance(dt)
+            self.v._cycle(self.clock.now())

@@ -1,0 +1,154 @@
+"""Data taking and the 1990 dump sequence, and the link watchdog, on the wire."""
+
+import pytest
+
+from .fakeplant import FakePlant
+from .harness import Harness
+from .test_handlers import decode_all
+
+
+def _take_data(h, cycles):
+    h.send(b"\xB1\x81")  # power + take data
+    h.wire()
+    taken = []
+    for _ in range(cycles):
+        h.cycle()
+        taken.append((tuple(h.v.out.pgauge), tuple(h.v.out.gyros)))
+    return taken
+
+
+def test_release_sends_count_and_dumping_status_then_samples_on_request():
+    h = Harness(plant=FakePlant(roll=20.0))
+    taken = _take_data(h, 7)
+    # WHEN TKDATA is released
+    h.send(b"\xB1\x80")
+    # THEN main power is off, and RXCOUNT 7 then RXSTATS with bit 0 go out
+    assert h.backend.power is False
+    assert h.wire() == b"\xCA\x00\x07\xB1\x01"
+    assert h.v.status_byte() == 0x01
+    # the panel is ignored while dumping (defect 2)
+    h.send(b"\xB1\xEC")
+    assert h.v.panel == 0 and h.v.ctl.panel == 0 and h.backend.power is False
+    # each TXPGAUGE / TXGYROS gets the next stored sample
+    got = []
+    for _ in range(7):
+        h.send(b"\x70\x78")
+        (n1, g), (n2, y) = decode_all(h.wire())
+        assert (n1, n2) == ("RXPGAUGE", "RXGYROS")
+        got.append((tuple(g), tuple(y)))
+    assert got == taken
+    # the next cycle ends the dump: bit 0 cleared
+    h.cycle()
+    assert h.wire() == b"\xB1\x00"
+    assert not h.v.data.dumping
+    dump_lines = [ln for ln in h.log.lines() if " DUMP " in ln]
+    assert "start: 7 samples" in dump_lines[0] and "done: 7 samples sent" in dump_lines[-1]
+    # and the panel applies again: power comes back from the station's switch
+    h.send(b"\xB1\xEC")
+    assert h.v.ctl.panel == 0xEC and h.backend.power is True
+
+
+def test_while_dumping_the_status_is_repeated_and_txcount_answers_the_count():
+    h = Harness(status_interval=0.3)
+    _take_data(h, 3)
+    h.send(b"\xB1\x80")
+    h.wire()
+    h.cycle(2)
+    assert h.wire() == b"\xB1\x01\xB1\x01"
+    h.send(b"\x80")
+    assert h.wire() == b"\xCA\x00\x03"
+
+
+def test_no_control_and_no_thrust_while_dumping():
+    h = Harness(plant=FakePlant(roll=30.0))
+    h.send(b"\xC4\x2D\x00\x00\x00")
+    _take_data(h, 2)
+    h.send(b"\xB1\x80")
+    h.cycle(3)
+    assert h.v.motors == (0,) * 8
+    assert all(m == (0,) * 8 for m, _ in h.plant.steps[-3:])
+
+
+def test_a_second_run_replaces_the_first():
+    h = Harness()
+    _take_data(h, 4)
+    h.send(b"\xB1\x80")
+    for _ in range(4):
+        h.send(b"\x70\x78")
+    h.cycle()
+    _take_data(h, 2)
+    h.send(b"\xB1\x80")
+    assert h.wire()[:3] == b"\xCA\x00\x02"
+
+
+def test_raw_recording_stores_ad_counts():
+    plant = FakePlant()
+    plant.gyro_override = (100, 200, 300)
+    h = Harness(plant=plant, record="raw")
+    _take_data(h, 1)
+    assert h.v.data.samples[0][4:] == (100, 200, 300)
+    h2 = Harness(plant=plant)
+    _take_data(h2, 1)
+    assert h2.v.data.samples[0][4:] == (4095 - 100, 200, 4095 - 300)  # adjusted: flipped
+
+
+def test_silence_zeroes_the_thrusters_at_the_timeout_and_only_a_panel_resumes():
+    h = Harness(link_timeout=1.0)
+    h.send(b"\xB1\x80")
+    h.send(b"\xAB\xFF\x80\x80")
+    h.cycle()
+    assert h.v.motors != (0,) * 8
+    last = h.v.watchdog.last_heard
+    # WHEN nothing arrives for 1 s
+    h.advance(1.0 - (h.clock.now() - last) + 1e-6)
+    h.v._watchdog_wake(h.clock.now())
+    # THEN the thrusters are zero at once, logged
+    assert h.v.motors == (0,) * 8 and h.v.watchdog.tripped
+    assert any("FAILSAFE link silent" in ln for ln in h.log.lines())
+    h.cycle(2)
+    assert h.v.motors == (0,) * 8
+    # a hand-controller message does not resume
+    h.send(b"\xAB\xFF\x80\x80")
+    h.cycle()
+    assert h.v.motors == (0,) * 8
+    # a fresh switch panel does
+    h.send(b"\xB1\x80")
+    h.cycle()
+    assert h.v.motors == (0, 0, 0, 0, 15, -15, -15, 15)
+    assert any("FAILSAFE cleared" in ln for ln in h.log.lines())
+
+
+def test_bad_sensor_data_is_counted_and_the_loop_keeps_flying():
+    plant = FakePlant()
+    h = Harness(plant=plant, stuck_cycles=2)
+    h.send(b"\xB1\xE0")
+    plant.gyro_override = (4095, 4095, 4095)
+    h.cycle(3)
+    plant.gauge_override = (0, 4095, 0, 4095)
+    h.cycle(3)
+    assert h.v.sensors.counts.stuck[4:] == [1, 1, 1]
+    assert h.v.sensors.counts.total() >= 7
+    assert h.v.controller_errors == 0 and h.v.cycles == 6
+    assert h.log.lines("SENSOR")
+
+
+def test_a_controller_exception_zeroes_thrusters_and_the_loop_survives():
+    h = Harness()
+    h.send(b"\xB1\x80\xAB\xFF\x80\x80")
+    h.cycle()
+    assert h.v.motors != (0,) * 8
+
+    class Exploding:
+        def __init__(self, inner):
+            self.inner = inner
+
+        def step(self, *a, **k):
+            raise RuntimeError("core fault")
+
+        def __getattr__(self, n):
+            return getattr(self.inner, n)
+
+    h.v.ctl = Exploding(h.v.ctl)
+    h.cycle(2)
+    assert h.v.motors == (0,) * 8 and h.v.controller_errors == 2
+    assert any("ERROR cycle: RuntimeError: core fault" in ln for ln in h.log.lines())

@@ -1,0 +1,224 @@
+"""Every message the vehicle recognises (PVASTRO.MSG): its effect and its answer on the wire.
+
+The station side is raw bytes, as the 1990 SECS would put them on the line (SPEC §4 vectors).
+"""
+
+import pytest
+
+from astro.pivecs import STATION_TABLE
+
+from .fakeplant import FakePlant
+from .harness import Harness
+
+
+def decode_all(data):
+    """(name, value) of every vehicle→station frame in ``data`` (asserts clean framing)."""
+    out, i = [], 0
+    by_header = {s.header: s for s in STATION_TABLE}
+    while i < len(data):
+        spec = by_header[data[i]]
+        out.append((spec.name, spec.decode(data[i + 1:i + 1 + spec.length])))
+        i += 1 + spec.length
+    return out
+
+
+def test_switch_panel_sets_the_controller_powers_up_and_polls_the_hand_controllers():
+    h = Harness()
+    # WHEN SECS sends power+P+D+I+depth (SPEC vector B1 EC)
+    h.send(b"\xB1\xEC")
+    # THEN the controller has the byte, main power is on, and the HCs are polled (50, 58)
+    assert h.v.ctl.panel == 0xEC and h.v.panel == 0xEC
+    assert h.backend.power is True
+    assert h.wire() == b"\x50\x58"
+    assert any("SWITCH 0xEC power P D depth I" in ln for ln in h.log.lines())
+
+
+def test_chained_requests_ask_for_the_panel_again_at_once_as_rx_spanel_did():
+    h = Harness(chain_requests=True)
+    h.send(b"\xB1\x80")
+    assert h.wire().count(b"\x60") == 1
+
+
+def test_power_off_zeroes_thrusters_and_the_relay():
+    h = Harness()
+    h.send(b"\xB1\x80")
+    h.send(b"\xAB\xFF\x80\x80")  # full roll on the RHC
+    h.cycle()
+    assert h.v.motors == (0, 0, 0, 0, 15, -15, -15, 15)
+    h.send(b"\xB1\x00")
+    assert h.backend.power is False and h.v.motors == (0,) * 8
+
+
+def test_hand_controllers_reach_the_thrusters_and_are_asked_for_again_while_powered():
+    h = Harness(chain_requests=True)
+    h.send(b"\xB1\x80")
+    h.wire()
+    # WHEN the THC pushes full +x (0xFF)
+    h.send(b"\xA3\xFF\x80\x80")
+    assert h.v.thc == (0xFF, 0x80, 0x80)
+    assert h.wire() == b"\x50"  # RX_THC: pvRequest(TXTHC)
+    h.send(b"\xAB\x80\x80\x00")  # full negative yaw on the RHC
+    assert h.v.rhc == (0x80, 0x80, 0x00)
+    assert h.wire() == b"\x58"
+    h.cycle()
+    # THEN JetSelect: x = +15 on the four X units, yaw −15: LSX/USX 15-15=0, LPX/UPX 15+15→15
+    assert h.v.motors == (0, 0, 15, 15, 0, 0, 0, 0)
+
+
+def test_hand_controllers_disabled_are_not_polled_and_count_as_centred():
+    h = Harness(chain_requests=True)
+    h.send(b"\xB1\x82")  # power + hand controllers off
+    h.send(b"\xA3\xFF\x80\x80")
+    assert h.wire() == b"\x60"  # only the panel is asked for again, never TXTHC/TXRHC
+    h.cycle()
+    assert h.v.motors == (0,) * 8
+
+
+def test_camera_iris_takes_the_low_nibble():
+    h = Harness()
+    h.send(b"\xB9\x5A")
+    assert h.v.iris == 0x0A and h.backend.iris == 0x0A
+
+
+def test_euler_sets_the_desired_attitude_and_clears_the_integral():
+    h = Harness()
+    h.send(b"\xB1\xC4")  # power, P, I
+    h.send(b"\xC4\x1E\x2D\x01\x00")  # roll −30, pitch 45 (SPEC vector)
+    assert h.v.euler == (-30, 45)
+    h.cycle(3)
+    assert h.v.ctl.esum != (0.0, 0.0)
+    h.send(b"\xC4\x00\x00\x00\x00")
+    assert h.v.ctl.esum == (0.0, 0.0)
+    assert h.v.euler == (0, 0)
+
+
+@pytest.mark.parametrize("frame, key, value", [
+    (b"\xCB\x01\x02\x03", "p", (1, 2, 3)),
+    (b"\xD3\x04\x05\x06", "d", (4, 5, 6)),
+    (b"\xDA\x0B\x0C", "i", (11, 12)),
+    (b"\xE3\x07\x08\x09", "depth", (7, 8, 9)),
+])
+def test_gain_messages_set_their_term_only(frame, key, value):
+    h = Harness()
+    before = h.v.ctl.gains
+    h.send(frame)
+    after = h.v.ctl.gains
+    assert tuple(after[key]) == value
+    assert {k: tuple(v) for k, v in after.items() if k != key} == \
+           {k: tuple(v) for k, v in before.items() if k != key}
+
+
+def test_gains_change_the_controller_output():
+    h = Harness(plant=FakePlant(roll=0.0))
+    h.send(b"\xB1\xC0")  # power + P
+    h.send(b"\xC4\x0A\x00\x00\x00")  # desired roll 10
+    h.cycle()
+    m8 = h.v.motors
+    h.send(b"\xCB\x04\x04\x04")  # P gains 8 -> 4
+    h.cycle()
+    assert abs(h.v.motors[4]) < abs(m8[4])
+
+
+def test_txstats_answers_leak_bits_and_a_new_leak_is_sent_unasked():
+    plant = FakePlant()
+    h = Harness(plant=plant)
+    h.send(b"\x68")
+    assert h.wire() == b"\xB1\x00"
+    plant.leaks = 0x04  # control box
+    h.cycle()
+    assert h.wire() == b"\xB1\x04"  # at once, no request
+    assert any("LEAK" in ln and "control box" in ln for ln in h.log.lines())
+    h.send(b"\x68")
+    assert h.wire() == b"\xB1\x04"
+
+
+def test_txpgauge_and_txgyros_answer_the_last_cycle_packed_as_tx_pgauge():
+    h = Harness()
+    h.cycle()
+    h.send(b"\x70")
+    frame = h.wire()
+    assert frame[0] == 0xBF and len(frame) == 8
+    assert decode_all(frame) == [("RXPGAUGE", tuple(h.v.out.pgauge))]
+    h.send(b"\x78")
+    assert decode_all(h.wire()) == [("RXGYROS", tuple(h.v.out.gyros))]
+
+
+def test_txpgauge_matches_the_spec_packing_vector():
+    plant = FakePlant()
+    plant.gauge_override = (2048, 2049, 2100, 4095)
+    plant.gyro_override = (4095 - 2048, 0, 4095)  # roll/yaw are flipped by RdAtoD
+    h = Harness(plant=plant)
+    h.cycle()
+    h.send(b"\x70")
+    assert h.wire() == bytes.fromhex("BF 80 00 80 01 34 8F FF")
+    h.send(b"\x78")
+    assert h.wire() == bytes.fromhex("C6 80 00 00 00 00 00")  # flipped 4095 -> 0
+
+
+def test_comtest_is_answered_comaok_and_stop_is_ignored():
+    h = Harness()
+    h.send(b"\x00")
+    assert h.wire() == b"\x08"
+    h.send(b"\xB1\x80")
+    h.wire()
+    h.send(b"\x18")
+    assert h.v.panel == 0x80 and h.wire() == b""
+    assert any("STOP received" in ln for ln in h.log.lines())
+
+
+def test_shutdn_turns_everything_off():
+    h = Harness()
+    h.send(b"\xB1\xEC")
+    h.send(b"\xA3\xFF\xFF\xFF")
+    h.cycle()
+    h.send(b"\x10")
+    assert h.v.panel == 0 and h.v.ctl.panel == 0
+    assert h.v.thc == (0x80, 0x80, 0x80) and h.v.rhc == (0x80, 0x80, 0x80)
+    assert h.backend.power is False and h.v.motors == (0,) * 8
+    h.cycle()
+    assert h.v.motors == (0,) * 8
+
+
+def test_zero_reset_levels_the_selected_gauge_pair_with_thrusters_at_zero():
+    plant = FakePlant()
+    plant.gauge_override = (2000, 2010, 2030, 2070)
+    h = Harness(plant=plant)
+    h.send(b"\xB1\x9A")  # power + zero reset + PGADJ1 (0x08) + PGADJ23 (0x02)
+    h.cycle()
+    assert h.v.motors == (0,) * 8
+    assert h.v.ctl.pgadj == (10, 0, 20)  # a[1]-a[0], untouched, a[2]-a[1]
+
+
+def test_depth_hold_captures_the_current_depth_when_engaged():
+    plant = FakePlant(depth=10.0)
+    h = Harness(plant=plant)
+    h.cycle()
+    h.send(b"\xB1\x88")  # power + depth
+    assert h.v.ctl.hold_depth == pytest.approx(sum(h.v.out.pgauge) // 4, abs=1)
+
+
+def test_unrecognised_bytes_are_skipped_and_the_next_message_still_works():
+    h = Harness()
+    h.send(b"\xFF\x33\xB1\x80")
+    assert h.v.panel == 0x80
+    assert h.v.endpoint.stats.bad == 2
+
+
+def test_handler_errors_are_logged_not_raised():
+    h = Harness()
+
+    class Broken:
+        def __init__(self, inner):
+            self.inner = inner
+
+        def set_gains(self, **kw):
+            raise ValueError("gains broke")
+
+        def __getattr__(self, name):
+            return getattr(self.inner, name)
+
+    h.v.ctl = Broken(h.v.ctl)
+    h.send(b"\xCB\x01\x02\x03\xB1\x80")
+    assert h.v.panel == 0x80  # the next message in the batch still ran
+    assert h.v.handler_errors == 1
+    assert any("ERROR RXPGAIN handler: ValueError: gains broke" in ln for ln in h.log.lines())
