@@ -71,6 +71,15 @@ async def _keys(tmp_path):
         assert sent(frames, 0xB1)[-1] == bytes.fromhex("B1EC")
         assert app.query_one("#sw-power").value is True
 
+        # a names the data file, s shows the uplink display
+        await pilot.press("a")
+        app.query_one("#prompt").value = str(tmp_path / "run7.dat")
+        await pilot.press("enter")
+        await pilot.press("s")
+        await pump(pilot, veh, 0.3)
+        assert app.engine.state.data_file == str(tmp_path / "run7.dat")
+        assert "THC:" in str(app.query_one("#uplink").render())
+
         # jog: THC x up one step of 16 from centre
         await pilot.press("up")
         veh.request("TXTHC")
