@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from textual.app import App, ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
+from textual.containers import Horizontal
 from textual.widgets import Footer, Input, Sparkline, Static, Switch
 
 from .commands import COMMANDS, CommandError

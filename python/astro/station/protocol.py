@@ -197,11 +197,7 @@ class StationProtocol:
     # ---- receiving ---------------------------------------------------------------------
     def on_message(self, name: str, value: Any, now: float) -> None:
         """Handle one data message from the station's table (decoded by the codec)."""
-        s = self.state
-        s.link.last_heard = now
-        if s.link_lost:
-            s.link_lost = False
-            s.note("link restored")
+        self.heard(now)
         key = name[2:] if name.startswith("RX") else name
         handler = getattr(self, "_rx_" + key.lower(), None)
         if handler is not None:

@@ -45,11 +45,6 @@ def gyro_rates_dps(counts: tuple[int, int, int] | list[int]) -> tuple[float, flo
     return tuple(a + b * float(c) for (a, b), c in zip(GYRO_FORMULAS, counts))  # type: ignore[return-value]
 
 
-def switch_names(panel: int) -> list[str]:
-    """Short names of the switches that are on in `panel` (a switch-panel byte)."""
-    return [name for bit, name, _ in SWITCHES if panel & bit]
-
-
 @dataclass
 class Gains:
     """Controller gains as the operator sets them (each 0–255, dimensionless, Table 5.2.1)."""
