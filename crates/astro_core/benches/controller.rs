@@ -34,9 +34,28 @@ fn bench_cycle(c: &mut Criterion) {
     });
 }
 
+fn bench_blocked(c: &mut Criterion) {
+    // 4096 cycles of one controller through step_many (the path step_batch uses), per cycle
+    let inputs: Vec<RawInput> = samples().into_iter().cycle().take(4096).collect();
+    let mut ctl = Controller::new(Profile::thesis());
+    ctl.set_euler(45, 10);
+    ctl.step(&inputs[0]);
+    ctl.set_panel(0xEC);
+    let mut g = c.benchmark_group("controller_step_many_4096");
+    g.throughput(criterion::Throughput::Elements(inputs.len() as u64));
+    g.bench_function("all_terms", |b| {
+        b.iter(|| {
+            let mut acc = 0i32;
+            ctl.step_many(black_box(&inputs), |o| acc += o.motors[0] as i32);
+            black_box(acc)
+        })
+    });
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = bench_cycle
+    targets = bench_cycle, bench_blocked
 }
 criterion_main!(benches);

@@ -93,14 +93,10 @@ pub struct GaugeAttitude {
     pub x: i32,
     /// `Δp_q = (pg3+pg4)/2 − (pg1+pg2)/2`, counts (integer divisions).
     pub q: i32,
-    /// sin γc, cos γc (`singc`, `cosgc`), computed once and reused by R_current and depth.
+    /// sin γc (`singc`), computed once and reused by R_current and depth.
     pub singc: f64,
-    /// cos γc.
+    /// cos γc (`cosgc`).
     pub cosgc: f64,
-    /// sin βc.
-    pub sinbc: f64,
-    /// cos βc.
-    pub cosbc: f64,
     /// `q2 = Δp12/sinγ` or `Δp34/cosγ`, counts (kept as a double: docs/controller.md §4).
     pub q2: f64,
 }
@@ -131,8 +127,7 @@ pub fn attitude(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
         x as f64 / cosgc
     };
     let betac = (-(q as f64)).atan2(q2);
-    let (sinbc, cosbc) = (betac.sin(), betac.cos());
-    GaugeAttitude { gammac, betac, singc, cosgc, sinbc, cosbc, y, x, q, q2 }
+    GaugeAttitude { gammac, betac, singc, cosgc, y, x, q, q2 }
 }
 
 #[cfg(test)]

@@ -118,6 +118,18 @@ pub struct CycleOutput {
     pub gyros: [i32; 3],
 }
 
+/// The sample-only half of a cycle (see [`Controller::step_many`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct Sensed {
+    pgauge: [i32; 4],
+    gyros: [i32; 3],
+    gammac: f64,
+    betac: f64,
+    theta_e: f64,
+    k: [f64; 3],
+    terms: Terms,
+}
+
 /// The flight-software controller: state of WPVASTRO.C's globals for one vehicle.
 ///
 /// ```
@@ -244,83 +256,271 @@ impl Controller {
 
     /// One WPVASTRO.C main-loop cycle on a raw sample (docs/controller.md §3).
     pub fn step(&mut self, raw: &RawInput) -> CycleOutput {
-        let p = &self.profile;
-        let panel = self.panel;
-        let (thc, rhc) = panel::hand_controllers(panel, raw.thc, raw.rhc);
-
-        let mut pgauge = gauges::adjust_gauges(&raw.gauges, &self.zeros.pgadj);
-        let mut gyros = gauges::adjust_gyros(&raw.gyros, &self.zeros.gyroadj);
-        let mut att = gauges::attitude(&pgauge, p);
         if self.capture_pending {
-            self.ddepth = depth::mean_depth(&pgauge);
+            // D5: the first sample after a depth toggle that came before any sample
+            self.ddepth = depth::mean_depth(&gauges::adjust_gauges(&raw.gauges, &self.zeros.pgadj));
             self.capture_pending = false;
         }
-
-        let mut theta_e = 0.0;
-        let mut k = [0.0; 3];
-        let mut t = Terms::default();
-        let mut fired = None;
-        let mut mags = [0u8; 8];
-        let mut signs = 0u8;
-        if panel & panel::ZERO_RESET == 0 {
-            if panel & panel::POWER != 0 {
-                if panel & panel::PROP != 0 {
-                    let rc = angle_axis::rotation_from_sin_cos(att.singc, att.cosgc, att.sinbc, att.cosbc);
-                    let aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
-                    theta_e = aa.theta_ed;
-                    k = aa.k;
-                    t.prop = pid::proportional(aa.theta_ed, &aa.k, &self.gains.p, p);
-                }
-                if panel & panel::DERIV != 0 {
-                    t.deriv = pid::derivative(&gyros, &self.gains.d, p);
-                }
-                if panel & panel::DEPTH != 0 {
-                    // Eq. (23): the third row of R_current (yaw 0), as the listing writes it.
-                    let zpool = [-att.sinbc, att.cosbc * att.singc, att.cosbc * att.cosgc];
-                    t.depth = depth::depth_commands(depth::mean_depth(&pgauge), self.ddepth, &zpool, &self.gains.depth, p);
-                }
-                if panel & panel::INTEGRAL != 0 {
-                    t.integ = pid::integral(&mut self.esum, [self.gammad, self.betad], [att.gammac, att.betac], &self.gains.i, p);
-                }
-                let (m, s) = mixer::saturate(&mixer::jet_sums(&thc, &rhc, &t), p.tmax);
-                mags = m;
-                signs = s;
-                fired = Some(mixer::fire(&mags, signs, &mut self.old_signs));
-            }
-        } else {
-            // Reset branch: thrusters to zero (defect 8), then re-zero on the same sample (D3).
-            fired = Some(mixer::fire(&[0; 8], 0, &mut self.old_signs));
-            self.zeros.gyroadj = [0; 3];
-            pgauge = gauges::adjust_gauges(&raw.gauges, &self.zeros.pgadj);
-            gyros = gauges::adjust_gyros(&raw.gyros, &self.zeros.gyroadj);
-            att = gauges::attitude(&pgauge, p);
-            self.zeros.gyroadj = gauges::capture_gyro_zeros(&raw.gyros);
-            self.zeros.pgadj = panel::gauge_zeros(panel, &raw.gauges, self.zeros.pgadj);
+        if self.panel & panel::ZERO_RESET != 0 {
+            return self.reset_cycle(raw);
         }
-        self.last_pgauge = Some(pgauge);
+        let s = self.sense(raw);
+        self.act(&s, raw)
+    }
 
+    /// Step through `inputs` in order, handing each cycle's output to `sink`; identical to
+    /// calling [`Controller::step`] on each. Outside zero-reset mode the sample-only half of
+    /// each cycle (RdAtoD, P, D, depth) is computed for a block of samples first, so the
+    /// libm latency chains of neighbouring samples overlap.
+    ///
+    /// ```
+    /// use astro_core::controller::{Controller, RawInput};
+    /// let inputs = vec![RawInput::default(); 3];
+    /// let (mut a, mut b) = (Controller::default(), Controller::default());
+    /// a.set_panel(0xEC);
+    /// b.set_panel(0xEC);
+    /// let mut outs = Vec::new();
+    /// a.step_many(&inputs, |o| outs.push(*o));
+    /// assert_eq!(outs, inputs.iter().map(|r| b.step(r)).collect::<Vec<_>>());
+    /// ```
+    pub fn step_many(&mut self, inputs: &[RawInput], mut sink: impl FnMut(&CycleOutput)) {
+        const BLOCK: usize = 32;
+        let mut i = 0;
+        let n = inputs.len();
+        let mut buf = [Sensed::default(); BLOCK];
+        while i < n {
+            if self.capture_pending || self.panel & panel::ZERO_RESET != 0 {
+                sink(&self.step(&inputs[i]));
+                i += 1;
+                continue;
+            }
+            // sense() reads only state that act() leaves alone outside zero-reset mode
+            let m = BLOCK.min(n - i);
+            for j in 0..m {
+                buf[j] = self.sense(&inputs[i + j]);
+            }
+            for j in 0..m {
+                let o = self.act(&buf[j], &inputs[i + j]);
+                sink(&o);
+            }
+            i += m;
+        }
+    }
+
+    /// RdAtoD and the terms that depend only on the sample and the settings (P, D, depth).
+    #[inline]
+    fn sense(&self, raw: &RawInput) -> Sensed {
+        let p = &self.profile;
+        let panel = self.panel;
+        let pgauge = gauges::adjust_gauges(&raw.gauges, &self.zeros.pgadj);
+        let gyros = gauges::adjust_gyros(&raw.gyros, &self.zeros.gyroadj);
+        let att = gauges::attitude(&pgauge, p);
+        let mut s = Sensed { pgauge, gyros, gammac: att.gammac, betac: att.betac, ..Sensed::default() };
+        if panel & panel::POWER == 0 {
+            return s;
+        }
+        // sin βc, cos βc only when P or depth needs them (two libm calls saved otherwise)
+        let (sinbc, cosbc) = if panel & (panel::PROP | panel::DEPTH) != 0 {
+            (att.betac.sin(), att.betac.cos())
+        } else {
+            (0.0, 1.0)
+        };
+        if panel & panel::PROP != 0 {
+            let rc = angle_axis::rotation_from_sin_cos(att.singc, att.cosgc, sinbc, cosbc);
+            let aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
+            s.theta_e = aa.theta_ed;
+            s.k = aa.k;
+            s.terms.prop = pid::proportional(aa.theta_ed, &aa.k, &self.gains.p, p);
+        }
+        if panel & panel::DERIV != 0 {
+            s.terms.deriv = pid::derivative(&gyros, &self.gains.d, p);
+        }
+        if panel & panel::DEPTH != 0 {
+            // Eq. (23): the third row of R_current (yaw 0), as the listing writes it.
+            let zpool = [-sinbc, cosbc * att.singc, cosbc * att.cosgc];
+            s.terms.depth = depth::depth_commands(depth::mean_depth(&pgauge), self.ddepth, &zpool, &self.gains.depth, p);
+        }
+        s
+    }
+
+    /// The stateful half of a normal-mode cycle: integral, JetSelect, FireMotors, output.
+    #[inline]
+    fn act(&mut self, s: &Sensed, raw: &RawInput) -> CycleOutput {
+        let p = &self.profile;
+        let panel = self.panel;
+        self.last_pgauge = Some(s.pgauge);
+        let mut t = s.terms;
+        if panel & panel::POWER == 0 {
+            // D2: nothing computed, FireMotors not called, OldSigns kept
+            return self.output(s, &t, &[0; 8], 0, None);
+        }
+        if panel & panel::INTEGRAL != 0 {
+            t.integ = pid::integral(&mut self.esum, [self.gammad, self.betad], [s.gammac, s.betac], &self.gains.i, p);
+        }
+        let (thc, rhc) = panel::hand_controllers(panel, raw.thc, raw.rhc);
+        let (mags, signs) = mixer::saturate(&mixer::jet_sums(&thc, &rhc, &t), p.tmax);
+        let fired = mixer::fire(&mags, signs, &mut self.old_signs);
+        self.output(s, &t, &mags, signs, Some(fired))
+    }
+
+    /// WPVASTRO.C reset branch: thrusters to zero (defect 8), then re-zero on the same sample
+    /// (docs/controller.md D3).
+    fn reset_cycle(&mut self, raw: &RawInput) -> CycleOutput {
+        let fired = mixer::fire(&[0; 8], 0, &mut self.old_signs);
+        self.zeros.gyroadj = [0; 3];
+        let pgauge = gauges::adjust_gauges(&raw.gauges, &self.zeros.pgadj);
+        let gyros = gauges::adjust_gyros(&raw.gyros, &self.zeros.gyroadj);
+        let att = gauges::attitude(&pgauge, &self.profile);
+        self.zeros.gyroadj = gauges::capture_gyro_zeros(&raw.gyros);
+        self.zeros.pgadj = panel::gauge_zeros(self.panel, &raw.gauges, self.zeros.pgadj);
+        self.last_pgauge = Some(pgauge);
+        let s = Sensed { pgauge, gyros, gammac: att.gammac, betac: att.betac, ..Sensed::default() };
+        self.output(&s, &Terms::default(), &[0; 8], 0, Some(fired))
+    }
+
+    #[inline]
+    fn output(&self, s: &Sensed, t: &Terms, mags: &[u8; 8], signs: u8, fired: Option<mixer::Fired>) -> CycleOutput {
+        let p = &self.profile;
         let (flips, port_words, zero_step_ports) = match fired {
             Some(f) => (f.flips, f.ports, f.zero_step),
             None => (0, [0; 5], None),
         };
         CycleOutput {
-            motors: mixer::signed_motors(&mags, signs),
+            motors: mixer::signed_motors(mags, signs),
             signs,
             flips,
             reversal: flips != 0,
             port_words,
             zero_step_ports,
-            roll: att.gammac * 180.0 / p.pi,
-            pitch: att.betac * 180.0 / p.pi,
-            theta_e,
-            k,
+            roll: s.gammac * 180.0 / p.pi,
+            pitch: s.betac * 180.0 / p.pi,
+            theta_e: s.theta_e,
+            k: s.k,
             prop: t.prop,
             deriv: t.deriv,
             integ: t.integ,
             depth: t.depth,
             esum: self.esum,
-            pgauge,
-            gyros,
+            pgauge: s.pgauge,
+            gyros: s.gyros,
         }
+    }
+}
+
+/// Step many independent controllers one cycle each: `ctls[j]` gets `inputs[j]` (extra
+/// entries of the longer slice are ignored); outputs go to `sink` in order. Identical to
+/// `ctls[j].step(&inputs[j])` for each j, with the sample-only halves computed in blocks.
+///
+/// ```
+/// use astro_core::controller::{step_each, Controller, RawInput};
+/// let mut bank = vec![Controller::default(); 4];
+/// let mut n = 0;
+/// step_each(&mut bank, &[RawInput::default(); 4], |_, _| n += 1);
+/// assert_eq!(n, 4);
+/// ```
+pub fn step_each(ctls: &mut [Controller], inputs: &[RawInput], mut sink: impl FnMut(usize, &CycleOutput)) {
+    const BLOCK: usize = 32;
+    let n = ctls.len().min(inputs.len());
+    let mut buf = [Sensed::default(); BLOCK];
+    let mut i = 0;
+    while i < n {
+        let m = BLOCK.min(n - i);
+        for j in 0..m {
+            let c = &mut ctls[i + j];
+            if c.capture_pending || c.panel & panel::ZERO_RESET != 0 {
+                continue; // stepped the ordinary way below
+            }
+            buf[j] = c.sense(&inputs[i + j]);
+        }
+        for j in 0..m {
+            let c = &mut ctls[i + j];
+            let o = if c.capture_pending || c.panel & panel::ZERO_RESET != 0 {
+                c.step(&inputs[i + j])
+            } else {
+                c.act(&buf[j], &inputs[i + j])
+            };
+            sink(i + j, &o);
+        }
+        i += m;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inputs(n: usize, seed: u32) -> Vec<RawInput> {
+        let mut x = seed;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x
+        };
+        (0..n)
+            .map(|_| RawInput {
+                gauges: [0; 4].map(|_: u16| (next() % 4096) as u16),
+                gyros: [0; 3].map(|_: u16| (next() % 4096) as u16),
+                thc: [0; 3].map(|_: u8| next() as u8),
+                rhc: [0; 3].map(|_: u8| next() as u8),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn step_many_and_step_each_equal_step() {
+        // GIVEN controllers in every interesting mode, one with a capture pending
+        for panel in [0x00u8, 0x80, 0xEC, 0xEE, 0xC8, 0x1E, 0x9E, 0x24] {
+            let ins = inputs(100, 7 + panel as u32);
+            let mut a = Controller::default();
+            a.set_euler(30, -20);
+            a.set_panel(panel);
+            let start = a.clone();
+            let mut b = a.clone();
+            let mut bank = vec![a.clone(); 100];
+            // WHEN stepped by step_many, by step, and as a bank of copies
+            let mut got = Vec::new();
+            a.step_many(&ins, |o| got.push(*o));
+            let want: Vec<_> = ins.iter().map(|r| b.step(r)).collect();
+            // THEN the outputs and final states are the same
+            assert_eq!(got, want, "panel {panel:#x}");
+            assert_eq!((a.esum(), a.hold_depth(), a.zeros()), (b.esum(), b.hold_depth(), b.zeros()));
+            let mut each = vec![None; 100];
+            step_each(&mut bank, &ins, |j, o| each[j] = Some(*o));
+            for (j, r) in ins.iter().enumerate() {
+                let mut single = start.clone();
+                assert_eq!(each[j], Some(single.step(r)), "panel {panel:#x} ctl {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn power_off_keeps_old_signs_for_next_reversal() {
+        // GIVEN a reversed motor, then power off (D2), then power on with it forward
+        let mut c = Controller::default();
+        c.set_panel(0x80);
+        let back = RawInput { rhc: [0x80, 0x00, 0x80], ..RawInput::default() };
+        let fwd = RawInput { rhc: [0x80, 0xFF, 0x80], ..RawInput::default() };
+        assert_ne!(c.step(&back).signs, 0);
+        c.set_panel(0x00);
+        assert_eq!(c.step(&fwd).flips, 0);
+        c.set_panel(0x80);
+        // THEN the first powered cycle reverses through zero against the pre-power-off signs
+        let o = c.step(&fwd);
+        assert!(o.reversal && o.zero_step_ports.is_some());
+    }
+
+    #[test]
+    fn zero_reset_outputs_zero_and_resets_old_signs() {
+        // GIVEN reversed motors WHEN zero-reset mode runs THEN all thrust is zero (defect 8),
+        // the zero step is all zeros and the signs are cleared for the next cycle
+        let mut c = Controller::default();
+        c.set_panel(0x80);
+        c.step(&RawInput { rhc: [0x00, 0x80, 0x80], ..RawInput::default() });
+        c.set_panel(0x10);
+        let o = c.step(&RawInput::default());
+        assert_eq!((o.motors, o.signs, o.port_words), ([0; 8], 0, [0; 5]));
+        assert_eq!(o.zero_step_ports, Some([0; 5]));
+        assert_eq!(c.step(&RawInput::default()).flips, 0);
     }
 }

@@ -479,9 +479,10 @@ fn int_array<'py>(
     Ok(ro)
 }
 
-/// Column buffers for N cycles.
+/// Column buffers for N cycles; only the fields in `want` (bit i = FIELDS[i]) are kept.
 struct Batch {
     n: usize,
+    want: u32,
     motors: Vec<i8>,
     signs: Vec<u8>,
     flips: Vec<u8>,
@@ -501,32 +502,120 @@ struct Batch {
     gyros: Vec<i32>,
 }
 
+const ALL_FIELDS: u32 = (1 << FIELDS.len()) - 1;
+
+/// The `fields` argument of the batch calls: None = all, else a sequence of Output field names.
+fn fields_arg(fields: Option<&Bound<'_, PyAny>>) -> PyResult<u32> {
+    let Some(f) = fields.filter(|o| !o.is_none()) else {
+        return Ok(ALL_FIELDS);
+    };
+    if f.is_instance_of::<pyo3::types::PyString>() {
+        return Err(err(format!("fields must be a sequence of field names, got {}", repr(f))));
+    }
+    let iter = f.try_iter().map_err(|_| err(format!("fields must be a sequence of field names, got {}", repr(f))))?;
+    let mut want = 0u32;
+    for item in iter {
+        let item = item?;
+        let name: String = item
+            .extract()
+            .map_err(|_| err(format!("fields entries must be strings, got {}", repr(&item))))?;
+        match FIELDS.iter().position(|&n| n == name) {
+            Some(i) => want |= 1 << i,
+            None => return Err(err(format!("fields: unknown field {name:?} (known: {})", FIELDS.join(", ")))),
+        }
+    }
+    Ok(want)
+}
+
 impl Batch {
-    fn with_capacity(n: usize) -> Self {
+    fn with_capacity(n: usize, want: u32) -> Self {
+        let cap = |i: usize, per: usize| if want & (1 << i) != 0 { per * n } else { 0 };
         Batch {
             n,
-            motors: Vec::with_capacity(8 * n),
-            signs: Vec::with_capacity(n),
-            flips: Vec::with_capacity(n),
-            reversal: Vec::with_capacity(n),
-            port_words: Vec::with_capacity(5 * n),
-            zero_step_ports: Vec::with_capacity(5 * n),
-            roll: Vec::with_capacity(n),
-            pitch: Vec::with_capacity(n),
-            theta_e: Vec::with_capacity(n),
-            k: Vec::with_capacity(3 * n),
-            prop: Vec::with_capacity(3 * n),
-            deriv: Vec::with_capacity(3 * n),
-            integ: Vec::with_capacity(2 * n),
-            depth: Vec::with_capacity(3 * n),
-            esum: Vec::with_capacity(2 * n),
-            pgauge: Vec::with_capacity(4 * n),
-            gyros: Vec::with_capacity(3 * n),
+            want,
+            motors: Vec::with_capacity(cap(0, 8)),
+            signs: Vec::with_capacity(cap(1, 1)),
+            flips: Vec::with_capacity(cap(2, 1)),
+            reversal: Vec::with_capacity(cap(3, 1)),
+            port_words: Vec::with_capacity(cap(4, 5)),
+            zero_step_ports: Vec::with_capacity(cap(5, 5)),
+            roll: Vec::with_capacity(cap(6, 1)),
+            pitch: Vec::with_capacity(cap(7, 1)),
+            theta_e: Vec::with_capacity(cap(8, 1)),
+            k: Vec::with_capacity(cap(9, 3)),
+            prop: Vec::with_capacity(cap(10, 3)),
+            deriv: Vec::with_capacity(cap(11, 3)),
+            integ: Vec::with_capacity(cap(12, 2)),
+            depth: Vec::with_capacity(cap(13, 3)),
+            esum: Vec::with_capacity(cap(14, 2)),
+            pgauge: Vec::with_capacity(cap(15, 4)),
+            gyros: Vec::with_capacity(cap(16, 3)),
         }
     }
 
     #[inline]
     fn push(&mut self, o: &CycleOutput) {
+        let w = self.want;
+        if w == ALL_FIELDS {
+            self.push_all(o);
+            return;
+        }
+        let on = |i: u32| w & (1 << i) != 0;
+        if on(0) {
+            self.motors.extend_from_slice(&o.motors);
+        }
+        if on(1) {
+            self.signs.push(o.signs);
+        }
+        if on(2) {
+            self.flips.push(o.flips);
+        }
+        if on(3) {
+            self.reversal.push(o.reversal);
+        }
+        if on(4) {
+            self.port_words.extend_from_slice(&o.port_words);
+        }
+        if on(5) {
+            self.zero_step_ports.extend_from_slice(&o.zero_step_ports.unwrap_or([0; 5]));
+        }
+        if on(6) {
+            self.roll.push(o.roll);
+        }
+        if on(7) {
+            self.pitch.push(o.pitch);
+        }
+        if on(8) {
+            self.theta_e.push(o.theta_e);
+        }
+        if on(9) {
+            self.k.extend_from_slice(&o.k);
+        }
+        if on(10) {
+            self.prop.extend(o.prop.iter().map(|&v| v as i8));
+        }
+        if on(11) {
+            self.deriv.extend(o.deriv.iter().map(|&v| v as i8));
+        }
+        if on(12) {
+            self.integ.extend(o.integ.iter().map(|&v| v as i8));
+        }
+        if on(13) {
+            self.depth.extend(o.depth.iter().map(|&v| v as i8));
+        }
+        if on(14) {
+            self.esum.extend_from_slice(&o.esum);
+        }
+        if on(15) {
+            self.pgauge.extend_from_slice(&o.pgauge);
+        }
+        if on(16) {
+            self.gyros.extend_from_slice(&o.gyros);
+        }
+    }
+
+    #[inline]
+    fn push_all(&mut self, o: &CycleOutput) {
         self.motors.extend_from_slice(&o.motors);
         self.signs.push(o.signs);
         self.flips.push(o.flips);
@@ -564,24 +653,60 @@ impl Batch {
             }
         }
         let n = self.n;
+        let w = self.want;
+        let on = |i: u32| w & (1 << i) != 0;
         let d = PyDict::new(py);
-        put(py, &d, "motors", self.motors, n, 8)?;
-        put(py, &d, "signs", self.signs, n, 0)?;
-        put(py, &d, "flips", self.flips, n, 0)?;
-        put(py, &d, "reversal", self.reversal, n, 0)?;
-        put(py, &d, "port_words", self.port_words, n, 5)?;
-        put(py, &d, "zero_step_ports", self.zero_step_ports, n, 5)?;
-        put(py, &d, "roll", self.roll, n, 0)?;
-        put(py, &d, "pitch", self.pitch, n, 0)?;
-        put(py, &d, "theta_e", self.theta_e, n, 0)?;
-        put(py, &d, "k", self.k, n, 3)?;
-        put(py, &d, "prop", self.prop, n, 3)?;
-        put(py, &d, "deriv", self.deriv, n, 3)?;
-        put(py, &d, "integ", self.integ, n, 2)?;
-        put(py, &d, "depth", self.depth, n, 3)?;
-        put(py, &d, "esum", self.esum, n, 2)?;
-        put(py, &d, "pgauge", self.pgauge, n, 4)?;
-        put(py, &d, "gyros", self.gyros, n, 3)?;
+        if on(0) {
+            put(py, &d, "motors", self.motors, n, 8)?;
+        }
+        if on(1) {
+            put(py, &d, "signs", self.signs, n, 0)?;
+        }
+        if on(2) {
+            put(py, &d, "flips", self.flips, n, 0)?;
+        }
+        if on(3) {
+            put(py, &d, "reversal", self.reversal, n, 0)?;
+        }
+        if on(4) {
+            put(py, &d, "port_words", self.port_words, n, 5)?;
+        }
+        if on(5) {
+            put(py, &d, "zero_step_ports", self.zero_step_ports, n, 5)?;
+        }
+        if on(6) {
+            put(py, &d, "roll", self.roll, n, 0)?;
+        }
+        if on(7) {
+            put(py, &d, "pitch", self.pitch, n, 0)?;
+        }
+        if on(8) {
+            put(py, &d, "theta_e", self.theta_e, n, 0)?;
+        }
+        if on(9) {
+            put(py, &d, "k", self.k, n, 3)?;
+        }
+        if on(10) {
+            put(py, &d, "prop", self.prop, n, 3)?;
+        }
+        if on(11) {
+            put(py, &d, "deriv", self.deriv, n, 3)?;
+        }
+        if on(12) {
+            put(py, &d, "integ", self.integ, n, 2)?;
+        }
+        if on(13) {
+            put(py, &d, "depth", self.depth, n, 3)?;
+        }
+        if on(14) {
+            put(py, &d, "esum", self.esum, n, 2)?;
+        }
+        if on(15) {
+            put(py, &d, "pgauge", self.pgauge, n, 4)?;
+        }
+        if on(16) {
+            put(py, &d, "gyros", self.gyros, n, 3)?;
+        }
         Ok(d)
     }
 }
@@ -668,8 +793,9 @@ impl Slices<'_> {
 /// Step one controller through N cycles. gauges (N, 4) and gyros (N, 3) raw counts 0..4095,
 /// thc/rhc (N, 3) bytes 0..255 or None (centred). Returns a dict of numpy arrays named as the
 /// Output fields, one row per cycle (zero_step_ports rows are zeros where reversal is False).
+/// `fields` (a sequence of names) keeps only those arrays.
 #[pyfunction]
-#[pyo3(signature = (ctl, gauges, gyros, thc=None, rhc=None))]
+#[pyo3(signature = (ctl, gauges, gyros, thc=None, rhc=None, fields=None))]
 fn step_batch<'py>(
     py: Python<'py>,
     ctl: &Bound<'py, PyAny>,
@@ -677,21 +803,21 @@ fn step_batch<'py>(
     gyros: &Bound<'py, PyAny>,
     thc: Option<&Bound<'py, PyAny>>,
     rhc: Option<&Bound<'py, PyAny>>,
+    fields: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = ctl
         .cast::<PyController>()
         .map_err(|_| err(format!("ctl must be an astro_core.Controller, got {}", type_name(ctl))))?;
     let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
+    let want = fields_arg(fields)?;
     let mut guard = c.try_borrow_mut().map_err(|_| err("ctl is already in use".into()))?;
     let mut work = guard.inner.clone();
     let s = input.slices();
     let n = input.n;
     let batch = py.detach(|| {
-        let mut b = Batch::with_capacity(n);
-        for j in 0..n {
-            let o = work.step(&s.row(j));
-            b.push(&o);
-        }
+        let mut b = Batch::with_capacity(n, want);
+        let rows: Vec<RawInput> = (0..n).map(|j| s.row(j)).collect();
+        work.step_many(&rows, |o| b.push(o));
         (b, work)
     });
     guard.inner = batch.1;
@@ -789,7 +915,7 @@ impl PyBank {
     }
 
     /// Step every controller one cycle: row j of each array feeds controller j.
-    #[pyo3(signature = (gauges, gyros, thc=None, rhc=None))]
+    #[pyo3(signature = (gauges, gyros, thc=None, rhc=None, fields=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -797,14 +923,16 @@ impl PyBank {
         gyros: &Bound<'py, PyAny>,
         thc: Option<&Bound<'py, PyAny>>,
         rhc: Option<&Bound<'py, PyAny>>,
+        fields: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
+        let want = fields_arg(fields)?;
         if input.n != self.ctls.len() {
             return Err(err(format!("gauges has {} rows but the bank has {} controllers", input.n, self.ctls.len())));
         }
         let s = input.slices();
         let ctls = &mut self.ctls;
-        let b = py.detach(|| bank_cycle(ctls, s));
+        let b = py.detach(|| bank_cycle(ctls, s, want));
         b.into_dict(py)
     }
 
@@ -813,12 +941,10 @@ impl PyBank {
     }
 }
 
-fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>) -> Batch {
-    let mut b = Batch::with_capacity(ctls.len());
-    for (j, c) in ctls.iter_mut().enumerate() {
-        let o = c.step(&s.row(j));
-        b.push(&o);
-    }
+fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>, want: u32) -> Batch {
+    let mut b = Batch::with_capacity(ctls.len(), want);
+    let rows: Vec<RawInput> = (0..ctls.len()).map(|j| s.row(j)).collect();
+    crate::controller::step_each(ctls, &rows, |_, o| b.push(o));
     b
 }
 
@@ -840,7 +966,7 @@ fn controllers_of<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Vec<PyController>> {
 /// sequence of Controllers (each updated in place); row j of gauges (M, 4), gyros (M, 3),
 /// thc/rhc (M, 3) or None feeds controller j. Returns the same dict as `step_batch`.
 #[pyfunction]
-#[pyo3(signature = (ctls, gauges, gyros, thc=None, rhc=None))]
+#[pyo3(signature = (ctls, gauges, gyros, thc=None, rhc=None, fields=None))]
 fn step_bank<'py>(
     py: Python<'py>,
     ctls: &Bound<'py, PyAny>,
@@ -848,10 +974,11 @@ fn step_bank<'py>(
     gyros: &Bound<'py, PyAny>,
     thc: Option<&Bound<'py, PyAny>>,
     rhc: Option<&Bound<'py, PyAny>>,
+    fields: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if let Ok(bank) = ctls.cast::<PyBank>() {
         let mut bank = bank.try_borrow_mut().map_err(|_| err("ctls is already in use".into()))?;
-        return bank.step(py, gauges, gyros, thc, rhc);
+        return bank.step(py, gauges, gyros, thc, rhc, fields);
     }
     // A sequence of Controller objects: collect, refuse duplicates, step copies, write back.
     let not_seq = || err(format!("ctls must be a ControllerBank or a sequence of Controllers, got {}", type_name(ctls)));
@@ -867,12 +994,13 @@ fn step_bank<'py>(
         refs.push(r);
     }
     let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
+    let want = fields_arg(fields)?;
     if input.n != refs.len() {
         return Err(err(format!("gauges has {} rows but ctls has {} controllers", input.n, refs.len())));
     }
     let mut work: Vec<Controller> = refs.iter().map(|r| r.inner.clone()).collect();
     let s = input.slices();
-    let b = py.detach(|| bank_cycle(&mut work, s));
+    let b = py.detach(|| bank_cycle(&mut work, s, want));
     for (r, c) in refs.iter_mut().zip(work) {
         r.inner = c;
     }
