@@ -349,6 +349,10 @@ register(Section("gains", "Initial controller gains (Table 5.2.1); the station m
 
 register(Section("plant", "The simulated vehicle (astro_core.Plant) used when no vehicle is attached.", [
     Key("seed", int, 0, "random seed of sensor noise and disturbances", range=(0, 2**63 - 1)),
+    Key("actuation_delay", float, 0.0, "thruster commands take effect this fraction of the "
+        "control period after the sensors are read: 0 = at once (our loop), 0.75 = the 1990 "
+        "vehicle, whose 8088 spent most of each cycle computing", unit="periods",
+        range=(0.0, 1.0)),
     Key("leak_camera_at", float, -1.0, "simulated time at which the camera box starts to "
         "leak; negative = never", unit="s", range=(-1.0, 1e9)),
     Key("leak_control_at", float, -1.0, "same for the control box", unit="s", range=(-1.0, 1e9)),

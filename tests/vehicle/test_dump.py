@@ -31,15 +31,15 @@ def test_release_sends_count_and_dumping_status_then_samples_on_request():
     assert h.v.panel == 0 and h.v.ctl.panel == 0 and h.backend.power is False
     # each TXPGAUGE / TXGYROS gets the next stored sample
     got = []
-    for _ in range(7):
+    for i in range(7):
         h.send(b"\x70\x78")
-        (n1, g), (n2, y) = decode_all(h.wire())
+        frames = decode_all(h.wire())
+        (n1, g), (n2, y) = frames[:2]
         assert (n1, n2) == ("RXPGAUGE", "RXGYROS")
         got.append((tuple(g), tuple(y)))
+        # THEN right behind the last sample, bit 0 is cleared
+        assert frames[2:] == ([("RXSTATS", 0)] if i == 6 else [])
     assert got == taken
-    # the next cycle ends the dump: bit 0 cleared
-    h.cycle()
-    assert h.wire() == b"\xB1\x00"
     assert not h.v.data.dumping
     dump_lines = [ln for ln in h.log.lines() if " DUMP " in ln]
     assert "start: 7 samples" in dump_lines[0] and "done: 7 samples sent" in dump_lines[-1]

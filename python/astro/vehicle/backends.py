@@ -97,39 +97,58 @@ class NullBackend(Backend):
 
 class SimBackend(Backend):
     """``astro_core.Plant`` as the vehicle: each ``read(t)`` advances the simulated world to
-    ``t`` holding the last thruster command (zero while main power is off), in sub-steps of at
-    most ``max_dt`` seconds, then returns its sensors.
+    ``t`` holding the thruster command (zero while main power is off), in sub-steps of at most
+    ``max_dt`` seconds, then returns its sensors.
+
+    ``actuation_delay`` (s): a command written after the read at ``t`` takes effect at
+    ``t + actuation_delay``; the previous one stays on until then. The 1990 loop spent most of
+    its 0.40 s computing between RdAtoD and FireMotors (the plant's closed-loop runner models
+    it as 0.75·period); our loop writes within a millisecond, so 0 is the truth for it and
+    0.75·period is the 1990 vehicle.
 
     ``plant`` is anything with ``step(motors, dt)`` returning an object with ``gauges`` (4 ints)
-    and ``gyros`` (3 ints), and optionally ``leaks`` (int bits) — ``astro_core.Plant(seed)``.
+    and ``gyros`` (3 ints); leak bits come from ``plant.leak_bits()`` if it has one, else from
+    the reading's ``leaks`` attribute, else 0.
     """
 
-    def __init__(self, plant: Any, max_dt: float = 0.05):
-        if max_dt <= 0:
+    def __init__(self, plant: Any, max_dt: float = 0.05, actuation_delay: float = 0.0):
+        if not max_dt > 0:
             raise ValueError(f"max_dt = {max_dt!r} must be > 0 s")
+        if not actuation_delay >= 0:
+            raise ValueError(f"actuation_delay = {actuation_delay!r} must be >= 0 s")
         self.plant = plant
         self.max_dt = max_dt
+        self.actuation_delay = actuation_delay
         self.t = 0.0
-        self.motors: tuple[int, ...] = (0,) * N_MOTORS
+        self.motors: tuple[int, ...] = (0,) * N_MOTORS  # the last command written
+        self._acting: tuple[int, ...] = (0,) * N_MOTORS  # the command the thrusters follow now
+        self._pending: list[tuple[float, tuple[int, ...]]] = []
         self.power = False
         self.iris = 0
         self._last: SensorFrame | None = None
 
     @classmethod
-    def from_config(cls, plant_cfg: Any) -> "SimBackend":
-        """A plant built from a ``[plant]`` config section (seed, leak schedule)."""
+    def from_config(cls, plant_cfg: Any, period: float = 0.40) -> "SimBackend":
+        """A plant built from a ``[plant]`` config section (seed, leak schedule, actuation
+        delay; ``period`` is the control period the delay is a fraction of)."""
         import astro_core
 
         plant = astro_core.Plant(seed=int(plant_cfg.seed))
         for box in ("camera", "control", "battery"):
             at = float(getattr(plant_cfg, f"leak_{box}_at"))
             if at >= 0:
-                schedule = getattr(plant, "schedule_leak", None)
-                if schedule is None:
-                    raise ValueError(f"plant.leak_{box}_at is set but this astro_core.Plant "
-                                     "has no schedule_leak()")
-                schedule(box, at)
-        return cls(plant)
+                plant.leak(at, box)
+        frac = float(plant_cfg.actuation_delay)
+        return cls(plant, actuation_delay=frac * period)
+
+    def _fly(self, dt: float) -> Any:
+        cmd = list(self._acting) if self.power else [0] * N_MOTORS
+        n = max(1, math.ceil(dt / self.max_dt - 1e-9))
+        reading = None
+        for _ in range(n):
+            reading = self.plant.step(cmd, dt / n)
+        self.t += dt
+        return reading
 
     def read(self, t: float) -> SensorFrame:
         dt = t - self.t
@@ -137,18 +156,27 @@ class SimBackend(Backend):
             if self._last is not None:
                 return self._last
             dt = 1e-6  # the very first reading: the plant needs a step to produce sensors
-        cmd = list(self.motors) if self.power else [0] * N_MOTORS
-        n = max(1, math.ceil(dt / self.max_dt - 1e-9))
-        for _ in range(n):
-            reading = self.plant.step(cmd, dt / n)
-        self.t += dt
+            t = self.t + dt
+        reading = None
+        while self._pending and self._pending[0][0] < t:
+            t_eff, cmd = self._pending.pop(0)
+            if t_eff > self.t:
+                reading = self._fly(t_eff - self.t)
+            self._acting = cmd
+        if t > self.t:
+            reading = self._fly(t - self.t)
+        leak_bits = getattr(self.plant, "leak_bits", None)
+        leaks = int(leak_bits()) if callable(leak_bits) else int(getattr(reading, "leaks", 0))
         self._last = SensorFrame(tuple(int(v) for v in reading.gauges),
-                                 tuple(int(v) for v in reading.gyros),
-                                 int(getattr(reading, "leaks", 0)))
+                                 tuple(int(v) for v in reading.gyros), leaks)
         return self._last
 
     def write(self, motors: Sequence[int]) -> None:
         self.motors = check_motors(motors)
+        if self.actuation_delay > 0:
+            self._pending.append((self.t + self.actuation_delay, self.motors))
+        else:
+            self._acting = self.motors
 
     def set_power(self, on: bool) -> None:
         self.power = bool(on)

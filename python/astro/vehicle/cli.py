@@ -183,7 +183,7 @@ def run(argv: Sequence[str] | None = None) -> int:
     backend = _load_backend(args.backend, cfg) if args.backend else None
     if backend is None:
         try:
-            backend = SimBackend.from_config(cfg.plant)
+            backend = SimBackend.from_config(cfg.plant, cfg.vehicle.period)
         except (ImportError, AttributeError, ValueError, TypeError) as e:
             raise UsageError(f"cannot start the simulator (--plant sim): {e}") from None
     link = _open_link(cfg, url, clock)

@@ -112,7 +112,7 @@ class Vehicle:
             self.log.clock = lambda: (self.clock.now(), self.clock.wall())
         self.ctl = controller if controller is not None else make_controller(self.config,
                                                                               self.log)
-        self.backend = backend if backend is not None else SimBackend.from_config(self.config.plant)
+        self.backend = backend if backend is not None else SimBackend.from_config(self.config.plant, vc.period)
         self.data = DataTaker(vc.max_samples)
         self.watchdog = LinkWatchdog(vc.link_timeout)
         self.leaks = LeakMonitor()
@@ -287,6 +287,11 @@ class Vehicle:
             return
         if msgs:
             self.watchdog.heard(msgs[-1].time)
+            if self.data.dumping and self.data.finished():
+                # the last sample has just gone out: clear bit 0 right behind it, so the
+                # station's next request (it always asks once more) is not taken for data
+                with self._lock:
+                    self._end_dump()
 
     def _watchdog_wake(self, t: float) -> None:
         with self._lock:
@@ -345,12 +350,15 @@ class Vehicle:
                 self._full_logged = True
                 self.log("DATA", f"buffer full at {self.data.count} samples: dropping")
 
+    def _end_dump(self) -> None:
+        self.data.end_dump()
+        self.log("DUMP", f"done: {self.data.count} samples sent")
+        if self.endpoint is not None:
+            self.endpoint.send("RXSTATS", Status(self.status_byte()))
+
     def _dump_cycle(self, t: float) -> None:
         if self.data.finished():
-            self.data.end_dump()
-            self.log("DUMP", f"done: {self.data.count} samples sent")
-            if self.endpoint is not None:
-                self.endpoint.send("RXSTATS", Status(self.status_byte()))
+            self._end_dump()
             return
         if t >= self._next_status and self.endpoint is not None:
             self._next_status = t + self.config.vehicle.status_interval

@@ -1,0 +1,5 @@
+"""``python -m astro.vehicle`` = ``astro-vehicle``."""
+
+from .cli import main
+
+main()

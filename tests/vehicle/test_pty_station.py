@@ -1,0 +1,112 @@
+"""End to end: astro-vehicle as its own process on a pseudo-terminal, flown by a scripted
+1990-style station speaking raw PIVECS bytes (issue 5 acceptance test).
+
+Time scale 10: 1 wall second is 10 simulated seconds; the pty relay is paced at 9600 baud.
+"""
+
+import os
+import re
+import signal
+import statistics
+import subprocess
+import sys
+import time
+
+import pytest
+import serial
+
+from astro.pivecs import PtyBridge
+
+from .secs1990 import Secs1990, roll_of
+
+K = 10.0
+PERIOD = 0.40
+COUNTS_PER_FT = 14.0  # plant default gauge_counts_per_ft (thesis §5.3)
+
+
+def _wait(cond, timeout, secs):
+    end = time.monotonic() + timeout
+    while not cond():
+        if time.monotonic() > end:
+            return False
+        secs.poll(0.01)
+    return True
+
+
+@pytest.fixture
+def flight(tmp_path):
+    bridge = PtyBridge(baudrate=9600)
+    log = tmp_path / "vehicle.log"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "astro.vehicle", "--port", bridge.port_a, "--time-scale", str(K),
+         "--log", str(log)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    port = serial.serial_for_url(bridge.port_b, baudrate=9600, parity=serial.PARITY_ODD,
+                                 timeout=0)
+    secs = Secs1990(port)
+    try:
+        yield secs, proc, log
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        port.close()
+        bridge.close()
+
+
+def test_station_engages_pid_and_depth_at_45_0_takes_data_dumps_and_then_goes_silent(flight):
+    secs, proc, log = flight
+    # GIVEN the vehicle process is up and asking for the switch panel (pvRequest(TXSPANEL))
+    assert _wait(lambda: secs.received > 0, 20.0, secs), proc.stderr.read().decode()
+    # zero reset at rest: level gauges 1 to 2 (PGADJ1, the top face level) and the gyro zeros
+    secs.set_panel(0x80 | 0x10 | 0x08)
+    secs.poll(1.0 / K * 3)
+    # WHEN power, P, D, I and depth hold are engaged at (45, 0) with data taking on
+    secs.euler(45, 0)
+    secs.set_panel(0xEC | 0x02 | 0x01)  # hand controllers off, as in the thesis runs (§4.0)
+    secs.poll(20.0 / K)  # 20 s simulated
+    secs.set_panel(0xEC | 0x02)  # release TKDATA: the dump
+    assert _wait(lambda: secs.dump_done, 30.0, secs), "dump did not finish"
+    # THEN the dump delivers every sample: count, then that many gauge and gyro frames
+    count = secs.count
+    lines = log.read_text().splitlines()
+    start = [ln for ln in lines if " DUMP start:" in ln]
+    assert start, lines[-20:]
+    m = re.search(r"start: (\d+) samples in ([\d.]+) s", start[-1])
+    assert int(m.group(1)) == count
+    assert abs(count - float(m.group(2)) / PERIOD) <= 1.5  # one sample every 0.40 s cycle
+    assert 45 <= count <= 55
+    assert len(secs.gauges) == count and len(secs.gyros) == count
+    assert secs.status_history.count(1) >= 1 and secs.status_history[-1] == 0
+    assert any(" DUMP done: " in ln for ln in log.read_text().splitlines())
+
+    # the simulated vehicle reaches 45 ± 10° of roll within ~10 s (roll from the gauges, Eq. 5)
+    rolls = [roll_of(g) for g in secs.gauges]
+    t_reach = next(i * PERIOD for i, r in enumerate(rolls) if abs(r - 45.0) <= 10.0)
+    assert t_reach <= 10.0, rolls
+    late = rolls[int(10.0 / PERIOD):]
+    assert abs(statistics.median(late) - 45.0) <= 10.0, rolls
+    # ... and holds its depth: the mean gauge count (the depth of the centre, §2.2) stays
+    # within ±0.75 ft of where the hold was engaged (noise included)
+    depth = [sum(g) / 4.0 for g in secs.gauges]
+    assert max(abs(d - depth[0]) for d in depth) <= 0.75 * COUNTS_PER_FT, depth
+
+    # WHEN the station then goes silent mid-run (panel still on)
+    secs.silent = True
+    secs.poll(3.0 / K)
+    # THEN the thrusters are zeroed at the 1 s mark, logged, and the process is still running
+    text = log.read_text()
+    fs = re.findall(r"FAILSAFE link silent ([\d.]+) s: all thrusters zero", text)
+    assert fs, text[-2000:]
+    assert 1.0 <= float(fs[-1]) <= 1.05
+    assert proc.poll() is None
+    # and a clean stop leaves a STATS line with the loop's period
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(10) == 0
+    stats = [ln for ln in log.read_text().splitlines() if " STATS " in ln][-1]
+    period = float(re.search(r"period=([\d.]+)s", stats).group(1))
+    assert abs(period - PERIOD) < 0.01
