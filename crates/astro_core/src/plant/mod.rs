@@ -306,6 +306,7 @@ impl Plant {
         let t = self.t;
         // Contact only matters near a surface; within one step the origin moves < 1 cm.
         let touching = self.pool.near(&self.state.pos, 0.05 + self.state.v().norm() * h);
+        let buoy = self.body.buoyancy(self.body.cb_depth(self.state.pos.z, &r0));
         let (body, pool, divers) = (&self.body, &self.pool, &self.divers);
         let f = |s: &BodyState| {
             let r = s.rot();
@@ -316,7 +317,7 @@ impl Plant {
             if holding {
                 tau += divers.hold_wrench(t, s, &r);
             }
-            body.deriv(s, &r, &tau)
+            body.deriv(s, &r, &tau, buoy)
         };
         let s0 = self.state;
         let k1 = f(&s0);

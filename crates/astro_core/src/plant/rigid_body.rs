@@ -201,14 +201,20 @@ impl BodyModel {
         0.5 * s.nu.dot(&(self.m * s.nu)) + 0.5 * slosh_inertia * s.slosh.norm_squared()
     }
 
-    /// State derivative under an external wrench `tau` (body frame, about the origin).
-    pub fn deriv(&self, s: &BodyState, r: &Matrix3<f64>, tau: &Vector6<f64>) -> BodyDot {
+    /// Depth of the CB, m, for a body at pool height `z` with attitude `r`.
+    pub fn cb_depth(&self, z: f64, r: &Matrix3<f64>) -> f64 {
+        -(z + r[(2, 0)] * self.r_b.x + r[(2, 1)] * self.r_b.y + r[(2, 2)] * self.r_b.z)
+    }
+
+    /// State derivative under an external wrench `tau` (body frame, about the origin) with
+    /// buoyancy `buoyancy_n` N. The caller evaluates [`BodyModel::buoyancy`] once per
+    /// physics step: within 1 ms the CB moves well under a millimetre (≪ 0.01 N change).
+    pub fn deriv(&self, s: &BodyState, r: &Matrix3<f64>, tau: &Vector6<f64>, buoyancy_n: f64) -> BodyDot {
         let v = s.v();
         let w = s.w();
         // Restoring forces: pool vertical expressed in body axes is the third row of R.
         let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
-        let cb_depth = -(s.pos.z + up.dot(&self.r_b));
-        let f_b = up * self.buoyancy(cb_depth);
+        let f_b = up * buoyancy_n;
         let f_w = up * (-self.weight);
         let f_rest = f_b + f_w;
         let m_rest = self.r_b.cross(&f_b) + self.r_g.cross(&f_w);
@@ -290,7 +296,8 @@ mod tests {
         let m = model();
         let q = quat_zyx(0.5, 0.0, 0.0);
         let s = BodyState::at_rest(Vector3::new(0.0, 0.0, -6.0 * FT), q);
-        let d = m.deriv(&s, &s.rot(), &Vector6::zeros());
+        let b = m.buoyancy(m.cb_depth(s.pos.z, &s.rot()));
+        let d = m.deriv(&s, &s.rot(), &Vector6::zeros(), b);
         assert!(d.nu[3] < 0.0, "roll acceleration {}", d.nu[3]);
     }
 }
