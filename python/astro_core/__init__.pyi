@@ -147,6 +147,7 @@ def step_batch(
     gyros: _IntArray,
     thc: _IntArray | None = None,
     rhc: _IntArray | None = None,
+    fields: Sequence[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Step one controller through N cycles (GIL released).
 
@@ -155,7 +156,8 @@ def step_batch(
     signs/flips (N,) uint8, reversal (N,) bool, port_words/zero_step_ports (N, 5) uint8 (zero rows
     where reversal is False), roll/pitch/theta_e (N,) float64 degrees, k (N, 3) float64,
     prop/deriv/depth (N, 3) and integ (N, 2) int8 steps, esum (N, 2) float64 degree-seconds,
-    pgauge (N, 4) and gyros (N, 3) int32 counts. Identical to N calls of ``step``.
+    pgauge (N, 4) and gyros (N, 3) int32 counts. ``fields`` (Output field names) keeps only those
+    arrays (less memory, faster). Identical to N calls of ``step``.
     """
 
 class ControllerBank:
@@ -185,6 +187,7 @@ class ControllerBank:
         gyros: _IntArray,
         thc: _IntArray | None = None,
         rhc: _IntArray | None = None,
+        fields: Sequence[str] | None = None,
     ) -> dict[str, np.ndarray]:
         """Same as ``step_bank(self, ...)``."""
 
@@ -194,6 +197,7 @@ def step_bank(
     gyros: _IntArray,
     thc: _IntArray | None = None,
     rhc: _IntArray | None = None,
+    fields: Sequence[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Step M independent controllers one cycle each (GIL released): row j of gauges (M, 4),
     gyros (M, 3) raw counts 0..4095 and thc/rhc (M, 3) bytes 0..255 (or None) feeds controller j.

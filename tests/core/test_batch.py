@@ -79,6 +79,26 @@ def test_step_batch_accepts_integer_dtypes_and_none_hand_controllers():
         assert np.array_equal(x[f], y[f]), f
 
 
+def test_fields_selects_arrays_with_same_values():
+    # GIVEN the same run with all fields and with a selection
+    rng = np.random.default_rng(5)
+    g, r, t, h = random_inputs(rng, 300)
+    full = astro_core.step_batch(configured(), g, r, t, h)
+    part = astro_core.step_batch(configured(), g, r, t, h, fields=["motors", "roll", "esum"])
+    # THEN only those keys come back, with identical values
+    assert set(part) == {"motors", "roll", "esum"}
+    for f in part:
+        assert np.array_equal(part[f], full[f]), f
+    bank = astro_core.ControllerBank(4)
+    assert set(astro_core.step_bank(bank, g[:4], r[:4], fields=("signs",))) == {"signs"}
+
+
+@pytest.mark.parametrize("junk", ["motors", ["motor"], [1], 5], ids=repr)
+def test_fields_rejects_junk(junk):
+    with pytest.raises(ValueError, match="fields"):
+        astro_core.step_batch(astro_core.Controller(), np.full((1, 4), 2048), np.full((1, 3), 2048), fields=junk)
+
+
 def test_step_batch_empty():
     out = astro_core.step_batch(configured(), np.zeros((0, 4), int), np.zeros((0, 3), int))
     assert out["motors"].shape == (0, 8)
