@@ -61,7 +61,7 @@ pub fn correction(desired: &Rotation3<f64>, current: &Rotation3<f64>) -> Rotatio
     desired.inverse() * current
 }
 
-/// Angle and axis of the correction, as `FPropCtl` uses them.
+/// Angle and axis of the correction, as `FPropCtl` uses them; see [`angle_axis()`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AngleAxis {
     /// θe, radians (Eq. (12)).

@@ -80,7 +80,7 @@ pub fn capture_gyro_zeros(adnum: &[u16; 3]) -> [i32; 3] {
     [-(g[0] - 0x800), g[1] - 0x800, -(g[2] - 0x800)]
 }
 
-/// Current attitude from the adjusted gauges (`RdAtoD`, Eq. (4)–(6)).
+/// Current attitude from the adjusted gauges (`RdAtoD`, Eq. (4)–(6)); see [`attitude`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaugeAttitude {
     /// Roll γc, radians (Eq. (5)), −π..π.

@@ -22,6 +22,12 @@ pub fn strip_hc(hc: u8) -> i32 {
 }
 
 /// The controller terms JetSelect adds to the hand controllers, thruster steps.
+///
+/// ```
+/// use astro_core::controller::mixer::Terms;
+/// let t = Terms { prop: [3, 0, 0], ..Terms::default() };
+/// assert_eq!(t.integ, [0, 0]);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Terms {
     /// Proportional roll, pitch, yaw.
@@ -107,7 +113,7 @@ pub fn port_words(mags: &[u8; 8], signs: u8) -> [u8; 5] {
     ]
 }
 
-/// What FireMotors sends in one cycle.
+/// What FireMotors sends in one cycle (see [`fire`] for an example).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Fired {
     /// Final port words.

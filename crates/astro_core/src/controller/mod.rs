@@ -61,6 +61,12 @@ impl Default for Gains {
 /// One raw sample and the hand controllers.
 ///
 /// Counts are 12-bit (0..4095; callers validate — the Python layer rejects anything else).
+///
+/// ```
+/// use astro_core::controller::RawInput;
+/// let level = RawInput { gauges: [2048; 4], ..RawInput::default() };
+/// assert_eq!(level.thc, [0x80; 3]);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RawInput {
     /// Pressure gauges 1–4, raw counts (grow with depth).
@@ -80,6 +86,15 @@ impl Default for RawInput {
 }
 
 /// Everything one cycle produced (docs/controller.md §7).
+///
+/// ```
+/// use astro_core::controller::{Controller, RawInput};
+/// let mut c = Controller::default();
+/// c.set_panel(0x80); // power only: the hand controllers drive the thrusters
+/// let o = c.step(&RawInput { thc: [0xFF, 0x80, 0x80], ..RawInput::default() });
+/// assert_eq!(o.motors, [15, 15, 15, 15, 0, 0, 0, 0]); // full +x
+/// assert_eq!(o.port_words, [0x00, 0xFF, 0xFF, 0x00, 0x00]);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CycleOutput {
     /// Thruster commands −15..15, LSX USX LPX UPX LY UY SZ PZ; negative = reversed.
@@ -162,6 +177,11 @@ impl Default for Controller {
 
 impl Controller {
     /// A controller at start-up (AstroInit): panel 0, desired (0, 0), the profile's gains.
+    ///
+    /// ```
+    /// use astro_core::controller::{Controller, Gains, Profile};
+    /// assert_eq!(Controller::new(Profile::thesis()).gains(), Gains::thesis());
+    /// ```
     pub fn new(profile: Profile) -> Self {
         let gains = profile.default_gains;
         Controller {
@@ -191,6 +211,13 @@ impl Controller {
     }
 
     /// Replace all gains (RX_PGain/RGain/IGain/DpGain).
+    ///
+    /// ```
+    /// use astro_core::controller::{Controller, Gains};
+    /// let mut c = Controller::default();
+    /// c.set_gains(Gains { p: [9, 9, 9], ..Gains::thesis() });
+    /// assert_eq!(c.gains().p, [9, 9, 9]);
+    /// ```
     pub fn set_gains(&mut self, gains: Gains) {
         self.gains = gains;
     }
@@ -227,6 +254,13 @@ impl Controller {
 
     /// RX_Euler: desired roll and pitch, integer degrees (−255..255 on the wire); clears the
     /// integral sums.
+    ///
+    /// ```
+    /// use astro_core::controller::Controller;
+    /// let mut c = Controller::default();
+    /// c.set_euler(180, -45);
+    /// assert_eq!(c.desired(), (3.14159, -45.0 * 3.14159 / 180.0));
+    /// ```
     pub fn set_euler(&mut self, roll: i32, pitch: i32) {
         self.gammad = panel::euler_to_rad(roll, self.profile.pi);
         self.betad = panel::euler_to_rad(pitch, self.profile.pi);
@@ -255,6 +289,15 @@ impl Controller {
     }
 
     /// One WPVASTRO.C main-loop cycle on a raw sample (docs/controller.md §3).
+    ///
+    /// ```
+    /// use astro_core::controller::{Controller, RawInput};
+    /// let mut c = Controller::default();
+    /// c.set_panel(0x10 | 0x08); // zero reset, level gauge 1 to 2
+    /// let o = c.step(&RawInput { gauges: [2000, 2013, 2048, 2048], ..RawInput::default() });
+    /// assert_eq!(o.motors, [0; 8]); // defect 8: no thrust while zeroing
+    /// assert_eq!(c.zeros().pgadj, [13, 0, 0]);
+    /// ```
     pub fn step(&mut self, raw: &RawInput) -> CycleOutput {
         if self.capture_pending {
             // D5: the first sample after a depth toggle that came before any sample
