@@ -157,3 +157,48 @@ def test_link_statistics_account_both_ways(pair):
     assert veh.stats.bytes_tx == 6 and veh.stats.messages_tx == 1
     assert s.unhandled == 1  # nobody registered RXCOUNT
     assert s.since_heard(clock()) == pytest.approx(0.5 - 3 * 11 / 9600, abs=0.002)
+
+
+def test_a_late_read_is_not_a_stall(pair):
+    # GIVEN the station reads its link only after a pause longer than the inter-byte timeout
+    clock, vehicle, station = pair
+    vehicle.send("RXPGAUGE", Gauges(2048, 2049, 2100, 4095))
+    clock.advance(station.parser.inter_byte_timeout * 5)  # all 8 bytes have long since arrived
+    # WHEN it reads the backlog in two pieces, the second again late
+    station.link.read_available = _split_reads(station.link.read_available, 3)
+    first = station.poll()
+    clock.advance(station.parser.inter_byte_timeout * 5)
+    second = station.poll()
+    # THEN the message is whole: read time is not arrival time, nothing was dropped
+    assert first == [] and [m.name for m in second] == ["RXPGAUGE"]
+    assert second[0].value == Gauges(2048, 2049, 2100, 4095)
+    assert station.parser.stats.dropped == 0
+
+
+def test_a_silent_line_still_drops_a_stalled_message(pair):
+    # GIVEN half a message, then a silent line for longer than the timeout
+    clock, vehicle, station = pair
+    vehicle.link.write(bytes([0xBF, 0x80, 0x00]))
+    settle(clock, station, seconds=0.05)
+    clock.advance(station.parser.inter_byte_timeout * 2)
+    # WHEN the station reads and finds nothing new
+    station.poll()
+    # THEN the partial message is dropped and counted
+    assert station.parser.stats.dropped == 1 and station.parser.pending == b""
+
+
+def _split_reads(read, first_len):
+    """Make the next read return only ``first_len`` bytes of what is waiting, the rest later."""
+    backlog = bytearray()
+
+    def reader():
+        backlog.extend(read())
+        if first_len and len(backlog) > first_len and not getattr(reader, "done", False):
+            reader.done = True
+            out = bytes(backlog[:first_len])
+        else:
+            out = bytes(backlog)
+        del backlog[: len(out)]
+        return out
+
+    return reader

@@ -203,7 +203,9 @@ class Endpoint:
             self.link.wait(timeout)
         data = self.link.read_available()
         now = self.clock()
-        frames = self.parser.feed_frames(data, now) if data else []
+        # Read time is not arrival time (a UI thread or a loaded box can read late), so only a
+        # read that finds the line silent may judge a partial message stalled.
+        frames = self.parser.feed_frames(data, now, arrival_time=False) if data else []
         if not data:
             self.parser.expire(now)
         msgs: list[Message] = []

@@ -149,8 +149,15 @@ class Parser:
                 return True
         return False
 
-    def feed_frames(self, chunk: bytes, now: float | None = None) -> list[bytes]:
+    def feed_frames(
+        self, chunk: bytes, now: float | None = None, *, arrival_time: bool = True
+    ) -> list[bytes]:
         """Parse ``chunk`` (any split of the stream); return the wire frame of each completed message.
+
+        ``arrival_time``: whether ``now`` is when the chunk's bytes arrived. A reader that only
+        knows when it read (a serial port's buffer) passes False: a late read is then no proof
+        of a stall, so a partial message is dropped only by :meth:`expire` on a read that found
+        the line silent.
 
         A frame is header + data; its entry is ``table.by_header[frame[0]]``. This is the fast
         path: tokenising, lookup and filtering all run in C (``findall``, ``map``, ``compress``)
@@ -158,7 +165,7 @@ class Parser:
         """
         if now is None:
             now = self.clock()
-        if self._pending:
+        if self._pending and arrival_time:
             self.expire(now)
         if not isinstance(chunk, (bytes, bytearray, memoryview)) or not chunk:
             return []  # nothing (bytes-like) arrived
