@@ -94,13 +94,14 @@ class Key:
         if not ok:
             raise ConfigError(f"{where} = {value!r} must be a {_TYPE_NAMES[t]} "
                               f"({self.describe_allowed()})")
+        given = value
         if t is float:
             value = float(value)
             if not math.isfinite(value):
-                raise ConfigError(f"{where} = {value!r} must be a finite number "
+                raise ConfigError(f"{where} = {given!r} must be a finite number "
                                   f"({self.describe_allowed()})")
         if self.range is not None and not self.range[0] <= value <= self.range[1]:
-            raise ConfigError(f"{where} = {value!r} is outside {self.describe_allowed()}")
+            raise ConfigError(f"{where} = {given!r} is outside {self.describe_allowed()}")
         if self.choices is not None and value not in self.choices:
             raise ConfigError(f"{where} = {value!r} is not {self.describe_allowed()}")
         return value

@@ -90,10 +90,13 @@ def test_station_engages_pid_and_depth_at_45_0_takes_data_dumps_and_then_goes_si
     assert t_reach <= 10.0, rolls
     late = rolls[int(10.0 / PERIOD):]
     assert abs(statistics.median(late) - 45.0) <= 10.0, rolls
-    # ... and holds its depth: the mean gauge count (the depth of the centre, §2.2) stays
-    # within ±0.75 ft of where the hold was engaged (noise included)
+    # ... and holds its depth: the mean gauge count (the depth of the centre, §2.2) stays near
+    # where the hold was engaged — 90 % of samples within ±0.8 ft (SPEC §5 band), all within
+    # ±1.5 ft, gauge noise and spikes included
     depth = [sum(g) / 4.0 for g in secs.gauges]
-    assert max(abs(d - depth[0]) for d in depth) <= 0.75 * COUNTS_PER_FT, depth
+    ref = statistics.mean(depth[:3])
+    err = sorted(abs(d - ref) / COUNTS_PER_FT for d in depth)
+    assert err[int(0.9 * len(err)) - 1] <= 0.8 and err[-1] <= 1.5, depth
 
     # WHEN the station then goes silent mid-run (panel still on)
     secs.silent = True

@@ -1,0 +1,90 @@
+"""astro-vehicle command line: help, user errors (one line, exit 2), config dump, backend seam."""
+
+import subprocess
+import sys
+
+import pytest
+
+from astro import config as cfgmod
+from astro.vehicle import cli
+from astro.vehicle.backends import NullBackend
+
+
+def run_main(argv, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv)
+    out, err = capsys.readouterr()
+    return e.value.code, out, err
+
+
+def test_help_documents_every_option_and_exits_0(capsys):
+    code, out, _ = run_main(["--help"], capsys)
+    assert code == 0
+    for opt in ("--port", "--plant", "--time-scale", "--config", "--log", "--period",
+                "--backend", "--duration", "--print-config", "exit status", "pyserial"):
+        assert opt in out
+
+
+@pytest.mark.parametrize("argv, words", [
+    ([], "no link: give --port"),
+    (["--port", "loop://", "--time-scale", "0"], "--time-scale = 0.0 is outside 0.01..1000.0"),
+    (["--port", "loop://", "--period", "0.001"], "--period = 0.001 is outside 0.004..10.0 (s)"),
+    (["--port", "loop://", "--config", "/nonexistent/astro.toml"], "does not exist"),
+    (["--port", "loop://", "--frobnicate"], "unrecognized arguments: --frobnicate"),
+    (["--port", "loop://", "--time-scale", "fast"], "invalid float value: 'fast'"),
+    (["--port", "loop://", "--plant", "real"], "invalid choice: 'real'"),
+    (["--port", "loop://", "--duration", "-1"], "--duration -1.0 must be"),
+    (["--port", "loop://", "--backend", "nocolon"], "must look like MODULE:CALLABLE"),
+    (["--port", "loop://", "--backend", "no_such_mod_xyz:f"], "cannot import no_such_mod_xyz"),
+    (["--port", "/dev/no-such-tty-xyz", "--backend", "tests.vehicle.test_cli:null_backend"],
+     "cannot open serial link"),
+])
+def test_user_errors_are_one_line_and_exit_2(argv, words, capsys):
+    code, out, err = run_main(argv, capsys)
+    assert code == 2
+    assert words in err
+    assert err.count("\n") == 1 and err.startswith("astro-vehicle: error: ")
+    assert "Traceback" not in err
+
+
+def test_a_bad_config_file_names_the_key(tmp_path, capsys):
+    f = tmp_path / "astro.toml"
+    f.write_text("[vehicle]\nlink_timeout = 0\n", encoding="utf-8")
+    code, _, err = run_main(["--port", "loop://", "--config", str(f)], capsys)
+    assert code == 2 and "vehicle.link_timeout = 0 is outside 0.05..60.0 (s)" in err
+
+
+def test_print_config_is_a_loadable_file(capsys):
+    code, out, _ = run_main(["--print-config"], capsys)
+    assert code == 0
+    assert cfgmod.load(text=out).as_dict() == cfgmod.defaults().as_dict()
+
+
+def null_backend(config):
+    return NullBackend()
+
+
+def not_a_backend(config):
+    return object()
+
+
+def test_backend_factory_must_return_a_backend(capsys):
+    code, _, err = run_main(["--port", "loop://", "--backend",
+                             "tests.vehicle.test_cli:not_a_backend"], capsys)
+    assert code == 2 and "not an astro.vehicle.backends.Backend" in err
+
+
+def test_runs_for_a_duration_on_a_loop_link_with_a_plugged_in_backend(tmp_path):
+    # GIVEN a board plugged in through --backend, WHEN run for 2 simulated s at 20x
+    log = tmp_path / "v.log"
+    r = subprocess.run([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
+                        "--backend", "tests.vehicle.test_cli:null_backend",
+                        "--time-scale", "20", "--duration", "2", "--log", str(log)],
+                       capture_output=True, text=True, timeout=60)
+    # THEN it exits 0 after ~5 cycles and logs start, the failsafe (nobody answers), stats, stop
+    assert r.returncode == 0, r.stderr
+    text = log.read_text()
+    assert " START " in text and " STOP after " in text and " STATS cycles=" in text
+    assert "FAILSAFE link silent" in text
+    cycles = int(text.split(" STOP after ")[1].split()[0])
+    assert 4 <= cycles <= 6
