@@ -46,6 +46,7 @@ class Tally:
     window: int = 0
     half_turn: int = 0
     acos_conditioned: int = 0
+    differed: int = 0  # boundary cycles where the P term really came out different
     signs_may_differ: bool = False
     examples: list = field(default_factory=list)
 
@@ -108,6 +109,7 @@ def compare(core, ref, p_gains, tally: Tally, fired: bool, where: str = ""):
             tally.examples.append((kind, where, ref.theta_e, ref.k))
         if kind == "integer":
             assert all(abs(a - b) <= 1 for a, b in zip(core.prop, ref.prop)), f"prop {ctx}"
+        tally.differed += core.prop != ref.prop
         tally.signs_may_differ = True
         return kind
 

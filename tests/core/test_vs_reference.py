@@ -28,7 +28,7 @@ def step_both(core, ref, raw, tally, where):
     orf = ref.step(g, r, t, h)
     kind = compare(oc, orf, ref.gains["p"], tally, fired(ref.panel), where)
     if kind:
-        event(f"boundary: {kind}")
+        event(f"boundary: {kind}" + (" (P differed)" if oc.prop != orf.prop else " (P equal)"))
     compare_state(core, ref, where)
     return oc, orf
 

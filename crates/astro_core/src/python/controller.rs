@@ -857,7 +857,7 @@ impl PyBank {
             return Ok(PyBank { ctls: controllers_of(cs)?.into_iter().map(|c| c.inner).collect() });
         }
         let n = match n {
-            Some(o) if !o.is_none() => int_in(o, &|| "n".into(), 0, 1 << 24)? as usize,
+            Some(o) if !o.is_none() => int_in(o, &|| "n".into(), 0, 1_000_000)? as usize,
             _ => return Err(err("n (number of controllers) or controllers is required".into())),
         };
         Ok(PyBank { ctls: vec![Controller::new(Profile::thesis()); n] })
