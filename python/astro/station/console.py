@@ -17,6 +17,7 @@ from __future__ import annotations
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
+from textual.css.query import NoMatches
 from textual.widgets import Footer, Input, Sparkline, Static, Switch
 
 from .commands import COMMANDS, CommandError
@@ -177,6 +178,12 @@ class SecsConsole(App):
 
     # ---- view --------------------------------------------------------------------------
     def refresh_view(self) -> None:
+        try:
+            self._refresh_view()
+        except NoMatches:
+            pass  # the screen is being built or torn down: nothing to update yet
+
+    def _refresh_view(self) -> None:
         if self.engine.error is not None:
             self.exit(message=f"link failed: {self.engine.error}", return_code=1)
             return
