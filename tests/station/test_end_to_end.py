@@ -10,6 +10,7 @@ Both run the vehicle and the station 10× faster than real time (--time-scale).
 
 import csv
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -40,10 +41,17 @@ wait dump 120
 """
 
 
-def _check_run(dat: str, csv_name: str, min_samples: int) -> None:
+def _recorded(vehicle_log) -> int:
+    """Samples the vehicle says it recorded (its `DUMP start: N samples` log line)."""
+    found = re.findall(r"DUMP start: (\d+) samples", vehicle_log.read_text())
+    assert len(found) == 1, found
+    return int(found[0])
+
+
+def _check_run(dat: str, csv_name: str, recorded: int) -> None:
     run = datafile.read_1990(dat)  # raises if the announced count and the rows disagree
     assert run.euler == (45, 0)
-    assert len(run.rows) >= min_samples
+    assert len(run.rows) == recorded >= 20  # every sample the vehicle took, no more
     with open(csv_name, newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == len(run.rows)
@@ -90,7 +98,7 @@ def test_two_processes_over_a_pty_pair_and_kill_after_dump(tmp_path):
                     p.wait(timeout=10)
     assert stn.returncode == -signal.SIGKILL, "".join(lines[-20:]) + stn.stderr.read()
     assert any(l.startswith("tlm") for l in lines)
-    _check_run(name, str(tmp_path / "pty_run.csv"), min_samples=20)
+    _check_run(name, str(tmp_path / "pty_run.csv"), _recorded(tmp_path / "vehicle.log"))
     assert not [f for f in os.listdir(tmp_path) if f.endswith(".tmp")]
 
 
@@ -104,4 +112,4 @@ def test_in_process_astro_run_headless_script(tmp_path, capsys):
     out = capsys.readouterr().out
     assert info.value.code == 0, out[-2000:]
     assert "wrote" in out and "err " not in out
-    _check_run(name, str(tmp_path / "inproc.csv"), min_samples=20)
+    _check_run(name, str(tmp_path / "inproc.csv"), _recorded(tmp_path / "vehicle.log"))
