@@ -178,6 +178,10 @@ class StationProtocol:
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
+        elif changed & 0x10 and s.switches & 0x10:
+            # SPEC §3: in zero-reset mode three switches pick the gauge pair to level
+            s.note("zero reset: depth switch = level gauge 1 to 2, integral = 4 to 3, "
+                   "HC off = 2 to 3; gyro zeros recaptured")
         elif changed & TKDATA:
             self._expect_dump = True
             s.euler_des = [0, 0]  # down clock pulse: back to (0, 0)
