@@ -9,7 +9,7 @@ from astro.station.console import SecsConsole
 from astro.station.engine import StationEngine
 
 
-def make(tmp_path):
+def make(tmp_path, bell=False):
     veh_link, stn_link = memory_link_pair(baudrate=1_000_000)  # fast line: short test
     engine = StationEngine(stn_link, clock=time.monotonic, data_dir=str(tmp_path))
     veh = Endpoint(Side.VEHICLE, veh_link)
@@ -17,7 +17,7 @@ def make(tmp_path):
     for spec in veh.recv_table:
         if spec.name != "COMTEST":
             veh.on(spec.name, lambda m: frames.append(m.frame))
-    return SecsConsole(engine, refresh=0.1, bell=False), veh, frames
+    return SecsConsole(engine, refresh=0.1, bell=bell), veh, frames
 
 
 async def pump(pilot, veh, seconds=0.15):
@@ -110,7 +110,9 @@ async def _invalid(tmp_path):
 
 
 async def _leak(tmp_path):
-    app, veh, frames = make(tmp_path)
+    app, veh, frames = make(tmp_path, bell=True)
+    bells = []
+    app.bell = lambda: bells.append(1)
     veh.on_request("TXSTATS", lambda: Status.CAMERA_LEAK)
     async with app.run_test() as pilot:
         await pump(pilot, veh, 0.8)
@@ -118,9 +120,13 @@ async def _leak(tmp_path):
         text = str(status.render())
         assert "WATER!" in text and "alarm" in status.classes
         assert app.engine.state.leaks() == ["camera"]
+        assert bells  # the alarm rings
         await pilot.press("o")
         await pump(pilot, veh, 0.1)
         assert app.engine.state.alarm_sound is False
+        bells.clear()
+        await pump(pilot, veh, 0.5)
+        assert not bells  # muted
 
 
 def test_keys_send_the_right_bytes(tmp_path):
@@ -131,5 +137,6 @@ def test_invalid_input_is_refused_with_a_message(tmp_path):
     asyncio.run(_invalid(tmp_path))
 
 
-def test_leak_status_shows_the_alarm(tmp_path):
+def test_leak_status_shows_the_alarm(tmp_path, monkeypatch):
+    monkeypatch.setattr("astro.station.console.BELL_EVERY", 0.1)
     asyncio.run(_leak(tmp_path))
