@@ -222,3 +222,49 @@ def test_handler_errors_are_logged_not_raised():
     assert h.v.panel == 0x80  # the next message in the batch still ran
     assert h.v.handler_errors == 1
     assert any("ERROR RXPGAIN handler: ValueError: gains broke" in ln for ln in h.log.lines())
+
+
+class _Ep:
+    def __init__(self):
+        self.sent = []
+
+    def request(self, name):
+        self.sent.append(name)
+
+
+def test_request_chain_merges_duplicate_chains_and_spaces_requests():
+    t = [0.0]
+    ep = _Ep()
+    from astro.vehicle.handlers import RequestChain
+    chain = RequestChain(ep, lambda: t[0], min_interval=0.02)
+    chain.again("TXSPANEL")  # the first answer: ask at once
+    assert ep.sent == ["TXSPANEL"]
+    t[0] = 0.005
+    chain.again("TXSPANEL")  # a second answer 5 ms later (a duplicate chain or unsolicited)
+    chain.again("TXSPANEL")  # and a third
+    assert ep.sent == ["TXSPANEL"] and chain.next_time() == pytest.approx(0.02)
+    assert chain.merged == 1
+    t[0] = 0.02
+    chain.service(t[0])
+    assert ep.sent == ["TXSPANEL", "TXSPANEL"]  # one request for three answers
+    chain.again("TXTHC")  # kinds are independent
+    assert ep.sent[-1] == "TXTHC"
+
+
+def test_unsolicited_panels_do_not_multiply_request_chains():
+    # GIVEN a station that also sends the panel unasked on every switch change (WPVSECS.C)
+    h = Harness(chain_requests=True)
+    for byte in (0x80, 0x84, 0x80, 0x84, 0x80):
+        h.send(bytes((0xB1, byte)))
+    h.wire()
+    # WHEN it answers each TXSPANEL request for a while
+    sent = 0
+    for _ in range(30):
+        data = h.wire()
+        n = data.count(b"\x60")
+        sent += n
+        h.stn_link.write(b"\xB1\x80" * n)
+        h.pump()
+    # THEN at most one request is in flight per round trip (one chain), not five
+    assert h.wire().count(b"\x60") <= 1
+    assert sent <= 31

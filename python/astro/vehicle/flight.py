@@ -140,8 +140,9 @@ class Vehicle:
         self._next_stats = vc.stats_interval if vc.stats_interval > 0 else None
         self._lock = threading.RLock()
         self._thread: threading.Thread | None = None
+        self.chain: Any = None  # handlers.RequestChain, set by handlers.install
         self.loop = FixedRateLoop(vc.period, self.clock, self._cycle, idle=self._idle,
-                                  wake_at=self.watchdog.deadline, on_wake=self._watchdog_wake)
+                                  wake_at=self._wake_at, on_wake=self._on_wake)
         self.endpoint = endpoint
         # A memory link waits in its own clock's seconds, a serial link in wall seconds.
         self._wait_scale = self.clock.scale if isinstance(link, MemoryLink) else 1.0
@@ -275,6 +276,8 @@ class Vehicle:
             timeout = min(timeout, MEMORY_POLL_SLICE)
         try:
             msgs = self.endpoint.poll(timeout * self._wait_scale)
+            if self.chain is not None:
+                self.chain.service(self.clock.now())
             self._link_error_run = 0
         except OSError as e:  # a link that keeps failing is gone: stop (CLI exit status 1)
             self.link_errors += 1
@@ -292,6 +295,19 @@ class Vehicle:
                 # station's next request (it always asks once more) is not taken for data
                 with self._lock:
                     self._end_dump()
+
+    def _wake_at(self) -> float:
+        t = self.watchdog.deadline()
+        nxt = self.chain.next_time() if self.chain is not None else None
+        return t if nxt is None else min(t, nxt)
+
+    def _on_wake(self, t: float) -> None:
+        if self.chain is not None:
+            try:
+                self.chain.service(t)
+            except OSError as e:
+                self.log("ERROR", f"link: {e}")
+        self._watchdog_wake(t)
 
     def _watchdog_wake(self, t: float) -> None:
         with self._lock:
@@ -373,8 +389,8 @@ class Vehicle:
         self.watchdog.heard(self.clock.now())
         self.log("START", f"period {vc.period} s, time scale {self.clock.scale}x, "
                  f"link timeout {vc.link_timeout} s, controller {type(self.ctl).__module__}")
-        if self.endpoint is not None:
-            self.endpoint.request("TXSPANEL")  # WPVASTRO.C: pvRequest(TXSPANEL) before the loop
+        # WPVASTRO.C asks pvRequest(TXSPANEL) before its loop: the TXSPANEL watch sends that
+        # first request on the first poll (a second one here would start a second chain).
         try:
             self.loop.run(max_cycles)
         finally:

@@ -5,9 +5,10 @@ Vehicle` (its controller, switch state, data taker, backend) and answer through 
 ``Endpoint``. What the 1990 code did, and what we changed:
 
 * RXSPANEL: the switch byte (see ``Vehicle.apply_panel``: edges of power, TKDATA, depth,
-  integral); asks for the panel again at once (``pvRequest(TXSPANEL)``), as RX_SPanel did.
+  integral); asks for the panel again (``pvRequest(TXSPANEL)``), as RX_SPanel did — through
+  :class:`RequestChain`, so duplicate chains merge.
 * RXTHC / RXRHC: hand-controller bytes (0x80 centre); while main power is on and the hand
-  controllers are not disabled (0x02), ask again at once, as RX_THC / RX_RHC did.
+  controllers are not disabled (0x02), ask again, as RX_THC / RX_RHC did.
 * RXCAMERA: iris = low nibble (RX_Camera), sent to the backend (FireCamera).
 * RXEULER: desired roll/pitch, sign-magnitude degrees; clears the integral sums (RX_Euler).
 * RXPGAIN / RXRGAIN / RXIGAIN / RXDPGAIN: gains (RX_PGain …), ints 0–255.
@@ -30,11 +31,55 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from .flight import Vehicle
 
-__all__ = ["install", "HANDLED"]
+__all__ = ["install", "HANDLED", "RequestChain"]
 
 HANDLED = ("COMTEST", "COMAOK", "SHUTDN", "STOP", "TXSTATS", "TXPGAUGE", "TXGYROS", "TXCOUNT",
            "RXTHC", "RXRHC", "RXSPANEL", "RXCAMERA", "RXEULER", "RXPGAIN", "RXRGAIN", "RXIGAIN",
            "RXDPGAIN")
+
+
+class RequestChain:
+    """The 1990 handlers' "ask again at once" (RX_SPanel, RX_THC, RX_RHC), without its flaw.
+
+    Without request ids, every unsolicited answer (SECS sends RXSPANEL on each switch change)
+    starts one more request→answer chain in 1990, and chains never die: the line fills. Here an
+    answer *schedules* the next request of its kind no sooner than ``min_interval`` (loop s)
+    after the last one, and a kind already scheduled is not scheduled twice, so duplicate chains
+    merge into one. ``enabled = False`` leaves only the WLEN watches.
+    """
+
+    def __init__(self, ep, clock, min_interval: float, enabled: bool = True):
+        self.ep = ep
+        self.clock = clock
+        self.min_interval = min_interval
+        self.enabled = enabled
+        self._last: dict[str, float] = {}
+        self._due: dict[str, float] = {}
+        self.merged = 0
+
+    def again(self, name: str) -> None:
+        """An answer to ``name`` arrived: ask again (now or when the interval allows)."""
+        if not self.enabled:
+            return
+        if name in self._due:
+            self.merged += 1
+            return
+        self._due[name] = max(self.clock(), self._last.get(name, -1e18) + self.min_interval)
+        self.service(self.clock())
+
+    def service(self, now: float) -> None:
+        """Send every request that is due."""
+        for name, t in list(self._due.items()):
+            if t <= now + 1e-9:
+                del self._due[name]
+                self._last[name] = now
+                self.ep.request(name)
+
+    def next_time(self) -> float | None:
+        return min(self._due.values()) if self._due else None
+
+    def cancel(self, name: str) -> None:
+        self._due.pop(name, None)
 
 
 def _hc_polling(v: "Vehicle") -> bool:
@@ -46,23 +91,24 @@ def _hc_polling(v: "Vehicle") -> bool:
 
 
 def install(v: "Vehicle") -> None:
-    """Register every handler and the WLEN watches on ``v.endpoint``."""
+    """Register every handler and the WLEN watches on ``v.endpoint``; sets ``v.chain``."""
     ep = v.endpoint
+    vc = v.config.vehicle
+    v.chain = RequestChain(ep, v.now, vc.request_interval, vc.chain_requests)
 
     def rx_spanel(msg: "Message") -> None:
         v.apply_panel(int(msg.value), v.now())
-        if v.config.vehicle.chain_requests:
-            ep.request("TXSPANEL")
+        v.chain.again("TXSPANEL")
 
     def rx_thc(msg: "Message") -> None:
         v.thc = tuple(msg.value)
-        if _hc_polling(v) and v.config.vehicle.chain_requests:
-            ep.request("TXTHC")
+        if _hc_polling(v):
+            v.chain.again("TXTHC")
 
     def rx_rhc(msg: "Message") -> None:
         v.rhc = tuple(msg.value)
-        if _hc_polling(v) and v.config.vehicle.chain_requests:
-            ep.request("TXRHC")
+        if _hc_polling(v):
+            v.chain.again("TXRHC")
 
     def rx_camera(msg: "Message") -> None:
         v.set_iris(int(msg.value))
@@ -130,7 +176,6 @@ def install(v: "Vehicle") -> None:
 
     # WLEN policy (WPVASTRO.C main loop): the panel always, the hand controllers while polled.
     # A lost request is re-sent after half the link timeout, before the watchdog trips.
-    vc = v.config.vehicle
     opts = {"wlen": vc.wlen, "timeout": vc.link_timeout / 2}
     ep.watch("TXSPANEL", **opts)
     ep.watch("TXTHC", enabled=lambda: _hc_polling(v), **opts)

@@ -34,32 +34,31 @@ class PacedLink:
         self.clock = clock or getattr(link, "clock", None) or time.monotonic
         self.wall_per_clock = wall_per_clock
         self._queue: deque[bytes] = deque()
-        self._free_at = -1e18  # clock time at which the line is idle again
+        self._free_at = -1e18  # clock time at which the line is free for the next byte
         self.queued_bytes = 0
 
     def _drain(self) -> None:
+        # Byte k of the queue starts on the line at _free_at + k·byte_time; release every
+        # byte whose start time has come.
         now = self.clock()
-        if self._free_at < now - self.byte_time:
-            self._free_at = now - self.byte_time  # an idle line saves up no credit
         out = bytearray()
-        while self._queue:
+        while self._queue and now >= self._free_at - 1e-12:
             chunk = self._queue[0]
-            n = min(len(chunk), int((now - self._free_at) / self.byte_time + 1e-9))
-            if n <= 0:
-                break
+            n = min(len(chunk), int((now - self._free_at) / self.byte_time + 1e-9) + 1)
             out += chunk[:n]
             self._free_at += n * self.byte_time
             if n == len(chunk):
                 self._queue.popleft()
             else:
                 self._queue[0] = chunk[n:]
-                break
         if out:
             self.queued_bytes -= len(out)
             self.link.write(bytes(out))
 
     def write(self, data: bytes) -> None:
         if data:
+            if not self._queue and self._free_at < self.clock():
+                self._free_at = self.clock()  # an idle line saves up no credit
             self._queue.append(bytes(data))
             self.queued_bytes += len(data)
         self._drain()
@@ -72,7 +71,7 @@ class PacedLink:
         """Wait up to ``timeout`` wall s for input, but no longer than the next release."""
         self._drain()
         if self._queue:
-            until = self._free_at + self.byte_time - self.clock()
+            until = self._free_at - self.clock()
             timeout = min(timeout, max(0.0, until * self.wall_per_clock))
         self.link.wait(timeout)
         self._drain()
