@@ -44,9 +44,14 @@ def configured(mod):
 
 
 def per_call(stmt_fn, calls, repeat):
-    """Median seconds per call of stmt_fn() over `repeat` timings of `calls` calls."""
-    times = timeit.repeat(stmt_fn, number=calls, repeat=repeat)
-    return statistics.median(times) / calls
+    """(wall, cpu) median seconds per call of stmt_fn() over `repeat` timings of `calls` calls.
+
+    CPU time is this thread's (time.thread_time): on a shared, overloaded box it leaves out
+    the time the process waited for a core, so it is the steadier of the two figures.
+    """
+    wall = timeit.repeat(stmt_fn, number=calls, repeat=repeat)
+    cpu = timeit.repeat(stmt_fn, number=calls, repeat=repeat, timer=time.thread_time)
+    return statistics.median(wall) / calls, statistics.median(cpu) / calls
 
 
 def main(argv=None):
@@ -104,36 +109,37 @@ def main(argv=None):
 
     ctl_b = configured(astro_core)
     gb, rb, tb, hb = g[:n_batch], r[:n_batch], t[:n_batch], h[:n_batch]
-    results[f"step_batch, N={n_batch:,} (per cycle)"] = (
-        per_call(lambda: astro_core.step_batch(ctl_b, gb, rb, tb, hb), 1, repeat) / n_batch
-    )
-    results[f"step_batch, no HC arrays, N={n_batch:,}"] = (
-        per_call(lambda: astro_core.step_batch(ctl_b, gb, rb), 1, repeat) / n_batch
+    def per_row(fn, rows):
+        w, c = per_call(fn, 1, repeat)
+        return w / rows, c / rows
+
+    results[f"step_batch, N={n_batch:,} (per cycle)"] = per_row(lambda: astro_core.step_batch(ctl_b, gb, rb, tb, hb), n_batch)
+    results[f"step_batch, no HC arrays, N={n_batch:,}"] = per_row(lambda: astro_core.step_batch(ctl_b, gb, rb), n_batch)
+    results[f"step_batch, fields=signs only, N={n_batch:,}"] = per_row(
+        lambda: astro_core.step_batch(ctl_b, gb, rb, tb, hb, fields=("signs",)), n_batch
     )
     sel = ("motors", "roll", "pitch")
-    results[f"step_batch, fields=motors,roll,pitch, N={n_batch:,}"] = (
-        per_call(lambda: astro_core.step_batch(ctl_b, gb, rb, tb, hb, fields=sel), 1, repeat) / n_batch
+    results[f"step_batch, fields=motors,roll,pitch, N={n_batch:,}"] = per_row(
+        lambda: astro_core.step_batch(ctl_b, gb, rb, tb, hb, fields=sel), n_batch
     )
     bank = astro_core.ControllerBank(m_bank)
     bank.set_euler(45, 10)
     bank.set_panel(0xEC)
     gm, rm, tm, hm = g[:m_bank], r[:m_bank], t[:m_bank], h[:m_bank]
-    results[f"step_bank, M={m_bank:,} (per controller)"] = (
-        per_call(lambda: astro_core.step_bank(bank, gm, rm, tm, hm), 1, repeat) / m_bank
-    )
+    results[f"step_bank, M={m_bank:,} (per controller)"] = per_row(lambda: astro_core.step_bank(bank, gm, rm, tm, hm), m_bank)
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"# astro_core controller benchmark  {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
     print(f"# Python {platform.python_version()}, {os.cpu_count()} CPUs, load average {load:.2f}, median of {repeat}")
-    print(f"{'workload':52s} {'per cycle':>12s} {'cycles/s':>14s}")
-    for name, sec in results.items():
-        print(f"{name:52s} {sec * 1e9:9.1f} ns {1 / sec:14,.0f}")
-    core_s = results["astro_core.step(ctl, gauges, gyros)  [lists]"]
-    ref_s = results["astro.reference.step (pure Python)"]
-    batch_s = results[f"step_batch, N={n_batch:,} (per cycle)"]
-    print(f"step() speed-up over the reference: {ref_s / core_s:.0f}x (target >= 10x)")
-    print(f"step() per call: {core_s * 1e9:.0f} ns (target <= 1000 ns)")
-    print(f"batch: {1 / batch_s / 1e6:.2f} M cycles/s (target >= 10 M cycles/s)")
+    print(f"{'workload':52s} {'wall/cycle':>12s} {'CPU/cycle':>12s} {'CPU cycles/s':>14s}")
+    for name, (w, c) in results.items():
+        print(f"{name:52s} {w * 1e9:9.1f} ns {c * 1e9:9.1f} ns {1 / c:14,.0f}")
+    core_w, core_c = results["astro_core.step(ctl, gauges, gyros)  [lists]"]
+    ref_w, ref_c = results["astro.reference.step (pure Python)"]
+    batch_w, batch_c = results[f"step_batch, N={n_batch:,} (per cycle)"]
+    print(f"step() speed-up over the reference: {ref_w / core_w:.0f}x wall, {ref_c / core_c:.0f}x CPU (target >= 10x)")
+    print(f"step() per call: {core_w * 1e9:.0f} ns wall, {core_c * 1e9:.0f} ns CPU (target <= 1000 ns)")
+    print(f"batch: {1 / batch_w / 1e6:.2f} M cycles/s wall, {1 / batch_c / 1e6:.2f} CPU (target >= 10 M cycles/s)")
     return 0
 
 
