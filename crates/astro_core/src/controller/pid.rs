@@ -122,7 +122,7 @@ mod tests {
         let mut esum = [0.0; 2];
         let mut cmd = [0; 2];
         for _ in 0..20 {
-            cmd = integral(&mut esum, [1.5708, -1.5708], [0.0, 0.0], &[6, 255], &p);
+            cmd = integral(&mut esum, [1.5, -1.5], [0.0, 0.0], &[6, 255], &p);
         }
         assert_eq!(esum, [200.0, -200.0]);
         // 200·6/60 = 20 → clamped 15; −200·255/60 → −15

@@ -53,6 +53,8 @@ impl Profile {
     /// use astro_core::controller::Profile;
     /// assert_eq!(Profile::thesis().default_gains.d, [8, 8, 10]);
     /// ```
+    // `pi = 3.14159` is the listing's `#define pi`, deliberately not `std::f64::consts::PI`.
+    #[allow(clippy::approx_constant)]
     pub fn thesis() -> Self {
         Profile {
             name: "thesis",
@@ -83,9 +85,11 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::approx_constant)]
     fn thesis_profile_holds_listing_constants() {
         // GIVEN the thesis profile WHEN read THEN it carries the listing's constants
         let p = Profile::thesis();
+        assert_eq!(p.pi, 3.14159);
         assert_eq!((p.p_scale, p.d_scale, p.i_scale, p.depth_scale), (10.0, 250.0, 60.0, 75.0));
         assert_eq!((p.term_limit, p.tmax), (15, 15));
         assert_eq!(p.esum_limit, 200.0);
