@@ -414,8 +414,7 @@ impl Controller {
         let pgauge = gauges::adjust_gauges(&raw.gauges, &self.zeros.pgadj);
         let gyros = gauges::adjust_gyros(&raw.gyros, &self.zeros.gyroadj);
         let att = gauges::attitude(&pgauge, &self.profile);
-        self.zeros.gyroadj = gauges::capture_gyro_zeros(&raw.gyros);
-        self.zeros.pgadj = panel::gauge_zeros(self.panel, &raw.gauges, self.zeros.pgadj);
+        self.zeros = panel::zero_reset(self.panel, &raw.gauges, &raw.gyros, self.zeros);
         self.last_pgauge = Some(pgauge);
         let s = Sensed { pgauge, gyros, gammac: att.gammac, betac: att.betac, ..Sensed::default() };
         self.output(&s, &Terms::default(), &[0; 8], 0, Some(fired))

@@ -2,6 +2,8 @@
 //! SPEC §3). Bit names from PVASTRO.H; in zero-reset mode 0x08/0x04/0x02 select the gauge
 //! pair to level instead (PGADJ1/PGADJ4/PGADJ23).
 
+use super::gauges::{capture_gyro_zeros, Zeros};
+
 /// Main power (`PWR_SWITCH`).
 pub const POWER: u8 = 0x80;
 /// Proportional term on (`PropCtl`).
@@ -76,6 +78,21 @@ pub fn gauge_zeros(panel: u8, adnum: &[u16; 4], mut pgadj: [i32; 3]) -> [i32; 3]
         pgadj[2] = a[2] - a[1];
     }
     pgadj
+}
+
+/// The zero-reset capture of one cycle (WPVASTRO.C reset branch): gyro zeros re-taken from
+/// this sample (read with zero offsets), and the gauge pairs selected by 0x08/0x04/0x02
+/// levelled from the raw counts.
+///
+/// ```
+/// use astro_core::controller::{gauges::Zeros, panel::zero_reset};
+/// let z = zero_reset(0x10 | 0x08, &[2000, 2013, 2048, 2048], &[2048, 2048, 2048], Zeros::default());
+/// assert_eq!(z.pgadj, [13, 0, 0]);
+/// assert_eq!(z.gyroadj, [1, 0, 1]);
+/// ```
+#[inline]
+pub fn zero_reset(panel: u8, gauges: &[u16; 4], gyros: &[u16; 3], zeros: Zeros) -> Zeros {
+    Zeros { pgadj: gauge_zeros(panel, gauges, zeros.pgadj), gyroadj: capture_gyro_zeros(gyros) }
 }
 
 /// RX_Euler: integer degrees → the listing's radians, `deg·π/180` with the profile's π.
