@@ -268,3 +268,26 @@ def test_unsolicited_panels_do_not_multiply_request_chains():
     # THEN at most one request is in flight per round trip (one chain), not five
     assert h.wire().count(b"\x60") <= 1
     assert sent <= 31
+
+
+def test_extension_requests_answer_loop_stats_and_thruster_words():
+    from astro.vehicle.extensions import STATION_EXT, motors_from_words
+
+    h = Harness()
+    h.send(b"\xB1\x80\xAB\xFF\x80\x80")
+    h.cycle(3)
+    h.wire()
+    for i, late in enumerate((0.0001, 0.0002, 0.0003)):  # what the loop would have recorded
+        h.v.loop.stats.record(0.4 * i, late_wall=late, work_wall=0.0001)
+    h.send(b"\x30")  # TXLOOPST = 6 << 3
+    frame = h.wire()
+    spec = STATION_EXT["RXLOOPST"]
+    assert frame[0] == spec.header
+    st = spec.decode(frame[1:])
+    assert st.mean_period_us == pytest.approx(400000, abs=1)
+    assert st.std_period_us == 0 and st.p99_late_100us == 3 and st.skipped == 0
+    h.send(b"\x40")  # TXMOTORS = 8 << 3
+    frame = h.wire()
+    assert frame[0] == STATION_EXT["RXMOTORS"].header
+    assert motors_from_words(STATION_EXT["RXMOTORS"].decode(frame[1:])) == h.v.motors
+    assert h.v.motors == (0, 0, 0, 0, 15, -15, -15, 15)

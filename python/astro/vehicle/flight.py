@@ -39,6 +39,7 @@ from . import handlers
 from .backends import Backend, SimBackend
 from .datatake import DataTaker
 from .eventlog import EventLog
+from .extensions import STATION_EXT, VEHICLE_EXT
 from .failsafe import LeakMonitor, LinkWatchdog, SensorMonitor
 from .loop import FixedRateLoop, ScaledClock, StatsReport
 
@@ -150,7 +151,8 @@ class Vehicle:
             raise ValueError("a time-scaled vehicle on a memory link needs the link on its clock: "
                              "memory_link_pair(clock=clock.now, sleep=clock.sleep)")
         if self.endpoint is None and link is not None:
-            self.endpoint = Endpoint(Side.VEHICLE, link, clock=self.clock.now)
+            self.endpoint = Endpoint(Side.VEHICLE, link, clock=self.clock.now,
+                                     recv_table=VEHICLE_EXT, send_table=STATION_EXT)
         if self.endpoint is not None:
             handlers.install(self)
 

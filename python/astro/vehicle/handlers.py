@@ -16,6 +16,8 @@ Vehicle` (its controller, switch state, data taker, backend) and answer through 
 * TXPGAUGE / TXGYROS → RXPGAUGE / RXGYROS: the adjusted gauges and gyros of the last cycle, or
   while dumping the next stored sample (TX_PGauge / TX_Gyros with ``DumpFlg``).
 * TXCOUNT → RXCOUNT: samples of the last run (TX_Count).
+* Extensions (extensions.py): TXLOOPST → RXLOOPST loop statistics, TXMOTORS → RXMOTORS the
+  thruster words last written.
 * COMTEST → COMAOK; COMAOK: noted; SHUTDN: panel all off, hand controllers centred, main power
   off, thrusters zero (ShutDown); STOP: the 1990 vehicle mapped it to BadMsg, so do we (logged).
 """
@@ -170,6 +172,18 @@ def install(v: "Vehicle") -> None:
                      ("COMTEST", comtest), ("COMAOK", comaok), ("SHUTDN", shutdn),
                      ("STOP", stop)):
         ep.on(name, guard(name, fn))
+    def tx_loopst():
+        r = v.loop_stats()
+        return (r.mean_period * 1e6, r.std_period * 1e6, r.p99_late_ms * 10, r.skipped)
+
+    def tx_motors():
+        from .backends import port_words
+
+        return port_words(v.motors)
+
+    for name, fn in (("TXLOOPST", tx_loopst), ("TXMOTORS", tx_motors)):
+        if name in ep.recv_table:  # extensions (extensions.py), when the endpoint knows them
+            ep.on_request(name, guard(name, fn))
     for name, fn in (("TXSTATS", tx_stats), ("TXPGAUGE", tx_pgauge), ("TXGYROS", tx_gyros),
                      ("TXCOUNT", tx_count)):
         ep.on_request(name, guard(name, fn))
