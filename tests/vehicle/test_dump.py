@@ -1,7 +1,5 @@
 """Data taking and the 1990 dump sequence, and the link watchdog, on the wire."""
 
-import pytest
-
 from .fakeplant import FakePlant
 from .harness import Harness
 from .test_handlers import decode_all

@@ -159,6 +159,9 @@ def test_comtest_is_answered_comaok_and_stop_is_ignored():
     h = Harness()
     h.send(b"\x00")
     assert h.wire() == b"\x08"
+    h.send(b"\x08")  # COMAOK from the station: noted, not answered
+    assert h.wire() == b""
+    assert any("COMAOK from the station" in ln for ln in h.log.lines())
     h.send(b"\xB1\x80")
     h.wire()
     h.send(b"\x18")

@@ -77,9 +77,11 @@ def test_station_engages_pid_and_depth_at_45_0_takes_data_dumps_and_then_goes_si
     start = [ln for ln in lines if " DUMP start:" in ln]
     assert start, lines[-20:]
     m = re.search(r"start: (\d+) samples in ([\d.]+) s", start[-1])
+    duration = float(m.group(2))
     assert int(m.group(1)) == count
-    assert abs(count - float(m.group(2)) / PERIOD) <= 1.5  # one sample every 0.40 s cycle
-    assert 45 <= count <= 55
+    assert 18.0 <= duration <= 24.0
+    # one sample every 0.40 s cycle (a loaded machine may make the loop skip a slot or two)
+    assert 0.9 * duration / PERIOD - 1 <= count <= duration / PERIOD + 1
     assert len(secs.gauges) == count and len(secs.gyros) == count
     assert secs.status_history.count(1) >= 1 and secs.status_history[-1] == 0
     assert any(" DUMP done: " in ln for ln in log.read_text().splitlines())

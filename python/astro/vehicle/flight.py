@@ -113,7 +113,9 @@ class Vehicle:
             self.log.clock = lambda: (self.clock.now(), self.clock.wall())
         self.ctl = controller if controller is not None else make_controller(self.config,
                                                                               self.log)
-        self.backend = backend if backend is not None else SimBackend.from_config(self.config.plant, vc.period)
+        if backend is None:
+            backend = SimBackend.from_config(self.config.plant, vc.period)
+        self.backend = backend
         self.data = DataTaker(vc.max_samples)
         self.watchdog = LinkWatchdog(vc.link_timeout)
         self.leaks = LeakMonitor()
