@@ -155,3 +155,17 @@ def test_limit_cycle_rejects_small_oscillation():
 def test_window_shape_mismatch_is_a_clear_error():
     with pytest.raises(ValueError, match="equal length"):
         m.hold_band([0, 1, 2], [0, 1])
+
+
+def test_recovery_with_hold_window_ignores_later_regulation_noise():
+    # GIVEN a decay back from 40° (τ = 2 s) after release at 45 s, then one 2 s excursion
+    # to 9° at 90 s (regulation noise, long after the disturbance)
+    t = times(120, dt=0.01)
+    err = np.where(t < 45, 0.0, 40 * np.exp(-(t - 45) / 2.0))
+    err[(t >= 90) & (t < 92)] = 9.0
+    back = 2 * math.log(40 / 7.5)
+    # THEN "for the rest of the record" waits for the excursion, a 10 s hold does not
+    assert m.recovery_time(t, err, 45.0, 7.5) == pytest.approx(92 - 45, abs=0.02)
+    assert m.recovery_time(t, err, 45.0, 7.5, hold_s=10.0) == pytest.approx(back, abs=0.02)
+    # AND a record too short to show 10 s back is "never"
+    assert math.isnan(m.recovery_time(t[t < 50], err[t < 50], 45.0, 7.5, hold_s=10.0))

@@ -7,7 +7,8 @@ the parameters listed in ``STAGES`` and inside the ranges given there (each insi
 plant's own documented plausible range, docs/plant.md; narrowed where the thesis says
 more).  Stage "sensors" fits the §5.4 noise targets on the power-off runs; stage
 "dynamics" fits everything else on the runs those targets need.  The objective is the
-sum over targets and seeds of the squared distance outside each band, in band widths.
+sum over targets and seeds of the distance outside each band, in band widths
+(linear, so small misses still pull).
 
 ``--write`` saves the result to fitted_params.toml with, for every number, its unit, range,
 the plant default it replaces and the targets that decided it.  ``--check`` only evaluates
@@ -67,7 +68,8 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[Free, ...]]] = {
         Free("damp_quad_yaw", 3.0, 200.0, "N m s^2/rad^2", log=True, why="yaw rate (§6)"),
         Free("slosh_inertia", 0.0, 15.0, "kg m^2", why="flooded frame's lagging water"),
         Free("slosh_time_s", 0.1, 4.0, "s", log=True, why="flooded frame's lagging water"),
-        Free("cg_z_m", -0.03, 0.0, "m", why="righting moment: PD offset (Fig. 5.1.1)"),
+        Free("cg_z_m", -0.01, 0.0, "m",
+             why="righting moment: PD offset 3-5° (Fig. 5.1.1) needs CG only mm below CB"),
         Free("net_buoyancy_n", -15.0, 15.0, "N", why="depth hold band (§5.3)"),
         Free("gas_volume_l", 0.0, 6.0, "L", why="buoyancy change with depth (§5.3)"),
         Free("z_units_x_m", -0.2, 0.2, "m", why="heave-pitch coupling under depth hold"),
@@ -120,7 +122,7 @@ class Evaluator:
         total = 0.0
         for s in self.seeds:
             for t, v, _ in self.results(params, s):
-                total += miss(t, v) ** 2
+                total += miss(t, v)
         return total
 
 
@@ -145,9 +147,12 @@ def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
         if sc <= best:
             x, best = cand, sc
             sigma = min(0.4, sigma * 1.5)
-            log(f"  eval {k + 1}: score {best:.4f} (sigma {sigma:.3f})", flush=True)
+            log(f"  eval {k + 1}: score {best:.4f} (sigma {sigma:.3f}) "
+                + " ".join(f"{f.name}={_decode(f, u):.4g}" for f, u in zip(frees, x)), flush=True)
         else:
-            sigma = max(0.01, sigma * 0.9)
+            sigma *= 0.9
+            if sigma < 0.02:  # collapsed: widen again around the best point (restart)
+                sigma = 0.12
     return params_of(x), best
 
 
@@ -187,7 +192,7 @@ def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
         f"{','.join(map(str, seeds))} --write` on {_dt.date.today().isoformat()}.",
         "# Each entry overrides the plant default of the same name (docs/plant.md) and stays",
         "# inside its plausible range; `targets` are the SPEC §5 rows that decided it.",
-        "# Scores (sum of squared band misses over seeds; 0 = all in band): "
+        "# Scores (sum of band misses in band widths over seeds; 0 = all in band): "
         + ", ".join(f"{k} {v:.4f}" for k, v in scores.items()),
         "",
         "[params]",
@@ -213,6 +218,8 @@ def main(argv=None) -> int:
                     help="start from the plant defaults, not the committed fitted set")
     ap.add_argument("--stage", action="append", choices=list(STAGES),
                     help="fit only this stage (repeatable; default: all)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="start the search from this value (repeatable)")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
     ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
     args = ap.parse_args(argv)
@@ -223,6 +230,12 @@ def main(argv=None) -> int:
         return 2
     try:
         start, note = run.resolve_params(None, use_defaults=args.from_defaults)
+        for item in args.set:
+            name, _, val = item.partition("=")
+            try:
+                start[name.strip()] = float(val)
+            except ValueError:
+                raise ValueError(f"--set {item!r}: expected NAME=NUMBER") from None
         if args.check:
             print(f"plant parameters: {note}")
             return 0 if print_table(start, seeds) else 1

@@ -20,6 +20,7 @@ Runs = Mapping[str, Trajectory]
 
 SETTLE_BAND_DEG = 7.5  # SPEC §5: "settles (stays within ±7.5° of 45°)"
 SPIKE_FORGIVE_S = 0.8  # two 0.4 s samples: "except for an occasional spike" (§5.2)
+RECOVERED_HOLD_S = 10.0  # "back within ±7.5°" = and staying so for 10 s
 AFTER_S = 20.0  # "after settling" fallback / limit-cycle window start: 2× the ~10 s response
 SPIKE_COUNTS = 12.0  # a gauge sample this far from its neighbourhood median is a spike
 DEPTH_GAIN = 40  # Table 5.2.1 depth gain the §5.3 target is stated for
@@ -105,7 +106,8 @@ def integral_11(runs: Runs) -> float:
 def _recovery(name: str) -> Callable[[Runs], float]:
     def f(runs: Runs) -> float:
         r = runs[name]
-        return m.recovery_time(r.t, r.err_max, max(r.releases), SETTLE_BAND_DEG, SPIKE_FORGIVE_S)
+        return m.recovery_time(r.t, r.err_max, max(r.releases), SETTLE_BAND_DEG, SPIKE_FORGIVE_S,
+                               hold_s=RECOVERED_HOLD_S)
     return f
 
 

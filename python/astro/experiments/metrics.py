@@ -99,9 +99,25 @@ def time_to_settle(t, y, target: float, band: float = 5.0, t_from=-np.inf,
     return float(tt[k] - (t_from if np.isfinite(t_from) else tt[0]))
 
 
-def recovery_time(t, err, t_release: float, band: float = 7.5, tolerate_s: float = 0.0) -> float:
-    """Time after a disturbance ends (``t_release``) until |err| stays ≤ band for good."""
-    return time_to_settle(t, err, 0.0, band, t_from=t_release, tolerate_s=tolerate_s)
+def recovery_time(t, err, t_release: float, band: float = 7.5, tolerate_s: float = 0.0,
+                  hold_s: float | None = None) -> float:
+    """Time after a disturbance ends (``t_release``) until |err| is back within ``band``.
+
+    "Back" means: stays within for the rest of the record (``hold_s`` None, the SPEC's
+    "settles"), or for at least ``hold_s`` seconds (the vehicle is back to regulating; a
+    later excursion is regulation noise, not the disturbance)."""
+    if hold_s is None:
+        return time_to_settle(t, err, 0.0, band, t_from=t_release, tolerate_s=tolerate_s)
+    tt, x = _window(t, err, t_release)
+    inside = np.abs(x) <= band
+    for k in np.nonzero(inside)[0]:
+        w = tt <= tt[k] + hold_s
+        w[:k] = False
+        if tt[-1] < tt[k] + hold_s:
+            return NAN  # not enough record left to show it stayed back
+        if _settle_index(tt[w], inside[w], tolerate_s) == 0:
+            return float(tt[k] - t_release)
+    return NAN
 
 
 def peak_to_peak(t, y, t_from=-np.inf, t_to=np.inf, q: float = 2.5) -> float:

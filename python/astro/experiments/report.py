@@ -50,8 +50,8 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
             out[f"{name}: sustained oscillation after 20 s (1 = yes)"] = float(osc.sustained)
             out[f"{name}: peak-to-peak after 20 s (deg)"] = m.peak_to_peak(r.t, y, t_from=20.0)
     if r.releases:
-        out["recovery within ±7.5° after release (s)"] = m.recovery_time(
-            r.t, r.err_max, max(r.releases), 7.5, 0.8)
+        out["back within ±7.5° (for 10 s) after release (s)"] = m.recovery_time(
+            r.t, r.err_max, max(r.releases), 7.5, 0.8, hold_s=10.0)
     return out
 
 
