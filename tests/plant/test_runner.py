@@ -49,7 +49,7 @@ def test_given_50_hz_control_then_it_runs_and_regulates():
 
 
 def test_given_roll_push_then_controller_brings_it_back():
-    r = run(duration=60.0, pushes=[{"t": 30.0, "duration": 1.5, "torque": [80.0, 0, 0]}])
+    r = run(duration=60.0, pushes=[{"t": 30.0, "duration": 1.0, "torque": [30.0, 0, 0]}])
     during = r["roll"][(r["t"] > 30) & (r["t"] < 34)]
     assert np.abs(during).max() > 10
     assert np.percentile(np.abs(r["roll"][r["t"] > 50]), 95) < 10

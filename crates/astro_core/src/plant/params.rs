@@ -90,14 +90,14 @@ param_set! {
     inertia_yy: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry pitch inertia about the body origin";
     inertia_zz: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry yaw inertia about the body origin";
     water_inertia: "kg m^2" = 6.0, [0.0, 20.0], "scaled", "rigidly carried water's inertia (each axis)";
-    slosh_inertia: "kg m^2" = 4.0, [0.0, 20.0], "fit", "inertia of the internal water that lags the frame (sloshes), each axis";
-    slosh_time_s: "s" = 0.8, [0.05, 5.0], "fit", "time constant coupling the sloshing water to the frame";
+    slosh_inertia: "kg m^2" = 9.7, [0.0, 20.0], "fit", "inertia of the internal water that lags the frame (sloshes), each axis";
+    slosh_time_s: "s" = 0.9, [0.05, 5.0], "fit", "time constant coupling the sloshing water to the frame";
     added_mass_x: "kg" = 90.0, [20.0, 300.0], "scaled", "added mass -X_udot";
     added_mass_y: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Y_vdot";
     added_mass_z: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Z_wdot";
-    added_inertia_x: "kg m^2" = 7.0, [0.0, 30.0], "scaled", "added inertia -K_pdot";
-    added_inertia_y: "kg m^2" = 8.0, [0.0, 30.0], "scaled", "added inertia -M_qdot";
-    added_inertia_z: "kg m^2" = 8.0, [0.0, 30.0], "scaled", "added inertia -N_rdot";
+    added_inertia_x: "kg m^2" = 23.0, [0.0, 30.0], "fit", "added inertia -K_pdot";
+    added_inertia_y: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -M_qdot";
+    added_inertia_z: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -N_rdot";
 
     // --- centres of gravity and buoyancy (fit: trimmed, never perfectly, thesis §2.1) ---
     cg_x_m: "m" = -0.0492, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
@@ -115,21 +115,21 @@ param_set! {
     damp_lin_x: "N s/m" = 25.0, [0.0, 200.0], "scaled", "linear surge damping";
     damp_lin_y: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear sway damping";
     damp_lin_z: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear heave damping";
-    damp_lin_roll: "N m s/rad" = 10.0, [0.0, 60.0], "scaled", "linear roll damping";
-    damp_lin_pitch: "N m s/rad" = 10.0, [0.0, 60.0], "scaled", "linear pitch damping";
-    damp_lin_yaw: "N m s/rad" = 10.0, [0.0, 60.0], "scaled", "linear yaw damping";
+    damp_lin_roll: "N m s/rad" = 1.8, [0.0, 60.0], "fit", "linear roll damping (low, as the quadratic)";
+    damp_lin_pitch: "N m s/rad" = 3.8, [0.0, 60.0], "fit", "linear pitch damping";
+    damp_lin_yaw: "N m s/rad" = 3.8, [0.0, 60.0], "fit", "linear yaw damping";
     damp_quad_x: "N s^2/m^2" = 200.0, [20.0, 1000.0], "scaled", "quadratic surge damping (flooded frame, Cd A ~ 0.4 m^2)";
     damp_quad_y: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic sway damping";
     damp_quad_z: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic heave damping";
-    damp_quad_roll: "N m s^2/rad^2" = 25.0, [2.0, 200.0], "scaled", "quadratic roll damping";
-    damp_quad_pitch: "N m s^2/rad^2" = 25.0, [2.0, 200.0], "scaled", "quadratic pitch damping";
-    damp_quad_yaw: "N m s^2/rad^2" = 25.0, [2.0, 200.0], "scaled", "quadratic yaw damping";
+    damp_quad_roll: "N m s^2/rad^2" = 4.0, [2.0, 200.0], "fit", "quadratic roll damping: low, the octagonal tube turns about its own axis";
+    damp_quad_pitch: "N m s^2/rad^2" = 13.0, [2.0, 200.0], "fit", "quadratic pitch damping";
+    damp_quad_yaw: "N m s^2/rad^2" = 13.0, [2.0, 200.0], "fit", "quadratic yaw damping";
 
     // --- thrusters (thesis §2.1: Minnkota trolling motors in screened ducts, 15 levels) ---
-    thrust_fwd_n: "N" = 20.0, [5.0, 120.0], "fit", "one unit's thrust at level +15";
-    reverse_ratio: "1" = 0.7, [0.3, 1.0], "fit", "reverse / forward thrust at the same level";
-    speed_exponent: "1" = 0.75, [0.5, 1.0], "fit", "prop speed ~ (level/15)^e; thrust ~ speed^2";
-    spinup_time_s: "s" = 0.2, [0.02, 1.5], "fit", "first-order prop speed time constant";
+    thrust_fwd_n: "N" = 14.0, [5.0, 120.0], "fit", "one unit's thrust at level +15";
+    reverse_ratio: "1" = 0.77, [0.3, 1.0], "fit", "reverse / forward thrust at the same level";
+    speed_exponent: "1" = 0.6, [0.5, 1.0], "fit", "prop speed ~ (level/15)^e; thrust ~ speed^2";
+    spinup_time_s: "s" = 0.13, [0.02, 1.5], "fit", "first-order prop speed time constant";
     duct_radius_m: "m" = 0.06, [0.03, 0.12], "scaled", "duct radius: band over which a unit breaching the surface loses thrust";
     x_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of the four X units";
     x_units_y_m: "m" = 0.30, [0.2, 0.41], "fit", "lateral offset |y| of the X units";

@@ -234,13 +234,14 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
     let (mut ip, mut ie, mut ig, mut it, mut ir) = (0, 0, 0, 0, 0);
     let (mut thc, mut rhc) = ([0x80u8; 3], [0x80u8; 3]);
     let mut motors = [0i8; 8];
+    let euler: Vec<(f64, (i32, i32))> = s.euler.iter().map(|&(t, r, p)| (t, (r, p))).collect();
     for k in 0..n {
         let t = k as f64 * period;
         let rd = plant.sample();
         if let Some(g) = due(&s.gains, &mut ig, t) {
             ctl.set_gains(g);
         }
-        if let Some((r, p)) = due(&s.euler.iter().map(|&(t, r, p)| (t, (r, p))).collect::<Vec<_>>(), &mut ie, t) {
+        if let Some((r, p)) = due(&euler, &mut ie, t) {
             ctl.set_euler(r, p);
         }
         if let Some(b) = due(&s.panel, &mut ip, t) {
