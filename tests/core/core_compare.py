@@ -9,9 +9,11 @@ reference's value before truncation sits on a knife edge the two may legitimatel
   ±15 clamp can then go either way: one step);
 - ``window``: θe within EDGE of the 1° ``sintemp`` window edge (k switches between the raw skew
   part and a unit vector, so P may differ by more than one step);
-- ``half_turn``: θe within ~6e-4° of 180° outside the window, where k = skew/(2 sin θe) is 0/0
-  in both derivations and its rounding is not reproducible (not in SPEC §3.2's list; counted
-  separately so the report can say how often it happens).
+- ``half_turn``: θe within ~6e-4° of 180° (sin θe < 1e-5), where k = skew/(2 sin θe) is
+  nearly 0/0 and its rounding error (~ulp/sin θe) exceeds EDGE: a component counts when its
+  −(k·θe)·Kp/10 lies within that error bound of a non-zero integer in −15..15; and always when
+  sin θe ≤ 1e-15 (k's sign itself is rounding). Not in SPEC §3.2's list; counted separately
+  so the report can say how often it happens.
 
 A boundary cycle may differ in the P term, the motors, the direction bits and port words; the
 next FireMotors call may then differ in its reversal bookkeeping (OldSigns), which the caller
@@ -67,13 +69,22 @@ def boundary_kind(ref, p_gains):
     th = ref.theta_e
     if abs(th - 1.0) <= EDGE:
         return "window"
-    if th >= 1.0 and math.sin(th * PI / 180.0) < HALF_TURN_SIN:
-        return "half_turn"
+    s = math.sin(th * PI / 180.0)
+    outside = th >= 1.0
+    if outside and s <= 1e-15:
+        return "half_turn"  # k's very sign is rounding
+    # Outside the window k = skew/(2 sin θe): its error is ~ulp/sin θe, which near a half turn
+    # exceeds EDGE; the edge a component must clear grows with it.
+    cond = 8 * 2.0**-53 / s if outside else 0.0
     for i in range(3):
         v = -(ref.k[i] * th) * p_gains[i] / 10.0
         n = round(v)
-        if n != 0 and abs(n) <= 15 and abs(v - n) <= EDGE:
+        if n == 0 or abs(n) > 15:
+            continue
+        if abs(v - n) <= EDGE:
             return "integer"
+        if s < HALF_TURN_SIN and abs(v - n) <= EDGE + cond * th * p_gains[i] / 10.0 * (1.0 + abs(ref.k[i])):
+            return "half_turn"
     return None
 
 

@@ -116,3 +116,26 @@ def test_full_controller_boundaries_are_rare_over_seeded_runs():
     )
     assert tally.cycles == 16_000
     assert tally.boundary / tally.cycles < 1e-3
+
+
+def test_level_vehicle_integer_desired_grid():
+    # GIVEN the structured worst case: a level vehicle (θe is then an exact integer number of
+    # degrees up to rounding, k often exactly ±1) and integer desired angles on a 5° grid
+    tally = Tally()
+    for roll in range(-180, 181, 5):
+        for pitch in range(-90, 91, 5):
+            for gain in (7, 8, 10, 13):
+                core, ref = astro_core.Controller(), reference.Controller()
+                for c in (core, ref):
+                    c.set_gains(p=(gain, gain, gain))
+                    c.set_euler(roll, pitch)
+                    c.set_panel(0xC0)
+                # WHEN one P-only cycle runs THEN they agree or it is a counted boundary case
+                compare(core.step([2048] * 4, [2048] * 3), ref.step([2048] * 4, [2048] * 3), (gain,) * 3, tally, True, f"{roll} {pitch} {gain}")
+    print(
+        f"\nlevel-vehicle grid: {tally.cycles} cycles, boundary {tally.boundary} "
+        f"(integer {tally.integer}, window {tally.window}, half_turn {tally.half_turn}), P differed in {tally.differed}"
+    )
+    assert tally.cycles == 73 * 37 * 4
+    # even here, where exact integers are common, boundary cases stay under 1 %
+    assert tally.boundary / tally.cycles < 0.01
