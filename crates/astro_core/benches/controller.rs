@@ -34,6 +34,23 @@ fn bench_cycle(c: &mut Criterion) {
     });
 }
 
+fn bench_modes(c: &mut Criterion) {
+    // Context for the full cycle: power off (RdAtoD alone) and power + P only.
+    let inputs = samples();
+    for (name, panel) in [("controller_cycle_power_off", 0x00u8), ("controller_cycle_p_only", 0xC0)] {
+        let mut ctl = Controller::new(Profile::thesis());
+        ctl.set_euler(45, 10);
+        ctl.set_panel(panel);
+        let mut i = 0usize;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) & 63;
+                black_box(ctl.step(black_box(&inputs[i])))
+            })
+        });
+    }
+}
+
 fn bench_blocked(c: &mut Criterion) {
     // 4096 cycles of one controller through step_many (the path step_batch uses), per cycle
     let inputs: Vec<RawInput> = samples().into_iter().cycle().take(4096).collect();
@@ -56,6 +73,6 @@ fn bench_blocked(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = bench_cycle, bench_blocked
+    targets = bench_cycle, bench_modes, bench_blocked
 }
 criterion_main!(benches);
