@@ -75,9 +75,11 @@ def test_threaded_vehicle_zeroes_flies_45_degrees_then_fails_safe_when_the_stati
         # THEN within 1 s of its last byte every thruster is zero, and it stays so
         assert v.snapshot()["failsafe"], v.log.lines()[-5:]
         assert v.backend.motors == (0,) * 8 and v.motors == (0,) * 8
+        # the trip comes 1 s after the last byte, late only by the OS's wake-up latency
+        # (allowed: 10 ms of wall time, which is K·10 ms of loop time)
         trip = v.watchdog.tripped_at
-        assert trip - v.watchdog.last_heard == pytest.approx(1.0, abs=0.03)
-        assert trip - t_silent <= 1.05
+        assert 1.0 <= trip - v.watchdog.last_heard <= 1.0 + K * 0.010
+        assert trip - t_silent <= 1.0 + K * 0.010
     finally:
         v.stop()
     assert not v.running
