@@ -9,7 +9,8 @@ import time
 
 # What the vehicle sends (the station's table, PVSECS.MSG): header -> data length.
 LENGTHS = {0x00: 0, 0x08: 0, 0x10: 0, 0x18: 0, 0x50: 0, 0x58: 0, 0x60: 0, 0x68: 0, 0x70: 0,
-           0x78: 0, 0x80: 0, 0x88: 0, 0xB1: 1, 0xBF: 7, 0xC6: 6, 0xCA: 2}
+           0x78: 0, 0x80: 0, 0x88: 0, 0xB1: 1, 0xBF: 7, 0xC6: 6, 0xCA: 2,
+           0x4D: 5}  # 0x4D: RXMOTORS, the vehicle's extension (asked for only by this script)
 
 
 def decode_gauges(d):
@@ -19,6 +20,12 @@ def decode_gauges(d):
 
 def decode_gyros(d):
     return tuple(((d[i] & 0xF0) << 4) | d[i + 1] for i in (0, 2, 4))
+
+
+def motors_of(w):
+    """8 signed levels (LSX USX LPX UPX LY UY SZ PZ) from the five EngageMotors words."""
+    mags = (w[2] & 15, w[2] >> 4, w[1] & 15, w[1] >> 4, w[0] & 15, w[0] >> 4, w[3] & 15, w[3] >> 4)
+    return tuple(-m if w[4] >> i & 1 else m for i, m in enumerate(mags))
 
 
 def roll_of(g):
@@ -41,10 +48,12 @@ class Secs1990:
         self.gyros = []
         self.live_gauges = None
         self.silent = False
+        self.panel_answers = True  # False: ignore TXSPANEL (a station that lost its panel)
         self.received = 0
         self.last_rx_wall = None
         self.dump_done = False
         self._last_stats_req = 0
+        self.motor_words = None
 
     def send(self, data):
         if not self.silent:
@@ -88,10 +97,11 @@ class Secs1990:
             self.send(b"\x68")
 
     def _handle(self, h, data):
-        if self.silent:
+        if self.silent and h != 0x4D:
             return
         if h == 0x60:
-            self.send((0xB1, self.panel))
+            if self.panel_answers:
+                self.send((0xB1, self.panel))
         elif h == 0x50:
             self.send((0xA3, *self.thc))
         elif h == 0x58:
@@ -112,6 +122,8 @@ class Secs1990:
                 self.send(b"\x70")
             else:
                 self.live_gauges = g
+        elif h == 0x4D:
+            self.motor_words = data
         elif h == 0xC6:
             if self.stats & 1 and self.count is not None and not self.dump_done:
                 self.gyros.append(decode_gyros(data))

@@ -17,11 +17,22 @@ import serial
 
 from astro.pivecs import PtyBridge
 
-from .secs1990 import Secs1990, roll_of
+from .secs1990 import Secs1990, motors_of, roll_of
 
 K = 10.0
 PERIOD = 0.40
 COUNTS_PER_FT = 14.0  # plant default gauge_counts_per_ft (thesis §5.3)
+
+
+def _motors(secs):
+    """Ask the vehicle for its thruster words (extension TXMOTORS, header 0x40) and decode
+    the latest answer."""
+    secs.motor_words = None
+    secs.port.write(b"\x40")
+    end = time.monotonic() + 1.0
+    while secs.motor_words is None and time.monotonic() < end:
+        secs.poll(0.005)
+    return None if secs.motor_words is None else motors_of(secs.motor_words)
 
 
 def _wait(cond, timeout, secs):
@@ -101,6 +112,9 @@ def test_station_engages_pid_and_depth_at_45_0_takes_data_dumps_and_then_goes_si
     err = sorted(abs(d - ref) / COUNTS_PER_FT for d in depth)
     assert err[int(0.9 * len(err)) - 1] <= 1.2 and err[-1] <= 2.0, depth
 
+    # the thrusters are working again after the dump (power came back with the panel)
+    secs.poll(2.0 / K)
+    assert _wait(lambda: _motors(secs) not in (None, (0,) * 8), 5.0, secs), secs.motor_words
     # WHEN the station then goes silent mid-run (panel still on)
     secs.silent = True
     secs.poll(3.0 / K)
@@ -110,6 +124,14 @@ def test_station_engages_pid_and_depth_at_45_0_takes_data_dumps_and_then_goes_si
     assert fs, text[-2000:]
     assert 1.0 <= float(fs[-1]) <= 1.0 + K * 0.010  # + the OS's wake-up latency, ≤ 10 ms wall
     assert proc.poll() is None
+    # and they stay zero when the station is back with anything but a switch panel ...
+    secs.silent = False
+    secs.panel_answers = False
+    assert _wait(lambda: _motors(secs) == (0,) * 8, 5.0, secs), secs.motor_words
+    # ... until a fresh switch-panel message
+    secs.panel_answers = True
+    secs.set_panel(0xEC | 0x02)
+    assert _wait(lambda: _motors(secs) not in (None, (0,) * 8), 5.0, secs), secs.motor_words
     # and a clean stop leaves a STATS line with the loop's period
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(10) == 0
