@@ -88,3 +88,32 @@ def test_runs_for_a_duration_on_a_loop_link_with_a_plugged_in_backend(tmp_path):
     assert "FAILSAFE link silent" in text
     cycles = int(text.split(" STOP after ")[1].split()[0])
     assert 4 <= cycles <= 6
+
+
+def test_sigusr1_writes_loop_statistics_and_sigterm_stops_cleanly(tmp_path):
+    import signal
+    import time
+
+    log = tmp_path / "v.log"
+    p = subprocess.Popen([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
+                          "--backend", "tests.vehicle.test_cli:null_backend",
+                          "--time-scale", "20", "--log", str(log)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        end = time.monotonic() + 30
+        while not (log.exists() and " START link " in log.read_text()):
+            assert p.poll() is None and time.monotonic() < end, p.stderr.read()
+            time.sleep(0.05)
+        time.sleep(0.2)
+        p.send_signal(signal.SIGUSR1)
+        while log.read_text().count(" STATS ") < 1:
+            assert time.monotonic() < end
+            time.sleep(0.05)
+        p.send_signal(signal.SIGTERM)
+        assert p.wait(10) == 0
+    finally:
+        if p.poll() is None:
+            p.kill()
+    text = log.read_text()
+    assert text.count(" STATS cycles=") == 2  # on request, and at exit
+    assert " STOP after " in text
