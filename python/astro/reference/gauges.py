@@ -7,7 +7,7 @@ SPEC §2 gauge positions ``y = C·L·cosβ·sinγ``, ``x = C·L·cosβ·cosγ``,
 import math
 from dataclasses import dataclass
 
-from .csem import PI, cdiv
+from .csem import PI, cdiv, trunc
 
 
 @dataclass(frozen=True)
@@ -67,10 +67,10 @@ def attitude(pgauge):
     q = cdiv(pgauge[2] + pgauge[3], 2) - cdiv(pgauge[0] + pgauge[1], 2)
     gd = gammac * 180.0 / PI
     if (gd > 80.0 and gd < 100.0) or (gd < -80.0 and gd > -100.0):
-        q2 = float(y) / math.sin(gammac)
+        q2 = trunc(float(y) / math.sin(gammac))  # q2 is `long` in RdAtoD: truncates
     else:
-        q2 = float(x) / math.cos(gammac)
-    betac = math.atan2(float(-q), q2)
+        q2 = trunc(float(x) / math.cos(gammac))
+    betac = math.atan2(float(-q), float(q2))
     return gammac, betac
 
 

@@ -97,7 +97,7 @@ pub struct GaugeAttitude {
     pub singc: f64,
     /// cos γc (`cosgc`).
     pub cosgc: f64,
-    /// `q2 = Δp12/sinγ` or `Δp34/cosγ`, counts (kept as a double: docs/controller.md §4).
+    /// `q2 = Δp12/sinγ` or `Δp34/cosγ`, counts, truncated toward zero (`long` in RdAtoD).
     pub q2: f64,
 }
 
@@ -118,13 +118,12 @@ pub fn attitude(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
     let q = (pg[2] + pg[3]) / 2 - (pg[0] + pg[1]) / 2;
     let deg = gammac * 180.0 / profile.pi;
     let (lo, hi) = profile.beta_branch_deg;
-    // The listing declares q2 `long` (truncating it); docs/controller.md §4 and the reference
-    // keep the double, and the reference is the oracle.
+    // RdAtoD declares q2 `long`, so the quotient is truncated toward zero before atan2.
     let (singc, cosgc) = (gammac.sin(), gammac.cos());
     let q2 = if (deg > lo && deg < hi) || (deg < -lo && deg > -hi) {
-        y as f64 / singc
+        (y as f64 / singc).trunc()
     } else {
-        x as f64 / cosgc
+        (x as f64 / cosgc).trunc()
     };
     let betac = (-(q as f64)).atan2(q2);
     GaugeAttitude { gammac, betac, singc, cosgc, y, x, q, q2 }
