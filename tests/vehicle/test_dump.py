@@ -150,3 +150,20 @@ def test_a_controller_exception_zeroes_thrusters_and_the_loop_survives():
     h.cycle(2)
     assert h.v.motors == (0,) * 8 and h.v.controller_errors == 2
     assert any("ERROR cycle: RuntimeError: core fault" in ln for ln in h.log.lines())
+
+
+def test_more_than_the_1990_thousand_samples_are_recorded_and_announced():
+    h = Harness()
+    _take_data(h, 1200)
+    h.send(b"\xB1\x80")
+    assert h.wire() == b"\xCA\x04\xB0\xB1\x01"  # RXCOUNT 1200
+
+
+def test_a_full_buffer_drops_samples_logs_once_and_dumps_what_it_holds():
+    h = Harness(max_samples=3)
+    _take_data(h, 6)
+    assert len(h.log.lines("DATA")) == 2  # "recording", then "buffer full" once
+    assert "buffer full at 3 samples" in h.log.lines("DATA")[-1]
+    h.send(b"\xB1\x80")
+    assert h.wire() == b"\xCA\x00\x03\xB1\x01"
+    assert "(3 dropped)" in h.log.lines("DUMP")[0]
