@@ -34,6 +34,7 @@ from typing import Any, Callable
 from astro.config import Config, defaults
 from astro.pivecs import Endpoint, Side, Status, SwitchPanel
 from astro.pivecs.links import MemoryLink
+from astro.pivecs.parser import DEFAULT_INTER_BYTE_TIMEOUT
 
 from . import handlers
 from .backends import Backend, SimBackend
@@ -153,8 +154,13 @@ class Vehicle:
             raise ValueError("a time-scaled vehicle on a memory link needs the link on its clock: "
                              "memory_link_pair(clock=clock.now, sleep=clock.sleep)")
         if self.endpoint is None and link is not None:
+            # The parser's inter-byte timeout guards a physical line, whose bytes keep wall
+            # time: in loop seconds it is K times longer (a memory link runs on loop time).
+            ibt = DEFAULT_INTER_BYTE_TIMEOUT * (1.0 if isinstance(link, MemoryLink)
+                                                else self.clock.scale)
             self.endpoint = Endpoint(Side.VEHICLE, link, clock=self.clock.now,
-                                     recv_table=VEHICLE_EXT, send_table=STATION_EXT)
+                                     recv_table=VEHICLE_EXT, send_table=STATION_EXT,
+                                     inter_byte_timeout=ibt)
         if self.endpoint is not None:
             handlers.install(self)
 
