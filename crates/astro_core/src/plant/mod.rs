@@ -329,7 +329,9 @@ impl Plant {
         s.quat += (k1.quat + (k2.quat + k3.quat) * 2.0 + k4.quat) * (h / 6.0);
         s.nu += (k1.nu + (k2.nu + k3.nu) * 2.0 + k4.nu) * (h / 6.0);
         s.slosh += (k1.slosh + (k2.slosh + k3.slosh) * 2.0 + k4.slosh) * (h / 6.0);
-        s.quat /= s.quat.norm();
+        // Renormalise by one Newton step for 1/√|q|² (|q|² is within ~1e-7 of 1 after a step):
+        // exact to ~1e-14, and no square root or division in the inner loop.
+        s.quat *= 0.5 * (3.0 - s.quat.norm_squared());
         self.state = s;
         self.thrusters.advance();
         self.t += h;

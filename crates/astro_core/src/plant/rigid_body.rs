@@ -44,6 +44,7 @@ impl BodyState {
     }
 
     /// `self + h·d`, the RK4 stage update.
+    #[inline]
     pub fn add(&self, d: &BodyDot, h: f64) -> Self {
         BodyState {
             pos: self.pos + d.pos * h,
@@ -53,24 +54,30 @@ impl BodyState {
         }
     }
 
+    #[inline]
     pub fn v(&self) -> Vector3<f64> {
         Vector3::new(self.nu[0], self.nu[1], self.nu[2])
     }
 
+    #[inline]
     pub fn w(&self) -> Vector3<f64> {
         Vector3::new(self.nu[3], self.nu[4], self.nu[5])
     }
 
     /// Rotation body → pool of the (possibly slightly unnormalised) quaternion.
+    #[inline]
     pub fn rot(&self) -> Matrix3<f64> {
         rot_of(&self.quat)
     }
 }
 
-/// Rotation matrix of a quaternion, normalising on the fly (RK4 stages drift off unit norm).
+/// Rotation matrix of a near-unit quaternion (RK4 stages drift off unit norm by ~1e-7).
+#[inline]
 pub fn rot_of(q: &Quaternion<f64>) -> Matrix3<f64> {
+    // 2/|q|² by one Newton step about 1: RK4 stages leave |q|² within ~1e-7 of 1, where the
+    // error (1 − |q|²)² is below 1e-13; a division would cost more than the whole product.
     let n2 = q.norm_squared();
-    let s = 2.0 / n2;
+    let s = 2.0 * (2.0 - n2);
     let (w, x, y, z) = (q.w, q.i, q.j, q.k);
     Matrix3::new(
         1.0 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y),
@@ -209,6 +216,7 @@ impl BodyModel {
     /// State derivative under an external wrench `tau` (body frame, about the origin) with
     /// buoyancy `buoyancy_n` N. The caller evaluates [`BodyModel::buoyancy`] once per
     /// physics step: within 1 ms the CB moves well under a millimetre (≪ 0.01 N change).
+    #[inline]
     pub fn deriv(&self, s: &BodyState, r: &Matrix3<f64>, tau: &Vector6<f64>, buoyancy_n: f64) -> BodyDot {
         let v = s.v();
         let w = s.w();
