@@ -126,3 +126,11 @@ def test_given_same_seed_then_runner_is_deterministic():
 def test_given_bad_scenario_then_value_error_names_the_field(scenario, needle):
     with pytest.raises(ValueError, match=needle):
         astro_core.run_closed_loop(scenario)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "x", 2**64])
+def test_given_bad_seed_then_value_error(seed):
+    with pytest.raises(ValueError, match="seed"):
+        astro_core.Plant(seed=seed)
+    with pytest.raises(ValueError, match="seed"):
+        astro_core.run_closed_loop({"duration": 1.0}, seed=seed)

@@ -112,6 +112,7 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    #[allow(clippy::too_many_arguments)]
     fn push(&mut self, t: f64, tr: &Truth, rd: &Reading, c: &crate::controller::CycleOutput, panel: u8, leaks: u8, hold: i64) {
         self.n += 1;
         self.t.push(t);

@@ -176,6 +176,15 @@ pub struct PyPlant {
     p: Plant,
 }
 
+/// A seed: a non-negative int below 2**64 (None = 0).
+fn seed_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(0) };
+    if obj.is_instance_of::<PyFloat>() {
+        return Err(err(format!("seed = {} is not an integer", repr(obj))));
+    }
+    obj.extract::<u64>().map_err(|_| err(format!("seed = {} must be an integer in 0..2**64", repr(obj))))
+}
+
 fn motors_of(obj: &Bound<'_, PyAny>) -> PyResult<[i8; 8]> {
     let m = ints::<8>(obj, "motors", -15, 15)?;
     check_motors(&m).map_err(perr)
@@ -184,9 +193,9 @@ fn motors_of(obj: &Bound<'_, PyAny>) -> PyResult<[i8; 8]> {
 #[pymethods]
 impl PyPlant {
     #[new]
-    #[pyo3(signature = (seed=0, params=None))]
-    fn new(seed: u64, params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        Ok(PyPlant { p: Plant::new(params_from(params)?, seed) })
+    #[pyo3(signature = (seed=None, params=None))]
+    fn new(seed: Option<&Bound<'_, PyAny>>, params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(PyPlant { p: Plant::new(params_from(params)?, seed_of(seed)?) })
     }
 
     /// Fly `dt` s with `motors` (8 ints −15..15, LSX USX LPX UPX LY UY SZ PZ), then sample.
@@ -354,7 +363,8 @@ fn jet_of(position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: f
     if dir.norm() < 1e-9 {
         return Err(err("direction must not be zero"));
     }
-    if !strength.is_finite() || !(radius.is_finite() && radius > 0.0) || !(gust.is_finite() && gust >= 0.0) {
+    let ok = strength.is_finite() && radius.is_finite() && radius > 0.0 && gust.is_finite() && gust >= 0.0;
+    if !ok {
         return Err(err(format!("jet strength {strength}, radius {radius} (> 0), gust {gust} (>= 0) must be finite")));
     }
     if t0.is_nan() || t1.is_nan() {
@@ -388,7 +398,7 @@ fn get<'py>(d: &Bound<'py, PyDict>, k: &str) -> PyResult<Option<Bound<'py, PyAny
 }
 
 fn dict<'py>(o: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyDict>> {
-    o.cast::<PyDict>().map(|d| d.clone()).map_err(|_| err(format!("{name} must be a dict, got {}", repr(o))))
+    o.cast::<PyDict>().cloned().map_err(|_| err(format!("{name} must be a dict, got {}", repr(o))))
 }
 
 fn check_keys(d: &Bound<'_, PyDict>, name: &str, allowed: &[&str]) -> PyResult<()> {
@@ -631,8 +641,9 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
 /// Fly a scenario dict closed-loop (plant + Rust controller core); returns a dict of numpy
 /// arrays, one row per control cycle. Keys and units: docs/plant.md.
 #[pyfunction]
-#[pyo3(signature = (scenario, seed=0))]
-fn run_closed_loop<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (scenario, seed=None))]
+fn run_closed_loop<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>, seed: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    let seed = seed_of(seed)?;
     let s = scenario_of(scenario)?;
     let tr = py.detach(|| runner::run(&s, seed)).map_err(perr)?;
     traj_dict(py, tr)
