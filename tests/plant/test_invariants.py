@@ -98,3 +98,20 @@ def test_given_a_million_physics_steps_of_random_commands_then_no_nan():
     values = [t.roll, t.pitch, t.yaw, t.depth, *t.position, *t.velocity, *t.omega]
     assert all(np.isfinite(values))
     assert plant.time > 999.9
+
+
+def test_given_tank_option_then_a_heavy_vehicle_sinks_to_40_ft(balanced):
+    plant = astro_core.Plant(seed=3, params={**balanced, "net_buoyancy_n": -60.0, "pool_depth_ft": 40.0})
+    plant.advance(OFF, 90.0)
+    assert abs(plant.truth().depth - (40.0 - 16.0 / 12.0)) < 0.05
+
+
+def test_given_side_jet_then_vehicle_drifts_along_it_and_turns(balanced):
+    plant = astro_core.Plant(seed=3, params=balanced)
+    half_w = plant.params()["pool_width_m"] / 2
+    plant.set_pose(y=half_w - 1.5)
+    plant.jet((0.0, half_w, -1.83), (0.0, -1.0, 0.0), 15.0, radius=3.0)
+    plant.advance(OFF, 5.0)
+    t = plant.truth()
+    assert t.pool_velocity[1] < -0.05  # pushed away from the wall
+    assert max(abs(w) for w in t.omega) > 0.1  # and twisted: the flow hits off-centre
