@@ -128,7 +128,8 @@ impl Pool {
             }
             let f_body = r.transpose() * (j.dir * mag);
             // The flow hits the face turned toward the nozzle, off the centre: a torque too.
-            let toward = r.transpose() * (-rel).normalize() * 0.3;
+            let d = rel.norm();
+            let toward = if d > 1e-9 { r.transpose() * (-rel / d) * 0.3 } else { Vector3::zeros() };
             let m = toward.cross(&f_body);
             for k in 0..3 {
                 out[k] += f_body[k];
