@@ -96,7 +96,7 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
     let sintemp = if theta_ed < profile.window_deg && theta_ed > -profile.window_deg {
         1.0
     } else {
-        1.0 / (2.0 * theta_e.sin())
+        1.0 / (2.0 * sin_of_acos(c, theta_e))
     };
     let k = [
         sintemp * (m[(2, 1)] - m[(1, 2)]),
@@ -104,6 +104,21 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
         sintemp * (m[(1, 0)] - m[(0, 1)]),
     ];
     AngleAxis { theta_e, theta_ed, sintemp, k }
+}
+
+/// sin θe for θe = acos(c) (radians): √((1 − c)(1 + c)), within about an ulp of the exact
+/// value and one libm call cheaper. Within 0.06° of a half turn (sin θe < 1e-3) it is
+/// libm's `sin(θe)` instead, as the listing computes it: there the rounding of acos near π
+/// (≈ 2e-16/sin θe relative) is part of what the reference's k carries, and at an exact half
+/// turn sin(fl(π)) ≈ 1.2e-16 keeps `1/(2 sin θe)` finite where the square root gives 0.
+#[inline]
+fn sin_of_acos(c: f64, theta_e: f64) -> f64 {
+    let s2 = (1.0 - c) * (1.0 + c);
+    if s2 > 1e-6 {
+        s2.sqrt()
+    } else {
+        theta_e.sin()
+    }
 }
 
 #[cfg(test)]
@@ -160,6 +175,19 @@ mod tests {
                 assert_eq!(r.matrix(), rotation(g, b).matrix(), "{g} {b}");
             }
         }
+    }
+
+    #[test]
+    fn sin_of_acos_matches_libm() {
+        // GIVEN cosines over [−1, 1] WHEN sin(acos c) is taken from the square root THEN it is
+        // libm's within 5e-16 (the rounding of acos) where used, and libm's own near the half turn
+        for i in 0..=20_000 {
+            let c = -1.0 + i as f64 / 10_000.0;
+            let th = c.acos();
+            let (got, want) = (sin_of_acos(c, th), th.sin());
+            assert!((got - want).abs() <= 5e-16, "{c}: {got} vs {want}");
+        }
+        assert_eq!(sin_of_acos(-1.0, std::f64::consts::PI), std::f64::consts::PI.sin());
     }
 
     #[test]

@@ -38,9 +38,80 @@ pub fn depth_commands(cdepth: i64, ddepth: i64, zpool: &[f64; 3], gains: &[u8; 3
     out
 }
 
+/// How close to a thruster step (an integer 1..15 in magnitude) a depth command may be
+/// before [`depth_commands_checked`] recomputes it from libm's ẑ. The legs' ẑ is within
+/// ~1e-15 (absolute, per component) of libm's, so the commands differ by at most
+/// 255·12 300·1e-15/75 ≈ 4e-11 (gain × the largest depth error in counts): 1e-9 leaves a
+/// factor of 25 in hand.
+pub const STEP_EDGE: f64 = 1e-9;
+
+/// `v` (a command before truncation) is within [`STEP_EDGE`] of a step the truncation and the
+/// ±15 clamp can turn on (|n| = 1..15; at 0 and from 16 on both sides agree).
+#[inline]
+fn near_step(v: f64) -> bool {
+    let a = v.abs();
+    let f = a - (a as i32) as f64;
+    a > 1.0 - STEP_EDGE && a < 15.0 + STEP_EDGE && (f < STEP_EDGE || f > 1.0 - STEP_EDGE)
+}
+
+/// [`depth_commands`] for a ẑ computed within ~1e-15 of the listing's (the legs of
+/// Eq. (5)–(6), see `legs`): identical to `depth_commands(…, &exact(), …)`, because where a
+/// command lies within [`STEP_EDGE`] of a step the listing's libm ẑ (`exact`) is used instead.
+///
+/// ```
+/// use astro_core::controller::{depth::depth_commands_checked, Profile};
+/// // 75·(1 − 1e-16)/75 truncates to 0 but sits on the step 1: the exact ẑ decides (1).
+/// let p = Profile::thesis();
+/// let z = [0.0, 0.6, 1.0 - 1e-16];
+/// assert_eq!(depth_commands_checked(2075, 2000, &z, || [0.0, 0.6, 1.0], &[40, 1, 1], &p), [0, 0, 1]);
+/// ```
+#[inline]
+pub fn depth_commands_checked(
+    cdepth: i64,
+    ddepth: i64,
+    zpool: &[f64; 3],
+    exact: impl FnOnce() -> [f64; 3],
+    gains: &[u8; 3],
+    profile: &Profile,
+) -> [i32; 3] {
+    let mut out = [0i32; 3];
+    let mut edge = false;
+    for i in 0..3 {
+        let v = (gains[i] as i64 * (cdepth - ddepth)) as f64 * zpool[i] / profile.depth_scale;
+        edge |= near_step(v);
+        out[i] = super::pid::clamp_term(v as i32, profile.term_limit);
+    }
+    if edge {
+        return depth_commands(cdepth, ddepth, &exact(), gains, profile);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn checked_takes_exact_z_only_on_a_step_edge() {
+        // GIVEN a ẑ one ulp off the exact one
+        let p = Profile::thesis();
+        let exact = [0.6, -0.48, 0.64];
+        let off = exact.map(|z: f64| f64::from_bits(z.to_bits() - 1));
+        for (cd, g) in [(2125i64, 1u8), (2000 + 125 * 3, 1), (2013, 40), (2000, 40), (9000, 255)] {
+            // WHEN checked against the exact computation THEN always identical to it
+            let want = depth_commands(cd, 2000, &exact, &[g; 3], &p);
+            assert_eq!(depth_commands_checked(cd, 2000, &off, || exact, &[g; 3], &p), want, "{cd} {g}");
+        }
+        // and the exact closure is not evaluated away from the edges
+        let r = depth_commands_checked(2013, 2000, &off, || panic!("not on an edge"), &[40; 3], &p);
+        assert_eq!(r, depth_commands(2013, 2000, &exact, &[40; 3], &p));
+    }
+
+    #[test]
+    fn near_step_is_the_truncation_edges() {
+        assert!(near_step(1.0) && near_step(-15.0) && near_step(3.0 - 1e-12) && near_step(7.0 + 1e-12));
+        assert!(!near_step(0.0) && !near_step(16.0) && !near_step(2.5) && !near_step(-0.9) && !near_step(3.0 + 1e-6));
+    }
 
     #[test]
     fn depth_gain_40_full_thrust_near_28_counts() {

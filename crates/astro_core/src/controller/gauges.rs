@@ -3,6 +3,7 @@
 //! All integer arithmetic is the listing's: C `long`, division truncating toward zero
 //! (Rust `/` on signed integers does the same). Gauge geometry and signs: SPEC §2.
 
+use super::legs::legs;
 use super::Profile;
 
 /// Zero offsets captured in zero-reset mode (`pgadj`, `gyroadj` of the listing).
@@ -105,6 +106,12 @@ pub struct GaugeAttitude {
 /// (β from Δp12/sinγ there, else from Δp34/cosγ); the branch test converts with the
 /// profile's π.
 ///
+/// `q2 = trunc(Δp34/cos γc)` (or `Δp12/sin γc`) is the length r = √(Δp12² + Δp34²) up to
+/// rounding: the divisor keeps |cos| (|sin|) ≥ sin 10°, so the quotient is within
+/// 3e-15·r < 1e-10 of r, while a non-integer r is at least 1/(2r) > 1.7e-5 from an integer.
+/// So off an integer circle (see [`super::legs`]) `q2 = floor(r)` exactly, and sin, cos of
+/// γc come from the legs; on one, libm's sin, cos and the listing's division, as written.
+///
 /// ```
 /// use astro_core::controller::{gauges::attitude, Profile};
 /// let a = attitude(&[2048, 2048, 2048, 2048], &Profile::thesis());
@@ -116,9 +123,34 @@ pub fn attitude(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
     let x = pg[3] - pg[2];
     let gammac = (y as f64).atan2(x as f64);
     let q = (pg[2] + pg[3]) / 2 - (pg[0] + pg[1]) / 2;
+    let g = legs(y as i64, x as i64, gammac);
+    let (singc, cosgc) = (g.sin, g.cos);
+    let q2 = if g.on_integer_circle {
+        let deg = gammac * 180.0 / profile.pi;
+        let (lo, hi) = profile.beta_branch_deg;
+        // RdAtoD declares q2 `long`, so the quotient is truncated toward zero before atan2.
+        if (deg > lo && deg < hi) || (deg < -lo && deg > -hi) {
+            (y as f64 / singc).trunc()
+        } else {
+            (x as f64 / cosgc).trunc()
+        }
+    } else {
+        (g.r as i64) as f64
+    };
+    let betac = (-(q as f64)).atan2(q2);
+    GaugeAttitude { gammac, betac, singc, cosgc, y, x, q, q2 }
+}
+
+/// The listing's RdAtoD attitude with libm throughout (sin, cos of γc and the branch
+/// division on every sample): what [`attitude`] must equal, kept for the tests.
+#[cfg(test)]
+pub(crate) fn attitude_libm(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
+    let y = pg[0] - pg[1];
+    let x = pg[3] - pg[2];
+    let gammac = (y as f64).atan2(x as f64);
+    let q = (pg[2] + pg[3]) / 2 - (pg[0] + pg[1]) / 2;
     let deg = gammac * 180.0 / profile.pi;
     let (lo, hi) = profile.beta_branch_deg;
-    // RdAtoD declares q2 `long`, so the quotient is truncated toward zero before atan2.
     let (singc, cosgc) = (gammac.sin(), gammac.cos());
     let q2 = if (deg > lo && deg < hi) || (deg < -lo && deg > -hi) {
         (y as f64 / singc).trunc()
@@ -135,6 +167,27 @@ mod tests {
 
     fn deg(r: f64) -> f64 {
         r.to_degrees()
+    }
+
+    #[test]
+    fn fast_attitude_equals_listing_libm() {
+        // GIVEN gauge differences over the whole range, including axes and integer circles
+        let p = Profile::thesis();
+        let mut n = 0;
+        for y in (-8190i32..=8190).step_by(61) {
+            for x in (-8190i32..=8190).step_by(67).chain([0, 3 * y / 4, -4 * y / 3]) {
+                for q in [-5000i32, -7, 0, 1, 2900] {
+                    let pg = [2000 + y, 2000, 2000 + q - x / 2 - x % 2, 2000 + q + x / 2];
+                    // WHEN computed both ways
+                    let (a, b) = (attitude(&pg, &p), attitude_libm(&pg, &p));
+                    // THEN angles and q2 are identical; sin, cos within 4.5e-16 (see `legs`)
+                    assert_eq!((a.gammac, a.betac, a.q2), (b.gammac, b.betac, b.q2), "{pg:?}");
+                    assert!((a.singc - b.singc).abs() < 4.5e-16 && (a.cosgc - b.cosgc).abs() < 4.5e-16, "{pg:?}");
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 100_000);
     }
 
     #[test]

@@ -82,15 +82,12 @@ pub fn jet_sums(thc: &[u8; 3], rhc: &[u8; 3], t: &Terms) -> [i32; 8] {
 /// ```
 #[inline]
 pub fn saturate(sums: &[i32; 8], tmax: i32) -> ([u8; 8], u8) {
-    let mut mags = [0u8; 8];
+    // Branch-free (LLVM vectorises it): the signs of closed-loop sums are data, a branch on
+    // each mispredicts.
+    let mags = sums.map(|m| m.unsigned_abs().min(tmax.max(0) as u32) as u8);
     let mut signs = 0u8;
-    for i in 0..8 {
-        let mut m = sums[i];
-        if m < 0 {
-            signs |= 1 << i;
-            m = -m;
-        }
-        mags[i] = m.min(tmax) as u8;
+    for (i, &m) in sums.iter().enumerate() {
+        signs |= ((m < 0) as u8) << i;
     }
     (mags, signs)
 }
@@ -164,8 +161,9 @@ pub fn fire(mags: &[u8; 8], signs: u8, old_signs: &mut u8) -> Fired {
 pub fn signed_motors(mags: &[u8; 8], signs: u8) -> [i8; 8] {
     let mut out = [0i8; 8];
     for i in 0..8 {
-        let m = mags[i] as i8;
-        out[i] = if signs & (1 << i) != 0 { -m } else { m };
+        // −m as (m ^ −1) + 1 where the bit is set, branch-free like `saturate`
+        let neg = 0i8.wrapping_sub(((signs >> i) & 1) as i8);
+        out[i] = ((mags[i] as i8) ^ neg).wrapping_sub(neg);
     }
     out
 }

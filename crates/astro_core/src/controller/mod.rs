@@ -15,6 +15,7 @@
 pub mod angle_axis;
 pub mod depth;
 pub mod gauges;
+pub mod legs;
 pub mod mixer;
 pub mod panel;
 pub mod pid;
@@ -362,9 +363,10 @@ impl Controller {
         if panel & panel::POWER == 0 {
             return s;
         }
-        // sin βc, cos βc only when P or depth needs them (two libm calls saved otherwise)
+        // sin βc, cos βc from the legs of Eq. (6) (see `legs`), only when P or depth needs them
         let (sinbc, cosbc) = if panel & (panel::PROP | panel::DEPTH) != 0 {
-            (att.betac.sin(), att.betac.cos())
+            let b = legs::legs(-(att.q as i64), att.q2 as i64, att.betac);
+            (b.sin, b.cos)
         } else {
             (0.0, 1.0)
         };
@@ -379,9 +381,14 @@ impl Controller {
             s.terms.deriv = pid::derivative(&gyros, &self.gains.d, p);
         }
         if panel & panel::DEPTH != 0 {
-            // Eq. (23): the third row of R_current (yaw 0), as the listing writes it.
+            // Eq. (23): the third row of R_current (yaw 0), as the listing writes it; libm's
+            // sines and cosines (the reference's) wherever a command sits on a step edge.
             let zpool = [-sinbc, cosbc * att.singc, cosbc * att.cosgc];
-            s.terms.depth = depth::depth_commands(depth::mean_depth(&pgauge), self.ddepth, &zpool, &self.gains.depth, p);
+            let exact = || {
+                let ((sb, cb), (sg, cg)) = (att.betac.sin_cos(), att.gammac.sin_cos());
+                [-sb, cb * sg, cb * cg]
+            };
+            s.terms.depth = depth::depth_commands_checked(depth::mean_depth(&pgauge), self.ddepth, &zpool, exact, &self.gains.depth, p);
         }
         s
     }
