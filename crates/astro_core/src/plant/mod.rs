@@ -9,6 +9,7 @@
 //! function of its seed and its calls only.
 
 pub mod divers;
+pub mod fast;
 pub mod params;
 pub mod pool;
 pub mod rigid_body;
@@ -99,6 +100,7 @@ pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
 pub struct Plant {
     params: Params,
     body: BodyModel,
+    fast: fast::FastBody,
     state: BodyState,
     thrusters: Thrusters,
     pool: Pool,
@@ -113,6 +115,8 @@ pub struct Plant {
     t: f64,
     last_sample: f64,
     h: f64,
+    /// Tests: always take the general (nalgebra) path, to check the fast one against it.
+    pub(crate) general_only: bool,
 }
 
 impl Plant {
@@ -124,6 +128,7 @@ impl Plant {
         let gyros = Gyros::new(&params, &mut rng_sensor);
         let start = Vector3::new(0.0, 0.0, -params.trim_depth_ft * FT);
         Plant {
+            fast: fast::FastBody::new(&body),
             body,
             state: BodyState::at_rest(start, quat_zyx(0.0, 0.0, 0.0)),
             thrusters: Thrusters::new(&params),
@@ -139,6 +144,7 @@ impl Plant {
             t: 0.0,
             last_sample: 0.0,
             h: params.physics_dt_s,
+            general_only: false,
             params,
         }
     }
@@ -307,6 +313,18 @@ impl Plant {
         // Contact only matters near a surface; within one step the origin moves < 1 cm.
         let touching = self.pool.near(&self.state.pos, 0.05 + self.state.v().norm() * h);
         let buoy = self.body.buoyancy(self.body.cb_depth(self.state.pos.z, &r0));
+        if !touching && !holding && !self.general_only {
+            // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
+            let mut x = self.fast.rk4(&fast::to_flat(&self.state), &c.into(), buoy, h);
+            let k = 0.5 * (3.0 - (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]));
+            for q in &mut x[3..7] {
+                *q *= k;
+            }
+            self.state = fast::from_flat(&x);
+            self.thrusters.advance();
+            self.t += h;
+            return;
+        }
         let (body, pool, divers) = (&self.body, &self.pool, &self.divers);
         let f = |s: &BodyState| {
             let r = s.rot();

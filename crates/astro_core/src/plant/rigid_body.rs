@@ -208,6 +208,20 @@ impl BodyModel {
         0.5 * s.nu.dot(&(self.m * s.nu)) + 0.5 * slosh_inertia * s.slosh.norm_squared()
     }
 
+    /// Diagonals and coupling of M, damping and slosh constants (for the flat fast path).
+    #[allow(clippy::type_complexity)]
+    pub fn parts(&self) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 6], [f64; 6], f64, f64) {
+        (
+            self.m_t.into(),
+            self.m_r.into(),
+            self.m_rm.into(),
+            self.d_lin.into(),
+            self.d_quad.into(),
+            self.slosh_k,
+            self.slosh_rate,
+        )
+    }
+
     /// Depth of the CB, m, for a body at pool height `z` with attitude `r`.
     pub fn cb_depth(&self, z: f64, r: &Matrix3<f64>) -> f64 {
         -(z + r[(2, 0)] * self.r_b.x + r[(2, 1)] * self.r_b.y + r[(2, 2)] * self.r_b.z)

@@ -151,3 +151,20 @@ fn given_random_commands_for_many_steps_then_state_stays_finite() {
     let t = plant.truth();
     assert!(t.roll.is_finite() && t.depth.is_finite() && t.omega_dps.iter().all(|w| w.is_finite()));
 }
+
+#[test]
+fn given_free_flight_then_fast_path_matches_general_path() {
+    let mut a = Plant::new(Params::default(), 3);
+    let mut b = Plant::new(Params::default(), 3);
+    b.general_only = true;
+    for p in [&mut a, &mut b] {
+        p.set_velocity([0.2, -0.1, 0.05], [10.0, -8.0, 5.0]);
+        p.advance(&[5, -3, 2, 7, -6, 4, 9, -2], 2.0).unwrap();
+        p.advance(&[-15, 15, 0, 3, 0, 0, -9, 12], 2.0).unwrap();
+    }
+    let (ta, tb) = (a.truth(), b.truth());
+    for (x, y) in [(ta.roll, tb.roll), (ta.pitch, tb.pitch), (ta.yaw, tb.yaw), (ta.depth, tb.depth)] {
+        assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+    }
+    assert!(ta.roll.abs() > 1.0); // it did move
+}
