@@ -95,9 +95,9 @@ param_set! {
     added_mass_x: "kg" = 90.0, [20.0, 300.0], "scaled", "added mass -X_udot";
     added_mass_y: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Y_vdot";
     added_mass_z: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Z_wdot";
-    added_inertia_x: "kg m^2" = 23.0, [0.0, 30.0], "fit", "added inertia -K_pdot";
-    added_inertia_y: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -M_qdot";
-    added_inertia_z: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -N_rdot";
+    added_inertia_x: "kg m^2" = 23.0, [0.0, 30.0], "fit", "added inertia -K_pdot, incl. internal water the frame drags round";
+    added_inertia_y: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -M_qdot, incl. internal water the frame drags round";
+    added_inertia_z: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -N_rdot, incl. internal water the frame drags round";
 
     // --- centres of gravity and buoyancy (fit: trimmed, never perfectly, thesis §2.1) ---
     cg_x_m: "m" = -0.0492, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
