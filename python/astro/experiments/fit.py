@@ -177,11 +177,20 @@ def print_table(params, seeds, out=sys.stdout) -> bool:
     ok_all = True
     prog = scenarios.load()
     scns = [prog.get(n) for n in runs_needed()]
+    per: dict[str, list] = {}
     for s in seeds:
         res = judge(run.run_many(scns, seed=s, params=params))
         ok_all &= all(ok for *_, ok in res)
         out.write(f"seed {s}: {sum(ok for *_, ok in res)} of {len(res)} targets in band\n")
         out.write(table_text(res) + "\n")
+        for t, v, ok in res:
+            per.setdefault(t.key, [t, [], 0])[1].append(v)
+            per[t.key][2] += ok
+    if len(seeds) > 1:
+        out.write(f"over seeds {','.join(map(str, seeds))}: target, values, in band\n")
+        for key, (t, vals, n_ok) in per.items():
+            out.write(f"{key:<28} {' '.join(f'{v:8.3g}' for v in vals)}  band {t.band_text():<22}"
+                      f" {n_ok}/{len(vals)}\n")
     return ok_all
 
 
