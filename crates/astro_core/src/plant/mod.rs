@@ -22,7 +22,7 @@ use nalgebra::{Vector3, Vector6};
 pub use params::{ParamError, ParamInfo, Params, PARAM_TABLE};
 use params::{FT, G};
 use pool::{Jet, Pool};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal, UnitSphere};
 use rand_pcg::Pcg64Mcg;
 use rigid_body::{euler_zyx, quat_zyx, BodyModel, BodyState};
@@ -276,13 +276,13 @@ impl Plant {
         }
     }
 
-    fn loads(&mut self, r: &nalgebra::Matrix3<f64>) -> Vector6<f64> {
+    fn loads(&mut self, r: &nalgebra::Matrix3<f64>, h: f64) -> Vector6<f64> {
         let s = &self.state;
         let mut c = self.thrusters.wrench(s.pos.z, r) + self.divers.push_wrench(self.t, r);
         if !self.pool.jets.is_empty() {
             for (g, j) in self.gusts.iter_mut().zip(&self.pool.jets) {
                 // Gusting: an Ornstein–Uhlenbeck factor about 1 with a 2 s memory.
-                let a = self.h / 2.0;
+                let a = h / 2.0;
                 let x: f64 = StandardNormal.sample(&mut self.rng_env);
                 *g = 1.0 + (*g - 1.0) * (1.0 - a) + j.gust * (2.0 * a).sqrt() * x;
             }
@@ -308,7 +308,7 @@ impl Plant {
         if holding {
             self.divers.latch(self.t, &self.state.pos);
         }
-        let c = self.loads(&r0);
+        let c = self.loads(&r0, h);
         let t = self.t;
         // Contact only matters near a surface; within one step the origin moves < 1 cm.
         let touching = self.pool.near(&self.state.pos, 0.05 + self.state.v().norm() * h);
@@ -353,11 +353,6 @@ impl Plant {
         self.state = s;
         self.thrusters.advance();
         self.t += h;
-    }
-
-    /// Random draws for callers that need reproducible randomness tied to this plant.
-    pub fn env_uniform(&mut self) -> f64 {
-        self.rng_env.random::<f64>()
     }
 }
 
