@@ -1,4 +1,5 @@
-//! One full thesis-profile controller cycle (all terms on, reversal bookkeeping, port words).
+//! One full thesis-profile controller cycle (all terms on, reversal bookkeeping, port words),
+//! on 64 fixed samples and on 4096 random ones.
 //!
 //! `cargo bench -p astro_core --bench controller`
 
@@ -19,6 +20,26 @@ fn samples() -> Vec<RawInput> {
         .collect()
 }
 
+fn random_samples() -> Vec<RawInput> {
+    // 4096 xorshift samples in the Python benchmark's ranges: too many for the branch
+    // predictors to learn (libm's atan2/acos branch on their arguments), as in a long batch.
+    let mut x = 1990u32;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        x
+    };
+    (0..4096)
+        .map(|_| RawInput {
+            gauges: [0; 4].map(|_: u16| (1500 + next() % 1100) as u16),
+            gyros: [0; 3].map(|_: u16| (1900 + next() % 300) as u16),
+            thc: [0x80; 3],
+            rhc: [0; 3].map(|_: u8| (100 + next() % 60) as u8),
+        })
+        .collect()
+}
+
 fn bench_cycle(c: &mut Criterion) {
     let inputs = samples();
     let mut ctl = Controller::new(Profile::thesis());
@@ -29,6 +50,21 @@ fn bench_cycle(c: &mut Criterion) {
     c.bench_function("controller_cycle_all_terms", |b| {
         b.iter(|| {
             i = (i + 1) & 63;
+            black_box(ctl.step(black_box(&inputs[i])))
+        })
+    });
+}
+
+fn bench_cycle_random(c: &mut Criterion) {
+    let inputs = random_samples();
+    let mut ctl = Controller::new(Profile::thesis());
+    ctl.set_euler(45, 10);
+    ctl.step(&inputs[0]);
+    ctl.set_panel(0xEC);
+    let mut i = 0usize;
+    c.bench_function("controller_cycle_all_terms_random", |b| {
+        b.iter(|| {
+            i = (i + 1) & 4095;
             black_box(ctl.step(black_box(&inputs[i])))
         })
     });
@@ -73,6 +109,6 @@ fn bench_blocked(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = bench_cycle, bench_modes, bench_blocked
+    targets = bench_cycle, bench_cycle_random, bench_modes, bench_blocked
 }
 criterion_main!(benches);

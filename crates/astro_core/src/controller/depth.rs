@@ -51,7 +51,8 @@ pub const STEP_EDGE: f64 = 1e-9;
 fn near_step(v: f64) -> bool {
     let a = v.abs();
     let f = a - (a as i32) as f64;
-    a > 1.0 - STEP_EDGE && a < 15.0 + STEP_EDGE && (f < STEP_EDGE || f > 1.0 - STEP_EDGE)
+    // non-short-circuit `&`, `|`: one well-predicted branch on the result, not four on data
+    (a > 1.0 - STEP_EDGE) & (a < 15.0 + STEP_EDGE) & ((f < STEP_EDGE) | (f > 1.0 - STEP_EDGE))
 }
 
 /// [`depth_commands`] for a ẑ computed within ~1e-15 of the listing's (the legs of

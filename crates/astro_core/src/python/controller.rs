@@ -764,6 +764,9 @@ impl<'py> BatchIn<'py> {
     }
 }
 
+/// Rows converted at a time by the batch calls (a multiple of the core's block of 32).
+const CHUNK: usize = 256;
+
 #[derive(Clone, Copy)]
 struct Slices<'a> {
     gauges: &'a [i64],
@@ -816,8 +819,16 @@ fn step_batch<'py>(
     let n = input.n;
     let batch = py.detach(|| {
         let mut b = Batch::with_capacity(n, want);
-        let rows: Vec<RawInput> = (0..n).map(|j| s.row(j)).collect();
-        work.step_many(&rows, |o| b.push(o));
+        // Rows are converted a chunk at a time into a buffer that stays in L1: a Vec of all N
+        // (20 bytes each) would cost fresh pages, i.e. kernel page clearing, every call.
+        let mut rows = [RawInput::default(); CHUNK];
+        for start in (0..n).step_by(CHUNK) {
+            let m = CHUNK.min(n - start);
+            for (j, row) in rows[..m].iter_mut().enumerate() {
+                *row = s.row(start + j);
+            }
+            work.step_many(&rows[..m], |o| b.push(o));
+        }
         (b, work)
     });
     guard.inner = batch.1;
@@ -942,9 +953,16 @@ impl PyBank {
 }
 
 fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>, want: u32) -> Batch {
-    let mut b = Batch::with_capacity(ctls.len(), want);
-    let rows: Vec<RawInput> = (0..ctls.len()).map(|j| s.row(j)).collect();
-    crate::controller::step_each(ctls, &rows, |_, o| b.push(o));
+    let n = ctls.len();
+    let mut b = Batch::with_capacity(n, want);
+    let mut rows = [RawInput::default(); CHUNK];
+    for start in (0..n).step_by(CHUNK) {
+        let m = CHUNK.min(n - start);
+        for (j, row) in rows[..m].iter_mut().enumerate() {
+            *row = s.row(start + j);
+        }
+        crate::controller::step_each(&mut ctls[start..start + m], &rows[..m], |_, o| b.push(o));
+    }
     b
 }
 
