@@ -1,12 +1,12 @@
 //! One full thesis-profile controller cycle (all terms on, reversal bookkeeping, port words),
 //! on 64 fixed samples and on 4096 random ones.
 //!
-//! `cargo bench -p astro_core --bench controller`
+//! `cargo bench -p astro_core --bench controller`; instruction counts: see [`fixed_cycles`].
 
 use std::hint::black_box;
 
 use astro_core::controller::{Controller, Profile, RawInput};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 
 fn samples() -> Vec<RawInput> {
     // A small deterministic spread of attitudes so branches and libm arguments vary.
@@ -111,4 +111,28 @@ criterion_group! {
     config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
     targets = bench_cycle, bench_cycle_random, bench_modes, bench_blocked
 }
-criterion_main!(benches);
+
+/// `ASTRO_BENCH_CYCLES=N` runs exactly N all-terms cycles on the fixed samples and exits, for
+/// instruction counts that do not depend on the load of the box (criterion's iteration counts
+/// do): `valgrind --tool=callgrind <bench binary>` at two values of N, per-cycle = difference / ΔN.
+fn fixed_cycles(n: usize) {
+    let inputs = samples();
+    let mut ctl = Controller::new(Profile::thesis());
+    ctl.set_euler(45, 10);
+    ctl.step(&inputs[0]);
+    ctl.set_panel(0xEC);
+    let mut acc = 0i64;
+    for i in 0..n {
+        acc += black_box(ctl.step(black_box(&inputs[i & 63]))).motors[0] as i64;
+    }
+    println!("{n} cycles, checksum {acc}");
+}
+
+fn main() {
+    if let Some(n) = std::env::var("ASTRO_BENCH_CYCLES").ok().and_then(|v| v.parse().ok()) {
+        fixed_cycles(n);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

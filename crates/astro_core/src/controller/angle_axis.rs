@@ -72,6 +72,9 @@ pub struct AngleAxis {
     pub sintemp: f64,
     /// k (Eq. (13)), dimensionless; not unit length inside the window.
     pub k: [f64; 3],
+    /// θe within ~0.06° of a half turn (sin θe < 1e-3), where k = skew/(2 sin θe) turns an
+    /// error δ in the matrix into ~δ/sin²θe (see [`sin_of_acos`]).
+    pub near_half_turn: bool,
 }
 
 /// θe from the trace (Eq. (12)), k from the skew part (Eq. (13)), with the listing's window
@@ -91,6 +94,7 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
     // form's cos(βd−βc)·(1 + cos(γd−γc)) does.
     let trace = m[(1, 1)] + (m[(0, 0)] + m[(2, 2)]);
     let c = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0);
+    let near_half_turn = c < 0.0 && (1.0 - c) * (1.0 + c) <= HALF_TURN_SIN2;
     let theta_e = c.acos();
     let theta_ed = theta_e * 180.0 / profile.pi;
     let sintemp = if theta_ed < profile.window_deg && theta_ed > -profile.window_deg {
@@ -103,8 +107,12 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
         sintemp * (m[(0, 2)] - m[(2, 0)]),
         sintemp * (m[(1, 0)] - m[(0, 1)]),
     ];
-    AngleAxis { theta_e, theta_ed, sintemp, k }
+    AngleAxis { theta_e, theta_ed, sintemp, k, near_half_turn }
 }
+
+/// sin²θe below which [`sin_of_acos`] takes libm's sin and [`AngleAxis::near_half_turn`] is set
+/// (sin θe < 1e-3: θe within 0.06° of 0° or 180°).
+const HALF_TURN_SIN2: f64 = 1e-6;
 
 /// sin θe for θe = acos(c) (radians): √((1 − c)(1 + c)), within about an ulp of the exact
 /// value and one libm call cheaper. Within 0.06° of a half turn (sin θe < 1e-3) it is
@@ -114,7 +122,7 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
 #[inline]
 fn sin_of_acos(c: f64, theta_e: f64) -> f64 {
     let s2 = (1.0 - c) * (1.0 + c);
-    if s2 > 1e-6 {
+    if s2 > HALF_TURN_SIN2 {
         s2.sqrt()
     } else {
         theta_e.sin()

@@ -372,7 +372,14 @@ impl Controller {
         };
         if panel & panel::PROP != 0 {
             let rc = angle_axis::rotation_from_sin_cos(att.singc, att.cosgc, sinbc, cosbc);
-            let aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
+            let mut aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
+            if aa.near_half_turn {
+                // k ≈ skew/(2 sin θe) magnifies the legs' ≤ 4.5e-16 difference from libm's sines
+                // by 1/sin²θe here: take libm's, as the listing (and the reference) does.
+                let ((sg, cg), (sb, cb)) = (att.gammac.sin_cos(), att.betac.sin_cos());
+                let rc = angle_axis::rotation_from_sin_cos(sg, cg, sb, cb);
+                aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
+            }
             s.theta_e = aa.theta_ed;
             s.k = aa.k;
             s.terms.prop = pid::proportional(aa.theta_ed, &aa.k, &self.gains.p, p);
