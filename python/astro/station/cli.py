@@ -17,6 +17,8 @@ import signal
 import sys
 from collections.abc import Sequence
 
+from astro.cli_support import OneLineParser, UsageError, open_link, run_main
+
 PROG = "astro-run"
 
 EPILOG = """\
@@ -28,17 +30,8 @@ Script format and files: docs/station.md.
 """
 
 
-class UsageError(Exception):
-    """A mistake of the user's: reported as one line, exit status 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one clear line, no usage dump
-        raise UsageError(message)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description="ASTRO operator station (SECS, thesis §2.3). Without "
+    p = OneLineParser(prog=PROG, description="ASTRO operator station (SECS, thesis §2.3). Without "
                 "--port it flies the simulated vehicle in this process over a paced "
                 "9600-baud in-memory link, in real time.", epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -84,26 +77,6 @@ def _configure(args):
     if not os.path.isdir(cfg.station.data_dir):
         raise UsageError(f"data folder {cfg.station.data_dir!r} does not exist")
     return cfg
-
-
-def _open_link(cfg, url: str, clock):
-    import serial
-
-    from astro.pivecs import open_serial
-    from astro.pivecs.links import LinkError
-    from astro.vehicle.pacing import PacedLink
-
-    parity = {"none": serial.PARITY_NONE, "odd": serial.PARITY_ODD,
-              "even": serial.PARITY_EVEN}[cfg.link.parity]
-    try:
-        link = open_serial(url, baudrate=cfg.link.baud, parity=parity,
-                           stopbits=cfg.link.stopbits, clock=clock.now)
-    except (LinkError, ValueError) as e:
-        raise UsageError(str(e)) from None
-    if cfg.link.pace:
-        bits = 1 + 8 + (0 if parity == serial.PARITY_NONE else 1) + cfg.link.stopbits
-        link = PacedLink(link, cfg.link.baud, bits, clock=clock.now, wall_per_clock=1.0 / clock.scale)
-    return link
 
 
 def _engine(cfg, link, clock):
@@ -157,7 +130,7 @@ def run(argv: Sequence[str] | None = None) -> int:
     vehicle = None
     log_stream = None
     if url:
-        link = _open_link(cfg, url, clock)
+        link = open_link(cfg.link, url, clock)
     else:
         from astro.pivecs import memory_link_pair
         from astro.vehicle import EventLog, Vehicle
@@ -217,12 +190,5 @@ def _run_headless(engine, steps, cfg) -> int:
         return 1
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    try:
-        code = run(argv)
-    except UsageError as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        code = 2
-    except KeyboardInterrupt:
-        code = 0
-    sys.exit(code)
+def main(argv: Sequence[str] | None = None) -> None:
+    run_main(PROG, run, argv)

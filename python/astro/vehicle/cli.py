@@ -15,6 +15,8 @@ import sys
 import threading
 from typing import Sequence
 
+from astro.cli_support import OneLineParser, UsageError, open_link, run_main
+
 PROG = "astro-vehicle"
 
 DESCRIPTION = """\
@@ -44,17 +46,8 @@ configuration error, 1 if the link fails while running.
 """
 
 
-class UsageError(Exception):
-    """A user error: reported in one line, exit status 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, no usage dump
-        raise UsageError(message)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description=DESCRIPTION, epilog=EPILOG,
+    p = OneLineParser(prog=PROG, description=DESCRIPTION, epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--port", metavar="URL",
                    help="the link: a device (/dev/ttyUSB0, /dev/pts/N) or any pyserial URL "
@@ -116,28 +109,6 @@ def _open_log(path: str | None):
         raise UsageError(f"cannot open log file {path}: {e.strerror}") from None
 
 
-def _open_link(cfg, url: str, clock):
-    import serial
-
-    from astro.pivecs import open_serial
-    from astro.pivecs.links import LinkError
-
-    from .pacing import PacedLink
-
-    parity = {"none": serial.PARITY_NONE, "odd": serial.PARITY_ODD,
-              "even": serial.PARITY_EVEN}[cfg.link.parity]
-    try:
-        link = open_serial(url, baudrate=cfg.link.baud, parity=parity,
-                           stopbits=cfg.link.stopbits, clock=clock.now)
-    except (LinkError, ValueError) as e:
-        raise UsageError(str(e)) from None
-    if cfg.link.pace:
-        bits = 1 + 8 + (0 if parity == serial.PARITY_NONE else 1) + cfg.link.stopbits
-        link = PacedLink(link, cfg.link.baud, bits, clock=clock.now,
-                         wall_per_clock=1.0 / clock.scale)
-    return link
-
-
 def _load_backend(spec: str, cfg):
     import importlib
 
@@ -186,7 +157,7 @@ def run(argv: Sequence[str] | None = None) -> int:
             backend = SimBackend.from_config(cfg.plant, cfg.vehicle.period)
         except (ImportError, AttributeError, ValueError, TypeError) as e:
             raise UsageError(f"cannot start the simulator (--plant sim): {e}") from None
-    link = _open_link(cfg, url, clock)
+    link = open_link(cfg.link, url, clock)
     stream = _open_log(args.log)
     log = EventLog(stream)
     vehicle = Vehicle(cfg, link, backend, clock=clock, log=log)
@@ -218,12 +189,5 @@ def run(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    try:
-        code = run(argv)
-    except UsageError as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        code = 2
-    except KeyboardInterrupt:
-        code = 0
-    sys.exit(code)
+def main(argv: Sequence[str] | None = None) -> None:
+    run_main(PROG, run, argv)

@@ -1,0 +1,60 @@
+"""What the command-line programs share: one-line user errors and opening the configured link.
+
+A user's mistake (a bad flag, a bad configuration value, a port that does not open) is
+reported as one line and exit status 2, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+
+class UsageError(Exception):
+    """A mistake of the user's: reported as one line, exit status 2."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are :class:`UsageError` (one line, no usage dump)."""
+
+    def error(self, message: str):
+        raise UsageError(message)
+
+
+def run_main(prog: str, run: Callable[[Sequence[str] | None], int],
+             argv: Sequence[str] | None = None) -> None:
+    """Run a program's ``run(argv)`` and exit: 2 with one line for a UsageError, 0 on Ctrl-C."""
+    try:
+        code = run(argv)
+    except UsageError as e:
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        code = 2
+    except KeyboardInterrupt:
+        code = 0
+    sys.exit(code)
+
+
+def open_link(link_cfg, url: str, clock):
+    """Open ``url`` (any pyserial URL) with the ``[link]`` settings, paced if ``pace`` is set.
+
+    ``clock`` is the program's (scaled) clock: ``clock.now()`` and ``clock.scale``.
+    """
+    import serial
+
+    from astro.pivecs import open_serial
+    from astro.pivecs.links import LinkError
+    from astro.vehicle.pacing import PacedLink
+
+    parity = {"none": serial.PARITY_NONE, "odd": serial.PARITY_ODD,
+              "even": serial.PARITY_EVEN}[link_cfg.parity]
+    try:
+        link = open_serial(url, baudrate=link_cfg.baud, parity=parity,
+                           stopbits=link_cfg.stopbits, clock=clock.now)
+    except (LinkError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    if link_cfg.pace:
+        bits = 1 + 8 + (0 if parity == serial.PARITY_NONE else 1) + link_cfg.stopbits
+        link = PacedLink(link, link_cfg.baud, bits, clock=clock.now,
+                         wall_per_clock=1.0 / clock.scale)
+    return link
