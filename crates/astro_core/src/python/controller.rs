@@ -480,9 +480,13 @@ fn int_array<'py>(
 }
 
 /// Column buffers for N cycles; only the fields in `want` (bit i = FIELDS[i]) are kept.
+/// Each buffer is allocated at its final length and row j written in place (no per-row
+/// capacity checks or length updates); `into_dict` hands the buffers to numpy without a copy.
 struct Batch {
     n: usize,
     want: u32,
+    /// Rows written so far.
+    j: usize,
     motors: Vec<i8>,
     signs: Vec<u8>,
     flips: Vec<u8>,
@@ -527,113 +531,107 @@ fn fields_arg(fields: Option<&Bound<'_, PyAny>>) -> PyResult<u32> {
     Ok(want)
 }
 
+/// Row j of a C-column buffer.
+#[inline]
+fn row_of<T: Copy, const C: usize>(v: &mut [T], j: usize, x: &[T; C]) {
+    v[C * j..C * j + C].copy_from_slice(x);
+}
+
+/// Terms are clamped to ±15 (profile term_limit), so int8 holds them.
+#[inline]
+fn i8s<const C: usize>(x: &[i32; C]) -> [i8; C] {
+    x.map(|v| v as i8)
+}
+
 impl Batch {
     fn with_capacity(n: usize, want: u32) -> Self {
-        let cap = |i: usize, per: usize| if want & (1 << i) != 0 { per * n } else { 0 };
+        fn buf<T: Copy + Default>(want: u32, i: usize, per: usize, n: usize) -> Vec<T> {
+            if want & (1 << i) != 0 {
+                vec![T::default(); per * n]
+            } else {
+                Vec::new()
+            }
+        }
         Batch {
             n,
             want,
-            motors: Vec::with_capacity(cap(0, 8)),
-            signs: Vec::with_capacity(cap(1, 1)),
-            flips: Vec::with_capacity(cap(2, 1)),
-            reversal: Vec::with_capacity(cap(3, 1)),
-            port_words: Vec::with_capacity(cap(4, 5)),
-            zero_step_ports: Vec::with_capacity(cap(5, 5)),
-            roll: Vec::with_capacity(cap(6, 1)),
-            pitch: Vec::with_capacity(cap(7, 1)),
-            theta_e: Vec::with_capacity(cap(8, 1)),
-            k: Vec::with_capacity(cap(9, 3)),
-            prop: Vec::with_capacity(cap(10, 3)),
-            deriv: Vec::with_capacity(cap(11, 3)),
-            integ: Vec::with_capacity(cap(12, 2)),
-            depth: Vec::with_capacity(cap(13, 3)),
-            esum: Vec::with_capacity(cap(14, 2)),
-            pgauge: Vec::with_capacity(cap(15, 4)),
-            gyros: Vec::with_capacity(cap(16, 3)),
+            j: 0,
+            motors: buf(want, 0, 8, n),
+            signs: buf(want, 1, 1, n),
+            flips: buf(want, 2, 1, n),
+            reversal: buf(want, 3, 1, n),
+            port_words: buf(want, 4, 5, n),
+            zero_step_ports: buf(want, 5, 5, n),
+            roll: buf(want, 6, 1, n),
+            pitch: buf(want, 7, 1, n),
+            theta_e: buf(want, 8, 1, n),
+            k: buf(want, 9, 3, n),
+            prop: buf(want, 10, 3, n),
+            deriv: buf(want, 11, 3, n),
+            integ: buf(want, 12, 2, n),
+            depth: buf(want, 13, 3, n),
+            esum: buf(want, 14, 2, n),
+            pgauge: buf(want, 15, 4, n),
+            gyros: buf(want, 16, 3, n),
         }
     }
 
     #[inline]
     fn push(&mut self, o: &CycleOutput) {
-        let w = self.want;
-        if w == ALL_FIELDS {
-            self.push_all(o);
-            return;
-        }
+        let (w, j) = (self.want, self.j);
+        self.j += 1;
         let on = |i: u32| w & (1 << i) != 0;
         if on(0) {
-            self.motors.extend_from_slice(&o.motors);
+            row_of(&mut self.motors, j, &o.motors);
         }
         if on(1) {
-            self.signs.push(o.signs);
+            self.signs[j] = o.signs;
         }
         if on(2) {
-            self.flips.push(o.flips);
+            self.flips[j] = o.flips;
         }
         if on(3) {
-            self.reversal.push(o.reversal);
+            self.reversal[j] = o.reversal;
         }
         if on(4) {
-            self.port_words.extend_from_slice(&o.port_words);
+            row_of(&mut self.port_words, j, &o.port_words);
         }
         if on(5) {
-            self.zero_step_ports.extend_from_slice(&o.zero_step_ports.unwrap_or([0; 5]));
+            row_of(&mut self.zero_step_ports, j, &o.zero_step_ports.unwrap_or([0; 5]));
         }
         if on(6) {
-            self.roll.push(o.roll);
+            self.roll[j] = o.roll;
         }
         if on(7) {
-            self.pitch.push(o.pitch);
+            self.pitch[j] = o.pitch;
         }
         if on(8) {
-            self.theta_e.push(o.theta_e);
+            self.theta_e[j] = o.theta_e;
         }
         if on(9) {
-            self.k.extend_from_slice(&o.k);
+            row_of(&mut self.k, j, &o.k);
         }
         if on(10) {
-            self.prop.extend(o.prop.iter().map(|&v| v as i8));
+            row_of(&mut self.prop, j, &i8s(&o.prop));
         }
         if on(11) {
-            self.deriv.extend(o.deriv.iter().map(|&v| v as i8));
+            row_of(&mut self.deriv, j, &i8s(&o.deriv));
         }
         if on(12) {
-            self.integ.extend(o.integ.iter().map(|&v| v as i8));
+            row_of(&mut self.integ, j, &i8s(&o.integ));
         }
         if on(13) {
-            self.depth.extend(o.depth.iter().map(|&v| v as i8));
+            row_of(&mut self.depth, j, &i8s(&o.depth));
         }
         if on(14) {
-            self.esum.extend_from_slice(&o.esum);
+            row_of(&mut self.esum, j, &o.esum);
         }
         if on(15) {
-            self.pgauge.extend_from_slice(&o.pgauge);
+            row_of(&mut self.pgauge, j, &o.pgauge);
         }
         if on(16) {
-            self.gyros.extend_from_slice(&o.gyros);
+            row_of(&mut self.gyros, j, &o.gyros);
         }
-    }
-
-    #[inline]
-    fn push_all(&mut self, o: &CycleOutput) {
-        self.motors.extend_from_slice(&o.motors);
-        self.signs.push(o.signs);
-        self.flips.push(o.flips);
-        self.reversal.push(o.reversal);
-        self.port_words.extend_from_slice(&o.port_words);
-        self.zero_step_ports.extend_from_slice(&o.zero_step_ports.unwrap_or([0; 5]));
-        self.roll.push(o.roll);
-        self.pitch.push(o.pitch);
-        self.theta_e.push(o.theta_e);
-        self.k.extend_from_slice(&o.k);
-        // terms are clamped to ±15 (profile term_limit), so int8 holds them
-        self.prop.extend(o.prop.iter().map(|&v| v as i8));
-        self.deriv.extend(o.deriv.iter().map(|&v| v as i8));
-        self.integ.extend(o.integ.iter().map(|&v| v as i8));
-        self.depth.extend(o.depth.iter().map(|&v| v as i8));
-        self.esum.extend_from_slice(&o.esum);
-        self.pgauge.extend_from_slice(&o.pgauge);
-        self.gyros.extend_from_slice(&o.gyros);
     }
 
     fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
