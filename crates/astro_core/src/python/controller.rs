@@ -471,6 +471,12 @@ fn int_array<'py>(
         .extract()
         .map_err(|_| err(format!("{name} could not be read as an (N, {cols}) integer array")))?;
     let s = ro.as_slice().map_err(|_| err(format!("{name} is not contiguous")))?;
+    // Every range here is 0..2^k−1: a value is outside it iff it has a bit above bit k−1 (a
+    // negative one has the sign bit), so one OR over the array (vectorised) clears it; the
+    // loop below then only runs to name the first bad element.
+    if lo == 0 && hi & (hi + 1) == 0 && s.iter().fold(0u64, |a, &v| a | v as u64) <= hi as u64 {
+        return Ok(ro);
+    }
     for (idx, &v) in s.iter().enumerate() {
         if v < lo || v > hi {
             return Err(err(format!("{name}[{}, {}] = {v} is outside {lo}..{hi}", idx / cols, idx % cols)));
