@@ -163,8 +163,8 @@ mod tests {
                         n += 1;
                         // THEN they match Eq. (14)–(15) to rounding
                         assert!((aa.theta_e - th).abs() < 1e-12, "{gd} {bd} {gc} {bc}");
-                        for i in 0..3 {
-                            assert!((aa.k[i] - k[i]).abs() < 1e-9, "k[{i}] {} vs {} at {gd} {bd} {gc} {bc} th {}", aa.k[i], k[i], aa.theta_ed);
+                        for (i, (got, want)) in aa.k.iter().zip(k).enumerate() {
+                            assert!((got - want).abs() < 1e-9, "k[{i}] {got} vs {want} at {gd} {bd} {gc} {bc} th {}", aa.theta_ed);
                         }
                     }
                 }

@@ -48,6 +48,7 @@ pub const STEP_EDGE: f64 = 1e-9;
 /// `v` (a command before truncation) is within [`STEP_EDGE`] of a step the truncation and the
 /// ±15 clamp can turn on (|n| = 1..15; at 0 and from 16 on both sides agree).
 #[inline]
+#[allow(clippy::manual_range_contains)] // `contains` short-circuits, i.e. branches on data
 fn near_step(v: f64) -> bool {
     let a = v.abs();
     let f = a - (a as i32) as f64;
