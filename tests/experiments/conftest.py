@@ -87,7 +87,7 @@ class FakePlant:
             acc = tq - 1.2 * self.w
             for t0, dur, *f in self.pushes:
                 if t0 <= self.t < t0 + dur:
-                    acc = acc + f[1] * 1.0
+                    acc = acc + f[1] * 2.0
             for t0, dur, roll, pitch in self.holds:
                 if t0 <= self.t < t0 + dur:
                     acc = 20.0 * (np.array([roll, pitch, self.att[2]]) - self.att) - 10 * self.w
