@@ -72,6 +72,7 @@ impl Divers {
     }
 
     /// True while any hold is active (the runner uses this for the zeroing phase).
+    #[inline(always)]
     pub fn holding(&self, t: f64) -> bool {
         self.holds.iter().any(|h| active(t, h.t_start, h.duration))
     }
@@ -86,6 +87,7 @@ impl Divers {
     }
 
     /// Pushes active at t, body frame about the origin (constant over a physics step).
+    #[inline(always)]
     pub fn push_wrench(&self, t: f64, r: &Matrix3<f64>) -> Vector6<f64> {
         let mut out = Vector6::zeros();
         for p in self.pushes.iter().filter(|p| active(t, p.t_start, p.duration)) {

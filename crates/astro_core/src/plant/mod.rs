@@ -253,10 +253,14 @@ impl Plant {
         let n = (dt / self.h - 1e-9).ceil().max(1.0) as usize;
         let h = dt / n as f64;
         self.thrusters.set_step(h);
+        self.substeps(n, h);
+        Ok(())
+    }
+
+    fn substeps(&mut self, n: usize, h: f64) {
         for _ in 0..n {
             self.substep(h);
         }
-        Ok(())
     }
 
     /// Sample the sensors now (their drift catches up with the time since the last sample).
@@ -276,9 +280,14 @@ impl Plant {
         }
     }
 
+    #[inline(always)]
     fn loads(&mut self, r: &nalgebra::Matrix3<f64>, h: f64) -> Vector6<f64> {
         let s = &self.state;
-        let mut c = self.thrusters.wrench(s.pos.z, r) + self.divers.push_wrench(self.t, r);
+        let mut c = self.thrusters.wrench(s.pos.z, r);
+        if !self.divers.pushes.is_empty() {
+            // Without pushes their wrench is +0, and c + 0 = c (c has no −0: a sum from +0).
+            c += self.divers.push_wrench(self.t, r);
+        }
         if !self.pool.jets.is_empty() {
             for (g, j) in self.gusts.iter_mut().zip(&self.pool.jets) {
                 // Gusting: an Ornstein–Uhlenbeck factor about 1 with a 2 s memory.
@@ -302,6 +311,7 @@ impl Plant {
         c
     }
 
+    #[inline(always)]
     fn substep(&mut self, h: f64) {
         let r0 = self.state.rot();
         let holding = self.divers.holding(self.t);
@@ -309,9 +319,8 @@ impl Plant {
             self.divers.latch(self.t, &self.state.pos);
         }
         let c = self.loads(&r0, h);
-        let t = self.t;
         // Contact only matters near a surface; within one step the origin moves < 1 cm.
-        let touching = self.pool.near(&self.state.pos, 0.05 + self.state.v().norm() * h);
+        let touching = self.pool.near_moving(&self.state.pos, &self.state.v(), h);
         let buoy = self.body.buoyancy(self.body.cb_depth(self.state.pos.z, &r0));
         if !touching && !holding && !self.general_only {
             // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
@@ -325,6 +334,15 @@ impl Plant {
             self.t += h;
             return;
         }
+        self.substep_general(h, &c, touching, holding, buoy);
+    }
+
+    /// The nalgebra RK4 step with contact and/or holding wrenches (state dependent, so
+    /// evaluated at every stage); rarer than free flight, kept out of the inlined hot loop.
+    #[inline(never)]
+    fn substep_general(&mut self, h: f64, c: &Vector6<f64>, touching: bool, holding: bool, buoy: f64) {
+        let c = *c;
+        let t = self.t;
         let (body, pool, divers) = (&self.body, &self.pool, &self.divers);
         let f = |s: &BodyState| {
             let r = s.rot();

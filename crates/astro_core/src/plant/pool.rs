@@ -81,6 +81,26 @@ impl Pool {
         planes(self).iter().any(|(n, d)| n.dot(pos) + d <= self.radius + margin)
     }
 
+    /// [`Pool::near`] with `margin` = 0.05 + |v|·h, without its square root in the usual
+    /// case. The planes' normals are ±unit axes, so n·pos + d is ±(one coordinate) + d as
+    /// the same f64 (the other products are ±0). |v|₁·1.0001 + 1e-150 bounds the rounded
+    /// |v| from above, and every operation in the threshold is monotone, so if no plane is
+    /// within the bounded threshold none is within the exact one; otherwise the exact test
+    /// decides. The result is the boolean [`Pool::near`] gives.
+    #[inline(always)]
+    pub fn near_moving(&self, pos: &Vector3<f64>, v: &Vector3<f64>, h: f64) -> bool {
+        let gap = (pos.z + self.depth_m)
+            .min(pos.x + self.half_len)
+            .min(self.half_len - pos.x)
+            .min(pos.y + self.half_wid)
+            .min(self.half_wid - pos.y);
+        let bound = (v.x.abs() + v.y.abs() + v.z.abs()) * 1.0001 + 1e-150;
+        if !(gap <= self.radius + (0.05 + bound * h)) {
+            return false;
+        }
+        gap <= self.radius + (0.05 + v.norm() * h)
+    }
+
     /// Contact wrench on the body, body frame about the origin, for pose (pos, r) and body
     /// velocities (v, w).
     pub fn contact(&self, pos: &Vector3<f64>, r: &Matrix3<f64>, v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {
@@ -153,6 +173,35 @@ mod tests {
         assert!(w[2] > 100.0, "{w:?}");
         let mid = Vector3::new(0.0, 0.0, -pool.depth_m * 0.5);
         assert_eq!(pool.contact(&mid, &Matrix3::identity(), &z0, &z0), Vector6::zeros());
+    }
+
+    #[test]
+    fn given_any_pose_and_speed_then_near_moving_agrees_with_near() {
+        let pool = Pool::new(&Params::default());
+        let mut x = 0.377_f64;
+        let mut next = || {
+            x = (x * 7.31 + 0.113).fract();
+            x
+        };
+        for _ in 0..200_000 {
+            let pos = Vector3::new(
+                (next() - 0.5) * 2.2 * pool.half_len,
+                (next() - 0.5) * 2.2 * pool.half_wid,
+                -next() * 1.1 * pool.depth_m,
+            );
+            let s = [0.0, 1e-170, 1e-3, 0.5, 3.0][(next() * 5.0) as usize];
+            let v = Vector3::new((next() - 0.5) * s, (next() - 0.5) * s, (next() - 0.5) * s);
+            let h = 0.001;
+            assert_eq!(pool.near_moving(&pos, &v, h), pool.near(&pos, 0.05 + v.norm() * h), "{pos:?} {v:?}");
+        }
+        // Right at the threshold, both sides of it.
+        let v = Vector3::new(0.3, -0.2, 0.1);
+        let thr: f64 = pool.radius + (0.05 + v.norm() * 0.001);
+        for k in -3i64..=3 {
+            let z = f64::from_bits((thr - pool.depth_m).to_bits().wrapping_add_signed(k));
+            let pos = Vector3::new(0.0, 0.0, z);
+            assert_eq!(pool.near_moving(&pos, &v, 0.001), pool.near(&pos, 0.05 + v.norm() * 0.001), "k {k}");
+        }
     }
 
     #[test]

@@ -127,6 +127,8 @@ pub struct BodyModel {
     p_trim: f64,
     rho_g: f64,
     half_height: f64,
+    /// 2 · half_height, m (the breach band).
+    height: f64,
     d_lin: Vector6<f64>,
     d_quad: Vector6<f64>,
     slosh_k: f64,
@@ -180,6 +182,7 @@ impl BodyModel {
             p_trim,
             rho_g,
             half_height: p.hull_half_height_m,
+            height: 2.0 * p.hull_half_height_m,
             d_lin: Vector6::new(
                 p.damp_lin_x, p.damp_lin_y, p.damp_lin_z,
                 p.damp_lin_roll, p.damp_lin_pitch, p.damp_lin_yaw,
@@ -196,7 +199,22 @@ impl BodyModel {
 
     /// Buoyancy, N, with the CB at `depth_m` (positive down): Boyle's law on the gas plus
     /// the fraction of the hull under water.
+    #[inline(always)]
     pub fn buoyancy(&self, depth_m: f64) -> f64 {
+        let d = depth_m.max(0.0);
+        let gas = self.gas_b_trim * (self.p_trim / (P_ATM + self.rho_g * d) - 1.0);
+        let x = depth_m + self.half_height;
+        if x >= self.height {
+            // Fully under water (the usual case): x / height ≥ 1 clamps to 1, and b · 1 = b,
+            // so the division and the product are skipped without changing a bit.
+            return self.b_trim + gas;
+        }
+        (self.b_trim + gas) * (x / self.height).clamp(0.0, 1.0)
+    }
+
+    /// [`BodyModel::buoyancy`] as first written (the reference for its shortcut).
+    #[cfg(test)]
+    fn buoyancy_reference(&self, depth_m: f64) -> f64 {
         let d = depth_m.max(0.0);
         let gas = self.gas_b_trim * (self.p_trim / (P_ATM + self.rho_g * d) - 1.0);
         let wet = ((depth_m + self.half_height) / (2.0 * self.half_height)).clamp(0.0, 1.0);
@@ -223,6 +241,7 @@ impl BodyModel {
     }
 
     /// Depth of the CB, m, for a body at pool height `z` with attitude `r`.
+    #[inline(always)]
     pub fn cb_depth(&self, z: f64, r: &Matrix3<f64>) -> f64 {
         -(z + r[(2, 0)] * self.r_b.x + r[(2, 1)] * self.r_b.y + r[(2, 2)] * self.r_b.z)
     }
@@ -311,6 +330,25 @@ mod tests {
         assert!(m.buoyancy(3.0) < m.buoyancy(1.0));
         assert!(m.buoyancy(-0.2) < m.buoyancy(1.0));
         assert_eq!(m.buoyancy(-1.0), 0.0);
+    }
+
+    #[test]
+    fn given_any_depth_then_buoyancy_shortcut_is_the_reference_bit_for_bit() {
+        let m = model();
+        let hh = m.half_height;
+        let mut depths = vec![-1.0, -hh, -hh * 0.5, 0.0, hh * 0.999_999, hh, hh * 1.000_001, 3.0, 12.0];
+        // Around the band edge, where x / height rounds to 1 from below.
+        let mut d = hh;
+        for _ in 0..200 {
+            depths.push(d);
+            d = f64::from_bits(d.to_bits() - 1);
+        }
+        for k in 0..2000 {
+            depths.push(-1.0 + k as f64 * 0.001_37);
+        }
+        for d in depths {
+            assert_eq!(m.buoyancy(d).to_bits(), m.buoyancy_reference(d).to_bits(), "depth {d}");
+        }
     }
 
     #[test]

@@ -26,10 +26,14 @@ pub struct Thrusters {
     reach: f64,
     step: f64,
     alpha: f64,
+    /// The previous (step, alpha): the runner alternates two sub-step lengths (actuation
+    /// delay, rest of the period), so keeping both saves an exp per call.
+    prev: (f64, f64),
+    /// Target speed of each level −15…15 (index level + 15): the powf done once.
+    level_speed: [f64; 31],
     target: [f64; 8],
     f_fwd: f64,
     f_rev: f64,
-    exponent: f64,
     tau: f64,
     duct_r: f64,
 }
@@ -49,13 +53,21 @@ impl Thrusters {
         ];
         let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
         let dir = [ex, ex, ex, ex, ey, ey, ez, ez];
+        // Units 0–3 push along x, 4–5 along y, 6–7 along z: `wrench` relies on it.
         let unit = std::array::from_fn(|i| {
             let m = pos[i].cross(&dir[i]);
             Vector6::new(dir[i].x, dir[i].y, dir[i].z, m.x, m.y, m.z)
         });
+        let level_speed = std::array::from_fn(|k| {
+            let l = k as f64 - 15.0;
+            (l.abs() / 15.0).powf(p.speed_exponent).copysign(l)
+        });
         Thrusters {
             step: 0.0,
             alpha: 0.0,
+            prev: (f64::NAN, 0.0),
+            level_speed,
+
             reach: pos.iter().map(|p| p.norm()).fold(0.0, f64::max) + p.duct_radius_m,
             unit,
             pos,
@@ -64,7 +76,6 @@ impl Thrusters {
             target: [0.0; 8],
             f_fwd: p.thrust_fwd_n,
             f_rev: p.thrust_fwd_n * p.reverse_ratio,
-            exponent: p.speed_exponent,
             tau: p.spinup_time_s,
             duct_r: p.duct_radius_m,
         }
@@ -73,20 +84,26 @@ impl Thrusters {
     /// Set the commanded levels (already checked to lie in −15…15).
     pub fn command(&mut self, levels: &[i8; 8]) {
         for (t, &l) in self.target.iter_mut().zip(levels) {
-            let mag = (f64::from(l).abs() / 15.0).powf(self.exponent);
-            *t = mag.copysign(f64::from(l));
+            *t = self.level_speed[(i32::from(l) + 15) as usize];
         }
     }
 
     /// Fix the step length for [`Thrusters::advance`] (one exp per call, not per step).
     pub fn set_step(&mut self, dt: f64) {
         if dt != self.step {
-            self.step = dt;
-            self.alpha = 1.0 - (-dt / self.tau).exp();
+            let (s, a) = self.prev;
+            self.prev = (self.step, self.alpha);
+            if dt == s {
+                (self.step, self.alpha) = (s, a);
+            } else {
+                self.step = dt;
+                self.alpha = 1.0 - (-dt / self.tau).exp();
+            }
         }
     }
 
     /// Advance the spin-up by one step (exact first-order step).
+    #[inline(always)]
     pub fn advance(&mut self) {
         for (n, t) in self.speed.iter_mut().zip(&self.target) {
             *n += (t - *n) * self.alpha;
@@ -94,15 +111,57 @@ impl Thrusters {
     }
 
     /// Thrust of one unit, N, at normalised speed `n` (negative = reverse).
+    #[inline(always)]
     pub fn thrust(&self, n: f64) -> f64 {
         if n >= 0.0 { self.f_fwd * n * n } else { -self.f_rev * n * n }
     }
 
     /// Total wrench about the body origin, body frame, with the body at `pos_z` (pool z, m)
     /// and attitude `r`; units out of the water lose their thrust over one duct radius.
+    #[inline(always)]
     pub fn wrench(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
         let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
         // Well under water (the usual case) every unit is wet: skip the per-unit check.
+        let deep = pos_z + self.reach < 0.0;
+        let mut f = [0.0; 8];
+        for i in 0..8 {
+            f[i] = if deep {
+                // f·1 = f exactly.
+                self.thrust(self.speed[i])
+            } else {
+                let z = pos_z + up.dot(&self.pos[i]);
+                self.thrust(self.speed[i]) * (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
+            };
+        }
+        // A unit along axis a has unit wrench (e_a, pos × e_a): force 1 on a, exact zeros on
+        // the other force components and on the moment about a. The dense sum adds those
+        // zeros too; each component's sum starts at +0 and adding ±0 to it changes no bit,
+        // so only the three live terms of each unit are summed (1·f = f), in unit order.
+        let u = &self.unit;
+        let mut w = [0.0; 6];
+        for i in 0..4 {
+            w[0] += f[i];
+            w[4] += u[i][4] * f[i];
+            w[5] += u[i][5] * f[i];
+        }
+        for i in 4..6 {
+            w[1] += f[i];
+            w[3] += u[i][3] * f[i];
+            w[5] += u[i][5] * f[i];
+        }
+        for i in 6..8 {
+            w[2] += f[i];
+            w[3] += u[i][3] * f[i];
+            w[4] += u[i][4] * f[i];
+        }
+        Vector6::from(w)
+    }
+
+    /// [`Thrusters::wrench`] as the plain dense sum over all six components (the reference
+    /// the sparse sum must equal bit for bit).
+    #[cfg(test)]
+    fn wrench_dense(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
+        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
         let deep = pos_z + self.reach < 0.0;
         let mut w = Vector6::zeros();
         for i in 0..8 {
@@ -151,6 +210,45 @@ mod tests {
             let neg: [i8; 8] = cmd.map(|c| -c);
             let w = spun_up(neg).wrench(-2.0, &level);
             assert!(w[axis] < -1.0, "-{name}: {w:?}");
+        }
+    }
+
+    #[test]
+    fn given_any_speeds_and_pose_then_sparse_wrench_is_the_dense_sum_bit_for_bit() {
+        use crate::plant::rigid_body::{quat_zyx, rot_of};
+        let mut t = Thrusters::new(&Params::default());
+        let mut x = 0.123_f64;
+        for n in 0..2000 {
+            for s in &mut t.speed {
+                x = (x * 3.7 + 0.31).fract();
+                *s = 2.0 * x - 1.0;
+            }
+            if n % 7 == 0 {
+                t.speed[n % 8] = 0.0;
+            }
+            let r = rot_of(&quat_zyx(x * 6.0, x * 2.0 - 1.0, x * 3.0));
+            for z in [-2.0, -0.3, -0.05, 0.1] {
+                let (a, b) = (t.wrench(z, &r), t.wrench_dense(z, &r));
+                for k in 0..6 {
+                    assert_eq!(a[k].to_bits(), b[k].to_bits(), "component {k} at z {z}: {a:?} vs {b:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn given_levels_then_table_speed_is_the_powf_and_steps_cache_exactly() {
+        let p = Params::default();
+        let mut t = Thrusters::new(&p);
+        let levels: [i8; 8] = [-15, -7, -1, 0, 1, 7, 14, 15];
+        t.command(&levels);
+        for (s, &l) in t.target.iter().zip(&levels) {
+            let l = f64::from(l);
+            assert_eq!(s.to_bits(), (l.abs() / 15.0).powf(p.speed_exponent).copysign(l).to_bits());
+        }
+        for dt in [0.001, 0.0007, 0.001, 0.0007, 0.0005, 0.001] {
+            t.set_step(dt);
+            assert_eq!(t.alpha.to_bits(), (1.0 - (-dt / p.spinup_time_s).exp()).to_bits(), "dt {dt}");
         }
     }
 
