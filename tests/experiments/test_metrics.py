@@ -169,3 +169,17 @@ def test_recovery_with_hold_window_ignores_later_regulation_noise():
     assert m.recovery_time(t, err, 45.0, 7.5, hold_s=10.0) == pytest.approx(back, abs=0.02)
     # AND a record too short to show 10 s back is "never"
     assert math.isnan(m.recovery_time(t[t < 50], err[t < 50], 45.0, 7.5, hold_s=10.0))
+
+
+def test_overshoot_ignores_a_one_sample_spike_but_not_a_real_peak():
+    # GIVEN a clean first-order rise to 45° with a one-sample 120° gauge-spike artefact
+    t = times(45)
+    y = 45 * (1 - np.exp(-t / 2.0))
+    y[80] = 120.0
+    # THEN the spike is not an overshoot (unless asked to keep it)
+    assert m.peak_overshoot(t, y, 45.0, 0.0) == pytest.approx(0.0, abs=1e-6)
+    assert m.peak_overshoot(t, y, 45.0, 0.0, reject_spikes=False) == pytest.approx(75.0)
+    # AND a two-sample peak to 70° is a real overshoot of 25°
+    y[80] = 45.0
+    y[40:42] = 70.0
+    assert m.peak_overshoot(t, y, 45.0, 0.0) == pytest.approx(25.0)

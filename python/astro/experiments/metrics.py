@@ -46,13 +46,28 @@ def steady_offset(t, err, t_from=-np.inf, t_to=np.inf) -> float:
     return float(np.mean(x)) if x.size else NAN
 
 
-def peak_overshoot(t, y, target: float, start: float, t_from=-np.inf, t_to=np.inf) -> float:
+def median3(x) -> np.ndarray:
+    """Running median of three (ends kept): removes one-sample spikes, keeps the rest."""
+    x = np.asarray(x, dtype=float)
+    if x.size < 3:
+        return x.copy()
+    out = x.copy()
+    out[1:-1] = np.median(np.stack([x[:-2], x[1:-1], x[2:]]), axis=0)
+    return out
+
+
+def peak_overshoot(t, y, target: float, start: float, t_from=-np.inf, t_to=np.inf,
+                   reject_spikes: bool = True) -> float:
     """How far ``y`` passes ``target`` going away from ``start`` (≥ 0; 0 if it never does).
 
-    For a 45° step from 0 this is max(y) − 45 (Fig. 5.2.2's "~35°" overshoot)."""
+    For a 45° step from 0 this is max(y) − 45 (Fig. 5.2.2's "~35°" overshoot).  A
+    one-sample angle spike from a gauge spike (§5.2, §5.4) is not an overshoot: with
+    ``reject_spikes`` the signal passes a running median of three first."""
     x = _window(t, y, t_from, t_to)[1]
     if not x.size:
         return NAN
+    if reject_spikes:
+        x = median3(x)
     direction = 1.0 if target >= start else -1.0
     return float(max(0.0, np.max(direction * (x - target))))
 

@@ -33,9 +33,10 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
     out = {
         "p95 |roll error| (deg)": m.hold_band(r.t, r.err_roll),
         "p95 |pitch error| (deg)": m.hold_band(r.t, r.err_pitch),
-        "p95 |depth error| (ft)": m.hold_band(r.t, r.depth_err_ft),
-        "mean |yaw rate about pool vertical| (°/s)": m.mean_abs(r.t, r.yaw_rate_pool),
     }
+    if scn.depth_hold:
+        out["p95 |depth error| (ft)"] = m.hold_band(r.t, r.depth_err_ft)
+    out["mean |yaw rate about pool vertical| (°/s)"] = m.mean_abs(r.t, r.yaw_rate_pool)
     for axis, name in ((0, "roll"), (1, "pitch")):
         if scn.desired[axis] != scn.desired_before[axis]:
             y = r.roll if axis == 0 else r.pitch

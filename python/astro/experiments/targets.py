@@ -86,7 +86,7 @@ TARGETS: tuple[Target, ...] = (
            "time after which roll stays within ±7.5° of 45° (0.8 s spikes forgiven)"),
     Target("roll_step_overshoot", "45° roll step, final gains: overshoot", "5.2.2",
            "large overshoot in the roll angle (~35°)", 20.0, 50.0, "deg", ("roll_step",),
-           "max(roll) − 45°"),
+           "max(roll) − 45° after a running median of 3 (a one-sample spike is no overshoot)"),
     Target("pitch_step_settle", "45° pitch step: settle", "5.2.3",
            "a little over 10 seconds", 8.0, 16.0, "s", ("pitch_step",),
            "time after which pitch stays within ±7.5° of 45° (0.8 s spikes forgiven)"),
