@@ -1,10 +1,14 @@
 //! Plant benchmarks (issue 4): a 120 s closed-loop scenario, 1 kHz RK4 physics, control at
 //! 2.5 Hz (the thesis loop) and 50 Hz; target ≥ 10,000× real time (≤ 12 ms per run).
 //! Figures and the command: benches/README.md, section "Plant simulator".
+//!
+//! `ASTRO_PLANT_ONCE=<control period s>` runs that 120 s scenario once and exits, without
+//! criterion, for instruction counts that do not depend on the load of the box:
+//! `ASTRO_PLANT_ONCE=0.4 valgrind --tool=callgrind <bench binary>`.
 
 use astro_core::plant::runner::{run, Scenario};
 use astro_core::plant::{Params, Plant};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use std::hint::black_box;
 
 fn scenario(period: f64) -> Scenario {
@@ -35,4 +39,13 @@ fn open_loop(c: &mut Criterion) {
 }
 
 criterion_group!(benches, closed_loop, open_loop);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(p) = std::env::var("ASTRO_PLANT_ONCE") {
+        let period: f64 = p.parse().expect("ASTRO_PLANT_ONCE must be a control period in s");
+        black_box(run(black_box(&scenario(period)), 1).unwrap().n);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
