@@ -112,6 +112,34 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// Empty, with room for `n` cycles (no reallocation while recording).
+    fn with_capacity(n: usize) -> Self {
+        Trajectory {
+            n: 0,
+            t: Vec::with_capacity(n),
+            roll: Vec::with_capacity(n),
+            pitch: Vec::with_capacity(n),
+            yaw: Vec::with_capacity(n),
+            depth: Vec::with_capacity(n),
+            position: Vec::with_capacity(n),
+            omega: Vec::with_capacity(n),
+            gauges: Vec::with_capacity(n),
+            gyros: Vec::with_capacity(n),
+            motors: Vec::with_capacity(n),
+            est_roll: Vec::with_capacity(n),
+            est_pitch: Vec::with_capacity(n),
+            theta_e: Vec::with_capacity(n),
+            prop: Vec::with_capacity(n),
+            deriv: Vec::with_capacity(n),
+            integ: Vec::with_capacity(n),
+            depth_cmd: Vec::with_capacity(n),
+            esum: Vec::with_capacity(n),
+            panel: Vec::with_capacity(n),
+            leaks: Vec::with_capacity(n),
+            hold_depth: Vec::with_capacity(n),
+        }
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn push(&mut self, t: f64, tr: &Truth, rd: &Reading, c: &crate::controller::CycleOutput, panel: u8, leaks: u8, hold: i64) {
         self.n += 1;
@@ -231,7 +259,7 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
     }
     let delay = s.actuation_delay_s.unwrap_or(0.75 * period).min(period);
     let n = (s.duration_s / period + 1e-9).floor() as usize;
-    let mut traj = Trajectory::default();
+    let mut traj = Trajectory::with_capacity(n);
     let (mut ip, mut ie, mut ig, mut it, mut ir) = (0, 0, 0, 0, 0);
     let (mut thc, mut rhc) = ([0x80u8; 3], [0x80u8; 3]);
     let mut motors = [0i8; 8];
