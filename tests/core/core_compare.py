@@ -124,10 +124,12 @@ def compare(core, ref, p_gains, tally: Tally, fired: bool, where: str = ""):
         tally.signs_may_differ = True
         return kind
 
-    # k: inside the window the raw skew part (well conditioned); outside, relative to sin θe
+    # k: inside the window the raw skew part (well conditioned); outside, k = skew/(2 sin θe)
+    # where sin θe comes from acos: near a half turn acos moves θe by ulp/sin θe, so sin θe
+    # carries a relative error ~ulp/sin² θe, and so does k (1.3e-9 seen at θe = 179.98°).
     if p_ran(ref):
         s = max(math.sin(ref.theta_e * PI / 180.0), HALF_TURN_SIN)
-        ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / s
+        ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / (s * s)
         assert _close(core.k, ref.k, ktol), f"k {ctx}"
     assert core.prop == ref.prop, f"prop {ctx}"
     for name in P_DEPENDENT:
