@@ -95,10 +95,7 @@ impl Pool {
             .min(pos.y + self.half_wid)
             .min(self.half_wid - pos.y);
         let bound = (v.x.abs() + v.y.abs() + v.z.abs()) * 1.0001 + 1e-150;
-        if !(gap <= self.radius + (0.05 + bound * h)) {
-            return false;
-        }
-        gap <= self.radius + (0.05 + v.norm() * h)
+        gap <= self.radius + (0.05 + bound * h) && gap <= self.radius + (0.05 + v.norm() * h)
     }
 
     /// Contact wrench on the body, body frame about the origin, for pose (pos, r) and body

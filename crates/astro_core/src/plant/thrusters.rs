@@ -123,16 +123,15 @@ impl Thrusters {
         let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
         // Well under water (the usual case) every unit is wet: skip the per-unit check.
         let deep = pos_z + self.reach < 0.0;
-        let mut f = [0.0; 8];
-        for i in 0..8 {
-            f[i] = if deep {
+        let f: [f64; 8] = std::array::from_fn(|i| {
+            if deep {
                 // f·1 = f exactly.
                 self.thrust(self.speed[i])
             } else {
                 let z = pos_z + up.dot(&self.pos[i]);
                 self.thrust(self.speed[i]) * (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
-            };
-        }
+            }
+        });
         // A unit along axis a has unit wrench (e_a, pos × e_a): force 1 on a, exact zeros on
         // the other force components and on the moment about a. The dense sum adds those
         // zeros too; each component's sum starts at +0 and adding ±0 to it changes no bit,
