@@ -85,10 +85,13 @@ def test_never_settling_or_reaching_is_nan():
     y = np.full_like(t, 30.0)
     assert math.isnan(m.time_to_reach(t, y, 45.0, 5.0))
     assert math.isnan(m.time_to_settle(t, y, 45.0, 5.0))
-    # ending outside the band is never forgiven, however short
+    # ending outside the band: never settled, unless it is a forgiven spike
     y2 = np.full_like(t, 45.0)
     y2[-1] = 0.0
-    assert math.isnan(m.time_to_settle(t, y2, 45.0, 5.0, tolerate_s=5.0))
+    assert math.isnan(m.time_to_settle(t, y2, 45.0, 5.0))
+    assert m.time_to_settle(t, y2, 45.0, 5.0, tolerate_s=0.8) == 0.0
+    y2[-5:] = 0.0  # 2 s outside at the end is an exit, not a spike
+    assert math.isnan(m.time_to_settle(t, y2, 45.0, 5.0, tolerate_s=0.8))
 
 
 def test_recovery_time_measured_from_release():

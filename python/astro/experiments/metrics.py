@@ -96,9 +96,9 @@ def _settle_index(tt, inside, tolerate_s: float) -> int | None:
         j = k
         while j < n and not inside[j]:
             j += 1
-        # A run of (j - k) samples outside lasts (j - k)·dt; a run touching the end of the
-        # record is never forgiven: the run ends outside the band.
-        if j >= n or (j - k) * dt > tolerate_s:
+        # A run of (j - k) samples outside lasts (j - k)·dt.  One touching the end of the
+        # record is judged the same way: a last-sample gauge spike is still a spike.
+        if (j - k) * dt > tolerate_s:
             settle = j
         k = j
     return settle if settle < n else None
