@@ -230,6 +230,8 @@ def main(argv=None) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="start the search from this value (repeatable)")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
+    ap.add_argument("--out", default=str(run.FITTED_FILE),
+                    help="file --write saves to (default: the committed fitted set)")
     ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
     args = ap.parse_args(argv)
     try:
@@ -257,9 +259,9 @@ def main(argv=None) -> int:
         if args.write:
             from .figures import write_text_atomic
 
-            write_text_atomic(run.FITTED_FILE, to_toml(params, defaults, seeds, scores,
-                                                       args.budget), force=True)
-            print(f"wrote {run.FITTED_FILE}")
+            write_text_atomic(args.out, to_toml(params, defaults, seeds, scores, args.budget),
+                              force=True)
+            print(f"wrote {args.out}")
     except (ValueError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"fit: error: {exc}\n")
         return 2
