@@ -54,10 +54,21 @@ def test_angle_noise_through_thesis_estimator_is_1_5_to_4_degrees(run):
     assert 1.5 <= hr.mean() <= 4.0, hr
 
 
-def test_rate_noise_is_half_to_one_degree_per_second(run):
+def running_median(x, n=25):
+    """Median over a centred window of ``n`` samples (10 s at 0.4 s): the drifting zero."""
+    pad = np.pad(x, ((n // 2, n // 2), (0, 0)), mode="edge")
+    return np.median(np.lib.stride_tricks.sliding_window_view(pad, n, axis=0), axis=-1)
+
+
+def test_rate_noise_is_half_to_one_degree_per_second_about_a_drifting_zero(run):
     _, y, _ = run
-    hr = half_range(y - np.median(y, axis=0)) / 22.876
+    # §5.4 reads ±0.5–1 °/s of noise about a zero that drifts: measure the noise about the
+    # zero of the moment, and the drift as what that zero does over the record.
+    zero = running_median(y)
+    hr = half_range(y - zero) / 22.876
     assert np.all((hr >= 0.5) & (hr <= 1.0)), hr
+    wander = (zero.max(axis=0) - zero.min(axis=0)) / 22.876
+    assert np.all(wander > 0.05), wander
 
 
 def test_gauge_drift_is_slow():

@@ -19,7 +19,10 @@ def test_given_45_roll_step_then_it_gets_there_and_holds_roughly():
 
 def test_given_depth_control_then_depth_holds_and_without_it_it_wanders():
     held = run(duration=45.0, euler=[45, 0])
-    assert np.abs(held["depth"] - held["depth"][0]).max() < 1.0
+    # the hold is on the gauge counts (truncated to whole thruster levels): the vehicle wanders
+    # within a band about its held depth (§5.3 "±0.5 ft most of the time"); the SPEC band
+    # itself is judged over the whole programme in tests/experiments
+    assert np.abs(held["depth"] - np.median(held["depth"])).max() < 1.0
     pd = run(duration=45.0, euler=[45, 0], panel=0xE0, gains={"p": [9, 9, 9], "d": [7, 7, 7]})
     # §5.1: without depth control it heads for the bottom or the surface
     assert np.abs(pd["depth"] - pd["depth"][0]).max() > 2.0

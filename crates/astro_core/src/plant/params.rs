@@ -86,12 +86,12 @@ param_set! {
     // --- mass and inertia (scaled) ---
     mass_dry_kg: "kg" = 180.0, [120.0, 260.0], "scaled", "mass of all solid parts (frame, shell, foam, boxes, 12 batteries, thrusters, lead)";
     water_carried_kg: "kg" = 110.0, [40.0, 200.0], "scaled", "water inside the flooded frame that moves rigidly with the vehicle";
-    inertia_xx: "kg m^2" = 17.0, [8.0, 40.0], "scaled", "dry roll inertia about the body origin";
-    inertia_yy: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry pitch inertia about the body origin";
+    inertia_xx: "kg m^2" = 15.2876, [8.0, 40.0], "fit (python/astro/experiments/fitted_params.toml)", "dry roll inertia about the body origin";
+    inertia_yy: "kg m^2" = 38.0745, [8.0, 40.0], "fit (python/astro/experiments/fitted_params.toml)", "dry pitch inertia about the body origin";
     inertia_zz: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry yaw inertia about the body origin";
     water_inertia: "kg m^2" = 6.0, [0.0, 20.0], "scaled", "rigidly carried water's inertia (each axis)";
-    slosh_inertia: "kg m^2" = 9.7, [0.0, 20.0], "fit", "inertia of the internal water that lags the frame (sloshes), each axis";
-    slosh_time_s: "s" = 0.9, [0.05, 5.0], "fit", "time constant coupling the sloshing water to the frame";
+    slosh_inertia: "kg m^2" = 13.4216, [0.0, 20.0], "fit (python/astro/experiments/fitted_params.toml)", "inertia of the internal water that lags the frame (sloshes), each axis";
+    slosh_time_s: "s" = 1.22927, [0.05, 5.0], "fit (python/astro/experiments/fitted_params.toml)", "time constant coupling the sloshing water to the frame";
     added_mass_x: "kg" = 90.0, [20.0, 300.0], "scaled", "added mass -X_udot";
     added_mass_y: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Y_vdot";
     added_mass_z: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Z_wdot";
@@ -102,34 +102,34 @@ param_set! {
     // --- centres of gravity and buoyancy (fit: trimmed, never perfectly, thesis §2.1) ---
     cg_x_m: "m" = -0.0492, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
     cg_y_m: "m" = 0.0005, [-0.01, 0.01], "fit", "centre of gravity y: residual lateral imbalance";
-    cg_z_m: "m" = -0.003, [-0.03, 0.0], "fit", "centre of gravity z (below the centre of buoyancy: weak righting)";
+    cg_z_m: "m" = -0.00443959, [-0.03, 0.0], "fit (python/astro/experiments/fitted_params.toml)", "centre of gravity z (below the centre of buoyancy: weak righting)";
     cb_x_m: "m" = -0.050, [-0.15, 0.05], "fit", "centre of buoyancy x";
     cb_y_m: "m" = 0.0, [-0.01, 0.01], "fit", "centre of buoyancy y";
     cb_z_m: "m" = 0.0, [-0.02, 0.02], "fit", "centre of buoyancy z";
-    net_buoyancy_n: "N" = 1.5, [-80.0, 20.0], "fit", "buoyancy minus weight at the trim depth (positive floats); negative = weighted down";
+    net_buoyancy_n: "N" = 0.946958, [-80.0, 20.0], "fit (python/astro/experiments/fitted_params.toml)", "buoyancy minus weight at the trim depth (positive floats); negative = weighted down";
     trim_depth_ft: "ft" = 6.0, [0.0, 40.0], "fit", "depth at which net_buoyancy_n holds (where it was trimmed)";
-    gas_volume_l: "L" = 2.0, [0.0, 10.0], "fit", "compressible gas (sealed boxes, tank regulator, foam) at trim depth; Boyle's law";
+    gas_volume_l: "L" = 4.97225, [0.0, 10.0], "fit (python/astro/experiments/fitted_params.toml)", "compressible gas (sealed boxes, tank regulator, foam) at trim depth; Boyle's law";
     hull_half_height_m: "m" = 0.41, [0.3, 0.5], "thesis §2.1", "half of the 32 in section: band over which the hull breaches the surface";
 
     // --- hydrodynamic damping (scaled; linear + quadratic, Fossen 2011 §7.4) ---
     damp_lin_x: "N s/m" = 25.0, [0.0, 200.0], "scaled", "linear surge damping";
     damp_lin_y: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear sway damping";
     damp_lin_z: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear heave damping";
-    damp_lin_roll: "N m s/rad" = 1.8, [0.0, 60.0], "fit", "linear roll damping (low, as the quadratic)";
-    damp_lin_pitch: "N m s/rad" = 3.8, [0.0, 60.0], "fit", "linear pitch damping";
+    damp_lin_roll: "N m s/rad" = 19.2595, [0.0, 60.0], "fit (python/astro/experiments/fitted_params.toml)", "linear roll damping (low, as the quadratic)";
+    damp_lin_pitch: "N m s/rad" = 1.19193, [0.0, 60.0], "fit (python/astro/experiments/fitted_params.toml)", "linear pitch damping";
     damp_lin_yaw: "N m s/rad" = 3.8, [0.0, 60.0], "fit", "linear yaw damping";
     damp_quad_x: "N s^2/m^2" = 200.0, [20.0, 1000.0], "scaled", "quadratic surge damping (flooded frame, Cd A ~ 0.4 m^2)";
     damp_quad_y: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic sway damping";
     damp_quad_z: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic heave damping";
-    damp_quad_roll: "N m s^2/rad^2" = 4.0, [2.0, 200.0], "fit", "quadratic roll damping: low, the octagonal tube turns about its own axis";
-    damp_quad_pitch: "N m s^2/rad^2" = 13.0, [2.0, 200.0], "fit", "quadratic pitch damping";
-    damp_quad_yaw: "N m s^2/rad^2" = 13.0, [2.0, 200.0], "fit", "quadratic yaw damping";
+    damp_quad_roll: "N m s^2/rad^2" = 3.0, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic roll damping: low, the octagonal tube turns about its own axis";
+    damp_quad_pitch: "N m s^2/rad^2" = 199.654, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic pitch damping";
+    damp_quad_yaw: "N m s^2/rad^2" = 179.481, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic yaw damping";
 
     // --- thrusters (thesis §2.1: Minnkota trolling motors in screened ducts, 15 levels) ---
-    thrust_fwd_n: "N" = 14.0, [5.0, 120.0], "fit", "one unit's thrust at level +15";
-    reverse_ratio: "1" = 0.77, [0.3, 1.0], "fit", "reverse / forward thrust at the same level";
+    thrust_fwd_n: "N" = 13.7528, [5.0, 120.0], "fit (python/astro/experiments/fitted_params.toml)", "one unit's thrust at level +15";
+    reverse_ratio: "1" = 0.938776, [0.3, 1.0], "fit (python/astro/experiments/fitted_params.toml)", "reverse / forward thrust at the same level";
     speed_exponent: "1" = 0.6, [0.5, 1.0], "fit", "prop speed ~ (level/15)^e; thrust ~ speed^2";
-    spinup_time_s: "s" = 0.13, [0.02, 1.5], "fit", "first-order prop speed time constant";
+    spinup_time_s: "s" = 0.3376, [0.02, 1.5], "fit (python/astro/experiments/fitted_params.toml)", "first-order prop speed time constant";
     duct_radius_m: "m" = 0.06, [0.03, 0.12], "scaled", "duct radius: band over which a unit breaching the surface loses thrust";
     x_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of the four X units";
     x_units_y_m: "m" = 0.30, [0.2, 0.41], "fit", "lateral offset |y| of the X units";
@@ -137,7 +137,7 @@ param_set! {
     x_units_lower_z_m: "m" = -0.26, [-0.41, -0.2], "fit", "height of the lower X units (LSX, LPX); asymmetry makes x commands pitch (thesis §5.2)";
     y_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of LY, UY; offset from the CG makes y commands yaw (thesis §5.2)";
     y_units_z_m: "m" = 0.33, [0.2, 0.41], "fit", "|z| of LY (below) and UY (above)";
-    z_units_x_m: "m" = -0.04, [-0.3, 0.3], "fit", "x position of SZ, PZ";
+    z_units_x_m: "m" = -0.0511546, [-0.3, 0.3], "fit (python/astro/experiments/fitted_params.toml)", "x position of SZ, PZ";
     z_units_y_m: "m" = 0.33, [0.2, 0.41], "fit", "|y| of SZ (starboard) and PZ (port)";
 
     // --- pool (thesis §4.0, §5.1) ---
@@ -161,20 +161,20 @@ param_set! {
     gauge_offset_2: "counts" = 2051.0, [0.0, 3000.0], "fit", "gauge 2 reading at zero depth";
     gauge_offset_3: "counts" = 2046.0, [0.0, 3000.0], "fit", "gauge 3 reading at zero depth";
     gauge_offset_4: "counts" = 2050.0, [0.0, 3000.0], "fit", "gauge 4 reading at zero depth";
-    gauge_noise_common: "counts" = 1.5, [0.0, 5.0], "fit", "std of noise shared by all four gauges (common regulator, surface waves); thesis §5.4 ±5";
-    gauge_noise_indep: "counts" = 0.35, [0.0, 3.0], "fit", "std of each gauge's own noise; sets the angle noise (thesis §5.4 ±2-3°)";
-    gauge_spike_prob: "1/sample" = 0.001, [0.0, 0.05], "fit", "probability per gauge per sample of a spike (thesis §5.4, §5.2)";
-    gauge_spike_counts: "counts" = 30.0, [0.0, 200.0], "fit", "largest spike; spikes are uniform in ±(1/3..1)x this";
-    gauge_drift_rate: "counts/sqrt(min)" = 0.6, [0.0, 5.0], "fit", "random-walk drift of each gauge (thesis §5.4: small)";
+    gauge_noise_common: "counts" = 2.24711, [0.0, 5.0], "fit (python/astro/experiments/fitted_params.toml)", "std of noise shared by all four gauges (common regulator, surface waves); thesis §5.4 ±5";
+    gauge_noise_indep: "counts" = 0.308688, [0.0, 3.0], "fit (python/astro/experiments/fitted_params.toml)", "std of each gauge's own noise; sets the angle noise (thesis §5.4 ±2-3°)";
+    gauge_spike_prob: "1/sample" = 0.00206882, [0.0, 0.05], "fit (python/astro/experiments/fitted_params.toml)", "probability per gauge per sample of a spike (thesis §5.4, §5.2)";
+    gauge_spike_counts: "counts" = 51.4658, [0.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "largest spike; spikes are uniform in ±(1/3..1)x this";
+    gauge_drift_rate: "counts/sqrt(min)" = 0.44551, [0.0, 5.0], "fit (python/astro/experiments/fitted_params.toml)", "random-walk drift of each gauge (thesis §5.4: small)";
     gauge_drift_tau_s: "s" = 1800.0, [60.0, 36000.0], "fit", "mean reversion of the gauge drift";
 
     // --- rate gyros (thesis §2.2, §5.4; Humphrey RT02-0608-1, ±5 V for ±90 °/s) ---
     gyro_counts_per_dps: "counts/(deg/s)" = 22.876, [20.0, 25.0], "thesis App. B", "1/0.043714 from the station display formula (SPEC §2)";
     gyro_zero_counts: "counts" = 2048.0, [1900.0, 2200.0], "thesis App. A", "count at zero rate (0x800 in RdAtoD)";
     gyro_range_dps: "deg/s" = 90.0, [90.0, 90.0], "thesis §2.2", "saturation of each gyro";
-    gyro_noise: "counts" = 6.0, [0.0, 30.0], "fit", "white noise std (thesis §5.4: ±0.5-1 °/s)";
+    gyro_noise: "counts" = 7.90071, [0.0, 30.0], "fit (python/astro/experiments/fitted_params.toml)", "white noise std (thesis §5.4: ±0.5-1 °/s)";
     gyro_zero_error: "counts" = 10.0, [0.0, 60.0], "fit", "std of each gyro's initial zero error";
-    gyro_drift_rate: "counts/sqrt(min)" = 3.0, [0.0, 30.0], "fit", "random-walk drift of the zero (thesis §2.2, §5.4: reset often)";
+    gyro_drift_rate: "counts/sqrt(min)" = 4.62575, [0.0, 30.0], "fit (python/astro/experiments/fitted_params.toml)", "random-walk drift of the zero (thesis §2.2, §5.4: reset often)";
     gyro_scale_error: "1" = 0.01, [0.0, 0.05], "thesis §2.2", "std of scale factor error (±1 % of full scale)";
 
     // --- leaks ---

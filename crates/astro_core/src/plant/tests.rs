@@ -166,5 +166,6 @@ fn given_free_flight_then_fast_path_matches_general_path() {
     for (x, y) in [(ta.roll, tb.roll), (ta.pitch, tb.pitch), (ta.yaw, tb.yaw), (ta.depth, tb.depth)] {
         assert!((x - y).abs() < 1e-9, "{x} vs {y}");
     }
-    assert!(ta.roll.abs() > 1.0); // it did move
+    // it did move (any axis: the fitted roll damping can leave roll itself near level)
+    assert!(ta.roll.abs() + ta.pitch.abs() + ta.yaw.abs() > 1.0, "{ta:?}");
 }
