@@ -33,7 +33,7 @@ pub fn depth_commands(cdepth: i64, ddepth: i64, zpool: &[f64; 3], gains: &[u8; 3
     for i in 0..3 {
         // long × long first, then the double product, as in the listing
         let v = (gains[i] as i64 * (cdepth - ddepth)) as f64 * zpool[i] / profile.depth_scale;
-        out[i] = super::pid::clamp_term(v as i32, profile.term_limit);
+        out[i] = super::pid::trunc_clamp(v, profile.term_limit);
     }
     out
 }
@@ -81,7 +81,7 @@ pub fn depth_commands_checked(
     for i in 0..3 {
         let v = (gains[i] as i64 * (cdepth - ddepth)) as f64 * zpool[i] / profile.depth_scale;
         edge |= near_step(v);
-        out[i] = super::pid::clamp_term(v as i32, profile.term_limit);
+        out[i] = super::pid::trunc_clamp(v, profile.term_limit);
     }
     if edge {
         return depth_commands(cdepth, ddepth, &exact(), gains, profile);

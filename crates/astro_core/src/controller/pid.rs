@@ -25,6 +25,29 @@ pub fn clamp_term(v: i32, limit: i32) -> i32 {
     }
 }
 
+/// `clamp_term(trunc(v), limit)` for a term computed in double (`int c = <double>;` then the
+/// ±15 test), clamping in double first: for a finite `v` and an integer `limit ≥ 0` the two
+/// orders give the same integer (truncation is monotone and ±limit are integers), and the
+/// clamped value converts without Rust's saturating-cast fix-ups, as `maxsd`, `minsd`,
+/// `cvttsd2si` and no data-dependent branch. A NaN `v` (none arises: every term is a finite
+/// product, see `angle_axis` for sintemp) would give −limit where `clamp_term(v as i32)` gives 0.
+///
+/// ```
+/// use astro_core::controller::pid::{clamp_term, trunc_clamp};
+/// for v in [-1e300, -15.0, -14.999, -0.7, 0.0, 3.9, 15.0, 15.2, 1e18] {
+///     assert_eq!(trunc_clamp(v, 15), clamp_term(v as i32, 15));
+/// }
+/// ```
+#[inline]
+pub fn trunc_clamp(v: f64, limit: i32) -> i32 {
+    let l = limit as f64;
+    // written as selects on `>` / `<` so they lower to maxsd / minsd; a NaN takes −l here
+    let c = if v > -l { v } else { -l };
+    let c = if c < l { c } else { l };
+    // SAFETY: c is in [−limit, limit] ⊂ i32 and not NaN (the first select maps NaN to −l).
+    unsafe { c.to_int_unchecked::<i32>() }
+}
+
 /// Proportional commands, thruster steps: `trunc(−(k·θed)·Kp/10)`, clamped (Eq. (18)).
 ///
 /// `theta_ed` in degrees (profile π), `k` dimensionless, `gains` 0..255.
@@ -38,7 +61,7 @@ pub fn proportional(theta_ed: f64, k: &[f64; 3], gains: &[u8; 3], profile: &Prof
     let mut out = [0i32; 3];
     for i in 0..3 {
         let v = -(k[i] * theta_ed) * gains[i] as f64 / profile.p_scale;
-        out[i] = clamp_term(v as i32, profile.term_limit);
+        out[i] = trunc_clamp(v, profile.term_limit);
     }
     out
 }
@@ -56,7 +79,7 @@ pub fn derivative(gyros: &[i32; 3], gains: &[u8; 3], profile: &Profile) -> [i32;
     for i in 0..3 {
         // int × int first, as in the listing, then the double division
         let v = (-(gyros[i] - 2048) * gains[i] as i32) as f64 / profile.d_scale;
-        out[i] = clamp_term(v as i32, profile.term_limit);
+        out[i] = trunc_clamp(v, profile.term_limit);
     }
     out
 }
@@ -83,7 +106,7 @@ pub fn integral(esum: &mut [f64; 2], desired: [f64; 2], current: [f64; 2], gains
             esum[i] = -profile.esum_limit;
         }
         let v = esum[i] * gains[i] as f64 / profile.i_scale;
-        out[i] = clamp_term(v as i32, profile.term_limit);
+        out[i] = trunc_clamp(v, profile.term_limit);
     }
     out
 }
@@ -91,6 +114,19 @@ pub fn integral(esum: &mut [f64; 2], desired: [f64; 2], current: [f64; 2], gains
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trunc_clamp_is_clamp_of_truncation() {
+        // GIVEN doubles around every step edge and far outside the range, limits 0..20
+        for limit in [0, 1, 15, 20] {
+            for i in -4000..=4000 {
+                for v in [i as f64 / 100.0, i as f64 / 100.0 + 1e-12, i as f64 / 100.0 - 1e-12, i as f64 * 1e12] {
+                    // WHEN clamped in double THEN the listing's trunc-then-clamp integer
+                    assert_eq!(trunc_clamp(v, limit), clamp_term(v as i32, limit), "{v} {limit}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn proportional_truncates_toward_zero() {
