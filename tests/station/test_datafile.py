@@ -19,10 +19,20 @@ def flat(gauges):
 def test_1990_layout_is_byte_exact():
     text = datafile.format_1990((45, -3), ROWS)
     assert text == (
-        "\n  45\t  -3\n   2\n"
-        "2048\t2049\t2100\t4095\t2048\t   0\t4095\t\n"
-        "   1\t   2\t   3\t   4\t   5\t   6\t   7\t\n"
+        "  45\t  -3\n   2\n"
+        "2048\t2049\t2100\t4095\t2048\t   0\t4095\n"
+        "   1\t   2\t   3\t   4\t   5\t   6\t   7\n"
     )
+    lines = text.splitlines()
+    assert [int(v) for v in lines[0].split()] == [45, -3] and int(lines[1]) == len(ROWS)
+    assert all(len(line.split("\t")) == 7 for line in lines[2:])
+    run = datafile.parse_1990(text)
+    assert run.euler == (45, -3) and run.rows == ROWS
+
+
+def test_a_file_as_the_1990_station_wrote_it_still_reads():
+    # WPVSECS.C's own bytes: a blank first line and a tab after every count
+    text = "\n  45\t  -3\n   2\n" + "".join("".join("%4d\t" % v for v in r) + "\n" for r in ROWS)
     run = datafile.parse_1990(text)
     assert run.euler == (45, -3) and run.rows == ROWS
 

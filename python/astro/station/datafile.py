@@ -55,12 +55,16 @@ class Run:
 
 
 def format_1990(euler: Sequence[int], rows: Sequence[Row]) -> str:
-    """The text WPVSECS.C wrote for one run (desired roll/pitch in degrees, raw counts)."""
-    out = ["\n%4d\t%4d" % (euler[0], euler[1]), "\n%4d\n" % len(rows)]
+    """The 1990 file for one run (SPEC §4, WPVSECS.C's field widths): a line with the desired
+    roll and pitch (degrees), a line with the count, then one line of seven counts per sample.
+
+    WPVSECS.C also printed a blank first line and a tab after every count; SPEC §4 fixes the
+    layout as three kinds of line, so neither is written (the reader accepts both)."""
+    out = ["%4d\t%4d\n" % (euler[0], euler[1]), "%4d\n" % len(rows)]
     for row in rows:
         if len(row) != 7:
             raise ValueError(f"a sample row has 7 counts, got {len(row)}")
-        out.append("".join("%4d\t" % v for v in row) + "\n")
+        out.append("\t".join("%4d" % v for v in row) + "\n")
     return "".join(out)
 
 
