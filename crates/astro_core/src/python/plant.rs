@@ -217,6 +217,9 @@ impl PyPlant {
         PyReading { r: self.p.sample() }
     }
 
+    /// The true state now (what no sensor sees): `.roll .pitch .yaw` in degrees (ZYX, SPEC §2),
+    /// `.depth` in ft (positive down), `.position` (pool frame, m), `.velocity` (body, m/s),
+    /// `.pool_velocity` (m/s), `.omega` (body rates, °/s), `.t` (s).
     fn truth(&self) -> PyTruth {
         PyTruth { t: self.p.truth() }
     }
