@@ -3,6 +3,7 @@
 //! The depth error is in gauge counts (mean of the four adjusted gauges, C `long` division),
 //! weighted by the pool ẑ axis in body coordinates (Eq. (23)), the third row of R_current.
 
+use super::pid::trunc_clamp;
 use super::Profile;
 
 /// Current depth, counts: `(pg1 + pg2 + pg3 + pg4) / 4`, truncated toward zero (`cdepth`).
@@ -33,7 +34,7 @@ pub fn depth_commands(cdepth: i64, ddepth: i64, zpool: &[f64; 3], gains: &[u8; 3
     for i in 0..3 {
         // long × long first, then the double product, as in the listing
         let v = (gains[i] as i64 * (cdepth - ddepth)) as f64 * zpool[i] / profile.depth_scale;
-        out[i] = super::pid::trunc_clamp(v, profile.term_limit);
+        out[i] = trunc_clamp(v, profile.term_limit);
     }
     out
 }
@@ -45,15 +46,14 @@ pub fn depth_commands(cdepth: i64, ddepth: i64, zpool: &[f64; 3], gains: &[u8; 3
 /// factor of 25 in hand.
 pub const STEP_EDGE: f64 = 1e-9;
 
-/// `v` (a command before truncation) is within [`STEP_EDGE`] of a step the truncation and the
-/// ±15 clamp can turn on (|n| = 1..15; at 0 and from 16 on both sides agree).
+/// `v` (a command before truncation) is within [`STEP_EDGE`] of a step: the truncated, clamped
+/// command differs at the two ends of [v − STEP_EDGE, v + STEP_EDGE]. Truncation and the ±limit
+/// clamp are monotone, so when the ends agree every value inside the bracket — the listing's
+/// command from libm's ẑ is one — gives the same integer (at 0 and beyond the clamp they
+/// always agree). Six branch-free instructions a side, no fraction arithmetic.
 #[inline]
-#[allow(clippy::manual_range_contains)] // `contains` short-circuits, i.e. branches on data
-fn near_step(v: f64) -> bool {
-    let a = v.abs();
-    let f = a - (a as i32) as f64;
-    // non-short-circuit `&`, `|`: one well-predicted branch on the result, not four on data
-    (a > 1.0 - STEP_EDGE) & (a < 15.0 + STEP_EDGE) & ((f < STEP_EDGE) | (f > 1.0 - STEP_EDGE))
+fn near_step(v: f64, limit: i32) -> bool {
+    trunc_clamp(v - STEP_EDGE, limit) != trunc_clamp(v + STEP_EDGE, limit)
 }
 
 /// [`depth_commands`] for a ẑ computed within ~1e-15 of the listing's (the legs of
@@ -80,8 +80,8 @@ pub fn depth_commands_checked(
     let mut edge = false;
     for i in 0..3 {
         let v = (gains[i] as i64 * (cdepth - ddepth)) as f64 * zpool[i] / profile.depth_scale;
-        edge |= near_step(v);
-        out[i] = super::pid::trunc_clamp(v, profile.term_limit);
+        edge |= near_step(v, profile.term_limit);
+        out[i] = trunc_clamp(v, profile.term_limit);
     }
     if edge {
         return depth_commands(cdepth, ddepth, &exact(), gains, profile);
@@ -111,8 +111,9 @@ mod tests {
 
     #[test]
     fn near_step_is_the_truncation_edges() {
-        assert!(near_step(1.0) && near_step(-15.0) && near_step(3.0 - 1e-12) && near_step(7.0 + 1e-12));
-        assert!(!near_step(0.0) && !near_step(16.0) && !near_step(2.5) && !near_step(-0.9) && !near_step(3.0 + 1e-6));
+        let n = |v: f64| near_step(v, 15);
+        assert!(n(1.0) && n(-15.0) && n(3.0 - 1e-12) && n(7.0 + 1e-12) && n(-1.0 + 1e-10));
+        assert!(!n(0.0) && !n(16.0) && !n(2.5) && !n(-0.9) && !n(3.0 + 1e-6) && !n(15.0 + 1e-6) && !n(1e-10));
     }
 
     #[test]
