@@ -137,7 +137,7 @@ pub fn attitude(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
     } else {
         (g.r as i64) as f64
     };
-    let betac = (-(q as f64)).atan2(q2);
+    let betac = ((-q) as f64).atan2(q2); // negate the long first, as C does: +0.0 when q = 0
     GaugeAttitude { gammac, betac, singc, cosgc, y, x, q, q2 }
 }
 
@@ -157,7 +157,7 @@ pub(crate) fn attitude_libm(pg: &[i32; 4], profile: &Profile) -> GaugeAttitude {
     } else {
         (x as f64 / cosgc).trunc()
     };
-    let betac = (-(q as f64)).atan2(q2);
+    let betac = ((-q) as f64).atan2(q2); // negate the long first, as C does: +0.0 when q = 0
     GaugeAttitude { gammac, betac, singc, cosgc, y, x, q, q2 }
 }
 
@@ -195,6 +195,9 @@ mod tests {
         // GIVEN four equal gauges WHEN the attitude is computed THEN roll and pitch are 0
         let a = attitude(&[1500, 1500, 1500, 1500], &Profile::thesis());
         assert_eq!((a.gammac, a.betac), (0.0, 0.0));
+        // and pitch is +0.0, as the listing's (double)(-q) gives, not −0.0
+        let level = attitude(&[2048, 2048, 1523, 2573], &Profile::thesis());
+        assert!(level.betac == 0.0 && level.betac.is_sign_positive());
     }
 
     #[test]
