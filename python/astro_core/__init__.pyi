@@ -336,7 +336,7 @@ def run_closed_loop(scenario: dict[str, Any], seed: int = 0) -> dict[str, np.nda
     Returns arrays with one row per control cycle: t, roll, pitch, yaw (deg), depth (ft),
     position (N, 3) m, omega (N, 3) deg/s, gauges (N, 4), gyros (N, 3), motors (N, 8),
     est_roll, est_pitch, theta_e (deg), prop/deriv/depth_cmd (N, 3), integ (N, 2),
-    esum (N, 2) deg·s, panel, leaks, hold_depth (counts)."""
+    esum (N, 2) deg·s, panel, leaks, hold_depth (counts), pgauge (N, 4) zero-adjusted gauges."""
 
 
 # ==========================================================================================

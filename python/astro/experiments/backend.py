@@ -23,7 +23,6 @@ import math
 
 import numpy as np
 
-from astro.reference.gauges import adjust_gauges
 
 from .scenarios import PANEL_BITS, Scenario
 from .trajectory import Trajectory
@@ -111,8 +110,8 @@ def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = N
     }
 
 
-def _trajectory(scn: Scenario, t, est_roll, est_pitch, gauges, gyros, motors, hold_depth,
-                roll, pitch, depth, omega, counts_per_ft, pgauge=None) -> Trajectory:
+def _trajectory(scn: Scenario, t, est_roll, est_pitch, gyros, motors, hold_depth,
+                roll, pitch, depth, omega, counts_per_ft, pgauge) -> Trajectory:
     """Cut the record (runner t ≥ pre_roll_s) out of a whole run and shift t to 0 there."""
     t = np.asarray(t, dtype=float)
     k0 = int(np.searchsorted(t, pre_roll(scn) - 1e-6))
@@ -159,17 +158,10 @@ def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajecto
         out = core.run_closed_loop(d, seed=seed)
     except ValueError as exc:
         raise ValueError(f"scenario {scn.name!r}: the runner refused it: {exc}") from None
-    pgauge = out.get("pgauge")
-    if pgauge is None:
-        # The runner does not return RdAtoD's adjusted gauges (what the vehicle stores):
-        # replay its zeroing, which is deterministic for the seed, to get the same adjusts.
-        adj = zero_adjusts(core, seed, params, start_depth(scn, float(pp["pool_depth_ft"])),
-                           scn.cycle_s)
-        pgauge = [adjust_gauges(tuple(int(v) for v in g), adj) for g in out["gauges"]]
-    return _trajectory(scn, out["t"], out["est_roll"], out["est_pitch"], out["gauges"],
+    return _trajectory(scn, out["t"], out["est_roll"], out["est_pitch"],
                        out["gyros"], out["motors"], out["hold_depth"], out["roll"],
                        out["pitch"], out["depth"], out["omega"],
-                       float(pp["gauge_counts_per_ft"]), pgauge)
+                       float(pp["gauge_counts_per_ft"]), out["pgauge"])
 
 
 def _zero(plant, ctl, dt: float) -> float:
@@ -188,15 +180,6 @@ def _zero(plant, ctl, dt: float) -> float:
         t0 += n_zero * dt
     ctl.set_panel(0x00)
     return t0
-
-
-def zero_adjusts(core, seed: int, params: dict, depth_ft: float, dt: float) -> tuple:
-    """The gauge adjusts (pgadj, counts) the runner's zeroing leaves for this seed."""
-    plant = _plant(core, seed, params)
-    plant.set_pose(roll=0.0, pitch=0.0, yaw=0.0, depth=depth_ft, x=0.0, y=0.0)
-    ctl = core.Controller()
-    _zero(plant, ctl, dt)
-    return tuple(ctl.pgadj)
 
 
 def _sample(plant):
@@ -231,7 +214,7 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
                    torque=list(e.torque_nm), frame=e.frame)
     ctl.set_gains(p=scn.p, d=scn.d, i=scn.i, depth=scn.depth)
     n_pre = int(round(pre / dt))
-    rec = {k: [] for k in ("t", "er", "ep", "g", "y", "m", "h", "r", "p", "d", "w", "pg")}
+    rec = {k: [] for k in ("t", "er", "ep", "y", "m", "h", "r", "p", "d", "w", "pg")}
     motors = [0] * 8
     yaw0 = 0.0
     op = scn.yaw_correction
@@ -256,7 +239,7 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
                 lv = -op.levels_per_deg * _wrap180(truth.yaw - yaw0) - op.levels_per_dps * w
                 rhc = (CENTRE, CENTRE, hc_byte(max(-op.max_levels, min(op.max_levels, round(lv)))))
         out = ctl.step(list(reading.gauges), list(reading.gyros), thc=thc, rhc=rhc)
-        for key, v in (("t", t), ("er", out.roll), ("ep", out.pitch), ("g", reading.gauges),
+        for key, v in (("t", t), ("er", out.roll), ("ep", out.pitch),
                        ("y", reading.gyros), ("m", out.motors), ("h", ctl.hold_depth),
                        ("r", truth.roll), ("p", truth.pitch), ("d", truth.depth),
                        ("w", truth.omega), ("pg", out.pgauge)):
@@ -264,6 +247,6 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
         _advance(plant, motors, ACTUATION_DELAY * dt)
         motors = list(out.motors)
         _advance(plant, motors, (1.0 - ACTUATION_DELAY) * dt)
-    return _trajectory(scn, rec["t"], rec["er"], rec["ep"], rec["g"], rec["y"], rec["m"],
+    return _trajectory(scn, rec["t"], rec["er"], rec["ep"], rec["y"], rec["m"],
                        rec["h"], rec["r"], rec["p"], rec["d"], rec["w"],
                        float(pp["gauge_counts_per_ft"]), rec["pg"])

@@ -20,13 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-from astro.reference.gauges import attitude
+from astro.station import datafile
+from astro.station.units import gauge_attitude
 
 DEFAULT_PERIOD_S = 0.40  # §4.0: the measured cycle time of the 1990 flight software
 DEFAULT_COUNTS_PER_FT = 14.0  # §5.3: gain 40 saturates FDepthCtl at ~2 ft ⇒ ≈14 counts/ft
 DEFAULT_ZERO_COUNTS = 2048.0  # mean gauge count at the surface (station calibration)
-GAUGE_COLS = ("gauge1_counts", "gauge2_counts", "gauge3_counts", "gauge4_counts")
-GYRO_COLS = ("gyro_roll_counts", "gyro_pitch_counts", "gyro_yaw_counts")
+GAUGE_COLS = datafile.CSV_COLUMNS[4:8]  # gauge1_counts … gauge4_counts
+GYRO_COLS = datafile.CSV_COLUMNS[8:11]  # gyro_roll_counts, gyro_pitch_counts, gyro_yaw_counts
 
 
 class DataFileError(ValueError):
@@ -42,17 +43,11 @@ class StationData:
 
 def parse_1990(text: str) -> StationData:
     try:
-        nums = [int(tok) for tok in text.split()]
+        run = datafile.parse_1990(text)
     except ValueError as exc:
-        raise DataFileError(f"1990 data file holds a non-integer ({exc})") from None
-    if len(nums) < 3:
-        raise DataFileError("1990 data file is too short: needs desired roll, pitch and a count")
-    count, body = nums[2], nums[3:]
-    if count < 0 or len(body) != 7 * count:
-        raise DataFileError(
-            f"1990 data file announces {count} samples but holds {len(body) / 7:g}")
-    raw = np.asarray(body, dtype=np.int64).reshape(count, 7)
-    return StationData((nums[0], nums[1]), raw, "1990")
+        raise DataFileError(str(exc)) from None
+    raw = np.asarray(run.rows, dtype=np.int64).reshape(len(run.rows), 7)
+    return StationData(run.euler, raw, "1990")
 
 
 def parse_csv(text: str) -> StationData:
@@ -89,10 +84,10 @@ def read(path: str | Path) -> StationData:
 
 def engineering(raw: np.ndarray, counts_per_ft: float, zero_counts: float = DEFAULT_ZERO_COUNTS):
     """Raw rows → roll, pitch (deg, reference estimator) and depth (ft: mean gauge count
-    less the surface count, over counts per foot)."""
-    angles = np.array([attitude(tuple(int(v) for v in r[:4])) for r in raw])
-    roll, pitch = np.degrees(angles[:, 0]), np.degrees(angles[:, 1])
-    depth_ft = (raw[:, :4].mean(axis=1) - zero_counts) / counts_per_ft
+    less the surface count, over counts per foot), as the station computes them."""
+    eng = np.array([gauge_attitude(tuple(int(v) for v in r[:4]), counts_per_ft, zero_counts)
+                    for r in raw]).reshape(len(raw), 3)
+    roll, pitch, depth_ft = eng[:, 0], eng[:, 1], eng[:, 2]
     return roll, pitch, depth_ft
 
 

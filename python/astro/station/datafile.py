@@ -1,9 +1,9 @@
 """Data files from the dump after each data-taking run (WPVSECS.C, SPEC §4).
 
 Two files per run, written together:
-- the 1990 format, byte for byte as WPVSECS.C printed it: a blank line, the desired roll and
-  pitch (`%4d\\t%4d`), the sample count (`%4ld`), then one line per sample of seven raw
-  counts each followed by a tab (four gauges, three gyros);
+- the 1990 format as SPEC §4 lays it out, with WPVSECS.C's field widths: the desired roll
+  and pitch (`%4d\\t%4d`), the sample count (`%4ld`), then one line per sample of seven
+  tab-separated raw counts (four gauges, three gyros);
 - a CSV with a header row: sample, time, raw counts and engineering units.
 
 Rules: an existing file is never overwritten (the next free name `stem_1`, `stem_2`, … is
@@ -78,7 +78,7 @@ def parse_1990(text: str) -> Run:
         raise ValueError("1990 data file is too short: needs desired roll, pitch and a count")
     count = nums[2]
     body = nums[3:]
-    if len(body) != 7 * count:
+    if count < 0 or len(body) != 7 * count:
         raise ValueError(f"1990 data file announces {count} samples but holds {len(body) / 7:g}")
     rows = [tuple(body[7 * k : 7 * k + 7]) for k in range(count)]
     return Run((nums[0], nums[1]), rows)

@@ -109,6 +109,8 @@ pub struct Trajectory {
     pub leaks: Vec<u8>,
     /// Controller hold depth, mean gauge counts.
     pub hold_depth: Vec<i64>,
+    /// RdAtoD's zero-adjusted gauges (what WPVASTRO.C stores in `data[][]`), counts.
+    pub pgauge: Vec<[i32; 4]>,
 }
 
 impl Trajectory {
@@ -137,6 +139,7 @@ impl Trajectory {
             panel: Vec::with_capacity(n),
             leaks: Vec::with_capacity(n),
             hold_depth: Vec::with_capacity(n),
+            pgauge: Vec::with_capacity(n),
         }
     }
 
@@ -164,6 +167,7 @@ impl Trajectory {
         self.panel.push(panel);
         self.leaks.push(leaks);
         self.hold_depth.push(hold);
+        self.pgauge.push(c.pgauge);
     }
 }
 

@@ -638,6 +638,8 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
     d.set_item("panel", arr1(py, tr.panel.into_iter().map(i64::from).collect::<Vec<_>>()))?;
     d.set_item("leaks", arr1(py, tr.leaks.into_iter().map(i64::from).collect::<Vec<_>>()))?;
     d.set_item("hold_depth", arr1(py, tr.hold_depth))?;
+    let pg: Vec<[i64; 4]> = tr.pgauge.iter().map(|r| r.map(i64::from)).collect();
+    d.set_item("pgauge", arr2(py, &pg)?)?;
     Ok(d)
 }
 
