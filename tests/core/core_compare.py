@@ -127,10 +127,17 @@ def compare(core, ref, p_gains, tally: Tally, fired: bool, where: str = ""):
     # k: inside the window the raw skew part (well conditioned); outside, k = skew/(2 sin θe)
     # where sin θe comes from acos: near a half turn acos moves θe by ulp/sin θe, so sin θe
     # carries a relative error ~ulp/sin² θe, and so does k (1.3e-9 seen at θe = 179.98°).
+    # Within ~6e-4° of the half turn (sin θe < HALF_TURN_SIN) k's error ~ulp/sin²θe is beyond
+    # any useful tolerance (k is nearly 0/0): there only prop and the motors are compared, and
+    # the cycle is counted, as docs/controller.md §5.1 says.
     if p_ran(ref):
-        s = max(math.sin(ref.theta_e * PI / 180.0), HALF_TURN_SIN)
-        ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / (s * s)
-        assert _close(core.k, ref.k, ktol), f"k {ctx}"
+        s = math.sin(ref.theta_e * PI / 180.0)
+        if ref.theta_e >= 1.0 and s < HALF_TURN_SIN:
+            tally.acos_conditioned += 1
+        else:
+            s = max(s, HALF_TURN_SIN)
+            ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / (s * s)
+            assert _close(core.k, ref.k, ktol), f"k {ctx}"
     assert core.prop == ref.prop, f"prop {ctx}"
     for name in P_DEPENDENT:
         assert getattr(core, name) == getattr(ref, name), f"{name} differs {ctx}"

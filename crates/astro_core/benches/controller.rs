@@ -81,7 +81,8 @@ fn bench_modes(c: &mut Criterion) {
         c.bench_function(name, |b| {
             b.iter(|| {
                 i = (i + 1) & 63;
-                black_box(ctl.step(black_box(&inputs[i])))
+                // by reference: the output is kept, without timing a 170-byte copy of it
+                black_box(&ctl.step(black_box(&inputs[i])));
             })
         });
     }
@@ -123,7 +124,7 @@ fn fixed_cycles(n: usize) {
     ctl.set_panel(0xEC);
     let mut acc = 0i64;
     for i in 0..n {
-        acc += black_box(ctl.step(black_box(&inputs[i & 63]))).motors[0] as i64;
+        acc += black_box(&ctl.step(black_box(&inputs[i & 63]))).motors[0] as i64;
     }
     println!("{n} cycles, checksum {acc}");
 }

@@ -96,7 +96,9 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
     let c = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0);
     let near_half_turn = c < 0.0 && (1.0 - c) * (1.0 + c) <= HALF_TURN_SIN2;
     let theta_e = c.acos();
-    let theta_ed = theta_e * 180.0 / profile.pi;
+    // One rounding more than the listing's `thetae*180.0/PI` (≤ 1 ulp, inside SPEC §3.2's
+    // allowance): the division sat on the cycle's longest dependency chain.
+    let theta_ed = theta_e * (180.0 / profile.pi);
     let sintemp = if theta_ed < profile.window_deg && theta_ed > -profile.window_deg {
         1.0
     } else {
