@@ -1,7 +1,9 @@
-"""The fit's scoring and its output file (the search itself is a command, not a test)."""
+"""The fit's scoring, its output file and its search methods on a stand-in objective (the
+search over the simulator is a command, not a test)."""
 
 import math
 
+import numpy as np
 import pytest
 
 from astro.experiments import fit, run
@@ -41,3 +43,35 @@ def test_written_file_reads_back_with_provenance(tmp_path):
     back = run.load_params(p)
     assert back == pytest.approx(params)
     assert 'source = "fit: rate noise' in text and "plant_default = 6" in text
+
+
+class _Bowl:
+    """A stand-in Evaluator: a smooth bowl in physical units, minimum inside the ranges."""
+
+    def __init__(self, frees):
+        self.frees = frees
+        self.goal = {f.name: f.lo + 0.3 * (f.hi - f.lo) for f in frees}
+        self.calls = 0
+
+    def score(self, params):
+        self.calls += 1
+        return sum(((params[f.name] - self.goal[f.name]) / (f.hi - f.lo)) ** 2 for f in self.frees)
+
+
+@pytest.mark.parametrize("method", sorted(fit.METHODS))
+def test_search_improves_within_budget_and_ranges(method):
+    # GIVEN the dynamics stage's parameters, a start at the upper edges and a bowl objective
+    frees = fit.STAGES["dynamics"][1]
+    ev = _Bowl(frees)
+    start = {f.name: f.hi for f in frees}
+    start0 = ev.score(start)
+    ev.calls = 0
+    # WHEN searched with a budget of 120 evaluations
+    params, best = fit.METHODS[method](ev, frees, start, 120, np.random.default_rng(1),
+                                       log=lambda *a, **k: None)
+    # THEN the budget is kept, the result scores what is reported, lies in range and is
+    # much better than the start
+    assert ev.calls <= 121  # the start point and the budget
+    assert best == pytest.approx(ev.score(params))
+    assert all(f.lo <= params[f.name] <= f.hi for f in frees)
+    assert best < 0.25 * start0

@@ -70,6 +70,18 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[Free, ...]]] = {
         Free("slosh_time_s", 0.1, 4.0, "s", log=True, why="flooded frame's lagging water"),
         Free("cg_z_m", -0.01, 0.0, "m",
              why="righting moment: PD offset 3-5° (Fig. 5.1.1) needs CG only mm below CB"),
+        # Trim residuals: lead and foam were set by hand so that the vehicle "stayed in any
+        # given orientation" but "the balance was never perfect" (thesis §2.1).  A few mm of
+        # CG offset from the CB (cb_x = -0.050 m, cb_y = 0) is a few N m on ~1.8 kN of weight,
+        # the size of the PD offsets of Fig. 5.1.1.
+        Free("cg_x_m", -0.056, -0.044, "m",
+             why="pitch trim residual: PD pitch offset (Fig. 5.1.1b), pitch step"),
+        Free("cg_y_m", -0.004, 0.004, "m", why="roll trim residual: PD roll offset (Fig. 5.1.1a)"),
+        # Roll turns the octagonal tube about its own axis: the outside water adds little
+        # (zero for a circular cylinder); most of the 0-30 plant range is the internal water
+        # the frame drags round, which water_inertia and slosh_inertia also model.
+        Free("added_inertia_x", 5.0, 30.0, "kg m^2",
+             why="roll inertia: step speed, disturbance swing (Fig. 5.2.2, 5.2.7)"),
         Free("net_buoyancy_n", -15.0, 15.0, "N", why="depth hold band (§5.3)"),
         Free("gas_volume_l", 0.0, 6.0, "L", why="buoyancy change with depth (§5.3)"),
         Free("z_units_x_m", -0.2, 0.2, "m", why="heave-pitch coupling under depth hold"),
@@ -156,7 +168,78 @@ def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
     return params_of(x), best
 
 
-def fit(budget: int, seeds, start: dict, log=print, stages=None) -> tuple[dict, dict[str, float]]:
+def search_pop(ev: Evaluator, frees, base: dict, budget: int, rng, log=print, lam: int = 8):
+    """Separable CMA-ES (Ros & Hansen 2008) in the same normalised coordinates: a population
+    of ``lam`` per generation, weighted recombination of the best half, per-coordinate
+    variances and cumulative step-size adaptation; restarts from the best point with a fresh
+    step size when the population stalls.  Returns (best params, best score).
+
+    Less greedy than the (1+1)-ES: a population averages over the seed noise of single
+    evaluations, and the recombined mean can cross ridges the 1/5th rule stalls on."""
+    n = len(frees)
+
+    def params_of(u):
+        p = dict(base)
+        p.update({f.name: _decode(f, ui) for f, ui in zip(frees, u)})
+        return p
+
+    mean = np.array([_encode(f, base.get(f.name, (f.lo + f.hi) / 2)) for f in frees]).clip(0, 1)
+    best_x, best = mean.copy(), ev.score(params_of(mean))
+    log(f"  start score {best:.4f}", flush=True)
+    mu = lam // 2
+    w = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
+    w /= w.sum()
+    mueff = 1.0 / np.sum(w ** 2)
+    cs = (mueff + 2) / (n + mueff + 5)
+    ds = 1 + 2 * max(0.0, math.sqrt((mueff - 1) / (n + 1)) - 1) + cs
+    cc = 4 / (n + 4)
+    c1 = 2 / ((n + 1.3) ** 2 + mueff) * (n + 2) / 3  # sep-CMA learning rates
+    cmu = min(1 - c1, 2 * (mueff - 2 + 1 / mueff) / ((n + 2) ** 2 + mueff) * (n + 2) / 3)
+    chi = math.sqrt(n) * (1 - 1 / (4 * n) + 1 / (21 * n * n))
+
+    def fresh():
+        return 0.12, np.ones(n), np.zeros(n), np.zeros(n)
+
+    sigma, diag, ps, pc = fresh()
+    evals, gen, stall = 1, 0, 0
+    while evals + lam <= budget and best > 0.0:
+        gen += 1
+        z = rng.normal(size=(lam, n))
+        xs = (mean + sigma * np.sqrt(diag) * z).clip(0, 1)
+        scores = np.array([ev.score(params_of(x)) for x in xs])
+        evals += lam
+        order = np.argsort(scores)
+        if scores[order[0]] < best:
+            best, best_x, stall = float(scores[order[0]]), xs[order[0]].copy(), 0
+            log(f"  eval {evals}: score {best:.4f} (sigma {sigma:.3f}) "
+                + " ".join(f"{f.name}={_decode(f, u):.4g}" for f, u in zip(frees, best_x)),
+                flush=True)
+        else:
+            stall += 1
+        # the clipped samples define the step actually taken
+        y = (xs[order[:mu]] - mean) / (sigma * np.sqrt(diag))
+        yw = w @ y
+        mean = (mean + sigma * np.sqrt(diag) * yw).clip(0, 1)
+        ps = (1 - cs) * ps + math.sqrt(cs * (2 - cs) * mueff) * yw
+        hs = np.linalg.norm(ps) / math.sqrt(1 - (1 - cs) ** (2 * gen)) < (1.4 + 2 / (n + 1)) * chi
+        pc = (1 - cc) * pc + hs * math.sqrt(cc * (2 - cc) * mueff) * np.sqrt(diag) * yw
+        diag = ((1 - c1 - cmu) * diag + c1 * pc ** 2
+                + cmu * diag * (w @ (y ** 2)))
+        sigma = min(0.4, sigma * math.exp((cs / ds) * (np.linalg.norm(ps) / chi - 1)))
+        if sigma * math.sqrt(diag.max()) < 0.01 or stall >= 6:  # stalled: restart at the best
+            log(f"  eval {evals}: restart from the best (score {best:.4f})", flush=True)
+            mean = best_x.copy()
+            sigma, diag, ps, pc = fresh()
+            stall = 0
+    log(f"  {evals} evaluations, {gen} generations", flush=True)
+    return params_of(best_x), best
+
+
+METHODS = {"es": search, "cmaes": search_pop}
+
+
+def fit(budget: int, seeds, start: dict, log=print, stages=None,
+        method: str = "es") -> tuple[dict, dict[str, float]]:
     rng = np.random.default_rng(20261214)
     params = dict(start)
     scores = {}
@@ -165,7 +248,7 @@ def fit(budget: int, seeds, start: dict, log=print, stages=None) -> tuple[dict, 
             continue
         log(f"stage {stage}: {len(frees)} parameters, {len(keys)} targets")
         ev = Evaluator(keys, seeds)
-        params, scores[stage] = search(ev, frees, params, budget, rng, log)
+        params, scores[stage] = METHODS[method](ev, frees, params, budget, rng, log)
         log(f"stage {stage}: score {scores[stage]:.4f} after {ev.calls} evaluations")
     return params, scores
 
@@ -229,6 +312,9 @@ def main(argv=None) -> int:
                     help="fit only this stage (repeatable; default: all)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="start the search from this value (repeatable)")
+    ap.add_argument("--method", choices=list(METHODS), default="es",
+                    help="es: (1+1)-ES with the 1/5th rule (default); cmaes: separable CMA-ES "
+                         "with a population of 8 and restarts")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
     ap.add_argument("--out", default=str(run.FITTED_FILE),
                     help="file --write saves to (default: the committed fitted set)")
@@ -254,7 +340,7 @@ def main(argv=None) -> int:
 
         core = _core()
         defaults = dict(core.Plant(seed=0).params())
-        params, scores = fit(args.budget, seeds, start, stages=args.stage)
+        params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method)
         ok = print_table(params, seeds)
         if args.write:
             from .figures import write_text_atomic
