@@ -21,6 +21,13 @@ def test_miss_is_zero_inside_and_grows_in_band_widths_outside():
     assert fit.miss(one_sided, 0.65) == pytest.approx(0.5)
 
 
+def test_count_objective_counts_misses_and_caps_their_distance():
+    t = BY_KEY["roll_step_settle"]  # 6-14 s
+    assert fit.miss_count(t, 10.0) == 0.0
+    assert fit.miss_count(t, 4.0) == pytest.approx(1.25)
+    assert fit.miss_count(t, 40.0) == fit.miss_count(t, math.nan) == 2.0
+
+
 def test_search_coordinates_round_trip_and_clip():
     for _, frees in fit.STAGES.values():
         for f in frees:

@@ -1,14 +1,18 @@
 """Fit the simulator's free parameters so the thesis profile lands in the SPEC §5 bands.
 
-    python -m astro.experiments.fit [--budget N] [--seeds 0,1] [--write] [--check]
+    python -m astro.experiments.fit [--budget N] [--seeds 0,1] [--method es|cmaes]
+                                    [--objective distance|count] [--write] [--check]
 
-Two stages, each a seeded (1+1) evolution strategy in normalised parameter space, over
-the parameters listed in ``STAGES`` and inside the ranges given there (each inside the
-plant's own documented plausible range, docs/plant.md; narrowed where the thesis says
-more).  Stage "sensors" fits the §5.4 noise targets on the power-off runs; stage
-"dynamics" fits everything else on the runs those targets need.  The objective is the
-sum over targets and seeds of the distance outside each band, in band widths
-(linear, so small misses still pull).
+Two stages, each a seeded search in normalised parameter space, over the parameters listed
+in ``STAGES`` and inside the ranges given there (each inside the plant's own documented
+plausible range, docs/plant.md; narrowed where the thesis says more).  Stage "sensors" fits
+the §5.4 noise targets on the power-off runs; stage "dynamics" fits everything else on the
+runs those targets need.  Search: a (1+1) evolution strategy (``es``, default) or a
+separable CMA-ES with a population and restarts (``cmaes``).  Objective: the sum over
+targets and seeds of the distance outside each band, in band widths (``distance``: linear,
+so small misses still pull; "never" counts 10), or the number of targets × seeds out of
+band, each plus its distance capped at one band width (``count``: what ``--check`` reports,
+so one "never" does not outweigh several near misses).
 
 ``--write`` saves the result to fitted_params.toml with, for every number, its unit, range,
 the plant default it replaces and the targets that decided it.  ``--check`` only evaluates
@@ -115,14 +119,25 @@ def miss(target, value) -> float:
     return 0.0
 
 
+def miss_count(target, value) -> float:
+    """The "count" objective's term: 1 per target and seed out of band, plus the distance
+    outside (capped at 1 band width) so that near misses still pull; 0 inside."""
+    d = miss(target, value)
+    return 0.0 if d == 0.0 else 1.0 + min(d, 1.0)
+
+
+OBJECTIVES = {"distance": miss, "count": miss_count}
+
+
 class Evaluator:
     """Runs what the given targets need, on several seeds, and scores a parameter set."""
 
-    def __init__(self, keys, seeds, prog=None):
+    def __init__(self, keys, seeds, prog=None, objective: str = "distance"):
         self.keys = tuple(keys)
         self.seeds = tuple(seeds)
         self.prog = prog or scenarios.load()
         self.scns = [self.prog.get(n) for n in runs_needed(self.keys)]
+        self.term = OBJECTIVES[objective]
         self.calls = 0
 
     def results(self, params, seed):
@@ -134,7 +149,7 @@ class Evaluator:
         total = 0.0
         for s in self.seeds:
             for t, v, _ in self.results(params, s):
-                total += miss(t, v)
+                total += self.term(t, v)
         return total
 
 
@@ -239,7 +254,7 @@ METHODS = {"es": search, "cmaes": search_pop}
 
 
 def fit(budget: int, seeds, start: dict, log=print, stages=None,
-        method: str = "es") -> tuple[dict, dict[str, float]]:
+        method: str = "es", objective: str = "distance") -> tuple[dict, dict[str, float]]:
     rng = np.random.default_rng(20261214)
     params = dict(start)
     scores = {}
@@ -247,7 +262,7 @@ def fit(budget: int, seeds, start: dict, log=print, stages=None,
         if stages and stage not in stages:
             continue
         log(f"stage {stage}: {len(frees)} parameters, {len(keys)} targets")
-        ev = Evaluator(keys, seeds)
+        ev = Evaluator(keys, seeds, objective=objective)
         params, scores[stage] = METHODS[method](ev, frees, params, budget, rng, log)
         log(f"stage {stage}: score {scores[stage]:.4f} after {ev.calls} evaluations")
     return params, scores
@@ -315,6 +330,9 @@ def main(argv=None) -> int:
     ap.add_argument("--method", choices=list(METHODS), default="es",
                     help="es: (1+1)-ES with the 1/5th rule (default); cmaes: separable CMA-ES "
                          "with a population of 8 and restarts")
+    ap.add_argument("--objective", choices=list(OBJECTIVES), default="distance",
+                    help="distance: sum of band misses in band widths, 'never' 10 (default); "
+                         "count: targets x seeds out of band, each plus its distance capped at 1")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
     ap.add_argument("--out", default=str(run.FITTED_FILE),
                     help="file --write saves to (default: the committed fitted set)")
@@ -340,7 +358,8 @@ def main(argv=None) -> int:
 
         core = _core()
         defaults = dict(core.Plant(seed=0).params())
-        params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method)
+        params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method,
+                             objective=args.objective)
         ok = print_table(params, seeds)
         if args.write:
             from .figures import write_text_atomic
