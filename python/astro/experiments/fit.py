@@ -70,7 +70,9 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[Free, ...]]] = {
         Free("damp_quad_roll", 3.0, 200.0, "N m s^2/rad^2", log=True, why="roll decay"),
         Free("damp_quad_pitch", 3.0, 200.0, "N m s^2/rad^2", log=True, why="pitch decay"),
         Free("damp_quad_yaw", 3.0, 200.0, "N m s^2/rad^2", log=True, why="yaw rate (§6)"),
-        Free("slosh_inertia", 0.0, 15.0, "kg m^2", why="flooded frame's lagging water"),
+        # The flooded interior holds ~290 kg of water within r ~ 0.4 m: ~23 kg m^2 about the
+        # roll axis if it all turned with the frame, so water_inertia (6) + slosh <= ~25.
+        Free("slosh_inertia", 0.0, 19.0, "kg m^2", why="flooded frame's lagging water"),
         Free("slosh_time_s", 0.1, 4.0, "s", log=True, why="flooded frame's lagging water"),
         Free("cg_z_m", -0.01, 0.0, "m",
              why="righting moment: PD offset 3-5° (Fig. 5.1.1) needs CG only mm below CB"),
@@ -183,7 +185,8 @@ def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
     return params_of(x), best
 
 
-def search_pop(ev: Evaluator, frees, base: dict, budget: int, rng, log=print, lam: int = 8):
+def search_pop(ev: Evaluator, frees, base: dict, budget: int, rng, log=print, lam: int = 8,
+               sigma0: float = 0.12):
     """Separable CMA-ES (Ros & Hansen 2008) in the same normalised coordinates: a population
     of ``lam`` per generation, weighted recombination of the best half, per-coordinate
     variances and cumulative step-size adaptation; restarts from the best point with a fresh
@@ -213,7 +216,7 @@ def search_pop(ev: Evaluator, frees, base: dict, budget: int, rng, log=print, la
     chi = math.sqrt(n) * (1 - 1 / (4 * n) + 1 / (21 * n * n))
 
     def fresh():
-        return 0.12, np.ones(n), np.zeros(n), np.zeros(n)
+        return sigma0, np.ones(n), np.zeros(n), np.zeros(n)
 
     sigma, diag, ps, pc = fresh()
     evals, gen, stall = 1, 0, 0
@@ -254,7 +257,8 @@ METHODS = {"es": search, "cmaes": search_pop}
 
 
 def fit(budget: int, seeds, start: dict, log=print, stages=None,
-        method: str = "es", objective: str = "distance") -> tuple[dict, dict[str, float]]:
+        method: str = "es", objective: str = "distance",
+        sigma: float | None = None) -> tuple[dict, dict[str, float]]:
     rng = np.random.default_rng(20261214)
     params = dict(start)
     scores = {}
@@ -263,7 +267,8 @@ def fit(budget: int, seeds, start: dict, log=print, stages=None,
             continue
         log(f"stage {stage}: {len(frees)} parameters, {len(keys)} targets")
         ev = Evaluator(keys, seeds, objective=objective)
-        params, scores[stage] = METHODS[method](ev, frees, params, budget, rng, log)
+        kw = {"sigma0": sigma} if sigma is not None and method == "cmaes" else {}
+        params, scores[stage] = METHODS[method](ev, frees, params, budget, rng, log, **kw)
         log(f"stage {stage}: score {scores[stage]:.4f} after {ev.calls} evaluations")
     return params, scores
 
@@ -333,6 +338,9 @@ def main(argv=None) -> int:
     ap.add_argument("--objective", choices=list(OBJECTIVES), default="distance",
                     help="distance: sum of band misses in band widths, 'never' 10 (default); "
                          "count: targets x seeds out of band, each plus its distance capped at 1")
+    ap.add_argument("--sigma", type=float, default=None,
+                    help="cmaes: initial step in normalised coordinates (default 0.12; "
+                         "smaller searches near the start)")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
     ap.add_argument("--out", default=str(run.FITTED_FILE),
                     help="file --write saves to (default: the committed fitted set)")
@@ -359,7 +367,7 @@ def main(argv=None) -> int:
         core = _core()
         defaults = dict(core.Plant(seed=0).params())
         params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method,
-                             objective=args.objective)
+                             objective=args.objective, sigma=args.sigma)
         ok = print_table(params, seeds)
         if args.write:
             from .figures import write_text_atomic
