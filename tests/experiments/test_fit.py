@@ -1,7 +1,9 @@
-"""The fit's scoring and its output file (the search itself is a command, not a test)."""
+"""The fit's scoring, its output file and its search methods on a stand-in objective (the
+search over the simulator is a command, not a test)."""
 
 import math
 
+import numpy as np
 import pytest
 
 from astro.experiments import fit, run
@@ -17,6 +19,13 @@ def test_miss_is_zero_inside_and_grows_in_band_widths_outside():
     one_sided = BY_KEY["integral_11"]  # >= 1.3
     assert fit.miss(one_sided, 5.0) == 0.0
     assert fit.miss(one_sided, 0.65) == pytest.approx(0.5)
+
+
+def test_count_objective_counts_misses_and_caps_their_distance():
+    t = BY_KEY["roll_step_settle"]  # 6-14 s
+    assert fit.miss_count(t, 10.0) == 0.0
+    assert fit.miss_count(t, 4.0) == pytest.approx(1.25)
+    assert fit.miss_count(t, 40.0) == fit.miss_count(t, math.nan) == 2.0
 
 
 def test_search_coordinates_round_trip_and_clip():
@@ -41,3 +50,35 @@ def test_written_file_reads_back_with_provenance(tmp_path):
     back = run.load_params(p)
     assert back == pytest.approx(params)
     assert 'source = "fit: rate noise' in text and "plant_default = 6" in text
+
+
+class _Bowl:
+    """A stand-in Evaluator: a smooth bowl in physical units, minimum inside the ranges."""
+
+    def __init__(self, frees):
+        self.frees = frees
+        self.goal = {f.name: f.lo + 0.3 * (f.hi - f.lo) for f in frees}
+        self.calls = 0
+
+    def score(self, params):
+        self.calls += 1
+        return sum(((params[f.name] - self.goal[f.name]) / (f.hi - f.lo)) ** 2 for f in self.frees)
+
+
+@pytest.mark.parametrize("method", sorted(fit.METHODS))
+def test_search_improves_within_budget_and_ranges(method):
+    # GIVEN the dynamics stage's parameters, a start at the upper edges and a bowl objective
+    frees = fit.STAGES["dynamics"][1]
+    ev = _Bowl(frees)
+    start = {f.name: f.hi for f in frees}
+    start0 = ev.score(start)
+    ev.calls = 0
+    # WHEN searched with a budget of 120 evaluations
+    params, best = fit.METHODS[method](ev, frees, start, 120, np.random.default_rng(1),
+                                       log=lambda *a, **k: None)
+    # THEN the budget is kept, the result scores what is reported, lies in range and is
+    # much better than the start
+    assert ev.calls <= 121  # the start point and the budget
+    assert best == pytest.approx(ev.score(params))
+    assert all(f.lo <= params[f.name] <= f.hi for f in frees)
+    assert best < 0.25 * start0
