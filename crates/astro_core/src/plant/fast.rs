@@ -13,12 +13,14 @@ pub type Flat = [f64; 16];
 /// Constants of [`BodyModel`] laid out for the flat right-hand side.
 #[derive(Debug, Clone)]
 pub struct FastBody {
-    minv: [[f64; 6]; 6],
+    /// Columns of M⁻¹: `minv_col[j][i]` = M⁻¹(i, j).
+    minv_col: [[f64; 6]; 6],
     mt: [f64; 3],
     mr: [f64; 3],
     mrm: [f64; 3],
     r_b: [f64; 3],
-    r_g: [f64; 3],
+    /// W·r_g, N m.
+    w_rg: [f64; 3],
     weight: f64,
     dl: [f64; 6],
     dq: [f64; 6],
@@ -26,27 +28,30 @@ pub struct FastBody {
     slosh_rate: f64,
 }
 
+/// a·b + c with one rounding (IEEE fusedMultiplyAdd): the same f64 on every machine, from
+/// the FMA instruction where the caller is compiled with it, else from the C library's
+/// correctly rounded software `fma`.
 #[inline(always)]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+fn fma(a: f64, b: f64, c: f64) -> f64 {
+    a.mul_add(b, c)
 }
 
 impl FastBody {
     pub fn new(b: &BodyModel) -> Self {
         let (mt, mr, mrm, dl, dq, sk, sr) = b.parts();
-        let mut minv = [[0.0; 6]; 6];
-        for (i, row) in minv.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
+        let mut minv_col = [[0.0; 6]; 6];
+        for (j, col) in minv_col.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
                 *v = b.minv[(i, j)];
             }
         }
         FastBody {
-            minv,
+            minv_col,
             mt,
             mr,
             mrm,
             r_b: b.r_b.into(),
-            r_g: b.r_g.into(),
+            w_rg: (b.r_g * b.weight).into(),
             weight: b.weight,
             dl,
             dq,
@@ -56,56 +61,83 @@ impl FastBody {
     }
 
     /// d/dt of the flat state under body wrench `c` with buoyancy `b` N.
+    ///
+    /// The equations of [`BodyModel::deriv`], evaluated with fused multiply-adds and in an
+    /// order chosen for short dependency chains: rounding-level differences only.
     #[inline(always)]
     pub fn deriv(&self, x: &Flat, c: &[f64; 6], b: f64) -> Flat {
         let (qw, qx, qy, qz) = (x[3], x[4], x[5], x[6]);
-        let n2 = qw * qw + qx * qx + qy * qy + qz * qz;
-        let s = 2.0 * (2.0 - n2);
-        let r00 = 1.0 - s * (qy * qy + qz * qz);
-        let r01 = s * (qx * qy - qw * qz);
-        let r02 = s * (qx * qz + qw * qy);
-        let r10 = s * (qx * qy + qw * qz);
-        let r11 = 1.0 - s * (qx * qx + qz * qz);
-        let r12 = s * (qy * qz - qw * qx);
-        let up = [s * (qx * qz - qw * qy), s * (qy * qz + qw * qx), 1.0 - s * (qx * qx + qy * qy)];
         let v = [x[7], x[8], x[9]];
         let w = [x[10], x[11], x[12]];
-        // Restoring: force up·(B − W); moment (B·r_b − W·r_g) × up.
-        let k = [
-            b * self.r_b[0] - self.weight * self.r_g[0],
-            b * self.r_b[1] - self.weight * self.r_g[1],
-            b * self.r_b[2] - self.weight * self.r_g[2],
+        // 2/|q|² by one Newton step about |q|² = 1 (see rigid_body::rot_of).
+        let n2 = fma(qw, qw, qx * qx) + fma(qy, qy, qz * qz);
+        let s = fma(-2.0, n2, 4.0);
+        // Pool vertical in body axes (third row of R).
+        let up = [
+            s * fma(qx, qz, -(qw * qy)),
+            s * fma(qy, qz, qw * qx),
+            fma(-s, fma(qx, qx, qy * qy), 1.0),
         ];
-        let m_rest = cross(k, up);
+        // Pool-frame velocity R·v = v + s·(q_w·(u × v) + u × (u × v)), u = vector part of q.
+        let t = [fma(qy, v[2], -(qz * v[1])), fma(qz, v[0], -(qx * v[2])), fma(qx, v[1], -(qy * v[0]))];
+        let t2 = [
+            fma(qw, t[0], fma(qy, t[2], -(qz * t[1]))),
+            fma(qw, t[1], fma(qz, t[0], -(qx * t[2]))),
+            fma(qw, t[2], fma(qx, t[1], -(qy * t[0]))),
+        ];
+        // Restoring: force up·(B − W); moment (B·r_b − W·r_g) × up.
+        let k = [fma(b, self.r_b[0], -self.w_rg[0]), fma(b, self.r_b[1], -self.w_rg[1]), fma(b, self.r_b[2], -self.w_rg[2])];
         let bw = b - self.weight;
-        // Kirchhoff terms with h = M·ν.
-        let a = cross(self.mrm, w);
-        let bb = cross(self.mrm, v);
-        let h1 = [self.mt[0] * v[0] - a[0], self.mt[1] * v[1] - a[1], self.mt[2] * v[2] - a[2]];
-        let h2 = [self.mr[0] * w[0] + bb[0], self.mr[1] * w[1] + bb[1], self.mr[2] * w[2] + bb[2]];
-        let c1 = cross(w, h1);
-        let wh2 = cross(w, h2);
-        let vh1 = cross(v, h1);
+        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v − m r_m × ω, h₂ = m_r∘ω + m r_m × v.
+        let m = &self.mrm;
+        let h1 = [
+            fma(self.mt[0], v[0], fma(w[1], m[2], -(w[2] * m[1]))),
+            fma(self.mt[1], v[1], fma(w[2], m[0], -(w[0] * m[2]))),
+            fma(self.mt[2], v[2], fma(w[0], m[1], -(w[1] * m[0]))),
+        ];
+        let h2 = [
+            fma(self.mr[0], w[0], fma(m[1], v[2], -(m[2] * v[1]))),
+            fma(self.mr[1], w[1], fma(m[2], v[0], -(m[0] * v[2]))),
+            fma(self.mr[2], w[2], fma(m[0], v[1], -(m[1] * v[0]))),
+        ];
+        // ω × h₁ and ω × h₂ + v × h₁.
+        let c1 = [fma(w[1], h1[2], -(w[2] * h1[1])), fma(w[2], h1[0], -(w[0] * h1[2])), fma(w[0], h1[1], -(w[1] * h1[0]))];
+        let c2 = [
+            fma(w[1], h2[2], fma(-w[2], h2[1], fma(v[1], h1[2], -(v[2] * h1[1])))),
+            fma(w[2], h2[0], fma(-w[0], h2[2], fma(v[2], h1[0], -(v[0] * h1[2])))),
+            fma(w[0], h2[1], fma(-w[1], h2[0], fma(v[0], h1[1], -(v[1] * h1[0])))),
+        ];
         let mut f = [0.0; 6];
         for i in 0..3 {
-            let xv = x[7 + i];
-            f[i] = c[i] + up[i] * bw - c1[i] - (self.dl[i] + self.dq[i] * xv.abs()) * xv;
-            let xw = x[10 + i];
-            let sl = (x[13 + i] - xw) * self.slosh_k;
-            f[3 + i] = c[3 + i] + m_rest[i] + sl - (wh2[i] + vh1[i]) - (self.dl[3 + i] + self.dq[3 + i] * xw.abs()) * xw;
+            let xv = v[i];
+            let dv = fma(self.dq[i], xv.abs(), self.dl[i]);
+            f[i] = fma(-dv, xv, fma(bw, up[i], c[i])) - c1[i];
+            let xw = w[i];
+            let dw = fma(self.dq[3 + i], xw.abs(), self.dl[3 + i]);
+            let (j, l) = ((i + 1) % 3, (i + 2) % 3);
+            let rest = fma(k[j], up[l], fma(-k[l], up[j], c[3 + i]));
+            f[3 + i] = fma(-dw, xw, fma(self.slosh_k, x[13 + i] - xw, rest)) - c2[i];
         }
         let mut d = [0.0; 16];
+        // ν̇ = M⁻¹·f by columns, as two partial sums (forces, moments).
+        let col = &self.minv_col;
+        let mut a = [0.0; 6];
+        let mut e = [0.0; 6];
         for i in 0..6 {
-            let row = &self.minv[i];
-            d[7 + i] = row[0] * f[0] + row[1] * f[1] + row[2] * f[2] + row[3] * f[3] + row[4] * f[4] + row[5] * f[5];
+            a[i] = fma(col[2][i], f[2], fma(col[1][i], f[1], col[0][i] * f[0]));
+            e[i] = fma(col[5][i], f[5], fma(col[4][i], f[4], col[3][i] * f[3]));
         }
-        d[0] = r00 * v[0] + r01 * v[1] + r02 * v[2];
-        d[1] = r10 * v[0] + r11 * v[1] + r12 * v[2];
-        d[2] = up[0] * v[0] + up[1] * v[1] + up[2] * v[2];
-        d[3] = -0.5 * (qx * w[0] + qy * w[1] + qz * w[2]);
-        d[4] = 0.5 * (qw * w[0] + qy * w[2] - qz * w[1]);
-        d[5] = 0.5 * (qw * w[1] + qz * w[0] - qx * w[2]);
-        d[6] = 0.5 * (qw * w[2] + qx * w[1] - qy * w[0]);
+        for i in 0..6 {
+            d[7 + i] = a[i] + e[i];
+        }
+        for i in 0..3 {
+            d[i] = fma(s, t2[i], v[i]);
+        }
+        let hw = [0.5 * w[0], 0.5 * w[1], 0.5 * w[2]];
+        d[3] = -fma(qx, hw[0], fma(qy, hw[1], qz * hw[2]));
+        d[4] = fma(qw, hw[0], fma(qy, hw[2], -(qz * hw[1])));
+        d[5] = fma(qw, hw[1], fma(qz, hw[0], -(qx * hw[2])));
+        d[6] = fma(qw, hw[2], fma(qx, hw[1], -(qy * hw[0])));
         for i in 0..3 {
             d[13 + i] = (w[i] - x[13 + i]) * self.slosh_rate;
         }
@@ -113,23 +145,37 @@ impl FastBody {
     }
 
     /// One classical RK4 step of length h.
-    #[inline]
+    #[inline(always)]
     pub fn rk4(&self, x: &Flat, c: &[f64; 6], b: f64, h: f64) -> Flat {
         let stage = |k: &Flat, a: f64| -> Flat {
-            let mut y = *x;
+            let mut y = [0.0; 16];
             for i in 0..16 {
-                y[i] += a * k[i];
+                y[i] = fma(a, k[i], x[i]);
             }
             y
         };
+        let hh = 0.5 * h;
         let k1 = self.deriv(x, c, b);
-        let k2 = self.deriv(&stage(&k1, 0.5 * h), c, b);
-        let k3 = self.deriv(&stage(&k2, 0.5 * h), c, b);
+        let k2 = self.deriv(&stage(&k1, hh), c, b);
+        let k3 = self.deriv(&stage(&k2, hh), c, b);
         let k4 = self.deriv(&stage(&k3, h), c, b);
-        let mut y = *x;
         let h6 = h / 6.0;
+        let mut y = [0.0; 16];
         for i in 0..16 {
-            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            y[i] = fma(h6, fma(2.0, k2[i] + k3[i], k1[i]) + k4[i], x[i]);
+        }
+        y
+    }
+
+    /// [`FastBody::rk4`], then the quaternion renormalised by one Newton step for
+    /// 1/√|q|² (|q|² is within ~1e-7 of 1 after a step).
+    #[inline(always)]
+    pub fn step(&self, x: &Flat, c: &[f64; 6], b: f64, h: f64) -> Flat {
+        let mut y = self.rk4(x, c, b, h);
+        let n2 = fma(y[3], y[3], y[4] * y[4]) + fma(y[5], y[5], y[6] * y[6]);
+        let k = fma(-0.5, n2, 1.5);
+        for q in &mut y[3..7] {
+            *q *= k;
         }
         y
     }

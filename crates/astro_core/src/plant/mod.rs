@@ -81,6 +81,18 @@ impl std::fmt::Display for PlantError {
 
 impl std::error::Error for PlantError {}
 
+/// Does this CPU have AVX2 and FMA (for [`Plant`]'s fused sub-step loop)?
+fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Check a motor vector from an outside caller.
 pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
     if m.len() != 8 {
@@ -117,6 +129,9 @@ pub struct Plant {
     h: f64,
     /// Tests: always take the general (nalgebra) path, to check the fast one against it.
     pub(crate) general_only: bool,
+    /// Run the sub-steps compiled for AVX2 + FMA (set when the CPU has both; tests clear it
+    /// to check the portable loop gives the same bits).
+    pub(crate) fma: bool,
 }
 
 impl Plant {
@@ -145,6 +160,7 @@ impl Plant {
             last_sample: 0.0,
             h: params.physics_dt_s,
             general_only: false,
+            fma: has_fma(),
             params,
         }
     }
@@ -258,6 +274,30 @@ impl Plant {
     }
 
     fn substeps(&mut self, n: usize, h: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if self.fma {
+            // SAFETY: `fma` is only set where the CPU has AVX2 and FMA (`Plant::new`).
+            unsafe { self.substeps_fma(n, h) };
+            return;
+        }
+        self.substeps_any(n, h);
+    }
+
+    /// The sub-step loop compiled for AVX2 + FMA: the free-flight step (fast.rs) inlines
+    /// into it, so its fused multiply-adds are single instructions. Same f64s as
+    /// [`Plant::substeps_any`] (every operation is correctly rounded either way).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn substeps_fma(&mut self, n: usize, h: f64) {
+        for _ in 0..n {
+            self.substep(h);
+        }
+    }
+
+    /// The sub-step loop for any x86-64 (or other) CPU: `f64::mul_add` is the C library's
+    /// correctly rounded `fma` there.
+    #[inline(never)]
+    pub(crate) fn substeps_any(&mut self, n: usize, h: f64) {
         for _ in 0..n {
             self.substep(h);
         }
@@ -324,11 +364,7 @@ impl Plant {
         let buoy = self.body.buoyancy(self.body.cb_depth(self.state.pos.z, &r0));
         if !touching && !holding && !self.general_only {
             // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-            let mut x = self.fast.rk4(&fast::to_flat(&self.state), &c.into(), buoy, h);
-            let k = 0.5 * (3.0 - (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]));
-            for q in &mut x[3..7] {
-                *q *= k;
-            }
+            let x = self.fast.step(&fast::to_flat(&self.state), &c.into(), buoy, h);
             self.state = fast::from_flat(&x);
             self.thrusters.advance();
             self.t += h;
