@@ -36,7 +36,32 @@ fn fma(a: f64, b: f64, c: f64) -> f64 {
     a.mul_add(b, c)
 }
 
+/// 2/|q|² by one Newton step about |q|² = 1 (see rigid_body::rot_of).
+#[inline(always)]
+fn two_over_n2(qw: f64, qx: f64, qy: f64, qz: f64) -> f64 {
+    let n2 = fma(qw, qw, qx * qx) + fma(qy, qy, qz * qz);
+    fma(-2.0, n2, 4.0)
+}
+
+/// Pool vertical in body axes (third row of R), with s = [`two_over_n2`].
+#[inline(always)]
+fn up_of(qw: f64, qx: f64, qy: f64, qz: f64, s: f64) -> [f64; 3] {
+    [s * fma(qx, qz, -(qw * qy)), s * fma(qy, qz, qw * qx), fma(-s, fma(qx, qx, qy * qy), 1.0)]
+}
+
 impl FastBody {
+    /// Pool vertical in body axes of the flat state `x` (what its first RK4 stage uses).
+    #[inline(always)]
+    pub fn up(&self, x: &Flat) -> [f64; 3] {
+        up_of(x[3], x[4], x[5], x[6], two_over_n2(x[3], x[4], x[5], x[6]))
+    }
+
+    /// Depth of the CB, m, of the flat state `x` with pool vertical `up` (body axes).
+    #[inline(always)]
+    pub fn cb_depth(&self, x: &Flat, up: &[f64; 3]) -> f64 {
+        -(x[2] + fma(up[0], self.r_b[0], fma(up[1], self.r_b[1], up[2] * self.r_b[2])))
+    }
+
     pub fn new(b: &BodyModel) -> Self {
         let (mt, mr, mrm, dl, dq, sk, sr) = b.parts();
         let mut minv_col = [[0.0; 6]; 6];
@@ -69,15 +94,8 @@ impl FastBody {
         let (qw, qx, qy, qz) = (x[3], x[4], x[5], x[6]);
         let v = [x[7], x[8], x[9]];
         let w = [x[10], x[11], x[12]];
-        // 2/|q|² by one Newton step about |q|² = 1 (see rigid_body::rot_of).
-        let n2 = fma(qw, qw, qx * qx) + fma(qy, qy, qz * qz);
-        let s = fma(-2.0, n2, 4.0);
-        // Pool vertical in body axes (third row of R).
-        let up = [
-            s * fma(qx, qz, -(qw * qy)),
-            s * fma(qy, qz, qw * qx),
-            fma(-s, fma(qx, qx, qy * qy), 1.0),
-        ];
+        let s = two_over_n2(qw, qx, qy, qz);
+        let up = up_of(qw, qx, qy, qz, s);
         // Pool-frame velocity R·v = v + s·(q_w·(u × v) + u × (u × v)), u = vector part of q.
         let t = [fma(qy, v[2], -(qz * v[1])), fma(qz, v[0], -(qx * v[2])), fma(qx, v[1], -(qy * v[0]))];
         let t2 = [

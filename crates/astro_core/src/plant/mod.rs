@@ -320,13 +320,14 @@ impl Plant {
         }
     }
 
-    #[inline(always)]
-    fn loads(&mut self, r: &nalgebra::Matrix3<f64>, h: f64) -> Vector6<f64> {
+    /// Pushes, jets and leaks (rare; the thrusters are added by the caller).
+    #[inline(never)]
+    fn other_loads(&mut self, h: f64) -> Vector6<f64> {
         let s = &self.state;
-        let mut c = self.thrusters.wrench(s.pos.z, r);
+        let r = s.rot();
+        let mut c = Vector6::zeros();
         if !self.divers.pushes.is_empty() {
-            // Without pushes their wrench is +0, and c + 0 = c (c has no −0: a sum from +0).
-            c += self.divers.push_wrench(self.t, r);
+            c += self.divers.push_wrench(self.t, &r);
         }
         if !self.pool.jets.is_empty() {
             for (g, j) in self.gusts.iter_mut().zip(&self.pool.jets) {
@@ -335,7 +336,7 @@ impl Plant {
                 let x: f64 = StandardNormal.sample(&mut self.rng_env);
                 *g = 1.0 + (*g - 1.0) * (1.0 - a) + j.gust * (2.0 * a).sqrt() * x;
             }
-            c += self.pool.jet_wrench(self.t, &s.pos, r, &self.gusts);
+            c += self.pool.jet_wrench(self.t, &s.pos, &r, &self.gusts);
         }
         for &(t0, which) in &self.leaks {
             if self.t > t0 {
@@ -353,18 +354,23 @@ impl Plant {
 
     #[inline(always)]
     fn substep(&mut self, h: f64) {
-        let r0 = self.state.rot();
         let holding = self.divers.holding(self.t);
         if holding {
             self.divers.latch(self.t, &self.state.pos);
         }
-        let c = self.loads(&r0, h);
+        let x0 = fast::to_flat(&self.state);
+        // Pool vertical in body axes, as the first RK4 stage computes it (shared with it).
+        let up = self.fast.up(&x0);
+        let mut c = self.thrusters.wrench(x0[2], &up);
+        if !(self.divers.pushes.is_empty() && self.pool.jets.is_empty() && self.leaks.is_empty()) {
+            c += self.other_loads(h);
+        }
         // Contact only matters near a surface; within one step the origin moves < 1 cm.
         let touching = self.pool.near_moving(&self.state.pos, &self.state.v(), h);
-        let buoy = self.body.buoyancy(self.body.cb_depth(self.state.pos.z, &r0));
+        let buoy = self.body.buoyancy(self.fast.cb_depth(&x0, &up));
         if !touching && !holding && !self.general_only {
             // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-            let x = self.fast.step(&fast::to_flat(&self.state), &c.into(), buoy, h);
+            let x = self.fast.step(&x0, &c.into(), buoy, h);
             self.state = fast::from_flat(&x);
             self.thrusters.advance();
             self.t += h;

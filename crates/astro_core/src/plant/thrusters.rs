@@ -8,7 +8,7 @@
 //! so an x command pitches and a y command yaws (thesis §5.2).
 
 use super::params::Params;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 /// Motor names in SPEC §2 order.
 pub const NAMES: [&str; 8] = ["LSX", "USX", "LPX", "UPX", "LY", "UY", "SZ", "PZ"];
@@ -117,10 +117,11 @@ impl Thrusters {
     }
 
     /// Total wrench about the body origin, body frame, with the body at `pos_z` (pool z, m)
-    /// and attitude `r`; units out of the water lose their thrust over one duct radius.
+    /// and pool vertical `up` in body axes (the third row of R); units out of the water
+    /// lose their thrust over one duct radius.
     #[inline(always)]
-    pub fn wrench(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
-        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+    pub fn wrench(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
+        let up = Vector3::from(*up);
         // Well under water (the usual case) every unit is wet: skip the per-unit check.
         let deep = pos_z + self.reach < 0.0;
         let f: [f64; 8] = std::array::from_fn(|i| {
@@ -159,8 +160,8 @@ impl Thrusters {
     /// [`Thrusters::wrench`] as the plain dense sum over all six components (the reference
     /// the sparse sum must equal bit for bit).
     #[cfg(test)]
-    fn wrench_dense(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
-        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+    fn wrench_dense(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
+        let up = Vector3::from(*up);
         let deep = pos_z + self.reach < 0.0;
         let mut w = Vector6::zeros();
         for i in 0..8 {
@@ -179,6 +180,9 @@ impl Thrusters {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pool vertical of a level vehicle, body axes.
+    const LEVEL: [f64; 3] = [0.0, 0.0, 1.0];
 
     fn spun_up(levels: [i8; 8]) -> Thrusters {
         let mut t = Thrusters::new(&Params::default());
@@ -202,12 +206,11 @@ mod tests {
             ("+Pitch", [-15, 15, -15, 15, 0, 0, 0, 0], 4),
             ("+Yaw", [15, 15, -15, -15, 0, 0, 0, 0], 5),
         ];
-        let level = Matrix3::identity();
         for (name, cmd, axis) in rows {
-            let w = spun_up(cmd).wrench(-2.0, &level);
+            let w = spun_up(cmd).wrench(-2.0, &LEVEL);
             assert!(w[axis] > 1.0, "{name}: {w:?}");
             let neg: [i8; 8] = cmd.map(|c| -c);
-            let w = spun_up(neg).wrench(-2.0, &level);
+            let w = spun_up(neg).wrench(-2.0, &LEVEL);
             assert!(w[axis] < -1.0, "-{name}: {w:?}");
         }
     }
@@ -226,8 +229,9 @@ mod tests {
                 t.speed[n % 8] = 0.0;
             }
             let r = rot_of(&quat_zyx(x * 6.0, x * 2.0 - 1.0, x * 3.0));
+            let up = [r[(2, 0)], r[(2, 1)], r[(2, 2)]];
             for z in [-2.0, -0.3, -0.05, 0.1] {
-                let (a, b) = (t.wrench(z, &r), t.wrench_dense(z, &r));
+                let (a, b) = (t.wrench(z, &up), t.wrench_dense(z, &up));
                 for k in 0..6 {
                     assert_eq!(a[k].to_bits(), b[k].to_bits(), "component {k} at z {z}: {a:?} vs {b:?}");
                 }
@@ -265,7 +269,7 @@ mod tests {
     #[test]
     fn given_unit_above_surface_then_no_thrust() {
         let t = spun_up([0, 0, 0, 0, 0, 0, 15, 15]);
-        let w = t.wrench(1.0, &Matrix3::identity());
+        let w = t.wrench(1.0, &LEVEL);
         assert_eq!(w, Vector6::zeros());
     }
 
@@ -278,9 +282,9 @@ mod tests {
             let f = Vector3::new(w[0], w[1], w[2]);
             Vector3::new(w[3], w[4], w[5]) - cg.cross(&f)
         };
-        let mx = about_cg(spun_up([15, 15, 15, 15, 0, 0, 0, 0]).wrench(-2.0, &Matrix3::identity()));
+        let mx = about_cg(spun_up([15, 15, 15, 15, 0, 0, 0, 0]).wrench(-2.0, &LEVEL));
         assert!(mx.y.abs() > 0.5, "{mx:?}");
-        let my = about_cg(spun_up([0, 0, 0, 0, 15, 15, 0, 0]).wrench(-2.0, &Matrix3::identity()));
+        let my = about_cg(spun_up([0, 0, 0, 0, 15, 15, 0, 0]).wrench(-2.0, &LEVEL));
         assert!(my.z.abs() > 0.5, "{my:?}");
     }
 }
