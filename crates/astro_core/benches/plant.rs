@@ -7,6 +7,7 @@
 //! `ASTRO_PLANT_ONCE=0.4 valgrind --tool=callgrind <bench binary>`.
 
 use astro_core::plant::runner::{run, Scenario};
+use astro_core::plant::fast::{to_flat, FastBody, Flat};
 use astro_core::plant::{Params, Plant};
 use criterion::{criterion_group, Criterion};
 use std::hint::black_box;
@@ -40,10 +41,64 @@ fn open_loop(c: &mut Criterion) {
 
 criterion_group!(benches, closed_loop, open_loop);
 
+/// The bare free-flight RK4 kernel (plant/fast.rs), 120 000 steps with a fixed wrench and
+/// buoyancy, compiled for AVX2 + FMA like the plant's sub-step loop: what the rest of a run
+/// costs on top of it is the difference. `ASTRO_PLANT_KERNEL=<runs>`; prints ms per 120 000.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn kernel_120k(fb: &FastBody, x: &mut Flat, c: &[f64; 6], b: f64) {
+    for _ in 0..120_000 {
+        *x = fb.step(black_box(x), c, b, 0.001);
+    }
+}
+
+fn kernel(reps: usize) {
+    use astro_core::plant::rigid_body::{quat_zyx, BodyModel, BodyState};
+    let p = Params::default();
+    let body = BodyModel::new(&p);
+    let fb = FastBody::new(&body);
+    let mut s = BodyState::at_rest(nalgebra::Vector3::new(0.0, 0.0, -1.8), quat_zyx(0.3, -0.2, 0.1));
+    s.nu = nalgebra::Vector6::new(0.05, -0.02, 0.01, 0.3, -0.2, 0.1);
+    let c = [3.0, -2.0, 1.0, 2.0, -1.0, 0.5];
+    let b = body.b_trim;
+    let mut ms: Vec<f64> = (0..reps)
+        .map(|_| {
+            let mut x = to_flat(&s);
+            let t0 = std::time::Instant::now();
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: only run on a CPU with AVX2 and FMA (checked below).
+            unsafe {
+                kernel_120k(&fb, &mut x, &c, b)
+            };
+            black_box(x);
+            t0.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    ms.sort_by(f64::total_cmp);
+    println!("kernel: min {:.3} ms  median {:.3} ms", ms[0], ms[reps / 2]);
+}
+
 fn main() {
+    if let Ok(r) = std::env::var("ASTRO_PLANT_KERNEL") {
+        assert!(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"));
+        kernel(r.parse().expect("ASTRO_PLANT_KERNEL: a count"));
+        return;
+    }
     if let Ok(p) = std::env::var("ASTRO_PLANT_ONCE") {
         let period: f64 = p.parse().expect("ASTRO_PLANT_ONCE must be a control period in s");
-        black_box(run(black_box(&scenario(period)), 1).unwrap().n);
+        // ASTRO_PLANT_REPS=n: n runs, then the fastest and the median wall time (ms) on stdout.
+        let reps: usize = std::env::var("ASTRO_PLANT_REPS").map_or(1, |r| r.parse().expect("ASTRO_PLANT_REPS: a count"));
+        let mut ms: Vec<f64> = (0..reps)
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                black_box(run(black_box(&scenario(period)), 1).unwrap().n);
+                t0.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        if reps > 1 {
+            ms.sort_by(f64::total_cmp);
+            println!("min {:.3} ms  median {:.3} ms", ms[0], ms[reps / 2]);
+        }
         return;
     }
     benches();

@@ -121,22 +121,30 @@ impl Thrusters {
     /// lose their thrust over one duct radius.
     #[inline(always)]
     pub fn wrench(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
+        // Well under water (the usual case) every unit is wet: no per-unit check.
+        if pos_z + self.reach < 0.0 {
+            self.sum(&std::array::from_fn(|i| self.thrust(self.speed[i])))
+        } else {
+            self.wrench_shallow(pos_z, up)
+        }
+    }
+
+    #[inline(never)]
+    fn wrench_shallow(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
         let up = Vector3::from(*up);
-        // Well under water (the usual case) every unit is wet: skip the per-unit check.
-        let deep = pos_z + self.reach < 0.0;
-        let f: [f64; 8] = std::array::from_fn(|i| {
-            if deep {
-                // f·1 = f exactly.
-                self.thrust(self.speed[i])
-            } else {
-                let z = pos_z + up.dot(&self.pos[i]);
-                self.thrust(self.speed[i]) * (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
-            }
-        });
-        // A unit along axis a has unit wrench (e_a, pos × e_a): force 1 on a, exact zeros on
-        // the other force components and on the moment about a. The dense sum adds those
-        // zeros too; each component's sum starts at +0 and adding ±0 to it changes no bit,
-        // so only the three live terms of each unit are summed (1·f = f), in unit order.
+        self.sum(&std::array::from_fn(|i| {
+            let z = pos_z + up.dot(&self.pos[i]);
+            self.thrust(self.speed[i]) * (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
+        }))
+    }
+
+    /// Σ unit wrench · thrust. A unit along axis a has unit wrench (e_a, pos × e_a): force 1
+    /// on a, exact zeros on the other force components and on the moment about a. The dense
+    /// sum adds those zeros too; each component's sum starts at +0 and adding ±0 to it
+    /// changes no bit, so only the three live terms of each unit are summed (1·f = f), in
+    /// unit order.
+    #[inline(always)]
+    fn sum(&self, f: &[f64; 8]) -> Vector6<f64> {
         let u = &self.unit;
         let mut w = [0.0; 6];
         for i in 0..4 {
