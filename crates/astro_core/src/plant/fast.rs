@@ -43,10 +43,17 @@ fn two_over_n2(qw: f64, qx: f64, qy: f64, qz: f64) -> f64 {
     fma(-2.0, n2, 4.0)
 }
 
-/// Pool vertical in body axes (third row of R), with s = [`two_over_n2`].
+/// p with s·p + e_z = the pool vertical in body axes (third row of R), s = [`two_over_n2`].
+#[inline(always)]
+fn up_unscaled(qw: f64, qx: f64, qy: f64, qz: f64) -> [f64; 3] {
+    [fma(qx, qz, -(qw * qy)), fma(qy, qz, qw * qx), -fma(qx, qx, qy * qy)]
+}
+
+/// Pool vertical in body axes (third row of R).
 #[inline(always)]
 fn up_of(qw: f64, qx: f64, qy: f64, qz: f64, s: f64) -> [f64; 3] {
-    [s * fma(qx, qz, -(qw * qy)), s * fma(qy, qz, qw * qx), fma(-s, fma(qx, qx, qy * qy), 1.0)]
+    let p = up_unscaled(qw, qx, qy, qz);
+    [s * p[0], s * p[1], fma(s, p[2], 1.0)]
 }
 
 impl FastBody {
@@ -88,14 +95,16 @@ impl FastBody {
     /// d/dt of the flat state under body wrench `c` with buoyancy `b` N.
     ///
     /// The equations of [`BodyModel::deriv`], evaluated with fused multiply-adds and in an
-    /// order chosen for short dependency chains: rounding-level differences only.
+    /// order chosen for short dependency chains (terms that are ready late enter each sum
+    /// last): rounding-level differences only.
     #[inline(always)]
     pub fn deriv(&self, x: &Flat, c: &[f64; 6], b: f64) -> Flat {
         let (qw, qx, qy, qz) = (x[3], x[4], x[5], x[6]);
         let v = [x[7], x[8], x[9]];
         let w = [x[10], x[11], x[12]];
         let s = two_over_n2(qw, qx, qy, qz);
-        let up = up_of(qw, qx, qy, qz, s);
+        // Pool vertical in body axes: up = s·p + e_z.
+        let p = up_unscaled(qw, qx, qy, qz);
         // Pool-frame velocity R·v = v + s·(q_w·(u × v) + u × (u × v)), u = vector part of q.
         let t = [fma(qy, v[2], -(qz * v[1])), fma(qz, v[0], -(qx * v[2])), fma(qx, v[1], -(qy * v[0]))];
         let t2 = [
@@ -103,10 +112,14 @@ impl FastBody {
             fma(qw, t[1], fma(qz, t[0], -(qx * t[2]))),
             fma(qw, t[2], fma(qx, t[1], -(qy * t[0]))),
         ];
-        // Restoring: force up·(B − W); moment (B·r_b − W·r_g) × up.
+        // Restoring: force up·(B − W); moment k × up = s·(k × p) + k × e_z, k = B·r_b − W·r_g.
         let k = [fma(b, self.r_b[0], -self.w_rg[0]), fma(b, self.r_b[1], -self.w_rg[1]), fma(b, self.r_b[2], -self.w_rg[2])];
         let bw = b - self.weight;
-        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v − m r_m × ω, h₂ = m_r∘ω + m r_m × v.
+        let bws = bw * s;
+        let kp = [fma(k[1], p[2], -(k[2] * p[1])), fma(k[2], p[0], -(k[0] * p[2])), fma(k[0], p[1], -(k[1] * p[0]))];
+        let kez = [k[1], -k[0], 0.0];
+        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v − m r_m × ω, h₂ = m_r∘ω + m r_m × v;
+        // the forces take −ω × h₁, the moments −(ω × h₂ + v × h₁).
         let m = &self.mrm;
         let h1 = [
             fma(self.mt[0], v[0], fma(w[1], m[2], -(w[2] * m[1]))),
@@ -118,23 +131,19 @@ impl FastBody {
             fma(self.mr[1], w[1], fma(m[2], v[0], -(m[0] * v[2]))),
             fma(self.mr[2], w[2], fma(m[0], v[1], -(m[1] * v[0]))),
         ];
-        // ω × h₁ and ω × h₂ + v × h₁.
-        let c1 = [fma(w[1], h1[2], -(w[2] * h1[1])), fma(w[2], h1[0], -(w[0] * h1[2])), fma(w[0], h1[1], -(w[1] * h1[0]))];
-        let c2 = [
-            fma(w[1], h2[2], fma(-w[2], h2[1], fma(v[1], h1[2], -(v[2] * h1[1])))),
-            fma(w[2], h2[0], fma(-w[0], h2[2], fma(v[2], h1[0], -(v[0] * h1[2])))),
-            fma(w[0], h2[1], fma(-w[1], h2[0], fma(v[0], h1[1], -(v[1] * h1[0])))),
-        ];
         let mut f = [0.0; 6];
         for i in 0..3 {
+            let (j, l) = ((i + 1) % 3, (i + 2) % 3);
             let xv = v[i];
             let dv = fma(self.dq[i], xv.abs(), self.dl[i]);
-            f[i] = fma(-dv, xv, fma(bw, up[i], c[i])) - c1[i];
+            let et = fma(-dv, xv, if i == 2 { c[i] + bw } else { c[i] });
+            f[i] = fma(bws, p[i], fma(w[l], h1[j], fma(-w[j], h1[l], et)));
             let xw = w[i];
             let dw = fma(self.dq[3 + i], xw.abs(), self.dl[3 + i]);
-            let (j, l) = ((i + 1) % 3, (i + 2) % 3);
-            let rest = fma(k[j], up[l], fma(-k[l], up[j], c[3 + i]));
-            f[3 + i] = fma(-dw, xw, fma(self.slosh_k, x[13 + i] - xw, rest)) - c2[i];
+            let er = fma(-dw, xw, fma(self.slosh_k, x[13 + i] - xw, c[3 + i] + kez[i]));
+            let a = fma(v[l], h1[j], fma(-v[j], h1[l], er));
+            let bb = fma(w[l], h2[j], -(w[j] * h2[l]));
+            f[3 + i] = fma(s, kp[i], a + bb);
         }
         let mut d = [0.0; 16];
         // ν̇ = M⁻¹·f by columns, as two partial sums (forces, moments).
