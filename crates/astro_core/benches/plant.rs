@@ -7,7 +7,7 @@
 //! `ASTRO_PLANT_ONCE=0.4 valgrind --tool=callgrind <bench binary>`.
 
 use astro_core::plant::runner::{run, Scenario};
-use astro_core::plant::fast::{to_flat, FastBody, Flat};
+use astro_core::plant::fast::{to_flat, Avx, FastBody, Flat};
 use astro_core::plant::{Params, Plant};
 use criterion::{criterion_group, Criterion};
 use std::hint::black_box;
@@ -48,7 +48,7 @@ criterion_group!(benches, closed_loop, open_loop);
 #[target_feature(enable = "avx2,fma")]
 fn kernel_120k(fb: &FastBody, x: &mut Flat, c: &[f64; 6], b: f64) {
     for _ in 0..120_000 {
-        *x = fb.step(black_box(x), c, b, 0.001);
+        *x = fb.step::<Avx>(black_box(x), c, b, 0.001);
     }
 }
 

@@ -1,231 +1,444 @@
 //! The free-flight RK4 step on a flat state, for speed (issue 4: ≥ 10 000× real time).
 //!
 //! Same equations as [`BodyModel::deriv`] (which stays the readable reference; a test holds
-//! the two to 1e-12), written on `[f64; 16]` = [pos 3 | quat w x y z | ν 6 | slosh 3] with the
-//! constant external wrench of the step, so that the four stages are straight-line scalar
-//! code. Used when no contact and no hold is active; otherwise the general path runs.
+//! the two to 1e-12), written on four-wide lanes: the flat state is five groups of four,
+//! [pos, 0 | q_x q_y q_z q_w | u v w, 0 | p q r, 0 | slosh, 0], and the right-hand side
+//! is 3-vector algebra on those groups (cross products by lane permutations, M⁻¹·f by
+//! columns). Used when no contact and no hold is active; otherwise the general path runs.
+//!
+//! Every operation is an exactly specified IEEE one applied lane by lane (add, sub, mul,
+//! fused multiply-add, abs, negation) or a lane move, so the result does not depend on how
+//! the lanes are executed: [`Avx`] (AVX2 + FMA registers, for the sub-step loop compiled
+//! for them) and [`Soft`] (plain arrays and `f64::mul_add`, the C library's correctly
+//! rounded `fma`, on any CPU) give the same bits; a test checks it. The pad lanes stay
+//! exactly zero (each op's pad lane is a product with a zero pad).
 
 use super::rigid_body::{BodyModel, BodyState};
 use nalgebra::{Quaternion, Vector3, Vector6};
 
-pub type Flat = [f64; 16];
+/// [pos x y z, 0 | q x y z w | u v w, 0 | p q r, 0 | slosh x y z, 0].
+pub type Flat = [f64; 20];
 
-/// Constants of [`BodyModel`] laid out for the flat right-hand side.
+/// Four f64 lanes. `perm::<I>` takes lane (I >> 2k) & 3 into lane k; `blend::<M>` takes
+/// lane k from `b` where bit k of M is set; `neg::<M>` negates the lanes set in M.
+pub trait Lanes: Copy {
+    fn load(a: &[f64; 4]) -> Self;
+    fn store(self) -> [f64; 4];
+    fn splat(x: f64) -> Self;
+    fn add(self, b: Self) -> Self;
+    fn sub(self, b: Self) -> Self;
+    fn mul(self, b: Self) -> Self;
+    /// self·b + c, one rounding.
+    fn fma(self, b: Self, c: Self) -> Self;
+    /// self·b − c, one rounding.
+    fn fms(self, b: Self, c: Self) -> Self;
+    /// c − self·b, one rounding.
+    fn fnma(self, b: Self, c: Self) -> Self;
+    fn abs(self) -> Self;
+    fn perm<const I: i32>(self) -> Self;
+    fn blend<const M: i32>(self, b: Self) -> Self;
+    fn neg<const M: i32>(self) -> Self;
+}
+
+/// Plain arrays: any CPU.
+#[derive(Clone, Copy, Debug)]
+pub struct Soft([f64; 4]);
+
+impl Lanes for Soft {
+    #[inline(always)]
+    fn load(a: &[f64; 4]) -> Self {
+        Soft(*a)
+    }
+    #[inline(always)]
+    fn store(self) -> [f64; 4] {
+        self.0
+    }
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Soft([x; 4])
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        Soft(std::array::from_fn(|k| self.0[k] + b.0[k]))
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        Soft(std::array::from_fn(|k| self.0[k] - b.0[k]))
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        Soft(std::array::from_fn(|k| self.0[k] * b.0[k]))
+    }
+    #[inline(always)]
+    fn fma(self, b: Self, c: Self) -> Self {
+        Soft(std::array::from_fn(|k| self.0[k].mul_add(b.0[k], c.0[k])))
+    }
+    #[inline(always)]
+    fn fms(self, b: Self, c: Self) -> Self {
+        Soft(std::array::from_fn(|k| self.0[k].mul_add(b.0[k], -c.0[k])))
+    }
+    #[inline(always)]
+    fn fnma(self, b: Self, c: Self) -> Self {
+        Soft(std::array::from_fn(|k| (-self.0[k]).mul_add(b.0[k], c.0[k])))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Soft(self.0.map(f64::abs))
+    }
+    #[inline(always)]
+    fn perm<const I: i32>(self) -> Self {
+        Soft(std::array::from_fn(|k| self.0[((I >> (2 * k)) & 3) as usize]))
+    }
+    #[inline(always)]
+    fn blend<const M: i32>(self, b: Self) -> Self {
+        Soft(std::array::from_fn(|k| if (M >> k) & 1 == 1 { b.0[k] } else { self.0[k] }))
+    }
+    #[inline(always)]
+    fn neg<const M: i32>(self) -> Self {
+        Soft(std::array::from_fn(|k| if (M >> k) & 1 == 1 { -self.0[k] } else { self.0[k] }))
+    }
+}
+
+/// AVX2 + FMA registers. Only to be used inside functions compiled with
+/// `#[target_feature(enable = "avx2,fma")]`, on a CPU that has both.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub struct Avx(std::arch::x86_64::__m256d);
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::{Avx, Lanes};
+    use std::arch::x86_64::*;
+
+    // SAFETY (every method): `Avx` values exist only in code compiled for AVX2 + FMA and
+    // run on a CPU with both (see the type's documentation); loads and stores are unaligned.
+    impl Lanes for Avx {
+        #[inline(always)]
+        fn load(a: &[f64; 4]) -> Self {
+            unsafe { Avx(_mm256_loadu_pd(a.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx(_mm256_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            unsafe { Avx(_mm256_add_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, b: Self) -> Self {
+            unsafe { Avx(_mm256_sub_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            unsafe { Avx(_mm256_mul_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn fma(self, b: Self, c: Self) -> Self {
+            unsafe { Avx(_mm256_fmadd_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn fms(self, b: Self, c: Self) -> Self {
+            unsafe { Avx(_mm256_fmsub_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn fnma(self, b: Self, c: Self) -> Self {
+            unsafe { Avx(_mm256_fnmadd_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { Avx(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+        }
+        #[inline(always)]
+        fn perm<const I: i32>(self) -> Self {
+            unsafe { Avx(_mm256_permute4x64_pd::<I>(self.0)) }
+        }
+        #[inline(always)]
+        fn blend<const M: i32>(self, b: Self) -> Self {
+            unsafe { Avx(_mm256_blend_pd::<M>(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn neg<const M: i32>(self) -> Self {
+            let s = |k: i32| if (M >> k) & 1 == 1 { -0.0 } else { 0.0 };
+            unsafe { Avx(_mm256_xor_pd(self.0, _mm256_setr_pd(s(0), s(1), s(2), s(3)))) }
+        }
+    }
+}
+
+/// Lane permutations: (a₁, a₂, a₀, ·), (a₂, a₀, a₁, ·) keep lane 3; lane j everywhere.
+const YZX: i32 = 0b11_00_10_01;
+const ZXY: i32 = 0b11_01_00_10;
+const B0: i32 = 0b00_00_00_00;
+const B1: i32 = 0b01_01_01_01;
+const B2: i32 = 0b10_10_10_10;
+const B3: i32 = 0b11_11_11_11;
+
+/// Sum of the four lanes, in every lane: (a₀ + a₁) + (a₂ + a₃) (the same f64 in each).
+#[inline(always)]
+fn hsum<S: Lanes>(a: S) -> S {
+    let t = a.add(a.perm::<0b10_11_00_01>());
+    t.add(t.perm::<0b01_00_11_10>())
+}
+
+/// a × b on lanes 0–2 (lane 3: a₃b₃ − a₃b₃, zero when either pad is zero), from the
+/// permuted copies: a_yzx·b_zxy − a_zxy·b_yzx.
+#[inline(always)]
+fn cross<S: Lanes>(a_yzx: S, a_zxy: S, b_yzx: S, b_zxy: S) -> S {
+    a_yzx.fms(b_zxy, a_zxy.mul(b_yzx))
+}
+
+/// The state as five lane groups.
+#[derive(Clone, Copy)]
+pub struct St<S> {
+    p: S,
+    q: S,
+    v: S,
+    w: S,
+    s: S,
+}
+
+impl<S: Lanes> St<S> {
+    #[inline(always)]
+    fn load(x: &Flat) -> Self {
+        let g = |k: usize| S::load(x[4 * k..4 * k + 4].try_into().unwrap());
+        St { p: g(0), q: g(1), v: g(2), w: g(3), s: g(4) }
+    }
+    #[inline(always)]
+    fn store(&self) -> Flat {
+        let mut x = [0.0; 20];
+        for (k, g) in [self.p, self.q, self.v, self.w, self.s].iter().enumerate() {
+            x[4 * k..4 * k + 4].copy_from_slice(&g.store());
+        }
+        x
+    }
+    /// self + a·k
+    #[inline(always)]
+    fn axpy(&self, a: S, k: &Self) -> Self {
+        St { p: a.fma(k.p, self.p), q: a.fma(k.q, self.q), v: a.fma(k.v, self.v), w: a.fma(k.w, self.w), s: a.fma(k.s, self.s) }
+    }
+    #[inline(always)]
+    fn map2(&self, k: &Self, f: impl Fn(S, S) -> S) -> Self {
+        St { p: f(self.p, k.p), q: f(self.q, k.q), v: f(self.v, k.v), w: f(self.w, k.w), s: f(self.s, k.s) }
+    }
+}
+
+/// Constants of [`BodyModel`] laid out for the flat right-hand side (pad lanes zero).
 #[derive(Debug, Clone)]
 pub struct FastBody {
-    /// Columns of M⁻¹: `minv_col[j][i]` = M⁻¹(i, j).
-    minv_col: [[f64; 6]; 6],
-    mt: [f64; 3],
-    mr: [f64; 3],
-    mrm: [f64; 3],
-    r_b: [f64; 3],
+    /// Columns of M⁻¹ in 3×3 blocks: `[blk][j]` holds column j of block (ν̇_t ← f_t,
+    /// ν̇_t ← f_r, ν̇_r ← f_t, ν̇_r ← f_r).
+    minv: [[[f64; 4]; 3]; 4],
+    mt: [f64; 4],
+    mr: [f64; 4],
+    /// m·r_m and its permutations (yzx, zxy).
+    mrm: [[f64; 4]; 3],
+    r_b: [f64; 4],
     /// W·r_g, N m.
-    w_rg: [f64; 3],
+    w_rg: [f64; 4],
     weight: f64,
-    dl: [f64; 6],
-    dq: [f64; 6],
+    dl_t: [f64; 4],
+    dl_r: [f64; 4],
+    dq_t: [f64; 4],
+    dq_r: [f64; 4],
     slosh_k: f64,
     slosh_rate: f64,
 }
 
-/// a·b + c with one rounding (IEEE fusedMultiplyAdd): the same f64 on every machine, from
-/// the FMA instruction where the caller is compiled with it, else from the C library's
-/// correctly rounded software `fma`.
-#[inline(always)]
-fn fma(a: f64, b: f64, c: f64) -> f64 {
-    a.mul_add(b, c)
+/// What the four stages of one step share: the wrench and the buoyancy terms.
+#[derive(Clone, Copy)]
+struct StepConst<S> {
+    /// Force c + (0, 0, B − W); moment c + k × e_z, k = B·r_b − W·r_g.
+    ct: S,
+    cr: S,
+    /// k permuted (yzx, zxy), B − W.
+    k_yzx: S,
+    k_zxy: S,
+    bw: S,
 }
 
-/// 2/|q|² by one Newton step about |q|² = 1 (see rigid_body::rot_of).
-#[inline(always)]
-fn two_over_n2(qw: f64, qx: f64, qy: f64, qz: f64) -> f64 {
-    let n2 = fma(qw, qw, qx * qx) + fma(qy, qy, qz * qz);
-    fma(-2.0, n2, 4.0)
-}
-
-/// p with s·p + e_z = the pool vertical in body axes (third row of R), s = [`two_over_n2`].
-#[inline(always)]
-fn up_unscaled(qw: f64, qx: f64, qy: f64, qz: f64) -> [f64; 3] {
-    [fma(qx, qz, -(qw * qy)), fma(qy, qz, qw * qx), -fma(qx, qx, qy * qy)]
-}
-
-/// Pool vertical in body axes (third row of R).
-#[inline(always)]
-fn up_of(qw: f64, qx: f64, qy: f64, qz: f64, s: f64) -> [f64; 3] {
-    let p = up_unscaled(qw, qx, qy, qz);
-    [s * p[0], s * p[1], fma(s, p[2], 1.0)]
+fn pad3(a: [f64; 3]) -> [f64; 4] {
+    [a[0], a[1], a[2], 0.0]
 }
 
 impl FastBody {
-    /// Pool vertical in body axes of the flat state `x` (what its first RK4 stage uses).
-    #[inline(always)]
-    pub fn up(&self, x: &Flat) -> [f64; 3] {
-        up_of(x[3], x[4], x[5], x[6], two_over_n2(x[3], x[4], x[5], x[6]))
-    }
-
-    /// Depth of the CB, m, of the flat state `x` with pool vertical `up` (body axes).
-    #[inline(always)]
-    pub fn cb_depth(&self, x: &Flat, up: &[f64; 3]) -> f64 {
-        -(x[2] + fma(up[0], self.r_b[0], fma(up[1], self.r_b[1], up[2] * self.r_b[2])))
-    }
-
     pub fn new(b: &BodyModel) -> Self {
         let (mt, mr, mrm, dl, dq, sk, sr) = b.parts();
-        let mut minv_col = [[0.0; 6]; 6];
-        for (j, col) in minv_col.iter_mut().enumerate() {
-            for (i, v) in col.iter_mut().enumerate() {
-                *v = b.minv[(i, j)];
+        let mut minv = [[[0.0; 4]; 3]; 4];
+        for (blk, cols) in minv.iter_mut().enumerate() {
+            let (r0, c0) = ((blk / 2) * 3, (blk % 2) * 3);
+            for (j, col) in cols.iter_mut().enumerate() {
+                for i in 0..3 {
+                    col[i] = b.minv[(r0 + i, c0 + j)];
+                }
             }
         }
         FastBody {
-            minv_col,
-            mt,
-            mr,
-            mrm,
-            r_b: b.r_b.into(),
-            w_rg: (b.r_g * b.weight).into(),
+            minv,
+            mt: pad3(mt),
+            mr: pad3(mr),
+            mrm: [pad3(mrm), pad3([mrm[1], mrm[2], mrm[0]]), pad3([mrm[2], mrm[0], mrm[1]])],
+            r_b: pad3(b.r_b.into()),
+            w_rg: pad3((b.r_g * b.weight).into()),
             weight: b.weight,
-            dl,
-            dq,
+            dl_t: pad3([dl[0], dl[1], dl[2]]),
+            dl_r: pad3([dl[3], dl[4], dl[5]]),
+            dq_t: pad3([dq[0], dq[1], dq[2]]),
+            dq_r: pad3([dq[3], dq[4], dq[5]]),
             slosh_k: sk,
             slosh_rate: sr,
         }
     }
 
-    /// d/dt of the flat state under body wrench `c` with buoyancy `b` N.
-    ///
-    /// The equations of [`BodyModel::deriv`], evaluated with fused multiply-adds and in an
-    /// order chosen for short dependency chains (terms that are ready late enter each sum
-    /// last): rounding-level differences only.
     #[inline(always)]
-    pub fn deriv(&self, x: &Flat, c: &[f64; 6], b: f64) -> Flat {
-        let (qw, qx, qy, qz) = (x[3], x[4], x[5], x[6]);
-        let v = [x[7], x[8], x[9]];
-        let w = [x[10], x[11], x[12]];
-        let s = two_over_n2(qw, qx, qy, qz);
-        // Pool vertical in body axes: up = s·p + e_z.
-        let p = up_unscaled(qw, qx, qy, qz);
-        // Pool-frame velocity R·v = v + s·(q_w·(u × v) + u × (u × v)), u = vector part of q.
-        let t = [fma(qy, v[2], -(qz * v[1])), fma(qz, v[0], -(qx * v[2])), fma(qx, v[1], -(qy * v[0]))];
-        let t2 = [
-            fma(qw, t[0], fma(qy, t[2], -(qz * t[1]))),
-            fma(qw, t[1], fma(qz, t[0], -(qx * t[2]))),
-            fma(qw, t[2], fma(qx, t[1], -(qy * t[0]))),
-        ];
-        // Restoring: force up·(B − W); moment k × up = s·(k × p) + k × e_z, k = B·r_b − W·r_g.
-        let k = [fma(b, self.r_b[0], -self.w_rg[0]), fma(b, self.r_b[1], -self.w_rg[1]), fma(b, self.r_b[2], -self.w_rg[2])];
+    fn step_const<S: Lanes>(&self, c: &[f64; 6], b: f64) -> StepConst<S> {
+        let k = S::splat(b).fma(S::load(&self.r_b), S::load(&self.w_rg).neg::<0b1111>());
         let bw = b - self.weight;
-        let bws = bw * s;
-        let kp = [fma(k[1], p[2], -(k[2] * p[1])), fma(k[2], p[0], -(k[0] * p[2])), fma(k[0], p[1], -(k[1] * p[0]))];
-        let kez = [k[1], -k[0], 0.0];
-        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v − m r_m × ω, h₂ = m_r∘ω + m r_m × v;
-        // the forces take −ω × h₁, the moments −(ω × h₂ + v × h₁).
-        let m = &self.mrm;
-        let h1 = [
-            fma(self.mt[0], v[0], fma(w[1], m[2], -(w[2] * m[1]))),
-            fma(self.mt[1], v[1], fma(w[2], m[0], -(w[0] * m[2]))),
-            fma(self.mt[2], v[2], fma(w[0], m[1], -(w[1] * m[0]))),
-        ];
-        let h2 = [
-            fma(self.mr[0], w[0], fma(m[1], v[2], -(m[2] * v[1]))),
-            fma(self.mr[1], w[1], fma(m[2], v[0], -(m[0] * v[2]))),
-            fma(self.mr[2], w[2], fma(m[0], v[1], -(m[1] * v[0]))),
-        ];
-        let mut f = [0.0; 6];
-        for i in 0..3 {
-            let (j, l) = ((i + 1) % 3, (i + 2) % 3);
-            let xv = v[i];
-            let dv = fma(self.dq[i], xv.abs(), self.dl[i]);
-            let et = fma(-dv, xv, if i == 2 { c[i] + bw } else { c[i] });
-            f[i] = fma(bws, p[i], fma(w[l], h1[j], fma(-w[j], h1[l], et)));
-            let xw = w[i];
-            let dw = fma(self.dq[3 + i], xw.abs(), self.dl[3 + i]);
-            let er = fma(-dw, xw, fma(self.slosh_k, x[13 + i] - xw, c[3 + i] + kez[i]));
-            let a = fma(v[l], h1[j], fma(-v[j], h1[l], er));
-            let bb = fma(w[l], h2[j], -(w[j] * h2[l]));
-            f[3 + i] = fma(s, kp[i], a + bb);
+        let kz = k.store();
+        StepConst {
+            ct: S::load(&[c[0], c[1], c[2] + bw, 0.0]),
+            cr: S::load(&[c[3] + kz[1], c[4] - kz[0], c[5], 0.0]),
+            k_yzx: k.perm::<YZX>(),
+            k_zxy: k.perm::<ZXY>(),
+            bw: S::splat(bw),
         }
-        let mut d = [0.0; 16];
-        // ν̇ = M⁻¹·f by columns, as two partial sums (forces, moments).
-        let col = &self.minv_col;
-        let mut a = [0.0; 6];
-        let mut e = [0.0; 6];
-        for i in 0..6 {
-            a[i] = fma(col[2][i], f[2], fma(col[1][i], f[1], col[0][i] * f[0]));
-            e[i] = fma(col[5][i], f[5], fma(col[4][i], f[4], col[3][i] * f[3]));
-        }
-        for i in 0..6 {
-            d[7 + i] = a[i] + e[i];
-        }
-        for i in 0..3 {
-            d[i] = fma(s, t2[i], v[i]);
-        }
-        let hw = [0.5 * w[0], 0.5 * w[1], 0.5 * w[2]];
-        d[3] = -fma(qx, hw[0], fma(qy, hw[1], qz * hw[2]));
-        d[4] = fma(qw, hw[0], fma(qy, hw[2], -(qz * hw[1])));
-        d[5] = fma(qw, hw[1], fma(qz, hw[0], -(qx * hw[2])));
-        d[6] = fma(qw, hw[2], fma(qx, hw[1], -(qy * hw[0])));
-        for i in 0..3 {
-            d[13 + i] = (w[i] - x[13 + i]) * self.slosh_rate;
-        }
-        d
     }
 
-    /// One classical RK4 step of length h.
+    /// d/dt of the state under the step's wrench and buoyancy.
+    ///
+    /// The equations of [`BodyModel::deriv`] with fused multiply-adds, and the pool
+    /// vertical as up = s·p + e_z (s ≈ 2/|q|², p from products of q): rounding-level
+    /// differences only.
     #[inline(always)]
-    pub fn rk4(&self, x: &Flat, c: &[f64; 6], b: f64, h: f64) -> Flat {
-        let stage = |k: &Flat, a: f64| -> Flat {
-            let mut y = [0.0; 16];
-            for i in 0..16 {
-                y[i] = fma(a, k[i], x[i]);
-            }
-            y
-        };
-        let hh = 0.5 * h;
-        let k1 = self.deriv(x, c, b);
-        let k2 = self.deriv(&stage(&k1, hh), c, b);
-        let k3 = self.deriv(&stage(&k2, hh), c, b);
-        let k4 = self.deriv(&stage(&k3, h), c, b);
-        let h6 = h / 6.0;
-        let mut y = [0.0; 16];
-        for i in 0..16 {
-            y[i] = fma(h6, fma(2.0, k2[i] + k3[i], k1[i]) + k4[i], x[i]);
-        }
-        y
+    fn deriv_st<S: Lanes>(&self, y: &St<S>, k: &StepConst<S>) -> St<S> {
+        let (q, v, w) = (y.q, y.v, y.w);
+        let zero = S::splat(0.0);
+        // 2/|q|² by one Newton step about |q|² = 1 (see rigid_body::rot_of).
+        let s = S::splat(-2.0).fma(hsum(q.mul(q)), S::splat(4.0));
+        // p = (q_x q_z − q_w q_y, q_y q_z + q_w q_x, −(q_x² + q_y²)).
+        let p = q
+            .perm::<0b11_00_01_00>()
+            .neg::<0b0100>()
+            .fma(q.perm::<0b11_00_10_10>(), q.perm::<0b11_01_11_11>().neg::<0b0101>().mul(q.perm::<0b11_01_00_01>()))
+            .blend::<0b1000>(zero);
+        let (q_yzx, q_zxy, qw) = (q.perm::<YZX>(), q.perm::<ZXY>(), q.perm::<B3>());
+        let (v_yzx, v_zxy) = (v.perm::<YZX>(), v.perm::<ZXY>());
+        let (w_yzx, w_zxy) = (w.perm::<YZX>(), w.perm::<ZXY>());
+        // Pool-frame velocity R·v = v + s·(q_w·(u × v) + u × (u × v)), u = vector part of q.
+        let t = cross(q_yzx, q_zxy, v_yzx, v_zxy);
+        let t2 = qw.fma(t, cross(q_yzx, q_zxy, t.perm::<YZX>(), t.perm::<ZXY>()));
+        let pos_dot = s.fma(t2, v);
+        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v + ω × m r_m, h₂ = m_r∘ω + m r_m × v.
+        let (m_yzx, m_zxy) = (S::load(&self.mrm[1]), S::load(&self.mrm[2]));
+        let h1 = S::load(&self.mt).fma(v, cross(w_yzx, w_zxy, m_yzx, m_zxy));
+        let h2 = S::load(&self.mr).fma(w, cross(m_yzx, m_zxy, v_yzx, v_zxy));
+        let (h1_yzx, h1_zxy) = (h1.perm::<YZX>(), h1.perm::<ZXY>());
+        let (h2_yzx, h2_zxy) = (h2.perm::<YZX>(), h2.perm::<ZXY>());
+        // Forces: c + (B − W)·up − D(v)·v − ω × h₁, the late terms last.
+        let dv = S::load(&self.dq_t).fma(v.abs(), S::load(&self.dl_t));
+        let et = dv.fnma(v, k.ct);
+        let bws = k.bw.mul(s);
+        let ft = bws.fma(p, w_zxy.fma(h1_yzx, w_yzx.fnma(h1_zxy, et)));
+        // Moments: c + k × up + slosh coupling − D(ω)·ω − v × h₁ − ω × h₂.
+        let dw = S::load(&self.dq_r).fma(w.abs(), S::load(&self.dl_r));
+        let er = dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr));
+        let a = v_zxy.fma(h1_yzx, v_yzx.fnma(h1_zxy, er));
+        let bb = w_zxy.fms(h2_yzx, w_yzx.mul(h2_zxy));
+        let kp = cross(k.k_yzx, k.k_zxy, p.perm::<YZX>(), p.perm::<ZXY>());
+        let fr = s.fma(kp, a.add(bb));
+        // ν̇ = M⁻¹·f by columns of its 3×3 blocks.
+        let (f0, f1, f2) = (ft.perm::<B0>(), ft.perm::<B1>(), ft.perm::<B2>());
+        let (g0, g1, g2) = (fr.perm::<B0>(), fr.perm::<B1>(), fr.perm::<B2>());
+        let col = |blk: usize, j: usize| S::load(&self.minv[blk][j]);
+        let v_dot = col(0, 2)
+            .fma(f2, col(0, 1).fma(f1, col(0, 0).mul(f0)))
+            .add(col(1, 2).fma(g2, col(1, 1).fma(g1, col(1, 0).mul(g0))));
+        let w_dot = col(2, 2)
+            .fma(f2, col(2, 1).fma(f1, col(2, 0).mul(f0)))
+            .add(col(3, 2).fma(g2, col(3, 1).fma(g1, col(3, 0).mul(g0))));
+        // q̇ = ½ q ⊗ (0, ω): vector part ½(q_w ω + u × ω), scalar part −½ u·ω.
+        let qv = qw.fma(w, cross(q_yzx, q_zxy, w_yzx, w_zxy));
+        let dot = hsum(q.mul(w));
+        let q_dot = qv.blend::<0b1000>(dot.neg::<0b1111>()).mul(S::splat(0.5));
+        let s_dot = w.sub(y.s).mul(S::splat(self.slosh_rate));
+        St { p: pos_dot, q: q_dot, v: v_dot, w: w_dot, s: s_dot }
     }
 
-    /// [`FastBody::rk4`], then the quaternion renormalised by one Newton step for
-    /// 1/√|q|² (|q|² is within ~1e-7 of 1 after a step).
+    /// d/dt of the flat state under body wrench `c` with buoyancy `b` N (the [`Soft`]
+    /// lanes; for tests and callers outside the sub-step loop).
+    pub fn deriv(&self, x: &Flat, c: &[f64; 6], b: f64) -> Flat {
+        self.deriv_st::<Soft>(&St::load(x), &self.step_const(c, b)).store()
+    }
+
+    /// One classical RK4 step of length h, then the quaternion renormalised by one Newton
+    /// step for 1/√|q|² (|q|² is within ~1e-7 of 1 after a step).
     #[inline(always)]
-    pub fn step(&self, x: &Flat, c: &[f64; 6], b: f64, h: f64) -> Flat {
-        let mut y = self.rk4(x, c, b, h);
-        let n2 = fma(y[3], y[3], y[4] * y[4]) + fma(y[5], y[5], y[6] * y[6]);
-        let k = fma(-0.5, n2, 1.5);
-        for q in &mut y[3..7] {
-            *q *= k;
-        }
-        y
+    pub fn step<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, h: f64) -> Flat {
+        let k = self.step_const::<S>(c, b);
+        let x = St::<S>::load(x);
+        let (hh, hf) = (S::splat(0.5 * h), S::splat(h));
+        let two = S::splat(2.0);
+        let k1 = self.deriv_st(&x, &k);
+        let k2 = self.deriv_st(&x.axpy(hh, &k1), &k);
+        let k3 = self.deriv_st(&x.axpy(hh, &k2), &k);
+        let k4 = self.deriv_st(&x.axpy(hf, &k3), &k);
+        // x + h/6·(k₁ + 2(k₂ + k₃) + k₄)
+        let sum = k2.map2(&k3, |a, b| a.add(b)).map2(&k1, |a, b| two.fma(a, b)).map2(&k4, |a, b| a.add(b));
+        let mut y = x.axpy(S::splat(h / 6.0), &sum);
+        let n = S::splat(-0.5).fma(hsum(y.q.mul(y.q)), S::splat(1.5));
+        y.q = y.q.mul(n);
+        y.store()
+    }
+}
+
+/// 2/|q|² by one Newton step about |q|² = 1, of the flat state `x`.
+#[inline(always)]
+fn fma(a: f64, b: f64, c: f64) -> f64 {
+    a.mul_add(b, c)
+}
+
+/// Pool vertical in body axes (third row of R) of the flat state `x`, for the step's loads
+/// (scalar; the same f64 on every path).
+#[inline(always)]
+pub fn up(x: &Flat) -> [f64; 3] {
+    let (qx, qy, qz, qw) = (x[4], x[5], x[6], x[7]);
+    let n2 = (qx * qx + qy * qy) + (qz * qz + qw * qw);
+    let s = fma(-2.0, n2, 4.0);
+    [s * fma(qx, qz, -(qw * qy)), s * fma(qy, qz, qw * qx), fma(s, -fma(qx, qx, qy * qy), 1.0)]
+}
+
+impl FastBody {
+    /// Depth of the CB, m, of the flat state `x` with pool vertical `up` (body axes).
+    #[inline(always)]
+    pub fn cb_depth(&self, x: &Flat, up: &[f64; 3]) -> f64 {
+        -(x[2] + fma(up[0], self.r_b[0], fma(up[1], self.r_b[1], up[2] * self.r_b[2])))
     }
 }
 
 pub fn to_flat(s: &BodyState) -> Flat {
-    let mut x = [0.0; 16];
+    let mut x = [0.0; 20];
     x[0..3].copy_from_slice(s.pos.as_slice());
-    x[3] = s.quat.w;
     x[4] = s.quat.i;
     x[5] = s.quat.j;
     x[6] = s.quat.k;
-    x[7..13].copy_from_slice(s.nu.as_slice());
-    x[13..16].copy_from_slice(s.slosh.as_slice());
+    x[7] = s.quat.w;
+    x[8..11].copy_from_slice(&s.nu.as_slice()[0..3]);
+    x[12..15].copy_from_slice(&s.nu.as_slice()[3..6]);
+    x[16..19].copy_from_slice(s.slosh.as_slice());
     x
 }
 
 pub fn from_flat(x: &Flat) -> BodyState {
     BodyState {
         pos: Vector3::new(x[0], x[1], x[2]),
-        quat: Quaternion::new(x[3], x[4], x[5], x[6]),
-        nu: Vector6::from_column_slice(&x[7..13]),
-        slosh: Vector3::new(x[13], x[14], x[15]),
+        quat: Quaternion::new(x[7], x[4], x[5], x[6]),
+        nu: Vector6::new(x[8], x[9], x[10], x[12], x[13], x[14]),
+        slosh: Vector3::new(x[16], x[17], x[18]),
     }
 }
 
@@ -235,21 +448,74 @@ mod tests {
     use crate::plant::params::Params;
     use crate::plant::rigid_body::quat_zyx;
 
+    fn state() -> BodyState {
+        let mut s = BodyState::at_rest(Vector3::new(0.3, -0.2, -2.0), quat_zyx(0.4, -0.7, 1.1));
+        s.nu = Vector6::new(0.3, -0.2, 0.1, 0.4, -0.5, 0.2);
+        s.slosh = Vector3::new(0.1, 0.2, -0.3);
+        s
+    }
+
     #[test]
     fn given_any_state_then_flat_derivative_matches_the_reference() {
         let m = BodyModel::new(&Params::default());
         let fb = FastBody::new(&m);
-        let mut s = BodyState::at_rest(Vector3::new(0.3, -0.2, -2.0), quat_zyx(0.4, -0.7, 1.1));
-        s.nu = Vector6::new(0.3, -0.2, 0.1, 0.4, -0.5, 0.2);
-        s.slosh = Vector3::new(0.1, 0.2, -0.3);
+        let s = state();
         let tau = Vector6::new(3.0, -2.0, 5.0, 1.0, -4.0, 2.5);
         let b = 1770.0;
         let d_ref = m.deriv(&s, &s.rot(), &tau, b);
         let d = fb.deriv(&to_flat(&s), &tau.into(), b);
         let r = to_flat(&s.add(&d_ref, 1.0));
         let x0 = to_flat(&s);
-        for i in 0..16 {
+        for i in 0..20 {
             assert!((d[i] - (r[i] - x0[i])).abs() < 1e-12, "component {i}: {} vs {}", d[i], r[i] - x0[i]);
+        }
+        // Pad lanes stay exactly zero.
+        for i in [3, 11, 15, 19] {
+            assert_eq!(d[i], 0.0, "pad {i}");
+        }
+    }
+
+    #[test]
+    fn given_any_state_then_scalar_up_is_the_rotation_row() {
+        let s = state();
+        let r = s.rot();
+        let u = up(&to_flat(&s));
+        for k in 0..3 {
+            assert!((u[k] - r[(2, k)]).abs() < 1e-15);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn steps_avx(fb: &FastBody, x: &Flat, c: &[f64; 6], b: f64, n: usize) -> Flat {
+        let mut x = *x;
+        for _ in 0..n {
+            x = fb.step::<Avx>(&x, c, b, 0.001);
+        }
+        x
+    }
+
+    #[test]
+    fn given_avx_lanes_then_same_bits_as_soft_lanes() {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            let m = BodyModel::new(&Params::default());
+            let fb = FastBody::new(&m);
+            let mut x = to_flat(&state());
+            let c = [3.0, -2.0, 5.0, 1.0, -4.0, 2.5];
+            for round in 0..50 {
+                let b = m.b_trim + round as f64 * 0.37 - 9.0;
+                // SAFETY: the CPU has AVX2 and FMA (checked above).
+                let a = unsafe { steps_avx(&fb, &x, &c, b, 20) };
+                let mut s = x;
+                for _ in 0..20 {
+                    s = fb.step::<Soft>(&s, &c, b, 0.001);
+                }
+                for i in 0..20 {
+                    assert_eq!(a[i].to_bits(), s[i].to_bits(), "round {round} component {i}");
+                }
+                x = a;
+            }
         }
     }
 }

@@ -290,7 +290,7 @@ impl Plant {
     #[target_feature(enable = "avx2,fma")]
     fn substeps_fma(&mut self, n: usize, h: f64) {
         for _ in 0..n {
-            self.substep(h);
+            self.substep::<fast::Avx>(h);
         }
     }
 
@@ -299,7 +299,7 @@ impl Plant {
     #[inline(never)]
     pub(crate) fn substeps_any(&mut self, n: usize, h: f64) {
         for _ in 0..n {
-            self.substep(h);
+            self.substep::<fast::Soft>(h);
         }
     }
 
@@ -353,14 +353,14 @@ impl Plant {
     }
 
     #[inline(always)]
-    fn substep(&mut self, h: f64) {
+    fn substep<S: fast::Lanes>(&mut self, h: f64) {
         let holding = self.divers.holding(self.t);
         if holding {
             self.divers.latch(self.t, &self.state.pos);
         }
         let x0 = fast::to_flat(&self.state);
-        // Pool vertical in body axes, as the first RK4 stage computes it (shared with it).
-        let up = self.fast.up(&x0);
+        // Pool vertical in body axes, for the loads and the buoyancy of the step.
+        let up = fast::up(&x0);
         let mut c = self.thrusters.wrench(x0[2], &up);
         if !(self.divers.pushes.is_empty() && self.pool.jets.is_empty() && self.leaks.is_empty()) {
             c += self.other_loads(h);
@@ -370,7 +370,7 @@ impl Plant {
         let buoy = self.body.buoyancy(self.fast.cb_depth(&x0, &up));
         if !touching && !holding && !self.general_only {
             // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-            let x = self.fast.step(&x0, &c.into(), buoy, h);
+            let x = self.fast.step::<S>(&x0, &c.into(), buoy, h);
             self.state = fast::from_flat(&x);
             self.thrusters.advance();
             self.t += h;
