@@ -47,8 +47,9 @@ criterion_group!(benches, closed_loop, open_loop);
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn kernel_120k(fb: &FastBody, x: &mut Flat, c: &[f64; 6], b: f64) {
+    let m = fb.scaled::<Avx>(0.001);
     for _ in 0..120_000 {
-        *x = fb.step::<Avx>(black_box(x), c, b, 0.001);
+        *x = fb.step::<Avx>(black_box(x), c, b, &m);
     }
 }
 

@@ -171,12 +171,9 @@ mod avx {
     }
 }
 
-/// Lane permutations: (a₁, a₂, a₀, ·), (a₂, a₀, a₁, ·) keep lane 3; lane j everywhere.
+/// Lane permutations: (a₁, a₂, a₀, ·), (a₂, a₀, a₁, ·) keep lane 3; lane 3 everywhere.
 const YZX: i32 = 0b11_00_10_01;
 const ZXY: i32 = 0b11_01_00_10;
-const B0: i32 = 0b00_00_00_00;
-const B1: i32 = 0b01_01_01_01;
-const B2: i32 = 0b10_10_10_10;
 const B3: i32 = 0b11_11_11_11;
 
 /// Sum of the four lanes, in every lane: (a₀ + a₁) + (a₂ + a₃) (the same f64 in each).
@@ -217,22 +214,21 @@ impl<S: Lanes> St<S> {
         }
         x
     }
-    /// self + a·k
+    /// The RK4 stage self + a·d: position, attitude and slosh from their derivatives in
+    /// `d`, ν from the force and moment (ft, fr) through M⁻¹ scaled by a (`ma`).
     #[inline(always)]
-    fn axpy(&self, a: S, k: &Self) -> Self {
-        St { p: a.fma(k.p, self.p), q: a.fma(k.q, self.q), v: a.fma(k.v, self.v), w: a.fma(k.w, self.w), s: a.fma(k.s, self.s) }
-    }
-    #[inline(always)]
-    fn map2(&self, k: &Self, f: impl Fn(S, S) -> S) -> Self {
-        St { p: f(self.p, k.p), q: f(self.q, k.q), v: f(self.v, k.v), w: f(self.w, k.w), s: f(self.s, k.s) }
+    fn stage(&self, d: &Self, a: S, ma: &[[S; 3]; 4], ft: S, fr: S) -> Self {
+        let (v, w) = FastBody::apply(ma, ft, fr, self.v, self.w);
+        St { p: a.fma(d.p, self.p), q: a.fma(d.q, self.q), v, w, s: a.fma(d.s, self.s) }
     }
 }
 
 /// Constants of [`BodyModel`] laid out for the flat right-hand side (pad lanes zero).
 #[derive(Debug, Clone)]
 pub struct FastBody {
-    /// Columns of M⁻¹ in 3×3 blocks: `[blk][j]` holds column j of block (ν̇_t ← f_t,
-    /// ν̇_t ← f_r, ν̇_r ← f_t, ν̇_r ← f_r).
+    /// M⁻¹ in 3×3 blocks (ν̇_t ← f_t, ν̇_t ← f_r, ν̇_r ← f_t, ν̇_r ← f_r), each by its
+    /// wrapped diagonals: `[blk][k][i]` = block(i, (i + k) mod 3), so that block·f =
+    /// d₀∘f + d₁∘f_yzx + d₂∘f_zxy.
     minv: [[[f64; 4]; 3]; 4],
     mt: [f64; 4],
     mr: [f64; 4],
@@ -272,9 +268,9 @@ impl FastBody {
         let mut minv = [[[0.0; 4]; 3]; 4];
         for (blk, cols) in minv.iter_mut().enumerate() {
             let (r0, c0) = ((blk / 2) * 3, (blk % 2) * 3);
-            for (j, col) in cols.iter_mut().enumerate() {
+            for (k, diag) in cols.iter_mut().enumerate() {
                 for i in 0..3 {
-                    col[i] = b.minv[(r0 + i, c0 + j)];
+                    diag[i] = b.minv[(r0 + i, c0 + (i + k) % 3)];
                 }
             }
         }
@@ -309,13 +305,15 @@ impl FastBody {
         }
     }
 
-    /// d/dt of the state under the step's wrench and buoyancy.
+    /// d/dt of the state under the step's wrench and buoyancy, except ν̇ = M⁻¹·f: the
+    /// force and moment f = (ft, fr) come back instead (the caller applies M⁻¹ scaled
+    /// by the stage's weight).
     ///
     /// The equations of [`BodyModel::deriv`] with fused multiply-adds, and the pool
     /// vertical as up = s·p + e_z (s ≈ 2/|q|², p from products of q): rounding-level
     /// differences only.
     #[inline(always)]
-    fn deriv_st<S: Lanes>(&self, y: &St<S>, k: &StepConst<S>) -> St<S> {
+    fn rhs<S: Lanes>(&self, y: &St<S>, k: &StepConst<S>) -> (St<S>, S, S) {
         let (q, v, w) = (y.q, y.v, y.w);
         let zero = S::splat(0.0);
         // 2/|q|² by one Newton step about |q|² = 1 (see rigid_body::rot_of).
@@ -351,48 +349,100 @@ impl FastBody {
         let bb = w_zxy.fms(h2_yzx, w_yzx.mul(h2_zxy));
         let kp = cross(k.k_yzx, k.k_zxy, p.perm::<YZX>(), p.perm::<ZXY>());
         let fr = s.fma(kp, a.add(bb));
-        // ν̇ = M⁻¹·f by columns of its 3×3 blocks.
-        let (f0, f1, f2) = (ft.perm::<B0>(), ft.perm::<B1>(), ft.perm::<B2>());
-        let (g0, g1, g2) = (fr.perm::<B0>(), fr.perm::<B1>(), fr.perm::<B2>());
-        let col = |blk: usize, j: usize| S::load(&self.minv[blk][j]);
-        let v_dot = col(0, 2)
-            .fma(f2, col(0, 1).fma(f1, col(0, 0).mul(f0)))
-            .add(col(1, 2).fma(g2, col(1, 1).fma(g1, col(1, 0).mul(g0))));
-        let w_dot = col(2, 2)
-            .fma(f2, col(2, 1).fma(f1, col(2, 0).mul(f0)))
-            .add(col(3, 2).fma(g2, col(3, 1).fma(g1, col(3, 0).mul(g0))));
         // q̇ = ½ q ⊗ (0, ω): vector part ½(q_w ω + u × ω), scalar part −½ u·ω.
         let qv = qw.fma(w, cross(q_yzx, q_zxy, w_yzx, w_zxy));
         let dot = hsum(q.mul(w));
         let q_dot = qv.blend::<0b1000>(dot.neg::<0b1111>()).mul(S::splat(0.5));
         let s_dot = w.sub(y.s).mul(S::splat(self.slosh_rate));
-        St { p: pos_dot, q: q_dot, v: v_dot, w: w_dot, s: s_dot }
+        (St { p: pos_dot, q: q_dot, v: zero, w: zero, s: s_dot }, ft, fr)
+    }
+
+    /// (x_v + m·f, x_w + m·f) for M⁻¹ scaled into `m` ([`Scaled`]), f = (ft, fr); each block
+    /// by its wrapped diagonals, so the unpermuted f enters first.
+    #[inline(always)]
+    fn apply<S: Lanes>(m: &[[S; 3]; 4], ft: S, fr: S, xv: S, xw: S) -> (S, S) {
+        let (ft_yzx, ft_zxy) = (ft.perm::<YZX>(), ft.perm::<ZXY>());
+        let (fr_yzx, fr_zxy) = (fr.perm::<YZX>(), fr.perm::<ZXY>());
+        let v = m[0][2]
+            .fma(ft_zxy, m[0][1].fma(ft_yzx, m[0][0].fma(ft, xv)))
+            .add(m[1][2].fma(fr_zxy, m[1][1].fma(fr_yzx, m[1][0].mul(fr))));
+        let w = m[2][2]
+            .fma(ft_zxy, m[2][1].fma(ft_yzx, m[2][0].fma(ft, xw)))
+            .add(m[3][2].fma(fr_zxy, m[3][1].fma(fr_yzx, m[3][0].mul(fr))));
+        (v, w)
+    }
+
+    /// M⁻¹ scaled by h/2, h and h/6 (the RK4 stage and final weights), for steps of h.
+    #[inline(always)]
+    pub fn scaled<S: Lanes>(&self, h: f64) -> Scaled<S> {
+        let mut sc = Scaled { h, half: [[S::splat(0.0); 3]; 4], full: [[S::splat(0.0); 3]; 4], sixth: [[S::splat(0.0); 3]; 4] };
+        for blk in 0..4 {
+            for k in 0..3 {
+                let d = S::load(&self.minv[blk][k]);
+                sc.half[blk][k] = S::splat(0.5 * h).mul(d);
+                sc.full[blk][k] = S::splat(h).mul(d);
+                sc.sixth[blk][k] = S::splat(h / 6.0).mul(d);
+            }
+        }
+        sc
     }
 
     /// d/dt of the flat state under body wrench `c` with buoyancy `b` N (the [`Soft`]
     /// lanes; for tests and callers outside the sub-step loop).
     pub fn deriv(&self, x: &Flat, c: &[f64; 6], b: f64) -> Flat {
-        self.deriv_st::<Soft>(&St::load(x), &self.step_const(c, b)).store()
+        let (mut d, ft, fr) = self.rhs::<Soft>(&St::load(x), &self.step_const(c, b));
+        let one = self.scaled::<Soft>(2.0);
+        let zero = Soft::splat(0.0);
+        (d.v, d.w) = Self::apply(&one.half, ft, fr, zero, zero);
+        d.store()
     }
 
-    /// One classical RK4 step of length h, then the quaternion renormalised by one Newton
-    /// step for 1/√|q|² (|q|² is within ~1e-7 of 1 after a step).
+    /// One classical RK4 step of length `m.h`, then the quaternion renormalised by one
+    /// Newton step for 1/√|q|² (|q|² is within ~1e-7 of 1 after a step).
+    ///
+    /// ν enters the stages as x_ν + (a·M⁻¹)·f and leaves as x_ν + (h/6·M⁻¹)·(f₁ + 2f₂ +
+    /// 2f₃ + f₄): M⁻¹ is linear, so this is x_ν + a·ν̇ and the RK4 sum, rearranged.
     #[inline(always)]
-    pub fn step<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, h: f64) -> Flat {
+    pub fn step<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> Flat {
         let k = self.step_const::<S>(c, b);
         let x = St::<S>::load(x);
+        let h = m.h;
         let (hh, hf) = (S::splat(0.5 * h), S::splat(h));
         let two = S::splat(2.0);
-        let k1 = self.deriv_st(&x, &k);
-        let k2 = self.deriv_st(&x.axpy(hh, &k1), &k);
-        let k3 = self.deriv_st(&x.axpy(hh, &k2), &k);
-        let k4 = self.deriv_st(&x.axpy(hf, &k3), &k);
+        let (d1, ft1, fr1) = self.rhs(&x, &k);
+        let (d2, ft2, fr2) = self.rhs(&x.stage(&d1, hh, &m.half, ft1, fr1), &k);
+        let (d3, ft3, fr3) = self.rhs(&x.stage(&d2, hh, &m.half, ft2, fr2), &k);
+        let (d4, ft4, fr4) = self.rhs(&x.stage(&d3, hf, &m.full, ft3, fr3), &k);
         // x + h/6·(k₁ + 2(k₂ + k₃) + k₄)
-        let sum = k2.map2(&k3, |a, b| a.add(b)).map2(&k1, |a, b| two.fma(a, b)).map2(&k4, |a, b| a.add(b));
-        let mut y = x.axpy(S::splat(h / 6.0), &sum);
+        let w4 = |a: S, b: S, c: S, d: S| two.fma(b.add(c), a).add(d);
+        let sum = St {
+            p: w4(d1.p, d2.p, d3.p, d4.p),
+            q: w4(d1.q, d2.q, d3.q, d4.q),
+            v: d1.v,
+            w: d1.w,
+            s: w4(d1.s, d2.s, d3.s, d4.s),
+        };
+        let mut y = x.stage(&sum, S::splat(h / 6.0), &m.sixth, w4(ft1, ft2, ft3, ft4), w4(fr1, fr2, fr3, fr4));
         let n = S::splat(-0.5).fma(hsum(y.q.mul(y.q)), S::splat(1.5));
         y.q = y.q.mul(n);
         y.store()
+    }
+}
+
+/// M⁻¹ scaled for steps of `h` ([`FastBody::scaled`]).
+#[derive(Clone, Copy)]
+pub struct Scaled<S> {
+    h: f64,
+    half: [[S; 3]; 4],
+    full: [[S; 3]; 4],
+    sixth: [[S; 3]; 4],
+}
+
+impl<S> Scaled<S> {
+    /// The step length, s.
+    #[inline(always)]
+    pub fn h(&self) -> f64 {
+        self.h
     }
 }
 
@@ -489,8 +539,9 @@ mod tests {
     #[target_feature(enable = "avx2,fma")]
     fn steps_avx(fb: &FastBody, x: &Flat, c: &[f64; 6], b: f64, n: usize) -> Flat {
         let mut x = *x;
+        let m = fb.scaled::<Avx>(0.001);
         for _ in 0..n {
-            x = fb.step::<Avx>(&x, c, b, 0.001);
+            x = fb.step::<Avx>(&x, c, b, &m);
         }
         x
     }
@@ -508,8 +559,9 @@ mod tests {
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
                 let a = unsafe { steps_avx(&fb, &x, &c, b, 20) };
                 let mut s = x;
+                let m = fb.scaled::<Soft>(0.001);
                 for _ in 0..20 {
-                    s = fb.step::<Soft>(&s, &c, b, 0.001);
+                    s = fb.step::<Soft>(&s, &c, b, &m);
                 }
                 for i in 0..20 {
                     assert_eq!(a[i].to_bits(), s[i].to_bits(), "round {round} component {i}");

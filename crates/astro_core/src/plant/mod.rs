@@ -289,8 +289,9 @@ impl Plant {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn substeps_fma(&mut self, n: usize, h: f64) {
+        let m = self.fast.scaled::<fast::Avx>(h);
         for _ in 0..n {
-            self.substep::<fast::Avx>(h);
+            self.substep::<fast::Avx>(&m);
         }
     }
 
@@ -298,8 +299,9 @@ impl Plant {
     /// correctly rounded `fma` there.
     #[inline(never)]
     pub(crate) fn substeps_any(&mut self, n: usize, h: f64) {
+        let m = self.fast.scaled::<fast::Soft>(h);
         for _ in 0..n {
-            self.substep::<fast::Soft>(h);
+            self.substep::<fast::Soft>(&m);
         }
     }
 
@@ -353,7 +355,8 @@ impl Plant {
     }
 
     #[inline(always)]
-    fn substep<S: fast::Lanes>(&mut self, h: f64) {
+    fn substep<S: fast::Lanes>(&mut self, m: &fast::Scaled<S>) {
+        let h = m.h();
         let holding = self.divers.holding(self.t);
         if holding {
             self.divers.latch(self.t, &self.state.pos);
@@ -370,7 +373,7 @@ impl Plant {
         let buoy = self.body.buoyancy(self.fast.cb_depth(&x0, &up));
         if !touching && !holding && !self.general_only {
             // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-            let x = self.fast.step::<S>(&x0, &c.into(), buoy, h);
+            let x = self.fast.step::<S>(&x0, &c.into(), buoy, m);
             self.state = fast::from_flat(&x);
             self.thrusters.advance();
             self.t += h;
