@@ -463,10 +463,15 @@ pub fn up(x: &Flat) -> [f64; 3] {
 }
 
 impl FastBody {
-    /// Depth of the CB, m, of the flat state `x` with pool vertical `up` (body axes).
+    /// Depth of the CB, m, of the flat state `x`: −(z + up·r_b) with up = s·p + e_z as in
+    /// the right-hand side (scalar; the same f64 on every path).
     #[inline(always)]
-    pub fn cb_depth(&self, x: &Flat, up: &[f64; 3]) -> f64 {
-        -(x[2] + fma(up[0], self.r_b[0], fma(up[1], self.r_b[1], up[2] * self.r_b[2])))
+    pub fn cb_depth(&self, x: &Flat) -> f64 {
+        let (qx, qy, qz, qw) = (x[4], x[5], x[6], x[7]);
+        let s = fma(-2.0, (qx * qx + qy * qy) + (qz * qz + qw * qw), 4.0);
+        let r = &self.r_b;
+        let pr = fma(fma(qx, qz, -(qw * qy)), r[0], fma(fma(qy, qz, qw * qx), r[1], -fma(qx, qx, qy * qy) * r[2]));
+        -fma(s, pr, x[2] + r[2])
     }
 }
 

@@ -290,9 +290,7 @@ impl Plant {
     #[target_feature(enable = "avx2,fma")]
     fn substeps_fma(&mut self, n: usize, h: f64) {
         let m = self.fast.scaled::<fast::Avx>(h);
-        for _ in 0..n {
-            self.substep::<fast::Avx>(&m);
-        }
+        self.run_substeps(n, &m);
     }
 
     /// The sub-step loop for any x86-64 (or other) CPU: `f64::mul_add` is the C library's
@@ -300,9 +298,7 @@ impl Plant {
     #[inline(never)]
     pub(crate) fn substeps_any(&mut self, n: usize, h: f64) {
         let m = self.fast.scaled::<fast::Soft>(h);
-        for _ in 0..n {
-            self.substep::<fast::Soft>(&m);
-        }
+        self.run_substeps(n, &m);
     }
 
     /// Sample the sensors now (their drift catches up with the time since the last sample).
@@ -354,32 +350,42 @@ impl Plant {
         c
     }
 
+    /// The sub-step loop: the state stays flat from step to step (it goes back to
+    /// `self.state` only around the rare paths and at the end).
     #[inline(always)]
-    fn substep<S: fast::Lanes>(&mut self, m: &fast::Scaled<S>) {
+    fn run_substeps<S: fast::Lanes>(&mut self, n: usize, m: &fast::Scaled<S>) {
         let h = m.h();
-        let holding = self.divers.holding(self.t);
-        if holding {
-            self.divers.latch(self.t, &self.state.pos);
+        let mut x = fast::to_flat(&self.state);
+        for _ in 0..n {
+            let pos = Vector3::new(x[0], x[1], x[2]);
+            let holding = self.divers.holding(self.t);
+            if holding {
+                self.divers.latch(self.t, &pos);
+            }
+            let mut c = if self.thrusters.deep(x[2]) {
+                self.thrusters.wrench_deep()
+            } else {
+                self.thrusters.wrench(x[2], &fast::up(&x))
+            };
+            if !(self.divers.pushes.is_empty() && self.pool.jets.is_empty() && self.leaks.is_empty()) {
+                self.state = fast::from_flat(&x);
+                c += self.other_loads(h);
+            }
+            // Contact only matters near a surface; within one step the origin moves < 1 cm.
+            let touching = self.pool.near_moving(&pos, &Vector3::new(x[8], x[9], x[10]), h);
+            let buoy = self.body.buoyancy(self.fast.cb_depth(&x));
+            if !touching && !holding && !self.general_only {
+                // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
+                x = self.fast.step::<S>(&x, &c.into(), buoy, m);
+                self.thrusters.advance();
+                self.t += h;
+            } else {
+                self.state = fast::from_flat(&x);
+                self.substep_general(h, &c, touching, holding, buoy);
+                x = fast::to_flat(&self.state);
+            }
         }
-        let x0 = fast::to_flat(&self.state);
-        // Pool vertical in body axes, for the loads and the buoyancy of the step.
-        let up = fast::up(&x0);
-        let mut c = self.thrusters.wrench(x0[2], &up);
-        if !(self.divers.pushes.is_empty() && self.pool.jets.is_empty() && self.leaks.is_empty()) {
-            c += self.other_loads(h);
-        }
-        // Contact only matters near a surface; within one step the origin moves < 1 cm.
-        let touching = self.pool.near_moving(&self.state.pos, &self.state.v(), h);
-        let buoy = self.body.buoyancy(self.fast.cb_depth(&x0, &up));
-        if !touching && !holding && !self.general_only {
-            // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-            let x = self.fast.step::<S>(&x0, &c.into(), buoy, m);
-            self.state = fast::from_flat(&x);
-            self.thrusters.advance();
-            self.t += h;
-            return;
-        }
-        self.substep_general(h, &c, touching, holding, buoy);
+        self.state = fast::from_flat(&x);
     }
 
     /// The nalgebra RK4 step with contact and/or holding wrenches (state dependent, so

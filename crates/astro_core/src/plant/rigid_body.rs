@@ -201,18 +201,20 @@ impl BodyModel {
     /// the fraction of the hull under water.
     #[inline(always)]
     pub fn buoyancy(&self, depth_m: f64) -> f64 {
+        // b_trim + gas_b_trim·(p_trim/P − 1) as (b_trim − gas_b_trim) + gas_b_trim·p_trim/P:
+        // one division after the depth, nothing after it but an add (the physics step waits
+        // for this value).
         let d = depth_m.max(0.0);
-        let gas = self.gas_b_trim * (self.p_trim / (P_ATM + self.rho_g * d) - 1.0);
+        let b = (self.b_trim - self.gas_b_trim) + (self.gas_b_trim * self.p_trim) / self.rho_g.mul_add(d, P_ATM);
         let x = depth_m + self.half_height;
         if x >= self.height {
-            // Fully under water (the usual case): x / height ≥ 1 clamps to 1, and b · 1 = b,
-            // so the division and the product are skipped without changing a bit.
-            return self.b_trim + gas;
+            // Fully under water (the usual case): x / height ≥ 1 clamps to 1, and b · 1 = b.
+            return b;
         }
-        (self.b_trim + gas) * (x / self.height).clamp(0.0, 1.0)
+        b * (x / self.height).clamp(0.0, 1.0)
     }
 
-    /// [`BodyModel::buoyancy`] as first written (the reference for its shortcut).
+    /// [`BodyModel::buoyancy`] as first written (the reference for its rearrangement).
     #[cfg(test)]
     fn buoyancy_reference(&self, depth_m: f64) -> f64 {
         let d = depth_m.max(0.0);
@@ -333,7 +335,7 @@ mod tests {
     }
 
     #[test]
-    fn given_any_depth_then_buoyancy_shortcut_is_the_reference_bit_for_bit() {
+    fn given_any_depth_then_buoyancy_is_the_reference_to_rounding() {
         let m = model();
         let hh = m.half_height;
         let mut depths = vec![-1.0, -hh, -hh * 0.5, 0.0, hh * 0.999_999, hh, hh * 1.000_001, 3.0, 12.0];
@@ -347,7 +349,8 @@ mod tests {
             depths.push(-1.0 + k as f64 * 0.001_37);
         }
         for d in depths {
-            assert_eq!(m.buoyancy(d).to_bits(), m.buoyancy_reference(d).to_bits(), "depth {d}");
+            let (a, r) = (m.buoyancy(d), m.buoyancy_reference(d));
+            assert!((a - r).abs() <= 1e-14 * r.abs(), "depth {d}: {a} vs {r}");
         }
     }
 

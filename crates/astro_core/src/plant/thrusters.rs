@@ -121,12 +121,23 @@ impl Thrusters {
     /// lose their thrust over one duct radius.
     #[inline(always)]
     pub fn wrench(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
-        // Well under water (the usual case) every unit is wet: no per-unit check.
-        if pos_z + self.reach < 0.0 {
-            self.sum(&std::array::from_fn(|i| self.thrust(self.speed[i])))
+        if self.deep(pos_z) {
+            self.wrench_deep()
         } else {
             self.wrench_shallow(pos_z, up)
         }
+    }
+
+    /// Is every unit well under water with the body origin at pool height `pos_z`?
+    #[inline(always)]
+    pub fn deep(&self, pos_z: f64) -> bool {
+        pos_z + self.reach < 0.0
+    }
+
+    /// [`Thrusters::wrench`] when [`Thrusters::deep`] (the usual case): no per-unit check.
+    #[inline(always)]
+    pub fn wrench_deep(&self) -> Vector6<f64> {
+        self.sum(&std::array::from_fn(|i| self.thrust(self.speed[i])))
     }
 
     #[inline(never)]
