@@ -230,9 +230,9 @@ pub struct FastBody {
     /// wrapped diagonals: `[blk][k][i]` = block(i, (i + k) mod 3), so that block·f =
     /// d₀∘f + d₁∘f_yzx + d₂∘f_zxy.
     minv: [[[f64; 4]; 3]; 4],
-    mt: [f64; 4],
-    mr: [f64; 4],
-    /// m·r_m and its permutations (yzx, zxy).
+    /// Diagonals of M's blocks and m·r_m, each with its permutations (yzx, zxy).
+    mt: [[f64; 4]; 3],
+    mr: [[f64; 4]; 3],
     mrm: [[f64; 4]; 3],
     r_b: [f64; 4],
     /// W·r_g, N m.
@@ -262,6 +262,11 @@ fn pad3(a: [f64; 3]) -> [f64; 4] {
     [a[0], a[1], a[2], 0.0]
 }
 
+/// a, a_yzx, a_zxy, padded.
+fn perms(a: [f64; 3]) -> [[f64; 4]; 3] {
+    [pad3(a), pad3([a[1], a[2], a[0]]), pad3([a[2], a[0], a[1]])]
+}
+
 impl FastBody {
     pub fn new(b: &BodyModel) -> Self {
         let (mt, mr, mrm, dl, dq, sk, sr) = b.parts();
@@ -276,9 +281,9 @@ impl FastBody {
         }
         FastBody {
             minv,
-            mt: pad3(mt),
-            mr: pad3(mr),
-            mrm: [pad3(mrm), pad3([mrm[1], mrm[2], mrm[0]]), pad3([mrm[2], mrm[0], mrm[1]])],
+            mt: perms(mt),
+            mr: perms(mr),
+            mrm: perms(mrm),
             r_b: pad3(b.r_b.into()),
             w_rg: pad3((b.r_g * b.weight).into()),
             weight: b.weight,
@@ -331,24 +336,27 @@ impl FastBody {
         let t = cross(q_yzx, q_zxy, v_yzx, v_zxy);
         let t2 = qw.fma(t, cross(q_yzx, q_zxy, t.perm::<YZX>(), t.perm::<ZXY>()));
         let pos_dot = s.fma(t2, v);
-        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v + ω × m r_m, h₂ = m_r∘ω + m r_m × v.
-        let (m_yzx, m_zxy) = (S::load(&self.mrm[1]), S::load(&self.mrm[2]));
-        let h1 = S::load(&self.mt).fma(v, cross(w_yzx, w_zxy, m_yzx, m_zxy));
-        let h2 = S::load(&self.mr).fma(w, cross(m_yzx, m_zxy, v_yzx, v_zxy));
-        let (h1_yzx, h1_zxy) = (h1.perm::<YZX>(), h1.perm::<ZXY>());
-        let (h2_yzx, h2_zxy) = (h2.perm::<YZX>(), h2.perm::<ZXY>());
+        // Kirchhoff terms with h = M·ν: h₁ = m_t∘v + ω × m r_m, h₂ = m_r∘ω + m r_m × v, each
+        // straight in the two permutations the cross products below take (each product
+        // with a permuted state enters last).
+        let [m, m_yzx, m_zxy] = self.mrm.map(|a| S::load(&a));
+        let [_, mt_yzx, mt_zxy] = self.mt.map(|a| S::load(&a));
+        let [_, mr_yzx, mr_zxy] = self.mr.map(|a| S::load(&a));
+        let h1_yzx = mt_yzx.fma(v_yzx, w_zxy.fms(m, w.mul(m_zxy)));
+        let h1_zxy = mt_zxy.fma(v_zxy, w_yzx.fnma(m, w.mul(m_yzx)));
+        let h2_yzx = mr_yzx.fma(w_yzx, v_zxy.fnma(m, v.mul(m_zxy)));
+        let h2_zxy = mr_zxy.fma(w_zxy, v_yzx.fms(m, v.mul(m_yzx)));
         // Forces: c + (B − W)·up − D(v)·v − ω × h₁, the late terms last.
         let dv = S::load(&self.dq_t).fma(v.abs(), S::load(&self.dl_t));
-        let et = dv.fnma(v, k.ct);
-        let bws = k.bw.mul(s);
-        let ft = bws.fma(p, w_zxy.fma(h1_yzx, w_yzx.fnma(h1_zxy, et)));
+        let et = k.bw.mul(s).fma(p, dv.fnma(v, k.ct));
+        let ft = w_zxy.fma(h1_yzx, w_yzx.fnma(h1_zxy, et));
         // Moments: c + k × up + slosh coupling − D(ω)·ω − v × h₁ − ω × h₂.
         let dw = S::load(&self.dq_r).fma(w.abs(), S::load(&self.dl_r));
-        let er = dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr));
+        let kp = cross(k.k_yzx, k.k_zxy, p.perm::<YZX>(), p.perm::<ZXY>());
+        let er = s.fma(kp, dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr)));
         let a = v_zxy.fma(h1_yzx, v_yzx.fnma(h1_zxy, er));
         let bb = w_zxy.fms(h2_yzx, w_yzx.mul(h2_zxy));
-        let kp = cross(k.k_yzx, k.k_zxy, p.perm::<YZX>(), p.perm::<ZXY>());
-        let fr = s.fma(kp, a.add(bb));
+        let fr = a.add(bb);
         // q̇ = ½ q ⊗ (0, ω): vector part ½(q_w ω + u × ω), scalar part −½ u·ω.
         let qv = qw.fma(w, cross(q_yzx, q_zxy, w_yzx, w_zxy));
         let dot = hsum(q.mul(w));
