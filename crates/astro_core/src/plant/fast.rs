@@ -234,9 +234,10 @@ pub struct FastBody {
     mt: [[f64; 4]; 3],
     mr: [[f64; 4]; 3],
     mrm: [[f64; 4]; 3],
-    r_b: [f64; 4],
-    /// W·r_g, N m.
-    w_rg: [f64; 4],
+    /// r_b and W·r_g (N m), each with its permutations (yzx, zxy); r_b × e_z.
+    r_b: [[f64; 4]; 3],
+    w_rg: [[f64; 4]; 3],
+    rb_ez: [f64; 4],
     weight: f64,
     dl_t: [f64; 4],
     dl_r: [f64; 4],
@@ -246,15 +247,14 @@ pub struct FastBody {
     slosh_rate: f64,
 }
 
-/// What the four stages of one step share: the wrench and the buoyancy terms.
+/// What the four stages of one step share: the wrench and the buoyancy B.
 #[derive(Clone, Copy)]
 struct StepConst<S> {
-    /// Force c + (0, 0, B − W); moment c + k × e_z, k = B·r_b − W·r_g.
+    /// Force c; moment c − (W·r_g) × e_z.
     ct: S,
     cr: S,
-    /// k permuted (yzx, zxy), B − W.
-    k_yzx: S,
-    k_zxy: S,
+    /// B and B − W in every lane.
+    b: S,
     bw: S,
 }
 
@@ -284,8 +284,9 @@ impl FastBody {
             mt: perms(mt),
             mr: perms(mr),
             mrm: perms(mrm),
-            r_b: pad3(b.r_b.into()),
-            w_rg: pad3((b.r_g * b.weight).into()),
+            r_b: perms(b.r_b.into()),
+            w_rg: perms((b.r_g * b.weight).into()),
+            rb_ez: [b.r_b.y, -b.r_b.x, 0.0, 0.0],
             weight: b.weight,
             dl_t: pad3([dl[0], dl[1], dl[2]]),
             dl_r: pad3([dl[3], dl[4], dl[5]]),
@@ -298,15 +299,12 @@ impl FastBody {
 
     #[inline(always)]
     fn step_const<S: Lanes>(&self, c: &[f64; 6], b: f64) -> StepConst<S> {
-        let k = S::splat(b).fma(S::load(&self.r_b), S::load(&self.w_rg).neg::<0b1111>());
-        let bw = b - self.weight;
-        let kz = k.store();
+        let wrg = &self.w_rg[0];
         StepConst {
-            ct: S::load(&[c[0], c[1], c[2] + bw, 0.0]),
-            cr: S::load(&[c[3] + kz[1], c[4] - kz[0], c[5], 0.0]),
-            k_yzx: k.perm::<YZX>(),
-            k_zxy: k.perm::<ZXY>(),
-            bw: S::splat(bw),
+            ct: S::load(&[c[0], c[1], c[2], 0.0]),
+            cr: S::load(&[c[3] - wrg[1], c[4] + wrg[0], c[5], 0.0]),
+            b: S::splat(b),
+            bw: S::splat(b - self.weight),
         }
     }
 
@@ -346,17 +344,22 @@ impl FastBody {
         let h1_zxy = mt_zxy.fma(v_zxy, w_yzx.fnma(m, w.mul(m_yzx)));
         let h2_yzx = mr_yzx.fma(w_yzx, v_zxy.fnma(m, v.mul(m_zxy)));
         let h2_zxy = mr_zxy.fma(w_zxy, v_yzx.fms(m, v.mul(m_yzx)));
-        // Forces: c + (B − W)·up − D(v)·v − ω × h₁, the late terms last.
+        // Forces: c − D(v)·v − ω × h₁ + (B − W)·up: B, the last value of the step to be
+        // ready (it waits for the new depth), enters last.
         let dv = S::load(&self.dq_t).fma(v.abs(), S::load(&self.dl_t));
-        let et = k.bw.mul(s).fma(p, dv.fnma(v, k.ct));
-        let ft = w_zxy.fma(h1_yzx, w_yzx.fnma(h1_zxy, et));
-        // Moments: c + k × up + slosh coupling − D(ω)·ω − v × h₁ − ω × h₂.
+        let up = s.fma(p, S::load(&[0.0, 0.0, 1.0, 0.0]));
+        let ft = k.bw.fma(up, w_zxy.fma(h1_yzx, w_yzx.fnma(h1_zxy, dv.fnma(v, k.ct))));
+        // Moments: c + slosh coupling − D(ω)·ω − v × h₁ − ω × h₂ + (B·r_b − W·r_g) × up,
+        // with r × up = s·(r × p) + r × e_z.
         let dw = S::load(&self.dq_r).fma(w.abs(), S::load(&self.dl_r));
-        let kp = cross(k.k_yzx, k.k_zxy, p.perm::<YZX>(), p.perm::<ZXY>());
-        let er = s.fma(kp, dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr)));
+        let (p_yzx, p_zxy) = (p.perm::<YZX>(), p.perm::<ZXY>());
+        let [_, rb_yzx, rb_zxy] = self.r_b.map(|a| S::load(&a));
+        let [_, wg_yzx, wg_zxy] = self.w_rg.map(|a| S::load(&a));
+        let rb_up = s.fma(cross(rb_yzx, rb_zxy, p_yzx, p_zxy), S::load(&self.rb_ez));
+        let er = s.fnma(cross(wg_yzx, wg_zxy, p_yzx, p_zxy), dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr)));
         let a = v_zxy.fma(h1_yzx, v_yzx.fnma(h1_zxy, er));
         let bb = w_zxy.fms(h2_yzx, w_yzx.mul(h2_zxy));
-        let fr = a.add(bb);
+        let fr = k.b.fma(rb_up, a.add(bb));
         // q̇ = ½ q ⊗ (0, ω): vector part ½(q_w ω + u × ω), scalar part −½ u·ω.
         let qv = qw.fma(w, cross(q_yzx, q_zxy, w_yzx, w_zxy));
         let dot = hsum(q.mul(w));
@@ -477,7 +480,7 @@ impl FastBody {
     pub fn cb_depth(&self, x: &Flat) -> f64 {
         let (qx, qy, qz, qw) = (x[4], x[5], x[6], x[7]);
         let s = fma(-2.0, (qx * qx + qy * qy) + (qz * qz + qw * qw), 4.0);
-        let r = &self.r_b;
+        let r = &self.r_b[0];
         let pr = fma(fma(qx, qz, -(qw * qy)), r[0], fma(fma(qy, qz, qw * qx), r[1], -fma(qx, qx, qy * qy) * r[2]));
         -fma(s, pr, x[2] + r[2])
     }
