@@ -337,9 +337,9 @@ impl FastBody {
         // Kirchhoff terms with h = M·ν: h₁ = m_t∘v + ω × m r_m, h₂ = m_r∘ω + m r_m × v, each
         // straight in the two permutations the cross products below take (each product
         // with a permuted state enters last).
-        let [m, m_yzx, m_zxy] = self.mrm.map(|a| S::load(&a));
-        let [_, mt_yzx, mt_zxy] = self.mt.map(|a| S::load(&a));
-        let [_, mr_yzx, mr_zxy] = self.mr.map(|a| S::load(&a));
+        let (m, m_yzx, m_zxy) = (S::load(&self.mrm[0]), S::load(&self.mrm[1]), S::load(&self.mrm[2]));
+        let (mt_yzx, mt_zxy) = (S::load(&self.mt[1]), S::load(&self.mt[2]));
+        let (mr_yzx, mr_zxy) = (S::load(&self.mr[1]), S::load(&self.mr[2]));
         let h1_yzx = mt_yzx.fma(v_yzx, w_zxy.fms(m, w.mul(m_zxy)));
         let h1_zxy = mt_zxy.fma(v_zxy, w_yzx.fnma(m, w.mul(m_yzx)));
         let h2_yzx = mr_yzx.fma(w_yzx, v_zxy.fnma(m, v.mul(m_zxy)));
@@ -353,8 +353,8 @@ impl FastBody {
         // with r × up = s·(r × p) + r × e_z.
         let dw = S::load(&self.dq_r).fma(w.abs(), S::load(&self.dl_r));
         let (p_yzx, p_zxy) = (p.perm::<YZX>(), p.perm::<ZXY>());
-        let [_, rb_yzx, rb_zxy] = self.r_b.map(|a| S::load(&a));
-        let [_, wg_yzx, wg_zxy] = self.w_rg.map(|a| S::load(&a));
+        let (rb_yzx, rb_zxy) = (S::load(&self.r_b[1]), S::load(&self.r_b[2]));
+        let (wg_yzx, wg_zxy) = (S::load(&self.w_rg[1]), S::load(&self.w_rg[2]));
         let rb_up = s.fma(cross(rb_yzx, rb_zxy, p_yzx, p_zxy), S::load(&self.rb_ez));
         let er = s.fnma(cross(wg_yzx, wg_zxy, p_yzx, p_zxy), dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr)));
         let a = v_zxy.fma(h1_yzx, v_yzx.fnma(h1_zxy, er));

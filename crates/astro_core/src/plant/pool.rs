@@ -89,13 +89,15 @@ impl Pool {
     /// decides. The result is the boolean [`Pool::near`] gives.
     #[inline(always)]
     pub fn near_moving(&self, pos: &Vector3<f64>, v: &Vector3<f64>, h: f64) -> bool {
-        let gap = (pos.z + self.depth_m)
-            .min(pos.x + self.half_len)
-            .min(self.half_len - pos.x)
-            .min(pos.y + self.half_wid)
-            .min(self.half_wid - pos.y);
+        let within = |thr: f64| {
+            (pos.z + self.depth_m <= thr)
+                | (pos.x + self.half_len <= thr)
+                | (self.half_len - pos.x <= thr)
+                | (pos.y + self.half_wid <= thr)
+                | (self.half_wid - pos.y <= thr)
+        };
         let bound = (v.x.abs() + v.y.abs() + v.z.abs()) * 1.0001 + 1e-150;
-        gap <= self.radius + (0.05 + bound * h) && gap <= self.radius + (0.05 + v.norm() * h)
+        within(self.radius + (0.05 + bound * h)) && within(self.radius + (0.05 + v.norm() * h))
     }
 
     /// Contact wrench on the body, body frame about the origin, for pose (pos, r) and body
