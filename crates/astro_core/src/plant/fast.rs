@@ -415,6 +415,12 @@ impl FastBody {
     /// 2f₃ + f₄): M⁻¹ is linear, so this is x_ν + a·ν̇ and the RK4 sum, rearranged.
     #[inline(always)]
     pub fn step<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> Flat {
+        self.step_depth(x, c, b, m).0
+    }
+
+    /// [`FastBody::step`], and the CB depth of the new state (for the next step's buoyancy).
+    #[inline(always)]
+    pub fn step_depth<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> (Flat, f64) {
         let k = self.step_const::<S>(c, b);
         let x = St::<S>::load(x);
         let h = m.h;
@@ -434,9 +440,15 @@ impl FastBody {
             s: w4(d1.s, d2.s, d3.s, d4.s),
         };
         let mut y = x.stage(&sum, S::splat(h / 6.0), &m.sixth, w4(ft1, ft2, ft3, ft4), w4(fr1, fr2, fr3, fr4));
+        // The new CB depth from the quaternion before its renormalisation: s ≈ 2/|q|²
+        // takes care of the norm (|q|² − 1 ~ 1e-10 here, the error of s its square), and the
+        // next step's buoyancy, which its stages wait for, is ready sooner.
+        let mut f = y.store();
+        let depth = self.cb_depth(&f);
         let n = S::splat(-0.5).fma(hsum(y.q.mul(y.q)), S::splat(1.5));
         y.q = y.q.mul(n);
-        y.store()
+        f[4..8].copy_from_slice(&y.q.store());
+        (f, depth)
     }
 }
 

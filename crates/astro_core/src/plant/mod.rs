@@ -356,6 +356,7 @@ impl Plant {
     fn run_substeps<S: fast::Lanes>(&mut self, n: usize, m: &fast::Scaled<S>) {
         let h = m.h();
         let mut x = fast::to_flat(&self.state);
+        let mut depth = self.fast.cb_depth(&x);
         for _ in 0..n {
             let pos = Vector3::new(x[0], x[1], x[2]);
             let holding = self.divers.holding(self.t);
@@ -373,16 +374,17 @@ impl Plant {
             }
             // Contact only matters near a surface; within one step the origin moves < 1 cm.
             let touching = self.pool.near_moving(&pos, &Vector3::new(x[8], x[9], x[10]), h);
-            let buoy = self.body.buoyancy(self.fast.cb_depth(&x));
+            let buoy = self.body.buoyancy(depth);
             if !touching && !holding && !self.general_only {
                 // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-                x = self.fast.step::<S>(&x, &c.into(), buoy, m);
+                (x, depth) = self.fast.step_depth::<S>(&x, &c.into(), buoy, m);
                 self.thrusters.advance();
                 self.t += h;
             } else {
                 self.state = fast::from_flat(&x);
                 self.substep_general(h, &c, touching, holding, buoy);
                 x = fast::to_flat(&self.state);
+                depth = self.fast.cb_depth(&x);
             }
         }
         self.state = fast::from_flat(&x);
