@@ -202,12 +202,12 @@ pub struct St<S> {
 
 impl<S: Lanes> St<S> {
     #[inline(always)]
-    fn load(x: &Flat) -> Self {
+    pub fn load(x: &Flat) -> Self {
         let g = |k: usize| S::load(x[4 * k..4 * k + 4].try_into().unwrap());
         St { p: g(0), q: g(1), v: g(2), w: g(3), s: g(4) }
     }
     #[inline(always)]
-    fn store(&self) -> Flat {
+    pub fn store(&self) -> Flat {
         let mut x = [0.0; 20];
         for (k, g) in [self.p, self.q, self.v, self.w, self.s].iter().enumerate() {
             x[4 * k..4 * k + 4].copy_from_slice(&g.store());
@@ -421,8 +421,15 @@ impl FastBody {
     /// [`FastBody::step`], and the CB depth of the new state (for the next step's buoyancy).
     #[inline(always)]
     pub fn step_depth<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> (Flat, f64) {
+        let (y, depth) = self.step_st(&St::<S>::load(x), c, b, m);
+        (y.store(), depth)
+    }
+
+    /// [`FastBody::step_depth`] on the lane groups (the sub-step loop keeps them).
+    #[inline(always)]
+    pub fn step_st<S: Lanes>(&self, x: &St<S>, c: &[f64; 6], b: f64, m: &Scaled<S>) -> (St<S>, f64) {
         let k = self.step_const::<S>(c, b);
-        let x = St::<S>::load(x);
+        let x = *x;
         let h = m.h;
         let (hh, hf) = (S::splat(0.5 * h), S::splat(h));
         let two = S::splat(2.0);
@@ -443,12 +450,10 @@ impl FastBody {
         // The new CB depth from the quaternion before its renormalisation: s ≈ 2/|q|²
         // takes care of the norm (|q|² − 1 ~ 1e-10 here, the error of s its square), and the
         // next step's buoyancy, which its stages wait for, is ready sooner.
-        let mut f = y.store();
-        let depth = self.cb_depth(&f);
+        let depth = self.cb_depth(&y.store());
         let n = S::splat(-0.5).fma(hsum(y.q.mul(y.q)), S::splat(1.5));
         y.q = y.q.mul(n);
-        f[4..8].copy_from_slice(&y.q.store());
-        (f, depth)
+        (y, depth)
     }
 }
 

@@ -303,6 +303,24 @@ impl Plant {
 
     /// Sample the sensors now (their drift catches up with the time since the last sample).
     pub fn sample(&mut self) -> Reading {
+        #[cfg(target_arch = "x86_64")]
+        if self.fma {
+            // SAFETY: `fma` is only set where the CPU has AVX2 and FMA (`Plant::new`).
+            return unsafe { self.sample_fma() };
+        }
+        self.sample_any()
+    }
+
+    /// [`Plant::sample`] compiled for AVX2 + FMA (rounding to counts is one instruction
+    /// there; the same f64s, as nothing in it is fused).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn sample_fma(&mut self) -> Reading {
+        self.sample_any()
+    }
+
+    #[inline(always)]
+    fn sample_any(&mut self) -> Reading {
         let dt = self.t - self.last_sample;
         if dt > 0.0 {
             self.gauges.drift(&mut self.rng_sensor, dt);
@@ -355,9 +373,10 @@ impl Plant {
     #[inline(always)]
     fn run_substeps<S: fast::Lanes>(&mut self, n: usize, m: &fast::Scaled<S>) {
         let h = m.h();
-        let mut x = fast::to_flat(&self.state);
-        let mut depth = self.fast.cb_depth(&x);
+        let mut xs = fast::St::<S>::load(&fast::to_flat(&self.state));
+        let mut depth = self.fast.cb_depth(&xs.store());
         for _ in 0..n {
+            let x = xs.store();
             let pos = Vector3::new(x[0], x[1], x[2]);
             let holding = self.divers.holding(self.t);
             if holding {
@@ -377,17 +396,18 @@ impl Plant {
             let buoy = self.body.buoyancy(depth);
             if !touching && !holding && !self.general_only {
                 // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-                (x, depth) = self.fast.step_depth::<S>(&x, &c.into(), buoy, m);
+                (xs, depth) = self.fast.step_st(&xs, &c.into(), buoy, m);
                 self.thrusters.advance();
                 self.t += h;
             } else {
                 self.state = fast::from_flat(&x);
                 self.substep_general(h, &c, touching, holding, buoy);
-                x = fast::to_flat(&self.state);
+                let x = fast::to_flat(&self.state);
+                xs = fast::St::load(&x);
                 depth = self.fast.cb_depth(&x);
             }
         }
-        self.state = fast::from_flat(&x);
+        self.state = fast::from_flat(&xs.store());
     }
 
     /// The nalgebra RK4 step with contact and/or holding wrenches (state dependent, so
