@@ -38,6 +38,8 @@ pub trait Lanes: Copy {
     fn perm<const I: i32>(self) -> Self;
     fn blend<const M: i32>(self, b: Self) -> Self;
     fn neg<const M: i32>(self) -> Self;
+    /// Lane k from `a` where self_k ≥ 0, else from `b` (NaN: from `b`).
+    fn select_ge0(self, a: Self, b: Self) -> Self;
 }
 
 /// Plain arrays: any CPU.
@@ -96,6 +98,10 @@ impl Lanes for Soft {
     #[inline(always)]
     fn neg<const M: i32>(self) -> Self {
         Soft(std::array::from_fn(|k| if (M >> k) & 1 == 1 { -self.0[k] } else { self.0[k] }))
+    }
+    #[inline(always)]
+    fn select_ge0(self, a: Self, b: Self) -> Self {
+        Soft(std::array::from_fn(|k| if self.0[k] >= 0.0 { a.0[k] } else { b.0[k] }))
     }
 }
 
@@ -167,6 +173,13 @@ mod avx {
         fn neg<const M: i32>(self) -> Self {
             let s = |k: i32| if (M >> k) & 1 == 1 { -0.0 } else { 0.0 };
             unsafe { Avx(_mm256_xor_pd(self.0, _mm256_setr_pd(s(0), s(1), s(2), s(3)))) }
+        }
+        #[inline(always)]
+        fn select_ge0(self, a: Self, b: Self) -> Self {
+            unsafe {
+                let ge = _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, _mm256_setzero_pd());
+                Avx(_mm256_blendv_pd(b.0, a.0, ge))
+            }
         }
     }
 }
@@ -247,6 +260,26 @@ pub struct FastBody {
     slosh_rate: f64,
 }
 
+/// A body wrench as lane groups: (force, moment), pad lanes zero.
+#[derive(Clone, Copy)]
+pub struct Wrench<S>(pub S, pub S);
+
+impl<S: Lanes> Wrench<S> {
+    #[inline(always)]
+    pub fn from6(c: &[f64; 6]) -> Self {
+        Wrench(S::load(&[c[0], c[1], c[2], 0.0]), S::load(&[c[3], c[4], c[5], 0.0]))
+    }
+    #[inline(always)]
+    pub fn to6(&self) -> [f64; 6] {
+        let (f, m) = (self.0.store(), self.1.store());
+        [f[0], f[1], f[2], m[0], m[1], m[2]]
+    }
+    #[inline(always)]
+    pub fn add(&self, o: &Self) -> Self {
+        Wrench(self.0.add(o.0), self.1.add(o.1))
+    }
+}
+
 /// What the four stages of one step share: the wrench and the buoyancy B.
 #[derive(Clone, Copy)]
 struct StepConst<S> {
@@ -298,11 +331,11 @@ impl FastBody {
     }
 
     #[inline(always)]
-    fn step_const<S: Lanes>(&self, c: &[f64; 6], b: f64) -> StepConst<S> {
+    fn step_const<S: Lanes>(&self, c: &Wrench<S>, b: f64) -> StepConst<S> {
         let wrg = &self.w_rg[0];
         StepConst {
-            ct: S::load(&[c[0], c[1], c[2], 0.0]),
-            cr: S::load(&[c[3] - wrg[1], c[4] + wrg[0], c[5], 0.0]),
+            ct: c.0,
+            cr: c.1.sub(S::load(&[wrg[1], -wrg[0], 0.0, 0.0])),
             b: S::splat(b),
             bw: S::splat(b - self.weight),
         }
@@ -401,7 +434,7 @@ impl FastBody {
     /// d/dt of the flat state under body wrench `c` with buoyancy `b` N (the [`Soft`]
     /// lanes; for tests and callers outside the sub-step loop).
     pub fn deriv(&self, x: &Flat, c: &[f64; 6], b: f64) -> Flat {
-        let (mut d, ft, fr) = self.rhs::<Soft>(&St::load(x), &self.step_const(c, b));
+        let (mut d, ft, fr) = self.rhs::<Soft>(&St::load(x), &self.step_const(&Wrench::from6(c), b));
         let one = self.scaled::<Soft>(2.0);
         let zero = Soft::splat(0.0);
         (d.v, d.w) = Self::apply(&one.half, ft, fr, zero, zero);
@@ -421,13 +454,13 @@ impl FastBody {
     /// [`FastBody::step`], and the CB depth of the new state (for the next step's buoyancy).
     #[inline(always)]
     pub fn step_depth<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> (Flat, f64) {
-        let (y, depth) = self.step_st(&St::<S>::load(x), c, b, m);
+        let (y, depth) = self.step_st(&St::<S>::load(x), &Wrench::from6(c), b, m);
         (y.store(), depth)
     }
 
     /// [`FastBody::step_depth`] on the lane groups (the sub-step loop keeps them).
     #[inline(always)]
-    pub fn step_st<S: Lanes>(&self, x: &St<S>, c: &[f64; 6], b: f64, m: &Scaled<S>) -> (St<S>, f64) {
+    pub fn step_st<S: Lanes>(&self, x: &St<S>, c: &Wrench<S>, b: f64, m: &Scaled<S>) -> (St<S>, f64) {
         let k = self.step_const::<S>(c, b);
         let x = *x;
         let h = m.h;

@@ -382,26 +382,26 @@ impl Plant {
             if holding {
                 self.divers.latch(self.t, &pos);
             }
-            let mut c = if self.thrusters.deep(x[2]) {
-                self.thrusters.wrench_deep()
+            let mut c: fast::Wrench<S> = if self.thrusters.deep(x[2]) {
+                self.thrusters.wrench_deep_lanes()
             } else {
-                self.thrusters.wrench(x[2], &fast::up(&x))
+                fast::Wrench::from6(&self.thrusters.wrench(x[2], &fast::up(&x)).into())
             };
             if !(self.divers.pushes.is_empty() && self.pool.jets.is_empty() && self.leaks.is_empty()) {
                 self.state = fast::from_flat(&x);
-                c += self.other_loads(h);
+                c = c.add(&fast::Wrench::from6(&self.other_loads(h).into()));
             }
             // Contact only matters near a surface; within one step the origin moves < 1 cm.
             let touching = self.pool.near_moving(&pos, &Vector3::new(x[8], x[9], x[10]), h);
             let buoy = self.body.buoyancy(depth);
             if !touching && !holding && !self.general_only {
                 // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-                (xs, depth) = self.fast.step_st(&xs, &c.into(), buoy, m);
+                (xs, depth) = self.fast.step_st(&xs, &c, buoy, m);
                 self.thrusters.advance();
                 self.t += h;
             } else {
                 self.state = fast::from_flat(&x);
-                self.substep_general(h, &c, touching, holding, buoy);
+                self.substep_general(h, &Vector6::from(c.to6()), touching, holding, buoy);
                 let x = fast::to_flat(&self.state);
                 xs = fast::St::load(&x);
                 depth = self.fast.cb_depth(&x);

@@ -169,3 +169,46 @@ fn given_free_flight_then_fast_path_matches_general_path() {
     // it did move (any axis: the fitted roll damping can leave roll itself near level)
     assert!(ta.roll.abs() + ta.pitch.abs() + ta.yaw.abs() > 1.0, "{ta:?}");
 }
+
+/// A plant flown through a mix of free flight, shallow water, contact, holds, pushes, jets
+/// and a leak, with the sub-step loop compiled for AVX2 + FMA (`fma`) or the portable one.
+fn fly_mixed(fma: bool) -> Vec<u64> {
+    let mut p = Plant::new(Params::default(), 11);
+    p.fma = fma && p.fma;
+    p.set_velocity([0.2, -0.1, 0.05], [10.0, -8.0, 5.0]);
+    p.add_push(Push { t_start: 1.0, duration: 0.5, force: Vector3::new(5.0, -3.0, 2.0), torque: Vector3::new(1.0, 2.0, -1.0), pool_frame: true });
+    p.add_random_push(2.0, 0.3, 10.0, 5.0);
+    p.add_jet(Jet { pos: Vector3::new(0.0, 2.0, -1.5), dir: -Vector3::y(), strength_n: 15.0, radius_m: 2.0, gust: 0.3, t_start: 0.0, t_end: 4.0 });
+    p.add_leak(3.0, LeakBox::Battery);
+    p.add_hold(Hold::at_degrees(5.0, 1.0, 20.0, 0.0, None));
+    let mut out = Vec::new();
+    let mut x: u64 = 777;
+    for k in 0..40 {
+        let mut m = [0i8; 8];
+        for v in &mut m {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *v = ((x >> 33) % 31) as i8 - 15;
+        }
+        if k == 20 {
+            // Up to the surface, then down onto the bottom.
+            p.set_pose(10.0, -5.0, 30.0, 0.3, 0.5, -0.2);
+        }
+        if k == 30 {
+            p.set_pose(-5.0, 8.0, 0.0, 11.2, 0.0, 0.0);
+        }
+        let r = p.step(&m, if k % 2 == 0 { 0.3 } else { 0.1 }).unwrap();
+        let t = p.truth();
+        out.extend(r.gauges.iter().chain(&r.gyros).map(|&c| u64::from(c)));
+        out.extend([t.roll, t.pitch, t.yaw, t.depth].iter().chain(&t.position_m).chain(&t.velocity_mps).map(|v| v.to_bits()));
+    }
+    out
+}
+
+#[test]
+fn given_fused_sub_steps_then_same_bits_as_the_portable_loop() {
+    // The portable loop's fused multiply-adds are the library's correctly rounded `fma`
+    // (software where the CPU has none), so both loops must agree to the bit.
+    let (a, b) = (fly_mixed(true), fly_mixed(false));
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "fused and portable sub-step loops differ");
+}

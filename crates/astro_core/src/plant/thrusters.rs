@@ -7,6 +7,7 @@
 //! The X units' upper and lower heights and the Y units' x position miss the centre of mass,
 //! so an x command pitches and a y command yaws (thesis §5.2).
 
+use super::fast::{Lanes, Wrench};
 use super::params::Params;
 use nalgebra::{Vector3, Vector6};
 
@@ -23,6 +24,8 @@ pub struct Thrusters {
     pub speed: [f64; 8],
     /// Wrench of each unit per newton of thrust, body frame about the origin.
     unit: [Vector6<f64>; 8],
+    /// Its moment part, padded to four lanes.
+    arm: [[f64; 4]; 8],
     reach: f64,
     step: f64,
     alpha: f64,
@@ -69,6 +72,7 @@ impl Thrusters {
             level_speed,
 
             reach: pos.iter().map(|p| p.norm()).fold(0.0, f64::max) + p.duct_radius_m,
+            arm: unit.map(|u| [u[3], u[4], u[5], 0.0]),
             unit,
             pos,
             dir,
@@ -132,6 +136,32 @@ impl Thrusters {
     #[inline(always)]
     pub fn deep(&self, pos_z: f64) -> bool {
         pos_z + self.reach < 0.0
+    }
+
+    /// [`Thrusters::wrench_deep`] as lane groups (force, moment) for the free-flight step:
+    /// the same thrusts, the force by pairs, the moment as Σ arm_i·f_i in unit order
+    /// (rounding-level differences from the scalar sum).
+    #[inline(always)]
+    pub fn wrench_deep_lanes<S: Lanes>(&self) -> Wrench<S> {
+        let (fwd, rev) = (S::splat(self.f_fwd), S::splat(-self.f_rev));
+        let th = |n: S| n.select_ge0(fwd, rev).mul(n).mul(n);
+        let lo = th(S::load(self.speed[0..4].try_into().unwrap()));
+        let hi = th(S::load(self.speed[4..8].try_into().unwrap()));
+        // (f0 + f1) + (f2 + f3), f4 + f5, f6 + f7.
+        let t = lo.add(lo.perm::<0b10_11_00_01>());
+        let sum_lo = t.add(t.perm::<0b01_00_11_10>());
+        let pairs = hi.add(hi.perm::<0b10_11_00_01>());
+        let force = pairs.blend::<0b0001>(sum_lo).blend::<0b1000>(S::splat(0.0));
+        let a = |i: usize| S::load(&self.arm[i]);
+        let mut m = a(0).mul(lo.perm::<0b00_00_00_00>());
+        m = a(1).fma(lo.perm::<0b01_01_01_01>(), m);
+        m = a(2).fma(lo.perm::<0b10_10_10_10>(), m);
+        m = a(3).fma(lo.perm::<0b11_11_11_11>(), m);
+        m = a(4).fma(hi.perm::<0b00_00_00_00>(), m);
+        m = a(5).fma(hi.perm::<0b01_01_01_01>(), m);
+        m = a(6).fma(hi.perm::<0b10_10_10_10>(), m);
+        m = a(7).fma(hi.perm::<0b11_11_11_11>(), m);
+        Wrench(force, m)
     }
 
     /// [`Thrusters::wrench`] when [`Thrusters::deep`] (the usual case): no per-unit check.
@@ -271,6 +301,27 @@ mod tests {
         for dt in [0.001, 0.0007, 0.001, 0.0007, 0.0005, 0.001] {
             t.set_step(dt);
             assert_eq!(t.alpha.to_bits(), (1.0 - (-dt / p.spinup_time_s).exp()).to_bits(), "dt {dt}");
+        }
+    }
+
+    #[test]
+    fn given_any_speeds_then_lane_wrench_is_the_scalar_one_to_rounding() {
+        use crate::plant::fast::{Soft, Wrench};
+        let mut t = Thrusters::new(&Params::default());
+        let mut x = 0.271_f64;
+        for n in 0..2000 {
+            for s in &mut t.speed {
+                x = (x * 3.7 + 0.31).fract();
+                *s = 2.0 * x - 1.0;
+            }
+            if n % 5 == 0 {
+                t.speed[n % 8] = 0.0;
+            }
+            let a: Wrench<Soft> = t.wrench_deep_lanes();
+            let (a, b) = (a.to6(), t.wrench_deep());
+            for k in 0..6 {
+                assert!((a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()), "component {k}: {a:?} vs {b:?}");
+            }
         }
     }
 
