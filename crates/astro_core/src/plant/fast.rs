@@ -3,15 +3,20 @@
 //! Same equations as [`BodyModel::deriv`] (which stays the readable reference; a test holds
 //! the two to 1e-12), written on four-wide lanes: the flat state is five groups of four,
 //! [pos, 0 | q_x q_y q_z q_w | u v w, 0 | p q r, 0 | slosh, 0], and the right-hand side
-//! is 3-vector algebra on those groups (cross products by lane permutations, M⁻¹·f by
-//! columns). Used when no contact and no hold is active; otherwise the general path runs.
+//! is 3-vector algebra on those groups (cross products by lane permutations, M⁻¹ by the
+//! wrapped diagonals of its 3×3 blocks, applied once per stage with the stage weight folded
+//! in). Used when no contact and no hold is active; otherwise the general path runs.
 //!
 //! Every operation is an exactly specified IEEE one applied lane by lane (add, sub, mul,
-//! fused multiply-add, abs, negation) or a lane move, so the result does not depend on how
-//! the lanes are executed: [`Avx`] (AVX2 + FMA registers, for the sub-step loop compiled
-//! for them) and [`Soft`] (plain arrays and `f64::mul_add`, the C library's correctly
-//! rounded `fma`, on any CPU) give the same bits; a test checks it. The pad lanes stay
-//! exactly zero (each op's pad lane is a product with a zero pad).
+//! fused multiply-add, abs, negation, a compare-select) or a lane move, so the result does
+//! not depend on how the lanes are executed: [`Avx`] (AVX2 + FMA registers, in the
+//! sub-step loop compiled for them) and [`Soft`] (plain arrays and `f64::mul_add`, the
+//! library's correctly rounded `fma`, on any CPU) give the same bits; tests check it. The
+//! pad lanes stay exactly zero (each op's pad lane is a product with a zero pad).
+//!
+//! Compared with [`BodyModel::deriv`] only the rounding differs: fused multiply-adds,
+//! sums in other orders, the pool vertical as s·p + e_z, the restoring terms split by
+//! linearity in B, and x_ν + a·M⁻¹·f for x_ν + a·(M⁻¹·f).
 
 use super::rigid_body::{BodyModel, BodyState};
 use nalgebra::{Quaternion, Vector3, Vector6};
@@ -307,8 +312,8 @@ impl FastBody {
         for (blk, cols) in minv.iter_mut().enumerate() {
             let (r0, c0) = ((blk / 2) * 3, (blk % 2) * 3);
             for (k, diag) in cols.iter_mut().enumerate() {
-                for i in 0..3 {
-                    diag[i] = b.minv[(r0 + i, c0 + (i + k) % 3)];
+                for (i, d) in diag.iter_mut().take(3).enumerate() {
+                    *d = b.minv[(r0 + i, c0 + (i + k) % 3)];
                 }
             }
         }
@@ -396,7 +401,7 @@ impl FastBody {
         // q̇ = ½ q ⊗ (0, ω): vector part ½(q_w ω + u × ω), scalar part −½ u·ω.
         let qv = qw.fma(w, cross(q_yzx, q_zxy, w_yzx, w_zxy));
         let dot = hsum(q.mul(w));
-        let q_dot = qv.blend::<0b1000>(dot.neg::<0b1111>()).mul(S::splat(0.5));
+        let q_dot = qv.blend::<0b1000>(dot).mul(S::load(&[0.5, 0.5, 0.5, -0.5]));
         let s_dot = w.sub(y.s).mul(S::splat(self.slosh_rate));
         (St { p: pos_dot, q: q_dot, v: zero, w: zero, s: s_dot }, ft, fr)
     }
@@ -507,7 +512,8 @@ impl<S> Scaled<S> {
     }
 }
 
-/// 2/|q|² by one Newton step about |q|² = 1, of the flat state `x`.
+/// a·b + c with one rounding (`f64::mul_add`: the FMA instruction where the caller is
+/// compiled for it, else the library's correctly rounded `fma`).
 #[inline(always)]
 fn fma(a: f64, b: f64, c: f64) -> f64 {
     a.mul_add(b, c)
