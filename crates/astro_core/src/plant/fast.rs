@@ -394,7 +394,9 @@ impl FastBody {
         let (rb_yzx, rb_zxy) = (S::load(&self.r_b[1]), S::load(&self.r_b[2]));
         let (wg_yzx, wg_zxy) = (S::load(&self.w_rg[1]), S::load(&self.w_rg[2]));
         let rb_up = s.fma(cross(rb_yzx, rb_zxy, p_yzx, p_zxy), S::load(&self.rb_ez));
-        let er = s.fnma(cross(wg_yzx, wg_zxy, p_yzx, p_zxy), dw.fnma(w, S::splat(self.slosh_k).fma(y.s.sub(w), k.cr)));
+        // The slosh coupling k_s·(s − ω) as −k_s·(ω − s) (the same f64), ω − s shared with ṡ.
+        let ws = w.sub(y.s);
+        let er = s.fnma(cross(wg_yzx, wg_zxy, p_yzx, p_zxy), dw.fnma(w, S::splat(self.slosh_k).fnma(ws, k.cr)));
         let a = v_zxy.fma(h1_yzx, v_yzx.fnma(h1_zxy, er));
         let bb = w_zxy.fms(h2_yzx, w_yzx.mul(h2_zxy));
         let fr = k.b.fma(rb_up, a.add(bb));
@@ -402,7 +404,7 @@ impl FastBody {
         let qv = qw.fma(w, cross(q_yzx, q_zxy, w_yzx, w_zxy));
         let dot = hsum(q.mul(w));
         let q_dot = qv.blend::<0b1000>(dot).mul(S::load(&[0.5, 0.5, 0.5, -0.5]));
-        let s_dot = w.sub(y.s).mul(S::splat(self.slosh_rate));
+        let s_dot = ws.mul(S::splat(self.slosh_rate));
         (St { p: pos_dot, q: q_dot, v: zero, w: zero, s: s_dot }, ft, fr)
     }
 
