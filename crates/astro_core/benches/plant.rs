@@ -2,11 +2,14 @@
 //! 2.5 Hz (the thesis loop) and 50 Hz; target ≥ 10,000× real time (≤ 12 ms per run).
 //! Figures and the command: benches/README.md, section "Plant simulator".
 //!
-//! `ASTRO_PLANT_ONCE=<control period s>` runs that 120 s scenario once and exits, without
-//! criterion, for instruction counts that do not depend on the load of the box:
-//! `ASTRO_PLANT_ONCE=0.4 valgrind --tool=callgrind <bench binary>`.
+//! Without criterion, for quick side-by-side timing of two builds:
+//! - `ASTRO_PLANT_ONCE=<control period s>` runs that 120 s scenario once and exits;
+//!   with `ASTRO_PLANT_REPS=<n>` it runs it n times and prints the fastest and the median;
+//! - `ASTRO_PLANT_KERNEL=<n>` times the bare free-flight RK4 kernel (120 000 steps, fixed
+//!   wrench and buoyancy, AVX2 + FMA) n times, the same way.
 
 use astro_core::plant::runner::{run, Scenario};
+#[cfg(target_arch = "x86_64")]
 use astro_core::plant::fast::{to_flat, Avx, FastBody, Flat};
 use astro_core::plant::{Params, Plant};
 use criterion::{criterion_group, Criterion};
@@ -53,6 +56,7 @@ fn kernel_120k(fb: &FastBody, x: &mut Flat, c: &[f64; 6], b: f64) {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
 fn kernel(reps: usize) {
     use astro_core::plant::rigid_body::{quat_zyx, BodyModel, BodyState};
     let p = Params::default();
@@ -66,11 +70,8 @@ fn kernel(reps: usize) {
         .map(|_| {
             let mut x = to_flat(&s);
             let t0 = std::time::Instant::now();
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: only run on a CPU with AVX2 and FMA (checked below).
-            unsafe {
-                kernel_120k(&fb, &mut x, &c, b)
-            };
+            // SAFETY: only run on a CPU with AVX2 and FMA (checked in `main`).
+            unsafe { kernel_120k(&fb, &mut x, &c, b) };
             black_box(x);
             t0.elapsed().as_secs_f64() * 1e3
         })
@@ -80,8 +81,12 @@ fn kernel(reps: usize) {
 }
 
 fn main() {
+    #[cfg(target_arch = "x86_64")]
     if let Ok(r) = std::env::var("ASTRO_PLANT_KERNEL") {
-        assert!(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"));
+        assert!(
+            std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"),
+            "ASTRO_PLANT_KERNEL needs a CPU with AVX2 and FMA"
+        );
         kernel(r.parse().expect("ASTRO_PLANT_KERNEL: a count"));
         return;
     }
