@@ -242,10 +242,7 @@ impl<S: Lanes> St<S> {
 }
 
 /// Constants of [`BodyModel`] laid out for the flat right-hand side (pad lanes zero).
-/// Every four-lane group starts on a 32-byte boundary (the struct's alignment, the groups
-/// first, each a multiple of 32 bytes), so no load of one is split across cache lines.
 #[derive(Debug, Clone)]
-#[repr(C, align(32))]
 pub struct FastBody {
     /// M⁻¹ in 3×3 blocks (ν̇_t ← f_t, ν̇_t ← f_r, ν̇_r ← f_t, ν̇_r ← f_r), each by its
     /// wrapped diagonals: `[blk][k][i]` = block(i, (i + k) mod 3), so that block·f =
@@ -259,11 +256,11 @@ pub struct FastBody {
     r_b: [[f64; 4]; 3],
     w_rg: [[f64; 4]; 3],
     rb_ez: [f64; 4],
+    weight: f64,
     dl_t: [f64; 4],
     dl_r: [f64; 4],
     dq_t: [f64; 4],
     dq_r: [f64; 4],
-    weight: f64,
     slosh_k: f64,
     slosh_rate: f64,
 }
@@ -600,20 +597,6 @@ mod tests {
         for i in [3, 11, 15, 19] {
             assert_eq!(d[i], 0.0, "pad {i}");
         }
-    }
-
-    #[test]
-    fn given_a_plant_then_lane_constants_sit_on_32_byte_boundaries() {
-        let p = crate::plant::Plant::new(Params::default(), 1);
-        let fb = &p.fast;
-        let at = |a: &[f64; 4]| (a.as_ptr() as usize) % 32;
-        for a in fb.minv.iter().flatten().chain(&fb.mt).chain(&fb.mr).chain(&fb.mrm).chain(&fb.r_b).chain(&fb.w_rg) {
-            assert_eq!(at(a), 0);
-        }
-        for a in [&fb.rb_ez, &fb.dl_t, &fb.dl_r, &fb.dq_t, &fb.dq_r] {
-            assert_eq!(at(a), 0);
-        }
-        assert_eq!((p.thrusters.speed.as_ptr() as usize) % 32, 0);
     }
 
     #[test]

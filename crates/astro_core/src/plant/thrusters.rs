@@ -14,21 +14,18 @@ use nalgebra::{Vector3, Vector6};
 /// Motor names in SPEC §2 order.
 pub const NAMES: [&str; 8] = ["LSX", "USX", "LPX", "UPX", "LY", "UY", "SZ", "PZ"];
 
-/// `speed` and `arm` first, on 32-byte boundaries (the struct's alignment), for whole
-/// four-lane loads.
 #[derive(Debug, Clone)]
-#[repr(C, align(32))]
 pub struct Thrusters {
-    /// Normalised prop speed, −1…1.
-    pub speed: [f64; 8],
-    /// The moment part of `unit`, padded to four lanes.
-    arm: [[f64; 4]; 8],
     /// Body positions of the units, m.
     pub pos: [Vector3<f64>; 8],
     /// Unit thrust directions for a forward command, body frame.
     pub dir: [Vector3<f64>; 8],
+    /// Normalised prop speed, −1…1.
+    pub speed: [f64; 8],
     /// Wrench of each unit per newton of thrust, body frame about the origin.
     unit: [Vector6<f64>; 8],
+    /// Its moment part, padded to four lanes.
+    arm: [[f64; 4]; 8],
     reach: f64,
     step: f64,
     alpha: f64,
