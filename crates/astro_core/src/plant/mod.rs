@@ -108,6 +108,14 @@ pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
     Ok(out)
 }
 
+/// A stretch of sub-steps with the motors held: n steps of h s.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    motors: [i8; 8],
+    n: usize,
+    h: f64,
+}
+
 #[derive(Debug, Clone)]
 pub struct Plant {
     params: Params,
@@ -259,46 +267,70 @@ impl Plant {
 
     /// Run `dt` seconds with `motors` held (levels already −15…15), without sampling.
     pub fn advance(&mut self, motors: &[i8; 8], dt: f64) -> Result<(), PlantError> {
+        let s = self.segment(motors, dt)?;
+        self.run_segments(&[s]);
+        Ok(())
+    }
+
+    /// `advance(first)` then `advance(then)` in one pass (the runner's actuation delay and
+    /// the rest of its period): the same f64s as the two calls, less overhead. Both are
+    /// checked before either runs.
+    pub fn advance_pair(&mut self, first: (&[i8; 8], f64), then: (&[i8; 8], f64)) -> Result<(), PlantError> {
+        let segs = [self.segment(first.0, first.1)?, self.segment(then.0, then.1)?];
+        self.run_segments(&segs);
+        Ok(())
+    }
+
+    /// Check a stretch and split it into sub-steps of at most `physics_dt_s`.
+    fn segment(&self, motors: &[i8; 8], dt: f64) -> Result<Segment, PlantError> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
             return Err(PlantError::Dt(dt));
         }
         if let Some(i) = motors.iter().position(|m| !(-15..=15).contains(m)) {
             return Err(PlantError::Motor { index: i, value: i64::from(motors[i]) });
         }
-        self.thrusters.command(motors);
         let n = (dt / self.h - 1e-9).ceil().max(1.0) as usize;
-        let h = dt / n as f64;
-        self.thrusters.set_step(h);
-        self.substeps(n, h);
-        Ok(())
+        Ok(Segment { motors: *motors, n, h: dt / n as f64 })
     }
 
-    fn substeps(&mut self, n: usize, h: f64) {
+    fn run_segments(&mut self, segs: &[Segment]) {
         #[cfg(target_arch = "x86_64")]
         if self.fma {
             // SAFETY: `fma` is only set where the CPU has AVX2 and FMA (`Plant::new`).
-            unsafe { self.substeps_fma(n, h) };
+            unsafe { self.segments_fma(segs) };
             return;
         }
-        self.substeps_any(n, h);
+        self.segments_any(segs);
     }
 
     /// The sub-step loop compiled for AVX2 + FMA: the free-flight step (fast.rs) inlines
     /// into it, so its fused multiply-adds are single instructions. Same f64s as
-    /// [`Plant::substeps_any`] (every operation is correctly rounded either way).
+    /// [`Plant::segments_any`] (every operation is correctly rounded either way).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn substeps_fma(&mut self, n: usize, h: f64) {
-        let m = self.fast.scaled::<fast::Avx>(h);
-        self.run_substeps(n, &m);
+    fn segments_fma(&mut self, segs: &[Segment]) {
+        self.segments_body::<fast::Avx>(segs);
     }
 
-    /// The sub-step loop for any x86-64 (or other) CPU: `f64::mul_add` is the C library's
+    /// The sub-step loop for any x86-64 (or other) CPU: `f64::mul_add` is the library's
     /// correctly rounded `fma` there.
     #[inline(never)]
-    pub(crate) fn substeps_any(&mut self, n: usize, h: f64) {
-        let m = self.fast.scaled::<fast::Soft>(h);
-        self.run_substeps(n, &m);
+    fn segments_any(&mut self, segs: &[Segment]) {
+        self.segments_body::<fast::Soft>(segs);
+    }
+
+    #[inline(always)]
+    fn segments_body<S: fast::Lanes>(&mut self, segs: &[Segment]) {
+        let Some(first) = segs.first() else { return };
+        let mut m = self.fast.scaled::<S>(first.h);
+        for s in segs {
+            if s.h != m.h() {
+                m = self.fast.scaled(s.h);
+            }
+            self.thrusters.command(&s.motors);
+            self.thrusters.set_step(s.h);
+            self.run_substeps(s.n, &m);
+        }
     }
 
     /// Sample the sensors now (their drift catches up with the time since the last sample).

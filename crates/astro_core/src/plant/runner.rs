@@ -288,12 +288,17 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
         }
         let out = ctl.step(&RawInput { gauges: rd.gauges, gyros: rd.gyros, thc, rhc });
         traj.push(t, &plant.truth(), &rd, &out, ctl.panel(), plant.leak_bits(), ctl.hold_depth());
-        if delay > 0.0 {
-            plant.advance(&motors, delay)?;
-        }
-        motors = out.motors;
-        if period - delay > 1e-12 {
-            plant.advance(&motors, period - delay)?;
+        if delay > 0.0 && period - delay > 1e-12 {
+            plant.advance_pair((&motors, delay), (&out.motors, period - delay))?;
+            motors = out.motors;
+        } else {
+            if delay > 0.0 {
+                plant.advance(&motors, delay)?;
+            }
+            motors = out.motors;
+            if period - delay > 1e-12 {
+                plant.advance(&motors, period - delay)?;
+            }
         }
     }
     Ok(traj)

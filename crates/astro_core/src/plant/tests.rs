@@ -212,3 +212,23 @@ fn given_fused_sub_steps_then_same_bits_as_the_portable_loop() {
     assert_eq!(a.len(), b.len());
     assert!(a == b, "fused and portable sub-step loops differ");
 }
+
+#[test]
+fn given_two_stretches_then_advance_pair_is_the_two_advances_bit_for_bit() {
+    let fly = |pair: bool| {
+        let mut p = Plant::new(Params::default(), 4);
+        p.set_velocity([0.1, 0.0, -0.05], [5.0, -3.0, 2.0]);
+        let (a, b) = ([5, -3, 2, 7, -6, 4, 9, -2], [-15, 15, 0, 3, 0, 0, -9, 12]);
+        for (d1, d2) in [(0.3, 0.1), (0.015, 0.005), (0.0007, 0.0123)] {
+            if pair {
+                p.advance_pair((&a, d1), (&b, d2)).unwrap();
+            } else {
+                p.advance(&a, d1).unwrap();
+                p.advance(&b, d2).unwrap();
+            }
+        }
+        let t = p.truth();
+        [t.roll, t.pitch, t.yaw, t.depth, t.t].map(f64::to_bits)
+    };
+    assert_eq!(fly(true), fly(false));
+}
