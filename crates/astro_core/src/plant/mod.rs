@@ -81,6 +81,18 @@ impl std::fmt::Display for PlantError {
 
 impl std::error::Error for PlantError {}
 
+/// Does this CPU have AVX2 and FMA (for [`Plant`]'s fused sub-step loop)?
+fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Check a motor vector from an outside caller.
 pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
     if m.len() != 8 {
@@ -94,6 +106,14 @@ pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
         out[i] = v as i8;
     }
     Ok(out)
+}
+
+/// A stretch of sub-steps with the motors held: n steps of h s.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    motors: [i8; 8],
+    n: usize,
+    h: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -117,6 +137,9 @@ pub struct Plant {
     h: f64,
     /// Tests: always take the general (nalgebra) path, to check the fast one against it.
     pub(crate) general_only: bool,
+    /// Run the sub-steps compiled for AVX2 + FMA (set when the CPU has both; tests clear it
+    /// to check the portable loop gives the same bits).
+    pub(crate) fma: bool,
 }
 
 impl Plant {
@@ -145,6 +168,7 @@ impl Plant {
             last_sample: 0.0,
             h: params.physics_dt_s,
             general_only: false,
+            fma: has_fma(),
             params,
         }
     }
@@ -243,28 +267,92 @@ impl Plant {
 
     /// Run `dt` seconds with `motors` held (levels already −15…15), without sampling.
     pub fn advance(&mut self, motors: &[i8; 8], dt: f64) -> Result<(), PlantError> {
+        let s = self.segment(motors, dt)?;
+        self.run_segments(&[s]);
+        Ok(())
+    }
+
+    /// `advance(first)` then `advance(then)` in one pass (the runner's actuation delay and
+    /// the rest of its period): the same f64s as the two calls, less overhead. Both are
+    /// checked before either runs.
+    pub fn advance_pair(&mut self, first: (&[i8; 8], f64), then: (&[i8; 8], f64)) -> Result<(), PlantError> {
+        let segs = [self.segment(first.0, first.1)?, self.segment(then.0, then.1)?];
+        self.run_segments(&segs);
+        Ok(())
+    }
+
+    /// Check a stretch and split it into sub-steps of at most `physics_dt_s`.
+    fn segment(&self, motors: &[i8; 8], dt: f64) -> Result<Segment, PlantError> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
             return Err(PlantError::Dt(dt));
         }
         if let Some(i) = motors.iter().position(|m| !(-15..=15).contains(m)) {
             return Err(PlantError::Motor { index: i, value: i64::from(motors[i]) });
         }
-        self.thrusters.command(motors);
         let n = (dt / self.h - 1e-9).ceil().max(1.0) as usize;
-        let h = dt / n as f64;
-        self.thrusters.set_step(h);
-        self.substeps(n, h);
-        Ok(())
+        Ok(Segment { motors: *motors, n, h: dt / n as f64 })
     }
 
-    fn substeps(&mut self, n: usize, h: f64) {
-        for _ in 0..n {
-            self.substep(h);
+    fn run_segments(&mut self, segs: &[Segment]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.fma {
+            // SAFETY: `fma` is only set where the CPU has AVX2 and FMA (`Plant::new`).
+            unsafe { self.segments_fma(segs) };
+            return;
+        }
+        self.segments_any(segs);
+    }
+
+    /// The sub-step loop compiled for AVX2 + FMA: the free-flight step (fast.rs) inlines
+    /// into it, so its fused multiply-adds are single instructions. Same f64s as
+    /// [`Plant::segments_any`] (every operation is correctly rounded either way).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn segments_fma(&mut self, segs: &[Segment]) {
+        self.segments_body::<fast::Avx>(segs);
+    }
+
+    /// The sub-step loop for any x86-64 (or other) CPU: `f64::mul_add` is the library's
+    /// correctly rounded `fma` there.
+    #[inline(never)]
+    fn segments_any(&mut self, segs: &[Segment]) {
+        self.segments_body::<fast::Soft>(segs);
+    }
+
+    #[inline(always)]
+    fn segments_body<S: fast::Lanes>(&mut self, segs: &[Segment]) {
+        let Some(first) = segs.first() else { return };
+        let mut m = self.fast.scaled::<S>(first.h);
+        for s in segs {
+            if s.h != m.h() {
+                m = self.fast.scaled(s.h);
+            }
+            self.thrusters.command(&s.motors);
+            self.thrusters.set_step(s.h);
+            self.run_substeps(s.n, &m);
         }
     }
 
     /// Sample the sensors now (their drift catches up with the time since the last sample).
     pub fn sample(&mut self) -> Reading {
+        #[cfg(target_arch = "x86_64")]
+        if self.fma {
+            // SAFETY: `fma` is only set where the CPU has AVX2 and FMA (`Plant::new`).
+            return unsafe { self.sample_fma() };
+        }
+        self.sample_any()
+    }
+
+    /// [`Plant::sample`] compiled for AVX2 + FMA (rounding to counts is one instruction
+    /// there; the same f64s, as nothing in it is fused).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn sample_fma(&mut self) -> Reading {
+        self.sample_any()
+    }
+
+    #[inline(always)]
+    fn sample_any(&mut self) -> Reading {
         let dt = self.t - self.last_sample;
         if dt > 0.0 {
             self.gauges.drift(&mut self.rng_sensor, dt);
@@ -280,13 +368,14 @@ impl Plant {
         }
     }
 
-    #[inline(always)]
-    fn loads(&mut self, r: &nalgebra::Matrix3<f64>, h: f64) -> Vector6<f64> {
+    /// Pushes, jets and leaks (rare; the thrusters are added by the caller).
+    #[inline(never)]
+    fn other_loads(&mut self, h: f64) -> Vector6<f64> {
         let s = &self.state;
-        let mut c = self.thrusters.wrench(s.pos.z, r);
+        let r = s.rot();
+        let mut c = Vector6::zeros();
         if !self.divers.pushes.is_empty() {
-            // Without pushes their wrench is +0, and c + 0 = c (c has no −0: a sum from +0).
-            c += self.divers.push_wrench(self.t, r);
+            c += self.divers.push_wrench(self.t, &r);
         }
         if !self.pool.jets.is_empty() {
             for (g, j) in self.gusts.iter_mut().zip(&self.pool.jets) {
@@ -295,7 +384,7 @@ impl Plant {
                 let x: f64 = StandardNormal.sample(&mut self.rng_env);
                 *g = 1.0 + (*g - 1.0) * (1.0 - a) + j.gust * (2.0 * a).sqrt() * x;
             }
-            c += self.pool.jet_wrench(self.t, &s.pos, r, &self.gusts);
+            c += self.pool.jet_wrench(self.t, &s.pos, &r, &self.gusts);
         }
         for &(t0, which) in &self.leaks {
             if self.t > t0 {
@@ -311,30 +400,46 @@ impl Plant {
         c
     }
 
+    /// The sub-step loop: the state stays flat from step to step (it goes back to
+    /// `self.state` only around the rare paths and at the end).
     #[inline(always)]
-    fn substep(&mut self, h: f64) {
-        let r0 = self.state.rot();
-        let holding = self.divers.holding(self.t);
-        if holding {
-            self.divers.latch(self.t, &self.state.pos);
-        }
-        let c = self.loads(&r0, h);
-        // Contact only matters near a surface; within one step the origin moves < 1 cm.
-        let touching = self.pool.near_moving(&self.state.pos, &self.state.v(), h);
-        let buoy = self.body.buoyancy(self.body.cb_depth(self.state.pos.z, &r0));
-        if !touching && !holding && !self.general_only {
-            // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
-            let mut x = self.fast.rk4(&fast::to_flat(&self.state), &c.into(), buoy, h);
-            let k = 0.5 * (3.0 - (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]));
-            for q in &mut x[3..7] {
-                *q *= k;
+    fn run_substeps<S: fast::Lanes>(&mut self, n: usize, m: &fast::Scaled<S>) {
+        let h = m.h();
+        let mut xs = fast::St::<S>::load(&fast::to_flat(&self.state));
+        let mut depth = self.fast.cb_depth(&xs.store());
+        for _ in 0..n {
+            let x = xs.store();
+            let pos = Vector3::new(x[0], x[1], x[2]);
+            let holding = self.divers.holding(self.t);
+            if holding {
+                self.divers.latch(self.t, &pos);
             }
-            self.state = fast::from_flat(&x);
-            self.thrusters.advance();
-            self.t += h;
-            return;
+            let mut c: fast::Wrench<S> = if self.thrusters.deep(x[2]) {
+                self.thrusters.wrench_deep_lanes()
+            } else {
+                fast::Wrench::from6(&self.thrusters.wrench(x[2], &fast::up(&x)).into())
+            };
+            if !(self.divers.pushes.is_empty() && self.pool.jets.is_empty() && self.leaks.is_empty()) {
+                self.state = fast::from_flat(&x);
+                c = c.add(&fast::Wrench::from6(&self.other_loads(h).into()));
+            }
+            // Contact only matters near a surface; within one step the origin moves < 1 cm.
+            let touching = self.pool.near_moving(&pos, &Vector3::new(x[8], x[9], x[10]), h);
+            let buoy = self.body.buoyancy(depth);
+            if !touching && !holding && !self.general_only {
+                // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
+                (xs, depth) = self.fast.step_st(&xs, &c, buoy, m);
+                self.thrusters.advance();
+                self.t += h;
+            } else {
+                self.state = fast::from_flat(&x);
+                self.substep_general(h, &Vector6::from(c.to6()), touching, holding, buoy);
+                let x = fast::to_flat(&self.state);
+                xs = fast::St::load(&x);
+                depth = self.fast.cb_depth(&x);
+            }
         }
-        self.substep_general(h, &c, touching, holding, buoy);
+        self.state = fast::from_flat(&xs.store());
     }
 
     /// The nalgebra RK4 step with contact and/or holding wrenches (state dependent, so

@@ -7,8 +7,9 @@
 //! The X units' upper and lower heights and the Y units' x position miss the centre of mass,
 //! so an x command pitches and a y command yaws (thesis §5.2).
 
+use super::fast::{Lanes, Wrench};
 use super::params::Params;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 /// Motor names in SPEC §2 order.
 pub const NAMES: [&str; 8] = ["LSX", "USX", "LPX", "UPX", "LY", "UY", "SZ", "PZ"];
@@ -23,6 +24,8 @@ pub struct Thrusters {
     pub speed: [f64; 8],
     /// Wrench of each unit per newton of thrust, body frame about the origin.
     unit: [Vector6<f64>; 8],
+    /// Its moment part, padded to four lanes.
+    arm: [[f64; 4]; 8],
     reach: f64,
     step: f64,
     alpha: f64,
@@ -69,6 +72,7 @@ impl Thrusters {
             level_speed,
 
             reach: pos.iter().map(|p| p.norm()).fold(0.0, f64::max) + p.duct_radius_m,
+            arm: unit.map(|u| [u[3], u[4], u[5], 0.0]),
             unit,
             pos,
             dir,
@@ -117,25 +121,71 @@ impl Thrusters {
     }
 
     /// Total wrench about the body origin, body frame, with the body at `pos_z` (pool z, m)
-    /// and attitude `r`; units out of the water lose their thrust over one duct radius.
+    /// and pool vertical `up` in body axes (the third row of R); units out of the water
+    /// lose their thrust over one duct radius.
     #[inline(always)]
-    pub fn wrench(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
-        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
-        // Well under water (the usual case) every unit is wet: skip the per-unit check.
-        let deep = pos_z + self.reach < 0.0;
-        let f: [f64; 8] = std::array::from_fn(|i| {
-            if deep {
-                // f·1 = f exactly.
-                self.thrust(self.speed[i])
-            } else {
-                let z = pos_z + up.dot(&self.pos[i]);
-                self.thrust(self.speed[i]) * (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
-            }
-        });
-        // A unit along axis a has unit wrench (e_a, pos × e_a): force 1 on a, exact zeros on
-        // the other force components and on the moment about a. The dense sum adds those
-        // zeros too; each component's sum starts at +0 and adding ±0 to it changes no bit,
-        // so only the three live terms of each unit are summed (1·f = f), in unit order.
+    pub fn wrench(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
+        if self.deep(pos_z) {
+            self.wrench_deep()
+        } else {
+            self.wrench_shallow(pos_z, up)
+        }
+    }
+
+    /// Is every unit well under water with the body origin at pool height `pos_z`?
+    #[inline(always)]
+    pub fn deep(&self, pos_z: f64) -> bool {
+        pos_z + self.reach < 0.0
+    }
+
+    /// [`Thrusters::wrench_deep`] as lane groups (force, moment) for the free-flight step:
+    /// the same thrusts, the force by pairs, the moment as Σ arm_i·f_i in unit order
+    /// (rounding-level differences from the scalar sum).
+    #[inline(always)]
+    pub fn wrench_deep_lanes<S: Lanes>(&self) -> Wrench<S> {
+        let (fwd, rev) = (S::splat(self.f_fwd), S::splat(-self.f_rev));
+        let th = |n: S| n.select_ge0(fwd, rev).mul(n).mul(n);
+        let lo = th(S::load(self.speed[0..4].try_into().unwrap()));
+        let hi = th(S::load(self.speed[4..8].try_into().unwrap()));
+        // (f0 + f1) + (f2 + f3), f4 + f5, f6 + f7.
+        let t = lo.add(lo.perm::<0b10_11_00_01>());
+        let sum_lo = t.add(t.perm::<0b01_00_11_10>());
+        let pairs = hi.add(hi.perm::<0b10_11_00_01>());
+        let force = pairs.blend::<0b0001>(sum_lo).blend::<0b1000>(S::splat(0.0));
+        let a = |i: usize| S::load(&self.arm[i]);
+        let mut m = a(0).mul(lo.perm::<0b00_00_00_00>());
+        m = a(1).fma(lo.perm::<0b01_01_01_01>(), m);
+        m = a(2).fma(lo.perm::<0b10_10_10_10>(), m);
+        m = a(3).fma(lo.perm::<0b11_11_11_11>(), m);
+        m = a(4).fma(hi.perm::<0b00_00_00_00>(), m);
+        m = a(5).fma(hi.perm::<0b01_01_01_01>(), m);
+        m = a(6).fma(hi.perm::<0b10_10_10_10>(), m);
+        m = a(7).fma(hi.perm::<0b11_11_11_11>(), m);
+        Wrench(force, m)
+    }
+
+    /// [`Thrusters::wrench`] when [`Thrusters::deep`] (the usual case): no per-unit check.
+    #[inline(always)]
+    pub fn wrench_deep(&self) -> Vector6<f64> {
+        self.sum(&std::array::from_fn(|i| self.thrust(self.speed[i])))
+    }
+
+    #[inline(never)]
+    fn wrench_shallow(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
+        let up = Vector3::from(*up);
+        self.sum(&std::array::from_fn(|i| {
+            let z = pos_z + up.dot(&self.pos[i]);
+            self.thrust(self.speed[i]) * (0.5 - z / (2.0 * self.duct_r)).clamp(0.0, 1.0)
+        }))
+    }
+
+    /// Σ unit wrench · thrust. A unit along axis a has unit wrench (e_a, pos × e_a): force 1
+    /// on a, exact zeros on the other force components and on the moment about a. The dense
+    /// sum adds those zeros too; each component's sum starts at +0 and adding ±0 to it
+    /// changes no bit, so only the three live terms of each unit are summed (1·f = f), in
+    /// unit order.
+    #[inline(always)]
+    fn sum(&self, f: &[f64; 8]) -> Vector6<f64> {
         let u = &self.unit;
         let mut w = [0.0; 6];
         for i in 0..4 {
@@ -159,8 +209,8 @@ impl Thrusters {
     /// [`Thrusters::wrench`] as the plain dense sum over all six components (the reference
     /// the sparse sum must equal bit for bit).
     #[cfg(test)]
-    fn wrench_dense(&self, pos_z: f64, r: &Matrix3<f64>) -> Vector6<f64> {
-        let up = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+    fn wrench_dense(&self, pos_z: f64, up: &[f64; 3]) -> Vector6<f64> {
+        let up = Vector3::from(*up);
         let deep = pos_z + self.reach < 0.0;
         let mut w = Vector6::zeros();
         for i in 0..8 {
@@ -179,6 +229,9 @@ impl Thrusters {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pool vertical of a level vehicle, body axes.
+    const LEVEL: [f64; 3] = [0.0, 0.0, 1.0];
 
     fn spun_up(levels: [i8; 8]) -> Thrusters {
         let mut t = Thrusters::new(&Params::default());
@@ -202,12 +255,11 @@ mod tests {
             ("+Pitch", [-15, 15, -15, 15, 0, 0, 0, 0], 4),
             ("+Yaw", [15, 15, -15, -15, 0, 0, 0, 0], 5),
         ];
-        let level = Matrix3::identity();
         for (name, cmd, axis) in rows {
-            let w = spun_up(cmd).wrench(-2.0, &level);
+            let w = spun_up(cmd).wrench(-2.0, &LEVEL);
             assert!(w[axis] > 1.0, "{name}: {w:?}");
             let neg: [i8; 8] = cmd.map(|c| -c);
-            let w = spun_up(neg).wrench(-2.0, &level);
+            let w = spun_up(neg).wrench(-2.0, &LEVEL);
             assert!(w[axis] < -1.0, "-{name}: {w:?}");
         }
     }
@@ -226,8 +278,9 @@ mod tests {
                 t.speed[n % 8] = 0.0;
             }
             let r = rot_of(&quat_zyx(x * 6.0, x * 2.0 - 1.0, x * 3.0));
+            let up = [r[(2, 0)], r[(2, 1)], r[(2, 2)]];
             for z in [-2.0, -0.3, -0.05, 0.1] {
-                let (a, b) = (t.wrench(z, &r), t.wrench_dense(z, &r));
+                let (a, b) = (t.wrench(z, &up), t.wrench_dense(z, &up));
                 for k in 0..6 {
                     assert_eq!(a[k].to_bits(), b[k].to_bits(), "component {k} at z {z}: {a:?} vs {b:?}");
                 }
@@ -252,6 +305,27 @@ mod tests {
     }
 
     #[test]
+    fn given_any_speeds_then_lane_wrench_is_the_scalar_one_to_rounding() {
+        use crate::plant::fast::{Soft, Wrench};
+        let mut t = Thrusters::new(&Params::default());
+        let mut x = 0.271_f64;
+        for n in 0..2000 {
+            for s in &mut t.speed {
+                x = (x * 3.7 + 0.31).fract();
+                *s = 2.0 * x - 1.0;
+            }
+            if n % 5 == 0 {
+                t.speed[n % 8] = 0.0;
+            }
+            let a: Wrench<Soft> = t.wrench_deep_lanes();
+            let (a, b) = (a.to6(), t.wrench_deep());
+            for k in 0..6 {
+                assert!((a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()), "component {k}: {a:?} vs {b:?}");
+            }
+        }
+    }
+
+    #[test]
     fn given_reverse_then_weaker_and_spin_up_is_gradual() {
         let t = spun_up([0; 8]);
         assert!(t.thrust(-1.0).abs() < t.thrust(1.0));
@@ -265,7 +339,7 @@ mod tests {
     #[test]
     fn given_unit_above_surface_then_no_thrust() {
         let t = spun_up([0, 0, 0, 0, 0, 0, 15, 15]);
-        let w = t.wrench(1.0, &Matrix3::identity());
+        let w = t.wrench(1.0, &LEVEL);
         assert_eq!(w, Vector6::zeros());
     }
 
@@ -278,9 +352,9 @@ mod tests {
             let f = Vector3::new(w[0], w[1], w[2]);
             Vector3::new(w[3], w[4], w[5]) - cg.cross(&f)
         };
-        let mx = about_cg(spun_up([15, 15, 15, 15, 0, 0, 0, 0]).wrench(-2.0, &Matrix3::identity()));
+        let mx = about_cg(spun_up([15, 15, 15, 15, 0, 0, 0, 0]).wrench(-2.0, &LEVEL));
         assert!(mx.y.abs() > 0.5, "{mx:?}");
-        let my = about_cg(spun_up([0, 0, 0, 0, 15, 15, 0, 0]).wrench(-2.0, &Matrix3::identity()));
+        let my = about_cg(spun_up([0, 0, 0, 0, 15, 15, 0, 0]).wrench(-2.0, &LEVEL));
         assert!(my.z.abs() > 0.5, "{my:?}");
     }
 }
