@@ -48,9 +48,13 @@ def test_given_positive_roll_then_starboard_gauge_is_deeper(balanced):
 def test_given_x_command_then_it_also_pitches_and_y_command_then_it_also_yaws():
     # Thesis §5.2: "a y-translation resulted in a combined translation and yaw rotation,
     # while a commanded x-translation resulted in a combined translation and pitch rotation".
-    plant = astro_core.Plant(seed=0)
-    plant.advance(ROWS["+X"], 4.0)
-    assert abs(plant.truth().pitch) > 1.0
-    plant = astro_core.Plant(seed=0)
-    plant.advance(ROWS["+Y"], 4.0)
-    assert abs(plant.truth().yaw) > 2.0
+    # The trimmed vehicle drifts a little at rest (CG and CB never line up), so the coupling
+    # is what the command adds to the uncommanded motion.
+    def after(motors):
+        plant = astro_core.Plant(seed=0)
+        plant.advance(motors, 4.0)
+        return plant.truth()
+
+    rest = after([0] * 8)
+    assert abs(after(ROWS["+X"]).pitch - rest.pitch) > 1.0
+    assert abs(after(ROWS["+Y"]).yaw - rest.yaw) > 2.0

@@ -86,23 +86,23 @@ param_set! {
     // --- mass and inertia (scaled) ---
     mass_dry_kg: "kg" = 180.0, [120.0, 260.0], "scaled", "mass of all solid parts (frame, shell, foam, boxes, 12 batteries, thrusters, lead)";
     water_carried_kg: "kg" = 110.0, [40.0, 200.0], "scaled", "water inside the flooded frame that moves rigidly with the vehicle";
-    inertia_xx: "kg m^2" = 15.2876, [8.0, 40.0], "fit (python/astro/experiments/fitted_params.toml)", "dry roll inertia about the body origin";
+    inertia_xx: "kg m^2" = 15.9941, [8.0, 40.0], "fit (python/astro/experiments/fitted_params.toml)", "dry roll inertia about the body origin";
     inertia_yy: "kg m^2" = 38.0745, [8.0, 40.0], "fit (python/astro/experiments/fitted_params.toml)", "dry pitch inertia about the body origin";
     inertia_zz: "kg m^2" = 19.0, [8.0, 40.0], "scaled", "dry yaw inertia about the body origin";
     water_inertia: "kg m^2" = 6.0, [0.0, 20.0], "scaled", "rigidly carried water's inertia (each axis)";
-    slosh_inertia: "kg m^2" = 13.4216, [0.0, 20.0], "fit (python/astro/experiments/fitted_params.toml)", "inertia of the internal water that lags the frame (sloshes), each axis";
+    slosh_inertia: "kg m^2" = 15.0, [0.0, 20.0], "fit (python/astro/experiments/fitted_params.toml)", "inertia of the internal water that lags the frame (sloshes), each axis";
     slosh_time_s: "s" = 1.22927, [0.05, 5.0], "fit (python/astro/experiments/fitted_params.toml)", "time constant coupling the sloshing water to the frame";
     added_mass_x: "kg" = 90.0, [20.0, 300.0], "scaled", "added mass -X_udot";
     added_mass_y: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Y_vdot";
     added_mass_z: "kg" = 120.0, [20.0, 300.0], "scaled", "added mass -Z_wdot";
-    added_inertia_x: "kg m^2" = 23.0, [0.0, 30.0], "fit", "added inertia -K_pdot, incl. internal water the frame drags round";
+    added_inertia_x: "kg m^2" = 23.0, [0.0, 30.0], "fit (python/astro/experiments/fitted_params.toml)", "added inertia -K_pdot, incl. internal water the frame drags round";
     added_inertia_y: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -M_qdot, incl. internal water the frame drags round";
     added_inertia_z: "kg m^2" = 23.5, [0.0, 30.0], "fit", "added inertia -N_rdot, incl. internal water the frame drags round";
 
     // --- centres of gravity and buoyancy (fit: trimmed, never perfectly, thesis §2.1) ---
-    cg_x_m: "m" = -0.0492, [-0.15, 0.05], "fit", "centre of gravity x (battery box aft pulls it back)";
-    cg_y_m: "m" = 0.0005, [-0.01, 0.01], "fit", "centre of gravity y: residual lateral imbalance";
-    cg_z_m: "m" = -0.00443959, [-0.03, 0.0], "fit (python/astro/experiments/fitted_params.toml)", "centre of gravity z (below the centre of buoyancy: weak righting)";
+    cg_x_m: "m" = -0.0505591, [-0.15, 0.05], "fit (python/astro/experiments/fitted_params.toml)", "centre of gravity x (battery box aft pulls it back)";
+    cg_y_m: "m" = 0.0005, [-0.01, 0.01], "fit (python/astro/experiments/fitted_params.toml)", "centre of gravity y: residual lateral imbalance";
+    cg_z_m: "m" = -0.00205657, [-0.03, 0.0], "fit (python/astro/experiments/fitted_params.toml)", "centre of gravity z (below the centre of buoyancy: weak righting)";
     cb_x_m: "m" = -0.050, [-0.15, 0.05], "fit", "centre of buoyancy x";
     cb_y_m: "m" = 0.0, [-0.01, 0.01], "fit", "centre of buoyancy y";
     cb_z_m: "m" = 0.0, [-0.02, 0.02], "fit", "centre of buoyancy z";
@@ -116,13 +116,13 @@ param_set! {
     damp_lin_y: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear sway damping";
     damp_lin_z: "N s/m" = 30.0, [0.0, 200.0], "scaled", "linear heave damping";
     damp_lin_roll: "N m s/rad" = 19.2595, [0.0, 60.0], "fit (python/astro/experiments/fitted_params.toml)", "linear roll damping (low, as the quadratic)";
-    damp_lin_pitch: "N m s/rad" = 1.19193, [0.0, 60.0], "fit (python/astro/experiments/fitted_params.toml)", "linear pitch damping";
+    damp_lin_pitch: "N m s/rad" = 6.34672, [0.0, 60.0], "fit (python/astro/experiments/fitted_params.toml)", "linear pitch damping";
     damp_lin_yaw: "N m s/rad" = 3.8, [0.0, 60.0], "fit", "linear yaw damping";
     damp_quad_x: "N s^2/m^2" = 200.0, [20.0, 1000.0], "scaled", "quadratic surge damping (flooded frame, Cd A ~ 0.4 m^2)";
     damp_quad_y: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic sway damping";
     damp_quad_z: "N s^2/m^2" = 260.0, [20.0, 1000.0], "scaled", "quadratic heave damping";
     damp_quad_roll: "N m s^2/rad^2" = 3.0, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic roll damping: low, the octagonal tube turns about its own axis";
-    damp_quad_pitch: "N m s^2/rad^2" = 199.654, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic pitch damping";
+    damp_quad_pitch: "N m s^2/rad^2" = 168.089, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic pitch damping";
     damp_quad_yaw: "N m s^2/rad^2" = 179.481, [2.0, 200.0], "fit (python/astro/experiments/fitted_params.toml)", "quadratic yaw damping";
 
     // --- thrusters (thesis §2.1: Minnkota trolling motors in screened ducts, 15 levels) ---
