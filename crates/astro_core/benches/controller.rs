@@ -50,7 +50,8 @@ fn bench_cycle(c: &mut Criterion) {
     c.bench_function("controller_cycle_all_terms", |b| {
         b.iter(|| {
             i = (i + 1) & 63;
-            black_box(ctl.step(black_box(&inputs[i])))
+            // by reference: the output is kept, without timing a 170-byte copy of it
+            black_box(&ctl.step(black_box(&inputs[i])));
         })
     });
 }
@@ -65,7 +66,7 @@ fn bench_cycle_random(c: &mut Criterion) {
     c.bench_function("controller_cycle_all_terms_random", |b| {
         b.iter(|| {
             i = (i + 1) & 4095;
-            black_box(ctl.step(black_box(&inputs[i])))
+            black_box(&ctl.step(black_box(&inputs[i])));
         })
     });
 }
@@ -81,7 +82,6 @@ fn bench_modes(c: &mut Criterion) {
         c.bench_function(name, |b| {
             b.iter(|| {
                 i = (i + 1) & 63;
-                // by reference: the output is kept, without timing a 170-byte copy of it
                 black_box(&ctl.step(black_box(&inputs[i])));
             })
         });
