@@ -264,19 +264,25 @@ mod tests {
         }
     }
 
+    /// Pseudo-random prop speeds in −1…1 from the running value `x`, one unit stopped every
+    /// `zero_every`-th call (exact zeros take their own branches).
+    fn scramble(t: &mut Thrusters, x: &mut f64, n: usize, zero_every: usize) {
+        for s in &mut t.speed {
+            *x = (*x * 3.7 + 0.31).fract();
+            *s = 2.0 * *x - 1.0;
+        }
+        if n % zero_every == 0 {
+            t.speed[n % 8] = 0.0;
+        }
+    }
+
     #[test]
     fn given_any_speeds_and_pose_then_sparse_wrench_is_the_dense_sum_bit_for_bit() {
         use crate::plant::rigid_body::{quat_zyx, rot_of};
         let mut t = Thrusters::new(&Params::default());
         let mut x = 0.123_f64;
         for n in 0..2000 {
-            for s in &mut t.speed {
-                x = (x * 3.7 + 0.31).fract();
-                *s = 2.0 * x - 1.0;
-            }
-            if n % 7 == 0 {
-                t.speed[n % 8] = 0.0;
-            }
+            scramble(&mut t, &mut x, n, 7);
             let r = rot_of(&quat_zyx(x * 6.0, x * 2.0 - 1.0, x * 3.0));
             let up = [r[(2, 0)], r[(2, 1)], r[(2, 2)]];
             for z in [-2.0, -0.3, -0.05, 0.1] {
@@ -310,13 +316,7 @@ mod tests {
         let mut t = Thrusters::new(&Params::default());
         let mut x = 0.271_f64;
         for n in 0..2000 {
-            for s in &mut t.speed {
-                x = (x * 3.7 + 0.31).fract();
-                *s = 2.0 * x - 1.0;
-            }
-            if n % 5 == 0 {
-                t.speed[n % 8] = 0.0;
-            }
+            scramble(&mut t, &mut x, n, 5);
             let a: Wrench<Soft> = t.wrench_deep_lanes();
             let (a, b) = (a.to6(), t.wrench_deep());
             for k in 0..6 {
