@@ -3,7 +3,7 @@
 //! the gauges and gyros in §4.0).
 
 use super::params::Params;
-use super::rigid_body::{quat_zyx, BodyState};
+use super::rigid_body::{add_wrench, quat_zyx, BodyState};
 use nalgebra::{Matrix3, Quaternion, Vector3, Vector6};
 
 /// A push: a constant force and torque for `duration` seconds from `t_start`.
@@ -92,10 +92,7 @@ impl Divers {
         let mut out = Vector6::zeros();
         for p in self.pushes.iter().filter(|p| active(t, p.t_start, p.duration)) {
             let f = if p.pool_frame { r.transpose() * p.force } else { p.force };
-            for k in 0..3 {
-                out[k] += f[k];
-                out[k + 3] += p.torque[k];
-            }
+            add_wrench(&mut out, &f, &p.torque);
         }
         out
     }
@@ -121,10 +118,7 @@ impl Divers {
                 None => Vector3::zeros(),
             };
             let f = r.transpose() * f_pool;
-            for k in 0..3 {
-                out[k] += f[k];
-                out[k + 3] += tq[k];
-            }
+            add_wrench(&mut out, &f, &tq);
         }
         out
     }

@@ -25,7 +25,7 @@ use pool::{Jet, Pool};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal, UnitSphere};
 use rand_pcg::Pcg64Mcg;
-use rigid_body::{euler_zyx, quat_zyx, BodyModel, BodyState};
+use rigid_body::{add_wrench, euler_zyx, quat_zyx, BodyModel, BodyState};
 pub use sensors::LeakBox;
 use sensors::{gauge_positions, Gauges, Gyros};
 use thrusters::Thrusters;
@@ -391,10 +391,7 @@ impl Plant {
                 let kg = (self.params.leak_rate_kg_s * (self.t - t0)).min(30.0);
                 let f = r.transpose() * Vector3::new(0.0, 0.0, -kg * G);
                 let m = which.position().cross(&f);
-                for k in 0..3 {
-                    c[k] += f[k];
-                    c[k + 3] += m[k];
-                }
+                add_wrench(&mut c, &f, &m);
             }
         }
         c

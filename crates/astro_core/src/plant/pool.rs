@@ -8,6 +8,7 @@
 //! RK4 is never reset or upset.
 
 use super::params::{Params, FT, INCH};
+use super::rigid_body::add_wrench;
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 /// A water jet at the pool side: pushes the vehicle along `dir` when it is near `pos`.
@@ -123,10 +124,7 @@ impl Pool {
                 let ft = -vt * (self.mu * fn_ / (vt.norm_squared() + 1e-4).sqrt());
                 let f_body = r.transpose() * (n * fn_ + ft);
                 let m = rb.cross(&f_body);
-                for k in 0..3 {
-                    out[k] += f_body[k];
-                    out[k + 3] += m[k];
-                }
+                add_wrench(&mut out, &f_body, &m);
             }
         }
         out
@@ -150,10 +148,7 @@ impl Pool {
             let d = rel.norm();
             let toward = if d > 1e-9 { r.transpose() * (-rel / d) * 0.3 } else { Vector3::zeros() };
             let m = toward.cross(&f_body);
-            for k in 0..3 {
-                out[k] += f_body[k];
-                out[k + 3] += m[k];
-            }
+            add_wrench(&mut out, &f_body, &m);
         }
         out
     }

@@ -285,6 +285,23 @@ impl BodyModel {
 }
 
 /// Cross-product matrix: skew(a)·b = a × b.
+/// Add a force `f` (N) and a moment `m` (N m) into a body wrench [F; M].
+///
+/// ```
+/// use astro_core::plant::rigid_body::add_wrench;
+/// use nalgebra::{Vector3, Vector6};
+/// let mut w = Vector6::zeros();
+/// add_wrench(&mut w, &Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 2.0));
+/// assert_eq!(w, Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 2.0));
+/// ```
+#[inline(always)]
+pub fn add_wrench(out: &mut Vector6<f64>, f: &Vector3<f64>, m: &Vector3<f64>) {
+    for k in 0..3 {
+        out[k] += f[k];
+        out[k + 3] += m[k];
+    }
+}
+
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
