@@ -155,15 +155,30 @@ class Evaluator:
         return total
 
 
+def _start(frees, base: dict) -> np.ndarray:
+    """The start point in normalised coordinates; one outside a range (e.g. a plant default)
+    is pulled to its edge."""
+    return np.array([_encode(f, base.get(f.name, (f.lo + f.hi) / 2)) for f in frees]).clip(0, 1)
+
+
+def _params_of(base: dict, frees, u) -> dict:
+    """``base`` with the free parameters at normalised point ``u``."""
+    p = dict(base)
+    p.update({f.name: _decode(f, ui) for f, ui in zip(frees, u)})
+    return p
+
+
+def _log_best(log, evals: int, best: float, sigma: float, frees, u) -> None:
+    log(f"  eval {evals}: score {best:.4f} (sigma {sigma:.3f}) "
+        + " ".join(f"{f.name}={_decode(f, ui):.4g}" for f, ui in zip(frees, u)), flush=True)
+
+
 def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
-    # A start point outside a range (e.g. a plant default) is pulled to its edge.
     """(1+1)-ES with the 1/5th success rule; returns (best params, best score)."""
-    x = np.array([_encode(f, base.get(f.name, (f.lo + f.hi) / 2)) for f in frees]).clip(0, 1)
+    x = _start(frees, base)
 
     def params_of(u):
-        p = dict(base)
-        p.update({f.name: _decode(f, ui) for f, ui in zip(frees, u)})
-        return p
+        return _params_of(base, frees, u)
 
     best = ev.score(params_of(x))
     sigma = 0.15
@@ -176,8 +191,7 @@ def search(ev: Evaluator, frees, base: dict, budget: int, rng, log=print):
         if sc <= best:
             x, best = cand, sc
             sigma = min(0.4, sigma * 1.5)
-            log(f"  eval {k + 1}: score {best:.4f} (sigma {sigma:.3f}) "
-                + " ".join(f"{f.name}={_decode(f, u):.4g}" for f, u in zip(frees, x)), flush=True)
+            _log_best(log, k + 1, best, sigma, frees, x)
         else:
             sigma *= 0.9
             if sigma < 0.02:  # collapsed: widen again around the best point (restart)
@@ -197,11 +211,9 @@ def search_pop(ev: Evaluator, frees, base: dict, budget: int, rng, log=print, la
     n = len(frees)
 
     def params_of(u):
-        p = dict(base)
-        p.update({f.name: _decode(f, ui) for f, ui in zip(frees, u)})
-        return p
+        return _params_of(base, frees, u)
 
-    mean = np.array([_encode(f, base.get(f.name, (f.lo + f.hi) / 2)) for f in frees]).clip(0, 1)
+    mean = _start(frees, base)
     best_x, best = mean.copy(), ev.score(params_of(mean))
     log(f"  start score {best:.4f}", flush=True)
     mu = lam // 2
@@ -229,9 +241,7 @@ def search_pop(ev: Evaluator, frees, base: dict, budget: int, rng, log=print, la
         order = np.argsort(scores)
         if scores[order[0]] < best:
             best, best_x, stall = float(scores[order[0]]), xs[order[0]].copy(), 0
-            log(f"  eval {evals}: score {best:.4f} (sigma {sigma:.3f}) "
-                + " ".join(f"{f.name}={_decode(f, u):.4g}" for f, u in zip(frees, best_x)),
-                flush=True)
+            _log_best(log, evals, best, sigma, frees, best_x)
         else:
             stall += 1
         # the clipped samples define the step actually taken
