@@ -455,17 +455,11 @@ impl FastBody {
     /// 2f₃ + f₄): M⁻¹ is linear, so this is x_ν + a·ν̇ and the RK4 sum, rearranged.
     #[inline(always)]
     pub fn step<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> Flat {
-        self.step_depth(x, c, b, m).0
+        self.step_st(&St::<S>::load(x), &Wrench::from6(c), b, m).0.store()
     }
 
-    /// [`FastBody::step`], and the CB depth of the new state (for the next step's buoyancy).
-    #[inline(always)]
-    pub fn step_depth<S: Lanes>(&self, x: &Flat, c: &[f64; 6], b: f64, m: &Scaled<S>) -> (Flat, f64) {
-        let (y, depth) = self.step_st(&St::<S>::load(x), &Wrench::from6(c), b, m);
-        (y.store(), depth)
-    }
-
-    /// [`FastBody::step_depth`] on the lane groups (the sub-step loop keeps them).
+    /// [`FastBody::step`] on the lane groups (the sub-step loop keeps them), and the CB depth
+    /// of the new state (for the next step's buoyancy).
     #[inline(always)]
     pub fn step_st<S: Lanes>(&self, x: &St<S>, c: &Wrench<S>, b: f64, m: &Scaled<S>) -> (St<S>, f64) {
         let k = self.step_const::<S>(c, b);
