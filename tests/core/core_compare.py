@@ -22,7 +22,8 @@ tracks with ``Tally.signs_may_differ``.
 Angles: roll, pitch, esum must agree within 1e-9 (they are the same arithmetic). θe must agree
 within 1e-9° or, where acos is ill-conditioned (θe near 0° or 180°, where one ulp of its
 argument moves θe by more than 1e-9°), within 8 ulp in cos θe; such cycles are counted as
-``acos_conditioned``.
+``acos_conditioned``. k is not compared where sin θe < HALF_TURN_SIN outside the window (k is
+nearly 0/0 there); those cycles are counted as ``k_skipped``.
 """
 
 import math
@@ -48,6 +49,7 @@ class Tally:
     window: int = 0
     half_turn: int = 0
     acos_conditioned: int = 0
+    k_skipped: int = 0  # sin θe < HALF_TURN_SIN outside the window: k not compared (0/0)
     differed: int = 0  # boundary cycles where the P term really came out different
     signs_may_differ: bool = False
     examples: list = field(default_factory=list)
@@ -133,7 +135,7 @@ def compare(core, ref, p_gains, tally: Tally, fired: bool, where: str = ""):
     if p_ran(ref):
         s = math.sin(ref.theta_e * PI / 180.0)
         if ref.theta_e >= 1.0 and s < HALF_TURN_SIN:
-            tally.acos_conditioned += 1
+            tally.k_skipped += 1
         else:
             s = max(s, HALF_TURN_SIN)
             ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / (s * s)

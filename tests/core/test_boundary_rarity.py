@@ -112,10 +112,12 @@ def test_full_controller_boundaries_are_rare_over_seeded_runs():
     print(
         f"\nfull-controller sample: {tally.cycles} cycles, boundary {tally.boundary} "
         f"(integer {tally.integer}, window {tally.window}, half_turn {tally.half_turn}), "
-        f"P differed in {tally.differed}; acos-conditioned theta_e {tally.acos_conditioned}"
+        f"P differed in {tally.differed}; acos-conditioned theta_e {tally.acos_conditioned}; "
+        f"k not compared (half turn) {tally.k_skipped}"
     )
     assert tally.cycles == 16_000
     assert tally.boundary / tally.cycles < 1e-3
+    assert tally.k_skipped / tally.cycles < 1e-3
 
 
 def test_level_vehicle_integer_desired_grid():
