@@ -133,6 +133,48 @@ def test_dump_is_collected_and_written(tmp_path):
     assert b.s.dumps_done == 1 and b.s.last_file.endswith("run.dat")
 
 
+def test_dump_from_a_1990_vehicle_that_ends_one_answer_past_the_count(tmp_path):
+    # GIVEN a vehicle dumping as WPVASTRO.C does: it answers TXPGAUGE / TXGYROS with data[p++]
+    # and clears its dumping bit only once p and g have reached count + 1, announcing its
+    # status each loop; it has no TXCOUNT handler
+    b = Bench(tmp_path)
+    count = 3
+    data = [((100 + k, 200, 300, 400), (2048, 2048 + k, 2000)) for k in range(count + 1)]
+    v = {"p": 0, "g": 0, "dump": False}
+
+    def answer(stream, part):
+        def f():  # TX_PGauge / TX_Gyros: stored data and p++ only while dumping
+            k = v[stream]
+            v[stream] += v["dump"]
+            live = ((2048,) * 4, (2048,) * 3)[part]
+            return (Gauges if part == 0 else Gyros)(*(data[min(k, count)][part] if v["dump"] else live))
+        return f
+
+    b.veh.on_request("TXPGAUGE", answer("p", 0))
+    b.veh.on_request("TXGYROS", answer("g", 1))
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.set_switch("data", True)
+    b.run(0.1)
+    b.p.set_switch("data", False)
+    b.run(0.1)
+    v["dump"] = True
+    b.veh.send("RXCOUNT", count)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    # WHEN the vehicle loops (the `if (DumpFlg)` block after the main loop body)
+    for _ in range(200):
+        if v["dump"]:
+            if v["p"] >= count + 1 and v["g"] >= count + 1:
+                v["dump"] = False
+            b.veh.send("RXSTATS", Status.DUMPING if v["dump"] else Status.NONE)
+        b.run(0.02)
+    # THEN the station asked past the count, the vehicle's dump ended, and the file holds
+    # exactly the announced samples
+    assert not v["dump"] and v["p"] >= count + 1 and v["g"] >= count + 1
+    run = datafile.read_1990(tmp_path / "run.dat")
+    assert run.rows == [g + y for g, y in data[:count]]
+    assert b.s.dumps_done == 1
+
+
 def test_link_loss_is_flagged_and_cleared():
     b = Bench(link_lost_after=0.5)
     b.run(0.8)  # the vehicle endpoint answers nothing

@@ -75,7 +75,8 @@ def _configure(args):
     except cfgmod.ConfigError as e:
         raise UsageError(str(e).replace("override: vehicle.time_scale", "--time-scale")) from None
     if not os.path.isdir(cfg.station.data_dir):
-        raise UsageError(f"data folder {cfg.station.data_dir!r} does not exist")
+        what = "is not a folder" if os.path.exists(cfg.station.data_dir) else "does not exist"
+        raise UsageError(f"data folder {cfg.station.data_dir!r} {what}")
     return cfg
 
 

@@ -20,7 +20,8 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
         "filling the line); 0 answers every request, as in 1990", unit="s", range=(0.0, 5.0)),
     Key("link_lost_after", float, 2.0, "no message for this long raises the link-loss alarm",
         unit="s", range=(0.1, 600.0)),
-    Key("data_dir", str, ".", "folder for data files when the name from `a` has no folder"),
+    Key("data_dir", str, ".", "folder for the automatically named data files (no name given with `a`; a "
+        "name given with `a` is relative to the current folder)"),
     Key("file_pattern", str, "astro_%Y%m%d_%H%M%S.dat", "data file name (strftime pattern) used "
         "when no name was given with `a`"),
     Key("telemetry_interval", float, 1.0, "headless mode prints a telemetry line this often "

@@ -230,6 +230,10 @@ class StationProtocol:
         if new & DATADUMP:
             if not self._dump_active():
                 self._start_dump(None, now)
+            else:
+                # all samples may be in already: the vehicle still dumping wants another ask
+                self._next_sample("TXPGAUGE")
+                self._next_sample("TXGYROS")
             self._seen_dumping = True
         elif self._dump_active() and (self._seen_dumping or self._all_in()):
             self._finish_dump()
@@ -277,9 +281,20 @@ class StationProtocol:
         """
         d = self.state.dump
         have = len(d.gauges) if req == "TXPGAUGE" else len(d.gyros)
-        if self._count_known and self._outstanding[req] == 0 and have < d.announced:
+        # With every sample in, keep asking while the vehicle still says it is dumping: the
+        # 1990 vehicle ends its dump only after one answer past the last sample on each
+        # stream (WPVASTRO.C: p >= count+1 && g >= count+1), and the 1990 station asked for
+        # as long as the dumping bit was set (RX_PGauge, RX_Gyros). Extra answers are dropped.
+        extra = have >= d.announced
+        if self._count_known and self._outstanding[req] == 0 and (not extra or self._vehicle_dumping()):
             self._outstanding[req] += 1
             self._out(req)
+            if extra and req == "TXPGAUGE":
+                self._out("TXSTATS")  # and whether that was the last: the status ends it
+
+    def _vehicle_dumping(self) -> bool:
+        s = self.state
+        return s.status_known and bool(s.status & DATADUMP)
 
     def _dump_active(self) -> bool:
         d = self.state.dump
