@@ -43,3 +43,21 @@ def test_method_and_function_agree(impl):
         for name in list(INT_TUPLES) + list(FLOAT_TUPLES):
             assert tuple(getattr(x, name)) == tuple(getattr(y, name)), name
         assert (x.roll, x.pitch, x.theta_e, x.signs) == (y.roll, y.pitch, y.theta_e, y.signs)
+
+
+def test_none_hand_controllers_copy_profile_and_to_dict(impl):
+    """GIVEN either implementation WHEN hand controllers are None THEN they read as centred,
+    AND copy() is independent, profile names the thesis, to_dict() holds every field."""
+    a = impl.Controller()
+    a.set_panel(0xEC)
+    a.set_euler(roll=45, pitch=0)
+    b = a.copy()
+    out = impl.step(a, LEVEL, REST, None, None)
+    assert out == impl.step(b, LEVEL, REST, [0x80] * 3, [0x80] * 3)
+    c = a.copy()
+    impl.step(a, LEVEL, REST)
+    assert c.esum != a.esum  # the copy did not move with the original
+    assert a.profile == "thesis"
+    d = out.to_dict()
+    assert set(d) >= set(INT_TUPLES) | set(FLOAT_TUPLES) | {"roll", "pitch", "theta_e", "signs"}
+    assert tuple(d["motors"]) == tuple(out.motors)

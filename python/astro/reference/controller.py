@@ -6,6 +6,7 @@ The arithmetic contract, step order and the decisions on ambiguous listing passa
 docs/controller.md; section numbers below refer to it.
 """
 
+import copy
 from dataclasses import dataclass
 
 from . import panel as sw
@@ -52,6 +53,10 @@ class Output:
     pgauge: tuple
     gyros: tuple
 
+    def to_dict(self) -> dict:
+        """All fields as a dict (field name → value), as astro_core.Output.to_dict."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+
 
 class Controller:
     """Thesis-profile controller state (AstroInit with the Table 5.2.1 gains, defect 10)."""
@@ -69,7 +74,16 @@ class Controller:
         self._capture_pending = False
         self._old_signs = 0
 
+    def copy(self) -> "Controller":
+        """An independent copy of this controller's whole state."""
+        return copy.deepcopy(self)
+
     # --- read-only state -------------------------------------------------------------
+    @property
+    def profile(self) -> str:
+        """The profile's name: this reference is the thesis profile only."""
+        return "thesis"
+
     @property
     def panel(self) -> int:
         """The switch byte (SPEC §3)."""
@@ -138,8 +152,8 @@ class Controller:
         """
         gauges = vector("gauges", gauges, 4, 0, 4095)
         gyros = vector("gyros", gyros, 3, 0, 4095)
-        thc = vector("thc", thc, 3, 0, 255)
-        rhc = vector("rhc", rhc, 3, 0, 255)
+        thc = vector("thc", sw.CENTRE if thc is None else thc, 3, 0, 255)  # None: centred
+        rhc = vector("rhc", sw.CENTRE if rhc is None else rhc, 3, 0, 255)
         panel = self._panel
         gains = self._gains
         thc, rhc = sw.hand_controllers(panel, thc, rhc)
