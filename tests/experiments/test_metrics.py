@@ -80,6 +80,22 @@ def test_settle_forgives_short_spikes_only_when_asked():
     assert m.time_to_settle(t, y, 0.0, 5.0, tolerate_s=0.8) == pytest.approx(t[k + 8])
 
 
+@pytest.mark.parametrize("t0", [0.0, 20.0, 45.2, 54.0])
+def test_two_sample_spike_is_forgiven_whatever_the_time_grid_rounding(t0):
+    # GIVEN times as a run records them, n·0.4 + t0 in floating point (the median step is
+    # 0.4 ± 1e-14 depending on t0: 0.4000000000000057 at t0 = 54), and a two-sample spike
+    t = np.arange(150) * DT + t0
+    y = np.zeros_like(t)
+    k = 75
+    y[k:k + 2] = 20.0
+    # WHEN settling and recovery are measured forgiving 0.8 s
+    # THEN the spike is forgiven on every grid, and three samples are not
+    assert m.time_to_settle(t, y, 0.0, 5.0, t_from=t0, tolerate_s=0.8) == 0.0
+    assert m.recovery_time(t, y, t0, 5.0, tolerate_s=0.8, hold_s=40.0) == 0.0
+    y[k + 2] = 20.0
+    assert m.time_to_settle(t, y, 0.0, 5.0, t_from=t0, tolerate_s=0.8) == pytest.approx(t[k + 3] - t0)
+
+
 def test_never_settling_or_reaching_is_nan():
     t = times(20)
     y = np.full_like(t, 30.0)

@@ -81,6 +81,12 @@ def time_to_reach(t, y, target: float, band: float = 5.0, t_from=-np.inf) -> flo
     return float(tt[hit[0]] - (t_from if np.isfinite(t_from) else tt[0]))
 
 
+# Sample times are sums like 45.2 + n·0.4, off the grid by ~1e-14 s either way: durations are
+# compared with this slack, far below one sample, so "two samples (0.8 s) forgiven" means two
+# samples in every run whatever its pre-roll.
+TIME_EPS_S = 1e-6
+
+
 def _settle_index(tt, inside, tolerate_s: float) -> int | None:
     """Index from which ``inside`` holds for the rest, ignoring short outside runs."""
     n = inside.size
@@ -98,7 +104,7 @@ def _settle_index(tt, inside, tolerate_s: float) -> int | None:
             j += 1
         # A run of (j - k) samples outside lasts (j - k)·dt.  One touching the end of the
         # record is judged the same way: a last-sample gauge spike is still a spike.
-        if (j - k) * dt > tolerate_s:
+        if (j - k) * dt > tolerate_s + TIME_EPS_S:
             settle = j
         k = j
     return settle if settle < n else None
@@ -126,9 +132,9 @@ def recovery_time(t, err, t_release: float, band: float = 7.5, tolerate_s: float
     tt, x = _window(t, err, t_release)
     inside = np.abs(x) <= band
     for k in np.nonzero(inside)[0]:
-        w = tt <= tt[k] + hold_s
+        w = tt <= tt[k] + hold_s + TIME_EPS_S
         w[:k] = False
-        if tt[-1] < tt[k] + hold_s:
+        if tt[-1] < tt[k] + hold_s - TIME_EPS_S:
             return NAN  # not enough record left to show it stayed back
         if _settle_index(tt[w], inside[w], tolerate_s) == 0:
             return float(tt[k] - t_release)
