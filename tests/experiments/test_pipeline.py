@@ -92,6 +92,22 @@ def test_cli_writes_report_and_refuses_to_overwrite(fake_core, tmp_path, capsys)
     assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults", "--force"]) == 0
 
 
+def test_report_shows_power_off_sensors_and_depth_push_recovery(fake_core, tmp_path):
+    # GIVEN a power-off run and a depth-disturbance run
+    out = tmp_path / "rep"
+    rc = cli.main(["--out", str(out), "--scenario", "power_off_0_0",
+                   "--scenario", "depth_disturbance_0_0", "--defaults"])
+    assert rc == 0
+    text = (out / "report.md").read_text(encoding="utf-8")
+    # THEN the power-off run has its raw-sensor figure (Figs. 5.4.1, 5.4.3-5) and noise lines
+    assert "figures/power_off_0_0_sensors.png" in text
+    assert (out / "figures" / "power_off_0_0_sensors.png").read_bytes()[:4] == b"\x89PNG"
+    assert "gauge 4 noise, p99 |x − median| (counts)" in text and "yaw rate noise" in text
+    # AND each depth push has its own depth peak and recovery
+    assert "push 1: peak |depth error| after release (ft)" in text
+    assert "push 2: back within ±0.5 ft (for 10 s) after release (s)" in text
+
+
 @pytest.mark.parametrize("argv, msg", [
     (["--scenario", "roll_step"], "--out DIR is required"),
     (["--out", "X", "--scenario", "nope"], "unknown scenario 'nope'"),

@@ -2,7 +2,8 @@
 
 One PNG per run: (a) roll angle γ and (b) pitch angle β against time with the desired
 angle and its ±5° band marked, and (c) depth against time with the ±0.5 ft band about the
-hold depth (§5.2, §5.3).  Units: seconds, degrees, feet.  Files are written atomically.
+hold depth (§5.2, §5.3); for the power-off runs also the raw gauges and the gyro rates
+(§5.4).  Units: seconds, degrees, feet, counts.  Files are written atomically.
 """
 
 from __future__ import annotations
@@ -57,6 +58,30 @@ def attitude_figure(t, roll, pitch, desired, title, depth_ft=None, hold_ft=None,
         ax.grid(alpha=0.3)
         if hold_ft is not None:
             ax.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def sensor_figure(t, gauges, rates_dps, title):
+    """A Figure of the raw sensors at rest (§5.4): (a) the four pressure gauges' 12-bit counts
+    (Fig. 5.4.1) and (b) the roll, pitch and yaw rates in °/s (Figs. 5.4.3–5.4.5)."""
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.8), sharex=True)
+    t = np.asarray(t, dtype=float)
+    g = np.asarray(gauges, dtype=float)
+    for k in range(g.shape[1]):
+        axes[0].plot(t, g[:, k], lw=0.8, label=f"gauge {k + 1}")
+    axes[0].set_ylabel("counts")
+    axes[0].set_title("(a) Pressure Gauge Readings", fontsize=9, loc="left")
+    r = np.asarray(rates_dps, dtype=float)
+    for k, name in enumerate(("roll", "pitch", "yaw")):
+        axes[1].plot(t, r[:, k], lw=0.8, label=f"{name} rate")
+    axes[1].set_ylabel("degrees/s")
+    axes[1].set_title("(b) Rate Gyro Readings", fontsize=9, loc="left")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right", ncol=4)
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()

@@ -12,9 +12,10 @@ import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 
 from . import metrics as m
-from .figures import attitude_figure, save_png, write_text_atomic
+from .figures import DEPTH_BAND_FT, attitude_figure, save_png, sensor_figure, write_text_atomic
 from .scenarios import Programme, Scenario
 from .targets import Target
 from .trajectory import Trajectory
@@ -50,9 +51,25 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
             osc = m.limit_cycle(r.t, y, t_from=20.0)
             out[f"{name}: sustained oscillation after 20 s (1 = yes)"] = float(osc.sustained)
             out[f"{name}: peak-to-peak after 20 s (deg)"] = m.peak_to_peak(r.t, y, t_from=20.0)
+    if not scn.powered:
+        # §5.4's error analysis: the sensors themselves (Figs. 5.4.1, 5.4.3–5.4.5)
+        for k in range(4):
+            out[f"gauge {k + 1} noise, p99 |x − median| (counts)"] = m.noise_band(r.gauges[:, k], 99)
+        for k, name in enumerate(("roll", "pitch", "yaw")):
+            out[f"{name} rate noise, p99 |x − median| (°/s)"] = m.noise_band(r.rates_dps[:, k], 99)
     if r.releases:
         out["back within ±7.5° (for 10 s) after release (s)"] = m.recovery_time(
             r.t, r.err_max, max(r.releases), 7.5, 0.8, hold_s=10.0)
+        if scn.depth_hold:
+            # the depth disturbances (Figs. 5.3.2–5.3.4): each push's own recovery
+            for n, rel in enumerate(r.releases, 1):
+                nxt = [e for e in r.releases if e > rel]
+                end = min(nxt) - 1.0 if nxt else np.inf
+                tt, e = r.t[r.t <= end], r.depth_err_ft[r.t <= end]
+                out[f"push {n}: peak |depth error| after release (ft)"] = m.hold_band(
+                    tt, e, t_from=rel, q=100.0)
+                out[f"push {n}: back within ±0.5 ft (for 10 s) after release (s)"] = (
+                    m.recovery_time(tt, e, rel, DEPTH_BAND_FT, 0.8, hold_s=10.0))
     return out
 
 
@@ -131,6 +148,11 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
             continue
         r = runs[scn.name]
         png = _figure(scn, r, figdir / f"{scn.name}.png", force)
+        sensors = None
+        if not scn.powered:
+            sensors = save_png(sensor_figure(r.t, r.gauges, r.rates_dps,
+                                             f"Fig. {scn.figure} (simulated): {scn.title}"),
+                               figdir / f"{scn.name}_sensors.png", force=force)
         figs = f"Fig. {scn.figure}" + (f", depth Fig. {scn.depth_figure}" if scn.depth_figure else "")
         lines += [f"### {scn.title} ({figs})", "",
                   f"`{scn.name}`: {scn.record_s:g} s recorded after {scn.pre_roll_s:g} s of "
@@ -139,6 +161,8 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
                   f"{'/'.join(map(str, scn.i))} depth {'/'.join(map(str, scn.depth))}; "
                   f"panel 0x{scn.panel:02X}.", "",
                   f"![{scn.name}](figures/{png.name})", ""]
+        if sensors is not None:
+            lines += [f"![{scn.name} sensors](figures/{sensors.name})", ""]
         lines += [f"- {k}: {_fmt(v)}" for k, v in run_summary(scn, r).items()]
         lines.append("")
     write_text_atomic(report, "\n".join(lines) + "\n", force=force)
