@@ -88,3 +88,32 @@ def test_missing_file_and_bad_option(tmp_path, capsys):
         plot_file.main([str(tmp_path / "x.dat"), "--period", "-1"])
     assert exc.value.code == 2
     assert "--period must be > 0" in capsys.readouterr().err
+
+
+def test_a_1990_file_with_appended_runs_plots_each_or_the_one_asked(tmp_path, capsys):
+    # GIVEN a file holding two runs back to back, as WPVSECS.C appended them (its blank line
+    # before each run's angles included)
+    dat = tmp_path / "day.dat"
+    dat.write_text("\n" + datafile.format_1990((30, 0), rows(5)) + "\n"
+                   + datafile.format_1990((0, 45), rows(8)), encoding="ascii")
+    runs = plot_file.read_runs(dat)
+    assert [(r.desired, len(r.raw)) for r in runs] == [((30, 0), 5), ((0, 45), 8)]
+    # WHEN plotted THEN one PNG per run; --run 2 alone to the plain name; --run 3 refused
+    assert plot_file.main([str(dat)]) == 0
+    assert (tmp_path / "day_run1.png").exists() and (tmp_path / "day_run2.png").exists()
+    assert plot_file.main([str(dat), "--run", "2"]) == 0 and (tmp_path / "day.png").exists()
+    capsys.readouterr()
+    assert plot_file.main([str(dat), "--run", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "holds 2 run(s)" in err and err.count("\n") == 1
+    # AND the one-run readers say why they refuse it
+    with pytest.raises(plot_file.DataFileError, match="holds 2 runs"):
+        plot_file.read(dat)
+    with pytest.raises(ValueError, match="holds 2 runs, not one"):
+        datafile.parse_1990(dat.read_text(encoding="ascii"))
+
+
+def test_samples_past_the_announced_count_are_named():
+    text = datafile.format_1990((0, 0), rows(2)) + "%4d\t" * 7 % rows(1)[0] + "\n"
+    with pytest.raises(ValueError, match="run 1 announces 2 samples but more numbers follow"):
+        datafile.parse_1990_runs(text)

@@ -6,6 +6,8 @@ sample count, then seven raw counts per line) or the station's CSV (header row, 
 counts with the reference estimator (astro.reference, Eq. (5)–(6)) in both cases, so a
 CSV and its 1990 twin plot identically; depth is the mean gauge count (FDepthCtl's
 ``cdepth``) over ``--counts-per-foot``.  Sample times are index × ``--period`` (0.40 s, §4.0).
+A 1990 file may hold several runs back to back (WPVSECS.C appended until the name was
+changed): each is plotted to its own PNG, or ``--run N`` picks one.
 """
 
 from __future__ import annotations
@@ -41,13 +43,14 @@ class StationData:
     fmt: str  # "1990" or "csv"
 
 
-def parse_1990(text: str) -> StationData:
+def parse_1990(text: str) -> list[StationData]:
+    """Every run of a 1990 file (WPVSECS.C appended runs until the name was changed)."""
     try:
-        run = datafile.parse_1990(text)
+        runs = datafile.parse_1990_runs(text)
     except ValueError as exc:
         raise DataFileError(str(exc)) from None
-    raw = np.asarray(run.rows, dtype=np.int64).reshape(len(run.rows), 7)
-    return StationData(run.euler, raw, "1990")
+    return [StationData(r.euler, np.asarray(r.rows, dtype=np.int64).reshape(len(r.rows), 7), "1990")
+            for r in runs]
 
 
 def parse_csv(text: str) -> StationData:
@@ -67,19 +70,30 @@ def parse_csv(text: str) -> StationData:
     return StationData(desired, raw, "csv")
 
 
-def read(path: str | Path) -> StationData:
-    """Read a station data file of either format; DataFileError if it is neither."""
+def read_runs(path: str | Path) -> list[StationData]:
+    """Every run in a station data file of either format (a CSV holds one); DataFileError
+    if it is neither or a run is unusable."""
     try:
         text = Path(path).read_text(encoding="ascii")
     except UnicodeDecodeError:
         raise DataFileError(f"{path} is not a text data file") from None
-    data = parse_csv(text) if text.lstrip().startswith("sample") or "," in text[:200] \
+    runs = [parse_csv(text)] if text.lstrip().startswith("sample") or "," in text[:200] \
         else parse_1990(text)
-    if data.raw.size and (data.raw.min() < 0 or data.raw.max() > 4095):
-        raise DataFileError(f"{path}: raw counts outside 0..4095")
-    if not len(data.raw):
-        raise DataFileError(f"{path} holds no samples")
-    return data
+    for k, data in enumerate(runs, 1):
+        which = f"{path}" + (f" run {k}" if len(runs) > 1 else "")
+        if data.raw.size and (data.raw.min() < 0 or data.raw.max() > 4095):
+            raise DataFileError(f"{which}: raw counts outside 0..4095")
+        if not len(data.raw):
+            raise DataFileError(f"{which} holds no samples")
+    return runs
+
+
+def read(path: str | Path) -> StationData:
+    """The one run of a station data file; DataFileError if it holds several (read_runs)."""
+    runs = read_runs(path)
+    if len(runs) != 1:
+        raise DataFileError(f"{path} holds {len(runs)} runs (astro-plot --run N picks one)")
+    return runs[0]
 
 
 def engineering(raw: np.ndarray, counts_per_ft: float, zero_counts: float = DEFAULT_ZERO_COUNTS):
@@ -131,28 +145,43 @@ def main(argv=None) -> int:
                     default=DEFAULT_COUNTS_PER_FT, help="gauge counts per foot of depth")
     ap.add_argument("--zero-counts", type=float, default=DEFAULT_ZERO_COUNTS,
                     help="mean gauge count at the surface (default 2048)")
+    ap.add_argument("--run", type=_positive("--run"), default=None,
+                    help="plot only run N (1 = first) of a 1990 file holding several; "
+                         "default: each run, FILE_runN.png")
     ap.add_argument("--force", action="store_true", help="replace an existing PNG")
     args = ap.parse_args(argv)
     src = Path(args.file)
-    out = Path(args.out) if args.out else src.with_suffix(".png")
+    base = Path(args.out) if args.out else src.with_suffix(".png")
     try:
         if not src.is_file():
             raise DataFileError(f"{src}: no such file")
-        if out.exists() and not args.force:
-            raise DataFileError(f"{out} exists (use --force to replace it)")
-        if not out.parent.is_dir():
-            raise DataFileError(f"{out.parent}: no such directory")
-        data = read(src)
+        if not base.parent.is_dir():
+            raise DataFileError(f"{base.parent}: no such directory")
+        runs = read_runs(src)
+        picked = list(enumerate(runs, 1))
+        if args.run is not None:
+            n = int(args.run)
+            if n != args.run or n > len(runs):
+                raise DataFileError(f"--run {args.run:g}: {src} holds {len(runs)} run(s)")
+            picked = [(n, runs[n - 1])]
+        several = len(runs) > 1
+        outs = [(k, d, base.with_name(f"{base.stem}_run{k}{base.suffix}") if several and args.run is None
+                 else base) for k, d in picked]
+        for _, _, out in outs:  # refuse before drawing anything: nothing half-done
+            if out.exists() and not args.force:
+                raise DataFileError(f"{out} exists (use --force to replace it)")
         from .figures import save_png
 
-        fig = plot(data, f"{src.name}  (desired {data.desired[0]}°, {data.desired[1]}°; "
-                         f"{len(data.raw)} samples, {data.fmt})", args.period, args.counts_per_foot,
-                   args.zero_counts)
-        save_png(fig, out, force=args.force)
+        for k, data, out in outs:
+            run = f"run {k} of {len(runs)}, " if several else ""
+            fig = plot(data, f"{src.name}  ({run}desired {data.desired[0]}°, {data.desired[1]}°; "
+                             f"{len(data.raw)} samples, {data.fmt})", args.period,
+                       args.counts_per_foot, args.zero_counts)
+            save_png(fig, out, force=args.force)
+            print(out)
     except (DataFileError, OSError) as exc:
         sys.stderr.write(f"astro-plot: error: {exc}\n")
         return 2
-    print(out)
     return 0
 
 

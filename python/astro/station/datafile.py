@@ -68,20 +68,51 @@ def format_1990(euler: Sequence[int], rows: Sequence[Row]) -> str:
     return "".join(out)
 
 
-def parse_1990(text: str) -> Run:
-    """Read a 1990-format run back; raises ValueError naming what is wrong."""
+def _is_header(nums: Sequence[int], i: int) -> bool:
+    """Whether nums[i:i+3] can start a run: desired angles on the wire's −255..255, a count."""
+    return (len(nums) - i >= 3 and -255 <= nums[i] <= 255 and -255 <= nums[i + 1] <= 255
+            and nums[i + 2] >= 0)
+
+
+def parse_1990_runs(text: str) -> list[Run]:
+    """Every run of a 1990-format file, in order; raises ValueError naming what is wrong.
+
+    WPVSECS.C appended each run (desired angles at take-data up, then the count and samples
+    after the dump) to the open file until the operator named a new one (`a`), so one file
+    may hold several runs back to back."""
     try:
         nums = [int(tok) for tok in text.split()]
     except ValueError as exc:
         raise ValueError(f"1990 data file holds a non-integer: {exc}") from None
     if len(nums) < 3:
         raise ValueError("1990 data file is too short: needs desired roll, pitch and a count")
-    count = nums[2]
-    body = nums[3:]
-    if count < 0 or len(body) != 7 * count:
-        raise ValueError(f"1990 data file announces {count} samples but holds {len(body) / 7:g}")
-    rows = [tuple(body[7 * k : 7 * k + 7]) for k in range(count)]
-    return Run((nums[0], nums[1]), rows)
+    runs: list[Run] = []
+    i = 0
+    while i < len(nums):
+        n = len(runs) + 1
+        if not _is_header(nums, i):
+            if runs:  # what follows the last run is neither a sample nor a new run
+                prev = runs[-1]
+                raise ValueError(f"1990 data file run {n - 1} announces {len(prev.rows)} samples "
+                                 f"but more numbers follow ({len(nums) - i} after them)")
+            raise ValueError("1990 data file does not start with desired roll, pitch and a count")
+        count = nums[i + 2]
+        body = nums[i + 3 : i + 3 + 7 * count]
+        if len(body) < 7 * count or len(body) % 7:
+            extra = f" and {len(body) % 7} counts of a partial one" if len(body) % 7 else ""
+            raise ValueError(f"1990 data file run {n} announces {count} samples but holds "
+                             f"{len(body) // 7}{extra}")
+        runs.append(Run((nums[i], nums[i + 1]), [tuple(body[7 * k : 7 * k + 7]) for k in range(count)]))
+        i += 3 + 7 * count
+    return runs
+
+
+def parse_1990(text: str) -> Run:
+    """Read a one-run 1990-format file back; raises ValueError naming what is wrong."""
+    runs = parse_1990_runs(text)
+    if len(runs) != 1:
+        raise ValueError(f"1990 data file holds {len(runs)} runs, not one")
+    return runs[0]
 
 
 def read_1990(path: str | os.PathLike) -> Run:
