@@ -108,6 +108,16 @@ def test_report_shows_power_off_sensors_and_depth_push_recovery(fake_core, tmp_p
     assert "push 2: back within ±0.5 ft (for 10 s) after release (s)" in text
 
 
+def test_a_sweep_member_runs_alone_and_is_listed(fake_core, tmp_path, capsys):
+    # GIVEN one member of the D sweep WHEN listed and run alone THEN it has its own section
+    assert cli.main(["--list"]) == 0
+    assert "  pd_sweep_d_12" in capsys.readouterr().out.splitlines()
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "pd_sweep_d_12", "--defaults"]) == 0
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert "`pd_sweep_d_12`" in text and "figures/pd_sweep_d_12.png" in text
+
+
 @pytest.mark.parametrize("argv, msg", [
     (["--scenario", "roll_step"], "--out DIR is required"),
     (["--out", "X", "--scenario", "nope"], "unknown scenario 'nope'"),

@@ -59,7 +59,8 @@ def main(argv=None) -> int:
     ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="directory for report.md and figures/ (required)")
     ap.add_argument("--scenario", action="append", metavar="NAME",
-                    help="run only this scenario or sweep (repeatable; default: all)")
+                    help="run only this scenario, sweep or sweep member such as pd_sweep_d_12 "
+                         "(repeatable; default: all)")
     ap.add_argument("--profile", default="thesis", help="controller profile (default thesis)")
     ap.add_argument("--seed", type=_seed, default=0, help="plant seed (default 0)")
     ap.add_argument("--params", metavar="TOML",
@@ -73,8 +74,12 @@ def main(argv=None) -> int:
     try:
         prog = scenarios.load()
         if args.list:
-            for name in prog.names():
-                print(name)
+            for scn in prog.scenarios:
+                print(scn.name)
+            for sw in prog.sweeps:  # a sweep, then each of its runs (also runnable alone)
+                print(sw.name)
+                for mm in sw.members:
+                    print(f"  {mm.name}")
             return 0
         if not args.out:
             raise ValueError("--out DIR is required")
@@ -82,7 +87,8 @@ def main(argv=None) -> int:
             raise ValueError(f"unknown profile {args.profile!r} (known: {', '.join(PROFILES)})")
         names = args.scenario or None
         if names:
-            unknown = [n for n in names if n not in prog.names()]
+            known = set(prog.names()) | {r.name for r in prog.all_runs()}
+            unknown = [n for n in names if n not in known]
             if unknown:
                 raise ValueError(f"unknown scenario {unknown[0]!r} (see --list)")
         out = Path(args.out)

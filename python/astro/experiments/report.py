@@ -143,8 +143,12 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
                   f"![gain sweeps](figures/{sweep_png.name})", ""]
 
     lines += ["", "## Runs", ""]
-    for scn in prog.scenarios:
-        if scn.name not in runs:
+    # sweep members get their own section only when run without the rest of their sweep
+    # (a whole sweep is the sweeps figure above)
+    whole = {mm.name for sw in prog.sweeps if all(x.name in runs for x in sw.members)
+             for mm in sw.members}
+    for scn in prog.all_runs():
+        if scn.name not in runs or scn.name in whole:
             continue
         r = runs[scn.name]
         png = _figure(scn, r, figdir / f"{scn.name}.png", force)
