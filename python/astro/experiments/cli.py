@@ -114,7 +114,8 @@ def main(argv=None) -> int:
         sys.stderr.write(f"astro-experiments: error: {exc}\n")
         return 2
     print(report.table_text(results))
-    print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; report: {path}")
+    print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; report: {path} "
+          f"({time.monotonic() - t0:.1f} s in all)")
     return 0
 
 

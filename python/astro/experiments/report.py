@@ -123,7 +123,8 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
         f"{params_note}.  Thesis: W. M. Power, MIT 1990, chapter 5 (figures cited by number).",
     ]
     if runtime_s is not None:
-        lines.append(f"Whole run took {runtime_s:.1f} s.")
+        lines.append(f"The {len(runs)} runs took {runtime_s:.1f} s of simulation (figures and "
+                     "this report not included).")
     lines += [
         "",
         f"## Targets (SPEC §5): {passed} of {len(results)} in band",
