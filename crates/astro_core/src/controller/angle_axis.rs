@@ -94,16 +94,12 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
     // form's cos(βd−βc)·(1 + cos(γd−γc)) does.
     let trace = m[(1, 1)] + (m[(0, 0)] + m[(2, 2)]);
     let c = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0);
-    let near_half_turn = c < 0.0 && (1.0 - c) * (1.0 + c) <= HALF_TURN_SIN2;
+    let near_half_turn = near_half_turn(c);
     let theta_e = c.acos();
     // One rounding more than the listing's `thetae*180.0/PI` (≤ 1 ulp, inside SPEC §3.2's
     // allowance): the division sat on the cycle's longest dependency chain.
     let theta_ed = theta_e * (180.0 / profile.pi);
-    let sintemp = if theta_ed < profile.window_deg && theta_ed > -profile.window_deg {
-        1.0
-    } else {
-        1.0 / (2.0 * sin_of_acos(c, theta_e))
-    };
+    let sintemp = sintemp(c, theta_e, theta_ed, profile);
     let k = [
         sintemp * (m[(2, 1)] - m[(1, 2)]),
         sintemp * (m[(0, 2)] - m[(2, 0)]),
@@ -115,6 +111,22 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
 /// sin²θe below which [`sin_of_acos`] takes libm's sin and [`AngleAxis::near_half_turn`] is set
 /// (sin θe < 1e-3: θe within 0.06° of 0° or 180°).
 const HALF_TURN_SIN2: f64 = 1e-6;
+
+/// θe within ≈ 0.06° of a half turn (sin²θe ≤ 1e-6), from c = cos θe.
+#[inline]
+pub(crate) fn near_half_turn(c: f64) -> bool {
+    c < 0.0 && (1.0 - c) * (1.0 + c) <= HALF_TURN_SIN2
+}
+
+/// The listing's `sintemp`: 1 inside the ±window° of θed, else 1/(2 sin θe).
+#[inline]
+pub(crate) fn sintemp(c: f64, theta_e: f64, theta_ed: f64, profile: &Profile) -> f64 {
+    if theta_ed < profile.window_deg && theta_ed > -profile.window_deg {
+        1.0
+    } else {
+        1.0 / (2.0 * sin_of_acos(c, theta_e))
+    }
+}
 
 /// sin θe for θe = acos(c) (radians): √((1 − c)(1 + c)), within about an ulp of the exact
 /// value and one libm call cheaper. Within 0.06° of a half turn (sin θe < 1e-3) it is

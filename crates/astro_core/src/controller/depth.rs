@@ -52,7 +52,7 @@ pub const STEP_EDGE: f64 = 1e-9;
 /// command from libm's ẑ is one — gives the same integer (at 0 and beyond the clamp they
 /// always agree). Six branch-free instructions a side, no fraction arithmetic.
 #[inline]
-fn near_step(v: f64, limit: i32) -> bool {
+pub(crate) fn near_step(v: f64, limit: i32) -> bool {
     trunc_clamp(v - STEP_EDGE, limit) != trunc_clamp(v + STEP_EDGE, limit)
 }
 

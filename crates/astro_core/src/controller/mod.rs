@@ -15,6 +15,7 @@
 pub mod angle_axis;
 pub mod depth;
 pub mod gauges;
+mod lanes;
 pub mod legs;
 pub mod mixer;
 pub mod panel;
@@ -340,9 +341,7 @@ impl Controller {
             }
             // sense() reads only state that act() leaves alone outside zero-reset mode
             let m = BLOCK.min(n - i);
-            for j in 0..m {
-                buf[j] = self.sense(&inputs[i + j]);
-            }
+            self.sense_block(&inputs[i..i + m], &mut buf[..m]);
             for j in 0..m {
                 let o = self.act(&buf[j], &inputs[i + j]);
                 sink(&o);
