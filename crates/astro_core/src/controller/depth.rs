@@ -67,7 +67,7 @@ pub(crate) fn near_step(v: f64, limit: i32) -> bool {
 /// let z = [0.0, 0.6, 1.0 - 1e-16];
 /// assert_eq!(depth_commands_checked(2075, 2000, &z, || [0.0, 0.6, 1.0], &[40, 1, 1], &p), [0, 0, 1]);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn depth_commands_checked(
     cdepth: i64,
     ddepth: i64,

@@ -162,8 +162,94 @@ impl Controller {
     fn redo_slow<const N: usize>(&self, raws: &[RawInput; N], out: &mut [Sensed; N], slow: &[bool; N]) {
         for l in 0..N {
             if slow[l] {
-                out[l] = self.sense(&raws[l]);
+                out[l] = self.sense_special(&raws[l]);
             }
         }
+    }
+
+    /// `sense` out of line: the rare lanes on an integer circle, a half turn or a step edge.
+    #[cold]
+    #[inline(never)]
+    fn sense_special(&self, raw: &RawInput) -> Sensed {
+        self.sense(raw)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{CycleOutput, Gains};
+    use super::*;
+
+    fn xorshift(seed: u32) -> impl FnMut() -> u32 {
+        let mut x = seed;
+        move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x
+        }
+    }
+
+    /// Every field, floats by their bits (Debug tells −0.0 from 0.0, and round-trips).
+    fn bits(o: &CycleOutput) -> String {
+        format!("{o:?}")
+    }
+
+    #[test]
+    fn given_hard_samples_when_stepped_in_lanes_then_same_bits_as_one_by_one() {
+        // GIVEN controllers in every mode, random gains and desired angles (half turns
+        // included), gauge zeros from a zero reset, and samples that hit the one-sample
+        // path's special cases: level and near-level sets (integer circles: axes, 3-4-5),
+        // the full count range, depth errors near a step
+        let mut next = xorshift(1990);
+        let mut cycles = 0;
+        for case in 0..120u32 {
+            let mut c = Controller::default();
+            let g = |n: &mut dyn FnMut() -> u32| (n() % 256) as u8;
+            c.set_gains(Gains {
+                p: [g(&mut next), g(&mut next), g(&mut next)],
+                d: [g(&mut next), g(&mut next), g(&mut next)],
+                i: [g(&mut next), g(&mut next)],
+                depth: [g(&mut next), g(&mut next), g(&mut next)],
+            });
+            let angles = [0, 45, -45, 90, 180, -180, 30, 89];
+            c.set_euler(angles[(next() % 8) as usize], angles[(next() % 8) as usize] / 2);
+            if case % 3 == 0 {
+                c.set_panel(0x18); // zero reset: level gauge 1 to 2
+                c.step(&RawInput { gauges: [2000, 2000 + (next() % 40) as u16, 2048, 2048], ..RawInput::default() });
+            }
+            let panels = [0xEC, 0xEE, 0xC8, 0xE8, 0xCC, 0xC0, 0x88, 0x80, 0xA0, 0xFC];
+            c.set_panel(panels[case as usize % panels.len()]);
+            let inputs: Vec<RawInput> = (0..203)
+                .map(|k| {
+                    let base = 2048u16;
+                    let gauges = match k % 4 {
+                        0 => [0; 4].map(|_: u16| (next() % 4096) as u16),
+                        1 => [0; 4].map(|_: u16| base - 3 + (next() % 7) as u16),
+                        2 => {
+                            let s = (next() % 40) as u16;
+                            [base + 3 * s, base, base, base + 4 * s]
+                        }
+                        _ => [0; 4].map(|_: u16| 1500 + (next() % 1100) as u16),
+                    };
+                    RawInput {
+                        gauges,
+                        gyros: [0; 3].map(|_: u16| 1900 + (next() % 300) as u16),
+                        thc: [0x80, (next() % 256) as u8, 0x80],
+                        rhc: [0; 3].map(|_: u8| (next() % 256) as u8),
+                    }
+                })
+                .collect();
+            // WHEN one copy steps them through step_many (lanes) and one by step
+            let (mut a, mut b) = (c.clone(), c);
+            let mut got = Vec::new();
+            a.step_many(&inputs, |o| got.push(bits(o)));
+            let want: Vec<String> = inputs.iter().map(|r| bits(&b.step(r))).collect();
+            // THEN every output is bit for bit the same, and so is the state after
+            assert_eq!(got, want, "case {case}");
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "case {case}");
+            cycles += inputs.len();
+        }
+        assert!(cycles > 24_000);
     }
 }

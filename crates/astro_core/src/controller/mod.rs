@@ -314,9 +314,9 @@ impl Controller {
     }
 
     /// Step through `inputs` in order, handing each cycle's output to `sink`; identical to
-    /// calling [`Controller::step`] on each. Outside zero-reset mode the sample-only half of
-    /// each cycle (RdAtoD, P, D, depth) is computed for a block of samples first, so the
-    /// libm latency chains of neighbouring samples overlap.
+    /// calling [`Controller::step`] on each, bit for bit. Outside zero-reset mode the
+    /// sample-only half of each cycle (RdAtoD, P, D, depth) is computed for a block of samples
+    /// first, eight at a time in SIMD lanes (`lanes`), so neighbouring samples overlap.
     ///
     /// ```
     /// use astro_core::controller::{Controller, RawInput};
@@ -351,7 +351,7 @@ impl Controller {
     }
 
     /// RdAtoD and the terms that depend only on the sample and the settings (P, D, depth).
-    #[inline]
+    #[inline(always)]
     fn sense(&self, raw: &RawInput) -> Sensed {
         let p = &self.profile;
         let panel = self.panel;
