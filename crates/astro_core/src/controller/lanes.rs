@@ -7,7 +7,7 @@
 
 use super::{angle_axis, depth, gauges, panel, pid, Controller, RawInput, Sensed};
 
-/// Samples sensed together (SIMD lanes: 4 f64 in an AVX2 register).
+/// Samples sensed together: two AVX2 registers of four f64 (8 measured faster than 4).
 const LANES: usize = 8;
 
 impl Controller {
