@@ -104,7 +104,7 @@ def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = N
                     "torque": list(e.torque_nm), "frame": e.frame} for e in scn.events],
         "holds": ([{"t": 0.0, "duration": HOLD_FOREVER_S, "roll": scn.hold.roll,
                     "pitch": scn.hold.pitch}] if scn.hold is not None else []),
-        "initial": {"roll": roll0, "pitch": pitch0, "yaw": 0.0,
+        "initial": {"roll": roll0, "pitch": pitch0, "yaw": scn.start_yaw,
                     "depth": start_depth(scn, pool_depth_ft), "x": 0.0, "y": 0.0},
         "zero_first": True,
     }
@@ -205,7 +205,7 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
     plant.set_pose(roll=0.0, pitch=0.0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
     t0 = _zero(plant, ctl, dt)
     roll0, pitch0 = start_attitude(scn)
-    plant.set_pose(roll=roll0, pitch=pitch0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
+    plant.set_pose(roll=roll0, pitch=pitch0, yaw=scn.start_yaw, depth=depth0, x=0.0, y=0.0)
     if scn.hold is not None:
         plant.hold(t0, HOLD_FOREVER_S, roll=scn.hold.roll, pitch=scn.hold.pitch)
     pre = pre_roll(scn)

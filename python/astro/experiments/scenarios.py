@@ -33,7 +33,7 @@ GROUPS = (
 
 _SCENARIO_KEYS = {
     "name", "group", "figure", "depth_figure", "title", "panel", "p", "d", "i", "depth",
-    "desired", "desired_before", "start_attitude", "start_depth_ft", "cycle_s",
+    "desired", "desired_before", "start_attitude", "start_yaw", "start_depth_ft", "cycle_s",
     "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction", "sweep",
 }
 _EVENT_KEYS = {"t_s", "kind", "duration_s", "torque_nm", "force_n", "frame"}
@@ -99,6 +99,7 @@ class Scenario:
     thc: tuple[tuple[float, int, int, int], ...] = ()  # (t_s, x, y, z) steps
     yaw_correction: YawOperator | None = None  # operator's yaw-only corrections (§5.2)
     depth_figure: str | None = None
+    start_yaw: float = 0.0  # deg, heading in the pool when the pre-roll begins (0: along x)
     sweep: str | None = None  # name of the sweep this member belongs to
     sweep_value: int | None = None
 
@@ -268,6 +269,7 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
         cycle_s=cycle_s, pre_roll_s=_num(where, "pre_roll_s", c["pre_roll_s"], 0.0, 600.0),
         record_s=record_s, events=events, hold=hold, thc=tuple(thc), yaw_correction=yaw,
         depth_figure=c.get("depth_figure"),
+        start_yaw=_num(where, "start_yaw", c.get("start_yaw", 0.0), -180, 180),
     )
 
 
