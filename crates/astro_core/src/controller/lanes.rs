@@ -252,4 +252,32 @@ mod tests {
         }
         assert!(cycles > 24_000);
     }
+
+    #[test]
+    fn given_no_avx2_then_the_portable_lanes_give_the_same_bits() {
+        // GIVEN samples of every kind above, a controller with all terms on
+        let mut next = xorshift(7);
+        let raws: Vec<RawInput> = (0..999)
+            .map(|k| RawInput {
+                gauges: if k % 2 == 0 {
+                    [0; 4].map(|_: u16| (next() % 4096) as u16)
+                } else {
+                    [0; 4].map(|_: u16| 2045 + (next() % 7) as u16)
+                },
+                gyros: [0; 3].map(|_: u16| (next() % 4096) as u16),
+                ..RawInput::default()
+            })
+            .collect();
+        let mut c = Controller::default();
+        c.set_euler(30, -20);
+        c.set_panel(0xEC);
+        c.step(&raws[0]);
+        // WHEN sensed by the baseline lanes (what a CPU without AVX2 runs) and one by one
+        let mut lanes = vec![Sensed::default(); raws.len()];
+        c.sense_block_body(&raws, &mut lanes);
+        // THEN identical
+        for (r, s) in raws.iter().zip(&lanes) {
+            assert_eq!(format!("{s:?}"), format!("{:?}", c.sense(r)));
+        }
+    }
 }
