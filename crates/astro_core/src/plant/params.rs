@@ -130,7 +130,6 @@ param_set! {
     reverse_ratio: "1" = 0.938776, [0.3, 1.0], "fit (python/astro/experiments/fitted_params.toml)", "reverse / forward thrust at the same level";
     speed_exponent: "1" = 0.6, [0.5, 1.0], "fit", "prop speed ~ (level/15)^e; thrust ~ speed^2";
     spinup_time_s: "s" = 0.3376, [0.02, 1.5], "fit (python/astro/experiments/fitted_params.toml)", "first-order prop speed time constant";
-    prop_accel_max: "1/s" = 1000.0, [0.5, 1000.0], "scaled", "largest rate of change of normalised prop speed (motor current limit): a full reversal takes at least 2/this s; 1000 never binds (the first-order spin-up's fastest rate is 2/spinup_time_s)";
     duct_radius_m: "m" = 0.06, [0.03, 0.12], "scaled", "duct radius: band over which a unit breaching the surface loses thrust";
     x_units_x_m: "m" = 0.0, [-0.3, 0.3], "fit", "x position of the four X units";
     x_units_y_m: "m" = 0.30, [0.2, 0.41], "fit", "lateral offset |y| of the X units";

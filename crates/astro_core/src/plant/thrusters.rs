@@ -1,9 +1,7 @@
 //! The eight ducted trolling-motor units (thesis §2.1, Table 2.1.1; SPEC §2 order and
 //! directions): LSX USX LPX UPX push +x, LY UY push +y (port), SZ PZ push +z (up).
 //!
-//! A level −15…15 sets a target prop speed (level/15)^e; the prop spins up first-order,
-//! its speed changing by at most `prop_accel_max` (full speed per second: the motor's
-//! current limit caps its torque, so a full reversal takes longer than a small trim);
+//! A level −15…15 sets a target prop speed (level/15)^e; the prop spins up first-order;
 //! thrust goes with speed², weaker in reverse. A unit whose duct is above the surface pushes
 //! nothing (thesis §5.1: "at least one thruster was not thrusting against the water").
 //! The X units' upper and lower heights and the Y units' x position miss the centre of mass,
@@ -31,18 +29,15 @@ pub struct Thrusters {
     reach: f64,
     step: f64,
     alpha: f64,
-    /// Largest speed change in one step (`prop_accel_max` × step).
-    dmax: f64,
-    /// The previous (step, alpha, dmax): the runner alternates two sub-step lengths (actuation
+    /// The previous (step, alpha): the runner alternates two sub-step lengths (actuation
     /// delay, rest of the period), so keeping both saves an exp per call.
-    prev: (f64, f64, f64),
+    prev: (f64, f64),
     /// Target speed of each level −15…15 (index level + 15): the powf done once.
     level_speed: [f64; 31],
     target: [f64; 8],
     f_fwd: f64,
     f_rev: f64,
     tau: f64,
-    accel: f64,
     duct_r: f64,
 }
 
@@ -73,8 +68,7 @@ impl Thrusters {
         Thrusters {
             step: 0.0,
             alpha: 0.0,
-            dmax: 0.0,
-            prev: (f64::NAN, 0.0, 0.0),
+            prev: (f64::NAN, 0.0),
             level_speed,
 
             reach: pos.iter().map(|p| p.norm()).fold(0.0, f64::max) + p.duct_radius_m,
@@ -87,7 +81,6 @@ impl Thrusters {
             f_fwd: p.thrust_fwd_n,
             f_rev: p.thrust_fwd_n * p.reverse_ratio,
             tau: p.spinup_time_s,
-            accel: p.prop_accel_max,
             duct_r: p.duct_radius_m,
         }
     }
@@ -102,24 +95,22 @@ impl Thrusters {
     /// Fix the step length for [`Thrusters::advance`] (one exp per call, not per step).
     pub fn set_step(&mut self, dt: f64) {
         if dt != self.step {
-            let (s, a, d) = self.prev;
-            self.prev = (self.step, self.alpha, self.dmax);
+            let (s, a) = self.prev;
+            self.prev = (self.step, self.alpha);
             if dt == s {
-                (self.step, self.alpha, self.dmax) = (s, a, d);
+                (self.step, self.alpha) = (s, a);
             } else {
                 self.step = dt;
                 self.alpha = 1.0 - (-dt / self.tau).exp();
-                self.dmax = self.accel * dt;
             }
         }
     }
 
-    /// Advance the spin-up by one step: the exact first-order step, its size capped at
-    /// `dmax` (a cap that does not bind changes no bit: `clamp` returns its argument).
+    /// Advance the spin-up by one step (exact first-order step).
     #[inline(always)]
     pub fn advance(&mut self) {
         for (n, t) in self.speed.iter_mut().zip(&self.target) {
-            *n += ((t - *n) * self.alpha).clamp(-self.dmax, self.dmax);
+            *n += (t - *n) * self.alpha;
         }
     }
 
@@ -343,61 +334,6 @@ mod tests {
         t.set_step(0.05);
         t.advance();
         assert!(t.speed[0] > 0.0 && t.speed[0] < 0.5);
-    }
-
-    #[test]
-    fn given_default_accel_limit_then_spin_up_is_the_plain_first_order_step_bit_for_bit() {
-        let p = Params::default();
-        let mut t = Thrusters::new(&p);
-        let mut free = [0.0_f64; 8];
-        for (k, levels) in [[15i8; 8], [-15; 8], [3, -7, 15, -15, 0, 1, -1, 9]].iter().enumerate() {
-            t.command(levels);
-            let dt = [0.001, 0.0007, 0.0001][k];
-            t.set_step(dt);
-            let a = 1.0 - (-dt / p.spinup_time_s).exp();
-            for _ in 0..3000 {
-                t.advance();
-                for (n, tg) in free.iter_mut().zip(&t.target) {
-                    *n += (tg - *n) * a;
-                }
-            }
-            for (x, y) in t.speed.iter().zip(&free) {
-                assert_eq!(x.to_bits(), y.to_bits());
-            }
-        }
-    }
-
-    #[test]
-    fn given_accel_limit_then_reversal_is_slower_than_a_small_change() {
-        let p = Params { prop_accel_max: 4.0, ..Params::default() };
-        let mut t = Thrusters::new(&p);
-        t.command(&[-15; 8]);
-        t.set_step(0.001);
-        for _ in 0..10_000 {
-            t.advance();
-        }
-        // Full reversal: the speed moves at most 4 per second, so 2 (−1 → +1) takes ≥ 0.5 s.
-        t.command(&[15; 8]);
-        let mut n_rev = 0;
-        let mut last = t.speed[0];
-        while t.speed[0] < 0.9 {
-            t.advance();
-            assert!(t.speed[0] - last <= 4.0 * 0.001 * (1.0 + 1e-12));
-            last = t.speed[0];
-            n_rev += 1;
-        }
-        assert!(n_rev >= 475, "{n_rev}");
-        // A small change near zero arrives as fast as without the cap (first-order time).
-        let mut u = Thrusters::new(&p);
-        let mut v = Thrusters::new(&Params::default());
-        for th in [&mut u, &mut v] {
-            th.command(&[1; 8]);
-            th.set_step(0.001);
-            for _ in 0..1000 {
-                th.advance();
-            }
-        }
-        assert_eq!(u.speed[0].to_bits(), v.speed[0].to_bits());
     }
 
     #[test]
