@@ -61,11 +61,12 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
         out["back within ±7.5° (for 10 s) after release (s)"] = m.recovery_time(
             r.t, r.err_max, max(r.releases), 7.5, 0.8, hold_s=10.0)
         if scn.depth_hold:
-            # the depth disturbances (Figs. 5.3.2–5.3.4): each push's own recovery
-            for n, rel in enumerate(r.releases, 1):
-                nxt = [e for e in r.releases if e > rel]
-                end = min(nxt) - 1.0 if nxt else np.inf
-                tt, e = r.t[r.t <= end], r.depth_err_ft[r.t <= end]
+            # the depth disturbances (Figs. 5.3.2–5.3.4): each push judged from its release
+            # until the next push starts
+            starts = [e.t_s for e in scn.events] + [np.inf]
+            for n, (rel, end) in enumerate(zip(r.releases, starts[1:]), 1):
+                w = r.t < end
+                tt, e = r.t[w], r.depth_err_ft[w]
                 out[f"push {n}: peak |depth error| after release (ft)"] = m.hold_band(
                     tt, e, t_from=rel, q=100.0)
                 out[f"push {n}: back within ±0.5 ft (for 10 s) after release (s)"] = (

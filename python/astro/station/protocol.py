@@ -231,9 +231,7 @@ class StationProtocol:
             if not self._dump_active():
                 self._start_dump(None, now)
             else:
-                # all samples may be in already: the vehicle still dumping wants another ask
-                self._next_sample("TXPGAUGE")
-                self._next_sample("TXGYROS")
+                self._ask_next()  # all samples may be in: a vehicle still dumping wants more
             self._seen_dumping = True
         elif self._dump_active() and (self._seen_dumping or self._all_in()):
             self._finish_dump()
@@ -270,6 +268,10 @@ class StationProtocol:
             return
         s.dump.announced = count
         self._count_known = True
+        self._ask_next()
+
+    def _ask_next(self) -> None:
+        """The next sample of both streams (each asked only if none is on its way)."""
         self._next_sample("TXPGAUGE")
         self._next_sample("TXGYROS")
 
@@ -360,8 +362,7 @@ class StationProtocol:
                 self._out("TXCOUNT")
             else:
                 self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
-                self._next_sample("TXPGAUGE")
-                self._next_sample("TXGYROS")
+                self._ask_next()
                 if len(d.gauges) >= d.announced and len(d.gyros) >= d.announced:
                     self._out("TXSTATS")  # all in: ask whether the dump is over
         self._update_link(now)

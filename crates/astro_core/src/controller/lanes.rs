@@ -42,7 +42,7 @@ impl Controller {
 
     /// `sense` of `raws[l]` into `out[l]` for every lane `l` (outside zero-reset mode).
     #[inline(always)]
-    pub(super) fn sense_lanes<const N: usize>(&self, raws: &[RawInput; N], out: &mut [Sensed; N]) {
+    fn sense_lanes<const N: usize>(&self, raws: &[RawInput; N], out: &mut [Sensed; N]) {
         let p = &self.profile;
         let panel = self.panel;
         let mut y = [0i64; N];
