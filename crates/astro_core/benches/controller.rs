@@ -89,7 +89,8 @@ fn bench_modes(c: &mut Criterion) {
 }
 
 fn bench_blocked(c: &mut Criterion) {
-    // 4096 cycles of one controller through step_many (the path step_batch uses), per cycle
+    // 4096 cycles of one controller through step_many (the path step_batch uses), per cycle:
+    // the 64 fixed samples repeated, and 4096 random ones (the Python benchmark's workload)
     let inputs: Vec<RawInput> = samples().into_iter().cycle().take(4096).collect();
     let mut ctl = Controller::new(Profile::thesis());
     ctl.set_euler(45, 10);
@@ -101,6 +102,14 @@ fn bench_blocked(c: &mut Criterion) {
         b.iter(|| {
             let mut acc = 0i32;
             ctl.step_many(black_box(&inputs), |o| acc += o.motors[0] as i32);
+            black_box(acc)
+        })
+    });
+    let random = random_samples();
+    g.bench_function("all_terms_random", |b| {
+        b.iter(|| {
+            let mut acc = 0i32;
+            ctl.step_many(black_box(&random), |o| acc += o.motors[0] as i32);
             black_box(acc)
         })
     });

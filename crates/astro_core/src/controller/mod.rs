@@ -400,7 +400,7 @@ impl Controller {
     }
 
     /// The stateful half of a normal-mode cycle: integral, JetSelect, FireMotors, output.
-    #[inline]
+    #[inline(always)]
     fn act(&mut self, s: &Sensed, raw: &RawInput) -> CycleOutput {
         let p = &self.profile;
         let panel = self.panel;
@@ -433,7 +433,7 @@ impl Controller {
         self.output(&s, &Terms::default(), &[0; 8], 0, Some(fired))
     }
 
-    #[inline]
+    #[inline(always)]
     fn output(&self, s: &Sensed, t: &Terms, mags: &[u8; 8], signs: u8, fired: Option<mixer::Fired>) -> CycleOutput {
         let p = &self.profile;
         let (flips, port_words, zero_step_ports) = match fired {
