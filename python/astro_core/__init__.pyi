@@ -75,9 +75,16 @@ class Output:
     def to_dict(self) -> dict[str, object]:
         """All fields by name."""
     def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __copy__(self) -> Output:
+        """The object itself (outputs are read-only)."""
+    def __deepcopy__(self, memo: object) -> Output: ...
 
 class Controller:
-    """Thesis-profile controller (SPEC §3) with the Table 5.2.1 gains P 8/8/8 D 8/8/10 I 6/7 depth 40/40/40."""
+    """Thesis-profile controller (SPEC §3) with the Table 5.2.1 gains P 8/8/8 D 8/8/10 I 6/7 depth 40/40/40.
+
+    While a call holds its state (a ``step_batch`` in another thread), other calls on it raise ValueError.
+    """
 
     def __init__(self) -> None: ...
     def set_gains(
@@ -164,7 +171,7 @@ class ControllerBank:
     """M independent controllers stepped one cycle each by ``step_bank``."""
 
     def __init__(self, n: _Int | None = None, controllers: Sequence[Controller] | None = None) -> None:
-        """``n`` new thesis-profile controllers, or copies of ``controllers``."""
+        """``n`` (0..1 000 000) new thesis-profile controllers, or copies of ``controllers`` (one of the two)."""
     def __len__(self) -> int: ...
     def set_gains(
         self,
@@ -180,7 +187,7 @@ class ControllerBank:
     def set_euler(self, roll: _Int, pitch: _Int, index: _Int | None = None) -> None:
         """As ``Controller.set_euler`` (integer degrees), for every controller or only ``index``."""
     def controller(self, index: _Int) -> Controller:
-        """A copy of controller ``index``."""
+        """A copy of controller ``index`` (0..len − 1)."""
     def step(
         self,
         gauges: _IntArray,

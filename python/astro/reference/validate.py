@@ -1,11 +1,14 @@
 """Input checks shared by the reference API: ValueError naming the argument."""
 
+import itertools
 import operator
+from collections.abc import Mapping, Set
 
 
 def integer(name: str, value) -> int:
-    """An int or anything with __index__ (numpy integers); floats (even 45.0) are refused."""
-    if isinstance(value, float):
+    """An int or anything with __index__ (numpy integers); floats (even 45.0) and bools
+    (True is an int to Python, but as a count or a gain it is a slip) are refused."""
+    if isinstance(value, (float, bool)) or type(value).__name__ == "bool_":
         raise ValueError(f"{name} = {value!r} is not an integer")
     try:
         return operator.index(value)
@@ -22,10 +25,16 @@ def ranged(name: str, value, lo: int, hi: int) -> int:
 
 def vector(name: str, values, n: int, lo: int, hi: int) -> tuple:
     """A sequence of n integers in lo..hi, e.g. gauges (4 counts, 0..4095)."""
+    # unordered containers would put the values in an arbitrary order
+    if isinstance(values, (str, bytes, Set, Mapping)):
+        raise ValueError(f"{name} must be a sequence of {n} integers, got {values!r}")
     try:
-        items = list(values)
+        # n + 1 items at most: enough to tell a wrong length, and an endless iterator ends
+        items = list(itertools.islice(values, n + 1))
     except TypeError:
         raise ValueError(f"{name} must be a sequence of {n} integers, got {values!r}") from None
+    if len(items) > n:
+        raise ValueError(f"{name} must have {n} values, got more")
     if len(items) != n:
         raise ValueError(f"{name} must have {n} values, got {len(items)}")
     return tuple(ranged(f"{name}[{i}]", v, lo, hi) for i, v in enumerate(items))

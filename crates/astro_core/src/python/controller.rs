@@ -6,10 +6,12 @@
 //! the argument (docs/controller.md §8) and nothing panics across the boundary. Batch calls
 //! release the GIL while stepping.
 
+use std::sync::{Mutex, MutexGuard, TryLockError};
+
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyOverflowError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyList, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyFrozenSet, PyList, PySet, PyString, PyTuple};
 
 use crate::controller::{Controller, CycleOutput, Gains, Profile, RawInput};
 
@@ -25,9 +27,37 @@ fn repr(obj: &Bound<'_, PyAny>) -> String {
     obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into())
 }
 
+/// `e` is the user's value being the wrong kind (TypeError or ValueError from a conversion),
+/// as opposed to KeyboardInterrupt, MemoryError or the like, which must reach the caller as
+/// they are.
+fn wrong_kind(py: Python<'_>, e: &PyErr) -> bool {
+    e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py)
+}
+
+/// Map a wrong-kind conversion error to `msg()`; pass any other exception through.
+fn or_msg(py: Python<'_>, e: PyErr, msg: impl FnOnce() -> String) -> PyErr {
+    if wrong_kind(py, &e) {
+        err(msg())
+    } else {
+        e
+    }
+}
+
+/// The state behind a Python object, or ValueError if a call (a batch step in another thread,
+/// say) holds it.
+fn lock<'a, T>(m: &'a Mutex<T>, name: &str) -> PyResult<MutexGuard<'a, T>> {
+    match m.try_lock() {
+        Ok(g) => Ok(g),
+        // poisoned only by a panic, which the bindings never let happen; the state is whole
+        Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+        Err(TryLockError::WouldBlock) => Err(err(format!("{name} is in use by another call (a batch step in another thread?)"))),
+    }
+}
+
 /// An integer (Python int or anything with `__index__`, never a float) in lo..=hi.
 fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -> PyResult<i64> {
-    if obj.is_instance_of::<PyFloat>() {
+    // a bool is an int to Python, but True as a count or a gain is a slip, not a value
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyBool>() {
         return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
     }
     let v = match obj.extract::<i64>() {
@@ -35,7 +65,7 @@ fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -
         Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => {
             return Err(err(format!("{} = {} is outside {lo}..{hi}", name(), repr(obj))));
         }
-        Err(_) => return Err(err(format!("{} = {} is not an integer", name(), repr(obj)))),
+        Err(e) => return Err(or_msg(obj.py(), e, || format!("{} = {} is not an integer", name(), repr(obj)))),
     };
     if v < lo || v > hi {
         return Err(err(format!("{} = {v} is outside {lo}..{hi}", name())));
@@ -64,9 +94,19 @@ fn int_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64)
             out[i] = int_in(&item, &|| format!("{name}[{i}]"), lo, hi)?;
         }
     } else {
-        let not_seq = || err(format!("{name} must be a sequence of {N} integers, got {}", repr(obj)));
-        let iter = obj.try_iter().map_err(|_| not_seq())?;
-        let items: Vec<Bound<'_, PyAny>> = iter.collect::<PyResult<_>>().map_err(|_| not_seq())?;
+        let py = obj.py();
+        let msg = || format!("{name} must be a sequence of {N} integers, got {}", repr(obj));
+        // unordered containers would put the values in an arbitrary order
+        let unordered = obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() || obj.is_instance_of::<PyDict>();
+        if unordered || obj.is_instance_of::<PyString>() {
+            return Err(err(msg()));
+        }
+        let iter = obj.try_iter().map_err(|e| or_msg(py, e, msg))?;
+        // at most N + 1 items: enough to tell a wrong length, and an endless iterator ends
+        let items: Vec<Bound<'_, PyAny>> = iter.take(N + 1).collect::<PyResult<_>>().map_err(|e| or_msg(py, e, msg))?;
+        if items.len() > N {
+            return Err(err(format!("{name} must have {N} values, got more")));
+        }
         check_len(items.len())?;
         for (i, item) in items.iter().enumerate() {
             out[i] = int_in(item, &|| format!("{name}[{i}]"), lo, hi)?;
@@ -222,12 +262,37 @@ impl PyOutput {
         }
     }
 
-    fn __repr__(&self) -> String {
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        // equal outputs have equal fields, floats by their bits (−0.0 == 0.0 is the one case
+        // where equal values differ in bits, so zeros are hashed as +0.0)
         let o = &self.inner;
-        format!(
-            "Output(motors={:?}, signs={}, roll={}, pitch={}, theta_e={}, prop={:?}, deriv={:?}, integ={:?}, depth={:?})",
-            o.motors, o.signs, o.roll, o.pitch, o.theta_e, o.prop, o.deriv, o.integ, o.depth
-        )
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (o.motors, o.signs, o.flips, o.reversal, o.port_words, o.zero_step_ports).hash(&mut h);
+        (o.prop, o.deriv, o.integ, o.depth, o.pgauge, o.gyros).hash(&mut h);
+        for v in [o.roll, o.pitch, o.theta_e, o.k[0], o.k[1], o.k[2], o.esum[0], o.esum[1]] {
+            (v + 0.0).to_bits().hash(&mut h);
+        }
+        h.finish()
+    }
+
+    /// Outputs are read-only, so a copy is the object itself.
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    fn __deepcopy__(slf: Py<Self>, memo: &Bound<'_, PyAny>) -> Py<Self> {
+        let _ = memo;
+        slf
+    }
+
+    /// Every field, as Python would show a dataclass of them.
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let mut parts = Vec::with_capacity(FIELDS.len());
+        for name in FIELDS {
+            parts.push(format!("{name}={}", slf.getattr(name)?.repr()?));
+        }
+        Ok(format!("Output({})", parts.join(", ")))
     }
 }
 
@@ -256,10 +321,22 @@ const FIELDS: [&str; 17] = [
 // ---------------------------------------------------------------------------------------
 
 /// Thesis-profile controller (Table 5.2.1 gains), one vehicle's flight-software state.
-#[pyclass(name = "Controller", module = "astro_core")]
-#[derive(Clone)]
+///
+/// The state sits behind a lock, so a call that finds it held (a `step_batch` of this
+/// controller in another thread) gets a ValueError rather than pyo3's bare RuntimeError.
+#[pyclass(name = "Controller", module = "astro_core", frozen)]
 pub struct PyController {
-    inner: Controller,
+    inner: Mutex<Controller>,
+}
+
+impl PyController {
+    fn wrap(c: Controller) -> Self {
+        PyController { inner: Mutex::new(c) }
+    }
+
+    fn state(&self) -> PyResult<MutexGuard<'_, Controller>> {
+        lock(&self.inner, "the Controller")
+    }
 }
 
 fn gains_arg(
@@ -310,101 +387,111 @@ impl PyController {
     /// A controller at start-up: thesis profile, panel 0, desired (0°, 0°).
     #[new]
     fn new() -> Self {
-        PyController { inner: Controller::new(Profile::thesis()) }
+        PyController::wrap(Controller::new(Profile::thesis()))
     }
 
     /// Replace the gains of the terms given (ints 0..255; None keeps a term's gains).
     #[pyo3(signature = (p=None, d=None, i=None, depth=None))]
     fn set_gains(
-        &mut self,
+        &self,
         p: Option<&Bound<'_, PyAny>>,
         d: Option<&Bound<'_, PyAny>>,
         i: Option<&Bound<'_, PyAny>>,
         depth: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let g = gains_arg(self.inner.gains(), p, d, i, depth)?;
-        self.inner.set_gains(g);
+        let current = self.state()?.gains();
+        // validated without the lock: a user's __index__ may run Python code
+        let g = gains_arg(current, p, d, i, depth)?;
+        self.state()?.set_gains(g);
         Ok(())
     }
 
     /// RX_SPanel: the switch byte 0..255 (SPEC §3).
-    fn set_panel(&mut self, panel: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_panel(&self, panel: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = panel_arg(panel)?;
-        self.inner.set_panel(v);
+        self.state()?.set_panel(v);
         Ok(())
     }
 
     /// RX_Euler: desired roll and pitch, integer degrees −255..255; clears the integral sums.
-    fn set_euler(&mut self, roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_euler(&self, roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>) -> PyResult<()> {
         let (r, p) = euler_args(roll, pitch)?;
-        self.inner.set_euler(r, p);
+        self.state()?.set_euler(r, p);
         Ok(())
     }
 
     /// One cycle on a raw sample (gauges: 4 counts, gyros: 3 counts, thc/rhc: 3 bytes).
     #[pyo3(signature = (gauges, gyros, thc=None, rhc=None))]
     fn step(
-        &mut self,
+        &self,
         gauges: &Bound<'_, PyAny>,
         gyros: &Bound<'_, PyAny>,
         thc: Option<&Bound<'_, PyAny>>,
         rhc: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyOutput> {
         let raw = raw_input(gauges, gyros, thc, rhc)?;
-        Ok(PyOutput { inner: self.inner.step(&raw) })
+        Ok(PyOutput { inner: self.state()?.step(&raw) })
     }
 
     /// An independent copy of this controller's whole state.
-    fn copy(&self) -> Self {
-        self.clone()
+    fn copy(&self) -> PyResult<Self> {
+        Ok(PyController::wrap(self.state()?.clone()))
     }
 
-    fn __copy__(&self) -> Self {
-        self.clone()
+    fn __copy__(&self) -> PyResult<Self> {
+        self.copy()
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    fn __deepcopy__(&self, memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let _ = memo; // the state holds no Python objects
+        self.copy()
     }
 
     /// The switch byte.
     #[getter]
-    fn panel(&self) -> u8 {
-        self.inner.panel()
+    fn panel(&self) -> PyResult<u8> {
+        Ok(self.state()?.panel())
     }
     /// Integral sums roll, pitch, degree-seconds.
     #[getter]
     fn esum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        tuple(py, &self.inner.esum())
+        let e = self.state()?.esum();
+        tuple(py, &e)
     }
     /// Hold depth (ddepth), mean gauge counts, integer-valued.
     #[getter]
-    fn hold_depth(&self) -> f64 {
-        self.inner.hold_depth() as f64
+    fn hold_depth(&self) -> PyResult<f64> {
+        Ok(self.state()?.hold_depth() as f64)
     }
     /// Gauge adjusts, counts: (1 to 2, 4 to 3, 2 to 3).
     #[getter]
     fn pgadj<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        tuple(py, &self.inner.zeros().pgadj)
+        let z = self.state()?.zeros();
+        tuple(py, &z.pgadj)
     }
     /// Gyro zero offsets roll, pitch, yaw, counts.
     #[getter]
     fn gyroadj<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        tuple(py, &self.inner.zeros().gyroadj)
+        let z = self.state()?.zeros();
+        tuple(py, &z.gyroadj)
     }
     /// Gains as a fresh dict {"p": 3, "d": 3, "i": 2, "depth": 3} of int tuples.
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        gains_dict(py, &self.inner.gains())
+        let g = self.state()?.gains();
+        gains_dict(py, &g)
     }
     /// Profile name ("thesis").
     #[getter]
-    fn profile(&self) -> &'static str {
-        self.inner.profile().name
+    fn profile(&self) -> PyResult<&'static str> {
+        Ok(self.state()?.profile().name)
     }
 
     fn __repr__(&self) -> String {
-        format!("Controller(profile={:?}, panel=0x{:02X})", self.inner.profile().name, self.inner.panel())
+        match self.state() {
+            Ok(c) => format!("Controller(profile={:?}, panel=0x{:02X})", c.profile().name, c.panel()),
+            Err(_) => "Controller(<in use>)".into(),
+        }
     }
 }
 
@@ -422,8 +509,8 @@ fn step(
         .cast::<PyController>()
         .map_err(|_| err(format!("ctl must be an astro_core.Controller, got {}", type_name(ctl))))?;
     let raw = raw_input(gauges, gyros, thc, rhc)?;
-    let mut c = c.try_borrow_mut().map_err(|_| err("ctl is already in use".into()))?;
-    Ok(PyOutput { inner: c.inner.step(&raw) })
+    let mut c = lock(&c.get().inner, "ctl")?;
+    Ok(PyOutput { inner: c.step(&raw) })
 }
 
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
@@ -446,9 +533,18 @@ fn int_array<'py>(
     let np = py.import("numpy")?;
     let arr = np
         .call_method1("asarray", (obj,))
-        .map_err(|_| err(format!("{name} must be an integer array of shape (N, {cols}), got {}", repr(obj))))?;
+        .map_err(|e| or_msg(py, e, || format!("{name} must be an integer array of shape (N, {cols}), got {}", repr(obj))))?;
+    let size: usize = arr.getattr("size")?.extract()?;
+    let ndim: usize = arr.getattr("ndim")?.extract()?;
+    let arr = if size == 0 && ndim == 1 {
+        // an empty list arrives as float64 of shape (0,): zero rows is a valid batch
+        np.call_method1("zeros", ((0usize, cols), np.getattr("int64")?))?
+    } else {
+        arr
+    };
     let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    if !matches!(kind.as_str(), "i" | "u" | "b") {
+    // bool ("b") is refused as `step` refuses True for a count
+    if !matches!(kind.as_str(), "i" | "u") {
         let dt = repr(&arr.getattr("dtype")?);
         return Err(err(format!("{name} must be an integer array of shape (N, {cols}), got dtype {dt}")));
     }
@@ -817,8 +913,8 @@ fn step_batch<'py>(
         .map_err(|_| err(format!("ctl must be an astro_core.Controller, got {}", type_name(ctl))))?;
     let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
     let want = fields_arg(fields)?;
-    let mut guard = c.try_borrow_mut().map_err(|_| err("ctl is already in use".into()))?;
-    let mut work = guard.inner.clone();
+    let mut guard = lock(&c.get().inner, "ctl")?;
+    let mut work = guard.clone();
     let s = input.slices();
     let n = input.n;
     let batch = py.detach(|| {
@@ -835,7 +931,7 @@ fn step_batch<'py>(
         }
         (b, work)
     });
-    guard.inner = batch.1;
+    *guard = batch.1;
     batch.0.into_dict(py)
 }
 
@@ -844,20 +940,32 @@ fn step_batch<'py>(
 // ---------------------------------------------------------------------------------------
 
 /// M independent controllers stepped together, one cycle each, by `step_bank`.
-#[pyclass(name = "ControllerBank", module = "astro_core")]
+#[pyclass(name = "ControllerBank", module = "astro_core", frozen)]
 pub struct PyBank {
-    ctls: Vec<Controller>,
+    ctls: Mutex<Vec<Controller>>,
 }
 
 impl PyBank {
-    fn targets(&self, index: Option<&Bound<'_, PyAny>>) -> PyResult<std::ops::Range<usize>> {
+    fn state(&self) -> PyResult<MutexGuard<'_, Vec<Controller>>> {
+        lock(&self.ctls, "the ControllerBank")
+    }
+
+    /// Controller `index` of a bank of `m`.
+    fn one(index: &Bound<'_, PyAny>, m: usize) -> PyResult<usize> {
+        if m == 0 {
+            return Err(err("index: the bank is empty".into()));
+        }
+        Ok(int_in(index, &|| "index".into(), 0, m as i64 - 1)? as usize)
+    }
+
+    /// Every controller (index None) or only `index`.
+    fn targets(index: Option<&Bound<'_, PyAny>>, m: usize) -> PyResult<std::ops::Range<usize>> {
         match index {
             Some(o) if !o.is_none() => {
-                let m = self.ctls.len() as i64;
-                let i = int_in(o, &|| "index".into(), 0, (m - 1).max(-1))? as usize;
+                let i = PyBank::one(o, m)?;
                 Ok(i..i + 1)
             }
-            _ => Ok(0..self.ctls.len()),
+            _ => Ok(0..m),
         }
     }
 }
@@ -868,71 +976,87 @@ impl PyBank {
     #[new]
     #[pyo3(signature = (n=None, controllers=None))]
     fn new(n: Option<&Bound<'_, PyAny>>, controllers: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let n = n.filter(|o| !o.is_none());
         if let Some(cs) = controllers.filter(|o| !o.is_none()) {
-            return Ok(PyBank { ctls: controllers_of(cs)?.into_iter().map(|c| c.inner).collect() });
+            if n.is_some() {
+                return Err(err("give n or controllers, not both".into()));
+            }
+            return Ok(PyBank { ctls: Mutex::new(controllers_of(cs, "controllers")?) });
         }
         let n = match n {
-            Some(o) if !o.is_none() => int_in(o, &|| "n".into(), 0, 1_000_000)? as usize,
-            _ => return Err(err("n (number of controllers) or controllers is required".into())),
+            Some(o) => int_in(o, &|| "n".into(), 0, 1_000_000)? as usize,
+            None => return Err(err("n (number of controllers) or controllers is required".into())),
         };
-        Ok(PyBank { ctls: vec![Controller::new(Profile::thesis()); n] })
+        Ok(PyBank { ctls: Mutex::new(vec![Controller::new(Profile::thesis()); n]) })
     }
 
-    fn __len__(&self) -> usize {
-        self.ctls.len()
+    fn __len__(&self) -> PyResult<usize> {
+        Ok(self.state()?.len())
     }
 
     /// Gains for every controller, or only `index`.
     #[pyo3(signature = (p=None, d=None, i=None, depth=None, index=None))]
     fn set_gains(
-        &mut self,
+        &self,
         p: Option<&Bound<'_, PyAny>>,
         d: Option<&Bound<'_, PyAny>>,
         i: Option<&Bound<'_, PyAny>>,
         depth: Option<&Bound<'_, PyAny>>,
         index: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let r = self.targets(index)?;
-        let mut new = Vec::with_capacity(r.len());
-        for j in r.clone() {
-            new.push(gains_arg(self.ctls[j].gains(), p, d, i, depth)?);
-        }
+        // every argument checked (outside the lock) before any controller changes
+        let m = self.state()?.len();
+        let r = PyBank::targets(index, m)?;
+        let current: Vec<Gains> = {
+            let ctls = self.state()?;
+            r.clone().map(|j| ctls[j].gains()).collect()
+        };
+        let new = current.into_iter().map(|g| gains_arg(g, p, d, i, depth)).collect::<PyResult<Vec<_>>>()?;
+        let mut ctls = self.state()?;
         for (j, g) in r.zip(new) {
-            self.ctls[j].set_gains(g);
+            ctls[j].set_gains(g);
         }
         Ok(())
     }
 
-    /// Switch byte for every controller, or only `index`.
+    /// Switch byte 0..255 (SPEC §3) for every controller, or only `index`.
     #[pyo3(signature = (panel, index=None))]
-    fn set_panel(&mut self, panel: &Bound<'_, PyAny>, index: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_panel(&self, panel: &Bound<'_, PyAny>, index: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let v = panel_arg(panel)?;
-        for j in self.targets(index)? {
-            self.ctls[j].set_panel(v);
+        let m = self.state()?.len();
+        let r = PyBank::targets(index, m)?;
+        let mut ctls = self.state()?;
+        for j in r {
+            ctls[j].set_panel(v);
         }
         Ok(())
     }
 
-    /// Desired roll and pitch (integer degrees) for every controller, or only `index`.
+    /// Desired roll and pitch, integer degrees −255..255, for every controller, or only
+    /// `index`; clears their integral sums.
     #[pyo3(signature = (roll, pitch, index=None))]
-    fn set_euler(&mut self, roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>, index: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let (r, p) = euler_args(roll, pitch)?;
-        for j in self.targets(index)? {
-            self.ctls[j].set_euler(r, p);
+    fn set_euler(&self, roll: &Bound<'_, PyAny>, pitch: &Bound<'_, PyAny>, index: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let (rr, p) = euler_args(roll, pitch)?;
+        let m = self.state()?.len();
+        let r = PyBank::targets(index, m)?;
+        let mut ctls = self.state()?;
+        for j in r {
+            ctls[j].set_euler(rr, p);
         }
         Ok(())
     }
 
-    /// A copy of controller `index` as a standalone Controller.
+    /// A copy of controller `index` (0..len−1) as a standalone Controller.
     fn controller(&self, index: &Bound<'_, PyAny>) -> PyResult<PyController> {
-        let r = self.targets(Some(index))?;
-        Ok(PyController { inner: self.ctls[r.start].clone() })
+        let m = self.state()?.len();
+        let i = PyBank::one(index, m)?;
+        Ok(PyController::wrap(self.state()?[i].clone()))
     }
 
     /// Step every controller one cycle: row j of each array feeds controller j.
     #[pyo3(signature = (gauges, gyros, thc=None, rhc=None, fields=None))]
     fn step<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         gauges: &Bound<'py, PyAny>,
         gyros: &Bound<'py, PyAny>,
@@ -940,19 +1064,24 @@ impl PyBank {
         rhc: Option<&Bound<'py, PyAny>>,
         fields: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        // inputs first: converting them may run Python code, which must not find the bank locked
         let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
         let want = fields_arg(fields)?;
-        if input.n != self.ctls.len() {
-            return Err(err(format!("gauges has {} rows but the bank has {} controllers", input.n, self.ctls.len())));
+        let mut ctls = lock(&self.ctls, "the ControllerBank")?;
+        if input.n != ctls.len() {
+            return Err(err(format!("gauges has {} rows but the bank has {} controllers", input.n, ctls.len())));
         }
         let s = input.slices();
-        let ctls = &mut self.ctls;
+        let ctls = &mut *ctls;
         let b = py.detach(|| bank_cycle(ctls, s, want));
         b.into_dict(py)
     }
 
     fn __repr__(&self) -> String {
-        format!("ControllerBank({} controllers)", self.ctls.len())
+        match self.state() {
+            Ok(c) => format!("ControllerBank({} controllers)", c.len()),
+            Err(_) => "ControllerBank(<in use>)".into(),
+        }
     }
 }
 
@@ -970,16 +1099,30 @@ fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>, want: u32) -> Batch {
     b
 }
 
-fn controllers_of<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Vec<PyController>> {
-    let not_seq = || err(format!("ctls must be a ControllerBank or a sequence of Controllers, got {}", type_name(obj)));
-    let iter = obj.try_iter().map_err(|_| not_seq())?;
+/// Copies of the states of a sequence of Controllers (argument `name`).
+fn controllers_of(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Controller>> {
+    let mut out = Vec::new();
+    for (i, c) in controller_items(obj, name)?.iter().enumerate() {
+        out.push(lock(&c.get().inner, &format!("{name}[{i}]"))?.clone());
+    }
+    Ok(out)
+}
+
+/// The Controllers of a sequence (argument `name`), each checked to be one.
+fn controller_items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bound<'py, PyController>>> {
+    let py = obj.py();
+    let msg = || format!("{name} must be a ControllerBank or a sequence of Controllers, got {}", type_name(obj));
+    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyDict>() {
+        return Err(err(msg()));
+    }
+    let iter = obj.try_iter().map_err(|e| or_msg(py, e, msg))?;
     let mut out = Vec::new();
     for (i, item) in iter.enumerate() {
-        let item = item.map_err(|_| not_seq())?;
+        let item = item.map_err(|e| or_msg(py, e, msg))?;
         let c = item
-            .cast::<PyController>()
-            .map_err(|_| err(format!("ctls[{i}] must be an astro_core.Controller, got {}", type_name(&item))))?;
-        out.push(c.borrow().clone());
+            .cast_into::<PyController>()
+            .map_err(|e| err(format!("{name}[{i}] must be an astro_core.Controller, got {}", type_name(&e.into_inner()))))?;
+        out.push(c);
     }
     Ok(out)
 }
@@ -999,32 +1142,26 @@ fn step_bank<'py>(
     fields: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if let Ok(bank) = ctls.cast::<PyBank>() {
-        let mut bank = bank.try_borrow_mut().map_err(|_| err("ctls is already in use".into()))?;
-        return bank.step(py, gauges, gyros, thc, rhc, fields);
+        return bank.get().step(py, gauges, gyros, thc, rhc, fields);
     }
-    // A sequence of Controller objects: collect, refuse duplicates, step copies, write back.
-    let not_seq = || err(format!("ctls must be a ControllerBank or a sequence of Controllers, got {}", type_name(ctls)));
-    let items: Vec<Bound<'py, PyAny>> = ctls.try_iter().map_err(|_| not_seq())?.collect::<PyResult<_>>().map_err(|_| not_seq())?;
-    let mut refs = Vec::with_capacity(items.len());
-    for (i, item) in items.iter().enumerate() {
-        let c = item
-            .cast::<PyController>()
-            .map_err(|_| err(format!("ctls[{i}] must be an astro_core.Controller, got {}", type_name(item))))?;
-        let r = c
-            .try_borrow_mut()
-            .map_err(|_| err(format!("ctls[{i}] appears more than once (or is in use)")))?;
-        refs.push(r);
-    }
+    // A sequence of Controller objects: check everything, lock each (a duplicate finds its
+    // own lock held), step copies, write back.
+    let items = controller_items(ctls, "ctls")?;
     let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
     let want = fields_arg(fields)?;
-    if input.n != refs.len() {
-        return Err(err(format!("gauges has {} rows but ctls has {} controllers", input.n, refs.len())));
+    if input.n != items.len() {
+        return Err(err(format!("gauges has {} rows but ctls has {} controllers", input.n, items.len())));
     }
-    let mut work: Vec<Controller> = refs.iter().map(|r| r.inner.clone()).collect();
+    let mut guards = Vec::with_capacity(items.len());
+    for (i, c) in items.iter().enumerate() {
+        let g = c.get().inner.try_lock().map_err(|_| err(format!("ctls[{i}] appears more than once (or is in use)")))?;
+        guards.push(g);
+    }
+    let mut work: Vec<Controller> = guards.iter().map(|g| (**g).clone()).collect();
     let s = input.slices();
     let b = py.detach(|| bank_cycle(&mut work, s, want));
-    for (r, c) in refs.iter_mut().zip(work) {
-        r.inner = c;
+    for (g, c) in guards.iter_mut().zip(work) {
+        **g = c;
     }
     b.into_dict(py)
 }

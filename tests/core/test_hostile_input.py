@@ -1,0 +1,151 @@
+"""Hostile input to the core and the reference alike: what a user's slip must not do (panic,
+wrap, hang, swallow Ctrl-C, or say RuntimeError where the contract says ValueError)."""
+
+import copy
+import itertools
+import threading
+
+import astro_core
+import numpy as np
+import pytest
+
+import astro.reference as reference
+
+LEVEL = [2048] * 4
+REST = [2048] * 3
+IMPLS = [astro_core, reference]
+
+
+def _interrupted():
+    yield 2048
+    raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize("mod", IMPLS, ids=["core", "reference"])
+def test_interrupt_while_reading_a_sequence_is_not_turned_into_a_value_error(mod):
+    # GIVEN a gauges iterable that is interrupted half way (Ctrl-C while it is being read)
+    # WHEN stepped THEN the KeyboardInterrupt reaches the caller as it is
+    with pytest.raises(KeyboardInterrupt):
+        mod.step(mod.Controller(), _interrupted(), REST)
+
+
+@pytest.mark.parametrize("mod", IMPLS, ids=["core", "reference"])
+@pytest.mark.parametrize("junk", [[True] * 4, [np.True_] * 4, {1, 2, 3, 4}, {1: 1, 2: 2, 3: 3, 4: 4}, "2048"], ids=repr)
+def test_bools_and_unordered_containers_are_not_gauge_counts(mod, junk):
+    # GIVEN bools (ints to Python), a set or dict (no order), a string WHEN given as gauges
+    # THEN ValueError naming gauges
+    with pytest.raises(ValueError, match="gauges"):
+        mod.step(mod.Controller(), junk, REST)
+
+
+@pytest.mark.parametrize("mod", IMPLS, ids=["core", "reference"])
+def test_an_endless_iterator_is_refused_not_read_forever(mod):
+    # GIVEN an endless iterator of valid counts WHEN given as gauges THEN a prompt ValueError
+    with pytest.raises(ValueError, match="gauges must have 4 values"):
+        mod.step(mod.Controller(), itertools.repeat(2048), REST)
+
+
+@pytest.mark.parametrize("mod", IMPLS, ids=["core", "reference"])
+def test_a_bool_gain_or_panel_is_refused(mod):
+    c = mod.Controller()
+    with pytest.raises(ValueError, match="panel"):
+        c.set_panel(True)
+    with pytest.raises(ValueError, match=r"p\[0\]"):
+        c.set_gains(p=(True, 8, 8))
+
+
+def test_bool_arrays_are_refused_by_the_batch_call_as_by_step():
+    c = astro_core.Controller()
+    with pytest.raises(ValueError, match="gauges"):
+        astro_core.step_batch(c, np.ones((5, 4), bool), np.ones((5, 3), int))
+
+
+def test_empty_lists_are_a_batch_of_zero_rows():
+    # GIVEN empty lists (numpy reads them as float64 of shape (0,)) WHEN batched
+    out = astro_core.step_batch(astro_core.Controller(), [], [])
+    # THEN zero rows, not a dtype complaint
+    assert out["motors"].shape == (0, 8)
+    with pytest.raises(ValueError, match="gauges must have shape"):
+        astro_core.step_batch(astro_core.Controller(), np.zeros((0, 5), int), np.zeros((0, 3), int))
+
+
+def test_bank_controller_needs_an_index_in_range():
+    # GIVEN banks of 0 and 3 controllers
+    # WHEN a copy is asked for with no index, or any index of an empty bank
+    # THEN ValueError naming the index (it used to panic, or return controller 0)
+    with pytest.raises(ValueError, match="index"):
+        astro_core.ControllerBank(3).controller(None)
+    with pytest.raises(ValueError, match="empty"):
+        astro_core.ControllerBank(0).controller(0)
+    with pytest.raises(ValueError, match="index = 3 is outside 0..2"):
+        astro_core.ControllerBank(3).controller(3)
+
+
+def test_bank_arguments_are_named_as_given():
+    with pytest.raises(ValueError, match="not both"):
+        astro_core.ControllerBank(n=5, controllers=[astro_core.Controller()])
+    with pytest.raises(ValueError, match=r"controllers\[0\] must be an astro_core.Controller"):
+        astro_core.ControllerBank(controllers=[1])
+
+
+def test_array_conversion_code_finds_the_controllers_unlocked():
+    # GIVEN gauges whose __array__ copies the very controllers being stepped (user code runs
+    # while the inputs are converted)
+    c = astro_core.Controller()
+
+    class Gauges:
+        def __array__(self, dtype=None, copy=None):
+            astro_core.ControllerBank(controllers=[c])
+            c.panel  # noqa: B018
+            return np.full((1, 4), 2048)
+
+    # WHEN stepped as a bank THEN the conversion runs before any lock is taken: no panic,
+    # no error, one row
+    out = astro_core.step_bank([c], Gauges(), np.full((1, 3), 2048))
+    assert out["motors"].shape == (1, 8)
+
+
+def test_a_controller_busy_in_a_batch_says_so_with_a_value_error():
+    # GIVEN a long batch of one controller running in another thread (the GIL is released)
+    c = astro_core.Controller()
+    c.set_panel(0xEC)
+    n = 2_000_000
+    g, r = np.full((n, 4), 2048), np.full((n, 3), 2048)
+    t = threading.Thread(target=astro_core.step_batch, args=(c, g, r), kwargs={"fields": ("signs",)})
+    seen = []
+    t.start()
+    # WHEN this thread reads and writes it meanwhile
+    while t.is_alive():
+        for call in (lambda: c.panel, lambda: c.set_panel(0xEC), c.copy, lambda: repr(c)):
+            try:
+                call()
+            except ValueError as e:
+                seen.append(str(e))
+            # anything else (pyo3's RuntimeError "Already borrowed") fails the test
+    t.join()
+    # THEN every refusal was a ValueError that says the controller is in use, and some came
+    assert seen, "the batch ended before any call overlapped it"
+    assert all("in use" in m for m in seen), seen[:3]
+
+
+def test_output_hashes_copies_and_shows_every_field():
+    c = astro_core.Controller()
+    c.set_panel(0xEC)
+    # GIVEN the same cycle on two copies WHEN stepped THEN equal outputs that hash equal
+    o = c.copy().step([2000, 2010, 2030, 2040], [2100, 2000, 1990])
+    o2 = c.copy().step([2000, 2010, 2030, 2040], [2100, 2000, 1990])
+    assert o == o2 and hash(o) == hash(o2) and len({o, o2}) == 1
+    assert o != c.copy().step(LEVEL, REST)
+    # read-only, so copies are the object itself
+    assert copy.copy(o) is o and copy.deepcopy(o) is o
+    text = repr(o)
+    for name in o.to_dict():
+        assert f"{name}=" in text, name
+    assert "motors=(" in text  # tuples, as the attribute is
+
+
+def test_controller_deepcopy_takes_memo_by_name():
+    c = astro_core.Controller()
+    c.set_panel(0x80)
+    d = c.__deepcopy__(memo={})
+    assert d.panel == 0x80 and d is not c
