@@ -79,6 +79,11 @@ class Output:
     def __copy__(self) -> Output:
         """The object itself (outputs are read-only)."""
     def __deepcopy__(self, memo: object) -> Output: ...
+    def __reduce__(self) -> tuple[object, tuple[dict[str, object]]]:
+        """Pickling (by its fields, see ``_from_fields``)."""
+    @staticmethod
+    def _from_fields(fields: dict[str, object]) -> Output:
+        """An Output from the dict ``to_dict`` gives (every field checked; ValueError names it)."""
 
 class Controller:
     """Thesis-profile controller (SPEC §3) with the Table 5.2.1 gains P 8/8/8 D 8/8/10 I 6/7 depth 40/40/40.
@@ -117,6 +122,12 @@ class Controller:
         """An independent copy of the whole state."""
     def __copy__(self) -> Controller: ...
     def __deepcopy__(self, memo: object) -> Controller: ...
+    def __getstate__(self) -> dict[str, object]:
+        """The whole state as plain values (profile, gains, panel, desired angles in radians,
+        esum in degree-seconds, ddepth, pgadj/gyroadj and last_pgauge in counts,
+        capture_pending, old_signs); what pickling saves."""
+    def __setstate__(self, state: dict[str, object]) -> None:
+        """Restore a ``__getstate__`` dict (every entry checked first; ValueError names it)."""
     @property
     def panel(self) -> int:
         """The switch byte."""
@@ -173,6 +184,10 @@ class ControllerBank:
     def __init__(self, n: _Int | None = None, controllers: Sequence[Controller] | None = None) -> None:
         """``n`` (0..1 000 000) new thesis-profile controllers, or copies of ``controllers`` (one of the two)."""
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[object, tuple[int], list[dict[str, object]]]:
+        """Pickling: every controller's ``Controller.__getstate__``."""
+    def __setstate__(self, states: list[dict[str, object]]) -> None:
+        """Replace every controller by these states."""
     def set_gains(
         self,
         p: Sequence[_Int] | None = None,

@@ -149,3 +149,59 @@ def test_controller_deepcopy_takes_memo_by_name():
     c.set_panel(0x80)
     d = c.__deepcopy__(memo={})
     assert d.panel == 0x80 and d is not c
+
+
+def _used_controller():
+    c = astro_core.Controller()
+    c.set_euler(30, -20)
+    c.set_panel(0x1E)  # zero reset: gyros and all three gauge pairs
+    c.step([2000, 2011, 2030, 2042], [2100, 1990, 2000])
+    c.set_panel(0xEC)
+    for i in range(15):
+        c.step([2000 + 9 * i, 2010, 2040 - 3 * i, 2030], [2048 + i, 2000, 2100 - i], rhc=[0x80, 0x60, 0x80])
+    return c
+
+
+def test_a_pickled_controller_steps_on_exactly_like_the_original():
+    import pickle
+
+    # GIVEN a controller with zeros, a hold depth, integral sums and reversal state
+    c = _used_controller()
+    # WHEN pickled and unpickled
+    back = pickle.loads(pickle.dumps(c))
+    # THEN the same state, and the same next outputs
+    assert back.__getstate__() == c.__getstate__()
+    for i in range(10):
+        g, r = [2100 - 5 * i, 2010, 2000 + 7 * i, 2030], [2000 + 3 * i, 2048, 2060]
+        assert back.step(g, r) == c.step(g, r)
+
+
+def test_outputs_and_banks_pickle_by_value():
+    import pickle
+
+    o = _used_controller().step([2040, 2000, 2010, 2050], [2000, 2100, 2048])
+    assert pickle.loads(pickle.dumps(o)) == o
+    bank = astro_core.ControllerBank(controllers=[_used_controller(), astro_core.Controller()])
+    back = pickle.loads(pickle.dumps(bank))
+    assert len(back) == 2
+    assert back.controller(0).__getstate__() == bank.controller(0).__getstate__()
+    assert back.controller(1).__getstate__() == astro_core.Controller().__getstate__()
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "match"),
+    [
+        ("panel", 300, r"state.panel = 300 is outside 0..255"),
+        ("profile", "improved", r"state.profile = .improved. is not known"),
+        ("esum", (float("nan"), 0.0), r"esum\[0\] = NaN is not finite"),
+        ("gains", {"p": (8, 8), "d": (8, 8, 10), "i": (6, 7), "depth": (40, 40, 40)}, r"state.gains.p must have 3 values"),
+        ("capture_pending", 1, r"capture_pending must be True or False"),
+    ],
+)
+def test_a_damaged_state_is_refused_by_name_and_changes_nothing(key, value, match):
+    c = _used_controller()
+    before = c.__getstate__()
+    bad = dict(before, **{key: value})
+    with pytest.raises(ValueError, match=match):
+        c.__setstate__(bad)
+    assert c.__getstate__() == before

@@ -21,12 +21,14 @@ pub mod mixer;
 pub mod panel;
 pub mod pid;
 pub mod profile;
+pub mod state;
 
 use nalgebra::Rotation3;
 
 pub use gauges::Zeros;
 pub use mixer::Terms;
 pub use profile::Profile;
+pub use state::ControllerState;
 
 /// Controller gains, as the station sends them (RX_PGain, RX_RGain, RX_IGain, RX_DpGain),
 /// each 0..255 (dimensionless; divided by the profile's scales).

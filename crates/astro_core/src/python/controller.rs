@@ -13,7 +13,7 @@ use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyFrozenSet, PyList, PySet, PyString, PyTuple};
 
-use crate::controller::{Controller, CycleOutput, Gains, Profile, RawInput};
+use crate::controller::{Controller, ControllerState, CycleOutput, Gains, Profile, RawInput, Zeros};
 
 // ---------------------------------------------------------------------------------------
 // Validation helpers
@@ -205,7 +205,8 @@ impl PyOutput {
     fn theta_e(&self) -> f64 {
         self.inner.theta_e
     }
-    /// Axis k, 3 floats (zeros when P did not run).
+    /// Axis k, 3 floats, dimensionless (not unit length inside the 1° window; zeros when P
+    /// did not run).
     #[getter]
     fn k<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         tuple(py, &self.inner.k)
@@ -276,6 +277,18 @@ impl PyOutput {
         h.finish()
     }
 
+    /// Pickling: rebuilt from its fields by `Output._from_fields`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let rebuild = slf.get_type().getattr("_from_fields")?;
+        Ok((rebuild, (PyOutput::to_dict(slf)?,)))
+    }
+
+    /// An Output from the dict `to_dict` gives (for unpickling; every field checked).
+    #[staticmethod]
+    fn _from_fields(fields: &Bound<'_, PyAny>) -> PyResult<Self> {
+        output_from_dict(fields)
+    }
+
     /// Outputs are read-only, so a copy is the object itself.
     fn __copy__(slf: Py<Self>) -> Py<Self> {
         slf
@@ -294,6 +307,49 @@ impl PyOutput {
         }
         Ok(format!("Output({})", parts.join(", ")))
     }
+}
+
+fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
+    let d = fields.cast::<PyDict>().map_err(|_| err(format!("fields must be a dict, got {}", type_name(fields))))?;
+    let get = |key: &str| -> PyResult<Bound<'_, PyAny>> { d.get_item(key)?.ok_or_else(|| err(format!("fields has no {key:?} entry"))) };
+    let ints = |key: &str, lo: i64, hi: i64| -> PyResult<Vec<i64>> {
+        let v = get(key)?;
+        let n = v.len().map_err(|_| err(format!("fields[{key:?}] must be a sequence")))?;
+        (0..n).map(|i| int_in(&v.get_item(i)?, &|| format!("fields[{key:?}][{i}]"), lo, hi)).collect()
+    };
+    let floats = |key: &str| -> PyResult<Vec<f64>> {
+        let v = get(key)?;
+        let n = v.len().map_err(|_| err(format!("fields[{key:?}] must be a sequence")))?;
+        (0..n).map(|i| float_in(&v.get_item(i)?, &format!("fields[{key:?}][{i}]"))).collect()
+    };
+    fn arr<T: Copy + Default, const N: usize>(v: Vec<T>, key: &str) -> PyResult<[T; N]> {
+        v.try_into().map_err(|v: Vec<T>| err(format!("fields[{key:?}] must have {N} values, got {}", v.len())))
+    }
+    let byte = |key: &str| -> PyResult<u8> { Ok(int_in(&get(key)?, &|| format!("fields[{key:?}]"), 0, 255)? as u8) };
+    let zs = get("zero_step_ports")?;
+    let zero_step_ports = if zs.is_none() { None } else { Some(arr::<u8, 5>(ints("zero_step_ports", 0, 255)?.into_iter().map(|v| v as u8).collect(), "zero_step_ports")?) };
+    let big = 1i64 << 31;
+    let i32s = |key: &str| -> PyResult<Vec<i32>> { Ok(ints(key, -big, big - 1)?.into_iter().map(|v| v as i32).collect()) };
+    let inner = CycleOutput {
+        motors: arr(ints("motors", -15, 15)?.into_iter().map(|v| v as i8).collect(), "motors")?,
+        signs: byte("signs")?,
+        flips: byte("flips")?,
+        reversal: get("reversal")?.cast::<PyBool>().map_err(|_| err("fields[\"reversal\"] must be True or False".into()))?.is_true(),
+        port_words: arr(ints("port_words", 0, 255)?.into_iter().map(|v| v as u8).collect(), "port_words")?,
+        zero_step_ports,
+        roll: float_in(&get("roll")?, "fields[\"roll\"]")?,
+        pitch: float_in(&get("pitch")?, "fields[\"pitch\"]")?,
+        theta_e: float_in(&get("theta_e")?, "fields[\"theta_e\"]")?,
+        k: arr(floats("k")?, "k")?,
+        prop: arr(i32s("prop")?, "prop")?,
+        deriv: arr(i32s("deriv")?, "deriv")?,
+        integ: arr(i32s("integ")?, "integ")?,
+        depth: arr(i32s("depth")?, "depth")?,
+        esum: arr(floats("esum")?, "esum")?,
+        pgauge: arr(i32s("pgauge")?, "pgauge")?,
+        gyros: arr(i32s("gyros")?, "gyros")?,
+    };
+    Ok(PyOutput { inner })
 }
 
 const FIELDS: [&str; 17] = [
@@ -382,6 +438,92 @@ fn gains_dict<'py>(py: Python<'py>, g: &Gains) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
+fn state_dict<'py>(py: Python<'py>, s: &ControllerState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("profile", s.profile)?;
+    d.set_item("gains", gains_dict(py, &s.gains)?)?;
+    d.set_item("panel", s.panel)?;
+    d.set_item("desired", (s.desired.0, s.desired.1))?;
+    d.set_item("esum", tuple(py, &s.esum)?)?;
+    d.set_item("ddepth", s.ddepth)?;
+    d.set_item("pgadj", tuple(py, &s.zeros.pgadj)?)?;
+    d.set_item("gyroadj", tuple(py, &s.zeros.gyroadj)?)?;
+    d.set_item("last_pgauge", s.last_pgauge.map(|g| tuple(py, &g)).transpose()?)?;
+    d.set_item("capture_pending", s.capture_pending)?;
+    d.set_item("old_signs", s.old_signs)?;
+    Ok(d)
+}
+
+/// A float entry of a saved state.
+fn float_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    if obj.is_instance_of::<PyBool>() {
+        return Err(err(format!("{name} = {} is not a number", repr(obj))));
+    }
+    obj.extract::<f64>().map_err(|e| or_msg(obj.py(), e, || format!("{name} = {} is not a number", repr(obj))))
+}
+
+/// A controller from a dict made by `Controller.__getstate__`; `name` prefixes messages.
+fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Controller> {
+    let d = state.cast::<PyDict>().map_err(|_| err(format!("{name} must be a dict, got {}", type_name(state))))?;
+    let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(key)?.ok_or_else(|| err(format!("{name} has no {key:?} entry")))
+    };
+    let profile: String = get("profile")?
+        .extract()
+        .map_err(|_| err(format!("{name}[\"profile\"] must be a profile name")))?;
+    let profile: &'static str = match profile.as_str() {
+        "thesis" => Profile::thesis().name,
+        other => return Err(err(format!("{name}.profile = {other:?} is not known (known: thesis)"))),
+    };
+    let gd = get("gains")?;
+    let g = gd.cast::<PyDict>().map_err(|_| err(format!("{name}[\"gains\"] must be a dict")))?;
+    let gain = |k: &str| -> PyResult<Bound<'_, PyAny>> { g.get_item(k)?.ok_or_else(|| err(format!("{name}[\"gains\"] has no {k:?} entry"))) };
+    let gains = Gains {
+        p: u8s(int_seq::<3>(&gain("p")?, &format!("{name}.gains.p"), 0, 255)?),
+        d: u8s(int_seq::<3>(&gain("d")?, &format!("{name}.gains.d"), 0, 255)?),
+        i: u8s(int_seq::<2>(&gain("i")?, &format!("{name}.gains.i"), 0, 255)?),
+        depth: u8s(int_seq::<3>(&gain("depth")?, &format!("{name}.gains.depth"), 0, 255)?),
+    };
+    let desired = get("desired")?;
+    let desired: Vec<Bound<'_, PyAny>> = desired
+        .try_iter()
+        .and_then(|it| it.take(3).collect::<PyResult<_>>())
+        .map_err(|e| or_msg(state.py(), e, || format!("{name}.desired must be 2 numbers")))?;
+    let esum = get("esum")?;
+    let esum: Vec<Bound<'_, PyAny>> = esum
+        .try_iter()
+        .and_then(|it| it.take(3).collect::<PyResult<_>>())
+        .map_err(|e| or_msg(state.py(), e, || format!("{name}.esum must be 2 numbers")))?;
+    if desired.len() != 2 || esum.len() != 2 {
+        return Err(err(format!("{name}.desired and {name}.esum must have 2 values each")));
+    }
+    let last = get("last_pgauge")?;
+    let big = 1i64 << 40;
+    let s = ControllerState {
+        profile,
+        gains,
+        panel: int_in(&get("panel")?, &|| format!("{name}.panel"), 0, 255)? as u8,
+        desired: (float_in(&desired[0], &format!("{name}.desired[0]"))?, float_in(&desired[1], &format!("{name}.desired[1]"))?),
+        esum: [float_in(&esum[0], &format!("{name}.esum[0]"))?, float_in(&esum[1], &format!("{name}.esum[1]"))?],
+        ddepth: int_in(&get("ddepth")?, &|| format!("{name}.ddepth"), -big, big)?,
+        zeros: Zeros {
+            pgadj: int_seq::<3>(&get("pgadj")?, &format!("{name}.pgadj"), -4095, 4095)?.map(|v| v as i32),
+            gyroadj: int_seq::<3>(&get("gyroadj")?, &format!("{name}.gyroadj"), -4095, 4095)?.map(|v| v as i32),
+        },
+        last_pgauge: if last.is_none() {
+            None
+        } else {
+            Some(int_seq::<4>(&last, &format!("{name}.last_pgauge"), -3 * 4096, 4 * 4096)?.map(|v| v as i32))
+        },
+        capture_pending: get("capture_pending")?
+            .cast::<PyBool>()
+            .map_err(|_| err(format!("{name}.capture_pending must be True or False")))?
+            .is_true(),
+        old_signs: int_in(&get("old_signs")?, &|| format!("{name}.old_signs"), 0, 255)? as u8,
+    };
+    Controller::from_state(s).map_err(|m| err(format!("{name}: {m}")))
+}
+
 #[pymethods]
 impl PyController {
     /// A controller at start-up: thesis profile, panel 0, desired (0°, 0°).
@@ -445,6 +587,19 @@ impl PyController {
     fn __deepcopy__(&self, memo: &Bound<'_, PyAny>) -> PyResult<Self> {
         let _ = memo; // the state holds no Python objects
         self.copy()
+    }
+
+    /// The whole state as a dict of plain values (what pickling saves).
+    fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.state()?.state();
+        state_dict(py, &s)
+    }
+
+    /// Restore a state saved by `__getstate__` (every entry checked first).
+    fn __setstate__(&self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let c = controller_from_dict(state, "state")?;
+        *self.state()? = c;
+        Ok(())
     }
 
     /// The switch byte.
@@ -994,7 +1149,29 @@ impl PyBank {
         Ok(self.state()?.len())
     }
 
-    /// Gains for every controller, or only `index`.
+    /// Pickling: an empty bank, then every controller's state (as `Controller.__getstate__`).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (usize,), Bound<'py, PyList>)> {
+        let py = slf.py();
+        let states = PyList::empty(py);
+        for c in slf.get().state()?.iter() {
+            states.append(state_dict(py, &c.state())?)?;
+        }
+        Ok((slf.get_type().into_any(), (0,), states))
+    }
+
+    /// Replace every controller by the states given (a list as `__reduce__` makes).
+    fn __setstate__(&self, states: &Bound<'_, PyAny>) -> PyResult<()> {
+        let list = states.cast::<PyList>().map_err(|_| err(format!("states must be a list, got {}", type_name(states))))?;
+        let mut ctls = Vec::with_capacity(list.len());
+        for (i, s) in list.iter().enumerate() {
+            ctls.push(controller_from_dict(&s, &format!("states[{i}]"))?);
+        }
+        *self.state()? = ctls;
+        Ok(())
+    }
+
+    /// Gains (ints 0..255; p, d, depth 3 each, i 2; None keeps a term's) for every
+    /// controller, or only `index`.
     #[pyo3(signature = (p=None, d=None, i=None, depth=None, index=None))]
     fn set_gains(
         &self,
