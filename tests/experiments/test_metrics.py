@@ -190,6 +190,28 @@ def test_recovery_with_hold_window_ignores_later_regulation_noise():
     assert math.isnan(m.recovery_time(t[t < 50], err[t < 50], 45.0, 7.5, hold_s=10.0))
 
 
+@pytest.mark.parametrize("t_end, expected", [(30.0, 14.8), (20.0, math.nan)])
+def test_recovery_hold_window_judges_an_excursion_starting_in_its_last_samples_whole(
+        t_end, expected):
+    # GIVEN the 0.4 s grid, release at 0, back within ±7.5° at 2.0 s, and 9.6 s later
+    # (inside the 10 s window, in its last 0.8 s) out again for 3.2 s, then back for good
+    t = np.arange(round(t_end / 0.4)) * 0.4
+    err = np.where(t < 1.9, 30.0, 0.0)
+    err[(t > 11.5) & (t < 14.7)] = 12.0
+    # WHEN the recovery with a 10 s hold (0.8 s spikes forgiven) is measured
+    got = m.recovery_time(t, err, 0.0, 7.5, tolerate_s=0.8, hold_s=10.0)
+    # THEN the long excursion is not forgiven: back only when it ends (14.8 s), or, on a
+    # record too short to show 10 s after that, not yet
+    if math.isnan(expected):
+        assert math.isnan(got)
+    else:
+        assert got == pytest.approx(expected, abs=1e-9)
+    # AND a two-sample excursion there is still a forgiven spike
+    err2 = np.where(t < 1.9, 30.0, 0.0)
+    err2[(t > 11.5) & (t < 12.1)] = 12.0
+    assert m.recovery_time(t, err2, 0.0, 7.5, tolerate_s=0.8, hold_s=10.0) == pytest.approx(2.0)
+
+
 def test_overshoot_ignores_a_one_sample_spike_but_not_a_real_peak():
     # GIVEN a clean first-order rise to 45° with a one-sample 120° gauge-spike artefact
     t = times(45)

@@ -126,17 +126,21 @@ def recovery_time(t, err, t_release: float, band: float = 7.5, tolerate_s: float
 
     "Back" means: stays within for the rest of the record (``hold_s`` None, the SPEC's
     "settles"), or for at least ``hold_s`` seconds (the vehicle is back to regulating; a
-    later excursion is regulation noise, not the disturbance)."""
+    later excursion is regulation noise, not the disturbance).  An excursion that starts
+    inside the ``hold_s`` window is judged whole: the window runs on to its end, so one that
+    leaves in the window's last ``tolerate_s`` and stays out longer is not forgiven."""
     if hold_s is None:
         return time_to_settle(t, err, 0.0, band, t_from=t_release, tolerate_s=tolerate_s)
     tt, x = _window(t, err, t_release)
     inside = np.abs(x) <= band
+    n = inside.size
     for k in np.nonzero(inside)[0]:
-        w = tt <= tt[k] + hold_s + TIME_EPS_S
-        w[:k] = False
         if tt[-1] < tt[k] + hold_s - TIME_EPS_S:
             return NAN  # not enough record left to show it stayed back
-        if _settle_index(tt[w], inside[w], tolerate_s) == 0:
+        end = int(np.searchsorted(tt, tt[k] + hold_s + TIME_EPS_S, side="right"))  # exclusive
+        while end < n and not inside[end - 1]:
+            end += 1  # the window ends outside the band: take in the rest of that excursion
+        if _settle_index(tt[k:end], inside[k:end], tolerate_s) == 0:
             return float(tt[k] - t_release)
     return NAN
 
