@@ -55,7 +55,7 @@ def test_engineering_units_from_raw_gauges(files):
 def test_cli_writes_png_and_never_overwrites(files, capsys):
     dat, csv_path = files
     assert plot_file.main([str(dat)]) == 0
-    png = dat.with_suffix(".png")
+    png = dat.parent / "run_dat.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     before = png.stat().st_mtime_ns
     assert plot_file.main([str(dat)]) == 2
@@ -100,8 +100,8 @@ def test_a_1990_file_with_appended_runs_plots_each_or_the_one_asked(tmp_path, ca
     assert [(r.desired, len(r.raw)) for r in runs] == [((30, 0), 5), ((0, 45), 8)]
     # WHEN plotted THEN one PNG per run; --run 2 alone to the plain name; --run 3 refused
     assert plot_file.main([str(dat)]) == 0
-    assert (tmp_path / "day_run1.png").exists() and (tmp_path / "day_run2.png").exists()
-    assert plot_file.main([str(dat), "--run", "2"]) == 0 and (tmp_path / "day.png").exists()
+    assert (tmp_path / "day_dat_run1.png").exists() and (tmp_path / "day_dat_run2.png").exists()
+    assert plot_file.main([str(dat), "--run", "2"]) == 0 and (tmp_path / "day_dat.png").exists()
     capsys.readouterr()
     assert plot_file.main([str(dat), "--run", "3"]) == 2
     err = capsys.readouterr().err
@@ -117,3 +117,58 @@ def test_samples_past_the_announced_count_are_named():
     text = datafile.format_1990((0, 0), rows(2)) + "%4d\t" * 7 % rows(1)[0] + "\n"
     with pytest.raises(ValueError, match="run 1 announces 2 samples but more numbers follow"):
         datafile.parse_1990_runs(text)
+
+
+def test_a_run_s_dat_and_csv_plot_side_by_side_by_default(files, capsys):
+    # GIVEN one run written as name.dat and name.csv (the station writes both)
+    dat, csv_path = files
+    # WHEN both are plotted with the default output name
+    assert plot_file.main([str(dat)]) == 0
+    assert plot_file.main([str(csv_path)]) == 0
+    # THEN each has its own PNG, named with its format
+    assert (dat.parent / "run_dat.png").exists() and (dat.parent / "run_csv.png").exists()
+    assert plot_file.default_png(dat.parent / "notes") == dat.parent / "notes.png"
+
+
+def test_csv_times_come_from_its_time_s_column(tmp_path):
+    # GIVEN a CSV the station wrote at a 50 Hz cycle (time_s = k × 0.02)
+    path = tmp_path / "fast.csv"
+    path.write_text(datafile.format_csv((0, 0), rows(6), 0.02, attitude_fn(14.0, 0.0)),
+                    encoding="ascii")
+    data = plot_file.read(path)
+    # THEN its times are the file's, not index × 0.40 s; --period still overrides them
+    assert plot_file.sample_times(data) == pytest.approx(np.arange(6) * 0.02)
+    assert plot_file.sample_times(data, 0.4) == pytest.approx(np.arange(6) * 0.4)
+    # AND a 1990 file, which has no times, is index × the thesis's 0.40 s
+    dat = tmp_path / "fast.dat"
+    dat.write_text(datafile.format_1990((0, 0), rows(6)), encoding="ascii")
+    assert plot_file.sample_times(plot_file.read(dat)) == pytest.approx(np.arange(6) * 0.4)
+
+
+def test_csv_without_time_s_falls_back_and_bad_times_are_named(tmp_path, capsys):
+    text = datafile.format_csv((0, 0), rows(4), 0.4, attitude_fn(14.0, 0.0))
+    header, *lines = text.splitlines()
+    cols = header.split(",")
+    drop = cols.index("time_s")
+    no_time = "\n".join(",".join(v for j, v in enumerate(ln.split(",")) if j != drop)
+                         for ln in [header, *lines]) + "\n"
+    path = tmp_path / "old.csv"
+    path.write_text(no_time, encoding="ascii")
+    assert plot_file.sample_times(plot_file.read(path)) == pytest.approx(np.arange(4) * 0.4)
+    for bad, msg in (("x", "non-numeric time_s"), ("nan", "not a finite time"),
+                     ("-5", "not a finite time")):
+        row = lines[2].split(",")
+        row[drop] = bad
+        path.write_text("\n".join([header, lines[0], lines[1], ",".join(row)]) + "\n",
+                        encoding="ascii")
+        assert plot_file.main([str(path), "--force"]) == 2
+        err = capsys.readouterr().err
+        assert msg in err and "row 3" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_zero_counts_must_be_finite(files, capsys, value):
+    with pytest.raises(SystemExit) as exc:
+        plot_file.main([str(files[0]), f"--zero-counts={value}"])
+    assert exc.value.code == 2
+    assert "--zero-counts must be a finite number" in capsys.readouterr().err

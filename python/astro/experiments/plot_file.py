@@ -5,9 +5,12 @@ sample count, then seven raw counts per line) or the station's CSV (header row, 
 ``gauge1_counts`` … ``gyro_yaw_counts``).  Roll and pitch are recomputed from the raw gauge
 counts with the reference estimator (astro.reference, Eq. (5)–(6)) in both cases, so a
 CSV and its 1990 twin plot identically; depth is the mean gauge count (FDepthCtl's
-``cdepth``) over ``--counts-per-foot``.  Sample times are index × ``--period`` (0.40 s, §4.0).
-A 1990 file may hold several runs back to back (WPVSECS.C appended until the name was
-changed): each is plotted to its own PNG, or ``--run N`` picks one.
+``cdepth``) over ``--counts-per-foot``.  Sample times: a CSV's own ``time_s`` column (the
+station writes sample × period); a 1990 file has none, so index × 0.40 s (§4.0); an explicit
+``--period`` overrides both.  A 1990 file may hold several runs back to back (WPVSECS.C
+appended until the name was changed): each is plotted to its own PNG, or ``--run N`` picks
+one.  The PNG is named after the file with its format: ``run.dat`` → ``run_dat.png``,
+``run.csv`` → ``run_csv.png``, so a run's two files never claim the same PNG.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ DEFAULT_COUNTS_PER_FT = 14.0  # §5.3: gain 40 saturates FDepthCtl at ~2 ft ⇒ 
 DEFAULT_ZERO_COUNTS = 2048.0  # mean gauge count at the surface (station calibration)
 GAUGE_COLS = datafile.CSV_COLUMNS[4:8]  # gauge1_counts … gauge4_counts
 GYRO_COLS = datafile.CSV_COLUMNS[8:11]  # gyro_roll_counts, gyro_pitch_counts, gyro_yaw_counts
+TIME_COL = datafile.CSV_COLUMNS[1]  # time_s: sample × the vehicle's period (format_csv)
 
 
 class DataFileError(ValueError):
@@ -41,6 +45,7 @@ class StationData:
     desired: tuple[int, int]  # deg [roll, pitch] sent when data taking started
     raw: np.ndarray  # (N, 7) int: gauges 1-4, gyros roll/pitch/yaw (counts 0..4095)
     fmt: str  # "1990" or "csv"
+    t: np.ndarray | None = None  # s, the file's own sample times (a CSV's time_s), if any
 
 
 def parse_1990(text: str) -> list[StationData]:
@@ -58,7 +63,8 @@ def parse_csv(text: str) -> StationData:
     missing = [c for c in GAUGE_COLS + GYRO_COLS if c not in (reader.fieldnames or [])]
     if missing:
         raise DataFileError(f"CSV lacks column(s) {', '.join(missing)}")
-    rows, desired = [], (0, 0)
+    has_time = TIME_COL in (reader.fieldnames or [])
+    rows, times, desired = [], [], (0, 0)
     for k, row in enumerate(reader):
         try:
             rows.append([int(row[c]) for c in GAUGE_COLS + GYRO_COLS])
@@ -66,8 +72,16 @@ def parse_csv(text: str) -> StationData:
                 desired = (int(float(row["desired_roll_deg"])), int(float(row["desired_pitch_deg"])))
         except (TypeError, ValueError):
             raise DataFileError(f"CSV row {k + 1} has a non-integer count") from None
+        if has_time:
+            try:
+                times.append(float(row[TIME_COL]))
+            except (TypeError, ValueError):
+                raise DataFileError(f"CSV row {k + 1} has a non-numeric {TIME_COL}") from None
+            if not math.isfinite(times[-1]) or (k and times[-1] < times[-2]):
+                raise DataFileError(f"CSV row {k + 1}: {TIME_COL} = {row[TIME_COL]!r} is not "
+                                    "a finite time at or after the previous row's")
     raw = np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
-    return StationData(desired, raw, "csv")
+    return StationData(desired, raw, "csv", np.asarray(times, dtype=float) if has_time else None)
 
 
 def read_runs(path: str | Path) -> list[StationData]:
@@ -105,16 +119,43 @@ def engineering(raw: np.ndarray, counts_per_ft: float, zero_counts: float = DEFA
     return roll, pitch, depth_ft
 
 
-def plot(data: StationData, title: str, period_s: float, counts_per_ft: float,
+def sample_times(data: StationData, period_s: float | None = None) -> np.ndarray:
+    """Sample times (s): ``period_s`` × index when given, else the file's own times (a CSV's
+    ``time_s``), else index × the thesis's 0.40 s."""
+    if period_s is None and data.t is not None:
+        return data.t
+    return np.arange(len(data.raw)) * (DEFAULT_PERIOD_S if period_s is None else period_s)
+
+
+def default_png(src: Path) -> Path:
+    """FILE's PNG beside it, named with its format so ``x.dat`` and ``x.csv`` do not clash:
+    ``x_dat.png``, ``x_csv.png`` (``x.png`` for a file with no suffix)."""
+    suffix = src.suffix.lstrip(".")
+    return src.with_name(f"{src.stem}_{suffix}.png" if suffix else f"{src.name}.png")
+
+
+def plot(data: StationData, title: str, period_s: float | None, counts_per_ft: float,
          zero_counts: float = DEFAULT_ZERO_COUNTS):
     from .figures import attitude_figure
 
     roll, pitch, depth = engineering(data.raw, counts_per_ft, zero_counts)
-    t = np.arange(len(data.raw)) * period_s
+    t = sample_times(data, period_s)
     # The hold depth was captured before data taking and is not in the file: the run's
     # median depth stands in for it, and the legend says so.
     return attitude_figure(t, roll, pitch, data.desired, title, depth_ft=depth,
                            hold_ft=float(np.median(depth)), depth_label="run median")
+
+
+def _finite(name):
+    def conv(s):
+        try:
+            v = float(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {s!r}") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {s!r}")
+        return v
+    return conv
 
 
 def _positive(name):
@@ -138,12 +179,14 @@ class _Parser(argparse.ArgumentParser):
 def main(argv=None) -> int:
     ap = _Parser(prog="astro-plot", description=__doc__.splitlines()[0])
     ap.add_argument("file", help="station data file (1990 format or CSV)")
-    ap.add_argument("--out", help="PNG to write (default: FILE with .png)")
-    ap.add_argument("--period", type=_positive("--period"), default=DEFAULT_PERIOD_S,
-                    help="seconds per sample (default 0.40, the thesis cycle)")
+    ap.add_argument("--out", help="PNG to write (default: FILE's name with its format, "
+                                  "run.dat -> run_dat.png, run.csv -> run_csv.png)")
+    ap.add_argument("--period", type=_positive("--period"), default=None,
+                    help="seconds per sample, overriding the file's times (default: a CSV's "
+                         "time_s column; 0.40 s, the thesis cycle, for a 1990 file)")
     ap.add_argument("--counts-per-foot", type=_positive("--counts-per-foot"),
                     default=DEFAULT_COUNTS_PER_FT, help="gauge counts per foot of depth")
-    ap.add_argument("--zero-counts", type=float, default=DEFAULT_ZERO_COUNTS,
+    ap.add_argument("--zero-counts", type=_finite("--zero-counts"), default=DEFAULT_ZERO_COUNTS,
                     help="mean gauge count at the surface (default 2048)")
     ap.add_argument("--run", type=_positive("--run"), default=None,
                     help="plot only run N (1 = first) of a 1990 file holding several; "
@@ -151,7 +194,7 @@ def main(argv=None) -> int:
     ap.add_argument("--force", action="store_true", help="replace an existing PNG")
     args = ap.parse_args(argv)
     src = Path(args.file)
-    base = Path(args.out) if args.out else src.with_suffix(".png")
+    base = Path(args.out) if args.out else default_png(src)
     try:
         if not src.is_file():
             raise DataFileError(f"{src}: no such file")
