@@ -106,6 +106,53 @@ def test_report_shows_power_off_sensors_and_depth_push_recovery(fake_core, tmp_p
     # AND each depth push has its own depth peak and recovery
     assert "push 1: peak |depth error| after release (ft)" in text
     assert "push 2: back within ±0.5 ft (for 10 s) after release (s)" in text
+    # AND the power-off PNGs carry their own figure numbers: angles 5.4.2, sensors the rest
+    assert "### Sensor noise at rest, power off, (0°,0°) (Fig. 5.4.2, sensors Fig. 5.4.1, " \
+           "5.4.3-5.4.5)" in text
+
+
+def test_report_draws_the_pd_error_angle_and_labels_by_gains(fake_core, tmp_path):
+    # GIVEN the PD roll step (Figs. 5.1.1a, 5.1.2a) and the final-gains PD run (no figure)
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "pd_roll_step",
+                     "--scenario", "pd_roll_step_final_pd", "--defaults"]) == 0
+    text = (out / "report.md").read_text(encoding="utf-8")
+    # THEN the P 9 D 7 run has its φe figure (Fig. 5.1.2a) beside Fig. 5.1.1a
+    assert "(Fig. 5.1.1a, error angle Fig. 5.1.2a)" in text
+    assert (out / "figures" / "pd_roll_step_error.png").read_bytes()[:4] == b"\x89PNG"
+    assert "error angle φe, mean over the last half (deg)" in text
+    # AND the Table 5.2.1 P and D run is labelled with its section, with no φe figure
+    assert "Table 5.2.1 P and D (§5.1)" in text
+    assert not (out / "figures" / "pd_roll_step_final_pd_error.png").exists()
+
+
+def test_trajectory_keeps_theta_e_and_stored_gyros(fake_core, prog):
+    # GIVEN a PD step flown cycle by cycle WHEN recorded THEN φe is the controller's (deg,
+    # ≥ 0, large at the step) and the gyros are the stored ones (zeroed: ≈ 2048 at rest)
+    tr = run.simulate(prog.get("pd_roll_step"), seed=0)
+    assert tr.theta_e[0] == pytest.approx(45.0, abs=3.0) and np.all(tr.theta_e >= 0)
+    rest = run.simulate(prog.get("power_off_0_0"), seed=0)
+    assert np.all(np.abs(rest.gyros - 2048) <= 1)
+    # AND each axis's rate uses its own station formula (SECSMSGS.C RX_Gyros)
+    from astro.station.state import GYRO_FORMULAS
+    assert rest.rates_dps[0] == pytest.approx([a + b * g for (a, b), g in
+                                               zip(GYRO_FORMULAS, rest.gyros[0])])
+
+
+def test_progress_is_redrawn_on_a_tty_and_one_line_per_run_in_a_log():
+    import io
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    log, tty = io.StringIO(), Tty()
+    for stream in (log, tty):
+        p = cli.Progress(2, stream=stream)
+        p("a")
+        p("b")
+    assert log.getvalue().count("\n") == 2 and "\r" not in log.getvalue()
+    assert tty.getvalue().count("\r") == 2 and tty.getvalue().count("\n") == 1
 
 
 def test_a_sweep_member_runs_alone_and_is_listed(fake_core, tmp_path, capsys):

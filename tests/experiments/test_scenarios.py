@@ -54,11 +54,53 @@ def test_every_run_follows_the_thesis_protocol(prog):
 def test_final_gains_are_table_5_2_1_and_pd_runs_are_p9_d7(prog):
     rs = prog.get("roll_step")
     assert (rs.p, rs.d, rs.i, rs.depth) == ((8, 8, 8), (8, 8, 10), (6, 7), (40, 40, 40))
-    assert rs.panel == 0xEC
+    assert rs.panel == 0xEE  # power, P, D, depth, integral, hand controllers off (§4.0)
     pd = prog.get("pd_roll_step")
     assert (pd.p, pd.d) == ((9, 9, 9), (7, 7, 7))
-    assert pd.panel == 0xE0 and not pd.depth_hold  # PD only, no depth control yet (§5.1)
+    assert pd.panel == 0xE2 and not pd.depth_hold  # PD only, no depth control yet (§5.1)
     assert pd.record_s == 45.0
+
+
+def test_hand_controllers_are_off_except_in_free_flight(prog):
+    # §4.0: "The regular hand controller commands were disabled for the bulk of the
+    # experiments"; free flight (§5.2) is flown on them
+    hc_off = sc.PANEL_BITS["hc_off"]
+    for s in prog.all_runs():
+        if s.group == "free_flight":
+            assert not s.panel & hc_off and s.thc, s.name
+        else:
+            assert s.panel & hc_off and not s.thc, s.name
+
+
+def test_free_flight_starts_clear_of_the_end_walls(prog):
+    x = prog.get("x_translation")
+    assert x.start_x <= -9.0  # near the aft end: forward 40 s, back 40 s (Fig. 5.2.10)
+    y = prog.get("y_translation")
+    assert y.start_yaw == 90.0 and y.start_x == 0.0
+
+
+def test_figure_labels_follow_the_gains_of_the_thesis_figure(prog):
+    # GIVEN the thesis's figures and the gains they were flown with
+    assert prog.get("pd_roll_step").figure == "5.1.1a"
+    assert prog.get("pd_roll_step").error_figure == "5.1.2a"
+    assert prog.get("pd_pitch_step").error_figure == "5.1.2b"
+    assert prog.get("pd_roll_step_final_pd").figure == "§5.1"  # Fig. 5.1.1 is P 9 D 7
+    for n in ("power_off_0_0", "power_off_45_0", "power_off_0_45"):
+        s = prog.get(n)
+        assert (s.figure, s.sensor_figure) == ("5.4.2", "5.4.1, 5.4.3-5.4.5")
+    # THEN a sweep member has the thesis figure only when it has its base's (the figure's)
+    # gains; the rest are labelled with the section
+    expect = {"pd_sweep_p": (9, "5.1.1a", "§5.1"), "pd_sweep_d": (7, "5.1.1a", "§5.1"),
+              "integral_sweep_roll": (6, "5.2.1a", "§5.2"),
+              "integral_sweep_pitch": (11, "5.2.1b", "§5.2")}
+    for sw in prog.sweeps:
+        at, fig, section = expect[sw.name]
+        for m in sw.members:
+            if m.sweep_value == at:
+                assert m.figure == fig, m.name
+            else:
+                assert m.figure == section and m.error_figure is None, m.name
+    assert sc.figure_label("5.2.2") == "Fig. 5.2.2" and sc.figure_label("§5.1") == "§5.1"
 
 
 def test_sweep_members_change_only_their_gain(prog):
@@ -100,6 +142,26 @@ def _with(mutate):
     (lambda d: d["scenario"].append(dict(d["scenario"][0])), "defined twice"),
     (lambda d: d["sweep"][0].update(base="nothing"), "is not a scenario"),
     (lambda d: d["sweep"][0].update(gain="k"), "gain = 'k'"),
+    # wrong types name the entry and what was expected, never an AttributeError/TypeError
+    (lambda d: d["scenario"][0].update(hold=5), "hold must be a table"),
+    (lambda d: d["scenario"][0].update(hold={"roll": 0, "pitch": 0, "yaw": 3}),
+     "hold: unknown key(s) ['yaw']"),
+    (lambda d: d["scenario"][0].update(start_attitude=5), "start_attitude must be [roll, pitch]"),
+    (lambda d: d["scenario"][0].update(start_attitude=[1, 2, 3]),
+     "start_attitude must be [roll, pitch]"),
+    (lambda d: d["scenario"][0].update(events=5), "events must be a list of push tables, got 5"),
+    (lambda d: d["scenario"][0].update(events=[5]), "events[0]: must be a push table"),
+    (lambda d: d["scenario"][0].update(thc=5), "thc must be a list of [t_s, x, y, z] rows, got 5"),
+    (lambda d: d["scenario"][0].update(thc=[5]), "thc[0] must be [t_s, x, y, z]"),
+    (lambda d: d["scenario"][0].update(start_x=40.0), "start_x = 40.0 must be a number"),
+    (lambda d: d["scenario"][0].update(depth_figure=5), "depth_figure must be a non-empty string"),
+    (lambda d: d["sweep"][0].update(values=5), "values must be a list of integers, got 5"),
+    (lambda d: d["sweep"][0].update(values=[]), "values must be a list of integers, got []"),
+    (lambda d: d["sweep"][0].update(values=[5, "x"]), "values[1] = 'x'"),
+    (lambda d: d["sweep"][0].update(step=2), "unknown key(s) ['step']"),
+    (lambda d: d["sweep"][0].update(base=[1]), "base = [1] is not a scenario"),
+    (lambda d: d.update(scenario=5), "scenario must be an array of tables"),
+    (lambda d: d.update(sweep=[5]), "[[sweep]] entry must be a table"),
 ])
 def test_bad_entries_name_what_is_wrong(mutate, msg):
     with pytest.raises(sc.ScenarioError) as exc:

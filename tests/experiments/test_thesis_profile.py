@@ -44,9 +44,11 @@ def short_runs():
     return run.run_many(scns, seed=0, params=PARAMS)
 
 
-def test_runner_and_stepped_paths_fly_the_same_trajectory():
-    # GIVEN one scenario and one seed
-    scn = replace(PROG.get("roll_step"), record_s=12.0, pre_roll_s=4.0)
+@pytest.mark.parametrize("name, start_x", [("roll_step", 0.0), ("roll_step", -7.5),
+                                           ("power_off_45_0", 3.0)])
+def test_runner_and_stepped_paths_fly_the_same_trajectory(name, start_x):
+    # GIVEN one scenario, started at a pool x, and one seed
+    scn = replace(PROG.get(name), record_s=12.0, pre_roll_s=4.0, start_x=start_x)
     # WHEN flown by the Rust runner and cycle by cycle from Python
     a = backend.fly_runner(scn, seed=7, params=PARAMS)
     b = backend.fly_stepped(scn, seed=7, params=PARAMS)
@@ -56,6 +58,34 @@ def test_runner_and_stepped_paths_fly_the_same_trajectory():
     assert np.allclose(a.roll, b.roll, atol=1e-9) and np.allclose(a.pitch, b.pitch, atol=1e-9)
     assert np.allclose(a.true_roll, b.true_roll, atol=1e-6)
     assert a.hold_counts == b.hold_counts
+    assert np.allclose(a.theta_e, b.theta_e, atol=1e-9)
+    # AND both start where start_x says
+    assert np.allclose(a.true_position_m, b.true_position_m, atol=1e-6)
+    assert a.true_position_m[0, 0] == pytest.approx(start_x, abs=0.3)
+    # AND the runner's stored gyros, rebuilt from its raw counts and the replayed zeroing,
+    # are the controller's own (what the stepped path takes from its Output)
+    assert np.array_equal(a.gyros_raw, b.gyros_raw)
+    assert np.array_equal(a.gyros, b.gyros)
+    assert not np.array_equal(a.gyros, a.gyros_raw)  # zeros subtracted, roll and yaw flipped
+
+
+def test_a_start_in_the_end_wall_is_refused():
+    scn = replace(PROG.get("roll_step"), record_s=2.0, start_x=-11.2)
+    with pytest.raises(ValueError, match="start_x = -11.2 m puts the hull in the end wall"):
+        run.simulate(scn, params=PARAMS)
+
+
+@pytest.mark.parametrize("name", ["x_translation", "y_translation"])
+def test_free_flight_stays_clear_of_the_end_walls(name):
+    # GIVEN the pool's end walls (origin to hull end 0.43 m: on the wall at |x| ≈ 11.0 m)
+    half = astro_core.Plant(seed=0, params=PARAMS).params()["pool_length_m"] / 2
+    for seed in range(5):
+        # WHEN the free-flight run is flown up and down the pool
+        x = run.simulate(PROG.get(name), seed=seed, params=PARAMS).true_position_m[:, 0]
+        # THEN the hull stays more than half a metre off both ends all run long, and the
+        # run covers a good part of the length
+        assert np.all(np.abs(x) < half - 0.43 - 0.5), (name, seed, x.min(), x.max())
+        assert x.max() - x.min() > 7.0, (name, seed)
 
 
 def test_bad_plant_parameter_is_a_clear_error():

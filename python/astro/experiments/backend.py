@@ -14,7 +14,14 @@ are sent again (TX_Euler on the up-clock, WPVSECS.C: this also clears the integr
 
 The cycle-by-cycle path exists for the free-flight operator, whose yaw stick reacts to
 each cycle (a schedule cannot); it is cross-checked against the runner in the tests.
-Units: s, deg, ft, N, N·m.
+
+What the vehicle stored: the gauges come back zero-adjusted from both paths (the runner's
+``pgauge``); the gyros the stepped path takes from the controller's output, while the
+runner returns only the raw counts, so their zeros are recovered by replaying the same
+seeded zeroing cycle by cycle (:func:`zero_adjusts`, checked against the runner's own gauge
+adjusts).  The replay (≈ 20 ms, half of a 165 s run through the runner) is done only when a
+run's gyros are first asked for.
+Units: s, deg, ft, N, N·m, m.
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ import math
 
 import numpy as np
 
+from astro.reference.gauges import adjust_gauges
 
 from .scenarios import PANEL_BITS, Scenario
 from .trajectory import Trajectory
@@ -35,6 +43,7 @@ ZERO_CAPTURE_CYCLES = 3
 ACTUATION_DELAY = 0.75  # of the period: the 1990 loop computes before FireMotors (runner.rs)
 BOTTOM_CLEARANCE_FT = 2.0  # §5.4: "weighted down and placed at the bottom of the pool"
 HOLD_FOREVER_S = 1.0e5
+HULL_REACH_M = 0.5  # farthest hull corner from the body origin, with margin (33.5 in long)
 
 
 def _core():
@@ -80,12 +89,24 @@ def start_attitude(scn: Scenario) -> tuple[float, float]:
     return (scn.hold.roll, scn.hold.pitch) if scn.hold is not None else scn.start_attitude
 
 
+def start_x(scn: Scenario, pool_length_m: float) -> float:
+    """Pool x (m) where the vehicle is zeroed and released; ValueError if the hull would
+    start in a wall."""
+    lim = pool_length_m / 2.0 - HULL_REACH_M
+    if abs(scn.start_x) > lim:
+        raise ValueError(f"scenario {scn.name!r}: start_x = {scn.start_x:g} m puts the hull in "
+                         f"the end wall (|start_x| must be ≤ {lim:.2f} m in a "
+                         f"{pool_length_m:g} m pool)")
+    return scn.start_x
+
+
 def pre_roll(scn: Scenario) -> float:
     """The pre-roll rounded to whole control cycles (s): take-data rises on a cycle."""
     return round(scn.pre_roll_s / scn.cycle_s) * scn.cycle_s
 
 
-def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = None) -> dict:
+def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = None,
+                    pool_length_m: float = math.inf) -> dict:
     """The scenario as ``astro_core.run_closed_loop``'s dict (docs/plant.md); runner time
     t = 0 is when the divers let go after zeroing."""
     pre = pre_roll(scn)
@@ -105,23 +126,30 @@ def runner_scenario(scn: Scenario, pool_depth_ft: float, params: dict | None = N
         "holds": ([{"t": 0.0, "duration": HOLD_FOREVER_S, "roll": scn.hold.roll,
                     "pitch": scn.hold.pitch}] if scn.hold is not None else []),
         "initial": {"roll": roll0, "pitch": pitch0, "yaw": scn.start_yaw,
-                    "depth": start_depth(scn, pool_depth_ft), "x": 0.0, "y": 0.0},
+                    "depth": start_depth(scn, pool_depth_ft), "x": start_x(scn, pool_length_m),
+                    "y": 0.0},
         "zero_first": True,
     }
 
 
 def _trajectory(scn: Scenario, t, est_roll, est_pitch, gyros, motors, hold_depth,
-                roll, pitch, depth, omega, counts_per_ft, pgauge) -> Trajectory:
+                roll, pitch, depth, omega, counts_per_ft, pgauge, theta_e=None, position=None,
+                gyros_stored=None, gyro_zeros=None) -> Trajectory:
     """Cut the record (runner t ≥ pre_roll_s) out of a whole run and shift t to 0 there."""
     t = np.asarray(t, dtype=float)
     k0 = int(np.searchsorted(t, pre_roll(scn) - 1e-6))
     sl = slice(k0, k0 + scn.n_cycles)
     hold = np.asarray(hold_depth, dtype=float)
     adj = np.asarray(pgauge, dtype=float)[sl]
+
+    def cut(a, dtype=float):
+        return None if a is None else np.asarray(a, dtype)[sl]
+
     return Trajectory(
         name=scn.name, t=t[sl] - t[k0], desired=tuple(map(float, scn.desired)),
         roll=np.asarray(est_roll, float)[sl], pitch=np.asarray(est_pitch, float)[sl],
-        gauges=adj, gyros=np.asarray(gyros, float)[sl], motors=np.asarray(motors, int)[sl],
+        gauges=adj, gyros_raw=np.asarray(gyros, np.int64)[sl],
+        motors=np.asarray(motors, int)[sl],
         hold_counts=float(hold[sl][0]) if hold.size else math.nan,
         counts_per_ft=counts_per_ft,
         true_roll=np.asarray(roll, float)[sl], true_pitch=np.asarray(pitch, float)[sl],
@@ -129,6 +157,8 @@ def _trajectory(scn: Scenario, t, est_roll, est_pitch, gyros, motors, hold_depth
         yaw_rate_pool=pool_yaw_rate(np.asarray(roll)[sl], np.asarray(pitch)[sl],
                                     np.asarray(omega, float)[sl]),
         releases=tuple(e.t_s + e.duration_s for e in scn.events),
+        theta_e=cut(theta_e), true_position_m=cut(position),
+        gyros_stored=cut(gyros_stored, np.int64), gyro_zeros=gyro_zeros,
     )
 
 
@@ -153,15 +183,47 @@ def _plant(core, seed, params):
 def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:
     core = core or _core()
     pp = _plant(core, seed, params).params()
-    d = runner_scenario(scn, float(pp["pool_depth_ft"]), params)
+    d = runner_scenario(scn, float(pp["pool_depth_ft"]), params,
+                        float(pp.get("pool_length_m", math.inf)))
     try:
         out = core.run_closed_loop(d, seed=seed)
     except ValueError as exc:
         raise ValueError(f"scenario {scn.name!r}: the runner refused it: {exc}") from None
+    raw0, adj0 = tuple(int(v) for v in out["gauges"][0]), tuple(int(v) for v in out["pgauge"][0])
+
+    def gyro_zeros() -> tuple[int, int, int]:
+        pgadj, gyroadj = zero_adjusts(scn, seed=seed, params=params, core=core)
+        if adjust_gauges(raw0, pgadj) != adj0:  # the replay must be the runner's zeroing
+            raise RuntimeError(f"scenario {scn.name!r}: the replayed zeroing does not match "
+                               f"the runner's (gauge adjusts {pgadj})")
+        return gyroadj
+
     return _trajectory(scn, out["t"], out["est_roll"], out["est_pitch"],
                        out["gyros"], out["motors"], out["hold_depth"], out["roll"],
                        out["pitch"], out["depth"], out["omega"],
-                       float(pp["gauge_counts_per_ft"]), out["pgauge"])
+                       float(pp["gauge_counts_per_ft"]), out["pgauge"], theta_e=out["theta_e"],
+                       position=out["position"], gyro_zeros=gyro_zeros)
+
+
+def zero_adjusts(scn: Scenario, *, seed: int, params: dict, core=None):
+    """(pgadj, gyroadj): the gauge and gyro zeros the run's §4.0 zeroing captures, by
+    replaying it cycle by cycle on the same seeded plant (the runner does not return them)."""
+    core = core or _core()
+    plant = _plant(core, seed, params)
+    ctl = core.Controller()
+    _start_zeroing(scn, plant, yaw=scn.start_yaw)  # where runner.rs zeroes: `initial`'s yaw
+    _zero(plant, ctl, scn.cycle_s)
+    return tuple(int(v) for v in ctl.pgadj), tuple(int(v) for v in ctl.gyroadj)
+
+
+def _start_zeroing(scn: Scenario, plant, yaw: float) -> float:
+    """Put the plant level at heading ``yaw`` (deg), the start depth and x, for the zeroing;
+    returns that depth (ft)."""
+    pp = plant.params()
+    depth0 = start_depth(scn, float(pp["pool_depth_ft"]))
+    x0 = start_x(scn, float(pp.get("pool_length_m", math.inf)))
+    plant.set_pose(roll=0.0, pitch=0.0, yaw=yaw, depth=depth0, x=x0, y=0.0)
+    return depth0
 
 
 def _zero(plant, ctl, dt: float) -> float:
@@ -200,12 +262,16 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
     plant = _plant(core, seed, params)
     pp = plant.params()
     dt = scn.cycle_s
-    depth0 = start_depth(scn, float(pp["pool_depth_ft"]))
     ctl = core.Controller()
-    plant.set_pose(roll=0.0, pitch=0.0, yaw=0.0, depth=depth0, x=0.0, y=0.0)
+    # Zeroed at heading 0, then turned to the start heading.  runner.rs zeroes at the start
+    # heading, where the plant's yaw-free zeroing hold turns the vehicle by tens of degrees
+    # (docs/experiments.md), so the two paths agree for start_yaw = 0 only; the runner never
+    # flies a run with another heading.
+    depth0 = _start_zeroing(scn, plant, yaw=0.0)
     t0 = _zero(plant, ctl, dt)
     roll0, pitch0 = start_attitude(scn)
-    plant.set_pose(roll=roll0, pitch=pitch0, yaw=scn.start_yaw, depth=depth0, x=0.0, y=0.0)
+    plant.set_pose(roll=roll0, pitch=pitch0, yaw=scn.start_yaw, depth=depth0,
+                   x=scn.start_x, y=0.0)
     if scn.hold is not None:
         plant.hold(t0, HOLD_FOREVER_S, roll=scn.hold.roll, pitch=scn.hold.pitch)
     pre = pre_roll(scn)
@@ -214,7 +280,8 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
                    torque=list(e.torque_nm), frame=e.frame)
     ctl.set_gains(p=scn.p, d=scn.d, i=scn.i, depth=scn.depth)
     n_pre = int(round(pre / dt))
-    rec = {k: [] for k in ("t", "er", "ep", "y", "m", "h", "r", "p", "d", "w", "pg")}
+    rec = {k: [] for k in ("t", "er", "ep", "y", "m", "h", "r", "p", "d", "w", "pg",
+                           "te", "x", "ys")}
     motors = [0] * 8
     yaw0 = 0.0
     op = scn.yaw_correction
@@ -242,11 +309,13 @@ def fly_stepped(scn: Scenario, *, seed: int, params: dict, core=None) -> Traject
         for key, v in (("t", t), ("er", out.roll), ("ep", out.pitch),
                        ("y", reading.gyros), ("m", out.motors), ("h", ctl.hold_depth),
                        ("r", truth.roll), ("p", truth.pitch), ("d", truth.depth),
-                       ("w", truth.omega), ("pg", out.pgauge)):
+                       ("w", truth.omega), ("pg", out.pgauge), ("te", out.theta_e),
+                       ("x", getattr(truth, "position", (math.nan,) * 3)), ("ys", out.gyros)):
             rec[key].append(v)
         _advance(plant, motors, ACTUATION_DELAY * dt)
         motors = list(out.motors)
         _advance(plant, motors, (1.0 - ACTUATION_DELAY) * dt)
     return _trajectory(scn, rec["t"], rec["er"], rec["ep"], rec["y"], rec["m"],
                        rec["h"], rec["r"], rec["p"], rec["d"], rec["w"],
-                       float(pp["gauge_counts_per_ft"]), rec["pg"])
+                       float(pp["gauge_counts_per_ft"]), rec["pg"], theta_e=rec["te"],
+                       position=rec["x"], gyros_stored=rec["ys"])

@@ -1,4 +1,4 @@
-"""`astro-experiments --out DIR [--scenario NAME] [--profile thesis] [--seed N] [--force]`
+"""`astro-experiments --out DIR [--scenario NAME]... [--profile thesis] [--seed N] [--force]`
 
 Runs the thesis's chapter 5 programme (SPEC §6) in the simulator, judges every SPEC §5
 target it has the runs for, and writes DIR/report.md with figures.  User errors print one
@@ -21,7 +21,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 class Progress:
-    """A one-line text progress bar on stderr (no dependency; quiet when not a TTY)."""
+    """A text progress bar on stderr (no dependency): on a TTY one line redrawn in place;
+    otherwise (a log, a pipe) one plain line per finished run, with no carriage returns."""
 
     def __init__(self, total: int, stream=None, width: int = 30):
         self.total, self.done, self.width = max(total, 1), 0, width

@@ -3,7 +3,8 @@
 One PNG per run: (a) roll angle γ and (b) pitch angle β against time with the desired
 angle and its ±5° band marked, and (c) depth against time with the ±0.5 ft band about the
 hold depth (§5.2, §5.3); for the power-off runs also the raw gauges and the gyro rates
-(§5.4).  Units: seconds, degrees, feet, counts.  Files are written atomically.
+(§5.4); for the PD step runs also the error angle φe (Fig. 5.1.2).  Units: seconds,
+degrees, feet, counts.  Files are written atomically.
 """
 
 from __future__ import annotations
@@ -83,6 +84,23 @@ def sensor_figure(t, gauges, rates_dps, title):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right", ncol=4)
     axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def error_angle_figure(t, theta_e_deg, title, panel="Error Angle φe"):
+    """A Figure of the equivalent angle-axis error φe (deg, ≥ 0) against time (s), as
+    Fig. 5.1.2 plots it: the offset the PD controller leaves shows as a floor above zero."""
+    fig, ax = plt.subplots(1, 1, figsize=(7.0, 2.6))
+    ax.plot(np.asarray(t, dtype=float), np.asarray(theta_e_deg, dtype=float), color="k", lw=0.9)
+    ax.axhline(ANGLE_BAND_DEG, color="tab:green", lw=0.8, ls="--", label=f"{ANGLE_BAND_DEG:g}°")
+    ax.set_ylim(bottom=0.0)
+    ax.set_ylabel("degrees")
+    ax.set_xlabel("time (s)")
+    ax.set_title(panel, fontsize=9, loc="left")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper right")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig

@@ -21,7 +21,8 @@ Runs = Mapping[str, Trajectory]
 SETTLE_BAND_DEG = 7.5  # SPEC §5: "settles (stays within ±7.5° of 45°)"
 SPIKE_FORGIVE_S = 0.8  # two 0.4 s samples: "except for an occasional spike" (§5.2)
 RECOVERED_HOLD_S = 10.0  # "back within ±7.5°" = and staying so for 10 s
-AFTER_S = 20.0  # "after settling" fallback / limit-cycle window start: 2× the ~10 s response
+AFTER_S = 20.0  # s, 2× the ~10 s response: the p95-after-settling fallback, and the fixed
+#                 start of the integral-11 and limit-cycle windows (targets.py: on purpose)
 SPIKE_COUNTS = 12.0  # a gauge sample this far from its neighbourhood median is a spike
 DEPTH_GAIN = 40  # Table 5.2.1 depth gain the §5.3 target is stated for
 

@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics as m
-from .figures import DEPTH_BAND_FT, attitude_figure, save_png, sensor_figure, write_text_atomic
-from .scenarios import Programme, Scenario
+from .figures import (DEPTH_BAND_FT, attitude_figure, error_angle_figure, save_png,
+                      sensor_figure, write_text_atomic)
+from .scenarios import Programme, Scenario, figure_label
 from .targets import Target
 from .trajectory import Trajectory
 
@@ -51,6 +52,10 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
             osc = m.limit_cycle(r.t, y, t_from=20.0)
             out[f"{name}: sustained oscillation after 20 s (1 = yes)"] = float(osc.sustained)
             out[f"{name}: peak-to-peak after 20 s (deg)"] = m.peak_to_peak(r.t, y, t_from=20.0)
+    if scn.error_figure and r.theta_e is not None:
+        # Fig. 5.1.2: "The magnitude of these error angles varied from 3 to 20 degrees"
+        out["error angle φe, mean over the last half (deg)"] = m.steady_offset(
+            r.t, r.theta_e, t_from=r.t[-1] / 2)
     if not scn.powered:
         # §5.4's error analysis: the sensors themselves (Figs. 5.4.1, 5.4.3–5.4.5)
         for k in range(4):
@@ -77,7 +82,7 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
 def _figure(scn: Scenario, r: Trajectory, path: Path, force: bool) -> Path:
     fig = attitude_figure(
         r.t, r.roll, r.pitch, scn.desired,
-        f"Fig. {scn.figure} (simulated): {scn.title}",
+        f"{figure_label(scn.figure)} (simulated): {scn.title}",
         depth_ft=r.depth_ft if scn.powered else None,
         hold_ft=r.hold_ft if scn.depth_hold else None)
     return save_png(fig, path, force=force)
@@ -98,7 +103,7 @@ def _sweep_figure(prog: Programme, runs: Mapping[str, Trajectory], path: Path, f
         ax.plot(sw.values, p95, "s--", color="tab:blue", label="p95 |error|")
         ax.set_xlabel(f"{sw.gain.upper()} gain")
         ax.set_ylabel("degrees after 20 s")
-        ax.set_title(f"{sw.name} (Fig. {sw.figure})", fontsize=8)
+        ax.set_title(f"{sw.name} ({figure_label(sw.figure)})", fontsize=8)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
@@ -154,12 +159,21 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
             continue
         r = runs[scn.name]
         png = _figure(scn, r, figdir / f"{scn.name}.png", force)
-        sensors = None
+        sensors = error = None
         if not scn.powered:
+            label = figure_label(scn.sensor_figure or scn.figure)
             sensors = save_png(sensor_figure(r.t, r.gauges, r.rates_dps,
-                                             f"Fig. {scn.figure} (simulated): {scn.title}"),
+                                             f"{label} (simulated): {scn.title}"),
                                figdir / f"{scn.name}_sensors.png", force=force)
-        figs = f"Fig. {scn.figure}" + (f", depth Fig. {scn.depth_figure}" if scn.depth_figure else "")
+        if scn.error_figure and r.theta_e is not None:
+            error = save_png(error_angle_figure(
+                r.t, r.theta_e, f"{figure_label(scn.error_figure)} (simulated): {scn.title}",
+                "Error Angle φe (equivalent angle-axis)"),
+                figdir / f"{scn.name}_error.png", force=force)
+        figs = figure_label(scn.figure) + "".join(
+            f", {what} {figure_label(f)}" for what, f in (
+                ("depth", scn.depth_figure), ("sensors", scn.sensor_figure),
+                ("error angle", scn.error_figure)) if f)
         lines += [f"### {scn.title} ({figs})", "",
                   f"`{scn.name}`: {scn.record_s:g} s recorded after {scn.pre_roll_s:g} s of "
                   f"pre-roll; desired ({scn.desired[0]}°, {scn.desired[1]}°); gains P "
@@ -169,6 +183,8 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
                   f"![{scn.name}](figures/{png.name})", ""]
         if sensors is not None:
             lines += [f"![{scn.name} sensors](figures/{sensors.name})", ""]
+        if error is not None:
+            lines += [f"![{scn.name} error angle](figures/{error.name})", ""]
         lines += [f"- {k}: {_fmt(v)}" for k, v in run_summary(scn, r).items()]
         lines.append("")
     write_text_atomic(report, "\n".join(lines) + "\n", force=force)

@@ -33,10 +33,15 @@ GROUPS = (
 
 _SCENARIO_KEYS = {
     "name", "group", "figure", "depth_figure", "title", "panel", "p", "d", "i", "depth",
-    "desired", "desired_before", "start_attitude", "start_yaw", "start_depth_ft", "cycle_s",
-    "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction", "sweep",
+    "desired", "desired_before", "start_attitude", "start_yaw", "start_x", "start_depth_ft",
+    "cycle_s", "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction", "sweep",
+    "sensor_figure", "error_figure",
 }
 _EVENT_KEYS = {"t_s", "kind", "duration_s", "torque_nm", "force_n", "frame"}
+_HOLD_KEYS = {"roll", "pitch", "at"}
+_SWEEP_KEYS = {"name", "base", "figure", "title", "gain", "values"}
+#: |start_x| limit (m) the loader accepts; the backend checks it against the pool's length.
+START_X_LIMIT_M = 30.0
 
 
 class ScenarioError(ValueError):
@@ -99,7 +104,10 @@ class Scenario:
     thc: tuple[tuple[float, int, int, int], ...] = ()  # (t_s, x, y, z) steps
     yaw_correction: YawOperator | None = None  # operator's yaw-only corrections (§5.2)
     depth_figure: str | None = None
+    sensor_figure: str | None = None  # raw-sensor PNG of a power-off run (Figs. 5.4.1, 5.4.3-5)
+    error_figure: str | None = None  # error angle φe PNG (Fig. 5.1.2)
     start_yaw: float = 0.0  # deg, heading in the pool when the pre-roll begins (0: along x)
+    start_x: float = 0.0  # m, pool x (along the length, 0 = centre) when zeroing, pre-roll begin
     sweep: str | None = None  # name of the sweep this member belongs to
     sweep_value: int | None = None
 
@@ -149,13 +157,38 @@ class Programme:
         return [s.name for s in self.scenarios] + [sw.name for sw in self.sweeps]
 
 
+def figure_label(figure: str) -> str:
+    """"Fig. 5.2.2" for a thesis figure number, the text itself for a section ("§5.1")."""
+    return figure if figure.startswith("§") else f"Fig. {figure}"
+
+
 def _fail(where: str, msg: str) -> ScenarioError:
     return ScenarioError(f"{where}: {msg}")
 
 
+def _list(where, key, v, what) -> list:
+    if not isinstance(v, list):
+        raise _fail(where, f"{key} must be a list of {what}, got {v!r}")
+    return v
+
+
+def _table(where, key, v, what) -> dict:
+    if not isinstance(v, dict):
+        raise _fail(where, f"{key} must be a table {what}, got {v!r}")
+    return v
+
+
+def _text(where, key, v) -> str:
+    if not isinstance(v, str) or not v:
+        raise _fail(where, f"{key} must be a non-empty string, got {v!r}")
+    return v
+
+
 def _ints(where, key, v, n, lo, hi) -> tuple[int, ...]:
-    if not isinstance(v, list) or len(v) != n:
-        raise _fail(where, f"{key} must be a list of {n} integers, got {v!r}")
+    """A list of ``n`` integers in lo..hi (``n`` None: any non-zero length)."""
+    if not isinstance(v, list) or (len(v) != n if n is not None else not v):
+        what = f"{n} integers" if n is not None else "integers"
+        raise _fail(where, f"{key} must be a list of {what}, got {v!r}")
     for k, x in enumerate(v):
         if isinstance(x, bool) or not isinstance(x, int) or not lo <= x <= hi:
             raise _fail(where, f"{key}[{k}] = {x!r} must be an integer in {lo}..{hi}")
@@ -195,7 +228,7 @@ def _panel(where, v) -> int:
 def _event(where, k, e, record_s) -> Event:
     w = f"{where} events[{k}]"
     if not isinstance(e, dict):
-        raise _fail(w, "must be a table")
+        raise _fail(w, f"must be a push table {{ t_s, kind, duration_s, ... }}, got {e!r}")
     unknown = set(e) - _EVENT_KEYS
     if unknown:
         raise _fail(w, f"unknown key(s) {sorted(unknown)}")
@@ -214,6 +247,8 @@ def _event(where, k, e, record_s) -> Event:
 
 
 def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"a [[scenario]] entry must be a table, got {raw!r}")
     where = f"scenario {raw.get('name', '?')!r}"
     unknown = set(raw) - _SCENARIO_KEYS
     if unknown:
@@ -229,13 +264,18 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
     desired = _angles(where, "desired", c["desired"])
     before = _angles(where, "desired_before", c["desired_before"])
     start = c.get("start_attitude", list(before))
+    if not isinstance(start, list) or len(start) != 2:
+        raise _fail(where, f"start_attitude must be [roll, pitch] in degrees, got {start!r}")
     start_att = tuple(_num(where, f"start_attitude[{k}]", x, -180, 180) for k, x in enumerate(start))
-    if len(start_att) != 2:
-        raise _fail(where, "start_attitude must be [roll, pitch]")
-    events = tuple(_event(where, k, e, record_s) for k, e in enumerate(c.get("events", [])))
+    raw_events = _list(where, "events", c.get("events", []), "push tables")
+    events = tuple(_event(where, k, e, record_s) for k, e in enumerate(raw_events))
     hold = None
     if "hold" in c:
-        h = c["hold"]
+        h = _table(where, "hold", c["hold"],
+                   "{ roll = deg, pitch = deg, at = 'bottom' | 'depth' }")
+        unknown = set(h) - _HOLD_KEYS
+        if unknown:
+            raise _fail(where, f"hold: unknown key(s) {sorted(unknown)}")
         at = h.get("at", "bottom")
         if at not in ("bottom", "depth"):
             raise _fail(where, f"hold.at = {at!r} must be 'bottom' or 'depth'")
@@ -243,7 +283,7 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
                     _num(where, "hold.pitch", h.get("pitch"), -90, 90), at)
     thc = []
     last_t = -1.0
-    for k, row in enumerate(c.get("thc", [])):
+    for k, row in enumerate(_list(where, "thc", c.get("thc", []), "[t_s, x, y, z] rows")):
         if not isinstance(row, list) or len(row) != 4:
             raise _fail(where, f"thc[{k}] must be [t_s, x, y, z]")
         t = _num(where, f"thc[{k}][0]", row[0], 0.0, record_s)
@@ -268,35 +308,50 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
         start_depth_ft=_num(where, "start_depth_ft", c["start_depth_ft"], 0.5, 40.0),
         cycle_s=cycle_s, pre_roll_s=_num(where, "pre_roll_s", c["pre_roll_s"], 0.0, 600.0),
         record_s=record_s, events=events, hold=hold, thc=tuple(thc), yaw_correction=yaw,
-        depth_figure=c.get("depth_figure"),
+        depth_figure=_optional_text(where, c, "depth_figure"),
+        sensor_figure=_optional_text(where, c, "sensor_figure"),
+        error_figure=_optional_text(where, c, "error_figure"),
         start_yaw=_num(where, "start_yaw", c.get("start_yaw", 0.0), -180, 180),
+        start_x=_num(where, "start_x", c.get("start_x", 0.0), -START_X_LIMIT_M, START_X_LIMIT_M),
     )
 
 
+def _optional_text(where, c, key) -> str | None:
+    return None if c.get(key) is None else _text(where, key, c[key])
+
+
 def _sweep(raw: dict[str, Any], by_name: dict[str, Scenario]) -> Sweep:
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"a [[sweep]] entry must be a table, got {raw!r}")
     where = f"sweep {raw.get('name', '?')!r}"
+    unknown = set(raw) - _SWEEP_KEYS
+    if unknown:
+        raise _fail(where, f"unknown key(s) {sorted(unknown)}")
     for key in ("name", "base", "figure", "title", "gain", "values"):
         if key not in raw:
             raise _fail(where, f"missing key {key!r}")
-    if raw["base"] not in by_name:
+    if not isinstance(raw["base"], str) or raw["base"] not in by_name:
         raise _fail(where, f"base = {raw['base']!r} is not a scenario")
     gain = raw["gain"]
     if gain not in ("p", "d", "i"):
         raise _fail(where, f"gain = {gain!r} must be 'p', 'd' or 'i'")
-    values = raw["values"]
-    _ints(where, "values", values, len(values) if isinstance(values, list) else -1, 0, 255)
-    if not values:
-        raise _fail(where, "values is empty")
+    values = _ints(where, "values", raw["values"], None, 0, 255)
+    figure = _text(where, "figure", raw["figure"])
     base = by_name[raw["base"]]
     width = 2 if gain == "i" else 3
-    members = tuple(
-        replace(base, name=f"{raw['name']}_{v}", **{gain: (v,) * width},
-                title=f"{raw['title']} — {gain.upper()} = {v}",
-                sweep=raw["name"], sweep_value=v)
-        for v in values
-    )
-    return Sweep(raw["name"], raw["base"], str(raw["figure"]), str(raw["title"]), gain,
-                 tuple(values), members)
+
+    def member(v: int) -> Scenario:
+        gains = (v,) * width
+        # A member flown with its base's gains is the base's thesis figure; any other is the
+        # sweep's section: the thesis shows no figure for it.
+        own = {} if gains == getattr(base, gain) else dict(
+            figure=figure, depth_figure=None, sensor_figure=None, error_figure=None)
+        return replace(base, name=f"{raw['name']}_{v}", **{gain: gains},
+                       title=f"{raw['title']} — {gain.upper()} = {v}",
+                       sweep=raw["name"], sweep_value=v, **own)
+
+    members = tuple(member(v) for v in values)
+    return Sweep(raw["name"], raw["base"], figure, str(raw["title"]), gain, values, members)
 
 
 def load(path: str | Path = DEFAULT_FILE) -> Programme:
@@ -311,6 +366,11 @@ def load(path: str | Path = DEFAULT_FILE) -> Programme:
 
 def from_dict(doc: dict[str, Any]) -> Programme:
     defaults = doc.get("defaults", {})
+    if not isinstance(defaults, dict):
+        raise ScenarioError(f"[defaults] must be a table, got {defaults!r}")
+    for key in ("scenario", "sweep"):
+        if not isinstance(doc.get(key, []), list):
+            raise ScenarioError(f"{key} must be an array of tables ([[{key}]]), got {doc[key]!r}")
     scenarios = tuple(_scenario(raw, defaults) for raw in doc.get("scenario", []))
     by_name: dict[str, Scenario] = {}
     for s in scenarios:

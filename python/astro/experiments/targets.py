@@ -4,9 +4,16 @@ A target is a number measured from one or more runs of the programme (how: run.p
 ``MEASURES[key]``) and a closed band ``lo <= value <= hi`` it must land in.  Where SPEC §5
 gives words ("same", "±5 counts") the band below is our reading of them, stated in ``note``.
 
-Windows used throughout (s from the take-data up-clock, t = 0): "after settling" is from
-the settle time (or 20 s, twice the thesis's ~10 s response, if the run never settles);
-"offset" windows are the last half of the run.
+Windows used throughout (s from the take-data up-clock, t = 0), as judge.py measures them:
+
+- ``pitch_step_p95`` ("p95 error after settling"): from the run's own settle time, or from
+  20 s (twice the thesis's ~10 s response) if it never settles.
+- ``integral_11`` and the limit-cycle ratios (``limit_cycle_p12``, ``limit_cycle_d12``):
+  from a fixed 20 s in both runs of the ratio.  This deviates on purpose from SPEC §5's
+  "after settling": the runs compared are the noisy or limit-cycling ones, which by SPEC's
+  own rule may never settle, and a per-run start would compare windows of different
+  lengths (docs/experiments.md, "Targets and how they are measured").
+- "offset" windows are the last half of the run.
 """
 
 from __future__ import annotations
@@ -63,10 +70,12 @@ TARGETS: tuple[Target, ...] = (
            "99th percentile of |angle − median|, median over roll/pitch and runs"),
     Target("rate_noise", "rate noise at rest", "5.4.3-5.4.5 (§5.4)",
            "within ±0.5 to 1.0 degrees per second", 0.5, 1.0, "deg/s", _POWER_OFF,
-           "99th percentile of |rate − median|, station formulas, median over axes and runs"),
+           "99th percentile of |rate − median|, each axis's station formula on the stored "
+           "(zero-adjusted) gyros, median over axes and runs"),
     Target("rate_zero", "gyro zero offset at rest", "5.4.3-5.4.5 (§5.4)",
            "values themselves were not zero", 0.05, 3.0, "deg/s", _POWER_OFF,
-           "median over axes and runs of |median rate| (zeros captured at start, then drift)"),
+           "median over axes and runs of |median rate|, each axis's station formula on the "
+           "stored gyros (zeroed at the run's zero reset, then drift)"),
     Target("pd_offset_roll", "PD only, 45° roll step, P 9 D 7", "5.1.1a",
            "offset from desired by approximately 3 to 5 degrees", 2.0, 8.0, "deg",
            ("pd_roll_step",), "|mean roll error| over the last half of the 45 s run"),
