@@ -63,6 +63,19 @@ pub enum PlantError {
     Motor { index: usize, value: i64 },
     Dt(f64),
     Arg(String),
+    /// The state stopped being finite during the stretch of plant time `from`..`to` s:
+    /// `what` names the parts that did (position, attitude, velocity, rates, slosh).
+    Diverged { from: f64, to: f64, what: Vec<&'static str> },
+}
+
+impl PlantError {
+    /// The same error with its times moved by `dt` s (the runner reports scenario time).
+    pub fn shifted(self, dt: f64) -> Self {
+        match self {
+            PlantError::Diverged { from, to, what } => PlantError::Diverged { from: from + dt, to: to + dt, what },
+            e => e,
+        }
+    }
 }
 
 impl std::fmt::Display for PlantError {
@@ -75,6 +88,13 @@ impl std::fmt::Display for PlantError {
             ),
             PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600"),
             PlantError::Arg(s) => write!(f, "{s}"),
+            PlantError::Diverged { from, to, what } => write!(
+                f,
+                "the plant state diverged: {} not finite after flying from t = {from:.3} s to \
+                 t = {to:.3} s (an input far beyond what the model integrates: a velocity, a \
+                 force or a pose inside a wall)",
+                what.join(", ")
+            ),
         }
     }
 }
@@ -140,6 +160,21 @@ pub struct Plant {
     /// Run the sub-steps compiled for AVX2 + FMA (set when the CPU has both; tests clear it
     /// to check the portable loop gives the same bits).
     pub(crate) fma: bool,
+    /// Set when a stretch left the state non-finite; every later flight returns it until
+    /// [`Plant::set_pose`] places the vehicle again.
+    diverged: Option<PlantError>,
+}
+
+/// Where [`Plant::set_pose`] may put the body origin (see [`Plant::check_position`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionLimits {
+    /// |x| and |y| at most these, m.
+    pub x_m: f64,
+    pub y_m: f64,
+    /// Depth at most this, ft (no limit above the surface: the model flies the vehicle in air).
+    pub depth_ft: f64,
+    /// The hull's least half-width, m: the margin kept from walls and bottom.
+    pub margin_m: f64,
 }
 
 impl Plant {
@@ -169,6 +204,7 @@ impl Plant {
             h: params.physics_dt_s,
             general_only: false,
             fma: has_fma(),
+            diverged: None,
             params,
         }
     }
@@ -181,10 +217,69 @@ impl Plant {
         self.t
     }
 
-    /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m.
+    /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m. Unchecked:
+    /// callers that take a pose from outside check it with [`Plant::check_position`] first
+    /// (the Python binding and the runner do). Clears a divergence.
     pub fn set_pose(&mut self, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) {
         let q = quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
         self.state = BodyState::at_rest(Vector3::new(x_m, y_m, -depth_ft * FT), q);
+        self.diverged = None;
+    }
+
+    /// The box the body origin may be placed in. Bottom and walls push on the hull's sixteen
+    /// corners (pool.rs); closer to one than the hull's least half-width (half the 32 in
+    /// section across flats) the hull is inside it whatever the attitude, and the penalty
+    /// contact either flings the vehicle out or, far enough in, the state overflows. Nearer
+    /// than that it depends on the attitude, and the contact resolves the overlap (the
+    /// power-off analysis holds the vehicle at 45° pitch at 10.6 ft in the 12 ft pool). The
+    /// surface is no wall: above it the model has the vehicle in air (no buoyancy, no
+    /// thrust, gauges at their offsets), so depth has no lower limit.
+    pub fn position_limits(&self) -> PositionLimits {
+        let w = self.pool.least_half_width;
+        PositionLimits {
+            x_m: self.pool.half_len - w,
+            y_m: self.pool.half_wid - w,
+            depth_ft: (self.pool.depth_m - w) / FT,
+            margin_m: w,
+        }
+    }
+
+    /// Is (depth ft, x m, y m) a position [`Plant::set_pose`] may use? The error names the
+    /// coordinate as `{prefix}depth`, `{prefix}x` or `{prefix}y` and gives its allowed range.
+    pub fn check_position(&self, prefix: &str, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
+        let lim = self.position_limits();
+        let bad = |m: String| Err(PlantError::Arg(m));
+        for (name, v, unit) in [("depth", depth_ft, "ft"), ("x", x_m, "m"), ("y", y_m, "m")] {
+            if !v.is_finite() {
+                return bad(format!("{prefix}{name} = {v} {unit} must be finite"));
+            }
+        }
+        let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
+        for (name, v, max, walls) in [("x", x_m, lim.x_m, self.pool.half_len), ("y", y_m, lim.y_m, self.pool.half_wid)] {
+            if v.abs() > max {
+                return bad(format!(
+                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{max:.3} m \
+                     ({margin} the walls at {name} = ±{walls} m; closer, the hull is in the wall at \
+                     any attitude)",
+                    -max
+                ));
+            }
+        }
+        if depth_ft > lim.depth_ft {
+            return bad(format!(
+                "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft \
+                 ({margin} the bottom at {} ft; deeper, the hull is through the bottom at any \
+                 attitude; above the surface, depth < 0, the vehicle is in air)",
+                lim.depth_ft,
+                self.pool.depth_m / FT
+            ));
+        }
+        Ok(())
+    }
+
+    /// The divergence the last flight ran into, if the vehicle has not been placed again.
+    pub fn diverged(&self) -> Option<&PlantError> {
+        self.diverged.as_ref()
     }
 
     /// Set body velocities: [u v w] m/s, [p q r] deg/s.
@@ -266,10 +361,15 @@ impl Plant {
     }
 
     /// Run `dt` seconds with `motors` held (levels already −15…15), without sampling.
+    ///
+    /// If the state stops being finite (an input beyond what the model integrates), returns
+    /// [`PlantError::Diverged`] naming what and when, and so does every later flight until
+    /// [`Plant::set_pose`]: no NaN reaches the sensors or the caller.
     pub fn advance(&mut self, motors: &[i8; 8], dt: f64) -> Result<(), PlantError> {
         let s = self.segment(motors, dt)?;
+        let t0 = self.t;
         self.run_segments(&[s]);
-        Ok(())
+        self.check_finite(t0)
     }
 
     /// `advance(first)` then `advance(then)` in one pass (the runner's actuation delay and
@@ -277,12 +377,47 @@ impl Plant {
     /// checked before either runs.
     pub fn advance_pair(&mut self, first: (&[i8; 8], f64), then: (&[i8; 8], f64)) -> Result<(), PlantError> {
         let segs = [self.segment(first.0, first.1)?, self.segment(then.0, then.1)?];
+        let t0 = self.t;
         self.run_segments(&segs);
-        Ok(())
+        self.check_finite(t0)
+    }
+
+    /// After a stretch that began at `t0`: one pass over the sixteen state variables (the
+    /// sub-step loop itself is untouched; NaN and ∞ persist, so the end state shows them).
+    #[inline(always)]
+    fn check_finite(&mut self, t0: f64) -> Result<(), PlantError> {
+        let s = &self.state;
+        let ok = s.pos.iter().chain(s.quat.coords.iter()).chain(s.nu.iter()).chain(s.slosh.iter()).all(|v| v.is_finite());
+        if ok {
+            Ok(())
+        } else {
+            Err(self.mark_diverged(t0))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn mark_diverged(&mut self, t0: f64) -> PlantError {
+        let s = &self.state;
+        let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+        let parts: [(&'static str, bool); 5] = [
+            ("position", bad(s.pos.as_slice())),
+            ("attitude", bad(s.quat.coords.as_slice())),
+            ("velocity", bad(&s.nu.as_slice()[..3])),
+            ("rates", bad(&s.nu.as_slice()[3..])),
+            ("slosh", bad(s.slosh.as_slice())),
+        ];
+        let what = parts.iter().filter(|(_, b)| *b).map(|(n, _)| *n).collect();
+        let e = PlantError::Diverged { from: t0, to: self.t, what };
+        self.diverged = Some(e.clone());
+        e
     }
 
     /// Check a stretch and split it into sub-steps of at most `physics_dt_s`.
     fn segment(&self, motors: &[i8; 8], dt: f64) -> Result<Segment, PlantError> {
+        if let Some(e) = &self.diverged {
+            return Err(e.clone());
+        }
         if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
             return Err(PlantError::Dt(dt));
         }

@@ -34,6 +34,11 @@ pub struct Pool {
     pub depth_m: f64,
     pub half_len: f64,
     pub half_wid: f64,
+    /// The hull's least half-width, m: the smallest distance from the body origin to a
+    /// plane that touches the hull from outside, over all attitudes (half the section across
+    /// flats, or half the length if that were shorter). Nearer a wall than this, the hull is
+    /// inside it whatever the attitude.
+    pub least_half_width: f64,
     hull: [Vector3<f64>; 16],
     radius: f64,
     k: f64,
@@ -68,6 +73,8 @@ impl Pool {
             depth_m: p.pool_depth_ft * FT,
             half_len: 0.5 * p.pool_length_m,
             half_wid: 0.5 * p.pool_width_m,
+            // circ·cos(π/8) is the octagon's inradius, half the across-flats.
+            least_half_width: (0.5 * len).min(circ * (std::f64::consts::PI / 8.0).cos()),
             hull,
             radius: ((0.5 * len).powi(2) + circ * circ).sqrt(),
             k: p.contact_stiffness,
@@ -196,6 +203,25 @@ mod tests {
             let pos = Vector3::new(0.0, 0.0, z);
             assert_eq!(pool.near_moving(&pos, &v, 0.001), pool.near(&pos, 0.05 + v.norm() * 0.001), "k {k}");
         }
+    }
+
+    #[test]
+    fn given_any_attitude_then_the_hull_reaches_at_least_its_least_half_width_from_the_origin() {
+        // The support of the sixteen contact corners in direction d, minimised over d, is
+        // `least_half_width` (and reached across the flats): nearer a wall than that, some
+        // corner is in it whatever the attitude.
+        let pool = Pool::new(&Params::default());
+        let support = |d: &Vector3<f64>| pool.hull.iter().map(|c| c.dot(d)).fold(f64::MIN, f64::max);
+        let mut least = f64::MAX;
+        for i in 0..=180 {
+            for j in 0..360 {
+                let (th, ph) = ((i as f64).to_radians(), (j as f64).to_radians());
+                let d = Vector3::new(th.cos(), th.sin() * ph.cos(), th.sin() * ph.sin());
+                least = least.min(support(&d));
+            }
+        }
+        assert!((least - pool.least_half_width).abs() < 1e-12, "{least} vs {}", pool.least_half_width);
+        assert!((pool.least_half_width - 16.0 * INCH).abs() < 1e-12);
     }
 
     #[test]

@@ -174,19 +174,19 @@ impl Trajectory {
 fn check(s: &Scenario) -> Result<(), PlantError> {
     let bad = |m: String| Err(PlantError::Arg(m));
     if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 1.0e5) {
-        return bad(format!("duration = {} s must be in (0, 1e5]", s.duration_s));
+        return bad(format!("scenario.duration = {} s must be in (0, 1e5]", s.duration_s));
     }
     if !(s.control_period_s.is_finite() && s.control_period_s >= s.params.physics_dt_s && s.control_period_s <= 10.0) {
-        return bad(format!("control_period = {} s must be in [physics_dt, 10]", s.control_period_s));
+        return bad(format!("scenario.control_period = {} s must be in [physics_dt, 10]", s.control_period_s));
     }
     if let Some(d) = s.actuation_delay_s {
         if !(d.is_finite() && (0.0..=s.control_period_s).contains(&d)) {
-            return bad(format!("actuation_delay = {d} s must be in [0, control_period]"));
+            return bad(format!("scenario.actuation_delay = {d} s must be in [0, control_period]"));
         }
     }
     if let Some(ts) = s.tsample_s {
         if !(ts.is_finite() && ts > 0.0 && ts <= 10.0) {
-            return bad(format!("tsample = {ts} s must be in (0, 10]"));
+            return bad(format!("scenario.tsample = {ts} s must be in (0, 10]"));
         }
     }
     Ok(())
@@ -225,11 +225,18 @@ fn zero(plant: &mut Plant, ctl: &mut Controller, period: f64) -> Result<f64, Pla
     Ok(t0)
 }
 
-/// Fly `s` with seed `seed`.
+/// Fly `s` with seed `seed`. A divergence of the plant state is reported in scenario time
+/// (the `t` of the trajectory), or as during the zeroing.
 pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
     check(s)?;
     let mut plant = Plant::new(s.params.clone(), seed);
     let [r0, p0, y0, d0, x0, yy0] = s.initial;
+    for (k, v) in ["roll", "pitch", "yaw"].iter().zip([r0, p0, y0]) {
+        if !v.is_finite() {
+            return Err(PlantError::Arg(format!("scenario.initial.{k} = {v} must be finite")));
+        }
+    }
+    plant.check_position("scenario.initial.", d0, x0, yy0)?;
     let mut profile = s.profile.clone();
     if let Some(ts) = s.tsample_s {
         profile.tsample = ts;
@@ -238,7 +245,8 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
     let period = s.control_period_s;
     let offset = if s.zero_first {
         plant.set_pose(0.0, 0.0, y0, d0, x0, yy0);
-        let off = zero(&mut plant, &mut ctl, period)?;
+        let off = zero(&mut plant, &mut ctl, period)
+            .map_err(|e| PlantError::Arg(format!("{e} (plant time, in the §4.0 zeroing before the scenario's t = 0)")))?;
         // Divers put it where the scenario starts, at rest.
         plant.set_pose(r0, p0, y0, d0, x0, yy0);
         off
@@ -289,15 +297,15 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
         let out = ctl.step(&RawInput { gauges: rd.gauges, gyros: rd.gyros, thc, rhc });
         traj.push(t, &plant.truth(), &rd, &out, ctl.panel(), plant.leak_bits(), ctl.hold_depth());
         if delay > 0.0 && period - delay > 1e-12 {
-            plant.advance_pair((&motors, delay), (&out.motors, period - delay))?;
+            plant.advance_pair((&motors, delay), (&out.motors, period - delay)).map_err(|e| e.shifted(-offset))?;
             motors = out.motors;
         } else {
             if delay > 0.0 {
-                plant.advance(&motors, delay)?;
+                plant.advance(&motors, delay).map_err(|e| e.shifted(-offset))?;
             }
             motors = out.motors;
             if period - delay > 1e-12 {
-                plant.advance(&motors, period - delay)?;
+                plant.advance(&motors, period - delay).map_err(|e| e.shifted(-offset))?;
             }
         }
     }
@@ -347,6 +355,23 @@ mod tests {
     #[test]
     fn given_bad_scenario_then_error_names_field() {
         let s = Scenario { control_period_s: 0.0, ..Scenario::default() };
-        assert!(run(&s, 0).unwrap_err().to_string().contains("control_period"));
+        assert!(run(&s, 0).unwrap_err().to_string().contains("scenario.control_period"));
+    }
+
+    #[test]
+    fn given_initial_position_outside_the_pool_then_error_names_it() {
+        let mut s = Scenario { duration_s: 2.0, ..Scenario::default() };
+        s.initial[4] = 100.0;
+        let e = run(&s, 0).unwrap_err().to_string();
+        assert!(e.starts_with("scenario.initial.x = 100 m is outside the pool"), "{e}");
+    }
+
+    #[test]
+    fn given_scenario_that_diverges_then_error_gives_scenario_time() {
+        let push = Push { t_start: 1.0, duration: 1.0, force: nalgebra::Vector3::new(1e9, 0.0, 0.0), torque: nalgebra::Vector3::zeros(), pool_frame: false };
+        let s = Scenario { duration_s: 4.0, pushes: vec![push], ..Scenario::default() };
+        let e = run(&s, 0).unwrap_err();
+        assert!(matches!(e, PlantError::Diverged { .. }), "{e:?}");
+        assert!(e.to_string().contains("from t = 0.800 s to t = 1.200 s"), "{e}");
     }
 }

@@ -232,3 +232,37 @@ fn given_two_stretches_then_advance_pair_is_the_two_advances_bit_for_bit() {
     };
     assert_eq!(fly(true), fly(false));
 }
+
+#[test]
+fn given_absurd_velocity_when_advancing_then_divergence_is_reported_and_persists_until_set_pose() {
+    let mut plant = Plant::new(Params::default(), 1);
+    plant.advance(&OFF, 0.4).unwrap();
+    plant.set_velocity([1e5, 0.0, 0.0], [0.0; 3]);
+    let e = plant.advance(&OFF, 0.4).unwrap_err();
+    let PlantError::Diverged { from, to, ref what } = e else { panic!("{e:?}") };
+    assert!((from - 0.4).abs() < 1e-9 && (to - 0.8).abs() < 1e-9, "{e}");
+    assert!(what.contains(&"velocity"), "{e}");
+    assert!(e.to_string().contains("t = 0.400 s to t = 0.800 s"), "{e}");
+    // Still diverged: the same error, no flight, until the vehicle is placed again.
+    assert_eq!(plant.step(&OFF, 0.4).unwrap_err(), e);
+    assert_eq!(plant.diverged(), Some(&e));
+    plant.set_pose(0.0, 0.0, 0.0, 6.0, 0.0, 0.0);
+    plant.step(&OFF, 0.4).unwrap();
+    assert!(plant.diverged().is_none());
+}
+
+#[test]
+fn given_position_in_a_wall_or_the_bottom_then_check_position_names_it_and_its_range() {
+    let plant = Plant::new(Params::default(), 1);
+    let lim = plant.position_limits();
+    assert!((lim.margin_m - 16.0 * params::INCH).abs() < 1e-12);
+    assert!((lim.depth_ft - (12.0 - 16.0 / 12.0)).abs() < 1e-9);
+    assert!(plant.check_position("", lim.depth_ft, lim.x_m, -lim.y_m).is_ok());
+    assert!(plant.check_position("", -3.0, 0.0, 0.0).is_ok(), "above the surface is modelled");
+    let e = plant.check_position("s.", 6.0, 12.0, 0.0).unwrap_err().to_string();
+    assert!(e.starts_with("s.x = 12 m is outside the pool: x must be in -11.024..11.024 m"), "{e}");
+    let e = plant.check_position("", 20.0, 0.0, 0.0).unwrap_err().to_string();
+    assert!(e.starts_with("depth = 20 ft is outside the pool: depth must be at most 10.667 ft"), "{e}");
+    let e = plant.check_position("", 6.0, 0.0, f64::NAN).unwrap_err().to_string();
+    assert!(e.contains("y = NaN m must be finite"), "{e}");
+}
