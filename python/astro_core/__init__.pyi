@@ -260,18 +260,33 @@ class PlantTruth:
 class Plant:
     """The simulated ASTRO (6-DOF body, thrusters, pool, divers, sensors).
 
-    ``params`` overrides named parameters (see ``plant_param_table()``); an unknown name or
-    a value outside its plausible range raises ValueError naming it."""
+    Bad input raises ValueError naming the argument. If the state stops being finite (an
+    input far beyond what the model integrates: a huge velocity or force), ``step`` /
+    ``advance`` / ``sample`` raise ValueError naming what diverged and the time span, and
+    keep doing so until ``set_pose`` places the vehicle again: no NaN reaches a reading."""
 
-    def __init__(self, seed: int = 0, params: dict[str, float] | None = None) -> None: ...
+    def __init__(self, seed: int | None = None, params: dict[str, float] | None = None) -> None:
+        """A plant at rest, level, at the trim depth (``trim_depth_ft``, ft) in the middle
+        of the pool (x = y = 0 m), plant clock t = 0 s.
+
+        ``seed``: int in 0..2**64 fixing both random streams (sensor noise; random pushes
+        and gusts); ``None`` is the same as 0, not a random seed. ``params``: overrides by
+        name, each in the unit of ``plant_param_table()`` (e.g. ``pool_depth_ft`` in ft,
+        ``thrust_fwd_n`` in N); an unknown name, a value outside its plausible range, or a
+        trim depth the pool does not hold raises ValueError naming it."""
     def step(self, motors: Sequence[int], dt: float) -> PlantReading:
-        """Fly ``dt`` s (RK4 at physics_dt_s, 1 kHz default) with 8 thruster levels −15..15
-        (LSX USX LPX UPX LY UY SZ PZ), then sample the sensors."""
+        """Fly ``dt`` s (0 < dt ≤ 3600; RK4 at physics_dt_s, 1 kHz default) with 8 thruster
+        levels −15..15 (LSX USX LPX UPX LY UY SZ PZ), then sample the sensors. ValueError
+        if the state diverges (see the class docstring)."""
     def advance(self, motors: Sequence[int], dt: float) -> None:
-        """Fly ``dt`` s without sampling."""
+        """Fly ``dt`` s without sampling (ValueError on divergence, as ``step``)."""
     def sample(self) -> PlantReading:
-        """Sample the sensors now."""
-    def truth(self) -> PlantTruth: ...
+        """Sample the sensors now (ValueError while the state is diverged)."""
+    def truth(self) -> PlantTruth:
+        """The true state now (what no sensor sees): ``.t`` s; ``.roll .pitch .yaw`` ZYX
+        degrees (SPEC §2); ``.depth`` ft of the gauge centre, positive down;
+        ``.position`` m (pool frame, z up, surface 0); ``.velocity`` m/s (body);
+        ``.pool_velocity`` m/s (pool); ``.omega`` deg/s (body rates)."""
     @property
     def time(self) -> float:
         """Plant clock, s."""
@@ -280,7 +295,12 @@ class Plant:
         """True while divers hold the vehicle."""
     def set_pose(self, roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0,
                  depth: float | None = None, x: float = 0.0, y: float = 0.0) -> None:
-        """Place at rest: degrees, depth ft (None = trim depth), x/y m (pool frame)."""
+        """Place at rest: roll/pitch/yaw degrees, depth ft (None = trim depth), x/y m (pool
+        frame); clears a divergence. The position must be inside the pool: |x|, |y| at most
+        the walls (pool_length_m / 2, pool_width_m / 2) and depth at most the bottom
+        (pool_depth_ft), each less the hull's least half-width (16 in: nearer, the hull is
+        in the wall at any attitude), else ValueError naming the coordinate and its range.
+        Above the surface (depth < 0) is allowed: the vehicle is then in air."""
     def set_velocity(self, velocity: Sequence[float] | None = None,
                      omega: Sequence[float] | None = None) -> None:
         """Set body velocity (m/s) and body rates (deg/s)."""
@@ -306,22 +326,32 @@ class Plant:
     def kinetic_energy(self) -> float:
         """Kinetic energy of body, carried/sloshing water and added mass, J."""
     def params(self) -> dict[str, float]:
-        """The parameter set in use, name → value (units: plant_param_table())."""
+        """The parameter set in use, name → value, each in the unit ``plant_param_table()``
+        lists for it: mostly SI (kg, m, s, N, rad); a name's suffix gives the others
+        (``_in`` inches, ``_ft`` feet, ``_l`` litres, ``_dps`` deg/s); most ``gauge_*`` /
+        ``gyro_*`` values are raw counts."""
 
-class PlantParamInfo(TypedDict):
+# Typing only: no such class exists at runtime (do not import it). plant_param_table()
+# returns plain dicts with exactly these keys.
+class _PlantParamInfo(TypedDict):
     name: str
-    unit: str
+    unit: str  # e.g. "kg", "N s/m", "ft", "counts"
     default: float
     min: float
     max: float
-    source: str
+    source: str  # thesis § / scaled / fit …
     doc: str
 
-def plant_param_table() -> list[PlantParamInfo]:
-    """Every plant parameter with units, default, plausible range and source."""
+def plant_param_table() -> list[_PlantParamInfo]:
+    """Every plant parameter, one plain dict each: name, unit, default, min, max (the
+    plausible range an override must respect), source, doc."""
 
-def run_closed_loop(scenario: dict[str, Any], seed: int = 0) -> dict[str, np.ndarray]:
-    """Fly a scenario closed-loop (plant + Rust thesis controller), GIL released.
+def run_closed_loop(scenario: dict[str, Any], seed: int | None = None) -> dict[str, np.ndarray]:
+    """Fly a scenario closed-loop (plant + Rust thesis controller), GIL released. ``seed``:
+    int in 0..2**64 fixing every random stream; ``None`` is the same as 0, not random.
+
+    Bad values raise ValueError naming their path (``scenario.pushes[0].frame``); a plant
+    state that diverges raises ValueError naming what and the scenario time.
 
     Scenario keys (all optional): duration s (60), control_period s (0.40),
     actuation_delay s (0.75·period), tsample s (profile's 0.395), params dict, panel
@@ -330,8 +360,8 @@ def run_closed_loop(scenario: dict[str, Any], seed: int = 0) -> dict[str, np.nda
     ([x, y, z] bytes or [[t, x, y, z], …]), pushes [{t, duration, force, torque, frame} |
     {t, duration, random: True, force: N, torque: N m}], holds [{t, duration, roll, pitch,
     yaw?, position?}], jets [{position, direction, strength, radius, t_start, t_end, gust}],
-    leaks [{t, box}], initial {roll, pitch, yaw, depth ft, x, y}, zero_first (True: the §4.0
-    zeroing with divers' holds before t = 0).
+    leaks [{t, box}], initial {roll, pitch, yaw deg, depth ft, x, y m; inside the pool as for
+    Plant.set_pose}, zero_first (True: the §4.0 zeroing with divers' holds before t = 0).
 
     Returns arrays with one row per control cycle: t, roll, pitch, yaw (deg), depth (ft),
     position (N, 3) m, omega (N, 3) deg/s, gauges (N, 4), gyros (N, 3), motors (N, 8),

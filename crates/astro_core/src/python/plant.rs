@@ -6,9 +6,9 @@
 //! it, and nothing panics across the boundary.
 
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyException, PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyList, PyTuple};
+use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyTuple};
 
 use crate::controller::Gains;
 use crate::plant::divers::{Hold, Push};
@@ -25,23 +25,132 @@ fn perr(e: PlantError) -> PyErr {
     err(e.to_string())
 }
 
+/// [`perr`] for a `Plant` method: a divergence says how to go on.
+fn plant_err(e: PlantError) -> PyErr {
+    match e {
+        PlantError::Diverged { .. } => err(format!("{e}; the plant stays diverged until set_pose() places it again")),
+        e => perr(e),
+    }
+}
+
+/// What a failed conversion of the caller's value raised: TypeError or ValueError (not that
+/// kind of value), OverflowError (too large for it). Anything else — KeyboardInterrupt,
+/// MemoryError, an exception of the caller's own `__float__`, `__index__` or `__iter__` —
+/// is not about the value and must reach the caller unchanged.
+enum Failure {
+    Kind,
+    Overflow,
+}
+
+fn failure(py: Python<'_>, e: &PyErr) -> Option<Failure> {
+    if e.is_instance_of::<PyOverflowError>(py) {
+        Some(Failure::Overflow)
+    } else if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) {
+        Some(Failure::Kind)
+    } else {
+        None
+    }
+}
+
+/// The ValueError for a failed conversion of `obj` (with the original as its `__cause__`),
+/// or the failure itself when it is not about the value (see [`Failure`]). `msg` gets the
+/// kind of failure and `obj`'s repr.
+fn bad_value(obj: &Bound<'_, PyAny>, e: PyErr, msg: impl FnOnce(Failure, &str) -> String) -> PyErr {
+    let py = obj.py();
+    let Some(f) = failure(py, &e) else { return e };
+    let r = match repr(obj) {
+        Ok(r) => r,
+        Err(e) => return e,
+    };
+    let out = err(msg(f, &r));
+    out.set_cause(py, Some(e));
+    out
+}
+
+/// A ValueError whose message takes `obj`'s repr (or whatever `repr()` raised that must
+/// propagate).
+fn bad(obj: &Bound<'_, PyAny>, msg: impl FnOnce(&str) -> String) -> PyErr {
+    match repr(obj) {
+        Ok(r) => err(msg(&r)),
+        Err(e) => e,
+    }
+}
+
+/// `repr(obj)` for an error message, cut to 80 characters. A broken `__repr__` (an ordinary
+/// Exception) gives a placeholder; KeyboardInterrupt, SystemExit, MemoryError and the like
+/// propagate.
+fn repr(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    match obj.repr() {
+        Ok(r) => {
+            let r = r.to_string();
+            Ok(match r.char_indices().nth(80) {
+                Some((i, _)) => format!("{}…", &r[..i]),
+                None => r,
+            })
+        }
+        Err(e) if e.is_instance_of::<PyException>(obj.py()) && !e.is_instance_of::<PyMemoryError>(obj.py()) => {
+            Ok("<unrepresentable>".into())
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// A float from a number, any value (see [`num`]).
+fn float(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    obj.extract().map_err(|e| {
+        bad_value(obj, e, |f, r| match f {
+            Failure::Overflow => format!("{name} = {r} is too large (not a finite number)"),
+            Failure::Kind => format!("{name} must be a number, got {r}"),
+        })
+    })
+}
+
+/// A finite number.
 fn num(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
-    let v: f64 = obj.extract().map_err(|_| err(format!("{name} must be a number, got {}", repr(obj))))?;
+    let v = float(obj, name)?;
     if !v.is_finite() {
         return Err(err(format!("{name} = {v} must be finite")));
     }
     Ok(v)
 }
 
-fn repr(obj: &Bound<'_, PyAny>) -> String {
-    obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into())
+/// A Python argument as given, or `Omitted` when the caller left it out: a default that an
+/// explicit `None` does not get (`set_pose(roll=None)` is an error, not roll 0).
+enum Arg<'py> {
+    Omitted,
+    Given(Bound<'py, PyAny>),
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Arg<'py> {
+    type Error = PyErr;
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Ok(Arg::Given(obj.to_owned()))
+    }
+}
+
+/// A number argument with a default.
+fn num_or(a: &Arg<'_>, name: &str, default: f64) -> PyResult<f64> {
+    match a {
+        Arg::Omitted => Ok(default),
+        Arg::Given(o) => num(o, name),
+    }
+}
+
+/// A number that may be None (absent) or omitted.
+fn opt_num(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    obj.filter(|o| !o.is_none()).map(|o| num(o, name)).transpose()
 }
 
 fn int(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<i64> {
     if obj.is_instance_of::<PyFloat>() {
-        return Err(err(format!("{name} = {} is not an integer", repr(obj))));
+        return Err(bad(obj, |r| format!("{name} = {r} is not an integer")));
     }
-    let v: i64 = obj.extract().map_err(|_| err(format!("{name} = {} is not an integer in {lo}..{hi}", repr(obj))))?;
+    let v: i64 = obj.extract().map_err(|e| {
+        bad_value(obj, e, |f, r| match f {
+            Failure::Overflow => format!("{name} = {r} is outside {lo}..{hi}"),
+            Failure::Kind => format!("{name} = {r} is not an integer in {lo}..{hi}"),
+        })
+    })?;
     if v < lo || v > hi {
         return Err(err(format!("{name} = {v} is outside {lo}..{hi}")));
     }
@@ -49,12 +158,12 @@ fn int(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<i64> {
 }
 
 fn items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bound<'py, PyAny>>> {
-    let not_seq = || err(format!("{name} must be a sequence, got {}", repr(obj)));
-    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<PyDict>() {
-        return Err(not_seq());
+    let not_seq = |e: PyErr| bad_value(obj, e, |_, r| format!("{name} must be a sequence, got {r}"));
+    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyDict>() {
+        return Err(bad(obj, |r| format!("{name} must be a sequence, got {r}")));
     }
-    let it = obj.try_iter().map_err(|_| not_seq())?;
-    it.collect::<PyResult<_>>().map_err(|_| not_seq())
+    let it = obj.try_iter().map_err(not_seq)?;
+    it.collect::<PyResult<_>>().map_err(not_seq)
 }
 
 fn nums<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
@@ -81,25 +190,46 @@ fn ints<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) ->
     Ok(out)
 }
 
-fn params_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Params> {
+/// A str argument (its conversion failure named, see [`bad_value`]).
+fn string(obj: &Bound<'_, PyAny>, msg: impl FnOnce(&str) -> String) -> PyResult<String> {
+    obj.extract::<String>().map_err(|e| bad_value(obj, e, |_, r| msg(r)))
+}
+
+fn boolean(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    obj.extract::<bool>().map_err(|e| bad_value(obj, e, |_, r| format!("{name} must be a bool, got {r}")))
+}
+
+/// A parameter-override dict; `name` is how the caller calls it (`params`, `scenario.params`).
+fn params_from(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Params> {
     let mut p = Params::default();
     if let Some(o) = obj {
         if o.is_none() {
             return Ok(p);
         }
-        let d = o.cast::<PyDict>().map_err(|_| err(format!("params must be a dict, got {}", repr(o))))?;
+        let d = o.cast::<PyDict>().map_err(|_| bad(o, |r| format!("{name} must be a dict, got {r}")))?;
         for (k, v) in d.iter() {
-            let name: String = k.extract().map_err(|_| err(format!("params key {} is not a string", repr(&k))))?;
-            let val = num(&v, &format!("params[{name:?}]"))?;
-            p.set(&name, val).map_err(|e| err(e.to_string()))?;
+            let key = string(&k, |r| format!("{name} key {r} is not a string"))?;
+            let val = num(&v, &format!("{name}[{key:?}]"))?;
+            p.set(&key, val).map_err(|e| err(format!("{name}[{key:?}]: {e}")))?;
         }
     }
     Ok(p)
 }
 
 fn leak_box(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<LeakBox> {
-    let s: String = obj.extract().map_err(|_| err(format!("{name} must be 'control', 'camera' or 'battery'")))?;
+    let s = string(obj, |r| format!("{name} = {r} is not 'control', 'camera' or 'battery'"))?;
     LeakBox::parse(&s).ok_or_else(|| err(format!("{name} = {s:?} is not 'control', 'camera' or 'battery'")))
+}
+
+/// 'body' (false) or 'pool' (true); omitted = 'body'.
+fn frame_of(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<bool> {
+    let Some(o) = obj else { return Ok(false) };
+    let s = string(o, |r| format!("{name} = {r} is not 'body' or 'pool'"))?;
+    match s.as_str() {
+        "body" => Ok(false),
+        "pool" => Ok(true),
+        _ => Err(err(format!("{name} = {s:?} is not 'body' or 'pool'"))),
+    }
 }
 
 /// Raw sensor counts at the end of a step.
@@ -170,7 +300,11 @@ impl PyTruth {
     }
 }
 
-/// The simulated ASTRO: `Plant(seed=0, params=None)`.
+/// The simulated ASTRO: `Plant(seed=None, params=None)`. `seed` (an int in 0..2**64; None
+/// = 0, not a random seed) fixes both random streams, so a run is a function of its seed
+/// and its calls; `params` overrides named parameters (`plant_param_table()`: units and
+/// ranges). It starts at rest, level, at the trim depth (`trim_depth_ft`, ft) in the middle
+/// of the pool.
 #[pyclass(module = "astro_core", name = "Plant")]
 pub struct PyPlant {
     p: Plant,
@@ -180,9 +314,9 @@ pub struct PyPlant {
 fn seed_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(0) };
     if obj.is_instance_of::<PyFloat>() {
-        return Err(err(format!("seed = {} is not an integer", repr(obj))));
+        return Err(bad(obj, |r| format!("seed = {r} is not an integer")));
     }
-    obj.extract::<u64>().map_err(|_| err(format!("seed = {} must be an integer in 0..2**64", repr(obj))))
+    obj.extract::<u64>().map_err(|e| bad_value(obj, e, |_, r| format!("seed = {r} must be an integer in 0..2**64")))
 }
 
 fn motors_of(obj: &Bound<'_, PyAny>) -> PyResult<[i8; 8]> {
@@ -195,26 +329,42 @@ impl PyPlant {
     #[new]
     #[pyo3(signature = (seed=None, params=None))]
     fn new(seed: Option<&Bound<'_, PyAny>>, params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        Ok(PyPlant { p: Plant::new(params_from(params)?, seed_of(seed)?) })
+        let seed = seed_of(seed)?;
+        let p = Plant::new(params_from(params, "params")?, seed);
+        // It starts at the trim depth: that must be inside the pool (as for set_pose).
+        let (trim, max) = (p.params().trim_depth_ft, p.position_limits().depth_ft);
+        if trim > max {
+            return Err(err(format!(
+                "params: the plant starts at the trim depth, and trim_depth_ft = {trim} ft is outside \
+                 a pool_depth_ft = {} pool: depth must be at most {max:.3} ft (the hull's least \
+                 half-width above the bottom); set trim_depth_ft as well",
+                p.params().pool_depth_ft
+            )));
+        }
+        Ok(PyPlant { p })
     }
 
-    /// Fly `dt` s with `motors` (8 ints −15..15, LSX USX LPX UPX LY UY SZ PZ), then sample.
+    /// Fly `dt` s (0 < dt <= 3600) with `motors` (8 ints −15..15, LSX USX LPX UPX LY UY SZ
+    /// PZ), then sample. ValueError if the state diverges (not finite), naming what and when.
     fn step(&mut self, motors: &Bound<'_, PyAny>, dt: &Bound<'_, PyAny>) -> PyResult<PyReading> {
         let m = motors_of(motors)?;
         let dt = num(dt, "dt")?;
-        Ok(PyReading { r: self.p.step(&m, dt).map_err(perr)? })
+        Ok(PyReading { r: self.p.step(&m, dt).map_err(plant_err)? })
     }
 
-    /// Fly `dt` s without sampling.
+    /// Fly `dt` s without sampling (ValueError on divergence, as `step`).
     fn advance(&mut self, motors: &Bound<'_, PyAny>, dt: &Bound<'_, PyAny>) -> PyResult<()> {
         let m = motors_of(motors)?;
         let dt = num(dt, "dt")?;
-        self.p.advance(&m, dt).map_err(perr)
+        self.p.advance(&m, dt).map_err(plant_err)
     }
 
-    /// Sample the sensors now.
-    fn sample(&mut self) -> PyReading {
-        PyReading { r: self.p.sample() }
+    /// Sample the sensors now (ValueError while the state is diverged).
+    fn sample(&mut self) -> PyResult<PyReading> {
+        if let Some(e) = self.p.diverged() {
+            return Err(plant_err(e.clone()));
+        }
+        Ok(PyReading { r: self.p.sample() })
     }
 
     /// The true state now (what no sensor sees): `.roll .pitch .yaw` in degrees (ZYX, SPEC §2),
@@ -230,15 +380,21 @@ impl PyPlant {
         self.p.time()
     }
 
-    /// Place at rest: degrees, depth ft (None = trim depth), x/y m.
-    #[pyo3(signature = (roll=0.0, pitch=0.0, yaw=0.0, depth=None, x=0.0, y=0.0))]
-    fn set_pose(&mut self, roll: f64, pitch: f64, yaw: f64, depth: Option<f64>, x: f64, y: f64) -> PyResult<()> {
-        let d = depth.unwrap_or(self.p.params().trim_depth_ft);
-        for (n, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw), ("depth", d), ("x", x), ("y", y)] {
-            if !v.is_finite() {
-                return Err(err(format!("{n} = {v} must be finite")));
-            }
-        }
+    /// Place at rest: roll, pitch, yaw degrees; depth ft (None = trim depth); x, y m (pool
+    /// frame). The position must be inside the pool: |x|, |y| and depth at most the walls and
+    /// the bottom less the hull's least half-width (16 in); above the surface is allowed.
+    #[pyo3(
+        signature = (roll=Arg::Omitted, pitch=Arg::Omitted, yaw=Arg::Omitted, depth=None, x=Arg::Omitted, y=Arg::Omitted),
+        text_signature = "($self, roll=0.0, pitch=0.0, yaw=0.0, depth=None, x=0.0, y=0.0)"
+    )]
+    fn set_pose(&mut self, roll: Arg<'_>, pitch: Arg<'_>, yaw: Arg<'_>, depth: Option<&Bound<'_, PyAny>>, x: Arg<'_>, y: Arg<'_>) -> PyResult<()> {
+        let roll = num_or(&roll, "roll", 0.0)?;
+        let pitch = num_or(&pitch, "pitch", 0.0)?;
+        let yaw = num_or(&yaw, "yaw", 0.0)?;
+        let d = opt_num(depth, "depth")?.unwrap_or(self.p.params().trim_depth_ft);
+        let x = num_or(&x, "x", 0.0)?;
+        let y = num_or(&y, "y", 0.0)?;
+        self.p.check_position("", d, x, y).map_err(perr)?;
         self.p.set_pose(roll, pitch, yaw, d, x, y);
         Ok(())
     }
@@ -252,47 +408,77 @@ impl PyPlant {
         Ok(())
     }
 
-    /// A diver push from `t_start` for `duration` s: force N (body or pool frame), torque N m (body).
-    #[pyo3(signature = (t_start, duration, force=None, torque=None, frame="body"))]
-    fn push(&mut self, t_start: f64, duration: f64, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, frame: &str) -> PyResult<()> {
-        let pu = push_of(t_start, duration, force, torque, frame)?;
+    /// A diver push from `t_start` s for `duration` s: force N (body or pool frame), torque N m (body).
+    #[pyo3(
+        signature = (t_start, duration, force=None, torque=None, frame=Arg::Omitted),
+        text_signature = "($self, t_start, duration, force=None, torque=None, frame=\"body\")"
+    )]
+    fn push(&mut self, t_start: &Bound<'_, PyAny>, duration: &Bound<'_, PyAny>, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, frame: Arg<'_>) -> PyResult<()> {
+        let (t0, dur) = (num(t_start, "t_start")?, window(duration, "duration")?);
+        let frame = match &frame {
+            Arg::Omitted => None,
+            Arg::Given(f) => Some(f),
+        };
+        let pu = push_of("", t0, dur, force, torque, frame)?;
         self.p.add_push(pu);
         Ok(())
     }
 
-    /// A push in a random direction: |force| N, |torque| N m.
-    #[pyo3(signature = (t_start, duration, force=0.0, torque=0.0))]
-    fn random_push(&mut self, t_start: f64, duration: f64, force: f64, torque: f64) -> PyResult<()> {
-        check_window(t_start, duration)?;
-        if !(force.is_finite() && torque.is_finite()) {
-            return Err(err("force and torque must be finite"));
-        }
-        self.p.add_random_push(t_start, duration, force, torque);
+    /// A push in a random direction from `t_start` s for `duration` s: |force| N, |torque| N m.
+    #[pyo3(
+        signature = (t_start, duration, force=Arg::Omitted, torque=Arg::Omitted),
+        text_signature = "($self, t_start, duration, force=0.0, torque=0.0)"
+    )]
+    fn random_push(&mut self, t_start: &Bound<'_, PyAny>, duration: &Bound<'_, PyAny>, force: Arg<'_>, torque: Arg<'_>) -> PyResult<()> {
+        let (t0, dur) = (num(t_start, "t_start")?, window(duration, "duration")?);
+        let (f, m) = (num_or(&force, "force", 0.0)?, num_or(&torque, "torque", 0.0)?);
+        self.p.add_random_push(t0, dur, f, m);
         Ok(())
     }
 
-    /// Divers hold the vehicle at (roll, pitch[, yaw]) degrees; position (m) or where it is.
-    #[pyo3(signature = (t_start, duration, roll=0.0, pitch=0.0, yaw=None, position=None))]
-    fn hold(&mut self, t_start: f64, duration: f64, roll: f64, pitch: f64, yaw: Option<f64>, position: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let h = hold_of(t_start, duration, roll, pitch, yaw, position)?;
+    /// Divers hold the vehicle from `t_start` s for `duration` s at (roll, pitch[, yaw])
+    /// degrees, at `position` (pool frame, m) or where it is when the hold starts.
+    #[pyo3(
+        signature = (t_start, duration, roll=Arg::Omitted, pitch=Arg::Omitted, yaw=None, position=None),
+        text_signature = "($self, t_start, duration, roll=0.0, pitch=0.0, yaw=None, position=None)"
+    )]
+    fn hold(&mut self, t_start: &Bound<'_, PyAny>, duration: &Bound<'_, PyAny>, roll: Arg<'_>, pitch: Arg<'_>, yaw: Option<&Bound<'_, PyAny>>, position: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let (t0, dur) = (num(t_start, "t_start")?, window(duration, "duration")?);
+        let (r, p) = (num_or(&roll, "roll", 0.0)?, num_or(&pitch, "pitch", 0.0)?);
+        let h = hold_of("", t0, dur, r, p, opt_num(yaw, "yaw")?, position)?;
         self.p.add_hold(h);
         Ok(())
     }
 
-    /// A side water jet at `position` (pool m) flowing along `direction`.
-    #[pyo3(signature = (position, direction, strength, radius=2.0, t_start=0.0, t_end=f64::INFINITY, gust=0.0))]
+    /// A side water jet at `position` (pool m) flowing along `direction`: `strength` N at the
+    /// nozzle, e-folding `radius` m, from `t_start` to `t_end` s, `gust` relative unsteadiness.
+    #[pyo3(
+        signature = (position, direction, strength, radius=Arg::Omitted, t_start=Arg::Omitted, t_end=Arg::Omitted, gust=Arg::Omitted),
+        text_signature = "($self, position, direction, strength, radius=2.0, t_start=0.0, t_end=inf, gust=0.0)"
+    )]
     #[allow(clippy::too_many_arguments)]
-    fn jet(&mut self, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: f64, radius: f64, t_start: f64, t_end: f64, gust: f64) -> PyResult<()> {
-        let j = jet_of(position, direction, strength, radius, t_start, t_end, gust)?;
+    fn jet(&mut self, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: &Bound<'_, PyAny>, radius: Arg<'_>, t_start: Arg<'_>, t_end: Arg<'_>, gust: Arg<'_>) -> PyResult<()> {
+        let t1 = match &t_end {
+            Arg::Omitted => f64::INFINITY,
+            Arg::Given(o) => end_time(o, "t_end")?,
+        };
+        let j = jet_of(
+            "",
+            position,
+            direction,
+            num(strength, "strength")?,
+            num_or(&radius, "radius", 2.0)?,
+            num_or(&t_start, "t_start", 0.0)?,
+            t1,
+            num_or(&gust, "gust", 0.0)?,
+        )?;
         self.p.add_jet(j);
         Ok(())
     }
 
-    /// Box ('control', 'camera', 'battery') starts leaking at t s.
-    fn leak(&mut self, t: f64, r#box: &Bound<'_, PyAny>) -> PyResult<()> {
-        if !t.is_finite() {
-            return Err(err("t must be finite"));
-        }
+    /// Box ('control', 'camera', 'battery') starts leaking at `t` s.
+    fn leak(&mut self, t: &Bound<'_, PyAny>, r#box: &Bound<'_, PyAny>) -> PyResult<()> {
+        let t = num(t, "t")?;
         let b = leak_box(r#box, "box")?;
         self.p.add_leak(t, b);
         Ok(())
@@ -314,7 +500,9 @@ impl PyPlant {
         self.p.kinetic_energy()
     }
 
-    /// The parameter set in use, name → value.
+    /// The parameter set in use, name → value, each in the unit `plant_param_table()` lists
+    /// for it: mostly SI (kg, m, s, N, rad); a name's suffix gives the others (`_in` inches,
+    /// `_ft` feet, `_l` litres, `_dps` deg/s); most `gauge_*` / `gyro_*` values are counts.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for (k, v) in self.p.params().entries() {
@@ -324,54 +512,53 @@ impl PyPlant {
     }
 }
 
-fn check_window(t0: f64, dur: f64) -> PyResult<()> {
-    if !t0.is_finite() {
-        return Err(err(format!("t_start = {t0} must be finite")));
+/// A duration, s: finite and >= 0.
+fn window(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let d = num(obj, name)?;
+    if d < 0.0 {
+        return Err(err(format!("{name} = {d} s must be >= 0")));
     }
-    if !(dur.is_finite() && dur >= 0.0) {
-        return Err(err(format!("duration = {dur} must be finite and >= 0")));
-    }
-    Ok(())
+    Ok(d)
 }
 
-fn push_of(t0: f64, dur: f64, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, frame: &str) -> PyResult<Push> {
-    check_window(t0, dur)?;
-    let f = force.map(|o| nums::<3>(o, "force")).transpose()?.unwrap_or([0.0; 3]);
-    let m = torque.map(|o| nums::<3>(o, "torque")).transpose()?.unwrap_or([0.0; 3]);
-    let pool_frame = match frame {
-        "body" => false,
-        "pool" => true,
-        _ => return Err(err(format!("frame = {frame:?} is not 'body' or 'pool'"))),
-    };
+/// An end time, s: a number, +inf allowed (never ends).
+fn end_time(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let v = float(obj, name)?;
+    if !(v.is_finite() || v == f64::INFINITY) {
+        return Err(err(format!("{name} = {v} s must be finite or +inf")));
+    }
+    Ok(v)
+}
+
+/// `p` prefixes the names in messages: "" for the Plant methods, "scenario.pushes[i]." in a
+/// scenario.
+fn push_of(p: &str, t0: f64, dur: f64, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, frame: Option<&Bound<'_, PyAny>>) -> PyResult<Push> {
+    let f = force.map(|o| nums::<3>(o, &format!("{p}force"))).transpose()?.unwrap_or([0.0; 3]);
+    let m = torque.map(|o| nums::<3>(o, &format!("{p}torque"))).transpose()?.unwrap_or([0.0; 3]);
+    let pool_frame = frame_of(frame, &format!("{p}frame"))?;
     Ok(Push { t_start: t0, duration: dur, force: Vector3::from(f), torque: Vector3::from(m), pool_frame })
 }
 
-fn hold_of(t0: f64, dur: f64, roll: f64, pitch: f64, yaw: Option<f64>, position: Option<&Bound<'_, PyAny>>) -> PyResult<Hold> {
-    check_window(t0, dur)?;
-    if !(roll.is_finite() && pitch.is_finite() && yaw.is_none_or(f64::is_finite)) {
-        return Err(err("hold angles must be finite"));
-    }
+fn hold_of(p: &str, t0: f64, dur: f64, roll: f64, pitch: f64, yaw: Option<f64>, position: Option<&Bound<'_, PyAny>>) -> PyResult<Hold> {
     let mut h = Hold::at_degrees(t0, dur, roll, pitch, yaw);
-    if let Some(p) = position {
-        if !p.is_none() {
-            h.pos = Some(Vector3::from(nums::<3>(p, "position")?));
-        }
+    if let Some(o) = position.filter(|o| !o.is_none()) {
+        h.pos = Some(Vector3::from(nums::<3>(o, &format!("{p}position"))?));
     }
     Ok(h)
 }
 
-fn jet_of(position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: f64, radius: f64, t0: f64, t1: f64, gust: f64) -> PyResult<Jet> {
-    let pos = Vector3::from(nums::<3>(position, "position")?);
-    let dir = Vector3::from(nums::<3>(direction, "direction")?);
+#[allow(clippy::too_many_arguments)]
+fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: f64, radius: f64, t0: f64, t1: f64, gust: f64) -> PyResult<Jet> {
+    let pos = Vector3::from(nums::<3>(position, &format!("{p}position"))?);
+    let dir = Vector3::from(nums::<3>(direction, &format!("{p}direction"))?);
     if dir.norm() < 1e-9 {
-        return Err(err("direction must not be zero"));
+        return Err(err(format!("{p}direction must not be zero")));
     }
-    let ok = strength.is_finite() && radius.is_finite() && radius > 0.0 && gust.is_finite() && gust >= 0.0;
-    if !ok {
-        return Err(err(format!("jet strength {strength}, radius {radius} (> 0), gust {gust} (>= 0) must be finite")));
+    if radius <= 0.0 {
+        return Err(err(format!("{p}radius = {radius} m must be > 0")));
     }
-    if t0.is_nan() || t1.is_nan() {
-        return Err(err("jet times must not be NaN"));
+    if gust < 0.0 {
+        return Err(err(format!("{p}gust = {gust} must be >= 0")));
     }
     Ok(Jet { pos, dir: dir.normalize(), strength_n: strength, radius_m: radius, gust, t_start: t0, t_end: t1 })
 }
@@ -401,12 +588,12 @@ fn get<'py>(d: &Bound<'py, PyDict>, k: &str) -> PyResult<Option<Bound<'py, PyAny
 }
 
 fn dict<'py>(o: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyDict>> {
-    o.cast::<PyDict>().cloned().map_err(|_| err(format!("{name} must be a dict, got {}", repr(o))))
+    o.cast::<PyDict>().cloned().map_err(|_| bad(o, |r| format!("{name} must be a dict, got {r}")))
 }
 
 fn check_keys(d: &Bound<'_, PyDict>, name: &str, allowed: &[&str]) -> PyResult<()> {
     for k in d.keys() {
-        let s: String = k.extract().map_err(|_| err(format!("{name} key {} is not a string", repr(&k))))?;
+        let s = string(&k, |r| format!("{name} key {r} is not a string"))?;
         if !allowed.contains(&s.as_str()) {
             return Err(err(format!("unknown {name} key {s:?} (allowed: {})", allowed.join(", "))));
         }
@@ -414,9 +601,21 @@ fn check_keys(d: &Bound<'_, PyDict>, name: &str, allowed: &[&str]) -> PyResult<(
     Ok(())
 }
 
-fn fget(d: &Bound<'_, PyDict>, k: &str, name: &str, default: f64) -> PyResult<f64> {
+/// `d[k]` as a finite number, or `default`; named `{prefix}{k}`, with a '.' between unless
+/// `prefix` already ends in one.
+fn fget(d: &Bound<'_, PyDict>, k: &str, prefix: &str, default: f64) -> PyResult<f64> {
+    let dot = if prefix.ends_with('.') { "" } else { "." };
     match get(d, k)? {
-        Some(v) => num(&v, &format!("{name}.{k}")),
+        Some(v) => num(&v, &format!("{prefix}{dot}{k}")),
+        None => Ok(default),
+    }
+}
+
+/// `d[k]` as a duration (s, finite, >= 0), or `default`.
+fn dget(d: &Bound<'_, PyDict>, k: &str, prefix: &str, default: f64) -> PyResult<f64> {
+    let dot = if prefix.ends_with('.') { "" } else { "." };
+    match get(d, k)? {
+        Some(v) => window(&v, &format!("{prefix}{dot}{k}")),
         None => Ok(default),
     }
 }
@@ -449,10 +648,25 @@ fn schedule<T>(o: &Bound<'_, PyAny>, name: &str, single: &dyn Fn(&Bound<'_, PyAn
         Ok(out)
     };
     // A single value when the first element is not itself a [t, value] row.
+    // (A value that is no sequence is taken as single, for `single` to name what is wrong;
+    // what the caller's own iteration or __index__ raises propagates.)
+    let py = o.py();
     let is_single = if row_is_list {
         match items(o, name) {
-            Ok(v) => v.first().is_none_or(|f| f.is_instance_of::<PyFloat>() || f.extract::<i64>().is_ok()),
-            Err(_) => true,
+            Ok(v) => match v.first() {
+                None => true,
+                Some(f) if f.is_instance_of::<PyFloat>() => true,
+                Some(f) => match f.extract::<i64>() {
+                    Ok(_) => true,
+                    Err(e) => match failure(py, &e) {
+                        Some(Failure::Overflow) => true,
+                        Some(Failure::Kind) => false,
+                        None => return Err(e),
+                    },
+                },
+            },
+            Err(e) if e.is_instance_of::<PyValueError>(py) => true,
+            Err(e) => return Err(e),
         }
     } else {
         !(o.is_instance_of::<PyList>() || o.is_instance_of::<PyTuple>())
@@ -491,7 +705,7 @@ const SCENARIO_KEYS: &[&str] = &[
 fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     let d = dict(o, "scenario")?;
     check_keys(&d, "scenario", SCENARIO_KEYS)?;
-    let mut s = Scenario { params: params_from(get(&d, "params")?.as_ref())?, ..Scenario::default() };
+    let mut s = Scenario { params: params_from(get(&d, "params")?.as_ref(), "scenario.params")?, ..Scenario::default() };
     s.initial[3] = s.params.trim_depth_ft;
     s.duration_s = fget(&d, "duration", "scenario", s.duration_s)?;
     s.control_period_s = fget(&d, "control_period", "scenario", s.control_period_s)?;
@@ -502,7 +716,7 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         s.tsample_s = Some(num(&v, "scenario.tsample")?);
     }
     if let Some(v) = get(&d, "zero_first")? {
-        s.zero_first = v.extract::<bool>().map_err(|_| err("scenario.zero_first must be a bool"))?;
+        s.zero_first = boolean(&v, "scenario.zero_first")?;
     }
     if let Some(v) = get(&d, "panel")? {
         s.panel = schedule(&v, "scenario.panel", &|x, n| Ok(int(x, n, 0, 255)? as u8), false)?;
@@ -512,10 +726,12 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         s.euler = rows.into_iter().map(|(t, [r, p])| (t, r as i32, p as i32)).collect();
     }
     if let Some(v) = get(&d, "gains")? {
-        let rows = schedule(&v, "scenario.gains", &|x, _n| Ok(x.clone().unbind()), false)?;
+        // Each gains dict is parsed in time order on top of the one before, under the name
+        // of where it sits (scenario.gains, or scenario.gains[i][1]).
+        let rows = schedule(&v, "scenario.gains", &|x, n| Ok((x.clone().unbind(), n.to_string())), false)?;
         let mut g = s.profile.default_gains;
-        for (i, (t, x)) in rows.into_iter().enumerate() {
-            g = gains_of(x.bind(o.py()), &format!("scenario.gains[{i}]"), g)?;
+        for (t, (x, n)) in rows {
+            g = gains_of(x.bind(o.py()), &n, g)?;
             s.gains.push((t, g));
         }
     }
@@ -531,27 +747,25 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         for (k, key) in ["roll", "pitch", "yaw", "depth", "x", "y"].iter().enumerate() {
             s.initial[k] = fget(&i, key, "scenario.initial", s.initial[k])?;
         }
+        // Inside the pool: checked by the runner (runner::run), which names scenario.initial.*.
     }
     if let Some(v) = get(&d, "pushes")? {
         for (i, x) in items(&v, "scenario.pushes")?.iter().enumerate() {
             let n = format!("scenario.pushes[{i}]");
             let p = dict(x, &n)?;
             check_keys(&p, &n, &["t", "duration", "force", "torque", "frame", "random"])?;
+            let n = format!("{n}.");
             let t = fget(&p, "t", &n, 0.0)?;
-            let dur = fget(&p, "duration", &n, 1.0)?;
+            let dur = dget(&p, "duration", &n, 1.0)?;
             let random = match get(&p, "random")? {
-                Some(r) => r.extract::<bool>().map_err(|_| err(format!("{n}.random must be a bool")))?,
+                Some(r) => boolean(&r, &format!("{n}random"))?,
                 None => false,
             };
             if random {
-                check_window(t, dur)?;
                 s.random_pushes.push((t, dur, fget(&p, "force", &n, 0.0)?, fget(&p, "torque", &n, 0.0)?));
             } else {
-                let frame: String = match get(&p, "frame")? {
-                    Some(f) => f.extract().map_err(|_| err(format!("{n}.frame must be 'body' or 'pool'")))?,
-                    None => "body".into(),
-                };
-                s.pushes.push(push_of(t, dur, get(&p, "force")?.as_ref(), get(&p, "torque")?.as_ref(), &frame)?);
+                let frame = get(&p, "frame")?;
+                s.pushes.push(push_of(&n, t, dur, get(&p, "force")?.as_ref(), get(&p, "torque")?.as_ref(), frame.as_ref())?);
             }
         }
     }
@@ -560,10 +774,12 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
             let n = format!("scenario.holds[{i}]");
             let h = dict(x, &n)?;
             check_keys(&h, &n, &["t", "duration", "roll", "pitch", "yaw", "position"])?;
-            let yaw = get(&h, "yaw")?.map(|y| num(&y, &format!("{n}.yaw"))).transpose()?;
+            let n = format!("{n}.");
+            let yaw = get(&h, "yaw")?.map(|y| num(&y, &format!("{n}yaw"))).transpose()?;
             s.holds.push(hold_of(
+                &n,
                 fget(&h, "t", &n, 0.0)?,
-                fget(&h, "duration", &n, 1.0)?,
+                dget(&h, "duration", &n, 1.0)?,
                 fget(&h, "roll", &n, 0.0)?,
                 fget(&h, "pitch", &n, 0.0)?,
                 yaw,
@@ -576,15 +792,17 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
             let n = format!("scenario.jets[{i}]");
             let j = dict(x, &n)?;
             check_keys(&j, &n, &["position", "direction", "strength", "radius", "t_start", "t_end", "gust"])?;
-            let pos = get(&j, "position")?.ok_or_else(|| err(format!("{n}.position is required")))?;
-            let dir = get(&j, "direction")?.ok_or_else(|| err(format!("{n}.direction is required")))?;
+            let n = format!("{n}.");
+            let pos = get(&j, "position")?.ok_or_else(|| err(format!("{n}position is required")))?;
+            let dir = get(&j, "direction")?.ok_or_else(|| err(format!("{n}direction is required")))?;
             s.jets.push(jet_of(
+                &n,
                 &pos,
                 &dir,
                 fget(&j, "strength", &n, 10.0)?,
                 fget(&j, "radius", &n, 2.0)?,
                 fget(&j, "t_start", &n, 0.0)?,
-                match get(&j, "t_end")? { Some(t) => num(&t, &format!("{n}.t_end"))?, None => f64::INFINITY },
+                match get(&j, "t_end")? { Some(t) => end_time(&t, &format!("{n}t_end"))?, None => f64::INFINITY },
                 fget(&j, "gust", &n, 0.0)?,
             )?);
         }
@@ -595,7 +813,7 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
             let l = dict(x, &n)?;
             check_keys(&l, &n, &["t", "box"])?;
             let b = get(&l, "box")?.ok_or_else(|| err(format!("{n}.box is required")))?;
-            s.leaks.push((fget(&l, "t", &n, 0.0)?, leak_box(&b, &format!("{n}.box"))?));
+            s.leaks.push((fget(&l, "t", &format!("{n}."), 0.0)?, leak_box(&b, &format!("{n}.box"))?));
         }
     }
     Ok(s)
@@ -643,8 +861,27 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-/// Fly a scenario dict closed-loop (plant + Rust controller core); returns a dict of numpy
-/// arrays, one row per control cycle. Keys and units: docs/plant.md.
+/// Fly a scenario dict closed-loop (plant + Rust thesis controller), GIL released; `seed`
+/// (int in 0..2**64; None = 0, not random) fixes every random stream.
+///
+/// Scenario keys, all optional (unknown keys, bad values → ValueError naming the path, e.g.
+/// `scenario.pushes[0].frame`): duration s (60), control_period s (0.40), actuation_delay s
+/// (0.75 × period), tsample s (the profile's 0.395), params {name: value} in the units of
+/// plant_param_table(), panel (byte, or [[t s, byte], …]; 0xEC), euler ([roll, pitch] deg
+/// or [[t s, roll, pitch], …]), gains ({p, d, i, depth} lists of ints, or [[t s, dict], …];
+/// partial dicts keep the rest), thc / rhc ([x, y, z] bytes or [[t s, x, y, z], …]),
+/// pushes [{t s, duration s, force N (3), torque N m (3), frame 'body' | 'pool'} or
+/// {t, duration, random: True, force N, torque N m}], holds [{t s, duration s, roll deg,
+/// pitch deg, yaw deg?, position m (3)?}], jets [{position m (3), direction (3), strength N,
+/// radius m, t_start s, t_end s, gust}], leaks [{t s, box}], initial {roll, pitch, yaw deg,
+/// depth ft, x, y m} (at rest, inside the pool), zero_first (True: the §4.0 zeroing first).
+///
+/// Returns numpy arrays, one row per control cycle: t s, roll pitch yaw deg (truth), depth
+/// ft, position (N, 3) m (pool), omega (N, 3) deg/s (body), gauges (N, 4) and gyros (N, 3)
+/// raw counts, motors (N, 8) steps −15..15, est_roll est_pitch theta_e deg, prop deriv
+/// depth_cmd (N, 3) and integ (N, 2) thruster steps, esum (N, 2) deg·s, panel, leaks (bits),
+/// hold_depth (mean gauge counts), pgauge (N, 4) zero-adjusted counts. A plant state that
+/// diverges (not finite) raises ValueError naming what and the scenario time. docs/plant.md.
 #[pyfunction]
 #[pyo3(signature = (scenario, seed=None))]
 fn run_closed_loop<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>, seed: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {

@@ -1,0 +1,282 @@
+"""Bad input to the plant's Python API (API review of issue 4): a ValueError that names what
+was wrong and where, never NaN passed on as readings, and exceptions that are not about the
+value (KeyboardInterrupt, MemoryError) reaching the caller unchanged."""
+
+import ast
+import inspect
+import math
+import re
+from pathlib import Path
+
+import astro_core
+import pytest
+
+OFF = [0] * 8
+STUB = Path(astro_core.__file__).with_name("__init__.pyi")
+
+
+# --- 1a. positions outside the pool ---------------------------------------------------------
+
+@pytest.mark.parametrize("pose, needle", [
+    ({"x": 100.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.024\.\.11\.024 m"),
+    ({"x": 12.0}, r"x = 12(\.0)? m is outside the pool"),
+    ({"x": -11.2}, r"x = -11\.2 m is outside the pool"),
+    ({"y": -6.5}, r"y = -6\.5 m is outside the pool: y must be in -5\.594\.\.5\.594 m"),
+    ({"depth": 20.0}, r"depth = 20(\.0)? ft is outside the pool: depth must be at most 10\.667 ft"),
+    ({"depth": 1000.0}, r"depth = 1000(\.0)? ft is outside the pool"),
+])
+def test_given_position_outside_the_pool_when_set_pose_then_value_error_names_it_and_its_range(pose, needle):
+    p = astro_core.Plant(seed=0)
+    with pytest.raises(ValueError, match=needle):
+        p.set_pose(**pose)
+    assert p.truth().depth == pytest.approx(6.0)  # nothing changed
+
+
+def test_given_tank_option_then_the_depth_limit_follows_the_pool():
+    p = astro_core.Plant(seed=0, params={"pool_depth_ft": 40.0})
+    p.set_pose(depth=38.0)
+    with pytest.raises(ValueError, match=r"at most 38\.667 ft"):
+        p.set_pose(depth=39.0)
+
+
+@pytest.mark.parametrize("pose", [
+    {"depth": -3.0},  # in air above the surface: modelled (gauges read their offsets)
+    {"depth": 0.0},  # breaching the surface
+    {"depth": 10.6, "pitch": 45.0},  # the power-off analysis' pose: overlap resolved by contact
+    {"x": 11.0, "y": -5.5},
+])
+def test_given_position_the_model_handles_when_set_pose_then_it_is_accepted_and_flies(pose):
+    p = astro_core.Plant(seed=0)
+    p.set_pose(**pose)
+    p.step(OFF, 0.4)
+    t = p.truth()
+    assert all(math.isfinite(v) for v in (t.roll, t.pitch, t.depth, *t.position, *t.velocity))
+
+
+def test_given_heavy_vehicle_placed_level_at_the_depth_limit_then_it_rests_there_unflung(balanced):
+    # The limit is where the hull's flat just touches the bottom: the contact model agrees.
+    p = astro_core.Plant(seed=0, params={**balanced, "net_buoyancy_n": -60.0})
+    p.set_pose(depth=10.66)  # the flat 2 mm above the bottom (limit 10.667 ft)
+    p.advance(OFF, 2.0)
+    assert max(abs(v) for v in p.truth().pool_velocity) < 0.01
+
+
+def test_given_scenario_initial_outside_the_pool_then_value_error_names_the_path():
+    with pytest.raises(ValueError, match=r"scenario\.initial\.x = 100(\.0)? m is outside the pool"):
+        astro_core.run_closed_loop({"duration": 2, "initial": {"x": 100}})
+    with pytest.raises(ValueError, match=r"scenario\.initial\.depth = 20(\.0)? ft is outside"):
+        astro_core.run_closed_loop({"duration": 2, "initial": {"depth": 20.0}, "zero_first": False})
+
+
+def test_given_pool_shallower_than_the_trim_depth_then_plant_refuses_to_start_in_the_bottom():
+    with pytest.raises(ValueError, match=r"trim_depth_ft = 6(\.0)? ft is outside a pool_depth_ft = 4(\.0)? pool"):
+        astro_core.Plant(params={"pool_depth_ft": 4.0})
+    p = astro_core.Plant(params={"pool_depth_ft": 4.0, "trim_depth_ft": 2.0})
+    assert p.truth().depth == pytest.approx(2.0)
+
+
+# --- 1c. divergence ---------------------------------------------------------------------------
+
+def _diverging_plants():
+    a = astro_core.Plant(seed=0)
+    a.set_velocity(velocity=[1e5, 0.0, 0.0])
+    b = astro_core.Plant(seed=0)
+    b.push(0.0, 1.0, force=[1e9, 0.0, 0.0])
+    return [a, b]
+
+
+@pytest.mark.parametrize("k", [0, 1], ids=["velocity-1e5", "push-1e9"])
+def test_given_state_driven_non_finite_when_stepping_then_value_error_says_what_and_when(k):
+    p = _diverging_plants()[k]
+    with pytest.raises(ValueError, match=r"diverged: .*velocity.* from t = 0\.000 s to t = 0\.400 s"):
+        p.step(OFF, 0.4)
+    # and it stays diverged (no NaN readings, no count 0 from a NaN gyro) until re-placed
+    with pytest.raises(ValueError, match="diverged"):
+        p.sample()
+    with pytest.raises(ValueError, match="until set_pose"):
+        p.advance(OFF, 0.4)
+
+
+def test_given_diverged_plant_when_placed_again_then_it_flies_normally():
+    p = _diverging_plants()[0]
+    with pytest.raises(ValueError, match="diverged"):
+        p.step(OFF, 0.4)
+    p.set_pose()
+    r = p.step(OFF, 0.4)
+    assert all(1000 < c < 3000 for c in r.gauges + r.gyros)
+
+
+def test_given_scenario_that_diverges_then_runner_raises_with_the_scenario_time():
+    sc = {"duration": 4.0, "pushes": [{"t": 1.0, "duration": 1.0, "force": [1e9, 0, 0]}]}
+    with pytest.raises(ValueError, match=r"diverged: .* from t = 0\.800 s to t = 1\.200 s"):
+        astro_core.run_closed_loop(sc, seed=0)
+
+
+# --- 2. non-number arguments are ValueErrors naming them --------------------------------------
+
+@pytest.mark.parametrize("call, needle", [
+    (lambda p: p.set_pose(roll="1"), "roll"),
+    (lambda p: p.set_pose(x=None), "x"),
+    (lambda p: p.set_pose(depth="deep"), "depth"),
+    (lambda p: p.push("0", 1), "t_start"),
+    (lambda p: p.push(0, [1]), "duration"),
+    (lambda p: p.push(0, 1, frame=None), "frame"),
+    (lambda p: p.push(0, 1, frame=3), "frame"),
+    (lambda p: p.random_push(0, 1, force="20"), "force"),
+    (lambda p: p.hold("a", 1), "t_start"),
+    (lambda p: p.hold(0, 1, yaw="north"), "yaw"),
+    (lambda p: p.hold(0, -1), "duration"),
+    (lambda p: p.leak("0", "camera"), r"\bt\b"),
+    (lambda p: p.leak(0, 3), "box"),
+    (lambda p: p.jet((0, 5, -1), (0, -1, 0), "strong"), "strength"),
+    (lambda p: p.jet((0, 5, -1), (0, -1, 0), 10.0, radius=None), "radius"),
+    (lambda p: p.jet((0, 5, -1), (0, -1, 0), 10.0, t_end=float("nan")), "t_end"),
+])
+def test_given_wrong_type_for_a_plant_method_argument_then_value_error_names_it(call, needle):
+    with pytest.raises(ValueError, match=needle) as e:
+        call(astro_core.Plant(seed=0))
+    assert not isinstance(e.value, TypeError)
+
+
+def test_given_defaults_and_infinite_jet_end_then_methods_still_accept_them():
+    p = astro_core.Plant(seed=0)
+    p.set_pose()
+    p.push(0, 1)
+    p.random_push(0, 1)
+    p.hold(0, 1, yaw=None, position=None)
+    p.jet((0, 5, -1), (0, -1, 0), 10.0, t_end=float("inf"))
+    p.leak(0.5, "camera")
+    p.step(OFF, 0.4)
+
+
+# --- 3. out-of-range ints say so ----------------------------------------------------------------
+
+@pytest.mark.parametrize("big", [2**70, -(2**70)])
+def test_given_motor_level_too_big_for_an_int64_then_it_is_reported_out_of_range(big):
+    with pytest.raises(ValueError, match=r"motors\[0\] = -?\d+ is outside -15\.\.15"):
+        astro_core.Plant().step([big] + [0] * 7, 0.1)
+
+
+def test_given_too_large_number_then_message_is_short_and_says_so():
+    with pytest.raises(ValueError, match="dt = .* is too large") as e:
+        astro_core.Plant().step(OFF, 2**2000)
+    assert len(str(e.value)) < 200
+
+
+# --- 4. exceptions that are not about the value propagate unchanged -----------------------------
+
+class _Interrupting:
+    def __iter__(self):
+        raise KeyboardInterrupt
+
+
+def _out_of_memory():
+    yield 0
+    raise MemoryError
+
+
+class _InterruptingFloat:
+    def __float__(self):
+        raise KeyboardInterrupt
+
+
+class _InterruptingIndex:
+    def __index__(self):
+        raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize("call, exc", [
+    (lambda: astro_core.Plant().step(_Interrupting(), 0.1), KeyboardInterrupt),
+    (lambda: astro_core.Plant().step(_out_of_memory(), 0.1), MemoryError),
+    (lambda: astro_core.Plant().step(OFF, _InterruptingFloat()), KeyboardInterrupt),
+    (lambda: astro_core.Plant().step([_InterruptingIndex()] + [0] * 7, 0.1), KeyboardInterrupt),
+    (lambda: astro_core.Plant().set_velocity(velocity=_Interrupting()), KeyboardInterrupt),
+    (lambda: astro_core.Plant().set_pose(roll=_InterruptingFloat()), KeyboardInterrupt),
+    (lambda: astro_core.run_closed_loop({"duration": 1, "euler": _Interrupting()}), KeyboardInterrupt),
+    (lambda: astro_core.run_closed_loop({"duration": 1, "thc": [_InterruptingIndex(), 0, 0]}), KeyboardInterrupt),
+    (lambda: astro_core.run_closed_loop({"duration": 1, "pushes": _out_of_memory()}), MemoryError),
+])
+def test_given_interrupt_or_memory_error_while_reading_input_then_it_propagates_unchanged(call, exc):
+    with pytest.raises(exc):
+        call()
+
+
+def test_given_wrong_type_then_the_original_type_error_is_kept_as_the_cause():
+    with pytest.raises(ValueError) as e:
+        astro_core.Plant().step(OFF, "fast")
+    assert isinstance(e.value.__cause__, TypeError)
+
+
+# --- 5. scenario errors name the full path ------------------------------------------------------
+
+@pytest.mark.parametrize("scenario, path", [
+    ({"pushes": [{"frame": "x"}]}, "scenario.pushes[0].frame"),
+    ({"pushes": [{}, {"frame": 1}]}, "scenario.pushes[1].frame"),
+    ({"pushes": [{"duration": -1}]}, "scenario.pushes[0].duration"),
+    ({"pushes": [{"random": True, "duration": -1}]}, "scenario.pushes[0].duration"),
+    ({"pushes": [{"force": [1, 0]}]}, "scenario.pushes[0].force"),
+    ({"holds": [{"position": [0, 0]}]}, "scenario.holds[0].position"),
+    ({"holds": [{"duration": -2}]}, "scenario.holds[0].duration"),
+    ({"jets": [{"position": [0, 5, -1], "direction": [0, 0, 0]}]}, "scenario.jets[0].direction"),
+    ({"jets": [{"position": [0, 5, -1], "direction": [0, -1, 0], "radius": 0}]}, "scenario.jets[0].radius"),
+    ({"gains": [[0, {"p": [1, 2]}]]}, "scenario.gains[0][1].p"),
+    ({"gains": {"d": [1, 2, 3, 4]}}, "scenario.gains.d"),
+    ({"params": {"nope": 1}}, "scenario.params"),
+    ({"duration": -1}, "scenario.duration"),
+])
+def test_given_bad_value_deep_in_a_scenario_then_value_error_names_its_full_path(scenario, path):
+    with pytest.raises(ValueError, match=re.escape(path)):
+        astro_core.run_closed_loop({"duration": 2, **scenario} if "duration" not in scenario else scenario)
+
+
+# --- 6. the stub says what the runtime does -----------------------------------------------------
+
+def _stub_plant_section():
+    text = STUB.read_text()
+    return ast.parse(text[text.index("# --- plant ---"):])
+
+
+def _stub_defaults(fn):
+    a = fn.args
+    names = [x.arg for x in a.args]
+    return dict(zip(names[len(names) - len(a.defaults):], (ast.literal_eval(d) for d in a.defaults)))
+
+
+def test_given_stub_then_plant_and_run_closed_loop_defaults_match_the_runtime():
+    tree = _stub_plant_section()
+    plant = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Plant")
+    init = next(n for n in plant.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+    rcl = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "run_closed_loop")
+    for stub_fn, runtime in [(init, astro_core.Plant), (rcl, astro_core.run_closed_loop)]:
+        sig = inspect.signature(runtime)
+        for name, default in _stub_defaults(stub_fn).items():
+            assert sig.parameters[name].default == default, (stub_fn.name, name)
+    assert "None" in ast.unparse(init.args.args[1].annotation)
+
+
+def test_given_stub_then_every_public_plant_name_exists_at_runtime():
+    tree = _stub_plant_section()
+    names = [n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))]
+    assert "plant_param_table" in names
+    missing = [n for n in names if not n.startswith("_") and not hasattr(astro_core, n)]
+    assert not missing, missing
+
+
+def test_given_stub_param_info_then_it_has_exactly_the_keys_plant_param_table_returns():
+    tree = _stub_plant_section()
+    info = next(n for n in tree.body if isinstance(n, ast.ClassDef) and "ParamInfo" in n.name)
+    keys = {s.target.id for s in info.body if isinstance(s, ast.AnnAssign)}
+    for row in astro_core.plant_param_table():
+        assert type(row) is dict and set(row) == keys
+
+
+def test_given_docstrings_then_they_give_units():
+    tree = _stub_plant_section()
+    plant = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Plant")
+    doc = {n.name: ast.get_docstring(n) or "" for n in plant.body if isinstance(n, ast.FunctionDef)}
+    assert "ft" in doc["__init__"] and "None" in doc["__init__"]
+    assert all(u in doc["truth"] for u in ("degrees", "ft", "m/s", "deg/s", " s"))
+    runtime_params = astro_core.Plant.params.__doc__
+    assert "unit" in runtime_params and "inches" in runtime_params
+    rcl = astro_core.run_closed_loop.__doc__
+    assert all(u in rcl for u in (" s ", " ft", " deg", " N m", " m ", "counts"))
