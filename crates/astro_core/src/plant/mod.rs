@@ -66,6 +66,9 @@ pub enum PlantError {
     /// The state stopped being finite during the stretch of plant time `from`..`to` s:
     /// `what` names the parts that did (position, attitude, velocity, rates, slosh).
     Diverged { from: f64, to: f64, what: Vec<&'static str> },
+    /// A flight or sample asked of a plant whose state is not finite (it diverged in an
+    /// earlier flight and has not been placed again), at plant time `t` s.
+    StillDiverged { t: f64, what: Vec<&'static str> },
 }
 
 impl PlantError {
@@ -73,6 +76,7 @@ impl PlantError {
     pub fn shifted(self, dt: f64) -> Self {
         match self {
             PlantError::Diverged { from, to, what } => PlantError::Diverged { from: from + dt, to: to + dt, what },
+            PlantError::StillDiverged { t, what } => PlantError::StillDiverged { t: t + dt, what },
             e => e,
         }
     }
@@ -93,6 +97,12 @@ impl std::fmt::Display for PlantError {
                 "the plant state diverged: {} not finite after flying from t = {from:.3} s to \
                  t = {to:.3} s (an input far beyond what the model integrates: a velocity, a \
                  force or a pose inside a wall)",
+                what.join(", ")
+            ),
+            PlantError::StillDiverged { t, what } => write!(
+                f,
+                "the plant state is not finite ({}) at t = {t:.3} s: it diverged in an earlier \
+                 flight",
                 what.join(", ")
             ),
         }
@@ -160,9 +170,9 @@ pub struct Plant {
     /// Run the sub-steps compiled for AVX2 + FMA (set when the CPU has both; tests clear it
     /// to check the portable loop gives the same bits).
     pub(crate) fma: bool,
-    /// Set when a stretch left the state non-finite; every later flight returns it until
-    /// [`Plant::set_pose`] places the vehicle again.
-    diverged: Option<PlantError>,
+    // No field records a divergence: the non-finite state is the record (NaN and ∞ persist
+    // through the RK4 sums), so the layout of the hot fields stays as it was — moving
+    // `fast` by 40 bytes cost ≈ 15 % in some runs of the fused loop (its lanes' alignment).
 }
 
 /// Where [`Plant::set_pose`] may put the body origin (see [`Plant::check_position`]).
@@ -204,7 +214,6 @@ impl Plant {
             h: params.physics_dt_s,
             general_only: false,
             fma: has_fma(),
-            diverged: None,
             params,
         }
     }
@@ -219,11 +228,11 @@ impl Plant {
 
     /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m. Unchecked:
     /// callers that take a pose from outside check it with [`Plant::check_position`] first
-    /// (the Python binding and the runner do). Clears a divergence.
+    /// (the Python binding and the runner do). Clears a divergence (the whole body state is
+    /// replaced).
     pub fn set_pose(&mut self, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) {
         let q = quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
         self.state = BodyState::at_rest(Vector3::new(x_m, y_m, -depth_ft * FT), q);
-        self.diverged = None;
     }
 
     /// The box the body origin may be placed in. Bottom and walls push on the hull's sixteen
@@ -277,9 +286,14 @@ impl Plant {
         Ok(())
     }
 
-    /// The divergence the last flight ran into, if the vehicle has not been placed again.
-    pub fn diverged(&self) -> Option<&PlantError> {
-        self.diverged.as_ref()
+    /// `Err(StillDiverged)` while the state is not finite (a flight diverged and the vehicle
+    /// has not been placed again): for callers about to sample or fly.
+    pub fn check_state(&self) -> Result<(), PlantError> {
+        if self.state_finite() {
+            Ok(())
+        } else {
+            Err(PlantError::StillDiverged { t: self.t, what: self.non_finite() })
+        }
     }
 
     /// Set body velocities: [u v w] m/s, [p q r] deg/s.
@@ -363,8 +377,9 @@ impl Plant {
     /// Run `dt` seconds with `motors` held (levels already −15…15), without sampling.
     ///
     /// If the state stops being finite (an input beyond what the model integrates), returns
-    /// [`PlantError::Diverged`] naming what and when, and so does every later flight until
-    /// [`Plant::set_pose`]: no NaN reaches the sensors or the caller.
+    /// [`PlantError::Diverged`] naming what and when; every later flight returns
+    /// [`PlantError::StillDiverged`] until [`Plant::set_pose`]. Callers sampling on their own
+    /// ask [`Plant::check_state`] first: then no NaN reaches the sensors or the caller.
     pub fn advance(&mut self, motors: &[i8; 8], dt: f64) -> Result<(), PlantError> {
         let s = self.segment(motors, dt)?;
         let t0 = self.t;
@@ -385,19 +400,29 @@ impl Plant {
     /// After a stretch that began at `t0`: one pass over the sixteen state variables (the
     /// sub-step loop itself is untouched; NaN and ∞ persist, so the end state shows them).
     #[inline(always)]
-    fn check_finite(&mut self, t0: f64) -> Result<(), PlantError> {
-        let s = &self.state;
-        let ok = s.pos.iter().chain(s.quat.coords.iter()).chain(s.nu.iter()).chain(s.slosh.iter()).all(|v| v.is_finite());
-        if ok {
+    fn check_finite(&self, t0: f64) -> Result<(), PlantError> {
+        if self.state_finite() {
             Ok(())
         } else {
-            Err(self.mark_diverged(t0))
+            Err(self.diverged_since(t0))
         }
+    }
+
+    #[inline(always)]
+    fn state_finite(&self) -> bool {
+        let s = &self.state;
+        s.pos.iter().chain(s.quat.coords.iter()).chain(s.nu.iter()).chain(s.slosh.iter()).all(|v| v.is_finite())
     }
 
     #[cold]
     #[inline(never)]
-    fn mark_diverged(&mut self, t0: f64) -> PlantError {
+    fn diverged_since(&self, t0: f64) -> PlantError {
+        PlantError::Diverged { from: t0, to: self.t, what: self.non_finite() }
+    }
+
+    /// The parts of the state that are not finite.
+    #[cold]
+    fn non_finite(&self) -> Vec<&'static str> {
         let s = &self.state;
         let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
         let parts: [(&'static str, bool); 5] = [
@@ -407,17 +432,12 @@ impl Plant {
             ("rates", bad(&s.nu.as_slice()[3..])),
             ("slosh", bad(s.slosh.as_slice())),
         ];
-        let what = parts.iter().filter(|(_, b)| *b).map(|(n, _)| *n).collect();
-        let e = PlantError::Diverged { from: t0, to: self.t, what };
-        self.diverged = Some(e.clone());
-        e
+        parts.iter().filter(|(_, b)| *b).map(|(n, _)| *n).collect()
     }
 
     /// Check a stretch and split it into sub-steps of at most `physics_dt_s`.
     fn segment(&self, motors: &[i8; 8], dt: f64) -> Result<Segment, PlantError> {
-        if let Some(e) = &self.diverged {
-            return Err(e.clone());
-        }
+        self.check_state()?;
         if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
             return Err(PlantError::Dt(dt));
         }

@@ -243,12 +243,15 @@ fn given_absurd_velocity_when_advancing_then_divergence_is_reported_and_persists
     assert!((from - 0.4).abs() < 1e-9 && (to - 0.8).abs() < 1e-9, "{e}");
     assert!(what.contains(&"velocity"), "{e}");
     assert!(e.to_string().contains("t = 0.400 s to t = 0.800 s"), "{e}");
-    // Still diverged: the same error, no flight, until the vehicle is placed again.
-    assert_eq!(plant.step(&OFF, 0.4).unwrap_err(), e);
-    assert_eq!(plant.diverged(), Some(&e));
+    // Still diverged: no flight, until the vehicle is placed again.
+    let again = plant.step(&OFF, 0.4).unwrap_err();
+    assert!(matches!(again, PlantError::StillDiverged { t, .. } if (t - 0.8).abs() < 1e-9), "{again:?}");
+    assert!(again.to_string().contains("earlier flight"), "{again}");
+    assert_eq!(plant.check_state(), Err(again));
+    assert!((plant.time() - 0.8).abs() < 1e-9);
     plant.set_pose(0.0, 0.0, 0.0, 6.0, 0.0, 0.0);
     plant.step(&OFF, 0.4).unwrap();
-    assert!(plant.diverged().is_none());
+    assert!(plant.check_state().is_ok());
 }
 
 #[test]

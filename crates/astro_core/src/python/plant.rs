@@ -28,7 +28,9 @@ fn perr(e: PlantError) -> PyErr {
 /// [`perr`] for a `Plant` method: a divergence says how to go on.
 fn plant_err(e: PlantError) -> PyErr {
     match e {
-        PlantError::Diverged { .. } => err(format!("{e}; the plant stays diverged until set_pose() places it again")),
+        PlantError::Diverged { .. } | PlantError::StillDiverged { .. } => {
+            err(format!("{e}; the plant stays diverged until set_pose() places it again"))
+        }
         e => perr(e),
     }
 }
@@ -361,9 +363,7 @@ impl PyPlant {
 
     /// Sample the sensors now (ValueError while the state is diverged).
     fn sample(&mut self) -> PyResult<PyReading> {
-        if let Some(e) = self.p.diverged() {
-            return Err(plant_err(e.clone()));
-        }
+        self.p.check_state().map_err(plant_err)?;
         Ok(PyReading { r: self.p.sample() })
     }
 
