@@ -280,3 +280,16 @@ def test_given_docstrings_then_they_give_units():
     assert "unit" in runtime_params and "inches" in runtime_params
     rcl = astro_core.run_closed_loop.__doc__
     assert all(u in rcl for u in (" s ", " ft", " deg", " N m", " m ", "counts"))
+
+
+def test_given_params_value_that_changes_the_dict_when_read_then_no_panic():
+    params = {"thrust_fwd_n": None}
+
+    class Sneaky:
+        def __float__(self):
+            params["gyro_noise"] = 1.0  # grows the dict while it is being read
+            return 20.0
+
+    params["thrust_fwd_n"] = Sneaky()
+    p = astro_core.Plant(params=params)
+    assert p.params()["thrust_fwd_n"] == 20.0

@@ -209,7 +209,10 @@ fn params_from(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Params> {
             return Ok(p);
         }
         let d = o.cast::<PyDict>().map_err(|_| bad(o, |r| format!("{name} must be a dict, got {r}")))?;
-        for (k, v) in d.iter() {
+        // Over a snapshot of the items: a value's __float__ may change the dict, which would
+        // make a live dict iterator panic.
+        for item in d.items().iter() {
+            let (k, v) = item.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>()?;
             let key = string(&k, |r| format!("{name} key {r} is not a string"))?;
             let val = num(&v, &format!("{name}[{key:?}]"))?;
             p.set(&key, val).map_err(|e| err(format!("{name}[{key:?}]: {e}")))?;
