@@ -63,20 +63,35 @@ pub enum PlantError {
     Motor { index: usize, value: i64 },
     Dt(f64),
     Arg(String),
-    /// The state stopped being finite during the stretch of plant time `from`..`to` s:
-    /// `what` names the parts that did (position, attitude, velocity, rates, slosh).
-    Diverged { from: f64, to: f64, what: Vec<&'static str> },
+    /// The state stopped being finite during a flight (boxed: the error stays as small as
+    /// it was, so the `Result`s of the per-cycle calls do too).
+    Diverged(Box<Divergence>),
     /// A flight or sample asked of a plant whose state is not finite (it diverged in an
-    /// earlier flight and has not been placed again), at plant time `t` s.
-    StillDiverged { t: f64, what: Vec<&'static str> },
+    /// earlier flight and has not been placed again); `from` = `to` = the plant time.
+    StillDiverged(Box<Divergence>),
+}
+
+/// What stopped being finite, and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Divergence {
+    /// Plant time at the start and the end of the flight, s.
+    pub from: f64,
+    pub to: f64,
+    /// The parts of the state not finite (position, attitude, velocity, rates, slosh).
+    pub what: Vec<&'static str>,
 }
 
 impl PlantError {
     /// The same error with its times moved by `dt` s (the runner reports scenario time).
     pub fn shifted(self, dt: f64) -> Self {
+        let shift = |mut d: Box<Divergence>| {
+            d.from += dt;
+            d.to += dt;
+            d
+        };
         match self {
-            PlantError::Diverged { from, to, what } => PlantError::Diverged { from: from + dt, to: to + dt, what },
-            PlantError::StillDiverged { t, what } => PlantError::StillDiverged { t: t + dt, what },
+            PlantError::Diverged(d) => PlantError::Diverged(shift(d)),
+            PlantError::StillDiverged(d) => PlantError::StillDiverged(shift(d)),
             e => e,
         }
     }
@@ -92,18 +107,21 @@ impl std::fmt::Display for PlantError {
             ),
             PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600"),
             PlantError::Arg(s) => write!(f, "{s}"),
-            PlantError::Diverged { from, to, what } => write!(
+            PlantError::Diverged(d) => write!(
                 f,
-                "the plant state diverged: {} not finite after flying from t = {from:.3} s to \
-                 t = {to:.3} s (an input far beyond what the model integrates: a velocity, a \
+                "the plant state diverged: {} not finite after flying from t = {:.3} s to \
+                 t = {:.3} s (an input far beyond what the model integrates: a velocity, a \
                  force or a pose inside a wall)",
-                what.join(", ")
+                d.what.join(", "),
+                d.from,
+                d.to
             ),
-            PlantError::StillDiverged { t, what } => write!(
+            PlantError::StillDiverged(d) => write!(
                 f,
-                "the plant state is not finite ({}) at t = {t:.3} s: it diverged in an earlier \
+                "the plant state is not finite ({}) at t = {:.3} s: it diverged in an earlier \
                  flight",
-                what.join(", ")
+                d.what.join(", "),
+                d.to
             ),
         }
     }
@@ -170,9 +188,9 @@ pub struct Plant {
     /// Run the sub-steps compiled for AVX2 + FMA (set when the CPU has both; tests clear it
     /// to check the portable loop gives the same bits).
     pub(crate) fma: bool,
-    // No field records a divergence: the non-finite state is the record (NaN and ∞ persist
-    // through the RK4 sums), so the layout of the hot fields stays as it was — moving
-    // `fast` by 40 bytes cost ≈ 15 % in some runs of the fused loop (its lanes' alignment).
+    // No field records a divergence: the state is the record (a flight that diverges leaves
+    // `state.pos.z` NaN), so the layout of the hot fields stays as it was — moving `fast` by
+    // 40 bytes cost ≈ 15 % in some runs of the fused loop (its lanes' alignment).
 }
 
 /// Where [`Plant::set_pose`] may put the body origin (see [`Plant::check_position`]).
@@ -244,7 +262,7 @@ impl Plant {
     /// surface is no wall: above it the model has the vehicle in air (no buoyancy, no
     /// thrust, gauges at their offsets), so depth has no lower limit.
     pub fn position_limits(&self) -> PositionLimits {
-        let w = self.pool.least_half_width;
+        let w = self.pool.least_half_width();
         PositionLimits {
             x_m: self.pool.half_len - w,
             y_m: self.pool.half_wid - w,
@@ -292,8 +310,14 @@ impl Plant {
         if self.state_finite() {
             Ok(())
         } else {
-            Err(PlantError::StillDiverged { t: self.t, what: self.non_finite() })
+            Err(self.still_diverged())
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn still_diverged(&self) -> PlantError {
+        PlantError::StillDiverged(Box::new(Divergence { from: self.t, to: self.t, what: self.non_finite() }))
     }
 
     /// Set body velocities: [u v w] m/s, [p q r] deg/s.
@@ -397,10 +421,11 @@ impl Plant {
         self.check_finite(t0)
     }
 
-    /// After a stretch that began at `t0`: one pass over the sixteen state variables (the
-    /// sub-step loop itself is untouched; NaN and ∞ persist, so the end state shows them).
+    /// After a stretch that began at `t0`: one branch-free pass over the sixteen state
+    /// variables (the sub-step loop itself is untouched; NaN and ∞ persist through the RK4
+    /// sums, so the end state shows them).
     #[inline(always)]
-    fn check_finite(&self, t0: f64) -> Result<(), PlantError> {
+    fn check_finite(&mut self, t0: f64) -> Result<(), PlantError> {
         if self.state_finite() {
             Ok(())
         } else {
@@ -411,13 +436,18 @@ impl Plant {
     #[inline(always)]
     fn state_finite(&self) -> bool {
         let s = &self.state;
-        s.pos.iter().chain(s.quat.coords.iter()).chain(s.nu.iter()).chain(s.slosh.iter()).all(|v| v.is_finite())
+        let f = |v: &[f64]| v.iter().fold(true, |a, x| a & x.is_finite());
+        f(s.pos.as_slice()) & f(s.quat.coords.as_slice()) & f(s.nu.as_slice()) & f(s.slosh.as_slice())
     }
 
+    /// The divergence found after a stretch from `t0`; marks the state (pos.z = NaN, if it
+    /// is not already) so that the next flight's one-number test in [`Plant::segment`] sees it.
     #[cold]
     #[inline(never)]
-    fn diverged_since(&self, t0: f64) -> PlantError {
-        PlantError::Diverged { from: t0, to: self.t, what: self.non_finite() }
+    fn diverged_since(&mut self, t0: f64) -> PlantError {
+        let what = self.non_finite();
+        self.state.pos.z = f64::NAN;
+        PlantError::Diverged(Box::new(Divergence { from: t0, to: self.t, what }))
     }
 
     /// The parts of the state that are not finite.
@@ -437,7 +467,11 @@ impl Plant {
 
     /// Check a stretch and split it into sub-steps of at most `physics_dt_s`.
     fn segment(&self, motors: &[i8; 8], dt: f64) -> Result<Segment, PlantError> {
-        self.check_state()?;
+        // Only a flight makes the state non-finite, and then `diverged_since` left pos.z NaN:
+        // one number tells a diverged plant.
+        if !self.state.pos.z.is_finite() {
+            return Err(self.still_diverged());
+        }
         if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
             return Err(PlantError::Dt(dt));
         }

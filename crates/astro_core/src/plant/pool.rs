@@ -34,11 +34,6 @@ pub struct Pool {
     pub depth_m: f64,
     pub half_len: f64,
     pub half_wid: f64,
-    /// The hull's least half-width, m: the smallest distance from the body origin to a
-    /// plane that touches the hull from outside, over all attitudes (half the section across
-    /// flats, or half the length if that were shorter). Nearer a wall than this, the hull is
-    /// inside it whatever the attitude.
-    pub least_half_width: f64,
     hull: [Vector3<f64>; 16],
     radius: f64,
     k: f64,
@@ -73,8 +68,6 @@ impl Pool {
             depth_m: p.pool_depth_ft * FT,
             half_len: 0.5 * p.pool_length_m,
             half_wid: 0.5 * p.pool_width_m,
-            // circ·cos(π/8) is the octagon's inradius, half the across-flats.
-            least_half_width: (0.5 * len).min(circ * (std::f64::consts::PI / 8.0).cos()),
             hull,
             radius: ((0.5 * len).powi(2) + circ * circ).sqrt(),
             k: p.contact_stiffness,
@@ -82,6 +75,15 @@ impl Pool {
             mu: p.contact_friction,
             jets: Vec::new(),
         }
+    }
+
+    /// The hull's least half-width, m: the smallest distance from the body origin to a
+    /// plane that touches the hull from outside, over all attitudes — half the section
+    /// across flats (the first corner's y, circ·cos(π/8)), or half the length (its x) if that
+    /// were shorter. Nearer a wall than this, the hull is inside it whatever the attitude.
+    /// (A method, not a field: the pool's layout is read in the hot loop and stays as it was.)
+    pub fn least_half_width(&self) -> f64 {
+        self.hull[0].x.min(self.hull[0].y)
     }
 
     /// Could the hull touch bottom or a wall within `margin` m of the body origin's motion?
@@ -220,8 +222,8 @@ mod tests {
                 least = least.min(support(&d));
             }
         }
-        assert!((least - pool.least_half_width).abs() < 1e-12, "{least} vs {}", pool.least_half_width);
-        assert!((pool.least_half_width - 16.0 * INCH).abs() < 1e-12);
+        assert!((least - pool.least_half_width()).abs() < 1e-12, "{least} vs {}", pool.least_half_width());
+        assert!((pool.least_half_width() - 16.0 * INCH).abs() < 1e-12);
     }
 
     #[test]

@@ -371,7 +371,7 @@ mod tests {
         let push = Push { t_start: 1.0, duration: 1.0, force: nalgebra::Vector3::new(1e9, 0.0, 0.0), torque: nalgebra::Vector3::zeros(), pool_frame: false };
         let s = Scenario { duration_s: 4.0, pushes: vec![push], ..Scenario::default() };
         let e = run(&s, 0).unwrap_err();
-        assert!(matches!(e, PlantError::Diverged { .. }), "{e:?}");
+        assert!(matches!(e, PlantError::Diverged(_)), "{e:?}");
         assert!(e.to_string().contains("from t = 0.800 s to t = 1.200 s"), "{e}");
     }
 }

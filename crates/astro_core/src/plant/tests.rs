@@ -239,13 +239,13 @@ fn given_absurd_velocity_when_advancing_then_divergence_is_reported_and_persists
     plant.advance(&OFF, 0.4).unwrap();
     plant.set_velocity([1e5, 0.0, 0.0], [0.0; 3]);
     let e = plant.advance(&OFF, 0.4).unwrap_err();
-    let PlantError::Diverged { from, to, ref what } = e else { panic!("{e:?}") };
-    assert!((from - 0.4).abs() < 1e-9 && (to - 0.8).abs() < 1e-9, "{e}");
-    assert!(what.contains(&"velocity"), "{e}");
+    let PlantError::Diverged(ref d) = e else { panic!("{e:?}") };
+    assert!((d.from - 0.4).abs() < 1e-9 && (d.to - 0.8).abs() < 1e-9, "{e}");
+    assert!(d.what.contains(&"velocity"), "{e}");
     assert!(e.to_string().contains("t = 0.400 s to t = 0.800 s"), "{e}");
     // Still diverged: no flight, until the vehicle is placed again.
     let again = plant.step(&OFF, 0.4).unwrap_err();
-    assert!(matches!(again, PlantError::StillDiverged { t, .. } if (t - 0.8).abs() < 1e-9), "{again:?}");
+    assert!(matches!(&again, PlantError::StillDiverged(d) if (d.to - 0.8).abs() < 1e-9), "{again:?}");
     assert!(again.to_string().contains("earlier flight"), "{again}");
     assert_eq!(plant.check_state(), Err(again));
     assert!((plant.time() - 0.8).abs() < 1e-9);

@@ -28,7 +28,7 @@ fn perr(e: PlantError) -> PyErr {
 /// [`perr`] for a `Plant` method: a divergence says how to go on.
 fn plant_err(e: PlantError) -> PyErr {
     match e {
-        PlantError::Diverged { .. } | PlantError::StillDiverged { .. } => {
+        PlantError::Diverged(_) | PlantError::StillDiverged(_) => {
             err(format!("{e}; the plant stays diverged until set_pose() places it again"))
         }
         e => perr(e),
