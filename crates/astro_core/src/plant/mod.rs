@@ -63,6 +63,38 @@ pub enum PlantError {
     Motor { index: usize, value: i64 },
     Dt(f64),
     Arg(String),
+    /// The state stopped being finite during a flight (boxed: the error stays as small as
+    /// it was, so the `Result`s of the per-cycle calls do too).
+    Diverged(Box<Divergence>),
+    /// A flight or sample asked of a plant whose state is not finite (it diverged in an
+    /// earlier flight and has not been placed again); `from` = `to` = the plant time.
+    StillDiverged(Box<Divergence>),
+}
+
+/// What stopped being finite, and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Divergence {
+    /// Plant time at the start and the end of the flight, s.
+    pub from: f64,
+    pub to: f64,
+    /// The parts of the state not finite (position, attitude, velocity, rates, slosh).
+    pub what: Vec<&'static str>,
+}
+
+impl PlantError {
+    /// The same error with its times moved by `dt` s (the runner reports scenario time).
+    pub fn shifted(self, dt: f64) -> Self {
+        let shift = |mut d: Box<Divergence>| {
+            d.from += dt;
+            d.to += dt;
+            d
+        };
+        match self {
+            PlantError::Diverged(d) => PlantError::Diverged(shift(d)),
+            PlantError::StillDiverged(d) => PlantError::StillDiverged(shift(d)),
+            e => e,
+        }
+    }
 }
 
 impl std::fmt::Display for PlantError {
@@ -75,6 +107,22 @@ impl std::fmt::Display for PlantError {
             ),
             PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600"),
             PlantError::Arg(s) => write!(f, "{s}"),
+            PlantError::Diverged(d) => write!(
+                f,
+                "the plant state diverged: {} not finite after flying from t = {:.3} s to \
+                 t = {:.3} s (an input far beyond what the model integrates: a velocity, a \
+                 force or a pose inside a wall)",
+                d.what.join(", "),
+                d.from,
+                d.to
+            ),
+            PlantError::StillDiverged(d) => write!(
+                f,
+                "the plant state is not finite ({}) at t = {:.3} s: it diverged in an earlier \
+                 flight",
+                d.what.join(", "),
+                d.to
+            ),
         }
     }
 }
@@ -140,6 +188,21 @@ pub struct Plant {
     /// Run the sub-steps compiled for AVX2 + FMA (set when the CPU has both; tests clear it
     /// to check the portable loop gives the same bits).
     pub(crate) fma: bool,
+    // No field records a divergence: the state is the record (a flight that diverges leaves
+    // `state.pos.z` NaN), so the layout of the hot fields stays as it was — moving `fast` by
+    // 40 bytes cost ≈ 15 % in some runs of the fused loop (its lanes' alignment).
+}
+
+/// Where [`Plant::set_pose`] may put the body origin (see [`Plant::check_position`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionLimits {
+    /// |x| and |y| at most these, m.
+    pub x_m: f64,
+    pub y_m: f64,
+    /// Depth at most this, ft (no limit above the surface: the model flies the vehicle in air).
+    pub depth_ft: f64,
+    /// The hull's least half-width, m: the margin kept from walls and bottom.
+    pub margin_m: f64,
 }
 
 impl Plant {
@@ -181,10 +244,80 @@ impl Plant {
         self.t
     }
 
-    /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m.
+    /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m. Unchecked:
+    /// callers that take a pose from outside check it with [`Plant::check_position`] first
+    /// (the Python binding and the runner do). Clears a divergence (the whole body state is
+    /// replaced).
     pub fn set_pose(&mut self, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) {
         let q = quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
         self.state = BodyState::at_rest(Vector3::new(x_m, y_m, -depth_ft * FT), q);
+    }
+
+    /// The box the body origin may be placed in. Bottom and walls push on the hull's sixteen
+    /// corners (pool.rs); closer to one than the hull's least half-width (half the 32 in
+    /// section across flats) the hull is inside it whatever the attitude, and the penalty
+    /// contact either flings the vehicle out or, far enough in, the state overflows. Nearer
+    /// than that it depends on the attitude, and the contact resolves the overlap (the
+    /// power-off analysis holds the vehicle at 45° pitch at 10.6 ft in the 12 ft pool). The
+    /// surface is no wall: above it the model has the vehicle in air (no buoyancy, no
+    /// thrust, gauges at their offsets), so depth has no lower limit.
+    pub fn position_limits(&self) -> PositionLimits {
+        let w = self.pool.least_half_width();
+        PositionLimits {
+            x_m: self.pool.half_len - w,
+            y_m: self.pool.half_wid - w,
+            depth_ft: (self.pool.depth_m - w) / FT,
+            margin_m: w,
+        }
+    }
+
+    /// Is (depth ft, x m, y m) a position [`Plant::set_pose`] may use? The error names the
+    /// coordinate as `{prefix}depth`, `{prefix}x` or `{prefix}y` and gives its allowed range.
+    pub fn check_position(&self, prefix: &str, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
+        let lim = self.position_limits();
+        let bad = |m: String| Err(PlantError::Arg(m));
+        for (name, v, unit) in [("depth", depth_ft, "ft"), ("x", x_m, "m"), ("y", y_m, "m")] {
+            if !v.is_finite() {
+                return bad(format!("{prefix}{name} = {v} {unit} must be finite"));
+            }
+        }
+        let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
+        for (name, v, max, walls) in [("x", x_m, lim.x_m, self.pool.half_len), ("y", y_m, lim.y_m, self.pool.half_wid)] {
+            if v.abs() > max {
+                return bad(format!(
+                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{max:.3} m \
+                     ({margin} the walls at {name} = ±{walls} m; closer, the hull is in the wall at \
+                     any attitude)",
+                    -max
+                ));
+            }
+        }
+        if depth_ft > lim.depth_ft {
+            return bad(format!(
+                "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft \
+                 ({margin} the bottom at {} ft; deeper, the hull is through the bottom at any \
+                 attitude; above the surface, depth < 0, the vehicle is in air)",
+                lim.depth_ft,
+                self.pool.depth_m / FT
+            ));
+        }
+        Ok(())
+    }
+
+    /// `Err(StillDiverged)` while the state is not finite (a flight diverged and the vehicle
+    /// has not been placed again): for callers about to sample or fly.
+    pub fn check_state(&self) -> Result<(), PlantError> {
+        if self.state_finite() {
+            Ok(())
+        } else {
+            Err(self.still_diverged())
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn still_diverged(&self) -> PlantError {
+        PlantError::StillDiverged(Box::new(Divergence { from: self.t, to: self.t, what: self.non_finite() }))
     }
 
     /// Set body velocities: [u v w] m/s, [p q r] deg/s.
@@ -266,10 +399,16 @@ impl Plant {
     }
 
     /// Run `dt` seconds with `motors` held (levels already −15…15), without sampling.
+    ///
+    /// If the state stops being finite (an input beyond what the model integrates), returns
+    /// [`PlantError::Diverged`] naming what and when; every later flight returns
+    /// [`PlantError::StillDiverged`] until [`Plant::set_pose`]. Callers sampling on their own
+    /// ask [`Plant::check_state`] first: then no NaN reaches the sensors or the caller.
     pub fn advance(&mut self, motors: &[i8; 8], dt: f64) -> Result<(), PlantError> {
         let s = self.segment(motors, dt)?;
+        let t0 = self.t;
         self.run_segments(&[s]);
-        Ok(())
+        self.check_finite(t0)
     }
 
     /// `advance(first)` then `advance(then)` in one pass (the runner's actuation delay and
@@ -277,12 +416,62 @@ impl Plant {
     /// checked before either runs.
     pub fn advance_pair(&mut self, first: (&[i8; 8], f64), then: (&[i8; 8], f64)) -> Result<(), PlantError> {
         let segs = [self.segment(first.0, first.1)?, self.segment(then.0, then.1)?];
+        let t0 = self.t;
         self.run_segments(&segs);
-        Ok(())
+        self.check_finite(t0)
+    }
+
+    /// After a stretch that began at `t0`: one branch-free pass over the sixteen state
+    /// variables (the sub-step loop itself is untouched; NaN and ∞ persist through the RK4
+    /// sums, so the end state shows them).
+    #[inline(always)]
+    fn check_finite(&mut self, t0: f64) -> Result<(), PlantError> {
+        if self.state_finite() {
+            Ok(())
+        } else {
+            Err(self.diverged_since(t0))
+        }
+    }
+
+    #[inline(always)]
+    fn state_finite(&self) -> bool {
+        let s = &self.state;
+        let f = |v: &[f64]| v.iter().fold(true, |a, x| a & x.is_finite());
+        f(s.pos.as_slice()) & f(s.quat.coords.as_slice()) & f(s.nu.as_slice()) & f(s.slosh.as_slice())
+    }
+
+    /// The divergence found after a stretch from `t0`; marks the state (pos.z = NaN, if it
+    /// is not already) so that the next flight's one-number test in [`Plant::segment`] sees it.
+    #[cold]
+    #[inline(never)]
+    fn diverged_since(&mut self, t0: f64) -> PlantError {
+        let what = self.non_finite();
+        self.state.pos.z = f64::NAN;
+        PlantError::Diverged(Box::new(Divergence { from: t0, to: self.t, what }))
+    }
+
+    /// The parts of the state that are not finite.
+    #[cold]
+    fn non_finite(&self) -> Vec<&'static str> {
+        let s = &self.state;
+        let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+        let parts: [(&'static str, bool); 5] = [
+            ("position", bad(s.pos.as_slice())),
+            ("attitude", bad(s.quat.coords.as_slice())),
+            ("velocity", bad(&s.nu.as_slice()[..3])),
+            ("rates", bad(&s.nu.as_slice()[3..])),
+            ("slosh", bad(s.slosh.as_slice())),
+        ];
+        parts.iter().filter(|(_, b)| *b).map(|(n, _)| *n).collect()
     }
 
     /// Check a stretch and split it into sub-steps of at most `physics_dt_s`.
     fn segment(&self, motors: &[i8; 8], dt: f64) -> Result<Segment, PlantError> {
+        // Only a flight makes the state non-finite, and then `diverged_since` left pos.z NaN:
+        // one number tells a diverged plant.
+        if !self.state.pos.z.is_finite() {
+            return Err(self.still_diverged());
+        }
         if !(dt.is_finite() && dt > 0.0 && dt <= 3600.0) {
             return Err(PlantError::Dt(dt));
         }

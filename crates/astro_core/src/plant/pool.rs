@@ -77,6 +77,15 @@ impl Pool {
         }
     }
 
+    /// The hull's least half-width, m: the smallest distance from the body origin to a
+    /// plane that touches the hull from outside, over all attitudes — half the section
+    /// across flats (the first corner's y, circ·cos(π/8)), or half the length (its x) if that
+    /// were shorter. Nearer a wall than this, the hull is inside it whatever the attitude.
+    /// (A method, not a field: the pool's layout is read in the hot loop and stays as it was.)
+    pub fn least_half_width(&self) -> f64 {
+        self.hull[0].x.min(self.hull[0].y)
+    }
+
     /// Could the hull touch bottom or a wall within `margin` m of the body origin's motion?
     pub fn near(&self, pos: &Vector3<f64>, margin: f64) -> bool {
         planes(self).iter().any(|(n, d)| n.dot(pos) + d <= self.radius + margin)
@@ -196,6 +205,25 @@ mod tests {
             let pos = Vector3::new(0.0, 0.0, z);
             assert_eq!(pool.near_moving(&pos, &v, 0.001), pool.near(&pos, 0.05 + v.norm() * 0.001), "k {k}");
         }
+    }
+
+    #[test]
+    fn given_any_attitude_then_the_hull_reaches_at_least_its_least_half_width_from_the_origin() {
+        // The support of the sixteen contact corners in direction d, minimised over d, is
+        // `least_half_width` (and reached across the flats): nearer a wall than that, some
+        // corner is in it whatever the attitude.
+        let pool = Pool::new(&Params::default());
+        let support = |d: &Vector3<f64>| pool.hull.iter().map(|c| c.dot(d)).fold(f64::MIN, f64::max);
+        let mut least = f64::MAX;
+        for i in 0..=180 {
+            for j in 0..360 {
+                let (th, ph) = ((i as f64).to_radians(), (j as f64).to_radians());
+                let d = Vector3::new(th.cos(), th.sin() * ph.cos(), th.sin() * ph.sin());
+                least = least.min(support(&d));
+            }
+        }
+        assert!((least - pool.least_half_width()).abs() < 1e-12, "{least} vs {}", pool.least_half_width());
+        assert!((pool.least_half_width() - 16.0 * INCH).abs() < 1e-12);
     }
 
     #[test]
