@@ -69,6 +69,25 @@ def test_runner_and_stepped_paths_fly_the_same_trajectory(name, start_x):
     assert not np.array_equal(a.gyros, a.gyros_raw)  # zeros subtracted, roll and yaw flipped
 
 
+def test_a_zero_spoiled_by_a_gauge_spike_is_taken_again_on_both_paths():
+    # GIVEN the seed on which pitch_disturbance's PGADJ4 capture sample holds a gauge spike
+    # (before the operator's check: 180° of roll and 67° of pitch shown while held level,
+    # and the run flew upside down at the surface)
+    scn = replace(PROG.get("pitch_disturbance"), record_s=4.0, pre_roll_s=0.4)
+    seed = run.run_seed(5, scn.name)
+    # WHEN flown by the runner and cycle by cycle
+    a = backend.fly_runner(scn, seed=seed, params=PARAMS)
+    b = backend.fly_stepped(scn, seed=seed, params=PARAMS)
+    # THEN the vehicle, released level, is shown level (the procedure was done again) ...
+    assert abs(a.roll[0] - a.true_roll[0]) < 8.0 and abs(a.pitch[0] - a.true_pitch[0]) < 8.0
+    # ... and both paths zeroed the same way, again
+    assert np.array_equal(a.gauges, b.gauges) and np.array_equal(a.gyros, b.gyros)
+    assert np.array_equal(a.motors, b.motors)
+    # AND the operator's check itself: a steady error fails, one spike does not
+    assert not backend.zero_is_good([(180.0, 67.4), (-179.5, 66.0), (180.0, 67.0)])
+    assert backend.zero_is_good([(1.0, -2.0), (90.0, 0.5), (-0.5, 2.2)])
+
+
 def test_a_start_in_the_end_wall_is_refused():
     scn = replace(PROG.get("roll_step"), record_s=2.0, start_x=-11.2)
     with pytest.raises(ValueError, match="start_x = -11.2 m puts the hull in the end wall"):

@@ -40,6 +40,8 @@ TAKE_DATA = PANEL_BITS["take_data"]
 ZERO_PHASES = ((0.0, 0x18), (90.0, 0x14), (45.0, 0x12), (0.0, 0x10))  # runner.rs `zero`
 ZERO_PHASE_S = 6.0
 ZERO_CAPTURE_CYCLES = 3
+ZERO_CHECK_DEG = 10.0  # runner.rs: a held-level vehicle shown further off is zeroed again
+ZERO_ATTEMPTS = 3
 ACTUATION_DELAY = 0.75  # of the period: the 1990 loop computes before FireMotors (runner.rs)
 BOTTOM_CLEARANCE_FT = 2.0  # §5.4: "weighted down and placed at the bottom of the pool"
 HOLD_FOREVER_S = 1.0e5
@@ -227,21 +229,38 @@ def _start_zeroing(scn: Scenario, plant, yaw: float) -> float:
 
 
 def _zero(plant, ctl, dt: float) -> float:
-    """runner.rs `zero`: the §4.0 procedure with the divers holding; returns its length (s)."""
+    """runner.rs `zero`: the §4.0 procedure with the divers holding, repeated (at most
+    ``ZERO_ATTEMPTS`` times) while the station shows the level-held vehicle more than
+    ``ZERO_CHECK_DEG`` off level; returns its length (s)."""
     n_zero = max(1, round(ZERO_PHASE_S / dt))
     t0 = 0.0
-    for roll, bits in ZERO_PHASES:
-        plant.hold(t0, ZERO_PHASE_S, roll=roll, pitch=0.0)
-        ctl.set_panel(0x00)
-        for k in range(n_zero):
-            if k == n_zero - ZERO_CAPTURE_CYCLES:
-                ctl.set_panel(bits)
-            reading = _sample(plant)
-            ctl.step(list(reading.gauges), list(reading.gyros))
-            _advance(plant, [0] * 8, dt)
-        t0 += n_zero * dt
+    for _ in range(ZERO_ATTEMPTS):
+        shown = []
+        for roll, bits in ZERO_PHASES:
+            plant.hold(t0, ZERO_PHASE_S, roll=roll, pitch=0.0)
+            ctl.set_panel(0x00)
+            for k in range(n_zero):
+                if k == n_zero - ZERO_CAPTURE_CYCLES:
+                    ctl.set_panel(bits)
+                reading = _sample(plant)
+                out = ctl.step(list(reading.gauges), list(reading.gyros))
+                shown.append((out.roll, out.pitch))
+                _advance(plant, [0] * 8, dt)
+            t0 += n_zero * dt
+        if zero_is_good(shown[-ZERO_CAPTURE_CYCLES:]):
+            break
     ctl.set_panel(0x00)
     return t0
+
+
+def zero_is_good(shown) -> bool:
+    """The operator's look at the display in the last, level phase of the zeroing, whose
+    attitude uses the gauge adjusts just taken: (roll, pitch) pairs in degrees. A gauge spike
+    in a capture sample shows as a large steady error; the median ignores a one-sample one."""
+    rolls = sorted(abs(r) for r, _ in shown)
+    pitches = sorted(abs(p) for _, p in shown)
+    mid = len(shown) // 2
+    return rolls[mid] <= ZERO_CHECK_DEG and pitches[mid] <= ZERO_CHECK_DEG
 
 
 def _sample(plant):

@@ -9,7 +9,8 @@
 //! With `zero_first`, divers first hold the vehicle for the §4.0 zeroing procedure: level
 //! with PGADJ1 (gauges 1 to 2), on its side (90° roll) with PGADJ4 (4 to 3), at 45° roll with
 //! PGADJ23 (2 to 3), then level again in plain zero-reset to capture the gyro zeros. That
-//! takes [`ZERO_PHASE_S`] × 4 of plant time before the scenario's t = 0.
+//! takes [`ZERO_PHASE_S`] × 4 of plant time before the scenario's t = 0, and again if the
+//! operator's check of the result fails ([`zero_is_good`]).
 
 use super::divers::{Hold, Push};
 use super::pool::Jet;
@@ -202,27 +203,64 @@ fn due<T: Copy>(sched: &[(f64, T)], next: &mut usize, t: f64) -> Option<T> {
     out
 }
 
-/// The §4.0 zeroing procedure on plant time [0, 4·ZERO_PHASE_S); returns its length.
+/// The §4.0 zeroing procedure from plant time 0, 4·ZERO_PHASE_S long, done again (at most
+/// [`ZERO_ATTEMPTS`] times in all) while [`zero_is_good`] finds it bad; returns its length.
 fn zero(plant: &mut Plant, ctl: &mut Controller, period: f64) -> Result<f64, PlantError> {
     let phases: [(f64, u8); 4] = [(0.0, 0x18), (90.0, 0x14), (45.0, 0x12), (0.0, 0x10)];
+    let n = (ZERO_PHASE_S / period).round().max(1.0) as usize;
+    let capture = ZERO_CAPTURE_CYCLES.min(n);
     let mut t0 = plant.time();
-    for (roll, panel) in phases {
-        plant.add_hold(Hold::at_degrees(t0, ZERO_PHASE_S, roll, 0.0, None));
-        let n = (ZERO_PHASE_S / period).round().max(1.0) as usize;
-        // Move to the attitude with the power off, then zero over the last cycles.
-        ctl.set_panel(0x00);
-        for k in 0..n {
-            if k == n.saturating_sub(3) {
-                ctl.set_panel(panel);
+    for _ in 0..ZERO_ATTEMPTS {
+        let mut shown = [(0.0, 0.0); ZERO_CAPTURE_CYCLES];
+        for (roll, panel) in phases {
+            plant.add_hold(Hold::at_degrees(t0, ZERO_PHASE_S, roll, 0.0, None));
+            // Move to the attitude with the power off, then zero over the last cycles.
+            ctl.set_panel(0x00);
+            for k in 0..n {
+                if k == n - capture {
+                    ctl.set_panel(panel);
+                }
+                let rd = plant.sample();
+                let o = ctl.step(&RawInput { gauges: rd.gauges, gyros: rd.gyros, thc: [0x80; 3], rhc: [0x80; 3] });
+                if k >= n - capture {
+                    shown[k - (n - capture)] = (o.roll, o.pitch);
+                }
+                plant.advance(&[0; 8], period)?;
             }
-            let rd = plant.sample();
-            ctl.step(&RawInput { gauges: rd.gauges, gyros: rd.gyros, thc: [0x80; 3], rhc: [0x80; 3] });
-            plant.advance(&[0; 8], period)?;
+            t0 = plant.time();
         }
-        t0 = plant.time();
+        if zero_is_good(&shown[..capture]) {
+            break;
+        }
     }
     ctl.set_panel(0x00);
     Ok(t0)
+}
+
+/// The zeroing's capture cycles per phase.
+pub const ZERO_CAPTURE_CYCLES: usize = 3;
+/// How often the operator zeroes at most before flying anyway.
+pub const ZERO_ATTEMPTS: usize = 3;
+/// A level-held vehicle shown further off level than this (degrees) is zeroed again.
+pub const ZERO_CHECK_DEG: f64 = 10.0;
+
+/// The operator's look at the station's display during the last, level phase of a zeroing,
+/// whose attitude already uses the gauge adjusts just taken: `shown` holds its (roll, pitch)
+/// in degrees. A capture keeps its last sample, so a gauge spike there gives a zero that is
+/// tens of degrees out for the whole run; the median ignores a one-sample spike.
+///
+/// ```
+/// use astro_core::plant::runner::zero_is_good;
+/// assert!(zero_is_good(&[(1.0, -2.0), (90.0, 0.5), (-0.5, 2.2)]));
+/// assert!(!zero_is_good(&[(180.0, 67.4), (-179.0, 66.0), (180.0, 67.0)]));
+/// ```
+pub fn zero_is_good(shown: &[(f64, f64)]) -> bool {
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    median(shown.iter().map(|s| s.0.abs()).collect()) <= ZERO_CHECK_DEG
+        && median(shown.iter().map(|s| s.1.abs()).collect()) <= ZERO_CHECK_DEG
 }
 
 /// Fly `s` with seed `seed`. A divergence of the plant state is reported in scenario time
