@@ -34,3 +34,36 @@ def test_user_errors_exit_cleanly(capsys):
         run("decode", "boat", "00")
     assert exc.value.code == 2
     assert "side must be 'vehicle' or 'station'" in capsys.readouterr().err
+
+
+def test_a_port_that_cannot_be_configured_is_one_line_exit_2(monkeypatch, capsys):
+    import serial
+    import termios
+
+    def fail(url, *args, **kwargs):
+        raise termios.error(22, "Invalid argument")
+
+    monkeypatch.setattr(serial, "serial_for_url", fail)
+    assert run("monitor", "station", "loop://")[0] == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "'loop://'" in err and "Invalid argument (errno 22)" in err
+
+
+def test_astro_vehicle_reports_a_termios_failure_in_one_line_exit_2(monkeypatch, capsys):
+    import serial
+    import termios
+
+    from astro.vehicle.cli import main as vehicle_main
+
+    def fail(url, *args, **kwargs):
+        raise termios.error(22, "Invalid argument")
+
+    monkeypatch.setattr(serial, "serial_for_url", fail)
+    with pytest.raises(SystemExit) as exc:
+        vehicle_main(["--port", "loop://", "--duration", "1"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == [
+        "astro-vehicle: error: cannot configure serial link 'loop://' as 9600 baud 8O1: "
+        "Invalid argument (errno 22)"]

@@ -1,6 +1,7 @@
 """Links: 9600 8O1 defaults, pyserial URLs, and the paced in-memory pair's rate and latency."""
 
 import os
+import termios
 import time
 
 import pytest
@@ -134,3 +135,55 @@ def test_a_port_that_dies_mid_run_raises_link_error_naming_it():
         with pytest.raises(LinkError, match=bridge.port_a):
             link.write(b"\x00")
         link.serial.fd = None  # already closed above
+
+
+def test_a_bridge_end_can_be_opened_again_and_again():
+    # Regression: on some kernels a pty drops PARENB but keeps PARODD when pyserial asks for
+    # 8O1; the next open asked for PARENB|PARODD again and failed with termios EINVAL.
+    with PtyBridge() as bridge:
+        for attempt in range(3):
+            with open_serial(bridge.port_a) as a, open_serial(bridge.port_b) as b:
+                a.write(b"\xca\x03\xe8")
+                got, t0 = b"", time.monotonic()
+                while len(got) < 3 and time.monotonic() - t0 < 2:
+                    b.wait(0.05)
+                    got += b.read_available()
+                assert got == b"\xca\x03\xe8", f"open #{attempt + 1}"
+
+
+def _failing_serial_for_url(monkeypatch, fails):
+    """Make pyserial's open raise termios EINVAL for the first ``fails`` calls."""
+    real, calls = serial.serial_for_url, []
+
+    def fake(url, *args, **kwargs):
+        calls.append(url)
+        if len(calls) <= fails:
+            raise termios.error(22, "Invalid argument")
+        return real(url, *args, **kwargs)
+
+    monkeypatch.setattr(serial, "serial_for_url", fake)
+    return calls
+
+
+def test_a_termios_failure_becomes_a_link_error_with_a_clear_message(monkeypatch):
+    calls = _failing_serial_for_url(monkeypatch, fails=99)
+    with pytest.raises(LinkError) as exc:
+        open_serial("loop://")
+    msg = str(exc.value)
+    assert msg == "cannot configure serial link 'loop://' as 9600 baud 8O1: Invalid argument (errno 22)"
+    assert calls == ["loop://"]  # not a pty: no reset, no retry
+    with PtyBridge() as bridge:  # a pty that keeps failing: reset, retried once, then reported
+        calls.clear()
+        with pytest.raises(LinkError, match=f"'{bridge.port_a}' .*Invalid argument"):
+            open_serial(bridge.port_a)
+        assert calls == [bridge.port_a] * 2
+
+
+def test_a_pty_that_refuses_its_settings_is_reset_and_retried_once(monkeypatch):
+    with PtyBridge() as bridge:
+        calls = _failing_serial_for_url(monkeypatch, fails=1)
+        with open_serial(bridge.port_a) as link:
+            cflag = termios.tcgetattr(link.serial.fd)[2]
+            assert link.serial.parity == serial.PARITY_ODD
+        assert calls == [bridge.port_a] * 2
+    assert cflag & termios.CSIZE == termios.CS8

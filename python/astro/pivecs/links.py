@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 import os
 import select
+import stat
+import termios
 import threading
 import time
 import tty
@@ -128,13 +130,70 @@ def open_serial(
     bits_per_byte(bytesize, parity, stopbits)  # validate with a clear message first
     if not isinstance(baudrate, int) or baudrate <= 0:
         raise ValueError(f"baudrate must be a positive int (bit/s), got {baudrate!r}")
-    try:
-        port = serial.serial_for_url(
+
+    def attempt() -> serial.SerialBase:
+        return serial.serial_for_url(
             url, baudrate=baudrate, bytesize=bytesize, parity=parity, stopbits=stopbits, timeout=0, **kwargs
         )
+
+    try:
+        try:
+            port = attempt()
+        except (termios.error, OSError):
+            # A pty left by an earlier user may keep PARODD with PARENB dropped; asking for
+            # PARENB|PARODD again then fails with EINVAL. Reset it to plain raw and retry once.
+            if not _reset_pty(url):  # not a pty, or it cannot be reset: report the first error
+                raise
+            port = attempt()
     except (serial.SerialException, ValueError) as exc:
         raise LinkError(f"cannot open serial link {url!r}: {exc}") from exc
+    except (termios.error, OSError) as exc:
+        raise LinkError(f"cannot configure serial link {url!r} as {baudrate} baud "
+                        f"{bytesize}{parity}{stopbits:g}: {_describe_os_error(exc)}") from exc
     return SerialLink(port, clock)
+
+
+def _describe_os_error(exc: BaseException) -> str:
+    """``termios.error(22, 'Invalid argument')`` → ``Invalid argument (errno 22)``."""
+    args = getattr(exc, "args", ())
+    if len(args) >= 2 and isinstance(args[0], int):
+        return f"{args[1]} (errno {args[0]})"
+    return str(exc) or type(exc).__name__
+
+
+def _is_pty(url: str) -> bool:
+    """Whether ``url`` is a device path naming a pseudo-terminal (a /dev/pts/N slave)."""
+    if "://" in url:
+        return False
+    try:
+        st = os.stat(url)
+    except OSError:
+        return False
+    if not stat.S_ISCHR(st.st_mode):
+        return False
+    # Linux pty slaves: majors 136..143 (UNIX98); elsewhere trust the /dev/pts path.
+    return os.path.realpath(url).startswith("/dev/pts/") or 136 <= os.major(st.st_rdev) <= 143
+
+
+def _reset_pty(url: str) -> bool:
+    """Put the pty ``url`` back in a sane raw state: raw mode, no parity (PARENB, PARODD and
+    CMSPAR cleared). True if that worked, False if the device is not a pty or cannot be set."""
+    if not _is_pty(url):
+        return False
+    try:
+        fd = os.open(url, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+    except OSError:
+        return False
+    try:
+        tty.setraw(fd)
+        attrs = termios.tcgetattr(fd)
+        attrs[2] &= ~(termios.PARENB | termios.PARODD | getattr(termios, "CMSPAR", 0))
+        termios.tcsetattr(fd, termios.TCSANOW, attrs)
+        return True
+    except (termios.error, OSError):
+        return False
+    finally:
+        os.close(fd)
 
 
 class PtyBridge:
