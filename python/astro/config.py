@@ -38,7 +38,14 @@ class ConfigError(ValueError):
     """A configuration file or value is wrong; the message names the key and what is allowed."""
 
 
-_TYPE_NAMES = {int: "integer", float: "number", bool: "true/false", str: "string"}
+# Each type in words: (with its article, plural, "any …" form). Errors read "must be an
+# integer", "a list of 3 numbers", "must be true or false" — never "a integer".
+_TYPE_WORDS = {
+    int: ("an integer", "integers", "any integer"),
+    float: ("a number", "numbers", "any number"),
+    bool: ("true or false", "true/false values", "true or false"),
+    str: ("a string", "strings", "any string"),
+}
 
 
 @dataclass(frozen=True)
@@ -61,7 +68,7 @@ class Key:
     length: int = 0
 
     def __post_init__(self) -> None:
-        if self.type not in _TYPE_NAMES:
+        if self.type not in _TYPE_WORDS:
             raise TypeError(f"Key {self.name}: type must be int, float, bool or str")
         # The default must pass the key's own rules: a schema error is a programming error.
         object.__setattr__(self, "default", self.check(self.default, f"<default>.{self.name}"))
@@ -74,14 +81,14 @@ class Key:
         if self.range:
             lo, hi = self.range
             return f"{_fmt(lo)}..{_fmt(hi)}{unit}"
-        return f"any {_TYPE_NAMES[self.type]}{unit}"
+        return f"{_TYPE_WORDS[self.type][2]}{unit}"
 
     def check(self, value: Any, where: str) -> Any:
         """Return ``value`` converted to the key's type, or raise :class:`ConfigError`."""
         if self.length:
             if not isinstance(value, (list, tuple)) or len(value) != self.length:
                 raise ConfigError(f"{where} = {value!r} must be a list of {self.length} "
-                                  f"{_TYPE_NAMES[self.type]}s, each {self.describe_allowed()}")
+                                  f"{_TYPE_WORDS[self.type][1]}, each {self.describe_allowed()}")
             return tuple(self._check_one(v, f"{where}[{i}]") for i, v in enumerate(value))
         return self._check_one(value, where)
 
@@ -92,8 +99,11 @@ class Key:
               isinstance(value, (int, float)) and not isinstance(value, bool) if t is float else
               isinstance(value, str))
         if not ok:
-            raise ConfigError(f"{where} = {value!r} must be a {_TYPE_NAMES[t]} "
-                              f"({self.describe_allowed()})")
+            want, allowed = _TYPE_WORDS[t][0], self.describe_allowed()
+            # "an integer in 1..255 (messages)", "a string, one of 'odd', …", "true or false"
+            extra = (f", {allowed}" if self.choices else f" in {allowed}" if self.range else
+                     "" if allowed == _TYPE_WORDS[t][2] else f" ({allowed})")
+            raise ConfigError(f"{where} = {value!r} must be {want}{extra}")
         given = value
         if t is float:
             value = float(value)

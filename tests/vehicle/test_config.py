@@ -41,7 +41,7 @@ def test_integers_are_accepted_for_float_keys():
     ("[gains]\ni = [6]\n", ["gains.i", "list of 2"]),
     ("[link]\nparity = \"mark\"\n", ["link.parity", "'odd'"]),
     ("[vehicle]\nperiod = \"fast\"\n", ["vehicle.period", "must be a number"]),
-    ("[vehicle]\nchain_requests = 1\n", ["vehicle.chain_requests", "true/false"]),
+    ("[vehicle]\nchain_requests = 1\n", ["vehicle.chain_requests", "must be true or false"]),
     ("[gains]\np = [8, 8, 8.5]\n", ["gains.p[2]", "integer"]),
 ])
 def test_bad_values_name_the_key_and_the_allowed_range(text, words):
@@ -127,3 +127,31 @@ def test_with_values_validates_overrides():
     assert cfg.vehicle.time_scale == 10.0
     with pytest.raises(c.ConfigError, match="vehicle.time_scale"):
         c.defaults().with_values({"vehicle": {"time_scale": 0}})
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[vehicle]\nwlen = \"x\"\n", "vehicle.wlen = 'x' must be an integer in 1..255 (messages)"),
+    ("[vehicle]\nwlen = 1.5\n", "vehicle.wlen = 1.5 must be an integer in 1..255 (messages)"),
+    ("[vehicle]\nperiod = \"fast\"\n", "vehicle.period = 'fast' must be a number in 0.004..10.0 (s)"),
+    ("[vehicle]\nchain_requests = 1\n", "vehicle.chain_requests = 1 must be true or false"),
+    ("[link]\nport = 5\n", "link.port = 5 must be a string"),
+    ("[link]\nparity = 1\n", "link.parity = 1 must be a string, one of 'none', 'odd', 'even'"),
+    ("[gains]\np = [8, 8, 8.5]\n", "gains.p[2] = 8.5 must be an integer in 0..255"),
+    ("[gains]\np = 3\n", "gains.p = 3 must be a list of 3 integers, each 0..255"),
+])
+def test_type_errors_read_as_english(text, message):
+    with pytest.raises(c.ConfigError) as e:
+        c.load(text=text)
+    assert str(e.value) == f"<text>: {message}"
+    assert " a integer" not in str(e.value) and "true/falses" not in str(e.value)
+
+
+@pytest.mark.parametrize("typ", [int, float, bool, str])
+def test_every_type_error_has_the_right_article(typ):
+    wrong = {int: "x", float: "x", bool: 1, str: 1}[typ]
+    key = c.Key("k", typ, {int: 1, float: 1.0, bool: True, str: "s"}[typ], "help")
+    with pytest.raises(c.ConfigError) as e:
+        key.check(wrong, "s.k")
+    msg = str(e.value)
+    assert msg.startswith(f"s.k = {wrong!r} must be ")
+    assert msg.split(" must be ")[1] in ("an integer", "a number", "true or false", "a string")
