@@ -172,3 +172,65 @@ def test_zero_counts_must_be_finite(files, capsys, value):
         plot_file.main([str(files[0]), f"--zero-counts={value}"])
     assert exc.value.code == 2
     assert "--zero-counts must be a finite number" in capsys.readouterr().err
+
+
+def one_line_error(capsys):
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("astro-plot: error: ") and "Traceback" not in err
+    return err
+
+
+def test_a_directory_as_file_is_named_a_directory(tmp_path, capsys):
+    (tmp_path / "adir").mkdir()
+    assert plot_file.main([str(tmp_path / "adir")]) == 2
+    err = one_line_error(capsys)
+    assert "adir: is a directory, not a data file" in err and "no such file" not in err
+
+
+@pytest.mark.parametrize("force", [[], ["--force"]])
+def test_an_out_that_is_a_directory_is_refused_in_one_line(files, tmp_path, capsys, force):
+    dat, _ = files
+    (tmp_path / "adir").mkdir()
+    assert plot_file.main([str(dat), "--out", str(tmp_path / "adir"), *force]) == 2
+    err = one_line_error(capsys)
+    assert f"--out {tmp_path / 'adir'}: is a directory" in err and "Errno" not in err
+    assert list((tmp_path / "adir").iterdir()) == []  # no stray temporary file left inside
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("name, magic", [
+    ("x.png", b"\x89PNG"), ("x.jpg", b"\xff\xd8\xff"), ("x.JPEG", b"\xff\xd8\xff"),
+    ("x.pdf", b"%PDF"), ("x.svg", b"<?xml"),
+])
+def test_out_is_written_in_the_format_its_suffix_names(files, tmp_path, capsys, name, magic):
+    dat, _ = files
+    out = tmp_path / name
+    assert plot_file.main([str(dat), "--out", str(out)]) == 0
+    assert out.read_bytes().startswith(magic)
+    assert capsys.readouterr().out == f"{out}\n"
+
+
+@pytest.mark.parametrize("name, words", [
+    ("x.tiff", "'.tiff' is not an image format this tool writes"),
+    ("x", "no suffix to name the image format"),
+])
+def test_out_with_a_suffix_naming_no_format_is_refused(files, tmp_path, capsys, name, words):
+    dat, _ = files
+    assert plot_file.main([str(dat), "--out", str(tmp_path / name)]) == 2
+    err = one_line_error(capsys)
+    assert words in err and "(use .png, .jpg, .jpeg, .pdf, .svg)" in err
+    assert not (tmp_path / name).exists()
+
+
+def test_run_on_a_csv_says_it_holds_one_run(files, tmp_path, capsys):
+    _, csv_path = files
+    # --run 1 is what a CSV holds: drawn, with a warning that --run meant nothing
+    assert plot_file.main([str(csv_path), "--run", "1"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == f"{tmp_path / 'run_csv.png'}\n"
+    assert captured.err == (f"astro-plot: warning: --run 1 ignored: {csv_path} is a CSV file, "
+                            "which holds one run\n")
+    # --run 2 cannot be: an error saying why, and nothing drawn
+    assert plot_file.main([str(csv_path), "--run", "2", "--force"]) == 2
+    err = one_line_error(capsys)
+    assert f"--run 2: {csv_path} is a CSV file, which holds one run" in err

@@ -106,16 +106,40 @@ def error_angle_figure(t, theta_e_deg, title, panel="Error Angle φe"):
     return fig
 
 
-def save_png(fig, path, force: bool = False) -> Path:
-    """Write ``fig`` to ``path`` atomically; FileExistsError unless ``force``."""
+# Image formats a figure may be written in, by file suffix (matplotlib's own writers).
+FORMATS = {".png": "png", ".jpg": "jpg", ".jpeg": "jpg", ".pdf": "pdf", ".svg": "svg"}
+
+
+def figure_format(path) -> str:
+    """The image format ``path``'s suffix names (``.png``, ``.jpg``/``.jpeg``, ``.pdf``,
+    ``.svg``, any case); ValueError with one line for any other suffix or none."""
     path = Path(path)
-    if path.exists() and not force:
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        what = (f"{path.suffix!r} is not an image format this tool writes" if path.suffix
+                else "no suffix to name the image format")
+        raise ValueError(f"{path}: {what} (use {', '.join(FORMATS)})")
+    return fmt
+
+
+def save_figure(fig, path, force: bool = False) -> Path:
+    """Write ``fig`` to ``path`` atomically, in the format its suffix names (figure_format:
+    PNG, JPEG, PDF or SVG); FileExistsError unless ``force``, IsADirectoryError for a
+    directory, ValueError for a suffix naming no format."""
+    path = Path(path)
+    try:
+        fmt = figure_format(path)
+        if path.is_dir():
+            raise IsADirectoryError(f"{path} is a directory, not an image file")
+        if path.exists() and not force:
+            raise FileExistsError(f"{path} exists (use --force to replace it)")
+    except BaseException:
         plt.close(fig)
-        raise FileExistsError(f"{path} exists (use --force to replace it)")
+        raise
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=110)
+            fig.savefig(fh, format=fmt, dpi=110)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -124,6 +148,9 @@ def save_png(fig, path, force: bool = False) -> Path:
         if os.path.exists(tmp):
             os.unlink(tmp)
     return path
+
+
+save_png = save_figure  # the report's figures are all .png; kept for its callers
 
 
 def write_text_atomic(path, text: str, force: bool = False) -> Path:

@@ -1,4 +1,4 @@
-"""`astro-plot FILE [--out PNG]`: plot a data file the station wrote, like the thesis did.
+"""`astro-plot FILE [--out IMAGE]`: plot a data file the station wrote, like the thesis did.
 
 Reads either format of SPEC §4 / WPVSECS.C: the 1990 text (desired roll and pitch, the
 sample count, then seven raw counts per line) or the station's CSV (header row, columns
@@ -9,8 +9,10 @@ CSV and its 1990 twin plot identically; depth is the mean gauge count (FDepthCtl
 station writes sample × period); a 1990 file has none, so index × 0.40 s (§4.0); an explicit
 ``--period`` overrides both.  A 1990 file may hold several runs back to back (WPVSECS.C
 appended until the name was changed): each is plotted to its own PNG, or ``--run N`` picks
-one.  The PNG is named after the file with its format: ``run.dat`` → ``run_dat.png``,
-``run.csv`` → ``run_csv.png``, so a run's two files never claim the same PNG.
+one (a CSV holds one run: ``--run 1`` is ignored with a warning, ``--run N`` > 1 refused).
+The PNG is named after the file with its format: ``run.dat`` → ``run_dat.png``,
+``run.csv`` → ``run_csv.png``, so a run's two files never claim the same PNG; ``--out``
+names the image instead, its suffix choosing PNG, JPEG, PDF or SVG.
 """
 
 from __future__ import annotations
@@ -177,9 +179,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv=None) -> int:
+    from .figures import figure_format, save_figure
+
     ap = _Parser(prog="astro-plot", description=__doc__.splitlines()[0])
     ap.add_argument("file", help="station data file (1990 format or CSV)")
-    ap.add_argument("--out", help="PNG to write (default: FILE's name with its format, "
+    ap.add_argument("--out", help="image to write; its suffix picks the format: .png, .jpg, "
+                                  ".pdf or .svg (default: FILE's name with its format, "
                                   "run.dat -> run_dat.png, run.csv -> run_csv.png)")
     ap.add_argument("--period", type=_positive("--period"), default=None,
                     help="seconds per sample, overriding the file's times (default: a CSV's "
@@ -190,37 +195,56 @@ def main(argv=None) -> int:
                     help="mean gauge count at the surface (default 2048)")
     ap.add_argument("--run", type=_positive("--run"), default=None,
                     help="plot only run N (1 = first) of a 1990 file holding several; "
-                         "default: each run, FILE_runN.png")
-    ap.add_argument("--force", action="store_true", help="replace an existing PNG")
+                         "default: each run, FILE_runN.png (a CSV holds one run: --run 1 "
+                         "is ignored with a warning, N > 1 is an error)")
+    ap.add_argument("--force", action="store_true", help="replace an existing image")
     args = ap.parse_args(argv)
     src = Path(args.file)
     base = Path(args.out) if args.out else default_png(src)
     try:
-        if not src.is_file():
+        if src.is_dir():
+            raise DataFileError(f"{src}: is a directory, not a data file")
+        if not src.exists():
             raise DataFileError(f"{src}: no such file")
+        if not src.is_file():
+            raise DataFileError(f"{src}: not a regular file")
+        if base.is_dir():
+            raise DataFileError(f"--out {base}: is a directory (name the image file to write, "
+                                f"e.g. {base / default_png(src).name})")
         if not base.parent.is_dir():
             raise DataFileError(f"{base.parent}: no such directory")
+        try:
+            figure_format(base)  # refuse before reading: .png, .jpg/.jpeg, .pdf or .svg
+        except ValueError as exc:
+            raise DataFileError(f"--out {exc}") from None
         runs = read_runs(src)
         picked = list(enumerate(runs, 1))
         if args.run is not None:
             n = int(args.run)
-            if n != args.run or n > len(runs):
+            if runs[0].fmt == "csv":  # a CSV file holds exactly one run
+                if n != args.run or n != 1:
+                    raise DataFileError(f"--run {args.run:g}: {src} is a CSV file, which holds "
+                                        "one run (--run picks a run of a 1990 file)")
+                sys.stderr.write(f"astro-plot: warning: --run 1 ignored: {src} is a CSV file, "
+                                 "which holds one run\n")
+            elif n != args.run or n > len(runs):
                 raise DataFileError(f"--run {args.run:g}: {src} holds {len(runs)} run(s)")
             picked = [(n, runs[n - 1])]
         several = len(runs) > 1
         outs = [(k, d, base.with_name(f"{base.stem}_run{k}{base.suffix}") if several and args.run is None
                  else base) for k, d in picked]
         for _, _, out in outs:  # refuse before drawing anything: nothing half-done
+            if out.is_dir():
+                raise DataFileError(f"{out}: is a directory, not an image file")
             if out.exists() and not args.force:
                 raise DataFileError(f"{out} exists (use --force to replace it)")
-        from .figures import save_png
 
         for k, data, out in outs:
             run = f"run {k} of {len(runs)}, " if several else ""
             fig = plot(data, f"{src.name}  ({run}desired {data.desired[0]}°, {data.desired[1]}°; "
                              f"{len(data.raw)} samples, {data.fmt})", args.period,
                        args.counts_per_foot, args.zero_counts)
-            save_png(fig, out, force=args.force)
+            save_figure(fig, out, force=args.force)
             print(out)
     except (DataFileError, OSError) as exc:
         sys.stderr.write(f"astro-plot: error: {exc}\n")
