@@ -71,3 +71,30 @@ def test_gamepad_mapping_and_missing_pygame(monkeypatch):
     monkeypatch.setitem(sys.modules, "pygame", None)  # import pygame -> ImportError
     with pytest.raises(GamepadError, match=r"pip install 'astro\[gamepad\]'"):
         open_gamepad(object())
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
+    # GIVEN a headless station in the middle of a data run
+    import signal as signal_mod
+
+    script = tmp_path / "s.txt"
+    script.write_text("wait heard 20\nswitch power on\nswitch data on\nwait 1000\n")
+    proc = subprocess.Popen([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                             "--headless", "--script", str(script), "--time-scale", "4",
+                             "--data-dir", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        for line in proc.stdout:
+            if "switch data on" in line:
+                break
+        # WHEN it is signalled
+        proc.send_signal(getattr(signal_mod, sig))
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    # THEN it exits 1 with one clear line naming the run that was not saved, no traceback
+    assert proc.returncode == 1
+    assert "astro-run: DATA NOT SAVED: data run in progress" in err
+    assert "Traceback" not in err
+    assert not list(tmp_path.glob("*.dat"))

@@ -140,3 +140,42 @@ def test_invalid_input_is_refused_with_a_message(tmp_path):
 def test_leak_status_shows_the_alarm(tmp_path, monkeypatch):
     monkeypatch.setattr("astro.station.console.BELL_EVERY", 0.1)
     asyncio.run(_leak(tmp_path))
+
+
+async def _quit_during_run(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("8")  # take data on: a run is pending
+        await pump(pilot, veh)
+        # WHEN the operator presses Esc (or Ctrl-Q) once
+        await pilot.press("escape")
+        await pump(pilot, veh, 0.4)  # past a refresh: the warning must stay on screen
+        msg = str(app.query_one("#message").render())
+        # THEN the station does not quit and says what would be lost
+        assert app.is_running
+        assert "data run in progress" in msg and "Esc again" in msg
+        await pilot.press("ctrl+q")
+        await pump(pilot, veh)
+    # AND the second quit confirms: the app leaves with the line saying what was not saved
+    assert not app.is_running
+    line, lost = app.exit_report
+    assert lost and line.startswith("DATA NOT SAVED: data run in progress")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_quit_during_a_data_run_warns_first_then_confirms(tmp_path):
+    # GIVEN a console with take data on
+    asyncio.run(_quit_during_run(tmp_path))
+
+
+async def _quit_idle(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("escape")
+        await pump(pilot, veh)
+    assert not app.is_running and app.exit_report == (None, False)
+
+
+def test_quit_with_nothing_pending_is_immediate(tmp_path):
+    # GIVEN an idle console WHEN Esc THEN it quits at once with nothing to report
+    asyncio.run(_quit_idle(tmp_path))

@@ -220,3 +220,71 @@ def test_repeated_request_for_an_unchanged_value_is_answered_once():
     b.veh.request("TXSPANEL")
     b.run(0.02)
     assert b.names().count("RXSPANEL") == 3
+
+
+def _dumping_bench(tmp_path, announced=3, have=1):
+    """A bench whose vehicle announced `announced` samples and has sent `have` of them."""
+    b = Bench(tmp_path)
+    b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.set_switch("data", True)
+    b.p.set_switch("data", False)
+    sent = {"g": 0, "y": 0}
+
+    def gauge():
+        sent["g"] += 1
+        return Gauges(100, 200, 300, 400) if sent["g"] <= have else None
+
+    def gyro():
+        sent["y"] += 1
+        return Gyros(2048, 2048, 2000) if sent["y"] <= have else None
+
+    b.veh.on_request("TXPGAUGE", gauge)
+    b.veh.on_request("TXGYROS", gyro)
+    b.veh.send("RXCOUNT", announced)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.run(0.5)
+    return b
+
+
+def test_stopping_during_a_run_says_what_is_not_saved(tmp_path):
+    # GIVEN a data run in progress (take data on, nothing dumped yet)
+    b = Bench(tmp_path)
+    b.p.set_switch("data", True)
+    # WHEN the station stops THEN it reports the run as not saved and writes nothing
+    assert "data run in progress" in b.p.unsaved()
+    line, lost = b.p.abandon()
+    assert lost and line.startswith("DATA NOT SAVED: data run in progress")
+    assert list(tmp_path.iterdir()) == []
+    # and after the switch goes off, before the dump starts, the run is still pending
+    b.p.set_switch("data", False)
+    assert "dump has not started" in b.p.abandon()[0]
+
+
+def test_stopping_mid_dump_discards_a_partial_dump_and_saves_a_complete_one(tmp_path):
+    # GIVEN a dump with 1 of 3 samples received
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    assert len(b.s.dump.gauges) == 1
+    # WHEN the station stops THEN nothing is written and the line names the counts
+    line, lost = b.p.abandon()
+    assert lost and "dump in progress (1 of 3 samples received)" in line
+    assert not (tmp_path / "run.dat").exists()
+    # GIVEN a dump with every announced sample in (only the end-of-dump status missing)
+    (tmp_path / "x").mkdir()
+    b = _dumping_bench(tmp_path / "x", announced=2, have=2)
+    assert b.p.unsaved() is None
+    # WHEN the station stops THEN the run is written, complete
+    line, lost = b.p.abandon()
+    assert not lost and line.startswith("wrote 2 samples")
+    assert len(datafile.read_1990(tmp_path / "x" / "run.dat").rows) == 2
+
+
+def test_take_data_on_during_a_dump_is_refused(tmp_path):
+    # GIVEN a dump in progress (1 of 3 received)
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    dump = b.s.dump
+    # WHEN the operator switches take data on again
+    panel = b.p.set_switch("data", True)
+    # THEN the switch stays off, the dump is kept, and the operator is told why
+    assert not panel & 0x01 and b.s.dump is dump and not dump.finished
+    assert "refused: take data while the dump is in progress" in b.s.log[-1]

@@ -160,6 +160,9 @@ def run(argv: Sequence[str] | None = None) -> int:
         app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
                           jog_step=st.jog_step, bell=st.bell, gamepad=gamepad)
         code = app.run()
+        line, _lost = app.exit_report
+        if line:
+            print(f"{PROG}: {line}", file=sys.stderr)
         return code if isinstance(code, int) else (app.return_code or 0)
     finally:
         engine.stop()
@@ -174,21 +177,44 @@ def run(argv: Sequence[str] | None = None) -> int:
 
 
 def _run_headless(engine, steps, cfg) -> int:
-    from .headless import HeadlessRunner
-
     def _term(signum, frame):
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGTERM, _term)
+    sigs = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
+    saved = {sig: signal.getsignal(sig) for sig in sigs}
+    try:
+        for sig in sigs[1:]:
+            signal.signal(sig, _term)
+        return _headless_body(engine, steps, cfg, sigs)
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+def _headless_body(engine, steps, cfg, sigs) -> int:
+    from .headless import HeadlessRunner
+
     engine.run_in_thread()
     runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval)
     try:
-        return runner.run(steps)
+        code = runner.run(steps)
     except KeyboardInterrupt:
-        return 0
+        code = 0
     except RuntimeError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 1
+    # Stopped by a signal, a `quit` or the script's end: a run or dump still pending is not
+    # lost silently (a dump with every sample in is saved; see docs/station.md).
+    for sig in sigs:
+        signal.signal(sig, signal.SIG_IGN)  # a second signal must not cut the file write short
+    line, lost = engine.call(engine.protocol.abandon)
+    try:
+        runner.service()  # print the events (the file written, if any)
+    except RuntimeError:
+        pass
+    if line:
+        print(f"{PROG}: {line}", file=sys.stderr)
+    return 1 if lost else code
 
 
 def main(argv: Sequence[str] | None = None) -> None:

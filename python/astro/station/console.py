@@ -14,6 +14,8 @@ state and turns keys into engine calls.
 
 from __future__ import annotations
 
+import time
+
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
@@ -40,6 +42,7 @@ JOGS = (
     ("full_stop", "rhc", 2, -1, "RHC yaw−"),
 )
 SHORT = ("Power", "P", "D", "Zero", "Depth", "I", "HC off", "Data")  # switch labels on screen
+SAY_HOLD = 4.0  # s a direct reply to a key (jog, refusal, warning) stays on the message line
 BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
 
 
@@ -146,6 +149,10 @@ class SecsConsole(App):
         self.bell_enabled = bell
         self.gamepad = gamepad
         self._prompt_key: str | None = None
+        self._quit_armed: str | None = None  # the pending data a first quit warned about
+        self._left = False
+        self._said_until = 0.0  # wall time until which a _say message stays on screen
+        self.exit_report: tuple[str | None, bool] = (None, False)  # set on leaving (cli prints)
         self._syncing = False
         self._last_bell = float("-inf")
 
@@ -169,6 +176,7 @@ class SecsConsole(App):
         yield Footer()
 
     def on_mount(self) -> None:
+        self._install_signals()
         self.engine.run_in_thread()
         self.set_interval(self.refresh_period, self.refresh_view)
         self.refresh_view()
@@ -214,7 +222,9 @@ class SecsConsole(App):
             self.query_one(f"#chart-{q}", Sparkline).data = data
             rng = f"{min(data):.1f}…{max(data):.1f}" if recent else "—"
             self.query_one(f"#label-{q}", Static).update(f"{q:5s} {rng} {unit}")
-        if not self._prompt_key:
+        if self._quit_armed is not None and self.engine.call(self.engine.protocol.unsaved) is None:
+            self._quit_armed = None  # the run was saved: the next quit needs no confirmation
+        if not self._prompt_key and time.monotonic() >= self._said_until:
             self.query_one("#message", Static).update("\n".join(list(s.log)[-2:]))
         alarm = bool(s.leaks()) or s.link_lost
         if alarm and s.alarm_sound and self.bell_enabled and now - self._last_bell >= BELL_EVERY:
@@ -222,6 +232,8 @@ class SecsConsole(App):
             self.bell()
 
     def _say(self, text: str, error: bool = False) -> None:
+        """Show `text` on the message line and keep it there for SAY_HOLD seconds."""
+        self._said_until = time.monotonic() + SAY_HOLD
         self.query_one("#message", Static).update(f"[b red]{text}[/]" if error else text)
 
     # ---- actions -----------------------------------------------------------------------
@@ -276,8 +288,47 @@ class SecsConsole(App):
             self._close_prompt()
             self._say("cancelled")
             return
-        self.engine.call(self.engine.protocol.command, "escape")
-        self.exit()
+        self.request_quit()
+
+    async def action_quit(self) -> None:
+        """Textual's Ctrl-Q: the same rule as Esc (a pending run or dump is not lost silently)."""
+        self.request_quit()
+
+    def request_quit(self) -> None:
+        """Quit, unless a data run or dump is pending and this is the first try (then warn)."""
+        pending = self.engine.call(self.engine.protocol.unsaved)
+        if pending is not None and self._quit_armed is None:
+            self._quit_armed = pending
+            self._say(f"{pending}: switch 8 off and let the dump finish; Esc again to discard it",
+                      error=True)
+            return
+        self.leave()
+
+    def leave(self, signalled: bool = False) -> None:
+        """Stop now: save a dump that is all in, keep the line saying what was lost.
+
+        Exit status 1 when a signal stopped the station with data lost; 0 otherwise (an
+        operator who pressed Esc twice chose to discard)."""
+        if self._left:
+            return
+        self._left = True
+        p = self.engine.protocol
+        self.exit_report = self.engine.call(p.abandon)
+        self.engine.call(p.command, "escape")
+        self.exit(return_code=1 if signalled and self.exit_report[1] else 0)
+
+    def _install_signals(self) -> None:
+        """SIGTERM / SIGHUP leave at once (terminal restored); SIGINT counts as a quit key."""
+        import asyncio
+        import signal
+
+        try:
+            loop = asyncio.get_running_loop()
+            loop.add_signal_handler(signal.SIGINT, self.request_quit)
+            for sig in (signal.SIGTERM, signal.SIGHUP):
+                loop.add_signal_handler(sig, self.leave, True)
+        except (NotImplementedError, RuntimeError, ValueError, AttributeError):
+            pass  # no loop signal handlers here (Windows, or not the main thread)
 
     def action_toggle(self, n: int) -> None:
         name = SWITCHES[n][1]

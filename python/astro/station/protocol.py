@@ -77,6 +77,7 @@ class StationProtocol:
         self._run_euler: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
+        self._run_started: float | None = None  # station time take data went on
         self._seen_dumping = False  # the status dumping bit was seen during this dump
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
@@ -171,11 +172,20 @@ class StationProtocol:
         old = s.switches
         s.set_switch(name, (not s.switch_on(name)) if on is None else on)
         changed = old ^ s.switches
+        if changed & TKDATA and s.switches & TKDATA and self._dump_active():
+            # The vehicle ignores the panel while it dumps; resetting the dump here would cut
+            # the run short and shift its time axis. Refuse the up edge instead.
+            s.set_switch("data", False)
+            d = s.dump
+            s.note(f"refused: take data while the dump is in progress ({len(d.gauges)}/"
+                   f"{len(d.gyros)} of {d.announced}); wait for the file")
+            return s.switches
         if changed & TKDATA and s.switches & TKDATA:
             # up clock pulse: the step is applied when data taking starts (SPEC §6)
             s.display = False  # WPVSECS.C: the optional display is off during acquisition
             s.dump = None
             self._run_euler = (s.euler_des[0], s.euler_des[1])
+            self._run_started = self.clock()
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
         elif changed & 0x10 and s.switches & 0x10:
@@ -329,7 +339,7 @@ class StationProtocol:
             return
         s.gyros = g
 
-    def _finish_dump(self) -> None:
+    def _finish_dump(self) -> bool:
         s = self.state
         d = s.dump
         d.finished = True
@@ -339,8 +349,9 @@ class StationProtocol:
         try:
             dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude)
         except OSError as e:
+            s.save_failures += 1
             s.note(f"DATA NOT SAVED: cannot write {name}: {e.strerror or e}")
-            return
+            return False
         self.files.append((dat, csv_name))
         s.last_file = dat
         s.dumps_done += 1
@@ -348,6 +359,43 @@ class StationProtocol:
         wanted = datafile.file_pair(name)[0]
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
         s.note(f"wrote {len(rows)} samples to {dat} and {csv_name}{short}{renamed}")
+        return True
+
+    # ---- leaving -----------------------------------------------------------------------
+    def unsaved(self) -> str | None:
+        """What would be lost if the station stopped now (None: nothing)."""
+        s = self.state
+        if self._dump_active():
+            d = s.dump
+            n = len(d.complete_samples())
+            if self._count_known and n >= d.announced:
+                return None  # every sample is in: abandon() saves it
+            total = str(d.announced) if self._count_known else "?"
+            return f"dump in progress ({n} of {total} samples received)"
+        if s.switches & TKDATA:
+            n = ""
+            if self._run_started is not None and self.period_s > 0:
+                n = f", about {int((self.clock() - self._run_started) / self.period_s)} samples"
+            return f"data run in progress (switch 8 on{n}; the vehicle has not dumped it)"
+        if self._expect_dump:
+            return "data run ended but its dump has not started"
+        return None
+
+    def abandon(self) -> tuple[str | None, bool]:
+        """The station is stopping: save a dump whose samples are all in; say what is lost.
+
+        A dump with every announced sample received is written as usual (the vehicle only had
+        its end-of-dump status left to send). A partial dump is not written: a file holding
+        part of a run would look like a whole shorter run. Returns (a line for the operator or
+        None, whether data was lost).
+        """
+        lost = self.unsaved()
+        if lost is None and self._dump_active():
+            ok = self._finish_dump()
+            return self.state.log[-1], not ok
+        if lost is not None:
+            return f"DATA NOT SAVED: {lost}", True
+        return None, False
 
     # ---- timers ------------------------------------------------------------------------
     def tick(self, now: float | None = None) -> None:

@@ -113,6 +113,7 @@ class StationState:
     attitude: tuple[float, float, float] | None = None  # roll [deg], pitch [deg], depth [ft]
     dump: Dump | None = None
     dumps_done: int = 0
+    save_failures: int = 0  # dumps whose files could not be written
     last_file: str | None = None  # last data file written (1990 format)
     link: LinkHealth = field(default_factory=LinkHealth)
     link_lost: bool = False
