@@ -86,7 +86,7 @@ def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         for line in proc.stdout:
-            if "switch data on" in line:
+            if "taking data at" in line:  # the run has started
                 break
         # WHEN it is signalled
         proc.send_signal(getattr(signal_mod, sig))

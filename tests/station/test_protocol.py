@@ -288,3 +288,33 @@ def test_take_data_on_during_a_dump_is_refused(tmp_path):
     # THEN the switch stays off, the dump is kept, and the operator is told why
     assert not panel & 0x01 and b.s.dump is dump and not dump.finished
     assert "refused: take data while the dump is in progress" in b.s.log[-1]
+
+
+def test_station_starts_from_the_config_gains_and_sends_them_once_the_link_is_up(tmp_path):
+    # GIVEN a configuration with [gains] p = [12, 12, 12], i = [0, 0]
+    import argparse
+
+    from astro.pivecs import memory_link_pair as pair
+    from astro.station import cli
+    from astro.vehicle.loop import ScaledClock
+
+    cfg_file = tmp_path / "gains.toml"
+    cfg_file.write_text("[gains]\np = [12, 12, 12]\ni = [0, 0]\n")
+    args = argparse.Namespace(config=str(cfg_file), time_scale=None, data_dir=str(tmp_path))
+    cfg = cli._configure(args)
+    # WHEN astro-run builds its engine THEN the station's gains are the config's
+    _, link = pair()
+    engine = cli._engine(cfg, link, ScaledClock(1.0))
+    g = engine.state.gains
+    assert (g.prop, g.rate, g.integral, g.depth) == ([12, 12, 12], [8, 8, 10], [0, 0], [40, 40, 40])
+    # AND WHEN the vehicle is first heard THEN the gains go out once, as the operator would send them
+    from astro.station.engine import gains_from_config
+
+    b = Bench(tmp_path, gains=gains_from_config(cfg))
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    got = {n: tuple(v) for n, v in b.got if n.endswith("GAIN")}
+    assert got["RXPGAIN"] == (12, 12, 12) and got["RXIGAIN"] == (0, 0)
+    assert [n for n, _ in b.got].count("RXPGAIN") == 1

@@ -81,11 +81,11 @@ def _configure(args):
 
 
 def _engine(cfg, link, clock):
-    from .engine import StationEngine
+    from .engine import StationEngine, gains_from_config
 
     st = cfg.station
     return StationEngine(
-        link, clock=clock.now, time_scale=clock.scale, wlen=st.wlen, poll=st.poll, resend_after=st.resend_after,
+        link, clock=clock.now, time_scale=clock.scale, wlen=st.wlen, gains=gains_from_config(cfg), poll=st.poll, resend_after=st.resend_after,
         link_lost_after=st.link_lost_after, period_s=cfg.vehicle.period, data_dir=st.data_dir,
         file_pattern=st.file_pattern, counts_per_foot=st.counts_per_foot,
         depth_zero_counts=st.depth_zero_counts, min_answer_interval=st.min_answer_interval,

@@ -16,7 +16,7 @@ from astro.pivecs import Side
 from astro.pivecs.dispatcher import Endpoint
 
 from .protocol import StationProtocol
-from .state import StationState
+from .state import Gains, StationState
 
 
 INTER_BYTE_WALL_S = 0.5  # wall seconds before a half-received message is dropped
@@ -28,12 +28,15 @@ class StationEngine:
     `clock` gives station seconds (loop time: wall time × the time scale); the link must
     stamp its bytes with the same clock (`open_serial(url, clock=clock)`, `memory_link_pair(
     clock=...)`), so every duration is in one time base. `wlen` is the WLEN of PVSECS.H;
-    `time_scale` = station seconds per wall second.
+    `time_scale` = station seconds per wall second. `gains` are the starting gains (default
+    Table 5.2.1; `astro-run` passes the configuration's `[gains]`, see `gains_from_config`).
     """
 
     def __init__(self, link, *, clock: Callable[[], float], wlen: int = 5, time_scale: float = 1.0,
-                 **protocol_opts: Any) -> None:
+                 gains: Gains | None = None, **protocol_opts: Any) -> None:
         self.state = StationState()
+        if gains is not None:  # the configuration's [gains]: what the vehicle starts with too
+            self.state.gains = gains
         self.clock = clock
         self.lock = threading.RLock()
         self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
@@ -85,3 +88,9 @@ class StationEngine:
         if self._thread is not None:
             self._thread.join(timeout=2.0)
 
+
+
+def gains_from_config(cfg) -> Gains:
+    """The station's starting gains from a configuration's `[gains]` (p, d, i, depth)."""
+    g = cfg.gains
+    return Gains(list(g.p), list(g.d), list(g.i), list(g.depth))

@@ -30,6 +30,7 @@ from .state import DATADUMP, LEAK_BOXES, LEAKS, TKDATA, Dump, Sample, StationSta
 
 POLLS = ("TXSTATS", "TXPGAUGE", "TXGYROS")
 ANSWERS = ("TXTHC", "TXRHC", "TXSPANEL", "TXEULER", "TXPGAIN", "TXRGAIN", "TXIGAIN", "TXDPGAIN")
+GAINS = ("RXPGAIN", "RXRGAIN", "RXIGAIN", "RXDPGAIN")  # sent once when the link is first heard
 DATA = ("RXSTATS", "RXPGAUGE", "RXGYROS", "RXCOUNT", "COMAOK", "SHUTDN", "STOP")
 
 
@@ -77,7 +78,8 @@ class StationProtocol:
         self._run_euler: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
-        self._run_started: float | None = None  # station time take data went on
+        self._run_started: float | None = None
+        self._gains_sent = False  # station time take data went on
         self._seen_dumping = False  # the status dumping bit was seen during this dump
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
@@ -218,8 +220,19 @@ class StationProtocol:
             handler(value, now)
 
     def heard(self, now: float) -> None:
-        """Any message at all arrived (requests included): the link is alive."""
+        """Any message at all arrived (requests included): the link is alive.
+
+        The first time, the station's gains go out once (RXPGAIN, RXRGAIN, RXIGAIN,
+        RXDPGAIN, as if the operator had entered them): the vehicle never asks for its gains,
+        so without this the panel could show gains the vehicle is not flying."""
         s = self.state
+        if not self._gains_sent and self.endpoint is not None:
+            self._gains_sent = True
+            for name in GAINS:
+                self.send(name)
+            g = s.gains
+            s.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
+                   f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}")
         s.link.last_heard = now
         if s.link_lost:
             s.link_lost = False

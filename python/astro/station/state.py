@@ -1,7 +1,8 @@
 """The station's model: everything SECS knows, nothing about how it is shown or sent.
 
 Names follow PVSECS.H (SPanel, Stats, Iris, eulerdes, propgain, ...). Gains default to the
-final gains of Table 5.2.1 (SPEC §3, defect 10), not the listing's SecsInit values.
+final gains of Table 5.2.1 (SPEC §3, defect 10), not the listing's SecsInit values;
+astro-run starts from the configuration's [gains] instead (engine.gains_from_config).
 """
 
 from __future__ import annotations
