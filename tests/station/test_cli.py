@@ -98,3 +98,13 @@ def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
     assert "astro-run: DATA NOT SAVED: data run in progress" in err
     assert "Traceback" not in err
     assert not list(tmp_path.glob("*.dat"))
+
+
+def test_non_utf8_script_is_one_line_exit_2(tmp_path, capsys):
+    # GIVEN a script file that is not UTF-8 text
+    script = tmp_path / "s.txt"
+    script.write_bytes(b"switch power on\n\xff\xfe wait 1\n")
+    # WHEN astro-run is given it THEN one line, exit 2, no traceback
+    code, err = run(["--headless", "--script", str(script)], capsys)
+    assert code == 2
+    assert err.strip() == f"astro-run: error: cannot read script {script}: not UTF-8 text"

@@ -147,10 +147,12 @@ def parse(text: str, source: str = "<script>") -> list[Step]:
 
 
 def load(path: str) -> list[Step]:
-    """Parse the script file at `path`; a missing file is a ScriptError too."""
+    """Parse the script file at `path`; a missing or non-UTF-8 file is a ScriptError too."""
     try:
         with open(path, encoding="utf-8") as fh:
             text = fh.read()
     except OSError as e:
-        raise ScriptError(f"cannot read script {path}: {e.strerror}") from None
+        raise ScriptError(f"cannot read script {path}: {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise ScriptError(f"cannot read script {path}: not UTF-8 text") from None
     return parse(text, path)
