@@ -108,3 +108,11 @@ def test_non_utf8_script_is_one_line_exit_2(tmp_path, capsys):
     code, err = run(["--headless", "--script", str(script)], capsys)
     assert code == 2
     assert err.strip() == f"astro-run: error: cannot read script {script}: not UTF-8 text"
+
+
+def test_unwritable_data_folder_is_refused_at_start(capsys):
+    # GIVEN a data folder that takes no new files (sysfs refuses even root)
+    # WHEN astro-run starts with it THEN one line, exit 2, before any run
+    code, err = run(["--headless", "--data-dir", "/sys"], capsys)
+    assert code == 2
+    assert err.strip() == "astro-run: error: data folder '/sys' is not writable (Permission denied)"

@@ -113,3 +113,16 @@ def test_unknown_key_and_missing_input():
 def test_every_table_2_3_1_key_is_bound():
     assert set("idsoaetprjl") | {ESC} == set(COMMANDS)
     assert parse_values(COMMANDS["l"], "1 2 3") == (1, 2, 3)
+
+
+def test_file_name_in_an_unwritable_folder_is_refused():
+    # GIVEN a name whose folder takes no new files WHEN `a` is given it THEN it is refused
+    import pytest
+
+    from astro.station.commands import CommandError, execute
+    from astro.station.state import StationState
+
+    s = StationState()
+    with pytest.raises(CommandError, match="folder '/sys' is not writable"):
+        execute(s, "a", "/sys/run.dat")
+    assert s.data_file is None

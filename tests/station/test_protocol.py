@@ -318,3 +318,29 @@ def test_station_starts_from_the_config_gains_and_sends_them_once_the_link_is_up
     got = {n: tuple(v) for n, v in b.got if n.endswith("GAIN")}
     assert got["RXPGAIN"] == (12, 12, 12) and got["RXIGAIN"] == (0, 0)
     assert [n for n, _ in b.got].count("RXPGAIN") == 1
+
+
+def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, and a disk that refuses the file
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+
+    def refuse(*a, **k):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(datafile, "write_run", refuse)
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=b.run)
+    runner._dumps_expected = 1
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)  # the vehicle ends its dump
+    # WHEN the script waits for the dump (timeout 300 s)
+    t0 = b.clock()
+    code = runner.run(parse("wait dump 300\n"))
+    # THEN the wait fails at once with the reason, not after its timeout
+    assert code == 1 and b.clock() - t0 < 10
+    assert "wait dump failed: the data file could not be written" in out.getvalue()
+    assert "DATA NOT SAVED: cannot write" in out.getvalue()

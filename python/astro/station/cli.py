@@ -77,6 +77,11 @@ def _configure(args):
     if not os.path.isdir(cfg.station.data_dir):
         what = "is not a folder" if os.path.exists(cfg.station.data_dir) else "does not exist"
         raise UsageError(f"data folder {cfg.station.data_dir!r} {what}")
+    from .datafile import folder_problem
+
+    problem = folder_problem(cfg.station.data_dir)
+    if problem:
+        raise UsageError(f"data folder {cfg.station.data_dir!r} {problem}")
     return cfg
 
 

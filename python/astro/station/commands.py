@@ -112,7 +112,8 @@ def parse_values(cmd: Command, text: str) -> tuple[int, ...]:
 
 
 def parse_file_name(text: str) -> str:
-    """Validate a data file name from `a`: not empty, not a directory, its folder exists."""
+    """Validate a data file name from `a`: not empty, not a directory, its folder exists and
+    takes new files."""
     name = text.strip()
     if not name:
         raise CommandError("file name is empty")
@@ -123,6 +124,11 @@ def parse_file_name(text: str) -> str:
     folder = os.path.dirname(name) or "."
     if not os.path.isdir(folder):
         raise CommandError(f"folder {folder!r} does not exist")
+    from .datafile import folder_problem
+
+    problem = folder_problem(folder)
+    if problem:
+        raise CommandError(f"folder {folder!r} {problem}")
     return name
 
 

@@ -187,6 +187,22 @@ def write_new(path: str | os.PathLike, text: str) -> None:
             os.unlink(tmp)
 
 
+def folder_problem(folder: str) -> str | None:
+    """Why data files cannot be written in `folder` (None: they can).
+
+    Probes by creating and removing a temporary file, the way write_new starts."""
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder or ".", prefix=".astro-probe.", suffix=".tmp")
+    except OSError as e:
+        return f"is not writable ({e.strerror or e})"
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
+    return None
+
+
 def file_pair(name: str) -> tuple[str, str]:
     """The 1990 file and CSV names for operator name `name` (".dat" added if no extension)."""
     stem, ext = os.path.splitext(name)

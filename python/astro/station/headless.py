@@ -155,7 +155,13 @@ class HeadlessRunner:
             ok = self.idle(step.args[1], lambda s: s.link.last_heard is not None and s.status_known)
         elif what == "dump":
             want = max(1, self._dumps_expected)
-            ok = self.idle(step.args[1], lambda s: s.dumps_done >= want)
+            failed = self.engine.snapshot().save_failures
+            ok = self.idle(step.args[1], lambda s: s.dumps_done >= want or s.save_failures > failed)
+            if ok and self.engine.snapshot().save_failures > failed:
+                self.failures += 1
+                self._print(f"err t={self.clock():.2f} line {step.line}: wait dump failed: "
+                            "the data file could not be written")
+                return True
         else:
             _, lo, hi, timeout = step.args
             idx = ("roll", "pitch", "depth").index(what)
