@@ -179,3 +179,29 @@ async def _quit_idle(tmp_path):
 def test_quit_with_nothing_pending_is_immediate(tmp_path):
     # GIVEN an idle console WHEN Esc THEN it quits at once with nothing to report
     asyncio.run(_quit_idle(tmp_path))
+
+
+async def _small_terminal(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pump(pilot, veh)
+        screen = app.screen.region
+        # WHEN the operator presses e THEN the input line is on screen
+        await pilot.press("e")
+        await pump(pilot, veh)
+        prompt = app.query_one("#prompt")
+        assert prompt.display and screen.contains_region(prompt.region)
+        # AND WHEN the input is refused THEN the message saying so is on screen too
+        prompt.value = "300 0"
+        await pilot.press("enter")
+        await pump(pilot, veh, 0.3)
+        msg = app.query_one("#message")
+        assert screen.contains_region(msg.region) and msg.region.height >= 1
+        assert "refused: roll 300" in str(msg.render())
+        # AND the status panel still starts at the top (nothing scrolled it away)
+        assert app.query_one("#status").region.y <= 1
+
+
+def test_input_and_messages_stay_visible_in_an_80x24_terminal(tmp_path):
+    # GIVEN the console in an 80×24 terminal
+    asyncio.run(_small_terminal(tmp_path))

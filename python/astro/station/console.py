@@ -18,7 +18,7 @@ import time
 
 from textual.app import App, ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal
+from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
 from textual.widgets import Footer, Input, Sparkline, Static, Switch
 
@@ -115,8 +115,10 @@ class SecsConsole(App):
     """`astro-run` without --headless. `engine` must already be built; the app starts its thread."""
 
     TITLE = "ASTRO — SECS control station"
+    AUTO_FOCUS = None  # focusing the first switch would scroll the panels off a small screen
     CSS = """
-    Screen { layout: vertical; }
+    Screen { layout: vertical; overflow: hidden; }
+    #main { height: 1fr; overflow-y: auto; scrollbar-size-vertical: 1; }
     #top { height: auto; }
     .panel { border: round $accent; padding: 0 1; height: auto; width: 1fr; }
     #switches { height: auto; }
@@ -125,7 +127,7 @@ class SecsConsole(App):
     .chart-row { height: 5; }
     .chart-label { width: 24; padding: 2 1 0 0; }
     Sparkline { width: 1fr; height: 5; }
-    #prompt { display: none; }
+    #prompt { display: none; height: 3; }
     #prompt.shown { display: block; }
     #message { height: 2; padding: 0 1; }
     .alarm { background: $error; }
@@ -158,19 +160,22 @@ class SecsConsole(App):
 
     # ---- layout ------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
-        with Horizontal(id="top"):
-            yield Static(id="status", classes="panel")
-            yield Static(id="attitude", classes="panel")
-            yield Static(id="uplink", classes="panel")
-        with Horizontal(id="switches"):
-            for n, (bit, name, label) in enumerate(SWITCHES):
-                with Horizontal(classes="sw"):
-                    yield Switch(False, id=f"sw-{name}")
-                    yield Static(f"{n + 1} {SHORT[n]}")
-        for q, unit in (("roll", "°"), ("pitch", "°"), ("depth", "ft")):
-            with Horizontal(classes="chart-row"):
-                yield Static(id=f"label-{q}", classes="chart-label")
-                yield Sparkline([0.0], id=f"chart-{q}")
+        # Panels, switches and charts share what the input line, the message lines and the
+        # footer leave (those three always stay on screen; the rest scrolls in a small terminal).
+        with Vertical(id="main"):
+            with Horizontal(id="top"):
+                yield Static(id="status", classes="panel")
+                yield Static(id="attitude", classes="panel")
+                yield Static(id="uplink", classes="panel")
+            with Horizontal(id="switches"):
+                for n, (bit, name, label) in enumerate(SWITCHES):
+                    with Horizontal(classes="sw"):
+                        yield Switch(False, id=f"sw-{name}")
+                        yield Static(f"{n + 1} {SHORT[n]}")
+            for q, unit in (("roll", "°"), ("pitch", "°"), ("depth", "ft")):
+                with Horizontal(classes="chart-row"):
+                    yield Static(id=f"label-{q}", classes="chart-label")
+                    yield Sparkline([0.0], id=f"chart-{q}")
         yield Input(id="prompt", disabled=True)
         yield Static(id="message")
         yield Footer()
