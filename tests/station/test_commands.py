@@ -126,3 +126,14 @@ def test_file_name_in_an_unwritable_folder_is_refused():
     with pytest.raises(CommandError, match="folder '/sys' is not writable"):
         execute(s, "a", "/sys/run.dat")
     assert s.data_file is None
+
+
+def test_name_taken_warning_checks_both_files_of_the_pair(tmp_path):
+    # GIVEN the CSV twin of a name exists (the .dat does not)
+    from astro.station.commands import execute
+    from astro.station.state import StationState
+
+    (tmp_path / "run.csv").write_text("x\n")
+    # WHEN `a` is given the name without extension THEN the warning names the taken file
+    out = execute(StationState(), "a", str(tmp_path / "run"))
+    assert f"{tmp_path / 'run.csv'} exists: a new name will be picked" in out.note

@@ -205,3 +205,19 @@ async def _small_terminal(tmp_path):
 def test_input_and_messages_stay_visible_in_an_80x24_terminal(tmp_path):
     # GIVEN the console in an 80×24 terminal
     asyncio.run(_small_terminal(tmp_path))
+
+
+async def _jog(tmp_path):
+    app, veh, frames = make(tmp_path)  # refresh every 0.1 s
+    async with app.run_test() as pilot:
+        await pump(pilot, veh)
+        # WHEN a jog key is pressed and several refreshes pass
+        await pilot.press("up")
+        await pump(pilot, veh, 0.6)
+        # THEN its feedback is still on the message line
+        assert "THC +16 +0 +0" in str(app.query_one("#message").render())
+
+
+def test_jog_feedback_survives_the_next_refresh(tmp_path):
+    # GIVEN a console
+    asyncio.run(_jog(tmp_path))

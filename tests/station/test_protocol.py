@@ -58,7 +58,7 @@ def test_station_polls_status_gauges_gyros_and_decodes_gauges_as_packed():
     b.veh.on_request("TXPGAUGE", lambda: Gauges(2048, 2049, 2100, 4095))
     b.veh.on_request("TXGYROS", lambda: Gyros(2048, 0, 4095))
     b.veh.on_request("TXSTATS", lambda: Status.NONE)
-    b.run(1.0)
+    b.run(3.0)  # past the stalled-dump re-ask (2 s), which asks for the status
     assert b.s.gauges == (2048, 2049, 2100, 4095)  # defect 3: high nibbles kept
     assert b.s.gyros == (2048, 0, 4095)
     assert b.s.status_known and b.s.history
@@ -344,3 +344,25 @@ def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeyp
     assert code == 1 and b.clock() - t0 < 10
     assert "wait dump failed: the data file could not be written" in out.getvalue()
     assert "DATA NOT SAVED: cannot write" in out.getvalue()
+
+
+def test_a_save_whose_csv_fails_says_the_1990_file_was_saved(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, and a disk that takes the .dat but refuses the CSV
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    real = datafile.write_new
+
+    def picky(path, text):
+        if str(path).endswith(".csv"):
+            raise OSError(28, "No space left on device")
+        real(path, text)
+
+    monkeypatch.setattr(datafile, "write_new", picky)
+    # WHEN the vehicle ends its dump
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.run(3.0)  # past the stalled-dump re-ask (2 s), which asks for the status
+    # THEN the message says the 1990 file was written and the CSV was not, not "DATA NOT SAVED"
+    note = [line for line in b.s.log if "samples to" in line][-1]
+    assert "(1990 format only)" in note and "CSV NOT SAVED" in note and "No space left" in note
+    assert not any("DATA NOT SAVED" in line for line in b.s.log)
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
+    assert b.s.dumps_done == 1 and not (tmp_path / "run.csv").exists()

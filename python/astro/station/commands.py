@@ -162,7 +162,11 @@ def execute(state: StationState, key: str, text: str | None = None) -> Outcome:
     if key == "a":
         name = parse_file_name(text or "")
         state.data_file = name
-        warn = " (exists: a new name will be picked, never overwritten)" if os.path.exists(name) else ""
+        from .datafile import file_pair
+
+        taken = [f for f in file_pair(name) if os.path.exists(f)]
+        warn = (f" ({' and '.join(taken)} exist{'s' if len(taken) == 1 else ''}: a new name will "
+                "be picked, never overwritten)") if taken else ""
         return Outcome(note=f"data file {name}{warn}")
 
     values = parse_values(cmd, text or "")

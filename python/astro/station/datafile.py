@@ -222,6 +222,14 @@ def free_pair(name: str) -> tuple[str, str]:
     return dat, csv_name
 
 
+class CsvNotWritten(OSError):
+    """The 1990 file `dat` was written complete, but the CSV `csv_name` could not be."""
+
+    def __init__(self, dat: str, csv_name: str, cause: OSError) -> None:
+        super().__init__(cause.errno, cause.strerror or str(cause))
+        self.dat, self.csv_name, self.cause = dat, csv_name, cause
+
+
 def write_run(
     name: str,
     euler: Sequence[int],
@@ -232,6 +240,7 @@ def write_run(
     """Write the 1990 file and the CSV for one run; returns the two paths actually used.
 
     If `name` (or its CSV sibling) exists, the next free `stem_N` name is used instead.
+    CsvNotWritten if the 1990 file was written but the CSV failed (kept: it is complete).
     """
     for _ in range(100):  # another writer may take a name between the check and the link
         dat, csv_name = free_pair(name)
@@ -244,5 +253,7 @@ def write_run(
         except FileExistsError:
             os.unlink(dat)
             continue
+        except OSError as e:
+            raise CsvNotWritten(dat, csv_name, e) from e
         return dat, csv_name
     raise FileExistsError(f"no free file name found near {name!r}")

@@ -84,7 +84,7 @@ class StationProtocol:
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
         self.dump_resend_after = max(2.0, 4 * resend_after)
-        self.files: list[tuple[str, str]] = []  # (1990 file, CSV) written so far
+        self.files: list[tuple[str, str | None]] = []  # (1990 file, CSV or None) written so far
         state.note("Don't forget to zero pgauges and gyros!")  # SecsInit's reminder
 
     # ---- wiring ------------------------------------------------------------------------
@@ -359,8 +359,13 @@ class StationProtocol:
         self._run_euler = None
         rows = d.complete_samples()
         name = s.data_file or os.path.join(self.data_dir, time.strftime(self.file_pattern))
+        csv_problem = ""
         try:
             dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude)
+        except datafile.CsvNotWritten as e:
+            # the 1990 file is complete on disk: say exactly what was and was not saved
+            dat, csv_name = e.dat, None
+            csv_problem = f"; CSV NOT SAVED: cannot write {e.csv_name}: {e.strerror or e.cause}"
         except OSError as e:
             s.save_failures += 1
             s.note(f"DATA NOT SAVED: cannot write {name}: {e.strerror or e}")
@@ -371,7 +376,8 @@ class StationProtocol:
         short = f" (vehicle announced {d.announced})" if len(rows) != d.announced else ""
         wanted = datafile.file_pair(name)[0]
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
-        s.note(f"wrote {len(rows)} samples to {dat} and {csv_name}{short}{renamed}")
+        where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"
+        s.note(f"wrote {len(rows)} samples to {where}{short}{renamed}{csv_problem}")
         return True
 
     # ---- leaving -----------------------------------------------------------------------
