@@ -25,7 +25,8 @@ EPILOG = """\
 keys (console): i/d camera aperture, s uplink display, o alarm sound, a data file name,
 e set Euler angles, t transmit them, p/r/j/l proportional/rate/integral/depth gains,
 1-8 switches (power P D zero depth I hc-off data), arrows/PgUp/PgDn THC x/y/z,
-shift+arrows RHC roll/pitch, ',' '.' RHC yaw, c centre, Esc quit.
+shift+arrows RHC roll/pitch, ',' '.' RHC yaw, c centre, Esc or Ctrl-Q quit (twice
+while a data run or dump is pending).
 Script format and files: docs/station.md.
 """
 

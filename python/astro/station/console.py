@@ -304,8 +304,9 @@ class SecsConsole(App):
         pending = self.engine.call(self.engine.protocol.unsaved)
         if pending is not None and self._quit_armed is None:
             self._quit_armed = pending
-            self._say(f"{pending}: switch 8 off and let the dump finish; Esc again to discard it",
-                      error=True)
+            s = self.engine.snapshot()
+            todo = "switch 8 off and let the dump finish" if s.switches & TKDATA else "let the dump finish"
+            self._say(f"{pending}: {todo}; Esc again to discard it", error=True)
             return
         self.leave()
 
