@@ -71,3 +71,48 @@ def test_gamepad_mapping_and_missing_pygame(monkeypatch):
     monkeypatch.setitem(sys.modules, "pygame", None)  # import pygame -> ImportError
     with pytest.raises(GamepadError, match=r"pip install 'astro\[gamepad\]'"):
         open_gamepad(object())
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
+    # GIVEN a headless station in the middle of a data run
+    import signal as signal_mod
+
+    script = tmp_path / "s.txt"
+    script.write_text("wait heard 20\nswitch power on\nswitch data on\nwait 1000\n")
+    proc = subprocess.Popen([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                             "--headless", "--script", str(script), "--time-scale", "4",
+                             "--data-dir", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        for line in proc.stdout:
+            if "taking data at" in line:  # the run has started
+                break
+        # WHEN it is signalled
+        proc.send_signal(getattr(signal_mod, sig))
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    # THEN it exits 1 with one clear line naming the run that was not saved, no traceback
+    assert proc.returncode == 1
+    assert "astro-run: DATA NOT SAVED: data run in progress" in err
+    assert "Traceback" not in err
+    assert not list(tmp_path.glob("*.dat"))
+
+
+def test_non_utf8_script_is_one_line_exit_2(tmp_path, capsys):
+    # GIVEN a script file that is not UTF-8 text
+    script = tmp_path / "s.txt"
+    script.write_bytes(b"switch power on\n\xff\xfe wait 1\n")
+    # WHEN astro-run is given it THEN one line, exit 2, no traceback
+    code, err = run(["--headless", "--script", str(script)], capsys)
+    assert code == 2
+    assert err.strip() == f"astro-run: error: cannot read script {script}: not UTF-8 text"
+
+
+def test_unwritable_data_folder_is_refused_at_start(capsys):
+    # GIVEN a data folder that takes no new files (sysfs refuses even root)
+    # WHEN astro-run starts with it THEN one line, exit 2, before any run
+    code, err = run(["--headless", "--data-dir", "/sys"], capsys)
+    assert code == 2
+    assert err.strip() == "astro-run: error: data folder '/sys' is not writable (Permission denied)"

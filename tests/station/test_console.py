@@ -140,3 +140,84 @@ def test_invalid_input_is_refused_with_a_message(tmp_path):
 def test_leak_status_shows_the_alarm(tmp_path, monkeypatch):
     monkeypatch.setattr("astro.station.console.BELL_EVERY", 0.1)
     asyncio.run(_leak(tmp_path))
+
+
+async def _quit_during_run(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("8")  # take data on: a run is pending
+        await pump(pilot, veh)
+        # WHEN the operator presses Esc (or Ctrl-Q) once
+        await pilot.press("escape")
+        await pump(pilot, veh, 0.4)  # past a refresh: the warning must stay on screen
+        msg = str(app.query_one("#message").render())
+        # THEN the station does not quit and says what would be lost
+        assert app.is_running
+        assert "data run in progress" in msg and "Esc again" in msg
+        await pilot.press("ctrl+q")
+        await pump(pilot, veh)
+    # AND the second quit confirms: the app leaves with the line saying what was not saved
+    assert not app.is_running
+    line, lost = app.exit_report
+    assert lost and line.startswith("DATA NOT SAVED: data run in progress")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_quit_during_a_data_run_warns_first_then_confirms(tmp_path):
+    # GIVEN a console with take data on
+    asyncio.run(_quit_during_run(tmp_path))
+
+
+async def _quit_idle(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("escape")
+        await pump(pilot, veh)
+    assert not app.is_running and app.exit_report == (None, False)
+
+
+def test_quit_with_nothing_pending_is_immediate(tmp_path):
+    # GIVEN an idle console WHEN Esc THEN it quits at once with nothing to report
+    asyncio.run(_quit_idle(tmp_path))
+
+
+async def _small_terminal(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pump(pilot, veh)
+        screen = app.screen.region
+        # WHEN the operator presses e THEN the input line is on screen
+        await pilot.press("e")
+        await pump(pilot, veh)
+        prompt = app.query_one("#prompt")
+        assert prompt.display and screen.contains_region(prompt.region)
+        # AND WHEN the input is refused THEN the message saying so is on screen too
+        prompt.value = "300 0"
+        await pilot.press("enter")
+        await pump(pilot, veh, 0.3)
+        msg = app.query_one("#message")
+        assert screen.contains_region(msg.region) and msg.region.height >= 1
+        assert "refused: roll 300" in str(msg.render())
+        # AND the status panel still starts at the top (nothing scrolled it away)
+        assert app.query_one("#status").region.y <= 1
+
+
+def test_input_and_messages_stay_visible_in_an_80x24_terminal(tmp_path):
+    # GIVEN the console in an 80×24 terminal
+    asyncio.run(_small_terminal(tmp_path))
+
+
+async def _jog(tmp_path):
+    app, veh, frames = make(tmp_path)  # refresh every 0.1 s
+    async with app.run_test() as pilot:
+        await pump(pilot, veh)
+        # WHEN a jog key is pressed and several refreshes pass
+        await pilot.press("up")
+        await pump(pilot, veh, 0.6)
+        # THEN its feedback is still on the message line
+        assert "THC +16 +0 +0" in str(app.query_one("#message").render())
+
+
+def test_jog_feedback_survives_the_next_refresh(tmp_path):
+    # GIVEN a console
+    asyncio.run(_jog(tmp_path))

@@ -58,7 +58,7 @@ def test_station_polls_status_gauges_gyros_and_decodes_gauges_as_packed():
     b.veh.on_request("TXPGAUGE", lambda: Gauges(2048, 2049, 2100, 4095))
     b.veh.on_request("TXGYROS", lambda: Gyros(2048, 0, 4095))
     b.veh.on_request("TXSTATS", lambda: Status.NONE)
-    b.run(1.0)
+    b.run(3.0)  # past the stalled-dump re-ask (2 s), which asks for the status
     assert b.s.gauges == (2048, 2049, 2100, 4095)  # defect 3: high nibbles kept
     assert b.s.gyros == (2048, 0, 4095)
     assert b.s.status_known and b.s.history
@@ -220,3 +220,149 @@ def test_repeated_request_for_an_unchanged_value_is_answered_once():
     b.veh.request("TXSPANEL")
     b.run(0.02)
     assert b.names().count("RXSPANEL") == 3
+
+
+def _dumping_bench(tmp_path, announced=3, have=1):
+    """A bench whose vehicle announced `announced` samples and has sent `have` of them."""
+    b = Bench(tmp_path)
+    b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.set_switch("data", True)
+    b.p.set_switch("data", False)
+    sent = {"g": 0, "y": 0}
+
+    def gauge():
+        sent["g"] += 1
+        return Gauges(100, 200, 300, 400) if sent["g"] <= have else None
+
+    def gyro():
+        sent["y"] += 1
+        return Gyros(2048, 2048, 2000) if sent["y"] <= have else None
+
+    b.veh.on_request("TXPGAUGE", gauge)
+    b.veh.on_request("TXGYROS", gyro)
+    b.veh.send("RXCOUNT", announced)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.run(0.5)
+    return b
+
+
+def test_stopping_during_a_run_says_what_is_not_saved(tmp_path):
+    # GIVEN a data run in progress (take data on, nothing dumped yet)
+    b = Bench(tmp_path)
+    b.p.set_switch("data", True)
+    # WHEN the station stops THEN it reports the run as not saved and writes nothing
+    assert "data run in progress" in b.p.unsaved()
+    line, lost = b.p.abandon()
+    assert lost and line.startswith("DATA NOT SAVED: data run in progress")
+    assert list(tmp_path.iterdir()) == []
+    # and after the switch goes off, before the dump starts, the run is still pending
+    b.p.set_switch("data", False)
+    assert "dump has not started" in b.p.abandon()[0]
+
+
+def test_stopping_mid_dump_discards_a_partial_dump_and_saves_a_complete_one(tmp_path):
+    # GIVEN a dump with 1 of 3 samples received
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    assert len(b.s.dump.gauges) == 1
+    # WHEN the station stops THEN nothing is written and the line names the counts
+    line, lost = b.p.abandon()
+    assert lost and "dump in progress (1 of 3 samples received)" in line
+    assert not (tmp_path / "run.dat").exists()
+    # GIVEN a dump with every announced sample in (only the end-of-dump status missing)
+    (tmp_path / "x").mkdir()
+    b = _dumping_bench(tmp_path / "x", announced=2, have=2)
+    assert b.p.unsaved() is None
+    # WHEN the station stops THEN the run is written, complete
+    line, lost = b.p.abandon()
+    assert not lost and line.startswith("wrote 2 samples")
+    assert len(datafile.read_1990(tmp_path / "x" / "run.dat").rows) == 2
+
+
+def test_take_data_on_during_a_dump_is_refused(tmp_path):
+    # GIVEN a dump in progress (1 of 3 received)
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    dump = b.s.dump
+    # WHEN the operator switches take data on again
+    panel = b.p.set_switch("data", True)
+    # THEN the switch stays off, the dump is kept, and the operator is told why
+    assert not panel & 0x01 and b.s.dump is dump and not dump.finished
+    assert "refused: take data while the dump is in progress" in b.s.log[-1]
+
+
+def test_station_starts_from_the_config_gains_and_sends_them_once_the_link_is_up(tmp_path):
+    # GIVEN a configuration with [gains] p = [12, 12, 12], i = [0, 0]
+    import argparse
+
+    from astro.pivecs import memory_link_pair as pair
+    from astro.station import cli
+    from astro.vehicle.loop import ScaledClock
+
+    cfg_file = tmp_path / "gains.toml"
+    cfg_file.write_text("[gains]\np = [12, 12, 12]\ni = [0, 0]\n")
+    args = argparse.Namespace(config=str(cfg_file), time_scale=None, data_dir=str(tmp_path))
+    cfg = cli._configure(args)
+    # WHEN astro-run builds its engine THEN the station's gains are the config's
+    _, link = pair()
+    engine = cli._engine(cfg, link, ScaledClock(1.0))
+    g = engine.state.gains
+    assert (g.prop, g.rate, g.integral, g.depth) == ([12, 12, 12], [8, 8, 10], [0, 0], [40, 40, 40])
+    # AND WHEN the vehicle is first heard THEN the gains go out once, as the operator would send them
+    from astro.station.engine import gains_from_config
+
+    b = Bench(tmp_path, gains=gains_from_config(cfg))
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    got = {n: tuple(v) for n, v in b.got if n.endswith("GAIN")}
+    assert got["RXPGAIN"] == (12, 12, 12) and got["RXIGAIN"] == (0, 0)
+    assert [n for n, _ in b.got].count("RXPGAIN") == 1
+
+
+def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, and a disk that refuses the file
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+
+    def refuse(*a, **k):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(datafile, "write_run", refuse)
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=b.run)
+    runner._dumps_expected = 1
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)  # the vehicle ends its dump
+    # WHEN the script waits for the dump (timeout 300 s)
+    t0 = b.clock()
+    code = runner.run(parse("wait dump 300\n"))
+    # THEN the wait fails at once with the reason, not after its timeout
+    assert code == 1 and b.clock() - t0 < 10
+    assert "wait dump failed: the data file could not be written" in out.getvalue()
+    assert "DATA NOT SAVED: cannot write" in out.getvalue()
+
+
+def test_a_save_whose_csv_fails_says_the_1990_file_was_saved(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, and a disk that takes the .dat but refuses the CSV
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    real = datafile.write_new
+
+    def picky(path, text):
+        if str(path).endswith(".csv"):
+            raise OSError(28, "No space left on device")
+        real(path, text)
+
+    monkeypatch.setattr(datafile, "write_new", picky)
+    # WHEN the vehicle ends its dump
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.run(3.0)  # past the stalled-dump re-ask (2 s), which asks for the status
+    # THEN the message says the 1990 file was written and the CSV was not, not "DATA NOT SAVED"
+    note = [line for line in b.s.log if "samples to" in line][-1]
+    assert "(1990 format only)" in note and "CSV NOT SAVED" in note and "No space left" in note
+    assert not any("DATA NOT SAVED" in line for line in b.s.log)
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
+    assert b.s.dumps_done == 1 and not (tmp_path / "run.csv").exists()

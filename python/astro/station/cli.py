@@ -25,7 +25,8 @@ EPILOG = """\
 keys (console): i/d camera aperture, s uplink display, o alarm sound, a data file name,
 e set Euler angles, t transmit them, p/r/j/l proportional/rate/integral/depth gains,
 1-8 switches (power P D zero depth I hc-off data), arrows/PgUp/PgDn THC x/y/z,
-shift+arrows RHC roll/pitch, ',' '.' RHC yaw, c centre, Esc quit.
+shift+arrows RHC roll/pitch, ',' '.' RHC yaw, c centre, Esc or Ctrl-Q quit (twice
+while a data run or dump is pending).
 Script format and files: docs/station.md.
 """
 
@@ -77,15 +78,20 @@ def _configure(args):
     if not os.path.isdir(cfg.station.data_dir):
         what = "is not a folder" if os.path.exists(cfg.station.data_dir) else "does not exist"
         raise UsageError(f"data folder {cfg.station.data_dir!r} {what}")
+    from .datafile import folder_problem
+
+    problem = folder_problem(cfg.station.data_dir)
+    if problem:
+        raise UsageError(f"data folder {cfg.station.data_dir!r} {problem}")
     return cfg
 
 
 def _engine(cfg, link, clock):
-    from .engine import StationEngine
+    from .engine import StationEngine, gains_from_config
 
     st = cfg.station
     return StationEngine(
-        link, clock=clock.now, time_scale=clock.scale, wlen=st.wlen, poll=st.poll, resend_after=st.resend_after,
+        link, clock=clock.now, time_scale=clock.scale, wlen=st.wlen, gains=gains_from_config(cfg), poll=st.poll, resend_after=st.resend_after,
         link_lost_after=st.link_lost_after, period_s=cfg.vehicle.period, data_dir=st.data_dir,
         file_pattern=st.file_pattern, counts_per_foot=st.counts_per_foot,
         depth_zero_counts=st.depth_zero_counts, min_answer_interval=st.min_answer_interval,
@@ -160,6 +166,9 @@ def run(argv: Sequence[str] | None = None) -> int:
         app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
                           jog_step=st.jog_step, bell=st.bell, gamepad=gamepad)
         code = app.run()
+        line, _lost = app.exit_report
+        if line:
+            print(f"{PROG}: {line}", file=sys.stderr)
         return code if isinstance(code, int) else (app.return_code or 0)
     finally:
         engine.stop()
@@ -174,21 +183,44 @@ def run(argv: Sequence[str] | None = None) -> int:
 
 
 def _run_headless(engine, steps, cfg) -> int:
-    from .headless import HeadlessRunner
-
     def _term(signum, frame):
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGTERM, _term)
+    sigs = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
+    saved = {sig: signal.getsignal(sig) for sig in sigs}
+    try:
+        for sig in sigs[1:]:
+            signal.signal(sig, _term)
+        return _headless_body(engine, steps, cfg, sigs)
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+def _headless_body(engine, steps, cfg, sigs) -> int:
+    from .headless import HeadlessRunner
+
     engine.run_in_thread()
     runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval)
     try:
-        return runner.run(steps)
+        code = runner.run(steps)
     except KeyboardInterrupt:
-        return 0
+        code = 0
     except RuntimeError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 1
+    # Stopped by a signal, a `quit` or the script's end: a run or dump still pending is not
+    # lost silently (a dump with every sample in is saved; see docs/station.md).
+    for sig in sigs:
+        signal.signal(sig, signal.SIG_IGN)  # a second signal must not cut the file write short
+    line, lost = engine.call(engine.protocol.abandon)
+    try:
+        runner.service()  # print the events (the file written, if any)
+    except RuntimeError:
+        pass
+    if line:
+        print(f"{PROG}: {line}", file=sys.stderr)
+    return 1 if lost else code
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -187,6 +187,22 @@ def write_new(path: str | os.PathLike, text: str) -> None:
             os.unlink(tmp)
 
 
+def folder_problem(folder: str) -> str | None:
+    """Why data files cannot be written in `folder` (None: they can).
+
+    Probes by creating and removing a temporary file, the way write_new starts."""
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder or ".", prefix=".astro-probe.", suffix=".tmp")
+    except OSError as e:
+        return f"is not writable ({e.strerror or e})"
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
+    return None
+
+
 def file_pair(name: str) -> tuple[str, str]:
     """The 1990 file and CSV names for operator name `name` (".dat" added if no extension)."""
     stem, ext = os.path.splitext(name)
@@ -206,6 +222,14 @@ def free_pair(name: str) -> tuple[str, str]:
     return dat, csv_name
 
 
+class CsvNotWritten(OSError):
+    """The 1990 file `dat` was written complete, but the CSV `csv_name` could not be."""
+
+    def __init__(self, dat: str, csv_name: str, cause: OSError) -> None:
+        super().__init__(cause.errno, cause.strerror or str(cause))
+        self.dat, self.csv_name, self.cause = dat, csv_name, cause
+
+
 def write_run(
     name: str,
     euler: Sequence[int],
@@ -216,6 +240,7 @@ def write_run(
     """Write the 1990 file and the CSV for one run; returns the two paths actually used.
 
     If `name` (or its CSV sibling) exists, the next free `stem_N` name is used instead.
+    CsvNotWritten if the 1990 file was written but the CSV failed (kept: it is complete).
     """
     for _ in range(100):  # another writer may take a name between the check and the link
         dat, csv_name = free_pair(name)
@@ -228,5 +253,7 @@ def write_run(
         except FileExistsError:
             os.unlink(dat)
             continue
+        except OSError as e:
+            raise CsvNotWritten(dat, csv_name, e) from e
         return dat, csv_name
     raise FileExistsError(f"no free file name found near {name!r}")

@@ -1,7 +1,8 @@
 """The station's model: everything SECS knows, nothing about how it is shown or sent.
 
 Names follow PVSECS.H (SPanel, Stats, Iris, eulerdes, propgain, ...). Gains default to the
-final gains of Table 5.2.1 (SPEC §3, defect 10), not the listing's SecsInit values.
+final gains of Table 5.2.1 (SPEC §3, defect 10), not the listing's SecsInit values;
+astro-run starts from the configuration's [gains] instead (engine.gains_from_config).
 """
 
 from __future__ import annotations
@@ -113,6 +114,7 @@ class StationState:
     attitude: tuple[float, float, float] | None = None  # roll [deg], pitch [deg], depth [ft]
     dump: Dump | None = None
     dumps_done: int = 0
+    save_failures: int = 0  # dumps whose files could not be written
     last_file: str | None = None  # last data file written (1990 format)
     link: LinkHealth = field(default_factory=LinkHealth)
     link_lost: bool = False
