@@ -320,6 +320,16 @@ def test_station_starts_from_the_config_gains_and_sends_them_once_the_link_is_up
     assert [n for n, _ in b.got].count("RXPGAIN") == 1
 
 
+def test_with_table_5_2_1_gains_nothing_unasked_goes_out_at_link_up(tmp_path):
+    # GIVEN a station with the default gains (what the vehicle starts with, AstroInit)
+    b = Bench(tmp_path)
+    # WHEN the vehicle is first heard
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    # THEN no gain message is sent: the station only answers, as the 1990 SECS did
+    assert not [n for n, _ in b.got if n.endswith("GAIN")]
+
+
 def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeypatch):
     # GIVEN a dump with every sample in, and a disk that refuses the file
     import io

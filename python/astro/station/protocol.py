@@ -26,11 +26,11 @@ from collections.abc import Callable
 from typing import Any
 
 from . import commands, datafile
-from .state import DATADUMP, LEAK_BOXES, LEAKS, TKDATA, Dump, Sample, StationState
+from .state import DATADUMP, Gains, LEAK_BOXES, LEAKS, TKDATA, Dump, Sample, StationState
 
 POLLS = ("TXSTATS", "TXPGAUGE", "TXGYROS")
 ANSWERS = ("TXTHC", "TXRHC", "TXSPANEL", "TXEULER", "TXPGAIN", "TXRGAIN", "TXIGAIN", "TXDPGAIN")
-GAINS = ("RXPGAIN", "RXRGAIN", "RXIGAIN", "RXDPGAIN")  # sent once when the link is first heard
+GAINS = ("RXPGAIN", "RXRGAIN", "RXIGAIN", "RXDPGAIN")  # sent once at link-up if not Table 5.2.1
 DATA = ("RXSTATS", "RXPGAUGE", "RXGYROS", "RXCOUNT", "COMAOK", "SHUTDN", "STOP")
 
 
@@ -78,8 +78,8 @@ class StationProtocol:
         self._run_euler: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
-        self._run_started: float | None = None
-        self._gains_sent = False  # station time take data went on
+        self._run_started: float | None = None  # station time take data went on
+        self._gains_sent = False  # the link-up gains check has been done
         self._seen_dumping = False  # the status dumping bit was seen during this dump
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
@@ -222,17 +222,19 @@ class StationProtocol:
     def heard(self, now: float) -> None:
         """Any message at all arrived (requests included): the link is alive.
 
-        The first time, the station's gains go out once (RXPGAIN, RXRGAIN, RXIGAIN,
-        RXDPGAIN, as if the operator had entered them): the vehicle never asks for its gains,
-        so without this the panel could show gains the vehicle is not flying."""
+        The first time, gains that differ from Table 5.2.1 (which the vehicle starts with,
+        AstroInit) go out once (RXPGAIN, RXRGAIN, RXIGAIN, RXDPGAIN, as if the operator had
+        entered them), so the panel never shows gains the vehicle is not flying. With the
+        default gains nothing unasked is sent, as in 1990."""
         s = self.state
         if not self._gains_sent and self.endpoint is not None:
             self._gains_sent = True
-            for name in GAINS:
-                self.send(name)
-            g = s.gains
-            s.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
-                   f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}")
+            if s.gains != Gains():  # Table 5.2.1 is what the vehicle already flies
+                for name in GAINS:
+                    self.send(name)
+                g = s.gains
+                s.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
+                       f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}")
         s.link.last_heard = now
         if s.link_lost:
             s.link_lost = False
