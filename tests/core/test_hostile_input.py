@@ -205,3 +205,25 @@ def test_a_damaged_state_is_refused_by_name_and_changes_nothing(key, value, matc
     with pytest.raises(ValueError, match=match):
         c.__setstate__(bad)
     assert c.__getstate__() == before
+
+
+@pytest.mark.parametrize("call", ["set_panel", "set_euler", "set_gains", "controller"])
+def test_a_bank_replaced_while_its_arguments_are_read_is_an_error_not_a_panic(call):
+    # GIVEN a bank of 3, and an index (or gain) whose __index__ empties the bank
+    bank = astro_core.ControllerBank(3)
+
+    class Emptying:
+        def __index__(self):
+            bank.__setstate__([])
+            return 2
+
+    # WHEN a method reads it THEN ValueError (it was pyo3's PanicException: index out of bounds)
+    with pytest.raises(ValueError, match="changed while its arguments were read"):
+        if call == "set_panel":
+            bank.set_panel(0x80, index=Emptying())
+        elif call == "set_euler":
+            bank.set_euler(10, 0, index=Emptying())
+        elif call == "set_gains":
+            bank.set_gains(p=(Emptying(), 8, 8))
+        else:
+            bank.controller(Emptying())

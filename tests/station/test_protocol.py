@@ -256,7 +256,10 @@ def test_stopping_during_a_run_says_what_is_not_saved(tmp_path):
     line, lost = b.p.abandon()
     assert lost and line.startswith("DATA NOT SAVED: data run in progress")
     assert list(tmp_path.iterdir()) == []
-    # and after the switch goes off, before the dump starts, the run is still pending
+    # and after the switch goes off, before the dump starts, a run the vehicle saw (it asked
+    # for the panel meanwhile) is still pending
+    b.veh.request("TXSPANEL")
+    b.run(0.2)
     b.p.set_switch("data", False)
     assert "dump has not started" in b.p.abandon()[0]
 
@@ -376,3 +379,20 @@ def test_a_save_whose_csv_fails_says_the_1990_file_was_saved(tmp_path, monkeypat
     assert not any("DATA NOT SAVED" in line for line in b.s.log)
     assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
     assert b.s.dumps_done == 1 and not (tmp_path / "run.csv").exists()
+
+
+def test_a_take_data_toggle_the_vehicle_never_saw_leaves_nothing_pending(tmp_path):
+    # GIVEN take data switched on and off before the vehicle asked for the panel
+    b = Bench(tmp_path)
+    b.p.set_switch("data", True)
+    b.p.set_switch("data", False)
+    b.run(0.2)
+    # THEN no run existed on the vehicle: nothing is reported unsaved, quitting is plain
+    assert b.p.unsaved() is None
+    # WHEN a run the vehicle did see (it asked for the panel while switch 8 was on) ends
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(0.2)
+    b.p.set_switch("data", False)
+    # THEN its dump is awaited, and a quit now would say so
+    assert "dump has not started" in b.p.unsaved()

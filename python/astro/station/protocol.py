@@ -78,6 +78,7 @@ class StationProtocol:
         self._run_euler: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
+        self._run_seen = False  # the vehicle was sent the panel with take data on, this run
         self._run_started: float | None = None  # station time take data went on
         self._gains_sent = False  # the link-up gains check has been done
         self._seen_dumping = False  # the status dumping bit was seen during this dump
@@ -120,6 +121,8 @@ class StationProtocol:
             self.skipped_answers += 1
             return None
         self._last_answer[name] = (now, value)
+        if name == "RXSPANEL" and value & TKDATA:
+            self._run_seen = True  # the vehicle has this run's take-data switch
         return value
 
     def _live_polls(self) -> bool:
@@ -188,6 +191,7 @@ class StationProtocol:
             s.dump = None
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self._run_started = self.clock()
+            self._run_seen = False
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
         elif changed & 0x10 and s.switches & 0x10:
@@ -398,7 +402,9 @@ class StationProtocol:
             if self._run_started is not None and self.period_s > 0:
                 n = f", about {int((self.clock() - self._run_started) / self.period_s)} samples"
             return f"data run in progress (switch 8 on{n}; the vehicle has not dumped it)"
-        if self._expect_dump:
+        if self._expect_dump and self._run_seen:
+            # (a run the vehicle never saw, switch 8 on and off between two of its panel
+            # requests, holds no data to lose)
             return "data run ended but its dump has not started"
         return None
 

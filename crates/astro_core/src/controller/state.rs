@@ -15,10 +15,10 @@ use super::{angle_axis, Controller, Gains, Profile};
 /// let back = Controller::from_state(c.state()).unwrap();
 /// assert_eq!(format!("{back:?}"), format!("{c:?}"));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ControllerState {
-    /// Profile name (`Profile::name`); only "thesis" exists so far.
-    pub profile: &'static str,
+    /// The profile, whole (a caller may have changed its constants, e.g. `tsample`).
+    pub profile: Profile,
     /// Gains, 0..255 each.
     pub gains: Gains,
     /// Switch byte.
@@ -43,7 +43,7 @@ impl Controller {
     /// Everything this controller holds (see [`ControllerState`]).
     pub fn state(&self) -> ControllerState {
         ControllerState {
-            profile: self.profile.name,
+            profile: self.profile.clone(),
             gains: self.gains,
             panel: self.panel,
             desired: (self.gammad, self.betad),
@@ -56,20 +56,15 @@ impl Controller {
         }
     }
 
-    /// A controller with exactly this state; an unknown profile name or a non-finite angle
-    /// or sum is an error naming it.
+    /// A controller with exactly this state; a non-finite angle or sum is an error naming it.
     pub fn from_state(s: ControllerState) -> Result<Controller, String> {
-        let profile = match s.profile {
-            "thesis" => Profile::thesis(),
-            other => return Err(format!("profile {other:?} is not known (known: thesis)")),
-        };
         let (gammad, betad) = s.desired;
         for (name, v) in [("desired[0]", gammad), ("desired[1]", betad), ("esum[0]", s.esum[0]), ("esum[1]", s.esum[1])] {
             if !v.is_finite() {
                 return Err(format!("{name} = {v} is not finite"));
             }
         }
-        let mut c = Controller::new(profile);
+        let mut c = Controller::new(s.profile);
         c.gains = s.gains;
         c.panel = s.panel;
         c.gammad = gammad;
@@ -114,9 +109,11 @@ mod tests {
     }
 
     #[test]
-    fn unknown_profile_and_nan_are_refused() {
-        let s = Controller::default().state();
-        assert!(Controller::from_state(ControllerState { profile: "x", ..s }).unwrap_err().contains("profile"));
+    fn a_changed_profile_is_kept_and_nan_is_refused() {
+        let mut p = Profile::thesis();
+        p.tsample = 0.02;
+        let s = Controller::new(p.clone()).state();
+        assert_eq!(Controller::from_state(s.clone()).unwrap().profile(), &p);
         assert!(Controller::from_state(ControllerState { esum: [f64::NAN, 0.0], ..s }).unwrap_err().contains("esum[0]"));
     }
 }

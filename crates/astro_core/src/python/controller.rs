@@ -440,7 +440,11 @@ fn gains_dict<'py>(py: Python<'py>, g: &Gains) -> PyResult<Bound<'py, PyDict>> {
 
 fn state_dict<'py>(py: Python<'py>, s: &ControllerState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("profile", s.profile)?;
+    // the dict names the profile, so it must be the named one exactly
+    if s.profile != Profile::thesis() {
+        return Err(err(format!("the {:?} profile has changed constants; only the thesis profile is saved by name", s.profile.name)));
+    }
+    d.set_item("profile", s.profile.name)?;
     d.set_item("gains", gains_dict(py, &s.gains)?)?;
     d.set_item("panel", s.panel)?;
     d.set_item("desired", (s.desired.0, s.desired.1))?;
@@ -471,8 +475,8 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
     let profile: String = get("profile")?
         .extract()
         .map_err(|_| err(format!("{name}[\"profile\"] must be a profile name")))?;
-    let profile: &'static str = match profile.as_str() {
-        "thesis" => Profile::thesis().name,
+    let profile = match profile.as_str() {
+        "thesis" => Profile::thesis(),
         other => return Err(err(format!("{name}.profile = {other:?} is not known (known: thesis)"))),
     };
     let gd = get("gains")?;
@@ -1113,6 +1117,16 @@ impl PyBank {
         Ok(int_in(index, &|| "index".into(), 0, m as i64 - 1)? as usize)
     }
 
+    /// The controllers again after arguments were read without the lock (user code in an
+    /// `__index__` may have replaced the bank meanwhile): ValueError if its size changed.
+    fn relock(&self, m: usize) -> PyResult<MutexGuard<'_, Vec<Controller>>> {
+        let ctls = self.state()?;
+        if ctls.len() != m {
+            return Err(err("the ControllerBank changed while its arguments were read".into()));
+        }
+        Ok(ctls)
+    }
+
     /// Every controller (index None) or only `index`.
     fn targets(index: Option<&Bound<'_, PyAny>>, m: usize) -> PyResult<std::ops::Range<usize>> {
         match index {
@@ -1185,11 +1199,11 @@ impl PyBank {
         let m = self.state()?.len();
         let r = PyBank::targets(index, m)?;
         let current: Vec<Gains> = {
-            let ctls = self.state()?;
+            let ctls = self.relock(m)?;
             r.clone().map(|j| ctls[j].gains()).collect()
         };
         let new = current.into_iter().map(|g| gains_arg(g, p, d, i, depth)).collect::<PyResult<Vec<_>>>()?;
-        let mut ctls = self.state()?;
+        let mut ctls = self.relock(m)?;
         for (j, g) in r.zip(new) {
             ctls[j].set_gains(g);
         }
@@ -1202,7 +1216,7 @@ impl PyBank {
         let v = panel_arg(panel)?;
         let m = self.state()?.len();
         let r = PyBank::targets(index, m)?;
-        let mut ctls = self.state()?;
+        let mut ctls = self.relock(m)?;
         for j in r {
             ctls[j].set_panel(v);
         }
@@ -1216,7 +1230,7 @@ impl PyBank {
         let (rr, p) = euler_args(roll, pitch)?;
         let m = self.state()?.len();
         let r = PyBank::targets(index, m)?;
-        let mut ctls = self.state()?;
+        let mut ctls = self.relock(m)?;
         for j in r {
             ctls[j].set_euler(rr, p);
         }
@@ -1227,7 +1241,7 @@ impl PyBank {
     fn controller(&self, index: &Bound<'_, PyAny>) -> PyResult<PyController> {
         let m = self.state()?.len();
         let i = PyBank::one(index, m)?;
-        Ok(PyController::wrap(self.state()?[i].clone()))
+        Ok(PyController::wrap(self.relock(m)?[i].clone()))
     }
 
     /// Step every controller one cycle: row j of each array feeds controller j.
