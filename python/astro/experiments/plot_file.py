@@ -148,26 +148,16 @@ def plot(data: StationData, title: str, period_s: float | None, counts_per_ft: f
                            hold_ft=float(np.median(depth)), depth_label="run median")
 
 
-def _finite(name):
+def _number(name, positive=False):
+    """argparse type: a finite float (> 0 with ``positive``), or one line naming ``name``."""
     def conv(s):
         try:
             v = float(s)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} must be a number, got {s!r}") from None
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {s!r}")
-        return v
-    return conv
-
-
-def _positive(name):
-    def conv(s):
-        try:
-            v = float(s)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {s!r}") from None
-        if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"{name} must be > 0, got {s!r}")
+        if not math.isfinite(v) or (positive and v <= 0):
+            need = "> 0" if positive else "a finite number"
+            raise argparse.ArgumentTypeError(f"{name} must be {need}, got {s!r}")
         return v
     return conv
 
@@ -186,14 +176,14 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help="image to write; its suffix picks the format: .png, .jpg, "
                                   ".pdf or .svg (default: FILE's name with its format, "
                                   "run.dat -> run_dat.png, run.csv -> run_csv.png)")
-    ap.add_argument("--period", type=_positive("--period"), default=None,
+    ap.add_argument("--period", type=_number("--period", positive=True), default=None,
                     help="seconds per sample, overriding the file's times (default: a CSV's "
                          "time_s column; 0.40 s, the thesis cycle, for a 1990 file)")
-    ap.add_argument("--counts-per-foot", type=_positive("--counts-per-foot"),
+    ap.add_argument("--counts-per-foot", type=_number("--counts-per-foot", positive=True),
                     default=DEFAULT_COUNTS_PER_FT, help="gauge counts per foot of depth")
-    ap.add_argument("--zero-counts", type=_finite("--zero-counts"), default=DEFAULT_ZERO_COUNTS,
+    ap.add_argument("--zero-counts", type=_number("--zero-counts"), default=DEFAULT_ZERO_COUNTS,
                     help="mean gauge count at the surface (default 2048)")
-    ap.add_argument("--run", type=_positive("--run"), default=None,
+    ap.add_argument("--run", type=_number("--run", positive=True), default=None,
                     help="plot only run N (1 = first) of a 1990 file holding several; "
                          "default: each run, FILE_runN.png (a CSV holds one run: --run 1 "
                          "is ignored with a warning, N > 1 is an error)")
