@@ -75,7 +75,24 @@ fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -
 
 /// A sequence of exactly N integers in lo..=hi (tuples and lists on a fast path).
 fn int_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<[i64; N]> {
-    let mut out = [0i64; N];
+    seq_of(obj, name, "integers", |item, item_name| int_in(item, item_name, lo, hi))
+}
+
+/// A sequence of exactly N numbers (floats or ints; bools refused).
+fn float_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
+    seq_of(obj, name, "numbers", float_in)
+}
+
+/// A sequence of exactly N values, each through `conv` (named `name[i]`): tuples and lists on
+/// a fast path; sets, dicts and strings refused; an iterator read for at most N + 1 items.
+#[inline(always)]
+fn seq_of<T: Copy + Default, const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    what: &str,
+    conv: impl Fn(&Bound<'_, PyAny>, &dyn Fn() -> String) -> PyResult<T>,
+) -> PyResult<[T; N]> {
+    let mut out = [T::default(); N];
     let check_len = |n: usize| -> PyResult<()> {
         if n != N {
             Err(err(format!("{name} must have {N} values, got {n}")))
@@ -86,16 +103,16 @@ fn int_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64)
     if let Ok(t) = obj.cast::<PyTuple>() {
         check_len(t.len())?;
         for (i, item) in t.iter().enumerate() {
-            out[i] = int_in(&item, &|| format!("{name}[{i}]"), lo, hi)?;
+            out[i] = conv(&item, &|| format!("{name}[{i}]"))?;
         }
     } else if let Ok(l) = obj.cast::<PyList>() {
         check_len(l.len())?;
         for (i, item) in l.iter().enumerate() {
-            out[i] = int_in(&item, &|| format!("{name}[{i}]"), lo, hi)?;
+            out[i] = conv(&item, &|| format!("{name}[{i}]"))?;
         }
     } else {
         let py = obj.py();
-        let msg = || format!("{name} must be a sequence of {N} integers, got {}", repr(obj));
+        let msg = || format!("{name} must be a sequence of {N} {what}, got {}", repr(obj));
         // unordered containers would put the values in an arbitrary order
         let unordered = obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() || obj.is_instance_of::<PyDict>();
         if unordered || obj.is_instance_of::<PyString>() {
@@ -109,7 +126,7 @@ fn int_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64)
         }
         check_len(items.len())?;
         for (i, item) in items.iter().enumerate() {
-            out[i] = int_in(item, &|| format!("{name}[{i}]"), lo, hi)?;
+            out[i] = conv(item, &|| format!("{name}[{i}]"))?;
         }
     }
     Ok(out)
@@ -312,42 +329,32 @@ impl PyOutput {
 fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
     let d = fields.cast::<PyDict>().map_err(|_| err(format!("fields must be a dict, got {}", type_name(fields))))?;
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> { d.get_item(key)?.ok_or_else(|| err(format!("fields has no {key:?} entry"))) };
-    let ints = |key: &str, lo: i64, hi: i64| -> PyResult<Vec<i64>> {
-        let v = get(key)?;
-        let n = v.len().map_err(|_| err(format!("fields[{key:?}] must be a sequence")))?;
-        (0..n).map(|i| int_in(&v.get_item(i)?, &|| format!("fields[{key:?}][{i}]"), lo, hi)).collect()
-    };
-    let floats = |key: &str| -> PyResult<Vec<f64>> {
-        let v = get(key)?;
-        let n = v.len().map_err(|_| err(format!("fields[{key:?}] must be a sequence")))?;
-        (0..n).map(|i| float_in(&v.get_item(i)?, &format!("fields[{key:?}][{i}]"))).collect()
-    };
-    fn arr<T: Copy + Default, const N: usize>(v: Vec<T>, key: &str) -> PyResult<[T; N]> {
-        v.try_into().map_err(|v: Vec<T>| err(format!("fields[{key:?}] must have {N} values, got {}", v.len())))
+    let key = |k: &str| format!("fields[{k:?}]");
+    let ints = |k: &str, lo: i64, hi: i64| -> PyResult<i64> { int_in(&get(k)?, &|| key(k), lo, hi) };
+    let float = |k: &str| -> PyResult<f64> { float_in(&get(k)?, &|| key(k)) };
+    fn i32s<const N: usize>(v: [i64; N]) -> [i32; N] {
+        v.map(|x| x as i32)
     }
-    let byte = |key: &str| -> PyResult<u8> { Ok(int_in(&get(key)?, &|| format!("fields[{key:?}]"), 0, 255)? as u8) };
+    let big = (i32::MIN as i64, i32::MAX as i64);
     let zs = get("zero_step_ports")?;
-    let zero_step_ports = if zs.is_none() { None } else { Some(arr::<u8, 5>(ints("zero_step_ports", 0, 255)?.into_iter().map(|v| v as u8).collect(), "zero_step_ports")?) };
-    let big = 1i64 << 31;
-    let i32s = |key: &str| -> PyResult<Vec<i32>> { Ok(ints(key, -big, big - 1)?.into_iter().map(|v| v as i32).collect()) };
     let inner = CycleOutput {
-        motors: arr(ints("motors", -15, 15)?.into_iter().map(|v| v as i8).collect(), "motors")?,
-        signs: byte("signs")?,
-        flips: byte("flips")?,
-        reversal: get("reversal")?.cast::<PyBool>().map_err(|_| err("fields[\"reversal\"] must be True or False".into()))?.is_true(),
-        port_words: arr(ints("port_words", 0, 255)?.into_iter().map(|v| v as u8).collect(), "port_words")?,
-        zero_step_ports,
-        roll: float_in(&get("roll")?, "fields[\"roll\"]")?,
-        pitch: float_in(&get("pitch")?, "fields[\"pitch\"]")?,
-        theta_e: float_in(&get("theta_e")?, "fields[\"theta_e\"]")?,
-        k: arr(floats("k")?, "k")?,
-        prop: arr(i32s("prop")?, "prop")?,
-        deriv: arr(i32s("deriv")?, "deriv")?,
-        integ: arr(i32s("integ")?, "integ")?,
-        depth: arr(i32s("depth")?, "depth")?,
-        esum: arr(floats("esum")?, "esum")?,
-        pgauge: arr(i32s("pgauge")?, "pgauge")?,
-        gyros: arr(i32s("gyros")?, "gyros")?,
+        motors: int_seq::<8>(&get("motors")?, &key("motors"), -15, 15)?.map(|v| v as i8),
+        signs: ints("signs", 0, 255)? as u8,
+        flips: ints("flips", 0, 255)? as u8,
+        reversal: get("reversal")?.cast::<PyBool>().map_err(|_| err(format!("{} must be True or False", key("reversal"))))?.is_true(),
+        port_words: u8s(int_seq::<5>(&get("port_words")?, &key("port_words"), 0, 255)?),
+        zero_step_ports: if zs.is_none() { None } else { Some(u8s(int_seq::<5>(&zs, &key("zero_step_ports"), 0, 255)?)) },
+        roll: float("roll")?,
+        pitch: float("pitch")?,
+        theta_e: float("theta_e")?,
+        k: float_seq::<3>(&get("k")?, &key("k"))?,
+        prop: i32s(int_seq::<3>(&get("prop")?, &key("prop"), big.0, big.1)?),
+        deriv: i32s(int_seq::<3>(&get("deriv")?, &key("deriv"), big.0, big.1)?),
+        integ: i32s(int_seq::<2>(&get("integ")?, &key("integ"), big.0, big.1)?),
+        depth: i32s(int_seq::<3>(&get("depth")?, &key("depth"), big.0, big.1)?),
+        esum: float_seq::<2>(&get("esum")?, &key("esum"))?,
+        pgauge: i32s(int_seq::<4>(&get("pgauge")?, &key("pgauge"), big.0, big.1)?),
+        gyros: i32s(int_seq::<3>(&get("gyros")?, &key("gyros"), big.0, big.1)?),
     };
     Ok(PyOutput { inner })
 }
@@ -458,12 +465,12 @@ fn state_dict<'py>(py: Python<'py>, s: &ControllerState) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
-/// A float entry of a saved state.
-fn float_in(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+/// A number (float or int, not a bool), as a float.
+fn float_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String) -> PyResult<f64> {
     if obj.is_instance_of::<PyBool>() {
-        return Err(err(format!("{name} = {} is not a number", repr(obj))));
+        return Err(err(format!("{} = {} is not a number", name(), repr(obj))));
     }
-    obj.extract::<f64>().map_err(|e| or_msg(obj.py(), e, || format!("{name} = {} is not a number", repr(obj))))
+    obj.extract::<f64>().map_err(|e| or_msg(obj.py(), e, || format!("{} = {} is not a number", name(), repr(obj))))
 }
 
 /// A controller from a dict made by `Controller.__getstate__`; `name` prefixes messages.
@@ -488,27 +495,15 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
         i: u8s(int_seq::<2>(&gain("i")?, &format!("{name}.gains.i"), 0, 255)?),
         depth: u8s(int_seq::<3>(&gain("depth")?, &format!("{name}.gains.depth"), 0, 255)?),
     };
-    let desired = get("desired")?;
-    let desired: Vec<Bound<'_, PyAny>> = desired
-        .try_iter()
-        .and_then(|it| it.take(3).collect::<PyResult<_>>())
-        .map_err(|e| or_msg(state.py(), e, || format!("{name}.desired must be 2 numbers")))?;
-    let esum = get("esum")?;
-    let esum: Vec<Bound<'_, PyAny>> = esum
-        .try_iter()
-        .and_then(|it| it.take(3).collect::<PyResult<_>>())
-        .map_err(|e| or_msg(state.py(), e, || format!("{name}.esum must be 2 numbers")))?;
-    if desired.len() != 2 || esum.len() != 2 {
-        return Err(err(format!("{name}.desired and {name}.esum must have 2 values each")));
-    }
+    let desired = float_seq::<2>(&get("desired")?, &format!("{name}.desired"))?;
     let last = get("last_pgauge")?;
     let big = 1i64 << 40;
     let s = ControllerState {
         profile,
         gains,
         panel: int_in(&get("panel")?, &|| format!("{name}.panel"), 0, 255)? as u8,
-        desired: (float_in(&desired[0], &format!("{name}.desired[0]"))?, float_in(&desired[1], &format!("{name}.desired[1]"))?),
-        esum: [float_in(&esum[0], &format!("{name}.esum[0]"))?, float_in(&esum[1], &format!("{name}.esum[1]"))?],
+        desired: (desired[0], desired[1]),
+        esum: float_seq::<2>(&get("esum")?, &format!("{name}.esum"))?,
         ddepth: int_in(&get("ddepth")?, &|| format!("{name}.ddepth"), -big, big)?,
         zeros: Zeros {
             pgadj: int_seq::<3>(&get("pgadj")?, &format!("{name}.pgadj"), -4095, 4095)?.map(|v| v as i32),
@@ -1258,7 +1253,7 @@ impl PyBank {
         // inputs first: converting them may run Python code, which must not find the bank locked
         let input = BatchIn::new(py, gauges, gyros, thc, rhc)?;
         let want = fields_arg(fields)?;
-        let mut ctls = lock(&self.ctls, "the ControllerBank")?;
+        let mut ctls = self.state()?;
         if input.n != ctls.len() {
             return Err(err(format!("gauges has {} rows but the bank has {} controllers", input.n, ctls.len())));
         }
