@@ -235,26 +235,27 @@ def _zero(plant, ctl, dt: float) -> float:
     n_zero = max(1, round(ZERO_PHASE_S / dt))
     t0 = 0.0
     for _ in range(ZERO_ATTEMPTS):
-        shown = []
         for roll, bits in ZERO_PHASES:
             plant.hold(t0, ZERO_PHASE_S, roll=roll, pitch=0.0)
             ctl.set_panel(0x00)
+            shown = []  # the capture cycles' display; the last phase's is judged
             for k in range(n_zero):
                 if k == n_zero - ZERO_CAPTURE_CYCLES:
                     ctl.set_panel(bits)
                 reading = _sample(plant)
                 out = ctl.step(list(reading.gauges), list(reading.gyros))
-                shown.append((out.roll, out.pitch))
+                if k >= n_zero - ZERO_CAPTURE_CYCLES:
+                    shown.append((out.roll, out.pitch))
                 _advance(plant, [0] * 8, dt)
             t0 += n_zero * dt
-        if zero_is_good(shown[-ZERO_CAPTURE_CYCLES:]):
+        if zero_is_good(shown):
             break
     ctl.set_panel(0x00)
     return t0
 
 
 def zero_is_good(shown) -> bool:
-    """The operator's look at the display in the last, level phase of the zeroing, whose
+    """runner.rs `zero_is_good`, mirrored for the stepped path (parity is tested). The operator's look at the display in the last, level phase of the zeroing, whose
     attitude uses the gauge adjusts just taken: (roll, pitch) pairs in degrees. A gauge spike
     in a capture sample shows as a large steady error; the median ignores a one-sample one."""
     rolls = sorted(abs(r) for r, _ in shown)
