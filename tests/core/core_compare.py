@@ -19,11 +19,10 @@ A boundary cycle may differ in the P term, the motors, the direction bits and po
 next FireMotors call may then differ in its reversal bookkeeping (OldSigns), which the caller
 tracks with ``Tally.signs_may_differ``.
 
-Angles: roll, pitch, esum must agree within 1e-9 (they are the same arithmetic). θe must agree
-within 1e-9° or, where acos is ill-conditioned (θe near 0° or 180°, where one ulp of its
-argument moves θe by more than 1e-9°), within 8 ulp in cos θe; such cycles are counted as
-``acos_conditioned``. k is not compared where sin θe < HALF_TURN_SIN outside the window (k is
-nearly 0/0 there); those cycles are counted as ``k_skipped``.
+Angles: roll, pitch, esum and θe must agree within 1e-9° everywhere (near 0° and 180° both
+take θe by atan2 instead of acos, docs/controller.md §5.1). k is not compared where
+sin θe < HALF_TURN_SIN outside the window (k is nearly 0/0 there); those cycles are counted as
+``k_skipped``.
 """
 
 import math
@@ -31,7 +30,6 @@ from dataclasses import dataclass, field
 
 ANGLE_TOL = 1e-9  # degrees (SPEC §3.2)
 EDGE = 1e-9  # distance from an integer / the window edge that makes a cycle a boundary case
-COS_TOL = 8 * 2.0**-53  # 8 ulp of 1.0, the rounding of the acos argument in either derivation
 HALF_TURN_SIN = 1e-5  # sin θe below this outside the window: the axis is 0/0 (≈ 6e-4° of 180°)
 PI = 3.14159  # the listing's pi, used by both for degrees
 
@@ -48,7 +46,6 @@ class Tally:
     integer: int = 0
     window: int = 0
     half_turn: int = 0
-    acos_conditioned: int = 0
     k_skipped: int = 0  # sin θe < HALF_TURN_SIN outside the window: k not compared (0/0)
     differed: int = 0  # boundary cycles where the P term really came out different
     signs_may_differ: bool = False
@@ -108,12 +105,7 @@ def compare(core, ref, p_gains, tally: Tally, fired: bool, where: str = ""):
     assert abs(core.pitch - ref.pitch) <= ANGLE_TOL, f"pitch {ctx}"
     assert _close(core.esum, ref.esum, ANGLE_TOL), f"esum {ctx}"
 
-    # θe: 1e-9°, or 8 ulp in cos θe where acos is ill-conditioned
-    dth = abs(core.theta_e - ref.theta_e)
-    if dth > ANGLE_TOL:
-        dcos = abs(math.cos(core.theta_e * PI / 180.0) - math.cos(ref.theta_e * PI / 180.0))
-        assert dcos <= COS_TOL, f"theta_e differs by {dth} deg (cos by {dcos}) {ctx}"
-        tally.acos_conditioned += 1
+    assert abs(core.theta_e - ref.theta_e) <= ANGLE_TOL, f"theta_e {ctx}"
 
     kind = boundary_kind(ref, p_gains)
     if kind is not None:
@@ -126,19 +118,17 @@ def compare(core, ref, p_gains, tally: Tally, fired: bool, where: str = ""):
         tally.signs_may_differ = True
         return kind
 
-    # k: inside the window the raw skew part (well conditioned); outside, k = skew/(2 sin θe)
-    # where sin θe comes from acos: near a half turn acos moves θe by ulp/sin θe, so sin θe
-    # carries a relative error ~ulp/sin² θe, and so does k (1.3e-9 seen at θe = 179.98°).
-    # Within ~6e-4° of the half turn (sin θe < HALF_TURN_SIN) k's error ~ulp/sin²θe is beyond
-    # any useful tolerance (k is nearly 0/0): there only prop and the motors are compared, and
-    # the cycle is counted, as docs/controller.md §5.1 says.
+    # k: inside the window the raw skew part (well conditioned); outside, k = skew/(2 sin θe),
+    # whose error near a half turn is the skew's ulp over sin θe. Within ~6e-4° of the half
+    # turn (sin θe < HALF_TURN_SIN) k is nearly 0/0: there only prop and the motors are
+    # compared, and the cycle is counted, as docs/controller.md §5.1 says.
     if p_ran(ref):
         s = math.sin(ref.theta_e * PI / 180.0)
         if ref.theta_e >= 1.0 and s < HALF_TURN_SIN:
             tally.k_skipped += 1
         else:
             s = max(s, HALF_TURN_SIN)
-            ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / (s * s)
+            ktol = 1e-9 * max(1.0, max(abs(v) for v in ref.k)) + 16 * 2.0**-53 / s
             assert _close(core.k, ref.k, ktol), f"k {ctx}"
     assert core.prop == ref.prop, f"prop {ctx}"
     for name in P_DEPENDENT:

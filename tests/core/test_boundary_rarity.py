@@ -35,7 +35,6 @@ def test_p_term_boundaries_are_rare_over_200k_cycles():
     rng = np.random.default_rng(20261214)
     kinds = {"integer": 0, "window": 0, "half_turn": 0}
     differ_at_boundary = 0
-    acos_conditioned = 0
     n_total = 0
     for cfg in range(100):
         roll, pitch = int(rng.integers(-180, 181)), int(rng.integers(-90, 91))
@@ -57,21 +56,19 @@ def test_p_term_boundaries_are_rare_over_200k_cycles():
             n_total += 1
             core_prop = tuple(int(v) for v in out["prop"][j])
             core_th = float(out["theta_e"][j])
+            # THEN θe agrees within 1e-9° on every cycle, knife edges included
+            assert abs(core_th - thetaed) <= 1e-9, (cfg, j, core_th, thetaed)
             kind = boundary_kind(SimpleNamespace(theta_e=thetaed, k=k), pg)
             if kind:
                 kinds[kind] += 1
                 differ_at_boundary += core_prop != prop
                 continue
-            # THEN away from the knife edges P agrees exactly and θe within 1e-9°
+            # THEN away from the knife edges P agrees exactly
             assert core_prop == prop, (cfg, j, roll, pitch, pg, gauges[j], core_prop, prop)
-            if abs(core_th - thetaed) > 1e-9:
-                dcos = abs(math.cos(core_th * PI / 180) - math.cos(thetaed * PI / 180))
-                assert dcos <= 8 * 2.0**-53, (cfg, j, core_th, thetaed)
-                acos_conditioned += 1
     boundary = sum(kinds.values())
     print(
         f"\nP-term sample: {n_total} cycles, boundary {boundary} {kinds}, "
-        f"of which P differed {differ_at_boundary}; acos-conditioned theta_e {acos_conditioned}"
+        f"of which P differed {differ_at_boundary}"
     )
     # AND the boundary cases are rare (SPEC §3.2)
     assert n_total == 200_000
@@ -112,7 +109,7 @@ def test_full_controller_boundaries_are_rare_over_seeded_runs():
     print(
         f"\nfull-controller sample: {tally.cycles} cycles, boundary {tally.boundary} "
         f"(integer {tally.integer}, window {tally.window}, half_turn {tally.half_turn}), "
-        f"P differed in {tally.differed}; acos-conditioned theta_e {tally.acos_conditioned}; "
+        f"P differed in {tally.differed}; "
         f"k not compared (half turn) {tally.k_skipped}"
     )
     assert tally.cycles == 16_000
@@ -141,3 +138,23 @@ def test_level_vehicle_integer_desired_grid():
     assert tally.cycles == 73 * 37 * 4
     # even here, where exact integers are common, boundary cases stay under 1 %
     assert tally.boundary / tally.cycles < 0.01
+
+
+def test_vehicle_at_its_set_point_theta_e_agrees_within_1e9():
+    # GIVEN gauges that read exactly the integer desired attitude (legs equal at 45°, zero on
+    # an axis), so θe is only the listing's PI = 3.14159 against atan2's π: ≈ 1e-4° or less,
+    # or within as much of 180°, where acos's slope turns an ulp of cos θe into ~1e-8°
+    tally = Tally()
+    for roll in range(-180, 181, 45):
+        for pitch in (-45, 0, 45, 90):
+            g, b = math.radians(roll), math.radians(pitch)
+            y, x, q = 1000 * math.cos(b) * math.sin(g), 1000 * math.cos(b) * math.cos(g), -1000 * math.sin(b)
+            gauges = [round(v) for v in (2048 - q / 2 + y / 2, 2048 - q / 2 - y / 2, 2048 + q / 2 - x / 2, 2048 + q / 2 + x / 2)]
+            for desired in ((roll, pitch), (roll - 180 if roll > 0 else roll + 180, pitch)):
+                core, ref = astro_core.Controller(), reference.Controller()
+                for c in (core, ref):
+                    c.set_euler(*desired)
+                    c.set_panel(0xC0)
+                # WHEN one P-only cycle runs THEN θe (and the rest) agree under SPEC §3.2
+                compare(core.step(gauges, [2048] * 3), ref.step(gauges, [2048] * 3), (8, 8, 8), tally, True, f"{gauges} {desired}")
+    assert tally.cycles == 9 * 4 * 2

@@ -234,3 +234,11 @@ def test_run_on_a_csv_says_it_holds_one_run(files, tmp_path, capsys):
     assert plot_file.main([str(csv_path), "--run", "2", "--force"]) == 2
     err = one_line_error(capsys)
     assert f"--run 2: {csv_path} is a CSV file, which holds one run" in err
+
+
+@pytest.mark.parametrize("name", [".", "/"])
+def test_a_nameless_directory_as_file_is_one_line(name, capsys):
+    # GIVEN "." or "/" (no name to put a PNG beside) WHEN plotted THEN one line, exit 2
+    assert plot_file.main([name]) == 2
+    err = capsys.readouterr().err
+    assert "is a directory, not a data file" in err and "Traceback" not in err

@@ -190,7 +190,6 @@ def main(argv=None) -> int:
     ap.add_argument("--force", action="store_true", help="replace an existing image")
     args = ap.parse_args(argv)
     src = Path(args.file)
-    base = Path(args.out) if args.out else default_png(src)
     try:
         if src.is_dir():
             raise DataFileError(f"{src}: is a directory, not a data file")
@@ -198,6 +197,8 @@ def main(argv=None) -> int:
             raise DataFileError(f"{src}: no such file")
         if not src.is_file():
             raise DataFileError(f"{src}: not a regular file")
+        # after the checks: "." or "/" has no name to put a PNG beside
+        base = Path(args.out) if args.out else default_png(src)
         if base.is_dir():
             raise DataFileError(f"--out {base}: is a directory (name the image file to write, "
                                 f"e.g. {base / default_png(src).name})")

@@ -95,16 +95,14 @@ pub fn angle_axis(r: &Rotation3<f64>, profile: &Profile) -> AngleAxis {
     let trace = m[(1, 1)] + (m[(0, 0)] + m[(2, 2)]);
     let c = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0);
     let near_half_turn = near_half_turn(c);
-    let theta_e = c.acos();
-    // One rounding more than the listing's `thetae*180.0/PI` (≤ 1 ulp, inside SPEC §3.2's
-    // allowance): the division sat on the cycle's longest dependency chain.
-    let theta_ed = theta_e * (180.0 / profile.pi);
+    let skew = [m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]];
+    let theta_e = theta_of(c, &skew);
+    // The listing's `thetae*180.0/PI`, in its order: a multiply by 180/PI instead rounds once
+    // more, and at integer set points with round gains (level vehicle, P 5 or 10) that ulp
+    // decided the truncated P term against the reference 3 times as often.
+    let theta_ed = theta_e * 180.0 / profile.pi;
     let sintemp = sintemp(c, theta_e, theta_ed, profile);
-    let k = [
-        sintemp * (m[(2, 1)] - m[(1, 2)]),
-        sintemp * (m[(0, 2)] - m[(2, 0)]),
-        sintemp * (m[(1, 0)] - m[(0, 1)]),
-    ];
+    let k = skew.map(|v| sintemp * v);
     AngleAxis { theta_e, theta_ed, sintemp, k, near_half_turn }
 }
 
@@ -115,7 +113,37 @@ const HALF_TURN_SIN2: f64 = 1e-6;
 /// θe within ≈ 0.06° of a half turn (sin²θe ≤ 1e-6), from c = cos θe.
 #[inline]
 pub(crate) fn near_half_turn(c: f64) -> bool {
-    c < 0.0 && (1.0 - c) * (1.0 + c) <= HALF_TURN_SIN2
+    c < 0.0 && near_end(c)
+}
+
+/// θe within ≈ 0.06° of 0° or of a half turn (sin²θe ≤ 1e-6), from c = cos θe.
+#[inline]
+pub(crate) fn near_end(c: f64) -> bool {
+    (1.0 - c) * (1.0 + c) <= HALF_TURN_SIN2
+}
+
+/// θe (radians) from c = cos θe and the skew part (r32−r23, r13−r31, r21−r12) = 2 sin θe·k.
+///
+/// Eq. (12)'s `acos(c)`, except within 0.06° of 0° or 180° (sin θe < 1e-3), where acos's
+/// slope 1/sin θe turns the last bit of c into up to ~1e-8° of θe: there two derivations of c
+/// (this matrix's trace, the reference's closed form) cannot agree to SPEC §3.2's 1e-9°, so
+/// both take θe = atan2(½‖skew‖, c), which is exact to an ulp at every angle. It is the same
+/// angle: elsewhere the two formulas differ by less than acos's own rounding.
+///
+/// ```
+/// use astro_core::controller::angle_axis::theta_of;
+/// let th = 2e-6f64; // a 2 µrad roll error: c rounds to 1 − 2e-12 ± 1e-16
+/// let got = theta_of(th.cos(), &[2.0 * th.sin(), 0.0, 0.0]);
+/// assert!((got - th).abs() < 1e-20 && (th.cos().acos() - th).abs() > 1e-12);
+/// ```
+#[inline]
+pub fn theta_of(c: f64, skew: &[f64; 3]) -> f64 {
+    if near_end(c) {
+        let s = 0.5 * (skew[0] * skew[0] + skew[1] * skew[1] + skew[2] * skew[2]).sqrt();
+        s.atan2(c)
+    } else {
+        c.acos()
+    }
 }
 
 /// The listing's `sintemp`: 1 inside the ±window° of θed, else 1/(2 sin θe).

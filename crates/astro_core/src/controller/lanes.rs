@@ -141,11 +141,12 @@ impl Controller {
         for l in 0..N {
             let trace = m[1][1][l] + (m[0][0][l] + m[2][2][l]);
             c[l] = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0);
-            slow[l] |= angle_axis::near_half_turn(c[l]);
+            // near 0° or 180° θe is taken by atan2 (angle_axis::theta_of): the scalar path
+            slow[l] |= angle_axis::near_end(c[l]);
         }
         for l in 0..N {
             let theta_e = c[l].acos();
-            let theta_ed = theta_e * (180.0 / p.pi);
+            let theta_ed = theta_e * 180.0 / p.pi;
             let sintemp = angle_axis::sintemp(c[l], theta_e, theta_ed, p);
             let k = [
                 sintemp * (m[2][1][l] - m[1][2][l]),
