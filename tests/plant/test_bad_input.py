@@ -68,6 +68,39 @@ def test_given_scenario_initial_outside_the_pool_then_value_error_names_the_path
         astro_core.run_closed_loop({"duration": 2, "initial": {"depth": 20.0}, "zero_first": False})
 
 
+@pytest.mark.parametrize("call, needle", [
+    (lambda p: p.hold(0, 10, position=(0, 0, -100)), r"position: depth = 328\.08\d* ft is outside the pool"),
+    (lambda p: p.hold(0, 10, position=(50, 0, -1)), r"position: x = 50(\.0)? m is outside the pool"),
+    (lambda p: p.jet((100, 0, -1), (1, 0, 0), 10), r"position = \(100(\.0)?, 0(\.0)?, -1(\.0)?\) m is not in the pool's water"),
+    (lambda p: p.jet((0, 0, 1), (1, 0, 0), 10), r"position = .* is not in the pool's water"),
+    (lambda p: p.jet((11, 0, -1), (-1, 0, 0), -10), r"strength = -10(\.0)? N must be >= 0"),
+    (lambda p: p.random_push(0, 1, force=-5), r"force = -5(\.0)? N must be >= 0: a random push's size"),
+    (lambda p: p.random_push(0, 1, torque=-1), r"torque = -1(\.0)? N m must be >= 0"),
+])
+def test_given_hold_jet_or_random_push_outside_what_the_model_means_then_value_error_names_it(call, needle):
+    # GIVEN a hold below the bottom or in a wall, a nozzle out of the water, a negative size
+    p = astro_core.Plant(seed=0)
+    # WHEN added THEN refused, naming the argument, and nothing is added
+    with pytest.raises(ValueError, match=needle):
+        call(p)
+    assert not p.holding
+
+
+def test_given_a_nozzle_on_the_wall_then_the_jet_is_accepted():
+    p = astro_core.Plant(seed=0)
+    p.jet((11.43, 0, -1), (-1, 0, 0), 10)  # the end wall, 1 m down
+
+
+@pytest.mark.parametrize("entry, path", [
+    ({"holds": [{"t": 0, "duration": 5, "position": [0, 0, -100]}]}, r"scenario\.holds\[0\]\.position: depth"),
+    ({"jets": [{"position": [0, 0, 5], "direction": [1, 0, 0]}]}, r"scenario\.jets\[0\]\.position = "),
+    ({"pushes": [{"t": 1, "random": True, "force": -3}]}, r"scenario\.pushes\[0\]\.force = -3(\.0)? N must be >= 0"),
+])
+def test_given_scenario_hold_jet_or_random_push_outside_the_model_then_the_runner_names_the_path(entry, path):
+    with pytest.raises(ValueError, match=path):
+        astro_core.run_closed_loop({"duration": 2.0, **entry}, seed=0)
+
+
 def test_given_pool_shallower_than_the_trim_depth_then_plant_refuses_to_start_in_the_bottom():
     with pytest.raises(ValueError, match=r"trim_depth_ft = 6(\.0)? ft is outside a pool_depth_ft = 4(\.0)? pool"):
         astro_core.Plant(params={"pool_depth_ft": 4.0})

@@ -304,6 +304,29 @@ impl Plant {
         Ok(())
     }
 
+    /// Is `pos` (pool frame, m, z up) a place divers may hold the vehicle at? The same box as
+    /// [`Plant::check_position`] (z = −depth), named `{prefix}position`.
+    pub fn check_hold_position(&self, prefix: &str, pos: &Vector3<f64>) -> Result<(), PlantError> {
+        self.check_position(&format!("{prefix}position: "), -pos.z / FT, pos.x, pos.y)
+    }
+
+    /// Is `pos` (pool frame, m, z up) a jet nozzle's place: in the water, walls included?
+    pub fn check_jet_position(&self, prefix: &str, pos: &Vector3<f64>) -> Result<(), PlantError> {
+        let pool = &self.pool;
+        let inside = pos.iter().all(|v| v.is_finite())
+            && pos.x.abs() <= pool.half_len
+            && pos.y.abs() <= pool.half_wid
+            && (-pool.depth_m..=0.0).contains(&pos.z);
+        if inside {
+            return Ok(());
+        }
+        Err(PlantError::Arg(format!(
+            "{prefix}position = ({}, {}, {}) m is not in the pool's water: x in ±{} m, y in ±{} m, \
+             z in {}..0 m (z up, 0 at the surface)",
+            pos.x, pos.y, pos.z, pool.half_len, pool.half_wid, -pool.depth_m
+        )))
+    }
+
     /// `Err(StillDiverged)` while the state is not finite (a flight diverged and the vehicle
     /// has not been placed again): for callers about to sample or fly.
     pub fn check_state(&self) -> Result<(), PlantError> {

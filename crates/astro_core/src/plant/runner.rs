@@ -275,6 +275,14 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
         }
     }
     plant.check_position("scenario.initial.", d0, x0, yy0)?;
+    for (i, h) in s.holds.iter().enumerate() {
+        if let Some(pos) = &h.pos {
+            plant.check_hold_position(&format!("scenario.holds[{i}]."), pos)?;
+        }
+    }
+    for (i, j) in s.jets.iter().enumerate() {
+        plant.check_jet_position(&format!("scenario.jets[{i}]."), &j.pos)?;
+    }
     let mut profile = s.profile.clone();
     if let Some(ts) = s.tsample_s {
         profile.tsample = ts;

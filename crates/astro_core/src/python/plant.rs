@@ -435,6 +435,7 @@ impl PyPlant {
     fn random_push(&mut self, t_start: &Bound<'_, PyAny>, duration: &Bound<'_, PyAny>, force: Arg<'_>, torque: Arg<'_>) -> PyResult<()> {
         let (t0, dur) = (num(t_start, "t_start")?, window(duration, "duration")?);
         let (f, m) = (num_or(&force, "force", 0.0)?, num_or(&torque, "torque", 0.0)?);
+        magnitudes("", f, m)?;
         self.p.add_random_push(t0, dur, f, m);
         Ok(())
     }
@@ -449,6 +450,9 @@ impl PyPlant {
         let (t0, dur) = (num(t_start, "t_start")?, window(duration, "duration")?);
         let (r, p) = (num_or(&roll, "roll", 0.0)?, num_or(&pitch, "pitch", 0.0)?);
         let h = hold_of("", t0, dur, r, p, opt_num(yaw, "yaw")?, position)?;
+        if let Some(pos) = &h.pos {
+            self.p.check_hold_position("", pos).map_err(perr)?;
+        }
         self.p.add_hold(h);
         Ok(())
     }
@@ -475,6 +479,7 @@ impl PyPlant {
             t1,
             num_or(&gust, "gust", 0.0)?,
         )?;
+        self.p.check_jet_position("", &j.pos).map_err(perr)?;
         self.p.add_jet(j);
         Ok(())
     }
@@ -550,6 +555,16 @@ fn hold_of(p: &str, t0: f64, dur: f64, roll: f64, pitch: f64, yaw: Option<f64>, 
     Ok(h)
 }
 
+/// A random push's force and torque are magnitudes (its directions are drawn).
+fn magnitudes(p: &str, force: f64, torque: f64) -> PyResult<()> {
+    for (name, v, unit) in [("force", force, "N"), ("torque", torque, "N m")] {
+        if v < 0.0 {
+            return Err(err(format!("{p}{name} = {v} {unit} must be >= 0: a random push's size (its direction is random)")));
+        }
+    }
+    Ok(())
+}
+
 #[allow(clippy::too_many_arguments)]
 fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: f64, radius: f64, t0: f64, t1: f64, gust: f64) -> PyResult<Jet> {
     let pos = Vector3::from(nums::<3>(position, &format!("{p}position"))?);
@@ -562,6 +577,9 @@ fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, st
     }
     if gust < 0.0 {
         return Err(err(format!("{p}gust = {gust} must be >= 0")));
+    }
+    if strength < 0.0 {
+        return Err(err(format!("{p}strength = {strength} N must be >= 0 (the flow runs along direction)")));
     }
     Ok(Jet { pos, dir: dir.normalize(), strength_n: strength, radius_m: radius, gust, t_start: t0, t_end: t1 })
 }
@@ -765,7 +783,9 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
                 None => false,
             };
             if random {
-                s.random_pushes.push((t, dur, fget(&p, "force", &n, 0.0)?, fget(&p, "torque", &n, 0.0)?));
+                let (f, m) = (fget(&p, "force", &n, 0.0)?, fget(&p, "torque", &n, 0.0)?);
+                magnitudes(&n, f, m)?;
+                s.random_pushes.push((t, dur, f, m));
             } else {
                 let frame = get(&p, "frame")?;
                 s.pushes.push(push_of(&n, t, dur, get(&p, "force")?.as_ref(), get(&p, "torque")?.as_ref(), frame.as_ref())?);
