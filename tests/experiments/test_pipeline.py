@@ -179,6 +179,33 @@ def test_cli_user_errors_are_one_line_exit_2(fake_core, tmp_path, monkeypatch, c
     assert msg in err and err.count("\n") == 1 and "Traceback" not in err
 
 
+def test_cli_out_under_a_file_or_over_a_report_directory_is_one_line(fake_core, tmp_path, capsys):
+    # GIVEN --out below a plain file, and --out whose report.md is a directory
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "rd" / "report.md").mkdir(parents=True)
+    for argv, msg in ((["--out", str(tmp_path / "afile" / "x")], "afile is a file, not a directory"),
+                      (["--out", str(tmp_path / "rd"), "--force"], "report.md is a directory")):
+        # WHEN run THEN one line naming the path, no errno text, exit 2
+        assert cli.main([*argv, "--scenario", "roll_step"]) == 2
+        err = capsys.readouterr().err
+        assert msg in err and "Errno" not in err and err.count("\n") == 1
+
+
+def test_cli_a_scenario_named_twice_runs_once(fake_core, tmp_path):
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--scenario", "roll_step", "--defaults"]) == 0
+    assert (out / "report.md").read_text(encoding="utf-8").count("`roll_step`: ") == 1
+
+
+@pytest.mark.parametrize("seeds, msg", [("-1", "must be in 0..4294967295, got -1"),
+                                        ("0,x", "must be an integer, got 'x'")])
+def test_fit_bad_seeds_exit_2_naming_the_entry(seeds, msg, capsys):
+    from astro.experiments import fit
+
+    assert fit.main(["--check", "--seeds", seeds]) == 2
+    assert f"--seeds entry {msg}" in capsys.readouterr().err
+
+
 def test_cli_bad_seed_exits_2(capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(["--out", "x", "--seed", "banana"])

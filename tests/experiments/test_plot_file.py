@@ -69,7 +69,7 @@ def test_cli_writes_png_and_never_overwrites(files, capsys):
 
 @pytest.mark.parametrize("text, msg", [
     ("\n  30\t   0\n   3\n1 2 3 4 5 6 7\n", "announces 3 samples"),
-    ("\n  30\t   0\n   1\n1 2 x 4 5 6 7\n", "non-integer"),
+    ("\n  30\t   0\n   1\n1 2 x 4 5 6 7\n", "line 4: 'x' is not an integer"),
     ("\n  30\t   0\n   1\n1 2 3 4 5 6 9999\n", "outside 0..4095"),
     ("sample,time_s\n0,0.0\n", "lacks column"),
 ])
@@ -111,6 +111,19 @@ def test_a_1990_file_with_appended_runs_plots_each_or_the_one_asked(tmp_path, ca
         plot_file.read(dat)
     with pytest.raises(ValueError, match="holds 2 runs, not one"):
         datafile.parse_1990(dat.read_text(encoding="ascii"))
+
+
+def test_a_dos_end_of_file_mark_is_read_as_the_end():
+    # GIVEN a 1990 file as a DOS editor saved it, ^Z last WHEN read THEN the same run
+    text = datafile.format_1990((45, 0), rows(2))
+    assert datafile.parse_1990_runs(text + "\x1a") == datafile.parse_1990_runs(text)
+
+
+def test_a_non_integer_is_named_with_its_line_and_a_csv_hint():
+    with pytest.raises(ValueError, match=r"line 1: 'sample;g1' is not an integer \(a CSV file needs commas"):
+        datafile.parse_1990_runs("sample;g1\n1;2\n")
+    with pytest.raises(ValueError, match=r"line 3: '12x' is not an integer$"):
+        datafile.parse_1990_runs("0 0\n1\n12x 1 1 1 1 1 1\n")
 
 
 def test_samples_past_the_announced_count_are_named():

@@ -42,14 +42,35 @@ class Progress:
         self.stream.flush()
 
 
-def _seed(s: str) -> int:
+def seed_value(s: str, name: str = "--seed") -> int:
+    """A plant seed from the command line, 0..2**32−1; ValueError naming ``name``."""
     try:
         v = int(s)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--seed must be an integer, got {s!r}") from None
+        raise ValueError(f"{name} must be an integer, got {s!r}") from None
     if not 0 <= v < 2**32:
-        raise argparse.ArgumentTypeError(f"--seed must be in 0..{2**32 - 1}, got {v}")
+        raise ValueError(f"{name} must be in 0..{2**32 - 1}, got {v}")
     return v
+
+
+def _seed(s: str) -> int:
+    try:
+        return seed_value(s)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _check_out(out) -> None:
+    """--out must be (or be creatable as) a directory whose report.md is not a directory."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is not a directory")
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ValueError(f"--out {out}: {parent} is a file, not a directory")
+            break
+    if (out / "report.md").is_dir():
+        raise ValueError(f"--out {out}: {out / 'report.md'} is a directory, not the report")
 
 
 def main(argv=None) -> int:
@@ -86,15 +107,14 @@ def main(argv=None) -> int:
             raise ValueError("--out DIR is required")
         if args.profile not in PROFILES:
             raise ValueError(f"unknown profile {args.profile!r} (known: {', '.join(PROFILES)})")
-        names = args.scenario or None
+        names = list(dict.fromkeys(args.scenario)) if args.scenario else None  # each once
         if names:
             known = set(prog.names()) | {r.name for r in prog.all_runs()}
             unknown = [n for n in names if n not in known]
             if unknown:
                 raise ValueError(f"unknown scenario {unknown[0]!r} (see --list)")
         out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"--out {out} is not a directory")
+        _check_out(out)
         if (out / "report.md").exists() and not args.force:
             raise ValueError(f"{out / 'report.md'} exists (use --force to replace it)")
         if args.params and args.defaults:

@@ -356,10 +356,12 @@ def main(argv=None) -> int:
                     help="file --write saves to (default: the committed fitted set)")
     ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
     args = ap.parse_args(argv)
+    from .cli import seed_value
+
     try:
-        seeds = tuple(int(s) for s in args.seeds.split(","))
-    except ValueError:
-        sys.stderr.write("fit: error: --seeds must be integers separated by commas\n")
+        seeds = tuple(seed_value(s.strip(), "--seeds entry") for s in args.seeds.split(","))
+    except ValueError as exc:
+        sys.stderr.write(f"fit: error: {exc} (--seeds takes seeds separated by commas)\n")
         return 2
     try:
         start, note = run.resolve_params(None, use_defaults=args.from_defaults)

@@ -74,16 +74,32 @@ def _is_header(nums: Sequence[int], i: int) -> bool:
             and nums[i + 2] >= 0)
 
 
+def _non_integer(text: str) -> str:
+    """Names the first token of a would-be 1990 file that is not an integer, and its line."""
+    for n, line in enumerate(text.splitlines(), 1):
+        for tok in line.split():
+            try:
+                int(tok)
+            except ValueError:
+                hint = (" (a CSV file needs commas between its columns)"
+                        if n == 1 and any(c.isalpha() for c in tok) else "")
+                return f"1990 data file line {n}: {tok[:40]!r} is not an integer{hint}"
+    return "1990 data file holds a non-integer"
+
+
 def parse_1990_runs(text: str) -> list[Run]:
     """Every run of a 1990-format file, in order; raises ValueError naming what is wrong.
 
     WPVSECS.C appended each run (desired angles at take-data up, then the count and samples
     after the dump) to the open file until the operator named a new one (`a`), so one file
     may hold several runs back to back."""
+    text = text.rstrip()
+    if text.endswith("\x1a"):  # a DOS editor's end-of-file mark
+        text = text[:-1]
     try:
         nums = [int(tok) for tok in text.split()]
-    except ValueError as exc:
-        raise ValueError(f"1990 data file holds a non-integer: {exc}") from None
+    except ValueError:
+        raise ValueError(_non_integer(text)) from None
     if len(nums) < 3:
         raise ValueError("1990 data file is too short: needs desired roll, pitch and a count")
     runs: list[Run] = []
