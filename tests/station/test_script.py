@@ -48,6 +48,10 @@ def test_good_script_parses_to_steps():
         ("key t 5", "takes no values"),
         ("thc 0 0 200", "outside −128…127"),
         ("wait -1", "negative"),
+        ("wait heard -5", "wait heard timeout -5 is negative"),
+        ("wait dump -1", "wait dump timeout -1 is negative"),
+        ("wait roll 0 10 -3", "wait roll timeout -3 is negative"),
+        ("wait depth 1 2 -0.5", "wait depth timeout -0.5 is negative"),
         ("wait soon", "not a number"),
         ("wait roll 50 40", "above high bound"),
         ("print now", "takes no arguments"),
@@ -57,3 +61,9 @@ def test_bad_line_is_reported_with_its_number(line, needle):
     with pytest.raises(ScriptError, match=needle) as info:
         parse("switch power on\n" + line, "run.txt")
     assert str(info.value).startswith("run.txt:2:")
+
+
+def test_a_zero_timeout_is_allowed():
+    # GIVEN wait forms with a zero timeout (check once, do not wait) WHEN parsed THEN kept
+    steps = parse("wait heard 0\nwait dump 0\nwait pitch -5 5 0\n")
+    assert [s.args[-1] for s in steps] == [0.0, 0.0, 0.0]

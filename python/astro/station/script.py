@@ -52,6 +52,17 @@ def _num(tok: str, what: str) -> float:
     return v
 
 
+def _timeout(toks: list[str], at: int, what: str) -> float:
+    """The optional TIMEOUT at toks[at] (else the default for `what`), checked as `wait
+    SECONDS` is: a negative one would only fail at run time, after the steps before it ran."""
+    if len(toks) <= at:
+        return DEFAULT_TIMEOUTS[what]
+    t = _num(toks[at], "timeout")
+    if t < 0:
+        raise ValueError(f"wait {what} timeout {t:g} is negative")
+    return t
+
+
 def _offsets(toks: list[str], names: tuple[str, ...]) -> tuple[int, ...]:
     if len(toks) != 3:
         raise ValueError(f"needs 3 offsets ({' '.join(names)}), got {len(toks)}")
@@ -106,16 +117,14 @@ def _parse_line(verb: str, toks: list[str]) -> tuple:
         if what in ("heard", "dump"):
             if len(toks) > 2:
                 raise ValueError(f"usage: wait {what} [TIMEOUT]")
-            t = _num(toks[1], "timeout") if len(toks) == 2 else DEFAULT_TIMEOUTS[what]
-            return (what, t)
+            return (what, _timeout(toks, 1, what))
         if what in QUANTITIES:
             if len(toks) not in (3, 4):
                 raise ValueError(f"usage: wait {what} LO HI [TIMEOUT]")
             lo, hi = _num(toks[1], "low bound"), _num(toks[2], "high bound")
             if lo > hi:
                 raise ValueError(f"low bound {lo:g} is above high bound {hi:g}")
-            t = _num(toks[3], "timeout") if len(toks) == 4 else DEFAULT_TIMEOUTS[what]
-            return (what, lo, hi, t)
+            return (what, lo, hi, _timeout(toks, 3, what))
         if len(toks) != 1:
             raise ValueError("usage: wait SECONDS")
         s = _num(toks[0], "wait")
