@@ -9,8 +9,6 @@ degrees, feet, counts.  Files are written atomically.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -18,6 +16,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from astro.atomic import write_atomic  # noqa: E402
 
 ANGLE_BAND_DEG = 5.0  # §5.2 / §6: "maintained within ±5 degrees"
 DEPTH_BAND_FT = 0.5  # §5.3: "within ±0.5 feet of the desired depth"
@@ -136,17 +136,12 @@ def save_figure(fig, path, force: bool = False) -> Path:
     except BaseException:
         plt.close(fig)
         raise
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # Replaces (--force) as it always did; mkstemp's mode and no folder fsync, as before.
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format=fmt, dpi=110)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        write_atomic(path, lambda fh: fig.savefig(fh, format=fmt, dpi=110), binary=True,
+                     replace=True, sync_folder=False)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 
@@ -158,14 +153,6 @@ def write_text_atomic(path, text: str, force: bool = False) -> Path:
     path = Path(path)
     if path.exists() and not force:
         raise FileExistsError(f"{path} exists (use --force to replace it)")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    write_atomic(path, lambda fh: fh.write(text), encoding="utf-8", replace=True,
+                 sync_folder=False)
     return path

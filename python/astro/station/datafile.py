@@ -20,6 +20,8 @@ import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from astro.atomic import NEW_FILE_MODE, write_atomic
+
 from .state import gyro_rates_dps
 
 Row = Sequence[int]  # seven raw counts: g1, g2, g3, g4, gyro roll, pitch, yaw (0–4095)
@@ -155,52 +157,13 @@ def format_csv(
     return buf.getvalue()
 
 
-def _fsync_dir(folder: str) -> None:
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:  # e.g. Windows: directories cannot be opened
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def _umask() -> int:
-    old = os.umask(0o022)
-    os.umask(old)
-    return old
-
-
-_MODE = 0o666 & ~_umask()  # what open() would give a new file (mkstemp makes 0600)
-
-
 def write_new(path: str | os.PathLike, text: str) -> None:
-    """Write `text` to `path` atomically; FileExistsError if `path` already exists."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
-    try:
-        if hasattr(os, "fchmod"):
-            os.fchmod(fd, _MODE)
-        with os.fdopen(fd, "w", encoding="ascii", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        try:
-            os.link(tmp, path)  # atomic and never replaces an existing file
-        except FileExistsError:
-            raise
-        except OSError:
-            # No hard links here: reserve the name exclusively, then replace our own reservation.
-            os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
-            os.replace(tmp, path)
-        _fsync_dir(folder)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    """Write `text` to `path` atomically; FileExistsError if `path` already exists.
+
+    The file gets the mode open() would give it (mkstemp's 0600 would hide the data from
+    the group), and the folder is fsynced so the name survives a power cut too."""
+    write_atomic(path, lambda fh: fh.write(text), encoding="ascii", newline="",
+                 replace=False, mode=NEW_FILE_MODE, sync_folder=True)
 
 
 def folder_problem(folder: str) -> str | None:
