@@ -116,3 +116,26 @@ def test_unwritable_data_folder_is_refused_at_start(capsys):
     code, err = run(["--headless", "--data-dir", "/sys"], capsys)
     assert code == 2
     assert err.strip() == "astro-run: error: data folder '/sys' is not writable (Permission denied)"
+
+
+@pytest.mark.parametrize(
+    "pattern,needle",
+    [
+        ("sub/run_%H.dat", "whose folder '{d}/sub' does not exist"),
+        ("", "which has no file name before its extension"),
+        (".dat", "which has no file name before its extension"),
+        (".run_%H.dat", "which starts with '.' (a hidden file)"),
+        ("/sys/run_%H.dat", "whose folder '/sys' is not writable"),
+    ],
+)
+def test_a_file_pattern_that_cannot_name_a_file_is_refused_at_start(tmp_path, capsys, pattern, needle):
+    # GIVEN a [station] file_pattern naming a missing folder or no proper file name
+    cfg = tmp_path / "a.toml"
+    cfg.write_text(f'[station]\nfile_pattern = "{pattern}"\n')
+    # WHEN astro-run starts THEN one line naming the key and what is wrong, exit 2, no run
+    # (a missing script stops a start-up that lets the pattern through, instead of a run)
+    code, err = run(["--headless", "--config", str(cfg), "--data-dir", str(tmp_path),
+                     "--script", str(tmp_path / "none.txt")], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"astro-run: error: [station] file_pattern '{pattern}' expands to ")
+    assert needle.format(d=tmp_path) in err

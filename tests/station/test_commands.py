@@ -137,3 +137,15 @@ def test_name_taken_warning_checks_both_files_of_the_pair(tmp_path):
     # WHEN `a` is given the name without extension THEN the warning names the taken file
     out = execute(StationState(), "a", str(tmp_path / "run"))
     assert f"{tmp_path / 'run.csv'} exists: a new name will be picked" in out.note
+
+
+@pytest.mark.parametrize("name,needle", [(".dat", "has no file name before its extension"),
+                                         (".hidden.dat", "starts with '.'")])
+def test_a_name_without_a_proper_file_name_is_refused_and_the_old_one_kept(tmp_path, name, needle):
+    # GIVEN a station whose data file is run.dat
+    s = StationState()
+    execute(s, "a", str(tmp_path / "run.dat"))
+    # WHEN `a` is given a name that would make hidden files THEN refused, run.dat kept
+    with pytest.raises(CommandError, match=needle):
+        execute(s, "a", str(tmp_path / name))
+    assert s.data_file == str(tmp_path / "run.dat")

@@ -78,11 +78,15 @@ def _configure(args):
     if not os.path.isdir(cfg.station.data_dir):
         what = "is not a folder" if os.path.exists(cfg.station.data_dir) else "does not exist"
         raise UsageError(f"data folder {cfg.station.data_dir!r} {what}")
-    from .datafile import folder_problem
+    from .datafile import folder_problem, pattern_problem
 
     problem = folder_problem(cfg.station.data_dir)
     if problem:
         raise UsageError(f"data folder {cfg.station.data_dir!r} {problem}")
+    # Checked now, not at dump time: a run whose file cannot be named would be lost.
+    problem = pattern_problem(cfg.station.data_dir, cfg.station.file_pattern)
+    if problem:
+        raise UsageError(f"[station] file_pattern {cfg.station.file_pattern!r} {problem}")
     return cfg
 
 

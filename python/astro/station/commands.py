@@ -112,8 +112,8 @@ def parse_values(cmd: Command, text: str) -> tuple[int, ...]:
 
 
 def parse_file_name(text: str) -> str:
-    """Validate a data file name from `a`: not empty, not a directory, its folder exists and
-    takes new files."""
+    """Validate a data file name from `a`: not empty, not a directory, a name before its
+    extension and not hidden (datafile.stem_problem), its folder exists and takes new files."""
     name = text.strip()
     if not name:
         raise CommandError("file name is empty")
@@ -121,11 +121,14 @@ def parse_file_name(text: str) -> str:
         raise CommandError("file name contains a NUL byte")
     if os.path.isdir(name):
         raise CommandError(f"{name!r} is a directory, not a file name")
+    from .datafile import folder_problem, stem_problem
+
+    problem = stem_problem(name)
+    if problem:
+        raise CommandError(f"file name {name!r} {problem}")
     folder = os.path.dirname(name) or "."
     if not os.path.isdir(folder):
         raise CommandError(f"folder {folder!r} does not exist")
-    from .datafile import folder_problem
-
     problem = folder_problem(folder)
     if problem:
         raise CommandError(f"folder {folder!r} {problem}")

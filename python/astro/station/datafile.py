@@ -17,6 +17,7 @@ import csv
 import io
 import os
 import tempfile
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -179,6 +180,50 @@ def folder_problem(folder: str) -> str | None:
         os.unlink(tmp)
     except OSError:
         pass
+    return None
+
+
+def stem_problem(name: str) -> str | None:
+    """Why `name` cannot name a run's files for want of a proper file name (None: it can).
+
+    It needs a name before its extension (`.dat` or `sub/` would write hidden `.dat` /
+    `.csv` files), and must not start with '.': such a file is hidden, and `.NAME.XXXXXXXX.tmp`
+    is what start-up clears away as the leftover of an interrupted write."""
+    base = os.path.basename(name)
+    stem = base.rsplit(".", 1)[0] if "." in base else base
+    if not stem:
+        return "has no file name before its extension"
+    if base.startswith("."):
+        return "starts with '.' (a hidden file)"
+    return None
+
+
+def auto_name(data_dir: str, pattern: str) -> str:
+    """The data file name used when the operator gave none: `data_dir/strftime(pattern)`."""
+    return os.path.join(data_dir, time.strftime(pattern))
+
+
+def pattern_problem(data_dir: str, pattern: str) -> str | None:
+    """Why `[station] file_pattern` cannot name data files in `data_dir` (None: it can).
+
+    Checked at start-up, so a run is not lost at dump time for a folder that does not exist
+    or a name that would be a hidden file."""
+    if "\x00" in pattern:
+        return "contains a NUL byte"
+    try:
+        name = auto_name(data_dir, pattern)
+    except ValueError as e:
+        return f"is not a strftime pattern ({e})"
+    problem = stem_problem(name)
+    if problem:
+        return f"expands to {name!r}, which {problem}"
+    folder = os.path.dirname(name) or "."
+    if not os.path.isdir(folder):
+        what = "is not a folder" if os.path.exists(folder) else "does not exist"
+        return f"expands to {name!r}, whose folder {folder!r} {what}"
+    problem = folder_problem(folder)
+    if problem:
+        return f"expands to {name!r}, whose folder {folder!r} {problem}"
     return None
 
 

@@ -364,7 +364,7 @@ class StationProtocol:
         d.finished = True
         self._run_euler = None
         rows = d.complete_samples()
-        name = s.data_file or os.path.join(self.data_dir, time.strftime(self.file_pattern))
+        name = s.data_file or datafile.auto_name(self.data_dir, self.file_pattern)
         csv_problem = ""
         try:
             dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude)
