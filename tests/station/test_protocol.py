@@ -396,3 +396,46 @@ def test_a_take_data_toggle_the_vehicle_never_saw_leaves_nothing_pending(tmp_pat
     b.p.set_switch("data", False)
     # THEN its dump is awaited, and a quit now would say so
     assert "dump has not started" in b.p.unsaved()
+
+
+def test_a_dump_the_vehicle_ends_early_is_kept_under_a_partial_name(tmp_path):
+    # GIVEN a vehicle that announced 6 samples and has sent 3, with e.dat the run's name
+    b = Bench(tmp_path)
+    b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
+    b.p.command("a", str(tmp_path / "e"))
+    b.p.set_switch("data", True)
+    b.p.set_switch("data", False)
+    sent = {"g": 0, "y": 0}
+
+    def gauge():
+        sent["g"] += 1
+        return Gauges(100, 200, 300, 400) if sent["g"] <= 3 else None
+
+    def gyro():
+        sent["y"] += 1
+        return Gyros(2048, 2048, 2000) if sent["y"] <= 3 else None
+
+    b.veh.on_request("TXPGAUGE", gauge)
+    b.veh.on_request("TXGYROS", gyro)
+    b.veh.send("RXCOUNT", 6)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.run(0.5)
+    # WHEN it reports it is no longer dumping
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    # THEN the 3 samples are kept, never under the run's own name, and the event says partial
+    assert not (tmp_path / "e.dat").exists() and not (tmp_path / "e.csv").exists()
+    assert len(datafile.read_1990(tmp_path / "e_partial.dat").rows) == 3
+    assert (tmp_path / "e_partial.csv").exists()
+    assert b.s.log[-1] == (f"wrote a PARTIAL run, 3 of 6 samples (the vehicle ended its dump "
+                           f"early), to {tmp_path / 'e_partial.dat'} and {tmp_path / 'e_partial.csv'}")
+
+
+def test_a_partial_name_is_never_overwritten(tmp_path):
+    # GIVEN e_partial.dat exists (an earlier cut-short run)
+    (tmp_path / "e_partial.dat").write_text("precious")
+    # WHEN the next cut-short run of e is written THEN it takes the next free name
+    name = datafile.partial_name(str(tmp_path / "e"))
+    dat, csv_name = datafile.write_run(name, (0, 0), [(1,) * 7], 0.4, lambda g: (0.0, 0.0, 0.0))
+    assert dat == str(tmp_path / "e_partial_1.dat") and csv_name == str(tmp_path / "e_partial_1.csv")
+    assert (tmp_path / "e_partial.dat").read_text() == "precious"

@@ -235,6 +235,12 @@ def file_pair(name: str) -> tuple[str, str]:
     return (name if ext else name + ".dat"), stem + ".csv"
 
 
+def partial_name(name: str) -> str:
+    """The 1990 file name for part of a run meant for `name`: `stem_partial.ext`."""
+    stem, ext = os.path.splitext(file_pair(name)[0])
+    return f"{stem}_partial{ext}"
+
+
 def free_pair(name: str) -> tuple[str, str]:
     """`file_pair(name)`, or the first `stem_N` variant for which neither file exists."""
     dat, csv_name = file_pair(name)

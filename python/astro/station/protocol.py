@@ -365,6 +365,12 @@ class StationProtocol:
         self._run_euler = None
         rows = d.complete_samples()
         name = s.data_file or datafile.auto_name(self.data_dir, self.file_pattern)
+        # A dump the vehicle ended before its announced count is kept, but under a name that
+        # says so: its count line is what it holds, so as `run.dat` it would look like a
+        # whole, shorter run.
+        partial = self._count_known and len(rows) < d.announced
+        if partial:
+            name = datafile.partial_name(name)
         csv_problem = ""
         try:
             dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude)
@@ -379,10 +385,14 @@ class StationProtocol:
         self.files.append((dat, csv_name))
         s.last_file = dat
         s.dumps_done += 1
-        short = f" (vehicle announced {d.announced})" if len(rows) != d.announced else ""
         wanted = datafile.file_pair(name)[0]
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
         where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"
+        if partial:
+            s.note(f"wrote a PARTIAL run, {len(rows)} of {d.announced} samples (the vehicle "
+                   f"ended its dump early), to {where}{renamed}{csv_problem}")
+            return True
+        short = f" (vehicle announced {d.announced})" if len(rows) != d.announced else ""
         s.note(f"wrote {len(rows)} samples to {where}{short}{renamed}{csv_problem}")
         return True
 
