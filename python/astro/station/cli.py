@@ -90,6 +90,18 @@ def _configure(args):
     return cfg
 
 
+def _tidy_data_folder(cfg) -> list[str]:
+    """Restore or remove what a station killed mid-write left in the data folder (leftovers.py);
+    each action is one line on stderr, returned too."""
+    from .leftovers import DATA_EXTENSIONS, tidy
+
+    ext = os.path.splitext(cfg.station.file_pattern)[1].lower()
+    lines = tidy(cfg.station.data_dir, DATA_EXTENSIONS + ((ext,) if ext else ()))
+    for line in lines:
+        print(f"{PROG}: {line}", file=sys.stderr)
+    return lines
+
+
 def _engine(cfg, link, clock):
     from .engine import StationEngine, gains_from_config
 
@@ -160,7 +172,13 @@ def run(argv: Sequence[str] | None = None) -> int:
             raise UsageError(f"cannot start the simulated vehicle: {e}") from None
         vehicle.start()
 
+    # Only now that every check has passed (port, gamepad too): a refused start changes
+    # nothing on disk.
+    tidied = _tidy_data_folder(cfg)
     engine = _engine(cfg, link, clock)
+    if not args.headless:  # printed on stderr before the screen took over: show them there too
+        for line in tidied:
+            engine.state.note(line)
     try:
         if args.headless:
             return _run_headless(engine, steps, cfg)

@@ -1,0 +1,152 @@
+"""Start-up tidying of what an interrupted data-file write left in the data folder.
+
+datafile.write_new (astro.atomic) writes `.NAME.XXXXXXXX.tmp` (tempfile.mkstemp: eight
+random characters), fsyncs it, links it onto NAME and removes it. A station killed between
+those steps leaves the temporary file behind for ever. At start-up each such leftover of a
+data file (`.dat`, `.csv`, or the file pattern's extension) older than MIN_AGE_S (so a
+writer still at work, e.g. a second station, is never touched) is
+
+- restored under NAME if it is a complete data file and NAME is free (no overwrite: the same
+  link-or-exclusive-create as write_new);
+- removed if it is NAME itself (killed after the link, before the clean-up) or incomplete;
+- left alone, and said so, if it is complete but NAME now holds another file: removing it
+  would lose a run.
+
+Complete means: a 1990 file that parses with its announced count and ends with its last
+line; a CSV with our header, whole rows, and as many rows as its 1990 twin (same stem).
+Every action is one line for the operator. Nothing else in the folder is touched.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import re
+import time
+
+from astro.atomic import fsync_dir, link_new
+
+from .datafile import CSV_COLUMNS, parse_1990
+
+MIN_AGE_S = 60.0  # younger leftovers may belong to a write still in progress
+LEFTOVER = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp$")  # mkstemp's names, ours
+DATA_EXTENSIONS = (".dat", ".csv")
+
+
+def find(folder: str, extensions=DATA_EXTENSIONS, now: float | None = None) -> list[tuple[str, str]]:
+    """(leftover path, the name it was meant for) of each data-file leftover in `folder`
+    old enough to be dead; 1990 files first, since a CSV is judged by its restored twin."""
+    now = time.time() if now is None else now
+    found = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return []
+    for entry in entries:
+        m = LEFTOVER.match(entry.name)
+        if not m or os.path.splitext(m["name"])[1].lower() not in extensions:
+            continue
+        try:
+            if not entry.is_file(follow_symlinks=False):
+                continue
+            if now - entry.stat(follow_symlinks=False).st_mtime < MIN_AGE_S:
+                continue
+        except OSError:
+            continue
+        found.append((entry.path, os.path.join(folder, m["name"])))
+    return sorted(found, key=lambda f: (_is_csv(f[1]), f[1]))
+
+
+def _is_csv(name: str) -> bool:
+    return name.lower().endswith(".csv")
+
+
+def _read(path: str) -> str | None:
+    try:
+        with open(path, encoding="ascii", newline="") as fh:
+            return fh.read()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def _count_1990(text: str | None) -> int | None:
+    """Samples of a complete one-run 1990 file, else None. The last line must be ended:
+    a number cut short still parses."""
+    if not text or not text.endswith("\n"):
+        return None
+    try:
+        return len(parse_1990(text).rows)
+    except ValueError:
+        return None
+
+
+def _twin_count(csv_name: str, extensions) -> int | None:
+    """Samples in the complete 1990 file of the same stem as `csv_name`, if there is one."""
+    stem = os.path.splitext(csv_name)[0]
+    for ext in extensions:
+        if ext != ".csv" and os.path.isfile(stem + ext):
+            n = _count_1990(_read(stem + ext))
+            if n is not None:
+                return n
+    return None
+
+
+def _csv_complete(text: str | None, want_rows: int | None) -> bool:
+    if want_rows is None or not text or not text.endswith("\n"):
+        return False
+    rows = list(csv.reader(io.StringIO(text)))
+    return (rows[0] == list(CSV_COLUMNS) and len(rows) - 1 == want_rows
+            and all(len(r) == len(CSV_COLUMNS) for r in rows[1:]))
+
+
+def is_complete(tmp: str, name: str, extensions=DATA_EXTENSIONS) -> bool:
+    """Whether leftover `tmp` holds the whole of the file `name` was to be."""
+    text = _read(tmp)
+    if _is_csv(name):
+        return _csv_complete(text, _twin_count(name, extensions))
+    return _count_1990(text) is not None
+
+
+def _same_file(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _remove(tmp: str, why: str) -> str:
+    os.unlink(tmp)
+    return f"removed {tmp}: {why}"
+
+
+def tidy_one(tmp: str, name: str, extensions=DATA_EXTENSIONS) -> str:
+    """Restore, remove or leave one leftover; returns the line saying which."""
+    if _same_file(tmp, name):  # killed after the link: `name` is this very file, complete
+        return _remove(tmp, f"the leftover of a finished write of {name}")
+    complete = is_complete(tmp, name, extensions)
+    if not complete:
+        return _remove(tmp, "an incomplete leftover of an interrupted write")
+    if not os.path.lexists(name):
+        try:
+            link_new(tmp, name)
+        except FileExistsError:  # taken since we looked: fall through to leaving it
+            pass
+        else:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            fsync_dir(os.path.dirname(os.path.abspath(name)))
+            return f"restored {name} from {tmp}, the complete leftover of an interrupted write"
+    return (f"left {tmp} alone: it holds a complete file for {name}, but {name} is another "
+            "file (rename the leftover to keep it)")
+
+
+def tidy(folder: str, extensions=DATA_EXTENSIONS, now: float | None = None) -> list[str]:
+    """Deal with every dead data-file leftover in `folder`; one line per leftover."""
+    lines = []
+    for tmp, name in find(folder, extensions, now):
+        try:
+            lines.append(tidy_one(tmp, name, extensions))
+        except OSError as e:
+            lines.append(f"could not tidy {tmp}: {e.strerror or e}")
+    return lines

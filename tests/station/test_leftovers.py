@@ -1,0 +1,135 @@
+"""Start-up tidying of the temporary files a killed station left in the data folder."""
+
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from astro.station import datafile, leftovers
+
+ROWS = [(k, k, k, k, 2048, 2048, 2048) for k in range(5)]
+OLD = time.time() - 3600  # an hour ago: long dead
+
+
+def flat(gauges):
+    return (0.0, 0.0, 0.0)
+
+
+def leftover(folder, name, text, mtime=OLD):
+    """A temporary file as write_new names it, for `name`, aged to `mtime`."""
+    p = folder / f".{name}.ab12cd_9.tmp"
+    p.write_text(text)
+    os.utime(p, (mtime, mtime))
+    return p
+
+
+def test_a_complete_1990_leftover_is_restored_under_its_name(tmp_path):
+    # GIVEN the complete temp file of k.dat, whose link never happened
+    tmp = leftover(tmp_path, "k.dat", datafile.format_1990((45, 0), ROWS))
+    # WHEN the folder is tidied
+    lines = leftovers.tidy(str(tmp_path))
+    # THEN k.dat holds the run, the temp file is gone, one line says so
+    assert datafile.read_1990(tmp_path / "k.dat").rows == ROWS
+    assert sorted(os.listdir(tmp_path)) == ["k.dat"]
+    assert lines == [f"restored {tmp_path / 'k.dat'} from {tmp}, the complete leftover of an "
+                     "interrupted write"]
+
+
+@pytest.mark.parametrize("cut", [10, -3, -1])  # mid-run, mid-number, the last newline
+def test_an_incomplete_1990_leftover_is_removed(tmp_path, cut):
+    # GIVEN the temp file of k.dat cut short by a kill during the write
+    text = datafile.format_1990((45, 0), ROWS)
+    tmp = leftover(tmp_path, "k.dat", text[:cut])
+    # WHEN the folder is tidied THEN it is removed with one line, k.dat not made
+    lines = leftovers.tidy(str(tmp_path))
+    assert os.listdir(tmp_path) == []
+    assert lines == [f"removed {tmp}: an incomplete leftover of an interrupted write"]
+
+
+def test_a_csv_leftover_is_restored_only_if_it_matches_its_1990_twin(tmp_path):
+    # GIVEN k.dat written, the complete temp file of k.csv; and j.dat with a CSV one row short
+    datafile.write_new(tmp_path / "k.dat", datafile.format_1990((0, 0), ROWS))
+    full = datafile.format_csv((0, 0), ROWS, 0.4, flat)
+    leftover(tmp_path, "k.csv", full)
+    datafile.write_new(tmp_path / "j.dat", datafile.format_1990((0, 0), ROWS))
+    short = leftover(tmp_path, "j.csv", "".join(full.splitlines(keepends=True)[:-1]))
+    # WHEN the folder is tidied
+    lines = leftovers.tidy(str(tmp_path))
+    # THEN k.csv is restored whole, j's short CSV removed
+    assert (tmp_path / "k.csv").read_text() == full
+    assert sorted(os.listdir(tmp_path)) == ["j.dat", "k.csv", "k.dat"]
+    assert f"removed {short}: an incomplete leftover of an interrupted write" in lines
+    assert len(lines) == 2
+
+
+def test_a_csv_leftover_is_judged_after_its_1990_twin_is_restored(tmp_path):
+    # GIVEN both temp files of a run killed before either link
+    leftover(tmp_path, "k.dat", datafile.format_1990((0, 0), ROWS))
+    leftover(tmp_path, "k.csv", datafile.format_csv((0, 0), ROWS, 0.4, flat))
+    # WHEN tidied THEN both files are restored
+    assert len(leftovers.tidy(str(tmp_path))) == 2
+    assert sorted(os.listdir(tmp_path)) == ["k.csv", "k.dat"]
+
+
+def test_young_leftovers_and_other_files_are_not_touched(tmp_path):
+    # GIVEN a leftover written a moment ago (a writer may be at work) and files not ours
+    young = leftover(tmp_path, "k.dat", "partial", mtime=time.time() - 5)
+    others = [leftover(tmp_path, "fig.png", "x"), tmp_path / ".k.dat.short.tmp",
+              tmp_path / "notes.tmp", tmp_path / ".k.dat.ab12cd_9.tmp.bak"]
+    for p in others[1:]:
+        p.write_text("mine")
+        os.utime(p, (OLD, OLD))
+    before = sorted(os.listdir(tmp_path))
+    # WHEN tidied THEN nothing is said or changed
+    assert leftovers.tidy(str(tmp_path)) == []
+    assert sorted(os.listdir(tmp_path)) == before and young.read_text() == "partial"
+
+
+def test_a_complete_leftover_whose_name_holds_another_file_is_left_alone(tmp_path):
+    # GIVEN the complete temp file of k.dat, and a different k.dat written since
+    datafile.write_new(tmp_path / "k.dat", datafile.format_1990((1, 1), ROWS[:1]))
+    tmp = leftover(tmp_path, "k.dat", datafile.format_1990((45, 0), ROWS))
+    # WHEN tidied THEN neither is changed (removing the leftover would lose a run)
+    lines = leftovers.tidy(str(tmp_path))
+    assert len(datafile.read_1990(tmp_path / "k.dat").rows) == 1 and tmp.exists()
+    assert lines == [f"left {tmp} alone: it holds a complete file for {tmp_path / 'k.dat'}, but "
+                     f"{tmp_path / 'k.dat'} is another file (rename the leftover to keep it)"]
+
+
+def _killed_writer(folder, where):
+    """Run write_run on k.dat in a child SIGKILLed at `where` (astro.atomic's link_new: before
+    the link; fsync_dir: after it), as a crash would."""
+    code = (
+        "import os, signal\n"
+        "from astro import atomic\n"
+        "from astro.station import datafile\n"
+        f"setattr(atomic, {where!r}, lambda *a: os.kill(os.getpid(), signal.SIGKILL))\n"
+        "rows = [(k, k, k, k, 2048, 2048, 2048) for k in range(5)]\n"
+        f"datafile.write_run({str(folder / 'k.dat')!r}, (45, 0), rows, 0.4, lambda g: (0.0, 0.0, 0.0))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True)
+    assert proc.returncode == -9
+    for p in folder.iterdir():
+        os.utime(p, (OLD, OLD))
+    return [p for p in folder.iterdir() if p.name.endswith(".tmp")]
+
+
+@pytest.mark.parametrize("where,verb", [("link_new", "restored"), ("fsync_dir", "removed")])
+def test_astro_run_tidies_what_a_killed_station_left(tmp_path, where, verb):
+    # GIVEN a station killed just before (or just after) linking k.dat onto its name
+    (tmp, ) = _killed_writer(tmp_path, where)
+    script = tmp_path / "quit.txt"
+    script.write_text("quit\n")
+    # WHEN astro-run starts on that data folder
+    proc = subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                           "--headless", "--script", str(script), "--data-dir", str(tmp_path),
+                           "--time-scale", "10", "--vehicle-log", os.devnull],
+                          capture_output=True, text=True, timeout=60)
+    # THEN k.dat is there, complete, the leftover is gone, and one line said what was done
+    assert proc.returncode == 0, proc.stderr
+    assert datafile.read_1990(tmp_path / "k.dat").rows == ROWS
+    assert sorted(os.listdir(tmp_path)) == ["k.dat", "quit.txt"]
+    assert proc.stderr.splitlines() == [proc.stderr.splitlines()[0]]
+    assert proc.stderr.startswith(f"astro-run: {verb} ") and str(tmp) in proc.stderr
