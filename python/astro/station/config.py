@@ -23,7 +23,8 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
     Key("data_dir", str, ".", "folder for the automatically named data files (no name given with `a`; a "
         "name given with `a` is relative to the current folder)"),
     Key("file_pattern", str, "astro_%Y%m%d_%H%M%S.dat", "data file name (strftime pattern) used "
-        "when no name was given with `a`"),
+        "when no name was given with `a`; checked at start-up: it must expand to a file name "
+        "(not hidden) in a folder that exists and takes new files"),
     Key("telemetry_interval", float, 1.0, "headless mode prints a telemetry line this often "
         "(station time, scaled by --time-scale)", unit="s", range=(0.01, 3600.0)),
     Key("refresh", float, 0.2, "console refresh period", unit="s", range=(0.02, 10.0)),
