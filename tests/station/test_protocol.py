@@ -439,3 +439,19 @@ def test_a_partial_name_is_never_overwritten(tmp_path):
     dat, csv_name = datafile.write_run(name, (0, 0), [(1,) * 7], 0.4, lambda g: (0.0, 0.0, 0.0))
     assert dat == str(tmp_path / "e_partial_1.dat") and csv_name == str(tmp_path / "e_partial_1.csv")
     assert (tmp_path / "e_partial.dat").read_text() == "precious"
+
+
+def test_headless_runner_writes_to_stdout_as_it_is_when_created(tmp_path, monkeypatch):
+    # GIVEN sys.stdout replaced after astro.station.headless was imported (pytest's capture,
+    # a caller's redirect)
+    import io
+    import sys
+
+    from astro.station.headless import HeadlessRunner
+
+    b = _dumping_bench(tmp_path)
+    out = io.StringIO()
+    monkeypatch.setattr(sys, "stdout", out)
+    # WHEN a runner made without `out` prints THEN it goes to the current sys.stdout
+    HeadlessRunner(b.engine, telemetry_interval=1000, sleep=b.run)._print("hello")
+    assert out.getvalue() == "hello\n"

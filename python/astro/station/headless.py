@@ -53,10 +53,12 @@ def telemetry_line(s: StationState, now: float) -> str:
 class HeadlessRunner:
     """Runs script steps against a StationEngine whose link thread is already running."""
 
-    def __init__(self, engine: StationEngine, *, out: TextIO = sys.stdout,
+    def __init__(self, engine: StationEngine, *, out: TextIO | None = None,
                  telemetry_interval: float = 1.0, sleep: Callable[[float], None] | None = None) -> None:
         self.engine = engine
-        self.out = out
+        # sys.stdout when the runner starts, not when this module was imported (a caller may
+        # have redirected it since)
+        self.out = sys.stdout if out is None else out
         self.interval = telemetry_interval
         self.clock = engine.clock
         self._sleep = sleep or (lambda dt: time.sleep(dt))
