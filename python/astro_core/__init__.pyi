@@ -15,8 +15,8 @@ __version__: str
 # BEGIN controller section (owner: controller core; docs/controller.md is the contract)
 # ==========================================================================================
 
-_Int = int | SupportsIndex
-_IntArray = npt.ArrayLike  # an (N, k) array of integers; floats / NaN / objects are refused
+_Int = int | float | SupportsIndex  # a float only with a whole value (2048.0); 2048.5, NaN, bools refused
+_IntArray = npt.ArrayLike  # an (N, k) array of integers, or of floats with whole values; NaN, 2048.5, objects refused
 
 class Output:
     """One controller cycle's result (read-only; equality by value; docs/controller.md §7)."""

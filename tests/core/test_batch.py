@@ -171,7 +171,7 @@ def good(n=3):
 @pytest.mark.parametrize(
     "make",
     [
-        lambda a: a.astype(float),
+        lambda a: a.astype(float) + 0.5,
         lambda a: np.where(a == a, np.nan, 0.0),
         lambda a: a[:, :-1],
         lambda a: a[0],
@@ -234,3 +234,20 @@ def test_failed_batch_changes_no_state():
     with pytest.raises(ValueError, match=r"rhc\[9, 2\] = 256"):
         astro_core.step_batch(c, **kw)
     assert (c.esum, c.hold_depth, c.gyroadj) == before
+
+
+def test_a_float_array_of_whole_counts_steps_as_the_integers():
+    # GIVEN the same samples as int64 and as float64 (np.round's output)
+    rng = np.random.default_rng(5)
+    g, r = rng.integers(1500, 2600, (50, 4)), rng.integers(1900, 2200, (50, 3))
+    a, b = astro_core.Controller(), astro_core.Controller()
+    for c in (a, b):
+        c.set_panel(0xEC)
+    # WHEN batch-stepped THEN every output array is identical
+    fa, fb = astro_core.step_batch(a, g.astype(float), r.astype(float)), astro_core.step_batch(b, g, r)
+    assert all(np.array_equal(fa[k], fb[k]) for k in fb)
+    # AND a float that is not a whole count is named with its row and column
+    bad = g.astype(float)
+    bad[7, 2] = 2000.5
+    with pytest.raises(ValueError, match=r"gauges\[7, 2\] = 2000.5 is not an integer"):
+        astro_core.step_batch(a, bad, r)

@@ -140,7 +140,7 @@ def test_numpy_integers_accepted():
 
 # ---- bad input --------------------------------------------------------------------------
 
-JUNK_SCALARS = [None, "12", 1.0, 45.0, float("nan"), float("inf"), 10**30, -(10**30), 4096, -1, [1], object()]
+JUNK_SCALARS = [None, "12", 1.5, 45.25, float("nan"), float("inf"), 10**30, -(10**30), 4096, -1, [1], object()]
 
 
 @pytest.mark.parametrize("arg", ["gauges", "gyros", "thc", "rhc"])
@@ -194,7 +194,7 @@ def test_failed_step_changes_no_state():
 
 
 @pytest.mark.parametrize("name", ["p", "d", "depth"])
-@pytest.mark.parametrize("junk", [(1, 2), (1, 2, 256), (1, 2, -1), (1, 2, 3.0), (1, 2, None), "abc", 7, (1, 2, float("nan"))], ids=repr)
+@pytest.mark.parametrize("junk", [(1, 2), (1, 2, 256), (1, 2, -1), (1, 2, 3.5), (1, 2, None), "abc", 7, (1, 2, float("nan"))], ids=repr)
 def test_set_gains_rejects_junk(name, junk):
     c = astro_core.Controller()
     with pytest.raises(ValueError, match=name):
@@ -209,7 +209,7 @@ def test_set_gains_validates_all_before_applying():
     assert c.gains["p"] == (8, 8, 8)
 
 
-@pytest.mark.parametrize("junk", [None, "0xEC", 236.0, float("nan"), 256, -1, 10**30, [0xEC]], ids=repr)
+@pytest.mark.parametrize("junk", [None, "0xEC", 236.5, float("nan"), 256, -1, 10**30, [0xEC]], ids=repr)
 def test_set_panel_rejects_junk(junk):
     c = astro_core.Controller()
     with pytest.raises(ValueError, match="panel"):
@@ -217,7 +217,7 @@ def test_set_panel_rejects_junk(junk):
     assert c.panel == 0
 
 
-@pytest.mark.parametrize("junk", [None, "45", 45.0, float("nan"), 256, -256, 10**30], ids=repr)
+@pytest.mark.parametrize("junk", [None, "45", 45.5, float("nan"), 256, -256, 10**30], ids=repr)
 def test_set_euler_rejects_junk(junk):
     c = astro_core.Controller()
     with pytest.raises(ValueError, match="roll"):
@@ -235,9 +235,27 @@ def test_step_rejects_non_controller(junk):
 def test_nan_and_inf_never_crash_the_process():
     # GIVEN every float special in every slot WHEN stepped THEN ValueError, never a panic
     c = astro_core.Controller()
-    for v in (math.nan, math.inf, -math.inf, -0.0):
+    for v in (math.nan, math.inf, -math.inf, 0.5):
         for slot in range(4):
             g = [2048] * 4
             g[slot] = v
             with pytest.raises(ValueError):
                 c.step(g, REST)
+
+
+def test_whole_floats_count_as_their_integers():
+    # GIVEN counts, gains, panel and angles as floats with whole values (numpy's rounding
+    # gives these), and the same as ints
+    import numpy as np
+
+    a, b = astro_core.Controller(), astro_core.Controller()
+    a.set_gains(p=(9.0, 8.0, 8), d=(8, 8.0, 10), i=(6.0, 7), depth=(40.0, 40, 40))
+    b.set_gains(p=(9, 8, 8), d=(8, 8, 10), i=(6, 7), depth=(40, 40, 40))
+    a.set_panel(236.0)
+    b.set_panel(236)
+    a.set_euler(45.0, np.float64(-10.0))
+    b.set_euler(45, -10)
+    g = np.round(np.array([2100.2, 1990.4, 1800.0, 2300.0]))
+    # WHEN stepped THEN the outputs are those of the ints, bit for bit
+    assert a.step(g, [2048.0, 2050.0, 2047.0]) == b.step([2100, 1990, 1800, 2300], [2048, 2050, 2047])
+    assert a.gains == b.gains and a.panel == b.panel

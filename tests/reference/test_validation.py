@@ -14,7 +14,7 @@ REST = [2048, 2048, 2048]
         ({"gauges": [2048, 2048, 2048]}, "gauges"),
         ({"gauges": [2048, 2048, 5000, 2048]}, r"gauges\[2\]"),
         ({"gauges": [2048, -1, 2048, 2048]}, r"gauges\[1\]"),
-        ({"gauges": [2048, 2048, 2048, 2048.0]}, r"gauges\[3\]"),
+        ({"gauges": [2048, 2048, 2048, 2048.5]}, r"gauges\[3\]"),
         ({"gyros": [2048, math.nan, 2048]}, r"gyros\[1\]"),
         ({"gyros": [2048, 2048, 2048, 2048]}, "gyros"),
         ({"gyros": [4096, 2048, 2048]}, r"gyros\[0\]"),
@@ -58,7 +58,7 @@ def test_set_gains_rejects_bad_gains(impl, kwargs, name):
     assert tuple(g["i"]) == (6, 7) and tuple(g["depth"]) == (40, 40, 40)
 
 
-@pytest.mark.parametrize("value", [256, -1, 1.0])
+@pytest.mark.parametrize("value", [256, -1, 1.5])
 def test_set_panel_rejects_bad_byte(impl, value):
     """GIVEN a controller WHEN the panel byte is outside 0..255 or not an integer THEN
     ValueError names "panel"."""

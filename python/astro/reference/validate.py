@@ -6,10 +6,15 @@ from collections.abc import Mapping, Set
 
 
 def integer(name: str, value) -> int:
-    """An int or anything with __index__ (numpy integers); floats (even 45.0) and bools
-    (True is an int to Python, but as a count or a gain it is a slip) are refused."""
-    if isinstance(value, (float, bool)) or type(value).__name__ == "bool_":
+    """An int, anything with __index__ (numpy integers), or a float with a whole value
+    (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools (True is an int to Python,
+    but as a count or a gain it is a slip) are refused."""
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
         raise ValueError(f"{name} = {value!r} is not an integer")
+    if isinstance(value, float):
+        if not value.is_integer():  # False for NaN and ±inf too
+            raise ValueError(f"{name} = {value!r} is not an integer")
+        return int(value)
     try:
         return operator.index(value)
     except TypeError:
@@ -19,7 +24,7 @@ def integer(name: str, value) -> int:
 def ranged(name: str, value, lo: int, hi: int) -> int:
     v = integer(name, value)
     if not lo <= v <= hi:
-        raise ValueError(f"{name} = {v} is outside {lo}..{hi}")
+        raise ValueError(f"{name} = {value if isinstance(value, float) else v} is outside {lo}..{hi}")
     return v
 
 

@@ -54,11 +54,22 @@ fn lock<'a, T>(m: &'a Mutex<T>, name: &str) -> PyResult<MutexGuard<'a, T>> {
     }
 }
 
-/// An integer (Python int or anything with `__index__`, never a float) in lo..=hi.
+/// An integer in lo..=hi: a Python int, anything with `__index__` (numpy integers), or a
+/// float with a whole value (2048.0, what numpy's rounding gives); never NaN, 2048.5 or a bool.
 fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -> PyResult<i64> {
     // a bool is an int to Python, but True as a count or a gain is a slip, not a value
-    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyBool>() {
+    if obj.is_instance_of::<PyBool>() {
         return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
+    }
+    if let Ok(f) = obj.cast::<PyFloat>() {
+        let f = f.value();
+        if f != f.trunc() || !f.is_finite() {
+            return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
+        }
+        if f < lo as f64 || f > hi as f64 {
+            return Err(err(format!("{} = {} is outside {lo}..{hi}", name(), repr(obj))));
+        }
+        return Ok(f as i64);
     }
     let v = match obj.extract::<i64>() {
         Ok(v) => v,
@@ -676,6 +687,24 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 // ---------------------------------------------------------------------------------------
 
 /// An (N, cols) integer array in lo..=hi, as contiguous i64 (floats, NaN, objects refused).
+/// A float array of counts is taken as integers only if every value is whole, finite and in
+/// lo..=hi (as `int_in` takes a float); else ValueError naming the first bad element.
+fn whole_counts(np: &Bound<'_, PyModule>, arr: &Bound<'_, PyAny>, name: &str, cols: usize, lo: i64, hi: i64) -> PyResult<()> {
+    let flat = arr.call_method0("ravel")?;
+    let finite = np.call_method1("isfinite", (&flat,))?;
+    let trunc = np.call_method1("trunc", (&flat,))?;
+    let whole = np.call_method1("logical_and", (&finite, np.call_method1("equal", (&flat, &trunc))?))?;
+    let inside = np.call_method1("logical_and", (np.call_method1("greater_equal", (&flat, lo))?, np.call_method1("less_equal", (&flat, hi))?))?;
+    let ok = np.call_method1("logical_and", (&whole, &inside))?;
+    if ok.call_method0("all")?.extract::<bool>()? {
+        return Ok(());
+    }
+    let idx: usize = np.call_method1("argmin", (&ok,))?.extract()?;
+    let v: f64 = flat.get_item(idx)?.extract()?;
+    let what = if whole.get_item(idx)?.extract::<bool>()? { format!("is outside {lo}..{hi}") } else { "is not an integer".into() };
+    Err(err(format!("{name}[{}, {}] = {v} {what}", idx / cols, idx % cols)))
+}
+
 fn int_array<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,
@@ -697,14 +726,17 @@ fn int_array<'py>(
         arr
     };
     let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    // bool ("b") is refused as `step` refuses True for a count
-    if !matches!(kind.as_str(), "i" | "u") {
+    // bool ("b") is refused as `step` refuses True for a count; floats must hold whole values
+    if !matches!(kind.as_str(), "i" | "u" | "f") {
         let dt = repr(&arr.getattr("dtype")?);
         return Err(err(format!("{name} must be an integer array of shape (N, {cols}), got dtype {dt}")));
     }
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
     if shape.len() != 2 || shape[1] != cols {
         return Err(err(format!("{name} must have shape (N, {cols}), got {shape:?}")));
+    }
+    if kind == "f" {
+        whole_counts(&np, &arr, name, cols, lo, hi)?;
     }
     let int64 = np.getattr("int64")?;
     let conv = np.call_method1("ascontiguousarray", (&arr, int64));
