@@ -73,6 +73,25 @@ def test_a_csv_leftover_is_judged_after_its_1990_twin_is_restored(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["k.csv", "k.dat"]
 
 
+@pytest.mark.parametrize("twin", ["RUN.DAT", "RUN.txt"])
+def test_a_csv_leftover_is_judged_by_a_twin_of_any_extension(tmp_path, twin):
+    # GIVEN a run named by key a as RUN.DAT or RUN.txt (the CSV beside it is RUN.csv)
+    datafile.write_new(tmp_path / twin, datafile.format_1990((0, 0), ROWS))
+    full = datafile.format_csv((0, 0), ROWS, 0.4, flat)
+    leftover(tmp_path, "RUN.csv", full)
+    # WHEN tidied THEN the complete CSV is restored, not removed as incomplete
+    lines = leftovers.tidy(str(tmp_path))
+    assert (tmp_path / "RUN.csv").read_text() == full and len(lines) == 1
+
+
+def test_a_csv_leftover_without_its_1990_twin_is_left_alone(tmp_path):
+    # GIVEN a complete CSV leftover whose 1990 file was moved away
+    tmp = leftover(tmp_path, "k.csv", datafile.format_csv((0, 0), ROWS, 0.4, flat))
+    # WHEN tidied THEN it is kept where it is (its rows cannot be counted), and said so
+    lines = leftovers.tidy(str(tmp_path))
+    assert tmp.exists() and len(lines) == 1 and lines[0].startswith(f"left {tmp} alone")
+
+
 def test_young_leftovers_and_other_files_are_not_touched(tmp_path):
     # GIVEN a leftover written a moment ago (a writer may be at work) and files not ours
     young = leftover(tmp_path, "k.dat", "partial", mtime=time.time() - 5)

@@ -81,30 +81,41 @@ def _count_1990(text: str | None) -> int | None:
         return None
 
 
-def _twin_count(csv_name: str, extensions) -> int | None:
-    """Samples in the complete 1990 file of the same stem as `csv_name`, if there is one."""
-    stem = os.path.splitext(csv_name)[0]
-    for ext in extensions:
-        if ext != ".csv" and os.path.isfile(stem + ext):
-            n = _count_1990(_read(stem + ext))
+def _twin_count(csv_name: str) -> int | None:
+    """Samples in the complete 1990 file of the same stem as `csv_name`, if there is one.
+
+    The twin may have any extension but .csv, in any case: key `a` takes `RUN.DAT` or
+    `run.txt` as the 1990 file's name and writes the CSV beside it as `RUN.csv`, `run.csv`."""
+    folder, base = os.path.split(csv_name)
+    stem = os.path.splitext(base)[0]
+    try:
+        names = os.listdir(folder or ".")
+    except OSError:
+        return None
+    for other in sorted(names):
+        o_stem, o_ext = os.path.splitext(other)
+        if o_stem == stem and o_ext and o_ext.lower() != ".csv":
+            n = _count_1990(_read(os.path.join(folder, other)))
             if n is not None:
                 return n
     return None
 
 
-def _csv_complete(text: str | None, want_rows: int | None) -> bool:
-    if want_rows is None or not text or not text.endswith("\n"):
+def _csv_complete(text: str | None, want_rows: int) -> bool:
+    if not text or not text.endswith("\n"):
         return False
     rows = list(csv.reader(io.StringIO(text)))
     return (rows[0] == list(CSV_COLUMNS) and len(rows) - 1 == want_rows
             and all(len(r) == len(CSV_COLUMNS) for r in rows[1:]))
 
 
-def is_complete(tmp: str, name: str, extensions=DATA_EXTENSIONS) -> bool:
-    """Whether leftover `tmp` holds the whole of the file `name` was to be."""
+def is_complete(tmp: str, name: str) -> bool | None:
+    """Whether leftover `tmp` holds the whole of the file `name` was to be; None when that
+    cannot be told (a CSV without a complete 1990 twin to count its rows against)."""
     text = _read(tmp)
     if _is_csv(name):
-        return _csv_complete(text, _twin_count(name, extensions))
+        want = _twin_count(name)
+        return None if want is None else _csv_complete(text, want)
     return _count_1990(text) is not None
 
 
@@ -120,11 +131,14 @@ def _remove(tmp: str, why: str) -> str:
     return f"removed {tmp}: {why}"
 
 
-def tidy_one(tmp: str, name: str, extensions=DATA_EXTENSIONS) -> str:
+def tidy_one(tmp: str, name: str) -> str:
     """Restore, remove or leave one leftover; returns the line saying which."""
     if _same_file(tmp, name):  # killed after the link: `name` is this very file, complete
         return _remove(tmp, f"the leftover of a finished write of {name}")
-    complete = is_complete(tmp, name, extensions)
+    complete = is_complete(tmp, name)
+    if complete is None:
+        return (f"left {tmp} alone: it may be a complete {name}, but without that run's 1990 "
+                "file beside it its rows cannot be counted (rename it to keep it)")
     if not complete:
         return _remove(tmp, "an incomplete leftover of an interrupted write")
     if not os.path.lexists(name):
@@ -146,7 +160,7 @@ def tidy(folder: str, extensions=DATA_EXTENSIONS, now: float | None = None) -> l
     lines = []
     for tmp, name in find(folder, extensions, now):
         try:
-            lines.append(tidy_one(tmp, name, extensions))
+            lines.append(tidy_one(tmp, name))
         except OSError as e:
             lines.append(f"could not tidy {tmp}: {e.strerror or e}")
     return lines
