@@ -331,7 +331,7 @@ class Plant:
         """Diver push: force N ('body' or 'pool' frame) and torque N m (body) from t_start s."""
     def random_push(self, t_start: float, duration: float, force: float = 0.0,
                     torque: float = 0.0) -> None:
-        """Push of |force| N and |torque| N m in seeded random directions."""
+        """Push of force N and torque N m (sizes, >= 0) in seeded random directions."""
     def hold(self, t_start: float, duration: float, roll: float = 0.0, pitch: float = 0.0,
              yaw: float | None = None, position: Sequence[float] | None = None) -> None:
         """Divers hold the vehicle at (roll, pitch[, yaw]) degrees and at ``position`` (m,

@@ -7,6 +7,8 @@ import astro_core
 import numpy as np
 import pytest
 
+import astro.reference as reference
+
 LEVEL = (2048, 2048, 2048, 2048)
 REST = (2048, 2048, 2048)
 
@@ -259,3 +261,10 @@ def test_whole_floats_count_as_their_integers():
     # WHEN stepped THEN the outputs are those of the ints, bit for bit
     assert a.step(g, [2048.0, 2050.0, 2047.0]) == b.step([2100, 1990, 1800, 2300], [2048, 2050, 2047])
     assert a.gains == b.gains and a.panel == b.panel
+    # AND numpy's other float types count the same; the reference agrees on all of it
+    assert a.step(list(g.astype(np.float32)), [2048] * 3) == b.step([2100, 1990, 1800, 2300], [2048] * 3)
+    for bad, msg in (([np.float32(2048.5)] * 4, r"gauges\[0\] = np\.float32\(2048\.5\) is not an integer"),
+                     ([np.float64(5000.0)] * 4, r"gauges\[0\] = 5000\.0 is outside 0\.\.4095")):
+        for mod in (astro_core, reference):
+            with pytest.raises(ValueError, match=msg):
+                mod.Controller().step(bad, [2048] * 3)

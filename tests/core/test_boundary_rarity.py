@@ -145,16 +145,24 @@ def test_vehicle_at_its_set_point_theta_e_agrees_within_1e9():
     # an axis), so θe is only the listing's PI = 3.14159 against atan2's π: ≈ 1e-4° or less,
     # or within as much of 180°, where acos's slope turns an ulp of cos θe into ~1e-8°
     tally = Tally()
-    for roll in range(-180, 181, 45):
-        for pitch in (-45, 0, 45, 90):
-            g, b = math.radians(roll), math.radians(pitch)
-            y, x, q = 1000 * math.cos(b) * math.sin(g), 1000 * math.cos(b) * math.cos(g), -1000 * math.sin(b)
-            gauges = [round(v) for v in (2048 - q / 2 + y / 2, 2048 - q / 2 - y / 2, 2048 + q / 2 - x / 2, 2048 + q / 2 + x / 2)]
-            for desired in ((roll, pitch), (roll - 180 if roll > 0 else roll + 180, pitch)):
-                core, ref = astro_core.Controller(), reference.Controller()
-                for c in (core, ref):
-                    c.set_euler(*desired)
-                    c.set_panel(0xC0)
-                # WHEN one P-only cycle runs THEN θe (and the rest) agree under SPEC §3.2
-                compare(core.step(gauges, [2048] * 3), ref.step(gauges, [2048] * 3), (8, 8, 8), tally, True, f"{gauges} {desired}")
-    assert tally.cycles == 9 * 4 * 2
+    for size in (1000, 1414, 1960):  # the legs' length: the rounding differs with it
+        for roll in range(-180, 181, 45):
+            for pitch in (-45, 0, 45, 90):
+                g, b = math.radians(roll), math.radians(pitch)
+                y, x, q = size * math.cos(b) * math.sin(g), size * math.cos(b) * math.cos(g), -size * math.sin(b)
+                gauges = [min(4095, max(0, round(v))) for v in (2048 - q / 2 + y / 2, 2048 - q / 2 - y / 2, 2048 + q / 2 - x / 2, 2048 + q / 2 + x / 2)]
+                for desired in ((roll, pitch), (roll - 180 if roll > 0 else roll + 180, pitch)):
+                    core, ref = astro_core.Controller(), reference.Controller()
+                    for c in (core, ref):
+                        c.set_euler(*desired)
+                        c.set_panel(0xC0)
+                    # WHEN one P-only cycle runs THEN θe (and the rest) agree under SPEC §3.2
+                    compare(core.step(gauges, [2048] * 3), ref.step(gauges, [2048] * 3), (8, 8, 8), tally, True, f"{gauges} {desired}")
+    # AND docs/controller.md §5.1's example, where acos alone left them 6.4e-9° apart
+    core, ref = astro_core.Controller(), reference.Controller()
+    for c in (core, ref):
+        c.set_euler(135, 0)
+        c.set_panel(0xC0)
+    g135 = [2548, 1548, 2548, 1548]
+    compare(core.step(g135, [2048] * 3), ref.step(g135, [2048] * 3), (8, 8, 8), tally, True, "docs example")
+    assert tally.cycles == 3 * 9 * 4 * 2 + 1

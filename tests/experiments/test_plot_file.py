@@ -116,7 +116,8 @@ def test_a_1990_file_with_appended_runs_plots_each_or_the_one_asked(tmp_path, ca
 def test_a_dos_end_of_file_mark_is_read_as_the_end():
     # GIVEN a 1990 file as a DOS editor saved it, ^Z last WHEN read THEN the same run
     text = datafile.format_1990((45, 0), rows(2))
-    assert datafile.parse_1990_runs(text + "\x1a") == datafile.parse_1990_runs(text)
+    for tail in ("\x1a", "\x1a\x1a\x1a", "\x1agarbage after the mark"):
+        assert datafile.parse_1990_runs(text + tail) == datafile.parse_1990_runs(text)
 
 
 def test_a_non_integer_is_named_with_its_line_and_a_csv_hint():

@@ -79,11 +79,14 @@ def test_given_scenario_initial_outside_the_pool_then_value_error_names_the_path
 ])
 def test_given_hold_jet_or_random_push_outside_what_the_model_means_then_value_error_names_it(call, needle):
     # GIVEN a hold below the bottom or in a wall, a nozzle out of the water, a negative size
-    p = astro_core.Plant(seed=0)
-    # WHEN added THEN refused, naming the argument, and nothing is added
+    p, fresh = astro_core.Plant(seed=0), astro_core.Plant(seed=0)
+    # WHEN added THEN refused, naming the argument, and nothing is added: the plant flies
+    # on exactly as one that was never asked
     with pytest.raises(ValueError, match=needle):
         call(p)
-    assert not p.holding
+    for q in (p, fresh):
+        q.advance([0] * 8, 3.0)
+    assert p.truth().position == fresh.truth().position and not p.holding
 
 
 def test_given_a_nozzle_on_the_wall_then_the_jet_is_accepted():

@@ -48,3 +48,17 @@ def test_adjusted_gauges_reported(impl):
     out = impl.Controller().step([100, 200, 300, 400], [2048, 2048, 2048])
     assert tuple(out.pgauge) == (100, 200, 300, 400)
     assert tuple(out.gyros) == (2047, 2048, 2047)
+
+
+def test_theta_of_is_exact_near_zero_and_a_half_turn_where_acos_is_not():
+    # GIVEN rotation angles a few µrad from 0 and from π, as cos θ and the skew part 2 sin θ·k
+    import math
+
+    from astro.reference.angle_axis import theta_of
+
+    for th in (2e-6, 7e-7, math.pi - 2e-6, math.pi - 7e-7):
+        c, skew = math.cos(th), (2 * math.sin(th), 0.0, 0.0)
+        # WHEN θe is taken THEN it is θ to 1e-15 rad, where acos of the rounded cosine is
+        # 2e-11..4e-11 rad (1e-9..2e-9°) off
+        assert abs(theta_of(c, skew) - th) < 1e-15
+        assert abs(math.acos(c) - th) > 1e-11

@@ -67,8 +67,13 @@ def test_step_bank_steps_each_controller_once_like_the_core():
     assert sorted(ref) == sorted(core) == ["motors", "roll", "signs"]
     assert np.array_equal(np.asarray(ref["motors"]), core["motors"])
     assert np.max(np.abs(np.asarray(ref["roll"]) - core["roll"])) <= 1e-9
-    # AND controller j of each bank holds its own set point
-    assert banks[0].controller(3).step(g[0], r[0]) == reference.step(banks[0].controller(3), g[0], r[0])
+    # AND row j is controller j's own cycle: a lone controller at set point j agrees with it
+    for j in (0, 3, 24):
+        lone = reference.Controller()
+        lone.set_euler(j * 7 - 80, j - 12)
+        lone.set_panel(0xEC)
+        o = lone.step(g[j], r[j], t[j], h[j])
+        assert ref["motors"][j] == o.motors and ref["roll"][j] == o.roll
     assert len(banks[0]) == len(banks[1]) == 25
 
 
@@ -81,7 +86,8 @@ def test_step_bank_on_a_list_updates_those_controllers():
 
 @pytest.mark.parametrize("call, msg", [
     (lambda c: reference.step_batch(c, [[2048] * 4, [2048] * 4], [[2048] * 3]), "gyros has 1 rows but gauges has 2"),
-    (lambda c: reference.step_batch(c, [[2048, 2048, 2048, 5000]], [[2048] * 3]), r"gauges row 0: gauges\[3\] = 5000 is outside 0..4095"),
+    (lambda c: reference.step_batch(c, [[2048, 2048, 2048, 5000]], [[2048] * 3]), r"gauges\[0, 3\] = 5000 is outside 0..4095"),
+    (lambda c: reference.step_batch(c, [[2048] * 4], None), r"gyros must be an \(N, 3\) array of integers, got None"),
     (lambda c: reference.step_batch(c, [[2048] * 4], [[2048] * 3], fields=["nope"]), "unknown field 'nope'"),
     (lambda c: reference.step_bank(reference.ControllerBank(2), [[2048] * 4], [[2048] * 3]), "gauges has 1 rows but the bank has 2"),
     (lambda c: reference.step_bank([c, c], [[2048] * 4] * 2, [[2048] * 3] * 2), r"ctls\[1\] appears more than once"),

@@ -264,14 +264,17 @@ def test_stopping_during_a_run_says_what_is_not_saved(tmp_path):
     assert "dump has not started" in b.p.abandon()[0]
 
 
-def test_stopping_mid_dump_discards_a_partial_dump_and_saves_a_complete_one(tmp_path):
+def test_stopping_mid_dump_saves_a_partial_dump_as_partial_and_a_complete_one_whole(tmp_path):
     # GIVEN a dump with 1 of 3 samples received
     b = _dumping_bench(tmp_path, announced=3, have=1)
     assert len(b.s.dump.gauges) == 1
-    # WHEN the station stops THEN nothing is written and the line names the counts
+    # WHEN the station stops THEN the sample received is kept under a name saying it is
+    # partial, never as run.dat, and the line names the counts
     line, lost = b.p.abandon()
-    assert lost and "dump in progress (1 of 3 samples received)" in line
+    assert lost and line.startswith("DATA INCOMPLETE: dump in progress (1 of 3 samples received)")
+    assert "PARTIAL run, 1 of 3 samples (the station stopped during its dump)" in line
     assert not (tmp_path / "run.dat").exists()
+    assert len(datafile.read_1990(tmp_path / "run_partial.dat").rows) == 1
     # GIVEN a dump with every announced sample in (only the end-of-dump status missing)
     (tmp_path / "x").mkdir()
     b = _dumping_bench(tmp_path / "x", announced=2, have=2)

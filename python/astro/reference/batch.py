@@ -37,18 +37,20 @@ def _field_names(fields) -> tuple:
 
 
 def _rows(name: str, rows, width: int, lo: int, hi: int) -> list:
-    """Every row of an (N, width) input as a tuple of checked integers."""
+    """Every row of an (N, width) input as a tuple of checked integers; an element is named
+    `name[j, i]`, as the core names it."""
+    shape = f"{name} must be an (N, {width}) array of integers"
+    if rows is None or isinstance(rows, (str, bytes)):
+        raise ValueError(f"{shape}, got {rows!r}")
     try:
-        rows = list(rows)
+        rows = [list(row) for row in rows]
     except TypeError:
-        raise ValueError(f"{name} must be an (N, {width}) array of integers, got {rows!r}") from None
-    out = []
+        raise ValueError(f"{shape}, got {rows!r}") from None
     for j, row in enumerate(rows):
-        try:
-            out.append(validate.vector(name, row, width, lo, hi))
-        except ValueError as exc:
-            raise ValueError(f"{name} row {j}: {exc}") from None
-    return out
+        if len(row) != width:
+            raise ValueError(f"{name} must have shape (N, {width}), but row {j} has {len(row)} values")
+    return [tuple(validate.ranged(f"{name}[{j}, {i}]", v, lo, hi) for i, v in enumerate(row))
+            for j, row in enumerate(rows)]
 
 
 def _inputs(gauges, gyros, thc, rhc, n_expected=None, what="the bank") -> list:
@@ -56,7 +58,7 @@ def _inputs(gauges, gyros, thc, rhc, n_expected=None, what="the bank") -> list:
     given = {"gauges": gauges, "gyros": gyros, "thc": thc, "rhc": rhc}
     cols = {}
     for name, width, lo, hi in _INPUTS:
-        if given[name] is not None:
+        if given[name] is not None or name in ("gauges", "gyros"):  # only thc, rhc default
             cols[name] = _rows(name, given[name], width, lo, hi)
     n = len(cols["gauges"])
     if n_expected is not None and n != n_expected:

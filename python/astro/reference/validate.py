@@ -1,6 +1,7 @@
 """Input checks shared by the reference API: ValueError naming the argument."""
 
 import itertools
+import numbers
 import operator
 from collections.abc import Mapping, Set
 
@@ -11,8 +12,9 @@ def integer(name: str, value) -> int:
     but as a count or a gain it is a slip) are refused."""
     if isinstance(value, bool) or type(value).__name__ == "bool_":
         raise ValueError(f"{name} = {value!r} is not an integer")
-    if isinstance(value, float):
-        if not value.is_integer():  # False for NaN and ±inf too
+    if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
+        # float, numpy float16..longdouble: a whole value only (False for NaN and ±inf too)
+        if not float(value).is_integer():
             raise ValueError(f"{name} = {value!r} is not an integer")
         return int(value)
     try:
@@ -24,7 +26,8 @@ def integer(name: str, value) -> int:
 def ranged(name: str, value, lo: int, hi: int) -> int:
     v = integer(name, value)
     if not lo <= v <= hi:
-        raise ValueError(f"{name} = {value if isinstance(value, float) else v} is outside {lo}..{hi}")
+        shown = float(value) if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral) else v
+        raise ValueError(f"{name} = {shown!r} is outside {lo}..{hi}")
     return v
 
 

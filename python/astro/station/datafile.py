@@ -96,9 +96,7 @@ def parse_1990_runs(text: str) -> list[Run]:
     WPVSECS.C appended each run (desired angles at take-data up, then the count and samples
     after the dump) to the open file until the operator named a new one (`a`), so one file
     may hold several runs back to back."""
-    text = text.rstrip()
-    if text.endswith("\x1a"):  # a DOS editor's end-of-file mark
-        text = text[:-1]
+    text = text.split("\x1a", 1)[0]  # DOS and CP/M end a text file at its first ^Z
     try:
         nums = [int(tok) for tok in text.split()]
     except ValueError:

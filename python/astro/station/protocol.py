@@ -358,17 +358,19 @@ class StationProtocol:
             return
         s.gyros = g
 
-    def _finish_dump(self) -> bool:
+    def _finish_dump(self, cut_short: bool = False) -> bool:
+        """Write the dump's complete samples; `cut_short`: the station is stopping before
+        the vehicle ended it, so it is partial whatever was announced."""
         s = self.state
         d = s.dump
         d.finished = True
         self._run_euler = None
         rows = d.complete_samples()
         name = s.data_file or datafile.auto_name(self.data_dir, self.file_pattern)
-        # A dump the vehicle ended before its announced count is kept, but under a name that
-        # says so: its count line is what it holds, so as `run.dat` it would look like a
-        # whole, shorter run.
-        partial = self._count_known and len(rows) < d.announced
+        # A dump that ended before its announced count is kept, but under a name that says
+        # so: its count line is what it holds, so as `run.dat` it would look like a whole,
+        # shorter run.
+        partial = cut_short or (self._count_known and len(rows) < d.announced)
         if partial:
             name = datafile.partial_name(name)
         csv_problem = ""
@@ -389,8 +391,10 @@ class StationProtocol:
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
         where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"
         if partial:
-            s.note(f"wrote a PARTIAL run, {len(rows)} of {d.announced} samples (the vehicle "
-                   f"ended its dump early), to {where}{renamed}{csv_problem}")
+            of = f"{d.announced}" if self._count_known else "?"
+            why = "the station stopped during its dump" if cut_short else "the vehicle ended its dump early"
+            s.note(f"wrote a PARTIAL run, {len(rows)} of {of} samples ({why}), to "
+                   f"{where}{renamed}{csv_problem}")
             return True
         short = f" (vehicle announced {d.announced})" if len(rows) != d.announced else ""
         s.note(f"wrote {len(rows)} samples to {where}{short}{renamed}{csv_problem}")
@@ -422,14 +426,19 @@ class StationProtocol:
         """The station is stopping: save a dump whose samples are all in; say what is lost.
 
         A dump with every announced sample received is written as usual (the vehicle only had
-        its end-of-dump status left to send). A partial dump is not written: a file holding
-        part of a run would look like a whole shorter run. Returns (a line for the operator or
-        None, whether data was lost).
+        its end-of-dump status left to send). A dump cut short keeps the samples received,
+        written as a partial run (`NAME_partial.dat`, never looking whole); the rest is lost.
+        Returns (a line for the operator or None, whether data was lost).
         """
         lost = self.unsaved()
         if lost is None and self._dump_active():
             ok = self._finish_dump()
             return self.state.log[-1], not ok
+        if lost is not None and self._dump_active() and self.state.dump.complete_samples():
+            saved = self._finish_dump(cut_short=True)
+            if saved:
+                return f"DATA INCOMPLETE: {lost}; {self.state.log[-1]}", True
+            return f"DATA NOT SAVED: {lost}; {self.state.log[-1]}", True
         if lost is not None:
             return f"DATA NOT SAVED: {lost}", True
         return None, False

@@ -156,11 +156,12 @@ pub(crate) fn sintemp(c: f64, theta_e: f64, theta_ed: f64, profile: &Profile) ->
     }
 }
 
-/// sin θe for θe = acos(c) (radians): √((1 − c)(1 + c)), within about an ulp of the exact
-/// value and one libm call cheaper. Within 0.06° of a half turn (sin θe < 1e-3) it is
-/// libm's `sin(θe)` instead, as the listing computes it: there the rounding of acos near π
-/// (≈ 2e-16/sin θe relative) is part of what the reference's k carries, and at an exact half
-/// turn sin(fl(π)) ≈ 1.2e-16 keeps `1/(2 sin θe)` finite where the square root gives 0.
+/// sin θe for θe = `theta_of(c, …)` (radians): √((1 − c)(1 + c)), within about an ulp of
+/// the exact value and one libm call cheaper. Within 0.06° of either end (sin θe < 1e-3) it
+/// is libm's `sin(θe)` instead, as the listing computes it (`1/(2 sin(thetae))`): there θe
+/// comes from atan2 and is exact, while the square root of the cancelling (1 − c)(1 + c) is
+/// not, and at an exact half turn sin(fl(π)) ≈ 1.2e-16 keeps `1/(2 sin θe)` finite where
+/// the square root gives 0.
 #[inline]
 fn sin_of_acos(c: f64, theta_e: f64) -> f64 {
     let s2 = (1.0 - c) * (1.0 + c);

@@ -375,8 +375,8 @@ impl Controller {
             let rc = angle_axis::rotation_from_sin_cos(att.singc, att.cosgc, sinbc, cosbc);
             let mut aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);
             if aa.near_half_turn {
-                // k ≈ skew/(2 sin θe) magnifies the legs' ≤ 4.5e-16 difference from libm's sines
-                // by 1/sin²θe here: take libm's, as the listing (and the reference) does.
+                // k = skew/(2 sin θe) magnifies the legs' ≤ 4.5e-16 difference from libm's
+                // sines by 1/sin θe here: take libm's, as the listing (and the reference) does.
                 let ((sg, cg), (sb, cb)) = (att.gammac.sin_cos(), att.betac.sin_cos());
                 let rc = angle_axis::rotation_from_sin_cos(sg, cg, sb, cb);
                 aa = angle_axis::angle_axis(&angle_axis::correction(&self.r_desired, &rc), p);

@@ -62,19 +62,19 @@ fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -
         return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
     }
     if let Ok(f) = obj.cast::<PyFloat>() {
-        let f = f.value();
-        if f != f.trunc() || !f.is_finite() {
-            return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
-        }
-        if f < lo as f64 || f > hi as f64 {
-            return Err(err(format!("{} = {} is outside {lo}..{hi}", name(), repr(obj))));
-        }
-        return Ok(f as i64);
+        return whole_in(obj, f.value(), name, lo, hi);
     }
     let v = match obj.extract::<i64>() {
         Ok(v) => v,
         Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => {
             return Err(err(format!("{} = {} is outside {lo}..{hi}", name(), repr(obj))));
+        }
+        Err(e) if wrong_kind(obj.py(), &e) && is_real(obj) => {
+            // numpy's float32, float16, longdouble: real numbers that are not Python floats
+            return match obj.extract::<f64>() {
+                Ok(f) => whole_in(obj, f, name, lo, hi),
+                Err(e) => Err(or_msg(obj.py(), e, || format!("{} = {} is not an integer", name(), repr(obj)))),
+            };
         }
         Err(e) => return Err(or_msg(obj.py(), e, || format!("{} = {} is not an integer", name(), repr(obj)))),
     };
@@ -82,6 +82,28 @@ fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -
         return Err(err(format!("{} = {v} is outside {lo}..{hi}", name())));
     }
     Ok(v)
+}
+
+/// `obj` (whose float value is `f`) as an integer if `f` is whole, finite and in lo..=hi.
+fn whole_in(obj: &Bound<'_, PyAny>, f: f64, name: &dyn Fn() -> String, lo: i64, hi: i64) -> PyResult<i64> {
+    if f != f.trunc() || !f.is_finite() {
+        return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
+    }
+    if f < lo as f64 || f > hi as f64 {
+        return Err(err(format!("{} = {} is outside {lo}..{hi}", name(), float_repr(obj.py(), f))));
+    }
+    Ok(f as i64)
+}
+
+/// Python's repr of a float (`5000.0`, `nan`, `1e+300`), as the reference prints one.
+fn float_repr(py: Python<'_>, f: f64) -> String {
+    repr(&PyFloat::new(py, f).into_any())
+}
+
+/// An instance of `numbers.Real` (numpy registers its float types there).
+fn is_real(obj: &Bound<'_, PyAny>) -> bool {
+    let real = obj.py().import("numbers").and_then(|m| m.getattr("Real"));
+    real.and_then(|r| obj.is_instance(&r)).unwrap_or(false)
 }
 
 /// A sequence of exactly N integers in lo..=hi (tuples and lists on a fast path).
@@ -686,7 +708,6 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 // Batch inputs and outputs
 // ---------------------------------------------------------------------------------------
 
-/// An (N, cols) integer array in lo..=hi, as contiguous i64 (floats, NaN, objects refused).
 /// A float array of counts is taken as integers only if every value is whole, finite and in
 /// lo..=hi (as `int_in` takes a float); else ValueError naming the first bad element.
 fn whole_counts(np: &Bound<'_, PyModule>, arr: &Bound<'_, PyAny>, name: &str, cols: usize, lo: i64, hi: i64) -> PyResult<()> {
@@ -702,9 +723,11 @@ fn whole_counts(np: &Bound<'_, PyModule>, arr: &Bound<'_, PyAny>, name: &str, co
     let idx: usize = np.call_method1("argmin", (&ok,))?.extract()?;
     let v: f64 = flat.get_item(idx)?.extract()?;
     let what = if whole.get_item(idx)?.extract::<bool>()? { format!("is outside {lo}..{hi}") } else { "is not an integer".into() };
-    Err(err(format!("{name}[{}, {}] = {v} {what}", idx / cols, idx % cols)))
+    Err(err(format!("{name}[{}, {}] = {} {what}", idx / cols, idx % cols, float_repr(np.py(), v))))
 }
 
+/// An (N, cols) array of integers in lo..=hi, as contiguous i64: integer dtypes, or floats
+/// with whole values (`whole_counts`); bools, NaN, 2048.5 and objects refused.
 fn int_array<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,
