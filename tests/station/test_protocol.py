@@ -222,11 +222,12 @@ def test_repeated_request_for_an_unchanged_value_is_answered_once():
     assert b.names().count("RXSPANEL") == 3
 
 
-def _dumping_bench(tmp_path, announced=3, have=1):
-    """A bench whose vehicle announced `announced` samples and has sent `have` of them."""
+def _dumping_bench(tmp_path, announced=3, have=1, name="run.dat"):
+    """A bench whose vehicle announced `announced` samples and has sent `have` of them, for
+    the run named `name` in tmp_path."""
     b = Bench(tmp_path)
     b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
-    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("a", str(tmp_path / name))
     b.p.set_switch("data", True)
     b.p.set_switch("data", False)
     sent = {"g": 0, "y": 0}
@@ -403,26 +404,7 @@ def test_a_take_data_toggle_the_vehicle_never_saw_leaves_nothing_pending(tmp_pat
 
 def test_a_dump_the_vehicle_ends_early_is_kept_under_a_partial_name(tmp_path):
     # GIVEN a vehicle that announced 6 samples and has sent 3, with e.dat the run's name
-    b = Bench(tmp_path)
-    b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
-    b.p.command("a", str(tmp_path / "e"))
-    b.p.set_switch("data", True)
-    b.p.set_switch("data", False)
-    sent = {"g": 0, "y": 0}
-
-    def gauge():
-        sent["g"] += 1
-        return Gauges(100, 200, 300, 400) if sent["g"] <= 3 else None
-
-    def gyro():
-        sent["y"] += 1
-        return Gyros(2048, 2048, 2000) if sent["y"] <= 3 else None
-
-    b.veh.on_request("TXPGAUGE", gauge)
-    b.veh.on_request("TXGYROS", gyro)
-    b.veh.send("RXCOUNT", 6)
-    b.veh.send("RXSTATS", Status.DUMPING)
-    b.run(0.5)
+    b = _dumping_bench(tmp_path, announced=6, have=3, name="e")
     # WHEN it reports it is no longer dumping
     b.veh.send("RXSTATS", Status.NONE)
     b.run(0.3)
