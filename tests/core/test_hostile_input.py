@@ -227,3 +227,9 @@ def test_a_bank_replaced_while_its_arguments_are_read_is_an_error_not_a_panic(ca
             bank.set_gains(p=(Emptying(), 8, 8))
         else:
             bank.controller(Emptying())
+
+
+def test_an_empty_bank_still_checks_its_gains():
+    # GIVEN a bank of no controllers WHEN given a bad gain THEN refused, as the reference does
+    with pytest.raises(ValueError, match=r"p\[2\] = 300 is outside 0..255"):
+        astro_core.ControllerBank(0).set_gains(p=(1, 2, 300))

@@ -92,6 +92,7 @@ def test_step_bank_on_a_list_updates_those_controllers():
     (lambda c: reference.step_bank(reference.ControllerBank(2), [[2048] * 4], [[2048] * 3]), "gauges has 1 rows but the bank has 2"),
     (lambda c: reference.step_bank([c, c], [[2048] * 4] * 2, [[2048] * 3] * 2), r"ctls\[1\] appears more than once"),
     (lambda c: reference.ControllerBank(2).set_panel(300), "panel = 300 is outside 0..255"),
+    (lambda c: reference.ControllerBank(0).set_gains(p=(1, 2, 300)), r"p\[2\] = 300 is outside 0..255"),
     (lambda c: reference.ControllerBank(0).controller(0), "index: the bank is empty"),
     (lambda c: reference.ControllerBank(n=1, controllers=[c]), "not both"),
 ])

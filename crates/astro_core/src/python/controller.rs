@@ -1248,6 +1248,8 @@ impl PyBank {
         // every argument checked (outside the lock) before any controller changes
         let m = self.state()?.len();
         let r = PyBank::targets(index, m)?;
+        // the arguments are checked even for an empty bank, as set_panel's and set_euler's are
+        gains_arg(Gains::thesis(), p, d, i, depth)?;
         let current: Vec<Gains> = {
             let ctls = self.relock(m)?;
             r.clone().map(|j| ctls[j].gains()).collect()
