@@ -31,8 +31,26 @@ def record(seconds: float, seed: int = 0) -> list[tuple[list[int], list[int]]]:
     return samples
 
 
+def usage_error(message: str) -> None:
+    print(f"{sys.argv[0]}: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def seconds_arg(argv: list[str]) -> float:
+    """SECONDS (default 20), or exit 2 with one line saying what was wrong."""
+    if len(argv) > 2:
+        usage_error("usage: [SECONDS]")
+    try:
+        seconds = float(argv[1]) if len(argv) > 1 else 20.0
+    except ValueError:
+        usage_error(f"SECONDS must be a number, got {argv[1]!r}")
+    if not 0 < seconds <= 3600:
+        usage_error(f"SECONDS must be in (0, 3600], got {argv[1]}")
+    return seconds
+
+
 def main() -> None:
-    seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0
+    seconds = seconds_arg(sys.argv)
     ctl = astro_core.Controller()
     ctl.set_panel(0xEC)
     ctl.set_euler(roll=45, pitch=0)
@@ -44,4 +62,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except BrokenPipeError:  # `| head`: the reader has all it wanted
+        sys.stderr.close()
+        sys.exit(0)

@@ -191,6 +191,16 @@ def test_cli_out_under_a_file_or_over_a_report_directory_is_one_line(fake_core, 
         assert msg in err and "Errno" not in err and err.count("\n") == 1
 
 
+def test_cli_an_out_that_cannot_be_created_is_refused_before_flying(fake_core, capsys, monkeypatch):
+    # GIVEN --out inside /proc/1 (exists, takes no new folders, even for root)
+    flown = []
+    monkeypatch.setattr(run, "run_many", lambda *a, **k: flown.append(1) or [])
+    # WHEN run THEN one line, exit 2, and nothing was flown
+    assert cli.main(["--out", "/proc/1/x", "--scenario", "roll_step", "--defaults"]) == 2
+    err = capsys.readouterr().err
+    assert "--out /proc/1/x: cannot create it" in err and err.count("\n") == 1 and not flown
+
+
 def test_cli_a_scenario_named_twice_runs_once(fake_core, tmp_path):
     out = tmp_path / "rep"
     assert cli.main(["--out", str(out), "--scenario", "roll_step", "--scenario", "roll_step", "--defaults"]) == 0

@@ -67,3 +67,12 @@ def test_astro_vehicle_reports_a_termios_failure_in_one_line_exit_2(monkeypatch,
     assert err.strip().splitlines() == [
         "astro-vehicle: error: cannot configure serial link 'loop://' as 9600 baud 8O1: "
         "Invalid argument (errno 22)"]
+
+
+@pytest.mark.parametrize("argv", [["bridge", "--baud", "0"], ["bridge", "--baud", "-9600"],
+                                  ["monitor", "vehicle", "loop://", "--baud", "fast"]])
+def test_a_baud_that_is_no_rate_is_refused(argv, capsys):
+    # GIVEN --baud 0, negative or not a number WHEN parsed THEN exit 2 naming --baud
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2 and "argument --baud: baud must be" in capsys.readouterr().err

@@ -18,11 +18,11 @@ STUB = Path(astro_core.__file__).with_name("__init__.pyi")
 # --- 1a. positions outside the pool ---------------------------------------------------------
 
 @pytest.mark.parametrize("pose, needle", [
-    ({"x": 100.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.024\.\.11\.024 m"),
+    ({"x": 100.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.023\.\.11\.023 m"),
     ({"x": 12.0}, r"x = 12(\.0)? m is outside the pool"),
     ({"x": -11.2}, r"x = -11\.2 m is outside the pool"),
-    ({"y": -6.5}, r"y = -6\.5 m is outside the pool: y must be in -5\.594\.\.5\.594 m"),
-    ({"depth": 20.0}, r"depth = 20(\.0)? ft is outside the pool: depth must be at most 10\.667 ft"),
+    ({"y": -6.5}, r"y = -6\.5 m is outside the pool: y must be in -5\.593\.\.5\.593 m"),
+    ({"depth": 20.0}, r"depth = 20(\.0)? ft is outside the pool: depth must be at most 10\.666 ft"),
     ({"depth": 1000.0}, r"depth = 1000(\.0)? ft is outside the pool"),
 ])
 def test_given_position_outside_the_pool_when_set_pose_then_value_error_names_it_and_its_range(pose, needle):
@@ -35,7 +35,7 @@ def test_given_position_outside_the_pool_when_set_pose_then_value_error_names_it
 def test_given_tank_option_then_the_depth_limit_follows_the_pool():
     p = astro_core.Plant(seed=0, params={"pool_depth_ft": 40.0})
     p.set_pose(depth=38.0)
-    with pytest.raises(ValueError, match=r"at most 38\.667 ft"):
+    with pytest.raises(ValueError, match=r"at most 38\.666 ft"):
         p.set_pose(depth=39.0)
 
 
@@ -329,3 +329,18 @@ def test_given_params_value_that_changes_the_dict_when_read_then_no_panic():
     params["thrust_fwd_n"] = Sneaky()
     p = astro_core.Plant(params=params)
     assert p.params()["thrust_fwd_n"] == 20.0
+
+
+def test_given_the_limits_a_message_prints_then_they_are_accepted():
+    # GIVEN the refusals' printed limits (rounded inward) WHEN used THEN accepted
+    p = astro_core.Plant(seed=0)
+    msgs = []
+    for kw in ({"x": 12.0}, {"y": 7.0}, {"depth": 11.0}):
+        with pytest.raises(ValueError) as e:
+            p.set_pose(**kw)
+        msgs.append(str(e.value))
+    x = float(re.search(r"x must be in -?[\d.]+\.\.([\d.]+) m", msgs[0])[1])
+    y = float(re.search(r"y must be in -?[\d.]+\.\.([\d.]+) m", msgs[1])[1])
+    d = float(re.search(r"at most ([\d.]+) ft", msgs[2])[1])
+    p.set_pose(x=x, y=-y, depth=d)
+    p.set_pose(x=-x, y=y, depth=d)

@@ -73,6 +73,21 @@ def _check_out(out) -> None:
         raise ValueError(f"--out {out}: {out / 'report.md'} is a directory, not the report")
 
 
+def _make_out(out) -> None:
+    """Create --out and its figures/ and prove a file can be written there, before anything
+    is flown: a run's work is not lost to a folder that turns out unwritable at the end."""
+    from astro.station.datafile import folder_problem
+
+    try:
+        (out / "figures").mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"--out {out}: cannot create it: {e.strerror or e}") from None
+    for folder in (out, out / "figures"):
+        problem = folder_problem(str(folder))
+        if problem:
+            raise ValueError(f"--out {out}: {folder} {problem}")
+
+
 def main(argv=None) -> int:
     from pathlib import Path
 
@@ -121,7 +136,7 @@ def main(argv=None) -> int:
             raise ValueError("--params and --defaults exclude each other")
         params, note = run.resolve_params(args.params, use_defaults=args.defaults)
         selected = run.select(prog, names)
-        out.mkdir(parents=True, exist_ok=True)
+        _make_out(out)
         t0 = time.monotonic()
         runs = run.run_many(selected, seed=args.seed, params=params, profile=args.profile,
                             progress=Progress(len(selected)))

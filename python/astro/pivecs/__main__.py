@@ -24,6 +24,16 @@ def _side(text: str) -> Side:
         raise argparse.ArgumentTypeError(f"side must be 'vehicle' or 'station', not {text!r}") from None
 
 
+def _baud(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"baud must be a whole number of bit/s, not {text!r}") from None
+    if not 50 <= v <= 4_000_000:
+        raise argparse.ArgumentTypeError(f"baud must be in 50..4000000 bit/s, not {v}")
+    return v
+
+
 def _show(parser: Parser, data: bytes, now: float, out) -> None:
     for msg in parser.feed(data, now):
         print(f"{now:10.3f}  {msg.frame.hex(' ').upper():24}  {msg.name:9} {msg.value!r}", file=out)
@@ -88,14 +98,14 @@ def main(argv=None, out=sys.stdout) -> int:
     ap = argparse.ArgumentParser(prog="python -m astro.pivecs", description="PIVECS tools (docs/pivecs.md)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     b = sub.add_parser("bridge", help="two pseudo-terminals joined back to back")
-    b.add_argument("--baud", type=int, default=None, help="pace the relay at this rate (bit/s, 11 bits a byte)")
+    b.add_argument("--baud", type=_baud, default=None, help="pace the relay at this rate (bit/s, 11 bits a byte)")
     d = sub.add_parser("decode", help="decode hex bytes as one side's parser would")
     d.add_argument("side", type=_side, help="the receiving side: vehicle or station")
     d.add_argument("hex", nargs="*", help="hex bytes, e.g. C4 1E 2D 01 00 (default: stdin)")
     m = sub.add_parser("monitor", help="print what arrives on a port, decoded")
     m.add_argument("side", type=_side, help="whose table to decode with: vehicle or station")
     m.add_argument("port", help="device path or pyserial URL")
-    m.add_argument("--baud", type=int, default=9600, help="bit/s (default 9600, 8O1)")
+    m.add_argument("--baud", type=_baud, default=9600, help="bit/s (default 9600, 8O1)")
     args = ap.parse_args(argv)
     return {"bridge": cmd_bridge, "decode": cmd_decode, "monitor": cmd_monitor}[args.cmd](args, out)
 

@@ -282,13 +282,16 @@ impl Plant {
             }
         }
         let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
+        // limits shown rounded inward, so every value the message allows is allowed
+        let inward = |v: f64| (v * 1000.0).floor() / 1000.0;
         for (name, v, max, walls) in [("x", x_m, lim.x_m, self.pool.half_len), ("y", y_m, lim.y_m, self.pool.half_wid)] {
             if v.abs() > max {
+                let shown = inward(max);
                 return bad(format!(
-                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{max:.3} m \
+                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{shown:.3} m \
                      ({margin} the walls at {name} = ±{walls} m; closer, the hull is in the wall at \
                      any attitude)",
-                    -max
+                    -shown
                 ));
             }
         }
@@ -297,7 +300,7 @@ impl Plant {
                 "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft \
                  ({margin} the bottom at {} ft; deeper, the hull is through the bottom at any \
                  attitude; above the surface, depth < 0, the vehicle is in air)",
-                lim.depth_ft,
+                inward(lim.depth_ft),
                 self.pool.depth_m / FT
             ));
         }

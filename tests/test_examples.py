@@ -1,0 +1,28 @@
+"""examples/: the scripts the README points a newcomer to run."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+FLY = Path(__file__).resolve().parents[1] / "examples" / "fly_recorded.py"
+
+
+def run(*args):
+    return subprocess.run([sys.executable, str(FLY), *args], capture_output=True, text=True, timeout=120)
+
+
+def test_fly_recorded_prints_a_row_per_cycle():
+    # GIVEN 2 s of recorded flight WHEN replayed THEN a header and 5 rows of 8 motors
+    r = run("2")
+    lines = r.stdout.splitlines()
+    assert r.returncode == 0 and lines[0].split()[3:] == ["LSX", "USX", "LPX", "UPX", "LY", "UY", "SZ", "PZ"]
+    assert len(lines) == 1 + 5 and all(len(line.split()) == 11 for line in lines[1:])
+
+
+@pytest.mark.parametrize("arg, msg", [("abc", "SECONDS must be a number, got 'abc'"),
+                                      ("-1", "SECONDS must be in (0, 3600], got -1")])
+def test_fly_recorded_bad_seconds_is_one_line_exit_2(arg, msg):
+    r = run(arg)
+    assert r.returncode == 2 and r.stderr.strip().endswith(msg) and "Traceback" not in r.stderr
