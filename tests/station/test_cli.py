@@ -45,6 +45,16 @@ def test_bad_config_value_and_script_line(tmp_path, capsys):
     assert code == 2 and f"{script}:2:" in err and "outside 0…255" in err
 
 
+def test_key_esc_in_a_script_is_one_line_exit_2_before_anything_runs(tmp_path, capsys):
+    # GIVEN a script with `key esc` before more steps
+    script = tmp_path / "s.txt"
+    script.write_text("wait heard 20\nkey esc\nswitch power on\n")
+    # WHEN astro-run checks it THEN exit 2, one line naming FILE:LINE and saying to write quit
+    code, err = run(["--headless", "--script", str(script)], capsys)
+    assert code == 2 and f"{script}:2:" in err and "write quit" in err
+    assert len(err.strip().splitlines()) == 1
+
+
 def test_console_without_a_terminal_says_use_headless():
     proc = subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()"],
                           stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60)

@@ -17,7 +17,6 @@ wait heard 10
 wait roll 35 55 20
 wait dump
 print
-key esc
 quit
 """
 
@@ -25,7 +24,7 @@ quit
 def test_good_script_parses_to_steps():
     steps = parse(GOOD)
     assert [s.verb for s in steps] == [
-        "switch", "key", "key", "key", "key", "thc", "wait", "wait", "wait", "wait", "print", "key", "quit",
+        "switch", "key", "key", "key", "key", "thc", "wait", "wait", "wait", "wait", "print", "quit",
     ]
     assert steps[0].args == ("power", "on") and steps[0].line == 3
     assert steps[2].args == ("e", "45 0")
@@ -33,7 +32,6 @@ def test_good_script_parses_to_steps():
     assert steps[6].args == ("time", 2.5)
     assert steps[8].args == ("roll", 35.0, 55.0, 20.0)
     assert steps[9].args == ("dump", 300.0)
-    assert steps[11].args == ("escape", None)
 
 
 @pytest.mark.parametrize(
@@ -67,3 +65,16 @@ def test_a_zero_timeout_is_allowed():
     # GIVEN wait forms with a zero timeout (check once, do not wait) WHEN parsed THEN kept
     steps = parse("wait heard 0\nwait dump 0\nwait pitch -5 5 0\n")
     assert [s.args[-1] for s in steps] == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("key", ["esc", "ESC", "escape", "ctrl-q", "ctrl+q", "^q"])
+def test_a_key_that_leaves_the_station_is_refused_with_a_pointer_to_quit(key):
+    # GIVEN a script whose second line presses a leave key (which would end the run
+    # silently, exit 0, skipping the steps after it)
+    text = f"switch power on\nkey {key}\nswitch p on\n"
+    # WHEN it is checked THEN that line is refused up front, saying to write quit instead
+    with pytest.raises(ScriptError) as info:
+        parse(text, "run.txt")
+    msg = str(info.value)
+    assert msg.startswith("run.txt:2:") and "leave the station" in msg and "write quit" in msg
+    assert len(msg.splitlines()) == 1

@@ -4,7 +4,7 @@ One step per line; `#` starts a comment. Times are station seconds (scaled by --
 
     switch NAME on|off|toggle     NAME: power p d zero depth i hcoff data
     key K [VALUES...]             a Table 2.3.1 key with its input: key e 45 0, key p 8 8 8,
-                                  key a run1.dat, key t, key s, key i, key esc
+                                  key a run1.dat, key t, key s, key i (not esc: write quit)
     thc X Y Z                     translational hand controller, offsets from centre −128…127
     rhc ROLL PITCH YAW            rotational hand controller, offsets from centre −128…127
     wait SECONDS                  let the link run
@@ -16,13 +16,15 @@ One step per line; `#` starts a comment. Times are station seconds (scaled by --
     quit                          stop here (the end of the script does the same)
 
 Every line is checked before anything runs: a mistake is reported with its line number.
+A key that leaves the station (esc, ctrl-q) is such a mistake: it would end the script
+silently, with exit status 0, skipping every step after it; `quit` says so plainly.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .commands import COMMANDS, ESC, CommandError, parse_file_name, parse_values
+from .commands import COMMANDS, CommandError, parse_file_name, parse_values
 from .state import SWITCH_BITS
 
 
@@ -40,6 +42,9 @@ class Step:
 VERBS = ("switch", "key", "thc", "rhc", "wait", "print", "quit")
 QUANTITIES = ("roll", "pitch", "depth")
 DEFAULT_TIMEOUTS = {"heard": 30.0, "dump": 300.0, "roll": 60.0, "pitch": 60.0, "depth": 60.0}
+# The console's leave keys (Esc, Ctrl-Q) as a script might spell them: refused up front, since
+# in a script they would end the run silently (exit 0) and skip the rest of it.
+LEAVE_KEYS = ("esc", "escape", "ctrl-q", "ctrl+q", "^q")
 
 
 def _num(tok: str, what: str) -> float:
@@ -91,10 +96,14 @@ def _parse_line(verb: str, toks: list[str]) -> tuple:
     if verb == "key":
         if not toks:
             raise ValueError("usage: key K [VALUES...]")
-        k = ESC if toks[0].lower() in ("esc", "escape") else toks[0]
+        if toks[0].lower() in LEAVE_KEYS:
+            raise ValueError(f"key {toks[0]} would leave the station and skip the rest of the "
+                             "script; write quit to stop here")
+        k = toks[0]
         cmd = COMMANDS.get(k)
         if cmd is None:
-            raise ValueError(f"unknown key {toks[0]!r}; keys are {' '.join('idsoaetprjl')} esc")
+            raise ValueError(f"unknown key {toks[0]!r}; keys are {' '.join('idsoaetprjl')} "
+                             "(write quit to stop)")
         rest = " ".join(toks[1:])
         try:
             if cmd.takes_name:
