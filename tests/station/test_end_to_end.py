@@ -113,3 +113,21 @@ def test_in_process_astro_run_headless_script(tmp_path, capsys):
     assert info.value.code == 0, out[-2000:]
     assert "wrote" in out and "err " not in out
     _check_run(name, str(tmp_path / "inproc.csv"), _recorded(tmp_path / "vehicle.log"))
+
+
+@pytest.mark.parametrize("tail", ["", "quit\n"], ids=["script end", "quit"])
+def test_commands_given_just_before_leaving_reach_the_vehicle(tmp_path, capsys, tail):
+    # GIVEN a script that sends a gain and a switch change as its last steps, with no wait
+    script = tmp_path / "last.txt"
+    script.write_text("wait heard 20\nkey p 9 9 9\nswitch power on\n" + tail)
+    log = tmp_path / "vehicle.log"
+    # WHEN it runs against the in-process vehicle and ends (or quits) right after them
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--headless", "--script", str(script), "--time-scale", SCALE,
+                  "--vehicle-log", str(log)])
+    out = capsys.readouterr().out
+    assert info.value.code == 0, out[-2000:]
+    # THEN the vehicle received both before it was stopped
+    events = log.read_text()
+    assert "GAINS p=[9, 9, 9]" in events, events
+    assert re.search(r"SWITCH 0x80 power", events), events

@@ -440,3 +440,44 @@ def test_headless_runner_writes_to_stdout_as_it_is_when_created(tmp_path, monkey
     # WHEN a runner made without `out` prints THEN it goes to the current sys.stdout
     HeadlessRunner(b.engine, telemetry_interval=1000, sleep=b.run)._print("hello")
     assert out.getvalue() == "hello\n"
+
+
+def test_a_changed_panel_is_unanswered_until_the_vehicle_has_been_sent_it():
+    # GIVEN a panel the vehicle has asked for and been answered
+    b = Bench()
+    b.veh.request("TXSPANEL")
+    b.run(0.1)
+    assert b.p.unanswered() == []
+    # WHEN a switch changes THEN the panel counts as undelivered (leaving must wait for it)
+    b.p.set_switch("power", True)
+    assert b.p.unanswered() == ["RXSPANEL"]
+    # AND once the vehicle asks again and is answered it no longer does
+    b.veh.request("TXSPANEL")
+    b.run(0.1)
+    assert b.p.unanswered() == []
+
+
+def test_drain_waits_until_the_queued_bytes_have_left_the_link():
+    import threading
+    import time
+
+    # GIVEN a station on a paced 9600-baud link (real clock) that has just sent gains, and a
+    # vehicle end that reads what arrives
+    veh_link, stn_link = memory_link_pair(clock=time.monotonic)
+    engine = StationEngine(stn_link, clock=time.monotonic)
+    got, done = [], threading.Event()
+    veh = Endpoint(Side.VEHICLE, veh_link)
+    veh.on("RXPGAIN", lambda m: got.append(tuple(m.value)))
+    engine.call(engine.protocol.command, "p", "9 9 9")
+    assert stn_link.in_flight > 0
+    reader = threading.Thread(target=lambda: [veh.poll(0.001) for _ in iter(done.is_set, True)])
+    reader.start()
+    # WHEN it drains THEN it returns once every byte has reached the vehicle, well in time
+    try:
+        t0 = time.monotonic()
+        assert engine.drain() is True
+        assert stn_link.in_flight == 0 and time.monotonic() - t0 < 1.0
+    finally:
+        done.set()
+        reader.join()
+    assert got == [(9, 9, 9)]

@@ -3,7 +3,8 @@
 Every link has the same four methods, which is all :class:`~astro.pivecs.dispatcher.Endpoint`
 uses: ``write(data)``, ``read_available() -> bytes`` (never blocks), ``wait(timeout)`` (block
 up to ``timeout`` s until bytes may be readable) and ``close()``; plus ``clock`` (s), the time
-base its bytes are stamped with.
+base its bytes are stamped with, and ``in_flight``, the bytes written not yet gone (so a
+station that is leaving can wait for its last commands to go out).
 
 The 1990 link is ``pvInitCom(COM1, 9600, P_ODD, 1)``: 9600 baud, 8 data bits, odd parity,
 1 stop bit. With the start bit that is 11 bits a byte, ≈ 872.7 bytes/s each way.
@@ -85,6 +86,15 @@ class SerialLink:
             self.serial.write(data)
         except (serial.SerialException, OSError) as exc:  # e.g. the USB adapter was unplugged
             raise LinkError(f"write to {self.name} failed: {exc}") from exc
+
+    @property
+    def in_flight(self) -> int:
+        """Bytes written but not yet sent by the port (pyserial's ``out_waiting``), as
+        :attr:`MemoryLink.in_flight`; 0 where the port cannot tell (socket://, rfc2217://)."""
+        try:
+            return int(self.serial.out_waiting)
+        except (AttributeError, NotImplementedError, serial.SerialException, OSError):
+            return 0
 
     def read_available(self) -> bytes:
         try:

@@ -179,15 +179,19 @@ def run(argv: Sequence[str] | None = None) -> int:
     if not args.headless:  # printed on stderr before the screen took over: show them there too
         for line in tidied:
             engine.state.note(line)
+    def leave() -> None:
+        _deliver_before_leaving(engine, clock, vehicle, cfg.vehicle.period)
+
     try:
         if args.headless:
-            return _run_headless(engine, steps, cfg)
+            return _run_headless(engine, steps, cfg, leave)
         from .console import SecsConsole
 
         st = cfg.station
         app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
                           jog_step=st.jog_step, bell=st.bell, gamepad=gamepad)
         code = app.run()
+        leave()
         line, _lost = app.exit_report
         if line:
             print(f"{PROG}: {line}", file=sys.stderr)
@@ -204,7 +208,21 @@ def run(argv: Sequence[str] | None = None) -> int:
             log_stream.close()
 
 
-def _run_headless(engine, steps, cfg) -> int:
+def _deliver_before_leaving(engine, clock, vehicle, period: float) -> None:
+    """Let what the station has queued for the vehicle reach it before the link closes: a
+    gain or switch given just before `quit` or the script's end was otherwise lost. At most
+    DRAIN_LIMIT_S for the line, then (in-process vehicle) one vehicle cycle to read it."""
+    if engine.error is not None:  # the link failed: nothing more will go out
+        return
+    try:
+        engine.drain()
+        if vehicle is not None:
+            clock.sleep(period)
+    except KeyboardInterrupt:  # a second Ctrl-C (console) cuts the wait short
+        pass
+
+
+def _run_headless(engine, steps, cfg, leave) -> int:
     def _term(signum, frame):
         raise KeyboardInterrupt
 
@@ -213,13 +231,13 @@ def _run_headless(engine, steps, cfg) -> int:
     try:
         for sig in sigs[1:]:
             signal.signal(sig, _term)
-        return _headless_body(engine, steps, cfg, sigs)
+        return _headless_body(engine, steps, cfg, sigs, leave)
     finally:
         for sig, handler in saved.items():
             signal.signal(sig, handler)
 
 
-def _headless_body(engine, steps, cfg, sigs) -> int:
+def _headless_body(engine, steps, cfg, sigs, leave) -> int:
     from .headless import HeadlessRunner
 
     engine.run_in_thread()
@@ -235,6 +253,7 @@ def _headless_body(engine, steps, cfg, sigs) -> int:
     # lost silently (a dump with every sample in is saved; see docs/station.md).
     for sig in sigs:
         signal.signal(sig, signal.SIG_IGN)  # a second signal must not cut the file write short
+    leave()  # the commands of the last steps still reach the vehicle
     line, lost = engine.call(engine.protocol.abandon)
     try:
         runner.service()  # print the events (the file written, if any)

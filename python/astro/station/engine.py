@@ -9,6 +9,7 @@ interleave. `snapshot()` gives the UI a consistent copy of the state.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -20,6 +21,10 @@ from .state import Gains, StationState
 
 
 INTER_BYTE_WALL_S = 0.5  # wall seconds before a half-received message is dropped
+# Leaving waits at most this long (station s) for what is queued to reach the vehicle: at
+# 9600 baud that is ~1700 bytes, far more than the station ever has queued (a few messages).
+DRAIN_LIMIT_S = 2.0
+DRAIN_POLL_WALL_S = 0.002
 
 
 class StationEngine:
@@ -82,6 +87,25 @@ class StationEngine:
         self._thread = threading.Thread(target=loop, name="station-link", daemon=True)
         self._thread.start()
         return self._thread
+
+    def drain(self, limit: float = DRAIN_LIMIT_S) -> bool:
+        """Before leaving, while the link thread runs: wait until what the station has for
+        the vehicle is on its way: every changed value it only gets by asking (the panel, the
+        hand controllers) answered, and every byte written has left the link (`in_flight`,
+        the paced queue or pyserial's out_waiting). At most `limit` station seconds; True if
+        all went. Without this a command given just before the end was never delivered."""
+        end = self.clock() + limit
+        while self._undelivered():
+            if self.clock() >= end:
+                return False
+            time.sleep(DRAIN_POLL_WALL_S)
+        return True
+
+    def _undelivered(self) -> bool:
+        with self.lock:
+            if self.protocol.unanswered():
+                return True
+        return getattr(self.endpoint.link, "in_flight", 0) > 0
 
     def stop(self) -> None:
         self._stop.set()

@@ -125,6 +125,18 @@ class StationProtocol:
             self._run_seen = True  # the vehicle has this run's take-data switch
         return value
 
+    def unanswered(self) -> list[str]:
+        """The values the vehicle only gets by asking (the panel; the hand controllers while
+        power is on and they are not disabled, when it polls them) that changed since they
+        were last answered: leaving now would never deliver them. A value never asked for
+        is left out (the vehicle is not polling it, so waiting would not help)."""
+        s = self.state
+        names = ["RXSPANEL"]
+        if s.switch_on("power") and not s.switch_on("hcoff"):
+            names += ["RXTHC", "RXRHC"]
+        return [n for n in names
+                if n in self._last_answer and self._last_answer[n][1] != self.value_of(n)]
+
     def _live_polls(self) -> bool:
         return not self._dump_active() and (self.poll == "always" or self.state.display)
 
