@@ -37,8 +37,9 @@ def build_parser() -> argparse.ArgumentParser:
                 "9600-baud in-memory link, in real time.", epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--port", metavar="URL", help="link to a real vehicle (or astro-vehicle): a "
-                   "device (/dev/ttyUSB0, COM3) or any pyserial URL (socket://host:port, "
-                   "rfc2217://…); default [link] port, else the built-in simulated vehicle")
+                   "device (/dev/ttyUSB0, COM3) or any pyserial URL (socket://host:port, a TCP client "
+                   "that needs a listener at host:port; rfc2217://…); default [link] port, else "
+                   "the built-in simulated vehicle")
     p.add_argument("--config", metavar="FILE", help="TOML configuration file ([station], "
                    "[link], [vehicle], [plant], … sections)")
     p.add_argument("--headless", action="store_true", help="no console: run --script, or keep "
