@@ -116,7 +116,8 @@ class HeadlessRunner:
         return 1 if self.failures else 0
 
     def do(self, step: Step) -> bool:
-        """Run one step; False means stop (quit, key esc)."""
+        """Run one step; False means stop (quit; or a leave key, which script.parse refuses
+        up front but steps built in code may still hold)."""
         e, p = self.engine, self.engine.protocol
         words = " ".join(str(a) for a in step.args if a is not None)
         self._print(f"cmd t={self.clock():.2f} line {step.line}: {step.verb} {words}".rstrip())
