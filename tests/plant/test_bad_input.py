@@ -56,7 +56,7 @@ def test_given_position_the_model_handles_when_set_pose_then_it_is_accepted_and_
 def test_given_heavy_vehicle_placed_level_at_the_depth_limit_then_it_rests_there_unflung(balanced):
     # The limit is where the hull's flat just touches the bottom: the contact model agrees.
     p = astro_core.Plant(seed=0, params={**balanced, "net_buoyancy_n": -60.0})
-    p.set_pose(depth=10.66)  # the flat 2 mm above the bottom (limit 10.667 ft)
+    p.set_pose(depth=10.66)  # the flat 2 mm above the bottom (limit 10.6667 ft)
     p.advance(OFF, 2.0)
     assert max(abs(v) for v in p.truth().pool_velocity) < 0.01
 

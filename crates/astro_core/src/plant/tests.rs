@@ -263,9 +263,9 @@ fn given_position_in_a_wall_or_the_bottom_then_check_position_names_it_and_its_r
     assert!(plant.check_position("", lim.depth_ft, lim.x_m, -lim.y_m).is_ok());
     assert!(plant.check_position("", -3.0, 0.0, 0.0).is_ok(), "above the surface is modelled");
     let e = plant.check_position("s.", 6.0, 12.0, 0.0).unwrap_err().to_string();
-    assert!(e.starts_with("s.x = 12 m is outside the pool: x must be in -11.024..11.024 m"), "{e}");
+    assert!(e.starts_with("s.x = 12 m is outside the pool: x must be in -11.023..11.023 m"), "{e}");
     let e = plant.check_position("", 20.0, 0.0, 0.0).unwrap_err().to_string();
-    assert!(e.starts_with("depth = 20 ft is outside the pool: depth must be at most 10.667 ft"), "{e}");
+    assert!(e.starts_with("depth = 20 ft is outside the pool: depth must be at most 10.666 ft"), "{e}");
     let e = plant.check_position("", 6.0, 0.0, f64::NAN).unwrap_err().to_string();
     assert!(e.contains("y = NaN m must be finite"), "{e}");
 }
