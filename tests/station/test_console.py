@@ -221,3 +221,47 @@ async def _jog(tmp_path):
 def test_jog_feedback_survives_the_next_refresh(tmp_path):
     # GIVEN a console
     asyncio.run(_jog(tmp_path))
+
+
+async def _quit_right_after_a_switch(tmp_path, got):
+    import threading
+
+    veh_link, stn_link = memory_link_pair(baudrate=1_000_000)
+    engine = StationEngine(stn_link, clock=time.monotonic, data_dir=str(tmp_path))
+    veh = Endpoint(Side.VEHICLE, veh_link)
+    veh.on("RXSPANEL", lambda m: got.append(int(m.value)))
+    leaving, stop = threading.Event(), threading.Event()
+
+    def vehicle():  # asks for the panel only once the station is leaving: the worst case
+        leaving.wait()
+        while not stop.is_set():
+            veh.request("TXSPANEL")
+            veh.poll(0.05)
+
+    def before_leaving():
+        got.append(("link thread alive", engine._thread is not None and engine._thread.is_alive()))
+        leaving.set()
+        engine.drain()
+
+    t = threading.Thread(target=vehicle, daemon=True)
+    t.start()
+    app = SecsConsole(engine, refresh=0.1, bell=False, before_leaving=before_leaving)
+    async with app.run_test() as pilot:
+        await pilot.pause(0.1)
+        # WHEN power is switched on and the operator quits at once
+        await pilot.press("1", "escape")
+        await pilot.pause(0.1)
+    stop.set()
+    leaving.set()
+    t.join(1)
+    return app
+
+
+def test_quitting_right_after_a_switch_still_delivers_it(tmp_path):
+    # GIVEN a console whose vehicle asks for the panel only after the quit key
+    got = []
+    app = asyncio.run(_quit_right_after_a_switch(tmp_path, got))
+    # THEN the console waited while its link still ran, and the vehicle got the panel with
+    # power on before the link stopped
+    assert got[0] == ("link thread alive", True)
+    assert not app.is_running and len(got) > 1 and got[-1] & 0x80

@@ -152,3 +152,21 @@ def test_astro_run_tidies_what_a_killed_station_left(tmp_path, where, verb):
     assert sorted(os.listdir(tmp_path)) == ["k.dat", "quit.txt"]
     assert proc.stderr.splitlines() == [proc.stderr.splitlines()[0]]
     assert proc.stderr.startswith(f"astro-run: {verb} ") and str(tmp) in proc.stderr
+
+
+def test_a_csv_leftover_is_judged_by_the_dat_twin_before_other_files_of_its_stem(tmp_path):
+    # GIVEN run.dat (5 rows), an older run.bak (4 rows) and the complete 5-row CSV leftover
+    datafile.write_new(tmp_path / "run.dat", datafile.format_1990((0, 0), ROWS))
+    datafile.write_new(tmp_path / "run.bak", datafile.format_1990((0, 0), ROWS[:4]))
+    full = datafile.format_csv((0, 0), ROWS, 0.4, flat)
+    leftover(tmp_path, "run.csv", full)
+    # WHEN tidied THEN it is restored against run.dat, not removed against run.bak
+    leftovers.tidy(str(tmp_path))
+    assert (tmp_path / "run.csv").read_text() == full
+
+
+def test_a_cut_short_csv_leftover_is_removed_even_without_a_twin(tmp_path):
+    full = datafile.format_csv((0, 0), ROWS, 0.4, flat)
+    tmp = leftover(tmp_path, "k.csv", full[:-5])  # the last line cut mid-number
+    lines = leftovers.tidy(str(tmp_path))
+    assert not tmp.exists() and lines == [f"removed {tmp}: an incomplete leftover of an interrupted write"]

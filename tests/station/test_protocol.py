@@ -481,3 +481,29 @@ def test_drain_waits_until_the_queued_bytes_have_left_the_link():
         done.set()
         reader.join()
     assert got == [(9, 9, 9)]
+
+
+def test_drain_gives_up_in_wall_time_when_the_clock_stands_still():
+    # GIVEN a hand-driven clock that nobody advances, and a changed panel the vehicle was
+    # answered before but does not ask for again
+    import time
+
+    b = Bench()
+    b.veh.request("TXSPANEL")
+    b.run(0.05)
+    b.p.set_switch("power", True)
+    assert b.p.unanswered() == ["RXSPANEL"]
+    # WHEN the station drains before leaving THEN it stops waiting after `limit` wall seconds
+    t0 = time.monotonic()
+    assert b.engine.drain(limit=0.2) is False
+    assert time.monotonic() - t0 < 1.0
+
+
+def test_sent_within_tells_whether_the_station_wrote_lately():
+    b = Bench()
+    assert not b.engine.sent_within(1.0)  # nothing written yet
+    b.p.set_switch("power", True)
+    b.p.command("p", "9 9 9")  # RXPGAIN goes out now
+    assert b.engine.sent_within(0.4)
+    b.clock.advance(5.0)
+    assert not b.engine.sent_within(0.4)

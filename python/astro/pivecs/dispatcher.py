@@ -45,6 +45,7 @@ class LinkStats:
     requests: int = 0  # headers without data sent (pvRequest), including re-requests
     re_requests: int = 0  # requests sent by a watch (WLEN rule or timeout)
     last_heard: float | None = None  # clock time of the last good message received
+    last_sent: float | None = None  # clock time of the last bytes written
     rx_by_name: Counter = field(default_factory=Counter)
     tx_by_name: Counter = field(default_factory=Counter)
 
@@ -142,6 +143,7 @@ class Endpoint:
         """Write raw bytes (counted as bytes sent; messages counted only via ``send``)."""
         self.link.write(frame)
         self.stats.bytes_tx += len(frame)
+        self.stats.last_sent = self.clock()
 
     def send(self, name: str, value: Any = None) -> None:
         """Send message ``name`` of the peer's table carrying ``value`` (ValueError if it doesn't fit)."""

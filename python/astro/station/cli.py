@@ -15,6 +15,7 @@ import math
 import os
 import signal
 import sys
+import time
 from collections.abc import Sequence
 
 from astro.cli_support import OneLineParser, UsageError, open_link, run_main
@@ -189,10 +190,12 @@ def run(argv: Sequence[str] | None = None) -> int:
         from .console import SecsConsole
 
         st = cfg.station
+        # the console calls leave() itself, while its link thread still runs: a changed
+        # panel goes out only when the vehicle next asks for it
         app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
-                          jog_step=st.jog_step, bell=st.bell, gamepad=gamepad)
+                          jog_step=st.jog_step, bell=st.bell, gamepad=gamepad,
+                          before_leaving=leave)
         code = app.run()
-        leave()
         line, _lost = app.exit_report
         if line:
             print(f"{PROG}: {line}", file=sys.stderr)
@@ -215,10 +218,14 @@ def _deliver_before_leaving(engine, clock, vehicle, period: float) -> None:
     DRAIN_LIMIT_S for the line, then (in-process vehicle) one vehicle cycle to read it."""
     if engine.error is not None:  # the link failed: nothing more will go out
         return
+    from .engine import DRAIN_LIMIT_S
+
     try:
         engine.drain()
-        if vehicle is not None:
-            clock.sleep(period)
+        if vehicle is not None and engine.sent_within(period):
+            # the in-process vehicle reads its line once a cycle; at most DRAIN_LIMIT_S of
+            # wall time, so a slowed clock (--time-scale 0.01) does not hold the exit
+            time.sleep(min(clock.to_wall(period), DRAIN_LIMIT_S))
     except KeyboardInterrupt:  # a second Ctrl-C (console) cuts the wait short
         pass
 

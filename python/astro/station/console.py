@@ -15,6 +15,7 @@ state and turns keys into engine calls.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 from textual.app import App, ComposeResult
 from textual.binding import Binding
@@ -142,9 +143,12 @@ class SecsConsole(App):
     ]
 
     def __init__(self, engine: StationEngine, *, refresh: float = 0.2, chart_span: float = 60.0,
-                 jog_step: int = 16, bell: bool = True, gamepad=None) -> None:
+                 jog_step: int = 16, bell: bool = True, gamepad=None,
+                 before_leaving: Callable[[], None] | None = None) -> None:
         super().__init__()
         self.engine = engine
+        # called on leaving while the link thread still runs: the last commands go out
+        self.before_leaving = before_leaving
         self.refresh_period = refresh
         self.chart_span = chart_span
         self.jog_step = jog_step
@@ -318,6 +322,8 @@ class SecsConsole(App):
         if self._left:
             return
         self._left = True
+        if self.before_leaving is not None:
+            self.before_leaving()
         p = self.engine.protocol
         self.exit_report = self.engine.call(p.abandon)
         self.engine.call(p.command, "escape")

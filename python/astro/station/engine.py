@@ -95,11 +95,17 @@ class StationEngine:
         the paced queue or pyserial's out_waiting). At most `limit` station seconds; True if
         all went. Without this a command given just before the end was never delivered."""
         end = self.clock() + limit
+        wall_end = time.monotonic() + limit  # a slowed or hand-driven clock must not stall it
         while self._undelivered():
-            if self.clock() >= end:
+            if self.clock() >= end or time.monotonic() >= wall_end:
                 return False
             time.sleep(DRAIN_POLL_WALL_S)
         return True
+
+    def sent_within(self, seconds: float) -> bool:
+        """Whether the station wrote anything in the last `seconds` (station time)."""
+        last = getattr(getattr(self.endpoint, "stats", None), "last_sent", None)
+        return last is not None and self.clock() - last <= seconds
 
     def _undelivered(self) -> bool:
         with self.lock:

@@ -82,7 +82,8 @@ def _count_1990(text: str | None) -> int | None:
 
 
 def _twin_count(csv_name: str) -> int | None:
-    """Samples in the complete 1990 file of the same stem as `csv_name`, if there is one.
+    """Samples in the complete 1990 file of the same stem as `csv_name`; None if there is
+    none, or if several differ and none is the `.dat`.
 
     The twin may have any extension but .csv, in any case: key `a` takes `RUN.DAT` or
     `run.txt` as the 1990 file's name and writes the CSV beside it as `RUN.csv`, `run.csv`."""
@@ -92,30 +93,38 @@ def _twin_count(csv_name: str) -> int | None:
         names = os.listdir(folder or ".")
     except OSError:
         return None
-    for other in sorted(names):
+    counts = {}
+    for other in names:
         o_stem, o_ext = os.path.splitext(other)
         if o_stem == stem and o_ext and o_ext.lower() != ".csv":
             n = _count_1990(_read(os.path.join(folder, other)))
             if n is not None:
-                return n
-    return None
+                counts[o_ext.lower()] = n
+    if ".dat" in counts:
+        return counts[".dat"]
+    return counts.popitem()[1] if len(set(counts.values())) == 1 else None
 
 
-def _csv_complete(text: str | None, want_rows: int) -> bool:
+def _csv_rows(text: str | None) -> int | None:
+    """Data rows of a whole CSV (our header, whole rows, last line ended), else None."""
     if not text or not text.endswith("\n"):
-        return False
+        return None
     rows = list(csv.reader(io.StringIO(text)))
-    return (rows[0] == list(CSV_COLUMNS) and len(rows) - 1 == want_rows
-            and all(len(r) == len(CSV_COLUMNS) for r in rows[1:]))
+    if rows[0] != list(CSV_COLUMNS) or any(len(r) != len(CSV_COLUMNS) for r in rows[1:]):
+        return None
+    return len(rows) - 1
 
 
 def is_complete(tmp: str, name: str) -> bool | None:
     """Whether leftover `tmp` holds the whole of the file `name` was to be; None when that
-    cannot be told (a CSV without a complete 1990 twin to count its rows against)."""
+    cannot be told (a well-formed CSV without a 1990 twin to count its rows against)."""
     text = _read(tmp)
     if _is_csv(name):
+        rows = _csv_rows(text)
+        if rows is None:
+            return False  # cut short or not ours: incomplete whatever its twin says
         want = _twin_count(name)
-        return None if want is None else _csv_complete(text, want)
+        return None if want is None else rows == want
     return _count_1990(text) is not None
 
 
