@@ -32,9 +32,12 @@ def ranged(name: str, value, lo: int, hi: int) -> int:
 
 
 def vector(name: str, values, n: int, lo: int, hi: int) -> tuple:
-    """A sequence of n integers in lo..hi, e.g. gauges (4 counts, 0..4095)."""
-    # unordered containers would put the values in an arbitrary order
-    if isinstance(values, (str, bytes, Set, Mapping)):
+    """A sequence of n integers in lo..hi, e.g. gauges (4 counts, 0..4095).
+
+    bytes, bytearray and memoryview are sequences of integers (a natural encoding of
+    hand-controller and gain bytes, as the core reads them); a string's characters are no
+    counts, and unordered containers would put the values in an arbitrary order."""
+    if isinstance(values, (str, Set, Mapping)):
         raise ValueError(f"{name} must be a sequence of {n} integers, got {values!r}")
     try:
         # n + 1 items at most: enough to tell a wrong length, and an endless iterator ends
