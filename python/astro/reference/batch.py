@@ -8,6 +8,8 @@ returns a numpy array of the same values (``zero_step_ports``: zeros where there
 reversal, as the core's array). Every input is checked before any controller changes.
 """
 
+from collections.abc import Mapping, Set
+
 from . import panel as sw
 from . import validate
 from .controller import Controller, Output
@@ -39,21 +41,28 @@ def _field_names(fields) -> tuple:
 def _rows(name: str, rows, width: int, lo: int, hi: int) -> list:
     """Every row of an (N, width) input as a tuple of checked integers; an element is named
     `name[j, i]`, as the core names it."""
-    shape = f"{name} must be an (N, {width}) array of integers"
-    if rows is None or isinstance(rows, (str, bytes)):
-        raise ValueError(f"{shape}, got {rows!r}")
+    shape = f"{name} must be an (N, {width}) array of integers, got {rows!r}"
     try:
-        rows = [list(row) for row in rows]
-    except TypeError:
-        raise ValueError(f"{shape}, got {rows!r}") from None
-    for j, row in enumerate(rows):
+        lists = [_row(row) for row in _row(rows)]
+    except (TypeError, ValueError):
+        raise ValueError(shape) from None
+    for j, row in enumerate(lists):
         if len(row) != width:
             raise ValueError(f"{name} must have shape (N, {width}), but row {j} has {len(row)} values")
     return [tuple(validate.ranged(f"{name}[{j}, {i}]", v, lo, hi) for i, v in enumerate(row))
-            for j, row in enumerate(rows)]
+            for j, row in enumerate(lists)]
 
 
-def _inputs(gauges, gyros, thc, rhc, n_expected=None, what="the bank") -> list:
+def _row(values) -> list:
+    """The items of the array or of one row; TypeError for what numpy, which the core reads
+    the array with, makes no integer array of: None, a string, a bytes object (dtype S), a
+    set or a dict (a dict's keys, a set's arbitrary order would be taken as counts)."""
+    if values is None or isinstance(values, (str, bytes, Set, Mapping)):
+        raise TypeError
+    return list(values)
+
+
+def _inputs(gauges, gyros, thc, rhc) -> list:
     """The rows of all four inputs, zipped; None hand controllers are centred."""
     given = {"gauges": gauges, "gyros": gyros, "thc": thc, "rhc": rhc}
     cols = {}
@@ -61,13 +70,33 @@ def _inputs(gauges, gyros, thc, rhc, n_expected=None, what="the bank") -> list:
         if given[name] is not None or name in ("gauges", "gyros"):  # only thc, rhc default
             cols[name] = _rows(name, given[name], width, lo, hi)
     n = len(cols["gauges"])
-    if n_expected is not None and n != n_expected:
-        raise ValueError(f"gauges has {n} rows but {what} has {n_expected} controllers")
     for name, rows in cols.items():
         if len(rows) != n:
             raise ValueError(f"{name} has {len(rows)} rows but gauges has {n}")
     centre = [sw.CENTRE] * n
     return list(zip(cols["gauges"], cols["gyros"], cols.get("thc", centre), cols.get("rhc", centre)))
+
+
+def _controllers(obj, name: str) -> list:
+    """The Controllers of a sequence (argument ``name``), each checked to be one; a string, a
+    dict or anything not iterable is refused as the core refuses it (a ControllerBank too:
+    ``ControllerBank(controllers=...)`` takes a sequence, ``step_bank`` tests for a bank first)."""
+    wrong = f"{name} must be a ControllerBank or a sequence of Controllers, got {type(obj).__name__}"
+    if isinstance(obj, (str, dict)):
+        raise ValueError(wrong)
+    try:
+        items = list(obj)
+    except (TypeError, ValueError):
+        raise ValueError(wrong) from None
+    for j, c in enumerate(items):
+        if not isinstance(c, Controller):
+            raise ValueError(f"{name}[{j}] must be an astro.reference.Controller, got {type(c).__name__}")
+    return items
+
+
+def _bank_size(n: int, m: int, what: str) -> None:
+    if n != m:
+        raise ValueError(f"gauges has {n} rows but {what} has {m} controllers")
 
 
 def _collect(outs: list, names: tuple) -> dict:
@@ -85,8 +114,8 @@ def step_batch(ctl: Controller, gauges, gyros, thc=None, rhc=None, fields=None) 
     values (only ``fields`` if given). The same as N calls of ``step``."""
     if not isinstance(ctl, Controller):
         raise ValueError(f"ctl must be an astro.reference.Controller, got {type(ctl).__name__}")
-    names = _field_names(fields)
     rows = _inputs(gauges, gyros, thc, rhc)
+    names = _field_names(fields)
     return _collect([ctl.step(g, r, thc=t, rhc=h) for g, r, t, h in rows], names)
 
 
@@ -95,32 +124,28 @@ class ControllerBank:
 
     def __init__(self, n=None, controllers=None):
         """``n`` new thesis-profile controllers, or copies of ``controllers`` (one of the two)."""
-        if (n is None) == (controllers is None):
-            raise ValueError("ControllerBank takes n or controllers, not both or neither")
         if controllers is not None:
-            ctls = list(controllers)
-            for j, c in enumerate(ctls):
-                if not isinstance(c, Controller):
-                    raise ValueError(f"controllers[{j}] must be an astro.reference.Controller, "
-                                     f"got {type(c).__name__}")
-            self._ctls = [c.copy() for c in ctls]
+            if n is not None:
+                raise ValueError("give n or controllers, not both")
+            self._ctls = [c.copy() for c in _controllers(controllers, "controllers")]
+        elif n is None:
+            raise ValueError("n (number of controllers) or controllers is required")
         else:
             self._ctls = [Controller() for _ in range(validate.ranged("n", n, 0, 1_000_000))]
 
     def __len__(self) -> int:
         return len(self._ctls)
 
-    def _targets(self, index) -> list:
-        if index is None:
-            return self._ctls
+    def _index(self, index) -> int:
         if not self._ctls:
             raise ValueError("index: the bank is empty")
-        return [self._ctls[validate.ranged("index", index, 0, len(self._ctls) - 1)]]
+        return validate.ranged("index", index, 0, len(self._ctls) - 1)
 
     def _apply(self, index, method: str, *args, **kwargs) -> None:
-        targets = self._targets(index)
-        # on a fresh controller first: a bad argument raises before any of the bank changes
+        # in argument order (docs/controller.md §8), and on a fresh controller first: a bad
+        # argument raises before any of the bank changes
         getattr(Controller(), method)(*args, **kwargs)
+        targets = self._ctls if index is None else [self._ctls[self._index(index)]]
         for c in targets:
             getattr(c, method)(*args, **kwargs)
 
@@ -138,7 +163,7 @@ class ControllerBank:
 
     def controller(self, index) -> Controller:
         """A copy of controller ``index`` (0..len − 1)."""
-        return self._targets(index)[0].copy()
+        return self._ctls[self._index(index)].copy()
 
     def step(self, gauges, gyros, thc=None, rhc=None, fields=None) -> dict:
         """Same as ``step_bank(self, ...)``."""
@@ -152,14 +177,14 @@ def step_bank(ctls, gauges, gyros, thc=None, rhc=None, fields=None) -> dict:
     if isinstance(ctls, ControllerBank):
         bank, what = ctls._ctls, "the bank"
     else:
-        bank, what = list(ctls), "ctls"
-        seen = set()
-        for j, c in enumerate(bank):
-            if not isinstance(c, Controller):
-                raise ValueError(f"ctls[{j}] must be an astro.reference.Controller, got {type(c).__name__}")
-            if id(c) in seen:
-                raise ValueError(f"ctls[{j}] appears more than once")
-            seen.add(id(c))
+        bank, what = _controllers(ctls, "ctls"), "ctls"
+    # in the core's order: inputs, fields, then the bank's size and duplicates
+    rows = _inputs(gauges, gyros, thc, rhc)
     names = _field_names(fields)
-    rows = _inputs(gauges, gyros, thc, rhc, n_expected=len(bank), what=what)
+    _bank_size(len(rows), len(bank), what)
+    seen = set()
+    for j, c in enumerate(bank):
+        if id(c) in seen:
+            raise ValueError(f"ctls[{j}] appears more than once")
+        seen.add(id(c))
     return _collect([c.step(g, r, thc=t, rhc=h) for c, (g, r, t, h) in zip(bank, rows)], names)
