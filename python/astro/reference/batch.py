@@ -13,6 +13,7 @@ from collections.abc import Mapping, Set
 from . import panel as sw
 from . import validate
 from .controller import Controller, Output
+from .state import controller_state
 
 FIELDS = tuple(Output.__dataclass_fields__)
 NO_ZERO_STEP = (0, 0, 0, 0, 0)
@@ -135,6 +136,26 @@ class ControllerBank:
 
     def __len__(self) -> int:
         return len(self._ctls)
+
+    # --- saving: every controller's Controller.__getstate__, as astro_core pickles a bank ---
+    def __getstate__(self) -> list:
+        """Every controller's ``Controller.__getstate__`` (what ``__setstate__`` takes)."""
+        return [c.__getstate__() for c in self._ctls]
+
+    def __reduce__(self):
+        # as the core: an empty bank, then the list of states
+        return (ControllerBank, (0,), self.__getstate__())
+
+    def __setstate__(self, states) -> None:
+        """Replace every controller by these states (a list, as ``__reduce__`` makes); all
+        are checked before any controller changes (ValueError names e.g. ``states[1].panel``)."""
+        if not isinstance(states, list):
+            raise ValueError(f"states must be a list, got {type(states).__name__}")
+        checked = [controller_state(s, f"states[{i}]") for i, s in enumerate(states)]
+        ctls = [Controller() for _ in checked]
+        for c, s in zip(ctls, checked):
+            c._restore(s)
+        self._ctls = ctls
 
     def _index(self, index) -> int:
         if not self._ctls:

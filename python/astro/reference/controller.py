@@ -16,6 +16,7 @@ from .depth import depth_cmd, mean_depth
 from .gauges import gauge_zeros, gyro_zeros, rd_atod
 from .mixer import fire_motors, jet_select, signed_motors
 from .pid import deriv_cmd, integral_step, prop_cmd
+from .state import controller_state, output_fields
 from .validate import ranged, vector
 
 ZERO_PORTS = (0, 0, 0, 0, 0)
@@ -57,6 +58,23 @@ class Output:
         """All fields as a dict (field name → value), as astro_core.Output.to_dict."""
         return {f: getattr(self, f) for f in self.__dataclass_fields__}
 
+    @staticmethod
+    def _from_fields(fields) -> "Output":
+        """An Output from the dict ``to_dict`` gives, every field checked (ValueError names
+        it, e.g. ``fields["motors"][0]``); what unpickling calls, as in astro_core."""
+        return Output(**output_fields(fields))
+
+    def __reduce__(self):
+        # by its fields, as the core pickles: a pickle made by one holds plain values only
+        return (Output._from_fields, (self.to_dict(),))
+
+    # read-only, so a copy is the object itself (docs/controller.md §7), as in the core
+    def __copy__(self) -> "Output":
+        return self
+
+    def __deepcopy__(self, memo) -> "Output":
+        return self
+
 
 class Controller:
     """Thesis-profile controller state (AstroInit with the Table 5.2.1 gains, defect 10)."""
@@ -77,6 +95,44 @@ class Controller:
     def copy(self) -> "Controller":
         """An independent copy of this controller's whole state."""
         return copy.deepcopy(self)
+
+    # --- saving (docs/controller.md §7 "Saving a controller"; the core's state dict) ---
+    def __getstate__(self) -> dict:
+        """The whole state in plain values, keyed as astro_core's: desired angles in radians
+        (built with PI = 3.14159), esum in degree-seconds, ddepth, pgadj, gyroadj and
+        last_pgauge in counts (last_pgauge None before the first RdAtoD)."""
+        return {
+            "profile": self.profile,
+            "gains": dict(self._gains),
+            "panel": self._panel,
+            "desired": (self._gammad, self._betad),
+            "esum": self._esum,
+            "ddepth": self._ddepth,
+            "pgadj": self._pgadj,
+            "gyroadj": self._gyroadj,
+            "last_pgauge": self._pgauge,
+            "capture_pending": self._capture_pending,
+            "old_signs": self._old_signs,
+        }
+
+    def __setstate__(self, state) -> None:
+        """Restore a ``__getstate__`` dict (the core's too). Every entry is checked before
+        anything changes; ValueError names a bad one (``state.pgadj[2]``)."""
+        self._restore(controller_state(state, "state"))
+
+    def _restore(self, s: dict) -> None:
+        """Take a state checked by ``state.controller_state``."""
+        # the closed-form angle-axis error reads gammad/betad directly (no R_desired to rebuild)
+        self._gains = s["gains"]
+        self._panel = s["panel"]
+        self._gammad, self._betad = s["desired"]
+        self._esum = s["esum"]
+        self._ddepth = s["ddepth"]
+        self._pgadj = s["pgadj"]
+        self._gyroadj = s["gyroadj"]
+        self._pgauge = s["last_pgauge"]
+        self._capture_pending = s["capture_pending"]
+        self._old_signs = s["old_signs"]
 
     # --- read-only state -------------------------------------------------------------
     @property

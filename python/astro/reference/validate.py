@@ -6,11 +6,16 @@ import operator
 from collections.abc import Mapping, Set
 
 
+def _is_bool(value) -> bool:
+    # True is an int to Python (and numpy's bool_ has __index__), but as a count, a gain or
+    # a switch byte it is a slip
+    return isinstance(value, bool) or type(value).__name__ == "bool_"
+
+
 def integer(name: str, value) -> int:
     """An int, anything with __index__ (numpy integers), or a float with a whole value
-    (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools (True is an int to Python,
-    but as a count or a gain it is a slip) are refused."""
-    if isinstance(value, bool) or type(value).__name__ == "bool_":
+    (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools are refused."""
+    if _is_bool(value):
         raise ValueError(f"{name} = {value!r} is not an integer")
     if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
         # float, numpy float16..longdouble: a whole value only (False for NaN and ±inf too)
@@ -31,21 +36,50 @@ def ranged(name: str, value, lo: int, hi: int) -> int:
     return v
 
 
-def vector(name: str, values, n: int, lo: int, hi: int) -> tuple:
-    """A sequence of n integers in lo..hi, e.g. gauges (4 counts, 0..4095).
+def number(name: str, value) -> float:
+    """A float or an int (anything float() takes as a number, not a string), bools refused;
+    as the core's saved-state and Output checks read angles and sums. An int too large for a
+    float raises OverflowError, as in the core (a value of the right kind, out of reach)."""
+    kind = type(value)
+    if _is_bool(value) or not (hasattr(kind, "__float__") or hasattr(kind, "__index__")):
+        raise ValueError(f"{name} = {value!r} is not a number")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is not a number") from None
 
-    bytes, bytearray and memoryview are sequences of integers (a natural encoding of
-    hand-controller and gain bytes, as the core reads them); a string's characters are no
-    counts, and unordered containers would put the values in an arbitrary order."""
+
+def items(name: str, values, n: int, what: str = "integers") -> list:
+    """The n items of a sequence, unconverted. bytes, bytearray and memoryview are sequences
+    of integers (a natural encoding of hand-controller and gain bytes, as the core reads
+    them); strings, sets and dicts are refused (their order is arbitrary, or a string's
+    characters are no counts)."""
     if isinstance(values, (str, Set, Mapping)):
-        raise ValueError(f"{name} must be a sequence of {n} integers, got {values!r}")
+        raise ValueError(f"{name} must be a sequence of {n} {what}, got {values!r}")
     try:
         # n + 1 items at most: enough to tell a wrong length, and an endless iterator ends
-        items = list(itertools.islice(values, n + 1))
-    except TypeError:
-        raise ValueError(f"{name} must be a sequence of {n} integers, got {values!r}") from None
-    if len(items) > n:
+        got = list(itertools.islice(values, n + 1))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of {n} {what}, got {values!r}") from None
+    if len(got) > n:
         raise ValueError(f"{name} must have {n} values, got more")
-    if len(items) != n:
-        raise ValueError(f"{name} must have {n} values, got {len(items)}")
-    return tuple(ranged(f"{name}[{i}]", v, lo, hi) for i, v in enumerate(items))
+    if len(got) != n:
+        raise ValueError(f"{name} must have {n} values, got {len(got)}")
+    return got
+
+
+def vector(name: str, values, n: int, lo: int, hi: int) -> tuple:
+    """A sequence of n integers in lo..hi, e.g. gauges (4 counts, 0..4095)."""
+    return tuple(ranged(f"{name}[{i}]", v, lo, hi) for i, v in enumerate(items(name, values, n)))
+
+
+def floats(name: str, values, n: int) -> tuple:
+    """A sequence of n numbers (see ``number``), as floats."""
+    return tuple(number(f"{name}[{i}]", v) for i, v in enumerate(items(name, values, n, "numbers")))
+
+
+def flag(name: str, value) -> bool:
+    """Exactly True or False (1 or numpy.bool_ would be a slip in a saved state)."""
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} must be True or False")
+    return value

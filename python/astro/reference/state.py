@@ -1,0 +1,120 @@
+"""Saved states, checked: what ``Controller.__setstate__`` and ``Output._from_fields`` read.
+
+The shapes are astro_core's (docs/controller.md §7, "Saving a controller"), so a state saved
+by either implementation loads into the other. Every entry is checked before anything is
+built, and a bad one is named the way the core names it (``state.pgadj[2]``,
+``fields["motors"]``). The ranges are the core's storage: counts of the zero adjusts within
+±4095, gauges after adjusting within −3·4096..4·4096, the hold depth within ±2**40.
+"""
+
+import math
+
+from .validate import flag, floats, number, ranged, vector
+
+PROFILES = ("thesis",)
+GAIN_COUNTS = (("p", 3), ("d", 3), ("i", 2), ("depth", 3))
+I32 = (-(2**31), 2**31 - 1)
+DDEPTH = 2**40
+
+
+def _entry(d: dict, name: str, key: str):
+    if key not in d:
+        raise ValueError(f'{name} has no "{key}" entry')
+    return d[key]
+
+
+def _dict(name: str, value) -> dict:
+    if not isinstance(value, dict):
+        raise ValueError(f"{name} must be a dict, got {type(value).__name__}")
+    return value
+
+
+def _profile(name: str, value) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f'{name}["profile"] must be a profile name')
+    if value not in PROFILES:
+        raise ValueError(f'{name}.profile = "{value}" is not known (known: {", ".join(PROFILES)})')
+    return value
+
+
+def _gains(name: str, value) -> dict:
+    if not isinstance(value, dict):
+        raise ValueError(f'{name}["gains"] must be a dict')
+    out = {}
+    for key, n in GAIN_COUNTS:
+        if key not in value:
+            raise ValueError(f'{name}["gains"] has no "{key}" entry')
+        out[key] = vector(f"{name}.gains.{key}", value[key], n, 0, 255)
+    return out
+
+
+def _finite(name: str, label: str, values: tuple) -> tuple:
+    # a NaN or infinite set point or sum would poison every later cycle
+    for i, v in enumerate(values):
+        if not math.isfinite(v):
+            shown = "NaN" if math.isnan(v) else repr(v)  # the core's (Rust's) spelling
+            raise ValueError(f"{name}: {label}[{i}] = {shown} is not finite")
+    return values
+
+
+def controller_state(state, name: str = "state") -> dict:
+    """A ``Controller.__getstate__`` dict, every entry checked and in canonical types (ints,
+    floats, tuples), ready to be assigned; ValueError naming the first bad entry, checked in
+    the core's order (the finiteness of the set point and sums last)."""
+    d = _dict(name, state)
+    get = lambda key: _entry(d, name, key)  # noqa: E731
+    s = {"profile": _profile(name, get("profile")), "gains": _gains(name, get("gains"))}
+    s["desired"] = floats(f"{name}.desired", get("desired"), 2)
+    last = get("last_pgauge")
+    s["panel"] = ranged(f"{name}.panel", get("panel"), 0, 255)
+    s["esum"] = floats(f"{name}.esum", get("esum"), 2)
+    s["ddepth"] = ranged(f"{name}.ddepth", get("ddepth"), -DDEPTH, DDEPTH)
+    s["pgadj"] = vector(f"{name}.pgadj", get("pgadj"), 3, -4095, 4095)
+    s["gyroadj"] = vector(f"{name}.gyroadj", get("gyroadj"), 3, -4095, 4095)
+    s["last_pgauge"] = None if last is None else vector(f"{name}.last_pgauge", last, 4, -3 * 4096, 4 * 4096)
+    s["capture_pending"] = flag(f"{name}.capture_pending", get("capture_pending"))
+    s["old_signs"] = ranged(f"{name}.old_signs", get("old_signs"), 0, 255)
+    _finite(name, "desired", s["desired"])
+    _finite(name, "esum", s["esum"])
+    return s
+
+
+# Output fields: (field, how it is checked). Ranges as the core stores them: motors −15..15,
+# bytes 0..255, terms, gauges and gyros 32-bit.
+def _ints(n, lo, hi):
+    return lambda key, v: vector(key, v, n, lo, hi)
+
+
+def _byte(key, v):
+    return ranged(key, v, 0, 255)
+
+
+def _zero_step(key, v):
+    return None if v is None else vector(key, v, 5, 0, 255)
+
+
+OUTPUT_CHECKS = (
+    ("motors", _ints(8, -15, 15)),
+    ("signs", _byte),
+    ("flips", _byte),
+    ("reversal", flag),
+    ("port_words", _ints(5, 0, 255)),
+    ("zero_step_ports", _zero_step),
+    ("roll", number),
+    ("pitch", number),
+    ("theta_e", number),
+    ("k", lambda key, v: floats(key, v, 3)),
+    ("prop", _ints(3, *I32)),
+    ("deriv", _ints(3, *I32)),
+    ("integ", _ints(2, *I32)),
+    ("depth", _ints(3, *I32)),
+    ("esum", lambda key, v: floats(key, v, 2)),
+    ("pgauge", _ints(4, *I32)),
+    ("gyros", _ints(3, *I32)),
+)
+
+
+def output_fields(fields) -> dict:
+    """An ``Output.to_dict()`` dict, every field checked (named ``fields["motors"]``)."""
+    d = _dict("fields", fields)
+    return {key: check(f'fields["{key}"]', _entry(d, "fields", key)) for key, check in OUTPUT_CHECKS}

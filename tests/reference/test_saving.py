@@ -1,0 +1,250 @@
+"""Saving: Controller and ControllerBank state dicts, pickling, Output copies (docs/controller.md
+§7 "Saving a controller"). The reference keeps astro_core's contract, so a state saved by
+either implementation loads into the other."""
+
+import copy
+import math
+import pickle
+
+import pytest
+
+import astro.reference as reference
+import astro_core
+
+STATE_KEYS = {"profile", "gains", "panel", "desired", "esum", "ddepth", "pgadj", "gyroadj",
+              "last_pgauge", "capture_pending", "old_signs"}
+#: The P term's angle and axis come from two derivations (docs/controller.md §5.1): the core
+#: reads them off R_correction, the reference uses Eq. (14)-(15). Everything else is identical.
+TWO_DERIVATIONS = ("theta_e", "k")
+ANGLE_TOL = 1e-9  # degrees, SPEC §3.2: what the two implementations agree within
+
+
+def used(mod):
+    """A controller with every kind of state: zeros from a zero reset (pgadj, gyroadj), a hold
+    depth captured when 0x08 turned on, integral sums and old signs from reversals."""
+    c = mod.Controller()
+    c.set_euler(30, -20)
+    c.set_panel(0x1E)  # zero reset with all three levelling pairs
+    c.step([2000, 2011, 2030, 2042], [2100, 1990, 2000])
+    c.set_panel(0xEC)  # power, P, D, depth (captures the hold depth), I
+    for i in range(15):
+        c.step([2000 + 9 * i, 2010, 2040 - 3 * i, 2030], [2048 + i, 2000, 2100 - i], rhc=[0x80, 0x60, 0x80])
+    return c
+
+
+def next_samples(n=12):
+    return [([2100 - 5 * i, 2010, 2000 + 7 * i, 2030], [2000 + 3 * i, 2048, 2060]) for i in range(n)]
+
+
+def assert_same_outputs(a, b):
+    """Every field identical but theta_e and k, which agree within SPEC §3.2's 1e-9°."""
+    da, db = a.to_dict(), b.to_dict()
+    for name in TWO_DERIVATIONS:
+        va, vb = da.pop(name), db.pop(name)
+        for x, y in zip(va if isinstance(va, tuple) else (va,), vb if isinstance(vb, tuple) else (vb,)):
+            assert math.isclose(x, y, rel_tol=0, abs_tol=ANGLE_TOL), name
+    assert da == db
+
+
+def test_state_has_the_core_keys_and_value_shapes(impl):
+    # GIVEN a used controller of either implementation
+    c = used(impl)
+    # WHEN its state is read
+    s = c.__getstate__()
+    # THEN the core's keys, in plain values of the core's types
+    assert set(s) == STATE_KEYS
+    assert s["profile"] == "thesis" and type(s["panel"]) is int and type(s["ddepth"]) is int
+    assert set(s["gains"]) == {"p", "d", "i", "depth"} and s["gains"]["i"] == (6, 7)
+    for key, n, kind in (("desired", 2, float), ("esum", 2, float), ("pgadj", 3, int),
+                         ("gyroadj", 3, int), ("last_pgauge", 4, int)):
+        assert type(s[key]) is tuple and len(s[key]) == n and all(type(v) is kind for v in s[key]), key
+    assert type(s["capture_pending"]) is bool and type(s["old_signs"]) is int
+    # AND the non-trivial parts are there: zeros, a hold depth, sums, old signs
+    assert s["pgadj"] != (0, 0, 0) and s["gyroadj"] != (0, 0, 0)
+    assert s["ddepth"] != 0 and s["esum"] != (0.0, 0.0) and s["old_signs"] != 0
+
+
+def test_both_implementations_save_the_same_state():
+    # GIVEN the same history in the reference and the core
+    ref, core = used(reference).__getstate__(), used(astro_core).__getstate__()
+    # THEN the states agree: exactly, but for the sums (two derivations, SPEC §3.2)
+    assert {k: v for k, v in ref.items() if k != "esum"} == {k: v for k, v in core.items() if k != "esum"}
+    assert all(math.isclose(a, b, abs_tol=ANGLE_TOL) for a, b in zip(ref["esum"], core["esum"]))
+
+
+@pytest.mark.parametrize(("source", "target"), [(astro_core, reference), (reference, astro_core)],
+                         ids=["core-to-reference", "reference-to-core"])
+def test_a_state_loads_into_the_other_implementation_and_steps_on(source, target):
+    # GIVEN a used controller of one implementation and its state
+    original = used(source)
+    state = original.__getstate__()
+    # WHEN the state is loaded into a controller of the other
+    loaded = target.Controller()
+    loaded.__setstate__(state)
+    # THEN it holds that state value for value
+    assert loaded.__getstate__() == state
+    # AND it steps on as the original does
+    for g, r in next_samples():
+        assert_same_outputs(loaded.step(g, r), original.step(g, r))
+
+
+@pytest.mark.parametrize(("source", "other"), [(astro_core, reference), (reference, astro_core)],
+                         ids=["core-via-reference", "reference-via-core"])
+def test_a_state_comes_back_unchanged_through_the_other_implementation(source, other):
+    # GIVEN a used controller and its state
+    original = used(source)
+    # WHEN the state goes through a controller of the other implementation and back
+    middle = other.Controller()
+    middle.__setstate__(original.__getstate__())
+    back = source.Controller()
+    back.__setstate__(middle.__getstate__())
+    # THEN the controller steps on bit for bit like the original
+    for g, r in next_samples():
+        assert back.step(g, r) == original.step(g, r)
+
+
+def test_a_pickled_reference_controller_steps_on_exactly_like_the_original():
+    # GIVEN a used reference controller
+    c = used(reference)
+    # WHEN pickled THEN what is saved is the plain state dict (no private attribute names)
+    saved = c.__reduce_ex__(2)[2]
+    assert saved == c.__getstate__() and set(saved) == STATE_KEYS
+    # AND once unpickled, the same state and, bit for bit, the same next outputs
+    back = pickle.loads(pickle.dumps(c))
+    assert back.__getstate__() == c.__getstate__()
+    for g, r in next_samples():
+        assert back.step(g, r) == c.step(g, r)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "match"),
+    [
+        ("panel", 300, r"state\.panel = 300 is outside 0\.\.255"),
+        ("profile", "improved", r"state\.profile = .improved. is not known"),
+        ("profile", 3, r"state\[.profile.\] must be a profile name"),
+        ("desired", (0.5,), r"state\.desired must have 2 values"),
+        ("esum", (float("nan"), 0.0), r"esum\[0\] = NaN is not finite"),
+        ("esum", (0.0, "x"), r"state\.esum\[1\] = 'x' is not a number"),
+        ("gains", {"p": (8, 8), "d": (8, 8, 10), "i": (6, 7), "depth": (40, 40, 40)}, r"state\.gains\.p must have 3 values"),
+        ("gains", {"p": (8, 8, 8), "d": (8, 8, 10), "i": (6, 7)}, r"state\[.gains.\] has no .depth. entry"),
+        ("ddepth", 2.5, r"state\.ddepth = 2\.5 is not an integer"),
+        ("pgadj", (0, 0, 5000), r"state\.pgadj\[2\] = 5000 is outside"),
+        ("gyroadj", None, r"state\.gyroadj must be a sequence of 3 integers"),
+        ("last_pgauge", (1, 2, 3), r"state\.last_pgauge must have 4 values"),
+        ("capture_pending", 1, r"state\.capture_pending must be True or False"),
+        ("old_signs", -1, r"state\.old_signs = -1 is outside 0\.\.255"),
+    ],
+)
+def test_a_damaged_state_is_refused_by_name_and_changes_nothing(impl, key, value, match):
+    # GIVEN a used controller and its state with one entry damaged
+    c = used(impl)
+    before = c.__getstate__()
+    # WHEN it is restored THEN ValueError names the entry
+    with pytest.raises(ValueError, match=match):
+        c.__setstate__(dict(before, **{key: value}))
+    # AND nothing changed
+    assert c.__getstate__() == before
+
+
+@pytest.mark.parametrize(("state", "match"), [
+    (None, "state must be a dict, got NoneType"),
+    ([("panel", 0)], "state must be a dict, got list"),
+    ({}, 'state has no "profile" entry'),
+])
+def test_a_state_that_is_no_state_dict_is_refused(impl, state, match):
+    # GIVEN a controller WHEN given something other than a state dict THEN ValueError says so
+    with pytest.raises(ValueError, match=match):
+        impl.Controller().__setstate__(state)
+
+
+def test_a_state_missing_an_entry_is_refused_by_name(impl):
+    # GIVEN a state without old_signs WHEN restored THEN ValueError names the missing entry
+    state = used(impl).__getstate__()
+    del state["old_signs"]
+    with pytest.raises(ValueError, match='state has no "old_signs" entry'):
+        impl.Controller().__setstate__(state)
+
+
+def test_a_bank_pickles_as_its_controllers_states(impl):
+    # GIVEN a bank of a used and a fresh controller
+    bank = impl.ControllerBank(controllers=[used(impl), impl.Controller()])
+    # WHEN reduced and pickled
+    cls, args, states = bank.__reduce__()
+    back = pickle.loads(pickle.dumps(bank))
+    # THEN it is rebuilt as an empty bank given every controller's state
+    assert cls is impl.ControllerBank and args == (0,)
+    assert states == [bank.controller(0).__getstate__(), impl.Controller().__getstate__()]
+    assert len(back) == 2
+    assert [back.controller(j).__getstate__() for j in range(2)] == states
+
+
+def test_a_bank_state_loads_across_implementations():
+    # GIVEN a core bank's states WHEN set on a reference bank (and back)
+    states = astro_core.ControllerBank(controllers=[used(astro_core), astro_core.Controller()]).__reduce__()[2]
+    ref = reference.ControllerBank(0)
+    ref.__setstate__(states)
+    core = astro_core.ControllerBank(0)
+    core.__setstate__(ref.__reduce__()[2])
+    # THEN both hold those states
+    assert ref.__reduce__()[2] == states == core.__reduce__()[2]
+
+
+def _bad_second(good):
+    return [good, dict(good, panel=-1)]
+
+
+@pytest.mark.parametrize(("states", "match"), [
+    (lambda good: (good,), "states must be a list, got tuple"),
+    (lambda good: [{}], r'states\[0\] has no "profile" entry'),
+    (_bad_second, r"states\[1\]\.panel = -1 is outside 0\.\.255"),
+], ids=["tuple", "empty-dict", "bad-second"])
+def test_a_bad_bank_state_is_refused_by_name_and_changes_nothing(impl, states, match):
+    # GIVEN a bank of two powered controllers
+    bank = impl.ControllerBank(2)
+    bank.set_panel(0x84)
+    # WHEN its state is set to a bad list THEN ValueError names the entry
+    with pytest.raises(ValueError, match=match):
+        bank.__setstate__(states(impl.Controller().__getstate__()))
+    # AND the bank is unchanged (a good first state was not applied either)
+    assert len(bank) == 2 and bank.controller(0).panel == 0x84
+
+
+def test_an_output_copies_as_itself_and_pickles_by_value(impl):
+    # GIVEN an output with a reversal
+    c = impl.Controller()
+    c.set_panel(0xEC)
+    c.set_euler(roll=45, pitch=0)
+    o = c.step([2048, 2048, 1523, 2573], [2048, 2048, 2048])
+    assert o.reversal
+    # THEN copies are the object itself (outputs are read-only)
+    assert copy.copy(o) is o and copy.deepcopy(o) is o
+    # AND pickling goes through Output._from_fields and gives an equal output, equal hash
+    rebuild, (fields,) = o.__reduce__()
+    assert rebuild == impl.Output._from_fields and fields == o.to_dict()
+    back = pickle.loads(pickle.dumps(o))
+    assert back == o and hash(back) == hash(o) and back is not o
+    assert impl.Output._from_fields(o.to_dict()) == o
+    # AND an output with another value is unequal
+    other = dict(fields, signs=fields["signs"] ^ 1)
+    assert impl.Output._from_fields(other) != o
+
+
+@pytest.mark.parametrize(("key", "value", "match"), [
+    ("motors", (16, 0, 0, 0, 0, 0, 0, 0), r'fields\["motors"\]\[0\] = 16 is outside -15\.\.15'),
+    ("signs", True, r'fields\["signs"\] = True is not an integer'),
+    ("reversal", 1, r'fields\["reversal"\] must be True or False'),
+    ("zero_step_ports", (1, 2, 3, 4, 300), r'fields\["zero_step_ports"\]\[4\] = 300 is outside 0\.\.255'),
+    ("roll", "x", r'fields\["roll"\] = .x. is not a number'),
+    ("k", (1.0, 2.0), r'fields\["k"\] must have 3 values'),
+    ("pgauge", None, r'fields\["pgauge"\] must be a sequence of 4 integers'),
+])
+def test_output_from_fields_checks_every_field(impl, key, value, match):
+    # GIVEN an output's fields with one damaged WHEN rebuilt THEN ValueError names the field
+    fields = impl.Controller().step([2048] * 4, [2048] * 3).to_dict()
+    with pytest.raises(ValueError, match=match):
+        impl.Output._from_fields(dict(fields, **{key: value}))
+
+
+def test_output_from_fields_refuses_a_non_dict(impl):
+    with pytest.raises(ValueError, match="fields must be a dict, got list"):
+        impl.Output._from_fields([])
