@@ -291,7 +291,7 @@ class Plant:
         """A plant at rest, level, at the trim depth (``trim_depth_ft``, ft) in the middle
         of the pool (x = y = 0 m), plant clock t = 0 s.
 
-        ``seed``: int in 0..2**64 fixing both random streams (sensor noise; random pushes
+        ``seed``: int in 0..2**64-1 fixing both random streams (sensor noise; random pushes
         and gusts); ``None`` is the same as 0, not a random seed. ``params``: overrides by
         name, each in the unit of ``plant_param_table()`` (e.g. ``pool_depth_ft`` in ft,
         ``thrust_fwd_n`` in N); an unknown name, a value outside its plausible range, or a
@@ -370,7 +370,7 @@ def plant_param_table() -> list[_PlantParamInfo]:
 
 def run_closed_loop(scenario: dict[str, Any], seed: int | None = None) -> dict[str, np.ndarray]:
     """Fly a scenario closed-loop (plant + Rust thesis controller), GIL released. ``seed``:
-    int in 0..2**64 fixing every random stream; ``None`` is the same as 0, not random.
+    int in 0..2**64-1 fixing every random stream; ``None`` is the same as 0, not random.
 
     Bad values raise ValueError naming their path (``scenario.pushes[0].frame``); a plant
     state that diverges raises ValueError naming what and the scenario time.

@@ -1,5 +1,8 @@
 """Batch calls: step_batch is a loop of step; step_bank steps independent controllers."""
 
+import os
+import subprocess
+import sys
 import threading
 
 import astro_core
@@ -251,3 +254,51 @@ def test_a_float_array_of_whole_counts_steps_as_the_integers():
     bad[7, 2] = 2000.5
     with pytest.raises(ValueError, match=r"gauges\[7, 2\] = 2000.5 is not an integer"):
         astro_core.step_batch(a, bad, r)
+
+
+# A child interpreter with its address space capped, so an allocation the size of the batch's
+# outputs fails there: the batch must raise MemoryError (a Rust `vec!` would abort instead).
+_CAPPED_CHILD = r"""
+import os, resource, sys
+import numpy as np, astro_core
+with open("/proc/self/status") as f:
+    vm = next(int(l.split()[1]) * 1024 for l in f if l.startswith("VmSize:"))
+n = 2**23                                        # inputs 470 MB as int64, outputs ~1 GB
+gauges = np.full((n, 4), 2048, dtype=np.int64)
+gyros = np.full((n, 3), 2048, dtype=np.int64)
+resource.setrlimit(resource.RLIMIT_AS, (vm + gauges.nbytes + gyros.nbytes + 300 * 2**20,) * 2)
+ctl = astro_core.Controller()
+before = ctl.__getstate__()
+try:
+    astro_core.step_batch(ctl, gauges, gyros)
+except MemoryError as e:
+    print("MemoryError:", e)
+else:
+    print("no error")
+print("state kept:", ctl.__getstate__() == before)
+small = astro_core.step_batch(ctl, gauges[:5], gyros[:5])
+print("still steps:", small["motors"].shape)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc are Linux's")
+def test_a_batch_too_big_for_memory_raises_memoryerror_not_abort():
+    # GIVEN a process whose address space cannot hold the batch's outputs
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    # WHEN it steps the batch
+    r = subprocess.run([sys.executable, "-c", _CAPPED_CHILD], capture_output=True, text=True, env=env, timeout=120)
+    # THEN MemoryError is raised and named, the process lives on, the state is unchanged
+    assert r.returncode == 0, r.stderr[-2000:]
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("MemoryError: a batch of 8388608 rows does not fit in memory"), r.stdout
+    assert lines[1:] == ["state kept: True", "still steps: (5, 8)"]
+
+
+def test_an_input_too_big_to_copy_raises_numpys_memoryerror():
+    # GIVEN a broadcast view of 2**40 rows (no memory of its own)
+    ctl = astro_core.Controller()
+    huge = np.broadcast_to(np.array([2048, 2048, 1523, 2573]), (2**40, 4))
+    # WHEN it is stepped THEN numpy's MemoryError of its contiguous copy reaches the caller,
+    # not a ValueError blaming the values (all 2048)
+    with pytest.raises(MemoryError):
+        astro_core.step_batch(ctl, huge, np.broadcast_to(np.array([2048] * 3), (2**40, 3)))

@@ -119,6 +119,8 @@ def test_given_same_seed_then_runner_is_deterministic():
     ({"gains": {"q": [8, 8, 8]}}, "q"),
     ({"pushes": [{"t": 0, "bogus": 1}]}, "bogus"),
     ({"leaks": [{"t": 0, "box": "hull"}]}, "box"),
+    ({"jets": [{"position": [10, 0, -1], "direction": [-1, 0, 0], "t_start": 5, "t_end": 1}]},
+     r"scenario\.jets\[0\]\.t_end = 1 s is before scenario\.jets\[0\]\.t_start = 5 s"),
     ({"params": {"nope": 1}}, "nope"),
     ({"initial": {"depth": "deep"}}, "depth"),
     ("not a dict", "scenario"),
@@ -128,9 +130,16 @@ def test_given_bad_scenario_then_value_error_names_the_field(scenario, needle):
         astro_core.run_closed_loop(scenario)
 
 
-@pytest.mark.parametrize("seed", [-1, 1.5, "x", 2**64])
+@pytest.mark.parametrize("seed", [-1, 1.5, "x", 2**64, True])
 def test_given_bad_seed_then_value_error(seed):
     with pytest.raises(ValueError, match="seed"):
         astro_core.Plant(seed=seed)
     with pytest.raises(ValueError, match="seed"):
         astro_core.run_closed_loop({"duration": 1.0}, seed=seed)
+
+
+def test_given_seed_out_of_range_then_the_message_gives_the_inclusive_range():
+    # GIVEN 2**64, one past the largest seed WHEN refused THEN the range printed allows none past it
+    with pytest.raises(ValueError, match=r"0\.\.2\*\*64-1"):
+        astro_core.Plant(seed=2**64)
+    astro_core.Plant(seed=2**64 - 1)

@@ -167,6 +167,11 @@ def test_given_scenario_that_diverges_then_runner_raises_with_the_scenario_time(
     (lambda p: p.jet((0, 5, -1), (0, -1, 0), "strong"), "strength"),
     (lambda p: p.jet((0, 5, -1), (0, -1, 0), 10.0, radius=None), "radius"),
     (lambda p: p.jet((0, 5, -1), (0, -1, 0), 10.0, t_end=float("nan")), "t_end"),
+    (lambda p: p.jet((0, 5, -1), (0, -1, 0), 10.0, t_start=5, t_end=1), r"t_end = 1 s is before t_start = 5 s"),
+    # a bool is an int to Python, but True as a thrust level or an angle is a slip
+    (lambda p: p.step([True] + [0] * 7, 0.4), r"motors\[0\] = True"),
+    (lambda p: p.set_pose(roll=True), "roll"),
+    (lambda p: p.push(0, 1, force=(False, 0, 0)), r"force\[0\]"),
 ])
 def test_given_wrong_type_for_a_plant_method_argument_then_value_error_names_it(call, needle):
     with pytest.raises(ValueError, match=needle) as e:

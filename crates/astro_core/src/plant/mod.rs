@@ -247,10 +247,12 @@ impl Plant {
     /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m. Unchecked:
     /// callers that take a pose from outside check it with [`Plant::check_position`] first
     /// (the Python binding and the runner do). Clears a divergence (the whole body state is
-    /// replaced).
+    /// replaced). At rest includes the props: a prop still spinning from the last command
+    /// would push the placed vehicle off at once (the next command spins them up again).
     pub fn set_pose(&mut self, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) {
         let q = quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
         self.state = BodyState::at_rest(Vector3::new(x_m, y_m, -depth_ft * FT), q);
+        self.thrusters.stop();
     }
 
     /// The box the body origin may be placed in. Bottom and walls push on the hull's sixteen

@@ -25,6 +25,23 @@ fn given_balanced_vehicle_at_rest_when_run_then_it_stays_at_rest() {
 }
 
 #[test]
+fn given_props_spinning_when_placed_at_rest_then_it_stays_as_a_fresh_plant_does() {
+    // GIVEN a balanced vehicle flown at full thrust for 4 s, then placed again
+    let (mut flown, mut fresh) = (Plant::new(balanced(), 1), Plant::new(balanced(), 1));
+    flown.advance(&[15; 8], 4.0).unwrap();
+    flown.set_pose(0.0, 0.0, 0.0, 6.0, 0.0, 0.0);
+    fresh.set_pose(0.0, 0.0, 0.0, 6.0, 0.0, 0.0);
+    // WHEN both coast with the thrusters off
+    flown.advance(&OFF, 0.5).unwrap();
+    fresh.advance(&OFF, 0.5).unwrap();
+    // THEN the placed one is at rest like the fresh one: its props stopped too
+    let (a, b) = (flown.truth(), fresh.truth());
+    assert_eq!(a.pool_velocity_mps, b.pool_velocity_mps);
+    assert_eq!(a.omega_dps, b.omega_dps);
+    assert!(flown.kinetic_energy() < 1e-12, "{}", flown.kinetic_energy());
+}
+
+#[test]
 fn given_spinning_vehicle_without_thrust_then_kinetic_energy_only_decays() {
     let mut plant = Plant::new(balanced(), 1);
     plant.set_velocity([0.3, -0.2, 0.1], [20.0, -15.0, 25.0]);

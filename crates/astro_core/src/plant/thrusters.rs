@@ -85,6 +85,12 @@ impl Thrusters {
         }
     }
 
+    /// Props stopped and commanded to 0 (a vehicle placed at rest).
+    pub fn stop(&mut self) {
+        self.speed = [0.0; 8];
+        self.target = [0.0; 8];
+    }
+
     /// Set the commanded levels (already checked to lie in −15…15).
     pub fn command(&mut self, levels: &[i8; 8]) {
         for (t, &l) in self.target.iter_mut().zip(levels) {

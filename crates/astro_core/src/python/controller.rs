@@ -9,7 +9,7 @@
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyFrozenSet, PyList, PySet, PyString, PyTuple};
 
@@ -763,7 +763,8 @@ fn int_array<'py>(
     }
     let int64 = np.getattr("int64")?;
     let conv = np.call_method1("ascontiguousarray", (&arr, int64));
-    let conv = conv.map_err(|_| err(format!("{name} values do not fit a 64-bit integer")))?;
+    // numpy's MemoryError (a huge broadcast view made contiguous) is not a value error
+    let conv = conv.map_err(|e| if e.is_instance_of::<PyMemoryError>(py) { e } else { err(format!("{name} values do not fit a 64-bit integer")) })?;
     // uint64 values above i64::MAX wrap in the conversion; they are caught as out of range
     // by comparing with the original maximum below.
     if kind == "u" && shape[0] > 0 {
@@ -854,36 +855,74 @@ fn i8s<const C: usize>(x: &[i32; C]) -> [i8; C] {
     x.map(|v| v as i8)
 }
 
+/// Element types of the output columns: all-zero bytes are a valid value of each (0, false,
+/// 0.0), so a column can come from the allocator already zeroed.
+trait Zeroable: Copy {}
+impl Zeroable for i8 {}
+impl Zeroable for u8 {}
+impl Zeroable for bool {}
+impl Zeroable for i32 {}
+impl Zeroable for f64 {}
+
+/// A zeroed column of `len` values, or None if the memory is not there. `vec![0; len]`
+/// aborts the process on allocation failure, which would take the interpreter down on a
+/// valid (only too large) batch; this lets the caller raise MemoryError instead. The zeroed
+/// allocation (calloc) also leaves fresh pages untouched until a row is written.
+fn zeroed<T: Zeroable>(len: usize) -> Option<Vec<T>> {
+    let layout = std::alloc::Layout::array::<T>(len).ok()?;
+    if layout.size() == 0 {
+        return Some(Vec::new());
+    }
+    // SAFETY: the layout has a non-zero size; the pointer, if not null, is a zeroed
+    // allocation of `len` values of T from the global allocator with exactly the layout Vec
+    // uses for capacity `len`, and all-zero bytes are a valid T (Zeroable).
+    unsafe {
+        let ptr = std::alloc::alloc_zeroed(layout) as *mut T;
+        (!ptr.is_null()).then(|| Vec::from_raw_parts(ptr, len, len))
+    }
+}
+
 impl Batch {
-    fn with_capacity(n: usize, want: u32) -> Self {
-        fn buf<T: Copy + Default>(want: u32, i: usize, per: usize, n: usize) -> Vec<T> {
-            if want & (1 << i) != 0 {
-                vec![T::default(); per * n]
-            } else {
-                Vec::new()
+    /// Buffers for `n` rows of the fields in `want`, or MemoryError naming the batch.
+    fn with_capacity(n: usize, want: u32) -> PyResult<Self> {
+        fn buf<T: Zeroable>(want: u32, i: usize, per: usize, n: usize, short: &mut Option<&str>) -> Vec<T> {
+            if want & (1 << i) == 0 || short.is_some() {
+                return Vec::new();
             }
+            per.checked_mul(n).and_then(zeroed).unwrap_or_else(|| {
+                *short = Some(FIELDS[i]);
+                Vec::new()
+            })
         }
-        Batch {
+        let mut short = None;
+        let sh = &mut short;
+        let b = Batch {
             n,
             want,
             j: 0,
-            motors: buf(want, 0, 8, n),
-            signs: buf(want, 1, 1, n),
-            flips: buf(want, 2, 1, n),
-            reversal: buf(want, 3, 1, n),
-            port_words: buf(want, 4, 5, n),
-            zero_step_ports: buf(want, 5, 5, n),
-            roll: buf(want, 6, 1, n),
-            pitch: buf(want, 7, 1, n),
-            theta_e: buf(want, 8, 1, n),
-            k: buf(want, 9, 3, n),
-            prop: buf(want, 10, 3, n),
-            deriv: buf(want, 11, 3, n),
-            integ: buf(want, 12, 2, n),
-            depth: buf(want, 13, 3, n),
-            esum: buf(want, 14, 2, n),
-            pgauge: buf(want, 15, 4, n),
-            gyros: buf(want, 16, 3, n),
+            motors: buf(want, 0, 8, n, sh),
+            signs: buf(want, 1, 1, n, sh),
+            flips: buf(want, 2, 1, n, sh),
+            reversal: buf(want, 3, 1, n, sh),
+            port_words: buf(want, 4, 5, n, sh),
+            zero_step_ports: buf(want, 5, 5, n, sh),
+            roll: buf(want, 6, 1, n, sh),
+            pitch: buf(want, 7, 1, n, sh),
+            theta_e: buf(want, 8, 1, n, sh),
+            k: buf(want, 9, 3, n, sh),
+            prop: buf(want, 10, 3, n, sh),
+            deriv: buf(want, 11, 3, n, sh),
+            integ: buf(want, 12, 2, n, sh),
+            depth: buf(want, 13, 3, n, sh),
+            esum: buf(want, 14, 2, n, sh),
+            pgauge: buf(want, 15, 4, n, sh),
+            gyros: buf(want, 16, 3, n, sh),
+        };
+        match short {
+            None => Ok(b),
+            Some(field) => Err(PyMemoryError::new_err(format!(
+                "a batch of {n} rows does not fit in memory (the {field} output); pass fewer rows, or fields=[...] to keep fewer outputs"
+            ))),
         }
     }
 
@@ -1126,8 +1165,8 @@ fn step_batch<'py>(
     let mut work = guard.clone();
     let s = input.slices();
     let n = input.n;
+    let mut b = Batch::with_capacity(n, want)?;
     let batch = py.detach(|| {
-        let mut b = Batch::with_capacity(n, want);
         // Rows are converted a chunk at a time into a buffer that stays in L1: a Vec of all N
         // (20 bytes each) would cost fresh pages, i.e. kernel page clearing, every call.
         let mut rows = [RawInput::default(); CHUNK];
@@ -1316,7 +1355,8 @@ impl PyBank {
         }
         let s = input.slices();
         let ctls = &mut *ctls;
-        let b = py.detach(|| bank_cycle(ctls, s, want));
+        let b = Batch::with_capacity(ctls.len(), want)?;
+        let b = py.detach(|| bank_cycle(ctls, s, b));
         b.into_dict(py)
     }
 
@@ -1328,9 +1368,9 @@ impl PyBank {
     }
 }
 
-fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>, want: u32) -> Batch {
+/// One cycle of each controller into `b` (allocated for `ctls.len()` rows).
+fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>, mut b: Batch) -> Batch {
     let n = ctls.len();
-    let mut b = Batch::with_capacity(n, want);
     let mut rows = [RawInput::default(); CHUNK];
     for start in (0..n).step_by(CHUNK) {
         let m = CHUNK.min(n - start);
@@ -1402,7 +1442,8 @@ fn step_bank<'py>(
     }
     let mut work: Vec<Controller> = guards.iter().map(|g| (**g).clone()).collect();
     let s = input.slices();
-    let b = py.detach(|| bank_cycle(&mut work, s, want));
+    let b = Batch::with_capacity(work.len(), want)?;
+    let b = py.detach(|| bank_cycle(&mut work, s, b));
     for (g, c) in guards.iter_mut().zip(work) {
         **g = c;
     }

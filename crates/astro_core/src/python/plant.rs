@@ -8,7 +8,7 @@
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyException, PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
 
 use crate::controller::Gains;
 use crate::plant::divers::{Hold, Push};
@@ -99,6 +99,10 @@ fn repr(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 
 /// A float from a number, any value (see [`num`]).
 fn float(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    if obj.is_instance_of::<PyBool>() {
+        // an int to Python, but True as a force or an angle is a slip (the controller refuses it too)
+        return Err(bad(obj, |r| format!("{name} must be a number, got {r}")));
+    }
     obj.extract().map_err(|e| {
         bad_value(obj, e, |f, r| match f {
             Failure::Overflow => format!("{name} = {r} is too large (not a finite number)"),
@@ -144,7 +148,7 @@ fn opt_num(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> 
 }
 
 fn int(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<i64> {
-    if obj.is_instance_of::<PyFloat>() {
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyBool>() {
         return Err(bad(obj, |r| format!("{name} = {r} is not an integer")));
     }
     let v: i64 = obj.extract().map_err(|e| {
@@ -305,7 +309,7 @@ impl PyTruth {
     }
 }
 
-/// The simulated ASTRO: `Plant(seed=None, params=None)`. `seed` (an int in 0..2**64; None
+/// The simulated ASTRO: `Plant(seed=None, params=None)`. `seed` (an int in 0..2**64-1; None
 /// = 0, not a random seed) fixes both random streams, so a run is a function of its seed
 /// and its calls; `params` overrides named parameters (`plant_param_table()`: units and
 /// ranges). It starts at rest, level, at the trim depth (`trim_depth_ft`, ft) in the middle
@@ -318,10 +322,10 @@ pub struct PyPlant {
 /// A seed: a non-negative int below 2**64 (None = 0).
 fn seed_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(0) };
-    if obj.is_instance_of::<PyFloat>() {
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyBool>() {
         return Err(bad(obj, |r| format!("seed = {r} is not an integer")));
     }
-    obj.extract::<u64>().map_err(|e| bad_value(obj, e, |_, r| format!("seed = {r} must be an integer in 0..2**64")))
+    obj.extract::<u64>().map_err(|e| bad_value(obj, e, |_, r| format!("seed = {r} must be an integer in 0..2**64-1")))
 }
 
 fn motors_of(obj: &Bound<'_, PyAny>) -> PyResult<[i8; 8]> {
@@ -580,6 +584,9 @@ fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, st
     }
     if strength < 0.0 {
         return Err(err(format!("{p}strength = {strength} N must be >= 0 (the flow runs along direction)")));
+    }
+    if t1 < t0 {
+        return Err(err(format!("{p}t_end = {t1} s is before {p}t_start = {t0} s")));
     }
     Ok(Jet { pos, dir: dir.normalize(), strength_n: strength, radius_m: radius, gust, t_start: t0, t_end: t1 })
 }
@@ -885,7 +892,7 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
 }
 
 /// Fly a scenario dict closed-loop (plant + Rust thesis controller), GIL released; `seed`
-/// (int in 0..2**64; None = 0, not random) fixes every random stream.
+/// (int in 0..2**64-1; None = 0, not random) fixes every random stream.
 ///
 /// Scenario keys, all optional (unknown keys, bad values → ValueError naming the path, e.g.
 /// `scenario.pushes[0].frame`): duration s (60), control_period s (0.40), actuation_delay s
