@@ -3,7 +3,7 @@
 //! derived: R_desired is rebuilt from the desired angles, as `set_euler` builds it.
 
 use super::gauges::Zeros;
-use super::{angle_axis, Controller, Gains, Profile};
+use super::{angle_axis, panel, Controller, Gains, Profile};
 
 /// Every value of a [`Controller`] (WPVASTRO.C's globals for one vehicle).
 ///
@@ -56,12 +56,27 @@ impl Controller {
         }
     }
 
-    /// A controller with exactly this state; a non-finite angle or sum is an error naming it.
+    /// A controller with exactly this state. A value no sequence of calls could have left is
+    /// an error naming it: a non-finite angle or sum, a desired angle that is not what
+    /// `set_euler` builds from integer degrees −255..255, a sum beyond the integral clamp.
     pub fn from_state(s: ControllerState) -> Result<Controller, String> {
         let (gammad, betad) = s.desired;
+        let pi = s.profile.pi;
         for (name, v) in [("desired[0]", gammad), ("desired[1]", betad), ("esum[0]", s.esum[0]), ("esum[1]", s.esum[1])] {
             if !v.is_finite() {
                 return Err(format!("{name} = {v} is not finite"));
+            }
+        }
+        for (name, v) in [("desired[0]", gammad), ("desired[1]", betad)] {
+            let deg = (v * 180.0 / pi).round();
+            if deg.abs() > 255.0 || panel::euler_to_rad(deg as i32, pi) != v {
+                return Err(format!("{name} = {v} rad is not an angle set_euler makes (k·PI/180 for an integer k in −255..255)"));
+            }
+        }
+        let lim = s.profile.esum_limit;
+        for (i, v) in s.esum.iter().enumerate() {
+            if v.abs() > lim {
+                return Err(format!("esum[{i}] = {v} is beyond the integral clamp ±{lim}"));
             }
         }
         let mut c = Controller::new(s.profile);
@@ -114,6 +129,23 @@ mod tests {
         p.tsample = 0.02;
         let s = Controller::new(p.clone()).state();
         assert_eq!(Controller::from_state(s.clone()).unwrap().profile(), &p);
-        assert!(Controller::from_state(ControllerState { esum: [f64::NAN, 0.0], ..s }).unwrap_err().contains("esum[0]"));
+        assert!(Controller::from_state(ControllerState { esum: [f64::NAN, 0.0], ..s.clone() }).unwrap_err().contains("esum[0]"));
+    }
+
+    #[test]
+    fn given_values_no_calls_could_leave_then_from_state_names_them() {
+        // GIVEN the state of a controller set to (−255°, 90°) with its sums at the clamp
+        let mut c = Controller::default();
+        c.set_euler(-255, 90);
+        let s = ControllerState { esum: [200.0, -200.0], ..c.state() };
+        assert!(Controller::from_state(s.clone()).is_ok());
+        // WHEN an angle off the integer-degree grid, past 255°, or a sum past ±200 is loaded
+        let off_grid = ControllerState { desired: (s.desired.0 + 1e-12, s.desired.1), ..s.clone() };
+        let past = ControllerState { desired: (0.0, 256.0 * 3.14159 / 180.0), ..s.clone() };
+        let sum = ControllerState { esum: [0.0, 200.5], ..s };
+        // THEN each is refused, named
+        assert!(Controller::from_state(off_grid).unwrap_err().starts_with("desired[0] = "));
+        assert!(Controller::from_state(past).unwrap_err().starts_with("desired[1] = "));
+        assert!(Controller::from_state(sum).unwrap_err().contains("esum[1] = 200.5 is beyond the integral clamp ±200"));
     }
 }

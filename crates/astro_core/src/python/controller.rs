@@ -530,14 +530,15 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
     };
     let desired = float_seq::<2>(&get("desired")?, &format!("{name}.desired"))?;
     let last = get("last_pgauge")?;
-    let big = 1i64 << 40;
+    // adjusted gauges (and so their mean, the hold depth) lie in −3·4096..4·4096 (RdAtoD)
+    let (lo_pg, hi_pg) = (-3 * 4096, 4 * 4096);
     let s = ControllerState {
         profile,
         gains,
         panel: int_in(&get("panel")?, &|| format!("{name}.panel"), 0, 255)? as u8,
         desired: (desired[0], desired[1]),
         esum: float_seq::<2>(&get("esum")?, &format!("{name}.esum"))?,
-        ddepth: int_in(&get("ddepth")?, &|| format!("{name}.ddepth"), -big, big)?,
+        ddepth: int_in(&get("ddepth")?, &|| format!("{name}.ddepth"), lo_pg, hi_pg)?,
         zeros: Zeros {
             pgadj: int_seq::<3>(&get("pgadj")?, &format!("{name}.pgadj"), -4095, 4095)?.map(|v| v as i32),
             gyroadj: int_seq::<3>(&get("gyroadj")?, &format!("{name}.gyroadj"), -4095, 4095)?.map(|v| v as i32),
@@ -545,7 +546,7 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
         last_pgauge: if last.is_none() {
             None
         } else {
-            Some(int_seq::<4>(&last, &format!("{name}.last_pgauge"), -3 * 4096, 4 * 4096)?.map(|v| v as i32))
+            Some(int_seq::<4>(&last, &format!("{name}.last_pgauge"), lo_pg, hi_pg)?.map(|v| v as i32))
         },
         capture_pending: get("capture_pending")?
             .cast::<PyBool>()
