@@ -133,6 +133,13 @@ def test_a_pickled_reference_controller_steps_on_exactly_like_the_original():
         ("last_pgauge", (1, 2, 3), r"state\.last_pgauge must have 4 values"),
         ("capture_pending", 1, r"state\.capture_pending must be True or False"),
         ("old_signs", -1, r"state\.old_signs = -1 is outside 0\.\.255"),
+        # values no calls could have left: off set_euler's grid, past the clamps and ranges
+        ("desired", (100.0, 0.0), r"desired\[0\] = 100 rad is not an angle set_euler makes"),
+        ("desired", (0.0, 30 * 3.14159 / 180 + 1e-12), r"desired\[1\] = .* is not an angle set_euler makes"),
+        ("desired", (256 * 3.14159 / 180, 0.0), r"desired\[0\] = .* is not an angle set_euler makes"),
+        ("esum", (500.0, 0.0), r"esum\[0\] = 500 is beyond the integral clamp ±200"),
+        ("esum", (0.0, -200.25), r"esum\[1\] = -200\.25 is beyond the integral clamp ±200"),
+        ("ddepth", 10**12, r"state\.ddepth = 1000000000000 is outside -12288\.\.16384"),
     ],
 )
 def test_a_damaged_state_is_refused_by_name_and_changes_nothing(impl, key, value, match):
@@ -248,3 +255,13 @@ def test_output_from_fields_checks_every_field(impl, key, value, match):
 def test_output_from_fields_refuses_a_non_dict(impl):
     with pytest.raises(ValueError, match="fields must be a dict, got list"):
         impl.Output._from_fields([])
+
+
+def test_the_extremes_calls_can_leave_are_accepted(impl):
+    # GIVEN a controller set to (−255°, 255°) and its sums at the clamp, as stepping leaves them
+    c = impl.Controller()
+    c.set_euler(roll=-255, pitch=255)
+    s = dict(c.__getstate__(), esum=(200.0, -200.0), ddepth=16384)
+    # WHEN loaded THEN it is taken as it is
+    c.__setstate__(s)
+    assert c.__getstate__() == s

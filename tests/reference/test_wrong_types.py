@@ -20,8 +20,11 @@ WRONG_CONTROLLER_SEQUENCES = [
     (lambda mod: {}, "dict"),
     (lambda mod: mod.Controller(), "Controller"),
     (lambda mod: NotIterable(), "NotIterable"),
+    # a set's order is arbitrary: row j would meet an arbitrary controller
+    (lambda mod: {mod.Controller()}, "set"),
+    (lambda mod: frozenset({mod.Controller()}), "frozenset"),
 ]
-IDS = ["None", "float", "str", "dict", "one-Controller", "iter-raises-TypeError"]
+IDS = ["None", "float", "str", "dict", "one-Controller", "iter-raises-TypeError", "set", "frozenset"]
 
 
 @pytest.mark.parametrize(("make", "kind"), WRONG_CONTROLLER_SEQUENCES, ids=IDS)
@@ -32,11 +35,9 @@ def test_step_bank_names_ctls_of_the_wrong_type(impl, make, kind):
         impl.step_bank(make(impl), [G], [R])
 
 
-@pytest.mark.parametrize(("make", "kind"),
-                         WRONG_CONTROLLER_SEQUENCES[1:] + [(lambda mod: mod.ControllerBank(2), "ControllerBank")],
-                         ids=IDS[1:] + ["a-ControllerBank"])
+@pytest.mark.parametrize(("make", "kind"), WRONG_CONTROLLER_SEQUENCES[1:], ids=IDS[1:])
 def test_controller_bank_names_controllers_of_the_wrong_type(impl, make, kind):
-    # GIVEN something that is not a sequence of Controllers (a bank is not one either)
+    # GIVEN something that is neither a ControllerBank nor a sequence of Controllers
     # WHEN a bank is built of it THEN ValueError names controllers and the type
     with pytest.raises(ValueError, match=f"controllers must be .*a sequence of Controllers, got {kind}$"):
         impl.ControllerBank(controllers=make(impl))
@@ -83,3 +84,20 @@ def test_bank_commands_check_the_value_before_the_index(impl):
     # GIVEN an empty bank WHEN set_panel gets a bad byte and an index THEN panel is named first
     with pytest.raises(ValueError, match="panel = 500 is outside"):
         impl.ControllerBank(0).set_panel(500, index=0)
+
+
+def test_a_bank_is_built_from_copies_of_another_bank(impl):
+    # GIVEN a bank whose second controller has its own gains
+    src = impl.ControllerBank(2)
+    src.set_gains(p=(9, 9, 9), index=1)
+    # WHEN a bank is built of it THEN it holds copies: same gains, independent afterwards
+    copy = impl.ControllerBank(controllers=src)
+    assert [copy.controller(j).gains["p"] for j in range(2)] == [(8, 8, 8), (9, 9, 9)]
+    copy.set_gains(p=(1, 1, 1))
+    assert src.controller(0).gains["p"] == (8, 8, 8)
+
+
+def test_bank_set_gains_checks_the_gains_before_the_index(impl):
+    # GIVEN a bank WHEN both the gains and the index are bad THEN the gains are named (argument order)
+    with pytest.raises(ValueError, match=r"p\[0\] = 300"):
+        impl.ControllerBank(2).set_gains(p=(300, 0, 0), index=5)

@@ -79,11 +79,13 @@ def _inputs(gauges, gyros, thc, rhc) -> list:
 
 
 def _controllers(obj, name: str) -> list:
-    """The Controllers of a sequence (argument ``name``), each checked to be one; a string, a
-    dict or anything not iterable is refused as the core refuses it (a ControllerBank too:
-    ``ControllerBank(controllers=...)`` takes a sequence, ``step_bank`` tests for a bank first)."""
+    """The Controllers of a ControllerBank or a sequence (argument ``name``), each checked to
+    be one; a string, a dict, a set (its order is arbitrary, so row j would meet an arbitrary
+    controller) or anything not iterable is refused as the core refuses it."""
     wrong = f"{name} must be a ControllerBank or a sequence of Controllers, got {type(obj).__name__}"
-    if isinstance(obj, (str, dict)):
+    if isinstance(obj, ControllerBank):
+        return list(obj._ctls)
+    if isinstance(obj, (str, Mapping, Set)):
         raise ValueError(wrong)
     try:
         items = list(obj)

@@ -10,6 +10,8 @@ import math
 PI = 3.14159
 #: The listings' ``#define tsample 0.395``: integral step in seconds, fixed (not measured).
 TSAMPLE = 0.395
+#: FIntgFdBk's clamp of the integral sums, degree-seconds (``esum >= 200`` ⇒ 200).
+ESUM_LIMIT = 200.0
 #: ``#define TMAX 0x0F``: the largest thruster magnitude.
 TMAX = 15
 

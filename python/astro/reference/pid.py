@@ -3,7 +3,7 @@
 Each term is an integer thruster command −15..15 per axis (roll, pitch, yaw).
 """
 
-from .csem import PI, TSAMPLE, clamp15, trunc
+from .csem import ESUM_LIMIT, PI, TSAMPLE, clamp15, trunc
 
 
 def prop_cmd(k, thetaed, propgain):
@@ -31,10 +31,10 @@ def integral_step(esum, gammad, betad, gammac, betac, intgain):
     cmd = []
     for i in range(2):
         s = esum[i] + eangle[i] * TSAMPLE
-        if s >= 200.0:
-            s = 200.0
-        elif s <= -200.0:
-            s = -200.0
+        if s >= ESUM_LIMIT:
+            s = ESUM_LIMIT
+        elif s <= -ESUM_LIMIT:
+            s = -ESUM_LIMIT
         new.append(s)
         cmd.append(clamp15(trunc(s * intgain[i] / 60.0)))
     return tuple(new), tuple(cmd)

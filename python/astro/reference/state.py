@@ -4,17 +4,21 @@ The shapes are astro_core's (docs/controller.md §7, "Saving a controller"), so 
 by either implementation loads into the other. Every entry is checked before anything is
 built, and a bad one is named the way the core names it (``state.pgadj[2]``,
 ``fields["motors"]``). The ranges are the core's storage: counts of the zero adjusts within
-±4095, gauges after adjusting within −3·4096..4·4096, the hold depth within ±2**40.
+±4095, gauges after adjusting (and so their mean, the hold depth) within −3·4096..4·4096.
+A value no sequence of calls could have left is refused too: a desired angle off
+``set_euler``'s grid of integer degrees −255..255, a sum beyond the integral clamp.
 """
 
 import math
 
+from .csem import ESUM_LIMIT, PI
+from .panel import euler_to_rad
 from .validate import flag, floats, number, ranged, vector
 
 PROFILES = ("thesis",)
 GAIN_COUNTS = (("p", 3), ("d", 3), ("i", 2), ("depth", 3))
 I32 = (-(2**31), 2**31 - 1)
-DDEPTH = 2**40
+PGAUGE = (-3 * 4096, 4 * 4096)
 
 
 def _entry(d: dict, name: str, key: str):
@@ -68,15 +72,34 @@ def controller_state(state, name: str = "state") -> dict:
     last = get("last_pgauge")
     s["panel"] = ranged(f"{name}.panel", get("panel"), 0, 255)
     s["esum"] = floats(f"{name}.esum", get("esum"), 2)
-    s["ddepth"] = ranged(f"{name}.ddepth", get("ddepth"), -DDEPTH, DDEPTH)
+    s["ddepth"] = ranged(f"{name}.ddepth", get("ddepth"), *PGAUGE)
     s["pgadj"] = vector(f"{name}.pgadj", get("pgadj"), 3, -4095, 4095)
     s["gyroadj"] = vector(f"{name}.gyroadj", get("gyroadj"), 3, -4095, 4095)
-    s["last_pgauge"] = None if last is None else vector(f"{name}.last_pgauge", last, 4, -3 * 4096, 4 * 4096)
+    s["last_pgauge"] = None if last is None else vector(f"{name}.last_pgauge", last, 4, *PGAUGE)
     s["capture_pending"] = flag(f"{name}.capture_pending", get("capture_pending"))
     s["old_signs"] = ranged(f"{name}.old_signs", get("old_signs"), 0, 255)
     _finite(name, "desired", s["desired"])
     _finite(name, "esum", s["esum"])
+    _on_euler_grid(name, s["desired"])
+    for i, v in enumerate(s["esum"]):
+        if abs(v) > ESUM_LIMIT:
+            raise ValueError(f"{name}: esum[{i}] = {_shown(v)} is beyond the integral clamp ±{ESUM_LIMIT:g}")
     return s
+
+
+def _shown(v: float) -> str:
+    # the core's (Rust's Display) spelling: 500.0 prints as 500
+    return repr(int(v)) if v == int(v) else repr(v)
+
+
+def _on_euler_grid(name: str, desired: tuple) -> None:
+    for i, v in enumerate(desired):
+        deg = round(v * 180.0 / PI)
+        if abs(deg) > 255 or euler_to_rad(deg, 0)[0] != v:
+            raise ValueError(
+                f"{name}: desired[{i}] = {_shown(v)} rad is not an angle set_euler makes "
+                "(k·PI/180 for an integer k in −255..255)"
+            )
 
 
 # Output fields: (field, how it is checked). Ranges as the core stores them: motors −15..15,

@@ -757,7 +757,11 @@ fn int_array<'py>(
     }
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
     if shape.len() != 2 || shape[1] != cols {
-        return Err(err(format!("{name} must have shape (N, {cols}), got {shape:?}")));
+        let got = match shape.as_slice() {
+            [n] => format!("({n},)"),
+            dims => format!("({})", dims.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
+        };
+        return Err(err(format!("{name} must have shape (N, {cols}), got shape {got}")));
     }
     if kind == "f" {
         whole_counts(&np, &arr, name, cols, lo, hi)?;
@@ -1286,10 +1290,11 @@ impl PyBank {
         index: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         // every argument checked (outside the lock) before any controller changes
+        // in argument order, and even for an empty bank, as set_panel's and set_euler's are;
+        // the size first, so a gain's __index__ that changes the bank is caught by relock
         let m = self.state()?.len();
-        let r = PyBank::targets(index, m)?;
-        // the arguments are checked even for an empty bank, as set_panel's and set_euler's are
         gains_arg(Gains::thesis(), p, d, i, depth)?;
+        let r = PyBank::targets(index, m)?;
         let current: Vec<Gains> = {
             let ctls = self.relock(m)?;
             r.clone().map(|j| ctls[j].gains()).collect()
@@ -1383,8 +1388,11 @@ fn bank_cycle(ctls: &mut [Controller], s: Slices<'_>, mut b: Batch) -> Batch {
     b
 }
 
-/// Copies of the states of a sequence of Controllers (argument `name`).
+/// Copies of the states of a ControllerBank or a sequence of Controllers (argument `name`).
 fn controllers_of(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Controller>> {
+    if let Ok(bank) = obj.cast::<PyBank>() {
+        return Ok(bank.get().state()?.clone());
+    }
     let mut out = Vec::new();
     for (i, c) in controller_items(obj, name)?.iter().enumerate() {
         out.push(lock(&c.get().inner, &format!("{name}[{i}]"))?.clone());
@@ -1396,7 +1404,8 @@ fn controllers_of(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Controller
 fn controller_items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bound<'py, PyController>>> {
     let py = obj.py();
     let msg = || format!("{name} must be a ControllerBank or a sequence of Controllers, got {}", type_name(obj));
-    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyDict>() {
+    // a set's order is arbitrary, so row j would meet an arbitrary controller
+    if [obj.is_instance_of::<PyString>(), obj.is_instance_of::<PyDict>(), obj.is_instance_of::<PySet>(), obj.is_instance_of::<PyFrozenSet>()].contains(&true) {
         return Err(err(msg()));
     }
     let iter = obj.try_iter().map_err(|e| or_msg(py, e, msg))?;
