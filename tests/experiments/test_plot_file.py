@@ -256,3 +256,60 @@ def test_a_nameless_directory_as_file_is_one_line(name, capsys):
     assert plot_file.main([name]) == 2
     err = capsys.readouterr().err
     assert "is a directory, not a data file" in err and "Traceback" not in err
+
+
+def test_a_csv_with_a_utf8_bom_plots_like_one_without(files, tmp_path, capsys):
+    # GIVEN the station's CSV saved again by Excel as "CSV UTF-8": a byte-order mark first
+    _, csv_path = files
+    bom = tmp_path / "excel.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + csv_path.read_bytes())
+    # WHEN read and plotted THEN the same run as the original, and its PNG
+    a, b = plot_file.read(bom), plot_file.read(csv_path)
+    assert (a.fmt, a.desired) == ("csv", (30, 0)) and np.array_equal(a.raw, b.raw)
+    assert np.array_equal(a.t, b.t)
+    assert plot_file.main([str(bom)]) == 0
+    assert (tmp_path / "excel_csv.png").exists()
+    # AND a file that is not ASCII text after the mark is still refused as such
+    (tmp_path / "bin.csv").write_bytes(b"\xef\xbb\xbf\x89PNG\r\n")
+    assert plot_file.main([str(tmp_path / "bin.csv")]) == 2
+    assert "is not a text data file" in one_line_error(capsys)
+
+
+@pytest.mark.parametrize("name, text, msg", [
+    ("empty.csv", "", "empty.csv is empty (a CSV needs its header row and samples)"),
+    ("blank.csv", "\n\n", "blank.csv is empty (a CSV needs its header row and samples)"),
+    ("empty.dat", "", "empty.dat is empty"),
+])
+def test_an_empty_file_is_said_to_be_empty(tmp_path, capsys, name, text, msg):
+    # GIVEN an empty file WHEN plotted THEN one line saying it is empty, not that a 1990
+    # file is too short
+    (tmp_path / name).write_text(text, encoding="ascii")
+    assert plot_file.main([str(tmp_path / name)]) == 2
+    err = one_line_error(capsys)
+    assert msg in err and "1990" not in err
+
+
+def test_a_csv_named_so_is_read_as_a_csv_even_without_commas(tmp_path, capsys):
+    # GIVEN a .csv with one column and no "sample" header WHEN plotted THEN the CSV's
+    # missing columns are named, not a 1990 parse error
+    (tmp_path / "one.csv").write_text("x\n1\n2\n", encoding="ascii")
+    assert plot_file.main([str(tmp_path / "one.csv")]) == 2
+    assert "CSV lacks column(s) gauge1_counts" in one_line_error(capsys)
+
+
+@pytest.mark.parametrize("cut, words", [(-3, "too few fields: 14, the header has 17"),
+                                        (None, "too many fields: 19, the header has 17")])
+def test_a_csv_row_with_too_few_or_too_many_fields_names_its_line(files, tmp_path, capsys,
+                                                                  cut, words):
+    # GIVEN the station's CSV with its third sample (line 4) cut short or run long
+    _, csv_path = files
+    lines = csv_path.read_text(encoding="ascii").splitlines()
+    fields = lines[3].split(",")
+    lines[3] = ",".join(fields[:cut] if cut else fields + ["1", "2"])
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(lines) + "\n", encoding="ascii")
+    # WHEN plotted THEN one line naming the line and its field count, nothing drawn
+    assert plot_file.main([str(bad)]) == 2
+    err = one_line_error(capsys)
+    assert f"CSV line 4 (row 3) has {words}" in err and "non-integer" not in err
+    assert not (tmp_path / "bad_csv.png").exists()

@@ -18,6 +18,7 @@ names the image instead, its suffix choosing PNG, JPEG, PDF or SVG.
 from __future__ import annotations
 
 import argparse
+import codecs
 import csv
 import io
 import math
@@ -61,26 +62,35 @@ def parse_1990(text: str) -> list[StationData]:
 
 
 def parse_csv(text: str) -> StationData:
+    """The one run of a station CSV; DataFileError naming the row (and its line in the
+    file) that is unusable."""
     reader = csv.DictReader(io.StringIO(text))
-    missing = [c for c in GAUGE_COLS + GYRO_COLS if c not in (reader.fieldnames or [])]
+    header = reader.fieldnames or []
+    missing = [c for c in GAUGE_COLS + GYRO_COLS if c not in header]
     if missing:
         raise DataFileError(f"CSV lacks column(s) {', '.join(missing)}")
-    has_time = TIME_COL in (reader.fieldnames or [])
+    has_time = TIME_COL in header
     rows, times, desired = [], [], (0, 0)
     for k, row in enumerate(reader):
+        where = f"CSV line {reader.line_num} (row {k + 1})"  # line: in the file, header 1
+        # DictReader fills a short row with None and puts a long row's extras under None
+        n = len(header) - sum(v is None for v in row.values()) + len(row.get(None, ()))
+        if n != len(header):
+            raise DataFileError(f"{where} has too {'few' if n < len(header) else 'many'} "
+                                f"fields: {n}, the header has {len(header)}")
         try:
             rows.append([int(row[c]) for c in GAUGE_COLS + GYRO_COLS])
             if k == 0 and "desired_roll_deg" in row:
                 desired = (int(float(row["desired_roll_deg"])), int(float(row["desired_pitch_deg"])))
         except (TypeError, ValueError):
-            raise DataFileError(f"CSV row {k + 1} has a non-integer count") from None
+            raise DataFileError(f"{where} has a non-integer count") from None
         if has_time:
             try:
                 times.append(float(row[TIME_COL]))
             except (TypeError, ValueError):
-                raise DataFileError(f"CSV row {k + 1} has a non-numeric {TIME_COL}") from None
+                raise DataFileError(f"{where} has a non-numeric {TIME_COL}") from None
             if not math.isfinite(times[-1]) or (k and times[-1] < times[-2]):
-                raise DataFileError(f"CSV row {k + 1}: {TIME_COL} = {row[TIME_COL]!r} is not "
+                raise DataFileError(f"{where}: {TIME_COL} = {row[TIME_COL]!r} is not "
                                     "a finite time at or after the previous row's")
     raw = np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
     return StationData(desired, raw, "csv", np.asarray(times, dtype=float) if has_time else None)
@@ -89,12 +99,19 @@ def parse_csv(text: str) -> StationData:
 def read_runs(path: str | Path) -> list[StationData]:
     """Every run in a station data file of either format (a CSV holds one); DataFileError
     if it is neither or a run is unusable."""
+    content = Path(path).read_bytes()
+    if content.startswith(codecs.BOM_UTF8):  # Excel's "CSV UTF-8" starts with one
+        content = content[len(codecs.BOM_UTF8):]
     try:
-        text = Path(path).read_text(encoding="ascii")
+        text = content.decode("ascii")
     except UnicodeDecodeError:
         raise DataFileError(f"{path} is not a text data file") from None
-    runs = [parse_csv(text)] if text.lstrip().startswith("sample") or "," in text[:200] \
-        else parse_1990(text)
+    is_csv = Path(path).suffix.lower() == ".csv"
+    if not text.strip():
+        raise DataFileError(f"{path} is empty" + (" (a CSV needs its header row and samples)"
+                                                  if is_csv else ""))
+    runs = [parse_csv(text)] if is_csv or text.lstrip().startswith("sample") \
+        or "," in text[:200] else parse_1990(text)
     for k, data in enumerate(runs, 1):
         which = f"{path}" + (f" run {k}" if len(runs) > 1 else "")
         if data.raw.size and (data.raw.min() < 0 or data.raw.max() > 4095):
