@@ -1,4 +1,5 @@
-"""What the command-line programs share: one-line user errors and opening the configured link.
+"""What the command-line programs share: one-line user errors, output any terminal can
+take, and opening the configured link.
 
 A user's mistake (a bad flag, a bad configuration value, a port that does not open) is
 reported as one line and exit status 2, never as a traceback.
@@ -20,6 +21,20 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message: str):
         raise UsageError(message)
+
+
+def tolerant_output(*streams) -> None:
+    """Let ``streams`` (default stdout and stderr) print what their encoding cannot show.
+
+    A stream that raises on an unencodable character (``errors="strict"``, e.g. stdout under
+    ``PYTHONIOENCODING=ascii`` or a latin-1 terminal) is switched to ``errors="replace"``, so
+    an en dash prints as ``?`` instead of ending the program with a traceback after its work
+    is done.  A stream that already has a lenient handler (stderr's ``backslashreplace``) or
+    cannot be reconfigured (not a text file) is left as it is.
+    """
+    for stream in streams or (sys.stdout, sys.stderr):
+        if getattr(stream, "errors", None) == "strict" and hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="replace")
 
 
 def run_main(prog: str, run: Callable[[Sequence[str] | None], int],

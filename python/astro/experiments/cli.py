@@ -91,8 +91,11 @@ def _make_out(out) -> None:
 def main(argv=None) -> int:
     from pathlib import Path
 
+    from astro.cli_support import tolerant_output
+
     from . import report, run, scenarios
 
+    tolerant_output()  # the target table's en dashes on an ASCII or latin-1 stdout
     ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="directory for report.md and figures/ (required)")
     ap.add_argument("--scenario", action="append", metavar="NAME",

@@ -283,10 +283,12 @@ def fit(budget: int, seeds, start: dict, log=print, stages=None,
     return params, scores
 
 
-def print_table(params, seeds, out=sys.stdout) -> bool:
-    """Every target against its band for each seed; True if all are in band."""
+def print_table(params, seeds, out=None) -> bool:
+    """Every target against its band for each seed (to ``out``, default the current
+    stdout); True if all are in band."""
     from .report import table_text
 
+    out = out or sys.stdout
     ok_all = True
     prog = scenarios.load()
     scns = [prog.get(n) for n in runs_needed()]
@@ -332,6 +334,9 @@ def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
 
 
 def main(argv=None) -> int:
+    from astro.cli_support import tolerant_output
+
+    tolerant_output()  # the target table's en dashes on an ASCII or latin-1 stdout
     ap = argparse.ArgumentParser(prog="python -m astro.experiments.fit",
                                  description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=int, default=60, help="evaluations per stage (default 60)")

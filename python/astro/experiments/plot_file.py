@@ -186,8 +186,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv=None) -> int:
+    from astro.cli_support import tolerant_output
+
     from .figures import figure_format, save_figure
 
+    tolerant_output()  # a file name the terminal's encoding cannot show
     ap = _Parser(prog="astro-plot", description=__doc__.splitlines()[0])
     ap.add_argument("file", help="station data file (1990 format or CSV)")
     ap.add_argument("--out", help="image to write; its suffix picks the format: .png, .jpg, "
