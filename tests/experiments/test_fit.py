@@ -82,3 +82,61 @@ def test_search_improves_within_budget_and_ranges(method):
     assert best == pytest.approx(ev.score(params))
     assert all(f.lo <= params[f.name] <= f.hi for f in frees)
     assert best < 0.25 * start0
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--budget", "-1"], "--budget must be >= 0 (evaluations per stage), got -1"),
+    (["--budget", "1.5"], "--budget must be an integer, got '1.5'"),
+    (["--method", "cmaes", "--sigma", "-1"], "--sigma must be > 0 and <= 1"),
+    (["--method", "cmaes", "--sigma", "0"], "--sigma must be > 0 and <= 1"),
+    (["--method", "cmaes", "--sigma", "nan"], "--sigma must be > 0 and <= 1"),
+    (["--method", "cmaes", "--sigma", "1.5"], "--sigma must be > 0 and <= 1"),
+    (["--method", "cmaes", "--sigma", "x"], "--sigma must be a number, got 'x'"),
+    (["--sigma", "0.1"], "--sigma sets the first step of --method cmaes; --method es"),
+])
+def test_fit_numeric_options_out_of_range_are_one_line_exit_2(argv, msg, capsys, monkeypatch):
+    # GIVEN a search that must not start
+    monkeypatch.setattr(fit, "fit", lambda *a, **k: pytest.fail("the search ran"))
+    # WHEN fit is given a number outside its option's range THEN one line, exit 2
+    with pytest.raises(SystemExit) as exc:
+        fit.main([*argv, "--seeds", "0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1 and "usage:" not in err
+
+
+@pytest.mark.parametrize("item, msg", [
+    ("gauge_noise=nan", "--set 'gauge_noise=nan': expected NAME=NUMBER, a finite number"),
+    ("gauge_noise=-inf", "--set 'gauge_noise=-inf': expected NAME=NUMBER, a finite number"),
+    ("=1", "--set '=1': expected NAME=NUMBER"),
+    ("no_such_param=1", "unknown plant parameter 'no_such_param'"),
+])
+def test_fit_set_values_are_checked_before_anything_runs(fake_core, item, msg, capsys,
+                                                         monkeypatch):
+    # GIVEN a search and a table that must not start
+    monkeypatch.setattr(fit, "fit", lambda *a, **k: pytest.fail("the search ran"))
+    monkeypatch.setattr(fit, "print_table", lambda *a, **k: pytest.fail("the table ran"))
+    for extra in ([], ["--check"]):
+        # WHEN a --set value is not finite, has no name or is not a plant parameter
+        # THEN one line naming it, exit 2, and nothing printed first
+        assert fit.main(["--set", item, "--seeds", "0", "--from-defaults", *extra]) == 2
+        captured = capsys.readouterr()
+        assert msg in captured.err and captured.err.count("\n") == 1 and captured.out == ""
+
+
+def test_fit_write_to_an_out_it_cannot_write_is_refused_before_the_search(fake_core, tmp_path,
+                                                                         capsys, monkeypatch):
+    # GIVEN a search that must not start, and --out paths --write cannot save to
+    monkeypatch.setattr(fit, "fit", lambda *a, **k: pytest.fail("the search ran"))
+    (tmp_path / "adir").mkdir()
+    for out, msg in ((tmp_path / "missing" / "f.toml", "missing is not a directory"),
+                     (tmp_path / "adir", "adir is a directory, not the file to write")):
+        # WHEN fit --write is run THEN one line naming --out, exit 2, before any search
+        assert fit.main(["--write", "--out", str(out), "--seeds", "0", "--from-defaults"]) == 2
+        err = capsys.readouterr().err
+        assert f"--out {out}" in err and msg in err and err.count("\n") == 1
+    # AND --out without --write (it would be ignored) is refused in one line
+    with pytest.raises(SystemExit) as exc:
+        fit.main(["--out", str(tmp_path / "f.toml"), "--check"])
+    assert exc.value.code == 2
+    assert "--out names the file --write saves to" in capsys.readouterr().err

@@ -201,6 +201,21 @@ def test_cli_an_out_that_cannot_be_created_is_refused_before_flying(fake_core, c
     assert "--out /proc/1/x: cannot create it" in err and err.count("\n") == 1 and not flown
 
 
+def test_cli_params_the_plant_refuses_are_refused_before_out_is_made(fake_core, tmp_path,
+                                                                     capsys, monkeypatch):
+    # GIVEN a parameter file naming a parameter the plant does not have
+    flown = []
+    monkeypatch.setattr(run, "run_many", lambda *a, **k: flown.append(1) or [])
+    params = tmp_path / "p.toml"
+    params.write_text("[params]\nno_such_param = 1.0\n", encoding="utf-8")
+    out = tmp_path / "rep"
+    # WHEN run THEN one line naming it, exit 2, nothing flown and no --out left behind
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--params", str(params)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown plant parameter 'no_such_param'" in err and err.count("\n") == 1
+    assert not flown and not out.exists()
+
+
 def test_cli_a_scenario_named_twice_runs_once(fake_core, tmp_path):
     out = tmp_path / "rep"
     assert cli.main(["--out", str(out), "--scenario", "roll_step", "--scenario", "roll_step", "--defaults"]) == 0

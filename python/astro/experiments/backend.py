@@ -182,6 +182,12 @@ def _plant(core, seed, params):
         raise ValueError(f"plant parameters rejected: {exc}") from None
 
 
+def check_params(params: dict, core=None) -> None:
+    """ValueError, naming the parameter, if the plant refuses ``params`` (an unknown name, a
+    value outside its range): asked before anything is flown or written."""
+    _plant(core or _core(), 0, params)
+
+
 def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:
     core = core or _core()
     pp = _plant(core, seed, params).params()

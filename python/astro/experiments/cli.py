@@ -15,7 +15,10 @@ PROFILES = ("thesis",)
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one clear line, exit 2
+    """The experiment tools' parser: an error is one clear line and exit status 2 (no usage
+    dump); ``main`` still returns its status, so a test can call it."""
+
+    def error(self, message):
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         sys.exit(2)
 
@@ -93,7 +96,7 @@ def main(argv=None) -> int:
 
     from astro.cli_support import tolerant_output
 
-    from . import report, run, scenarios
+    from . import backend, report, run, scenarios
 
     tolerant_output()  # the target table's en dashes on an ASCII or latin-1 stdout
     ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
@@ -138,6 +141,7 @@ def main(argv=None) -> int:
         if args.params and args.defaults:
             raise ValueError("--params and --defaults exclude each other")
         params, note = run.resolve_params(args.params, use_defaults=args.defaults)
+        backend.check_params(params)  # a value the plant refuses: refused before --out is made
         selected = run.select(prog, names)
         _make_out(out)
         t0 = time.monotonic()

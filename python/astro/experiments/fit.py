@@ -26,6 +26,7 @@ import datetime as _dt
 import math
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -333,13 +334,55 @@ def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
     return "\n".join(lines) + "\n"
 
 
+SIGMA_MAX = 1.0  # the normalised coordinates span 0..1: a first step beyond that is no step
+
+
+def _budget(s: str) -> int:
+    """argparse type for --budget: an integer >= 0 (0: only the start is scored)."""
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--budget must be an integer, got {s!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"--budget must be >= 0 (evaluations per stage), got {v}")
+    return v
+
+
+def _sigma(s: str) -> float:
+    """argparse type for --sigma: a step in normalised coordinates, 0 < S <= 1."""
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--sigma must be a number, got {s!r}") from None
+    if not 0.0 < v <= SIGMA_MAX:  # also refuses nan
+        raise argparse.ArgumentTypeError(
+            f"--sigma must be > 0 and <= {SIGMA_MAX:g} (a step in normalised coordinates), "
+            f"got {s!r}")
+    return v
+
+
+def _check_writable(out: Path) -> None:
+    """ValueError unless --write can save to ``out``: not a directory, in a writable one."""
+    from astro.station.datafile import folder_problem
+
+    if out.is_dir():
+        raise ValueError(f"--out {out} is a directory, not the file to write")
+    if not out.parent.is_dir():
+        raise ValueError(f"--out {out}: {out.parent} is not a directory")
+    problem = folder_problem(str(out.parent))
+    if problem:
+        raise ValueError(f"--out {out}: {out.parent} {problem}")
+
+
 def main(argv=None) -> int:
     from astro.cli_support import tolerant_output
 
+    from .cli import _Parser, seed_value
+
     tolerant_output()  # the target table's en dashes on an ASCII or latin-1 stdout
-    ap = argparse.ArgumentParser(prog="python -m astro.experiments.fit",
-                                 description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=int, default=60, help="evaluations per stage (default 60)")
+    ap = _Parser(prog="python -m astro.experiments.fit", description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=_budget, default=60,
+                    help="evaluations per stage, >= 0 (default 60)")
     ap.add_argument("--seeds", default="0,1", help="plant seeds the score sums over")
     ap.add_argument("--from-defaults", action="store_true",
                     help="start from the plant defaults, not the committed fitted set")
@@ -353,16 +396,20 @@ def main(argv=None) -> int:
     ap.add_argument("--objective", choices=list(OBJECTIVES), default="distance",
                     help="distance: sum of band misses in band widths, 'never' 10 (default); "
                          "count: targets x seeds out of band, each plus its distance capped at 1")
-    ap.add_argument("--sigma", type=float, default=None,
-                    help="cmaes: initial step in normalised coordinates (default 0.12; "
-                         "smaller searches near the start)")
+    ap.add_argument("--sigma", type=_sigma, default=None,
+                    help="cmaes: initial step in normalised coordinates, 0 < S <= 1 "
+                         "(default 0.12; smaller searches near the start)")
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
-    ap.add_argument("--out", default=str(run.FITTED_FILE),
+    ap.add_argument("--out", default=None,
                     help="file --write saves to (default: the committed fitted set)")
     ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
     args = ap.parse_args(argv)
-    from .cli import seed_value
-
+    if args.sigma is not None and args.method != "cmaes":
+        ap.error(f"--sigma sets the first step of --method cmaes; --method {args.method} "
+                 "has no use for it")
+    if args.out is not None and not args.write:
+        ap.error("--out names the file --write saves to; give --write too")
+    out = Path(args.out) if args.out is not None else run.FITTED_FILE
     try:
         seeds = tuple(seed_value(s.strip(), "--seeds entry") for s in args.seeds.split(","))
     except ValueError as exc:
@@ -373,14 +420,20 @@ def main(argv=None) -> int:
         for item in args.set:
             name, _, val = item.partition("=")
             try:
-                start[name.strip()] = float(val)
+                value = float(val)
             except ValueError:
                 raise ValueError(f"--set {item!r}: expected NAME=NUMBER") from None
+            if not name.strip() or not math.isfinite(value):
+                raise ValueError(f"--set {item!r}: expected NAME=NUMBER, a finite number")
+            start[name.strip()] = value
+        from .backend import _core, check_params
+
+        check_params(start)  # a name or value the plant refuses: before any search or table
+        if args.write:  # a search's result is not lost to a file it cannot write at the end
+            _check_writable(out)
         if args.check:
             print(f"plant parameters: {note}")
             return 0 if print_table(start, seeds) else 1
-        from .backend import _core
-
         core = _core()
         defaults = dict(core.Plant(seed=0).params())
         params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method,
@@ -389,9 +442,12 @@ def main(argv=None) -> int:
         if args.write:
             from .figures import write_text_atomic
 
-            write_text_atomic(args.out, to_toml(params, defaults, seeds, scores, args.budget),
-                              force=True)
-            print(f"wrote {args.out}")
+            try:
+                write_text_atomic(out, to_toml(params, defaults, seeds, scores, args.budget),
+                                  force=True)
+            except OSError as exc:
+                raise ValueError(f"--out {out}: cannot write it: {exc.strerror or exc}") from None
+            print(f"wrote {out}")
     except (ValueError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"fit: error: {exc}\n")
         return 2

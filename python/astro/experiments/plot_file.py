@@ -179,15 +179,10 @@ def _number(name, positive=False):
     return conv
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one clear line, exit 2, no usage dump
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        sys.exit(2)
-
-
 def main(argv=None) -> int:
     from astro.cli_support import tolerant_output
 
+    from .cli import _Parser
     from .figures import figure_format, save_figure
 
     tolerant_output()  # a file name the terminal's encoding cannot show
