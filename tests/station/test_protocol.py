@@ -507,3 +507,108 @@ def test_sent_within_tells_whether_the_station_wrote_lately():
     assert b.engine.sent_within(0.4)
     b.clock.advance(5.0)
     assert not b.engine.sent_within(0.4)
+
+
+class _DumpingVehicle:
+    """The bench's vehicle dumping as ASTROMSG.C does: `dump(n)` sends RXCOUNT n and RXSTATS
+    with the dumping bit; while dumping TXPGAUGE / TXGYROS give the next stored sample and
+    TXSTATS the dumping bit until both streams are sent, otherwise live values and 00.
+    TXCOUNT is answered with the last count, dumping or not (TX_Count)."""
+
+    LIVE = ((2048,) * 4, (2048,) * 3)
+
+    def __init__(self, bench):
+        self.b = bench
+        self.count, self.sent, self.dumping = 0, {"g": 0, "y": 0}, False
+        bench.veh.on_request("TXPGAUGE", lambda: Gauges(*self._next("g", 0)))
+        bench.veh.on_request("TXGYROS", lambda: Gyros(*self._next("y", 1)))
+        bench.veh.on_request("TXSTATS", self.status)
+        bench.veh.on_request("TXCOUNT", lambda: self.count)
+
+    def _next(self, stream, part):
+        if not self.dumping:
+            return self.LIVE[part]
+        k = self.sent[stream]
+        self.sent[stream] += 1
+        return ((100 + k, 200, 300, 400), (2048, 2048 + k, 2000))[part] if k < self.count else self.LIVE[part]
+
+    def status(self):
+        if self.dumping and min(self.sent.values()) >= self.count:
+            self.dumping = False
+        return Status.DUMPING if self.dumping else Status.NONE
+
+    def dump(self, n):
+        self.count, self.sent, self.dumping = n, {"g": 0, "y": 0}, True
+        self.b.veh.send("RXCOUNT", n)
+        self.b.veh.send("RXSTATS", Status.DUMPING)
+
+
+def test_wait_dump_waits_for_the_run_the_station_ended_not_a_leftover(tmp_path):
+    # GIVEN a vehicle whose previous station crashed mid-run: it dumps that run (2 samples)
+    # to this station, which has ended no run
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    v.dump(2)
+    b.run(3.0)
+    # THEN it is written, but marked as not this station's run
+    assert b.s.dumps_done == 1 and b.s.runs_dumped == 0
+    assert len(datafile.read_1990(tmp_path / "run_leftover.dat").rows) == 2
+    assert not (tmp_path / "run.dat").exists()
+    assert "did not start" in " ".join(b.s.log)
+    # WHEN the script takes its own run and the vehicle starts its dump (3 samples) 3 s after
+    # the switch went off
+    ended = {}
+
+    def sleep(dt):  # the runner's waits drive the bench, and the vehicle with it
+        b.run(dt)
+        if "data" not in ended and b.s.log[-1] == "data taking stopped; waiting for the dump":
+            ended["data"] = b.clock()
+        if "data" in ended and v.count == 2 and b.clock() - ended["data"] >= 3.0:
+            v.dump(3)
+
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=sleep)
+    code = runner.run(parse("switch data on\nwait 1\nswitch data off\nwait dump 30\n"))
+    # THEN `wait dump` returns only once that run is written (the leftover does not count)
+    assert code == 0, out.getvalue()
+    assert b.s.runs_dumped == 1 and b.clock() - ended["data"] >= 3.0
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 3
+    assert b.p.unsaved() is None
+
+
+def test_a_dumping_bit_nobody_announced_starts_no_dump(tmp_path):
+    # GIVEN an idle station and an idle vehicle (no run ended, nothing announced)
+    b = Bench(tmp_path)
+    _DumpingVehicle(b)
+    b.run(0.5)
+    # WHEN line noise delivers an RXSTATS with the dumping bit (B1 01)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.run(3.0)
+    # THEN the station asks the vehicle, which is not dumping: no dump, no file, and live
+    # answers stay live telemetry
+    assert b.s.dump is None and b.s.dumps_done == 0
+    assert list(tmp_path.iterdir()) == []
+    assert b.s.gauges == (2048,) * 4
+    assert "no dump was announced" in " ".join(b.s.log)
+
+
+def test_a_leftover_dump_joined_after_its_announcement_is_still_collected(tmp_path):
+    # GIVEN a vehicle already dumping a leftover run (3 samples) whose RXCOUNT this station
+    # never heard: it only sees the dumping bit the vehicle repeats
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    v.count, v.dumping = 3, True
+    b.p.command("a", str(tmp_path / "run.dat"))
+    # WHEN the dumping status arrives
+    b.veh.send("RXSTATS", Status.DUMPING)
+    b.run(3.0)
+    # THEN the station asks for the count and, the vehicle still dumping, collects the run
+    # under a name that says it is a leftover
+    assert len(datafile.read_1990(tmp_path / "run_leftover.dat").rows) == 3
+    assert b.s.dumps_done == 1 and b.s.runs_dumped == 0

@@ -233,10 +233,11 @@ def file_pair(name: str) -> tuple[str, str]:
     return (name if ext else name + ".dat"), stem + ".csv"
 
 
-def partial_name(name: str) -> str:
-    """The 1990 file name for part of a run meant for `name`: `stem_partial.ext`."""
+def partial_name(name: str, tag: str = "partial") -> str:
+    """The 1990 file name for part of a run meant for `name`: `stem_partial.ext` (`tag`
+    "leftover": a run this station did not take, `stem_leftover.ext`)."""
     stem, ext = os.path.splitext(file_pair(name)[0])
-    return f"{stem}_partial{ext}"
+    return f"{stem}_{tag}{ext}"
 
 
 def free_pair(name: str) -> tuple[str, str]:

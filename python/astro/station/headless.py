@@ -159,7 +159,9 @@ class HeadlessRunner:
         elif what == "dump":
             want = max(1, self._dumps_expected)
             failed = self.engine.snapshot().save_failures
-            ok = self.idle(step.args[1], lambda s: s.dumps_done >= want or s.save_failures > failed)
+            # runs_dumped, not dumps_done: a leftover dump of an earlier station's run is not
+            # the dump of a run this script ended
+            ok = self.idle(step.args[1], lambda s: s.runs_dumped >= want or s.save_failures > failed)
             if ok and self.engine.snapshot().save_failures > failed:
                 self.failures += 1
                 self._print(f"err t={self.clock():.2f} line {step.line}: wait dump failed: "

@@ -13,7 +13,10 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
   the down edge it zeroes them and transmits (WPVSECS.C "Data Acquisition");
 - the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
   next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
-  bit clears the run is written (datafile.write_run: the 1990 file and a CSV).
+  bit clears the run is written (datafile.write_run: the 1990 file and a CSV);
+- with no run of its own ended, a dump starts only when announced (RXCOUNT, then the
+  dumping bit): a leftover of an earlier station's run, written as `NAME_leftover.dat`
+  and not counted by `wait dump`; a dumping bit alone only asks the vehicle for its count.
 
 Message handling itself is `on_message(name, value, now)`, so it can be driven without a link.
 """
@@ -78,6 +81,9 @@ class StationProtocol:
         self._run_euler: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
+        # RXCOUNT heard with no run of ours ended: a leftover dump (a run an earlier station
+        # left behind) if the vehicle's status then says it is dumping; forgotten when not
+        self._leftover_count: int | None = None
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
         self._run_started: float | None = None  # station time take data went on
         self._gains_sent = False  # the link-up gains check has been done
@@ -269,13 +275,26 @@ class StationProtocol:
                 if changed & bit:
                     s.note(f"Water in {box.capitalize()} Box!" if new & bit else f"{box} box dry")
         if new & DATADUMP:
-            if not self._dump_active():
-                self._start_dump(None, now)
-            else:
+            if self._dump_active():
                 self._ask_next()  # all samples may be in: a vehicle still dumping wants more
+            elif self._expect_dump:
+                self._start_dump(None, now)  # our run's dump (its RXCOUNT may have been lost)
+            elif self._leftover_count is not None:
+                # announced (RXCOUNT, then the dumping bit, as ASTROMSG.C sends them), but not
+                # a run this station took: an earlier station's run, kept under its own name
+                self._start_dump(self._leftover_count, now, own=False)
+            else:
+                # no run ended, no count announced: a vehicle dumping says so with RXCOUNT
+                # first; ask for it, and start only if a dumping status follows the answer
+                # (line noise would otherwise record live answers as a run)
+                s.note("status says dumping, but no dump was announced: asking the vehicle")
+                self._out("TXCOUNT")
+                return
             self._seen_dumping = True
-        elif self._dump_active() and (self._seen_dumping or self._all_in()):
-            self._finish_dump()
+        else:
+            self._leftover_count = None  # the vehicle is not dumping: no leftover
+            if self._dump_active() and (self._seen_dumping or self._all_in()):
+                self._finish_dump()
 
     def _all_in(self) -> bool:
         d = self.state.dump
@@ -288,20 +307,26 @@ class StationProtocol:
             if d is not None and d.finished and int(value) == d.announced:
                 return  # a late answer to our own TXCOUNT for the dump just written
             self.state.note(f"ignored RXCOUNT {int(value)}: no data run has ended")
+            self._leftover_count = int(value)
             return
         self._start_dump(int(value), now)
 
-    def _start_dump(self, count: int | None, now: float) -> None:
-        """RXCOUNT (count known) or the dumping bit (count asked for with TXCOUNT)."""
+    def _start_dump(self, count: int | None, now: float, own: bool = True) -> None:
+        """RXCOUNT (count known) or the dumping bit (count asked for with TXCOUNT); `own`:
+        of the run this station ended (else a leftover, its desired angles unknown)."""
         s = self.state
         euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
-            s.dump = Dump(announced=count or 0, euler=euler)
-            self._expect_dump = False
+            s.dump = Dump(announced=count or 0, euler=euler if own else (0, 0), own=own)
+            if own:
+                self._expect_dump = False
+            self._leftover_count = None
             self._seen_dumping = False
             self._count_known = False
             self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
-            s.note(f"dump started: {count if count is not None else '?'} samples")
+            whose = "" if own else (" of a run this station did not start (left by an earlier "
+                                    "station; desired angles unknown, written as 0 0)")
+            s.note(f"dump started: {count if count is not None else '?'} samples{whose}")
         self._dump_activity = now
         if count is None:
             if not self._count_known:
@@ -376,9 +401,12 @@ class StationProtocol:
         s = self.state
         d = s.dump
         d.finished = True
-        self._run_euler = None
+        if d.own:
+            self._run_euler = None
         rows = d.complete_samples()
         name = s.data_file or datafile.auto_name(self.data_dir, self.file_pattern)
+        if not d.own:
+            name = datafile.partial_name(name, "leftover")  # never passes for this station's run
         # A dump that ended before its announced count is kept, but under a name that says
         # so: its count line is what it holds, so as `run.dat` it would look like a whole,
         # shorter run.
@@ -399,6 +427,7 @@ class StationProtocol:
         self.files.append((dat, csv_name))
         s.last_file = dat
         s.dumps_done += 1
+        s.runs_dumped += d.own
         wanted = datafile.file_pair(name)[0]
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
         where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"

@@ -9,7 +9,9 @@ One step per line; `#` starts a comment. Times are station seconds (scaled by --
     rhc ROLL PITCH YAW            rotational hand controller, offsets from centre −128…127
     wait SECONDS                  let the link run
     wait heard [TIMEOUT]          until the vehicle has answered (default 30 s)
-    wait dump [TIMEOUT]           until the next data dump is written to disk (default 300 s)
+    wait dump [TIMEOUT]           until the dump of the last data run this script ended is
+                                  written to disk (default 300 s; a leftover dump of an
+                                  earlier station's run does not count)
     wait roll|pitch|depth LO HI [TIMEOUT]
                                   until that quantity (°, °, ft) is within LO…HI (default 60 s)
     print                         print a telemetry line now

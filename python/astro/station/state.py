@@ -75,6 +75,7 @@ class Dump:
     gyros: list[tuple[int, int, int]] = field(default_factory=list)  # data[g][4..6]
     euler: tuple[int, int] = (0, 0)  # desired roll, pitch [deg] when the run started
     finished: bool = False  # the dumping bit has cleared and the run was written
+    own: bool = True  # of a run this station ended (False: a leftover of an earlier station)
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
@@ -113,7 +114,8 @@ class StationState:
     gyros: tuple[int, int, int] | None = None  # latest live gyro counts
     attitude: tuple[float, float, float] | None = None  # roll [deg], pitch [deg], depth [ft]
     dump: Dump | None = None
-    dumps_done: int = 0
+    dumps_done: int = 0  # dumps written, leftovers included
+    runs_dumped: int = 0  # of those, dumps of runs this station itself ended (`wait dump`)
     save_failures: int = 0  # dumps whose files could not be written
     last_file: str | None = None  # last data file written (1990 format)
     link: LinkHealth = field(default_factory=LinkHealth)
@@ -171,6 +173,7 @@ class StationState:
             log=collections.deque(self.log, maxlen=self.log.maxlen),
             dump=None
             if self.dump is None
-            else Dump(self.dump.announced, list(self.dump.gauges), list(self.dump.gyros), self.dump.euler, self.dump.finished),
+            else Dump(self.dump.announced, list(self.dump.gauges), list(self.dump.gyros), self.dump.euler,
+                      self.dump.finished, self.dump.own),
         )
         return snap
