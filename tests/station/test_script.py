@@ -44,6 +44,7 @@ def test_good_script_parses_to_steps():
         ("key e 0 95", "pitch 95 is outside"),
         ("key z", "unknown key 'z'"),
         ("key t 5", "takes no values"),
+        ("key a run.dat extra", "key a takes one file name, got 2 words"),
         ("thc 0 0 200", "outside −128…127"),
         ("wait -1", "negative"),
         ("wait heard -5", "wait heard timeout -5 is negative"),

@@ -4,7 +4,8 @@ One step per line; `#` starts a comment. Times are station seconds (scaled by --
 
     switch NAME on|off|toggle     NAME: power p d zero depth i hcoff data
     key K [VALUES...]             a Table 2.3.1 key with its input: key e 45 0, key p 8 8 8,
-                                  key a run1.dat, key t, key s, key i (not esc: write quit)
+                                  key a run1.dat, key t, key s, key i (not esc: write quit);
+                                  key a takes one word: script names hold no spaces
     thc X Y Z                     translational hand controller, offsets from centre −128…127
     rhc ROLL PITCH YAW            rotational hand controller, offsets from centre −128…127
     wait SECONDS                  let the link run
@@ -109,6 +110,12 @@ def _parse_line(verb: str, toks: list[str]) -> tuple:
         rest = " ".join(toks[1:])
         try:
             if cmd.takes_name:
+                if len(toks) > 2:
+                    # words are split on white space (no quoting): `key a run.dat extra` would
+                    # silently name "run.dat extra"; a name with spaces is typed at the console
+                    raise ValueError(f"key {k} takes one file name, got {len(toks) - 1} words "
+                                     f"({rest!r}); a script name cannot hold spaces (type it "
+                                     "at the console's a prompt)")
                 return (k, parse_file_name(rest))
             if cmd.fields:
                 parse_values(cmd, rest)
