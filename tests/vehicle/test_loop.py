@@ -117,3 +117,23 @@ def test_stats_report_period_spread_and_line():
 def test_loop_refuses_a_bad_period():
     with pytest.raises(ValueError, match="period"):
         FixedRateLoop(0.0, ScaledClock(), lambda t: None)
+
+
+@pytest.mark.parametrize("duration,starts", [
+    (0.1, [0.0]),
+    (0.5, [0.0, 0.4]),
+    (0.8, [0.0, 0.4]),
+    (2.5, [0.0, 0.4, 0.8, 1.2, 1.6, 2.0, 2.4]),
+])
+def test_a_duration_stops_the_loop_at_its_end_not_at_the_next_deadline(duration, starts):
+    # GIVEN a 0.4 s loop at 1x on a wall clock that only moves when the loop sleeps
+    wall = FakeWall()
+    clock = ScaledClock(1.0, monotonic=wall, sleep=wall.sleep)
+    seen = []
+    loop = FixedRateLoop(0.4, clock, seen.append)
+    # WHEN it runs for `duration` loop seconds (astro-vehicle --duration)
+    loop.run(duration=duration)
+    # THEN the cycles that start before the end ran, and it returned at the end itself,
+    # not up to a period later at the next deadline
+    assert seen == pytest.approx(starts, abs=1e-9)
+    assert clock.now() == pytest.approx(duration, abs=1e-9)

@@ -12,7 +12,6 @@ import math
 import os
 import signal
 import sys
-import threading
 from typing import Sequence
 
 from astro.cli_support import OneLineParser, UsageError, open_link, run_main
@@ -70,7 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "0.005 = 200 Hz)")
     p.add_argument("--seed", metavar="N", type=int, help="simulator seed (default [plant] seed)")
     p.add_argument("--duration", metavar="S", type=float,
-                   help="stop after S loop seconds (default: run until SIGINT/SIGTERM)")
+                   help="stop S loop seconds after the loop starts: the cycles that start "
+                        "before S run, then it stops at S without waiting for the next "
+                        "cycle (default: run until SIGINT/SIGTERM)")
     p.add_argument("--print-config", action="store_true",
                    help="print every configuration key with its default and allowed range "
                         "as a TOML file, and exit")
@@ -171,12 +172,10 @@ def run(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, _stop)
     if hasattr(signal, "SIGUSR1"):
         signal.signal(signal.SIGUSR1, lambda s, f: log("STATS", vehicle.loop_stats().line()))
-    if args.duration is not None:
-        timer = threading.Timer(clock.to_wall(args.duration), vehicle.loop.stop)
-        timer.daemon = True
-        timer.start()
     try:
-        vehicle.run()
+        # in the loop itself, not a timer started before it: a timer's stop was seen only at
+        # the next cycle deadline (up to a period late) and counted from before the loop began
+        vehicle.run(duration=args.duration)
     except OSError as e:
         log("ERROR", f"link failed: {e}")
         print(f"{PROG}: error: link failed: {e}", file=sys.stderr)

@@ -391,8 +391,9 @@ class Vehicle:
             self.endpoint.send("RXSTATS", Status(self.status_byte()))
 
     # --- running ---------------------------------------------------------------------
-    def run(self, max_cycles: int | None = None) -> None:
-        """Run the loop in this thread until :meth:`stop` (or ``max_cycles``)."""
+    def run(self, max_cycles: int | None = None, duration: float | None = None) -> None:
+        """Run the loop in this thread until :meth:`stop` (or ``max_cycles``, or ``duration``
+        loop seconds from its start: FixedRateLoop.run)."""
         vc = self.config.vehicle
         if self._own_clock:
             self.clock.start()
@@ -402,7 +403,7 @@ class Vehicle:
         # WPVASTRO.C asks pvRequest(TXSPANEL) before its loop: the TXSPANEL watch sends that
         # first request on the first poll (a second one here would start a second chain).
         try:
-            self.loop.run(max_cycles)
+            self.loop.run(max_cycles, duration)
         finally:
             self._halt()
 

@@ -175,16 +175,25 @@ class FixedRateLoop:
     def stopped(self) -> bool:
         return self._stop.is_set()
 
-    def run(self, max_cycles: int | None = None) -> None:
-        """Run until :meth:`stop` (or ``max_cycles`` cycles)."""
+    def run(self, max_cycles: int | None = None, duration: float | None = None) -> None:
+        """Run until :meth:`stop` (or ``max_cycles`` cycles, or ``duration`` loop seconds).
+
+        With ``duration`` S the cycles that start before S run (t0, t0 + period, ... < t0 + S)
+        and the loop returns at t0 + S: it does not sleep on to the next deadline.
+        """
         clock = self.clock
         t0 = clock.now()
+        end = None if duration is None else t0 + duration
         n = 0  # index of the next deadline, t0 + n·period
         done = 0
         while not self._stop.is_set():
             deadline = t0 + n * self.period
             now = clock.now()
-            if now >= deadline - _EPS:  # a sleep may end a rounding error short of it
+            if end is not None and now >= end - _EPS:
+                return
+            if end is not None and deadline >= end - _EPS:
+                deadline = end  # no cycle starts at or after the end: wait for the end only
+            elif now >= deadline - _EPS:  # a sleep may end a rounding error short of it
                 late = max(0.0, now - deadline)
                 if late >= self.period:  # missed whole slots: skip them, do not burst
                     missed = int(late // self.period)
