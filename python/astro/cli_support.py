@@ -39,7 +39,9 @@ def tolerant_output(*streams) -> None:
 
 def run_main(prog: str, run: Callable[[Sequence[str] | None], int],
              argv: Sequence[str] | None = None) -> None:
-    """Run a program's ``run(argv)`` and exit: 2 with one line for a UsageError, 0 on Ctrl-C."""
+    """Run a program's ``run(argv)`` and exit: 2 with one line for a UsageError, 0 on Ctrl-C.
+    Output that the terminal's encoding cannot show is replaced (``tolerant_output``)."""
+    tolerant_output()
     try:
         code = run(argv)
     except UsageError as e:

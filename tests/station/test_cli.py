@@ -1,5 +1,6 @@
 """astro-run: user errors are one line and exit status 2; --help is complete."""
 
+import os
 import subprocess
 import sys
 
@@ -149,3 +150,20 @@ def test_a_file_pattern_that_cannot_name_a_file_is_refused_at_start(tmp_path, ca
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert err.startswith(f"astro-run: error: [station] file_pattern '{pattern}' expands to ")
     assert needle.format(d=tmp_path) in err
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "latin-1"])
+def test_a_terminal_that_cannot_show_a_degree_sign_gets_the_line_anyway(tmp_path, encoding):
+    # GIVEN a headless script whose telemetry has "°" and whose refusal has "…" / "−"
+    script = tmp_path / "s.txt"
+    script.write_text("wait heard 20\nkey e 30 0\nkey t\nwait 1\nquit\n")
+    env = dict(os.environ, PYTHONIOENCODING=encoding)
+    # WHEN it runs with stdout in an encoding without those characters
+    proc = subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                           "--headless", "--script", str(script), "--time-scale", "4",
+                           "--data-dir", str(tmp_path)],
+                          capture_output=True, encoding=encoding, cwd=tmp_path, env=env, timeout=60)
+    # THEN it finishes normally, the characters shown as "?" where they cannot be
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr
+    assert "roll 30" in proc.stdout
