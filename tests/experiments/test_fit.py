@@ -93,6 +93,7 @@ def test_search_improves_within_budget_and_ranges(method):
     (["--method", "cmaes", "--sigma", "1.5"], "--sigma must be > 0 and <= 1"),
     (["--method", "cmaes", "--sigma", "x"], "--sigma must be a number, got 'x'"),
     (["--sigma", "0.1"], "--sigma sets the first step of --method cmaes; --method es"),
+    (["--check", "--write"], "--check only evaluates the fitted set, so --write would save nothing"),
 ])
 def test_fit_numeric_options_out_of_range_are_one_line_exit_2(argv, msg, capsys, monkeypatch):
     # GIVEN a search that must not start
@@ -122,6 +123,8 @@ def test_fit_set_values_are_checked_before_anything_runs(fake_core, item, msg, c
         assert fit.main(["--set", item, "--seeds", "0", "--from-defaults", *extra]) == 2
         captured = capsys.readouterr()
         assert msg in captured.err and captured.err.count("\n") == 1 and captured.out == ""
+        # named as the parser's own errors name the program
+        assert captured.err.startswith("python -m astro.experiments.fit: error: ")
 
 
 def test_fit_write_to_an_out_it_cannot_write_is_refused_before_the_search(fake_core, tmp_path,

@@ -409,11 +409,13 @@ def main(argv=None) -> int:
                  "has no use for it")
     if args.out is not None and not args.write:
         ap.error("--out names the file --write saves to; give --write too")
+    if args.check and args.write:
+        ap.error("--check only evaluates the fitted set, so --write would save nothing new")
     out = Path(args.out) if args.out is not None else run.FITTED_FILE
     try:
         seeds = tuple(seed_value(s.strip(), "--seeds entry") for s in args.seeds.split(","))
     except ValueError as exc:
-        sys.stderr.write(f"fit: error: {exc} (--seeds takes seeds separated by commas)\n")
+        sys.stderr.write(f"{ap.prog}: error: {exc} (--seeds takes seeds separated by commas)\n")
         return 2
     try:
         start, note = run.resolve_params(None, use_defaults=args.from_defaults)
@@ -449,7 +451,7 @@ def main(argv=None) -> int:
                 raise ValueError(f"--out {out}: cannot write it: {exc.strerror or exc}") from None
             print(f"wrote {out}")
     except (ValueError, run.RunnerUnavailable) as exc:
-        sys.stderr.write(f"fit: error: {exc}\n")
+        sys.stderr.write(f"{ap.prog}: error: {exc}\n")
         return 2
     return 0 if ok else 1
 
