@@ -175,14 +175,16 @@ def step_batch(
     where reversal is False), roll/pitch/theta_e (N,) float64 degrees, k (N, 3) float64,
     prop/deriv/depth (N, 3) and integ (N, 2) int8 steps, esum (N, 2) float64 degree-seconds,
     pgauge (N, 4) and gyros (N, 3) int32 counts. ``fields`` (Output field names) keeps only those
-    arrays (less memory, faster). Identical to N calls of ``step``.
+    arrays (less memory, faster). Identical to N calls of ``step``. MemoryError (the controller
+    unchanged) when the output arrays cannot be allocated.
     """
 
 class ControllerBank:
     """M independent controllers stepped one cycle each by ``step_bank``."""
 
-    def __init__(self, n: _Int | None = None, controllers: Sequence[Controller] | None = None) -> None:
-        """``n`` (0..1 000 000) new thesis-profile controllers, or copies of ``controllers`` (one of the two)."""
+    def __init__(self, n: _Int | None = None, controllers: ControllerBank | Sequence[Controller] | None = None) -> None:
+        """``n`` (0..1 000 000) new thesis-profile controllers, or copies of ``controllers`` (a bank or
+        a sequence of Controllers, not a set; one of the two)."""
     def __len__(self) -> int: ...
     def __reduce__(self) -> tuple[object, tuple[int], list[dict[str, object]]]:
         """Pickling: every controller's ``Controller.__getstate__``."""

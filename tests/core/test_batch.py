@@ -294,11 +294,29 @@ def test_a_batch_too_big_for_memory_raises_memoryerror_not_abort():
     assert lines[1:] == ["state kept: True", "still steps: (5, 8)"]
 
 
+_CAPPED_BROADCAST = r"""
+import resource
+import numpy as np, astro_core
+with open("/proc/self/status") as f:
+    vm = next(int(l.split()[1]) * 1024 for l in f if l.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, (vm + 300 * 2**20,) * 2)
+huge = np.broadcast_to(np.array([2048, 2048, 1523, 2573]), (2**33, 4))  # a view: no memory
+try:
+    astro_core.step_batch(astro_core.Controller(), huge, np.broadcast_to(np.array([2048] * 3), (2**33, 3)))
+except MemoryError as e:
+    print("MemoryError")
+except ValueError as e:
+    print("ValueError:", e)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc are Linux's")
 def test_an_input_too_big_to_copy_raises_numpys_memoryerror():
-    # GIVEN a broadcast view of 2**40 rows (no memory of its own)
-    ctl = astro_core.Controller()
-    huge = np.broadcast_to(np.array([2048, 2048, 1523, 2573]), (2**40, 4))
-    # WHEN it is stepped THEN numpy's MemoryError of its contiguous copy reaches the caller,
-    # not a ValueError blaming the values (all 2048)
-    with pytest.raises(MemoryError):
-        astro_core.step_batch(ctl, huge, np.broadcast_to(np.array([2048] * 3), (2**40, 3)))
+    # GIVEN a broadcast view of 2**33 rows, whose contiguous copy cannot fit the capped
+    # address space (capped, so the copy fails whatever the host's overcommit policy)
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    # WHEN it is stepped
+    r = subprocess.run([sys.executable, "-c", _CAPPED_BROADCAST], capture_output=True, text=True, env=env, timeout=120)
+    # THEN numpy's MemoryError reaches the caller, not a ValueError blaming the values (all 2048)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.strip() == "MemoryError"

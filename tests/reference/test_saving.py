@@ -137,6 +137,7 @@ def test_a_pickled_reference_controller_steps_on_exactly_like_the_original():
         ("desired", (100.0, 0.0), r"desired\[0\] = 100 rad is not an angle set_euler makes"),
         ("desired", (0.0, 30 * 3.14159 / 180 + 1e-12), r"desired\[1\] = .* is not an angle set_euler makes"),
         ("desired", (256 * 3.14159 / 180, 0.0), r"desired\[0\] = .* is not an angle set_euler makes"),
+        ("desired", (1e306, 0.0), r"desired\[0\] = .* is not an angle set_euler makes"),
         ("esum", (500.0, 0.0), r"esum\[0\] = 500 is beyond the integral clamp ±200"),
         ("esum", (0.0, -200.25), r"esum\[1\] = -200\.25 is beyond the integral clamp ±200"),
         ("ddepth", 10**12, r"state\.ddepth = 1000000000000 is outside -12288\.\.16384"),

@@ -101,3 +101,12 @@ def test_bank_set_gains_checks_the_gains_before_the_index(impl):
     # GIVEN a bank WHEN both the gains and the index are bad THEN the gains are named (argument order)
     with pytest.raises(ValueError, match=r"p\[0\] = 300"):
         impl.ControllerBank(2).set_gains(p=(300, 0, 0), index=5)
+
+
+def test_a_dicts_keys_of_controllers_are_a_sequence_in_both(impl):
+    # GIVEN controllers as a dict's keys (insertion order, unlike a set)
+    a, b = impl.Controller(), impl.Controller()
+    b.set_gains(p=(9, 9, 9))
+    # WHEN a bank is built of them THEN in that order
+    bank = impl.ControllerBank(controllers={a: 0, b: 1}.keys())
+    assert [bank.controller(j).gains["p"] for j in range(2)] == [(8, 8, 8), (9, 9, 9)]

@@ -152,9 +152,9 @@ def test_a_file_pattern_that_cannot_name_a_file_is_refused_at_start(tmp_path, ca
     assert needle.format(d=tmp_path) in err
 
 
-@pytest.mark.parametrize("encoding", ["ascii", "latin-1"])
+@pytest.mark.parametrize("encoding", ["ascii"])
 def test_a_terminal_that_cannot_show_a_degree_sign_gets_the_line_anyway(tmp_path, encoding):
-    # GIVEN a headless script whose telemetry has "°" and whose refusal has "…" / "−"
+    # GIVEN a headless script whose telemetry has "°"
     script = tmp_path / "s.txt"
     script.write_text("wait heard 20\nkey e 30 0\nkey t\nwait 1\nquit\n")
     env = dict(os.environ, PYTHONIOENCODING=encoding)

@@ -612,3 +612,26 @@ def test_a_leftover_dump_joined_after_its_announcement_is_still_collected(tmp_pa
     # under a name that says it is a leftover
     assert len(datafile.read_1990(tmp_path / "run_leftover.dat").rows) == 3
     assert b.s.dumps_done == 1 and b.s.runs_dumped == 0
+
+
+def test_a_leftover_joined_part_way_says_its_first_samples_went_by_unseen(tmp_path):
+    # GIVEN a vehicle 3 samples into a 5-sample leftover dump that this station never heard
+    # announced
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    v.count, v.dumping, v.sent = 5, True, {"g": 3, "y": 3}
+    b.p.command("a", str(tmp_path / "run.dat"))
+    # WHEN the dumping status arrives, the station collects what is left, and the vehicle
+    # sends status 00 after its last sample (ASTROMSG.C)
+    b.veh.send("RXSTATS", Status.DUMPING)
+    for _ in range(600):
+        b.run(0.005)
+        if v.dumping and min(v.sent.values()) >= v.count:
+            v.dumping = False
+            b.veh.send("RXSTATS", Status.NONE)
+    # THEN what is left (less what the live polls took while the station asked for the
+    # count) is kept as a partial leftover, and the note gives the real reason
+    rows = [r[0] for r in datafile.read_1990(tmp_path / "run_leftover_partial.dat").rows]
+    assert rows and set(rows) <= {103, 104}
+    note = next(line for line in b.s.log if "PARTIAL" in line)
+    assert "found the dump already under way" in note and "ended its dump early" not in note

@@ -85,7 +85,7 @@ def _controllers(obj, name: str) -> list:
     wrong = f"{name} must be a ControllerBank or a sequence of Controllers, got {type(obj).__name__}"
     if isinstance(obj, ControllerBank):
         return list(obj._ctls)
-    if isinstance(obj, (str, Mapping, Set)):
+    if isinstance(obj, (str, Mapping, set, frozenset)):  # the core's refusals (a dict's keys view keeps its order)
         raise ValueError(wrong)
     try:
         items = list(obj)

@@ -94,7 +94,8 @@ def _shown(v: float) -> str:
 
 def _on_euler_grid(name: str, desired: tuple) -> None:
     for i, v in enumerate(desired):
-        deg = round(v * 180.0 / PI)
+        # the bound first: round() of an overflowing product would raise OverflowError
+        deg = round(v * 180.0 / PI) if abs(v) <= 256 * PI / 180.0 else 256
         if abs(deg) > 255 or euler_to_rad(deg, 0)[0] != v:
             raise ValueError(
                 f"{name}: desired[{i}] = {_shown(v)} rad is not an angle set_euler makes "

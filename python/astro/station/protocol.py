@@ -84,6 +84,10 @@ class StationProtocol:
         # RXCOUNT heard with no run of ours ended: a leftover dump (a run an earlier station
         # left behind) if the vehicle's status then says it is dumping; forgotten when not
         self._leftover_count: int | None = None
+        # we asked for that count (TXCOUNT) on finding a dump already under way: its first
+        # samples went by before this station heard of it
+        self._leftover_asked = False
+        self._leftover_joined = False
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
         self._run_started: float | None = None  # station time take data went on
         self._gains_sent = False  # the link-up gains check has been done
@@ -289,10 +293,12 @@ class StationProtocol:
                 # (line noise would otherwise record live answers as a run)
                 s.note("status says dumping, but no dump was announced: asking the vehicle")
                 self._out("TXCOUNT")
+                self._leftover_asked = True
                 return
             self._seen_dumping = True
         else:
             self._leftover_count = None  # the vehicle is not dumping: no leftover
+            self._leftover_asked = False
             if self._dump_active() and (self._seen_dumping or self._all_in()):
                 self._finish_dump()
 
@@ -308,6 +314,7 @@ class StationProtocol:
                 return  # a late answer to our own TXCOUNT for the dump just written
             self.state.note(f"ignored RXCOUNT {int(value)}: no data run has ended")
             self._leftover_count = int(value)
+            self._leftover_joined = self._leftover_asked  # (asked again if answered twice)
             return
         self._start_dump(int(value), now)
 
@@ -317,7 +324,9 @@ class StationProtocol:
         s = self.state
         euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
-            s.dump = Dump(announced=count or 0, euler=euler if own else (0, 0), own=own)
+            s.dump = Dump(announced=count or 0, euler=euler if own else (0, 0), own=own,
+                          joined=not own and self._leftover_joined)
+            self._leftover_asked = self._leftover_joined = False
             if own:
                 self._expect_dump = False
             self._leftover_count = None
@@ -433,7 +442,13 @@ class StationProtocol:
         where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"
         if partial:
             of = f"{d.announced}" if self._count_known else "?"
-            why = "the station stopped during its dump" if cut_short else "the vehicle ended its dump early"
+            if cut_short:
+                why = "the station stopped during its dump"
+            elif d.joined:
+                why = ("this station found the dump already under way, so its first samples went "
+                       "by unseen; times count from the first sample received")
+            else:
+                why = "the vehicle ended its dump early"
             s.note(f"wrote a PARTIAL run, {len(rows)} of {of} samples ({why}), to "
                    f"{where}{renamed}{csv_problem}")
             return True

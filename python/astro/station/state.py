@@ -76,6 +76,7 @@ class Dump:
     euler: tuple[int, int] = (0, 0)  # desired roll, pitch [deg] when the run started
     finished: bool = False  # the dumping bit has cleared and the run was written
     own: bool = True  # of a run this station ended (False: a leftover of an earlier station)
+    joined: bool = False  # a leftover found already dumping: its first samples went by unseen
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
