@@ -265,3 +265,34 @@ def test_quitting_right_after_a_switch_still_delivers_it(tmp_path):
     # power on before the link stopped
     assert got[0] == ("link thread alive", True)
     assert not app.is_running and len(got) > 1 and got[-1] & 0x80
+
+
+async def _ctrl_q_in_prompt(tmp_path, pending):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        if pending:
+            await pilot.press("8")  # take data on: a run is pending
+        await pilot.press("e")  # the input line is open and has the focus
+        await pump(pilot, veh)
+        # WHEN the operator presses Ctrl-Q in it
+        await pilot.press("ctrl+q")
+        await pump(pilot, veh)
+        # THEN it cancels the input, as Esc does: the console neither quits nor warns
+        assert app.is_running
+        assert "shown" not in app.query_one("#prompt").classes
+        assert "cancelled" in str(app.query_one("#message").render())
+        assert app._quit_armed is None
+        # AND outside the input line Ctrl-Q quits (after the warning when a run is pending)
+        await pilot.press("ctrl+q")
+        await pump(pilot, veh)
+        assert app.is_running is pending
+
+
+def test_ctrl_q_in_the_input_line_cancels_it(tmp_path):
+    # GIVEN an idle console with the Euler-angle prompt open
+    asyncio.run(_ctrl_q_in_prompt(tmp_path, pending=False))
+
+
+def test_ctrl_q_in_the_input_line_cancels_it_during_a_data_run(tmp_path):
+    # GIVEN a console taking data, with the Euler-angle prompt open
+    asyncio.run(_ctrl_q_in_prompt(tmp_path, pending=True))

@@ -137,6 +137,9 @@ class SecsConsole(App):
         *[Binding(k, f"command('{k}')", COMMANDS[k].text.split(" (")[0], show=k in "eptrjla")
           for k in "idsoaetprjl"],
         Binding("escape", "escape", "Quit"),
+        # Textual's own quit key, overridden: in the input line it cancels, as Esc does
+        # (priority, so the Input widget cannot swallow it)
+        Binding("ctrl+q", "escape", "Quit", show=False, priority=True),
         *[Binding(str(n + 1), f"toggle({n})", SWITCHES[n][2], show=False) for n in range(8)],
         *[Binding(k, f"jog('{hc}', {axis}, {d})", label, show=False) for k, hc, axis, d, label in JOGS],
         Binding("c", "centre", "Centre HCs", show=False),
@@ -300,8 +303,9 @@ class SecsConsole(App):
         self.request_quit()
 
     async def action_quit(self) -> None:
-        """Textual's Ctrl-Q: the same rule as Esc (a pending run or dump is not lost silently)."""
-        self.request_quit()
+        """Textual's quit action (Ctrl-Q, the command palette): the same rule as Esc — in the
+        input line it cancels; a pending run or dump is not lost silently."""
+        self.action_escape()
 
     def request_quit(self) -> None:
         """Quit, unless a data run or dump is pending and this is the first try (then warn)."""
