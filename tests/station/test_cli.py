@@ -167,3 +167,35 @@ def test_a_terminal_that_cannot_show_a_degree_sign_gets_the_line_anyway(tmp_path
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "Traceback" not in proc.stderr
     assert "roll 30" in proc.stdout
+
+
+def test_headless_link_failure_during_a_run_says_what_was_not_saved(tmp_path, capsys):
+    # GIVEN a headless station on a socket:// link whose peer hangs up after 0.5 s, and a
+    # script that starts a data run at once
+    import socket
+    import threading
+    import time
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(1)
+    port = srv.getsockname()[1]
+
+    def peer():
+        conn, _ = srv.accept()
+        time.sleep(0.5)
+        conn.close()
+        srv.close()
+
+    threading.Thread(target=peer, daemon=True).start()
+    script = tmp_path / "s.txt"
+    script.write_text("switch power on\nswitch data on\nwait 30\n")
+    # WHEN the link fails during the run
+    code, err = run(["--headless", "--script", str(script), "--port", f"socket://127.0.0.1:{port}",
+                     "--data-dir", str(tmp_path)], capsys)
+    # THEN it exits 1 naming the link failure and then the run that was not saved
+    assert code == 1
+    assert "astro-run: error: link failed" in err
+    assert "astro-run: DATA NOT SAVED: data run in progress (switch 8 on" in err
+    assert "Traceback" not in err
+    assert not list(tmp_path.glob("*.dat"))

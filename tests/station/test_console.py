@@ -296,3 +296,27 @@ def test_ctrl_q_in_the_input_line_cancels_it(tmp_path):
 def test_ctrl_q_in_the_input_line_cancels_it_during_a_data_run(tmp_path):
     # GIVEN a console taking data, with the Euler-angle prompt open
     asyncio.run(_ctrl_q_in_prompt(tmp_path, pending=True))
+
+
+async def _link_fails_during_run(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("8")  # take data on: a run is pending
+        await pump(pilot, veh)
+
+        def broken(*a, **k):
+            raise OSError("read from socket://peer failed: socket disconnected")
+
+        # WHEN the link fails (the next read raises in the link thread)
+        app.engine.endpoint.poll = broken
+        await pump(pilot, veh, 0.5)
+    # THEN the console leaves with status 1 and the line saying what was not saved
+    assert not app.is_running and app.return_code == 1
+    line, lost = app.exit_report
+    assert lost and line.startswith("DATA NOT SAVED: data run in progress (switch 8 on")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_link_failure_during_a_data_run_says_what_was_not_saved(tmp_path):
+    # GIVEN a console taking data
+    asyncio.run(_link_fails_during_run(tmp_path))

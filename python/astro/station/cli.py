@@ -254,8 +254,13 @@ def _headless_body(engine, steps, cfg, sigs, leave) -> int:
         code = runner.run(steps)
     except KeyboardInterrupt:
         code = 0
-    except RuntimeError as e:
+    except RuntimeError as e:  # the link failed
         print(f"{PROG}: error: {e}", file=sys.stderr)
+        # a run or dump pending is not lost silently (the same line as for leaving any
+        # other way; a dump with every sample in is still saved)
+        line, _lost = engine.call(engine.protocol.abandon)
+        if line:
+            print(f"{PROG}: {line}", file=sys.stderr)
         return 1
     # Stopped by a signal, a `quit` or the script's end: a run or dump still pending is not
     # lost silently (a dump with every sample in is saved; see docs/station.md).

@@ -205,7 +205,7 @@ class SecsConsole(App):
 
     def _refresh_view(self) -> None:
         if self.engine.error is not None:
-            self.exit(message=f"link failed: {self.engine.error}", return_code=1)
+            self.leave(failed=f"link failed: {self.engine.error}")
             return
         if self.gamepad is not None:
             thc, rhc = self.gamepad.read()
@@ -318,19 +318,24 @@ class SecsConsole(App):
             return
         self.leave()
 
-    def leave(self, signalled: bool = False) -> None:
+    def leave(self, signalled: bool = False, failed: str | None = None) -> None:
         """Stop now: save a dump that is all in, keep the line saying what was lost.
 
-        Exit status 1 when a signal stopped the station with data lost; 0 otherwise (an
-        operator who pressed Esc twice chose to discard)."""
+        Exit status 1 when a signal stopped the station with data lost, or when the link
+        failed (`failed`: the message shown on leaving; the DATA NOT SAVED line, if any, is
+        in `exit_report` as for every other way of leaving); 0 otherwise (an operator who
+        pressed Esc twice chose to discard)."""
         if self._left:
             return
         self._left = True
-        if self.before_leaving is not None:
-            self.before_leaving()
         p = self.engine.protocol
+        if failed is None and self.before_leaving is not None:
+            self.before_leaving()  # (a failed link takes nothing more)
         self.exit_report = self.engine.call(p.abandon)
         self.engine.call(p.command, "escape")
+        if failed is not None:
+            self.exit(message=failed, return_code=1)
+            return
         self.exit(return_code=1 if signalled and self.exit_report[1] else 0)
 
     def _install_signals(self) -> None:
