@@ -320,3 +320,31 @@ async def _link_fails_during_run(tmp_path):
 def test_link_failure_during_a_data_run_says_what_was_not_saved(tmp_path):
     # GIVEN a console taking data
     asyncio.run(_link_fails_during_run(tmp_path))
+
+
+def screen_lines(app) -> list[str]:
+    """The screen as rendered, one string per line (textual's compositor)."""
+    return [strip.text for strip in app.screen._compositor.render_strips()]
+
+
+async def _switch_labels(tmp_path):
+    from astro.station.console import SHORT
+
+    app, veh, frames = make(tmp_path)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pump(pilot, veh)
+        row = app.query_one("#switches")
+        app.query_one("#main").scroll_to_widget(row, animate=False)
+        await pump(pilot, veh)
+        # WHEN the switch row is read off the screen
+        lines = screen_lines(app)
+        top, bottom = max(row.region.y, 0), min(row.region.bottom, len(lines))
+        text = "\n".join(lines[top:bottom])
+        # THEN every switch shows its key and its label
+        for n, label in enumerate(SHORT):
+            assert f"{n + 1} {label}" in text, text
+
+
+def test_switch_labels_are_readable_in_an_80x24_terminal(tmp_path):
+    # GIVEN the console in an 80×24 terminal
+    asyncio.run(_switch_labels(tmp_path))

@@ -43,6 +43,8 @@ JOGS = (
     ("full_stop", "rhc", 2, -1, "RHC yaw−"),
 )
 SHORT = ("Power", "P", "D", "Zero", "Depth", "I", "HC off", "Data")  # switch labels on screen
+# columns a switch and its label need: the Switch widget (10) and "7 HC off" (8), 1 spare
+SWITCH_CELL = 10 + max(len(f"{n + 1} {label}") for n, label in enumerate(SHORT)) + 1
 SAY_HOLD = 4.0  # s a direct reply to a key (jog, refusal, warning) stays on the message line
 BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
 
@@ -122,8 +124,8 @@ class SecsConsole(App):
     #main { height: 1fr; overflow-y: auto; scrollbar-size-vertical: 1; }
     #top { height: auto; }
     .panel { border: round $accent; padding: 0 1; height: auto; width: 1fr; }
-    #switches { height: auto; }
-    .sw { width: 1fr; height: auto; }
+    #switches { layout: grid; grid-size: 4; grid-rows: 3; height: auto; }
+    .sw { width: 1fr; height: 3; }
     .sw Static { width: auto; padding: 1 0 0 0; }
     .chart-row { height: 5; }
     .chart-label { width: 24; padding: 2 1 0 0; }
@@ -187,7 +189,20 @@ class SecsConsole(App):
         yield Static(id="message")
         yield Footer()
 
+    def on_resize(self, event) -> None:
+        self._lay_out_switches(event.size.width)
+
+    def _lay_out_switches(self, width: int) -> None:
+        """One row of eight switches when each gets SWITCH_CELL columns, else two of four
+        (80 columns: 8 × 10 would hide every label under the next switch)."""
+        try:
+            row = self.query_one("#switches")
+        except NoMatches:
+            return
+        row.styles.grid_size_columns = 8 if width >= 8 * SWITCH_CELL else 4
+
     def on_mount(self) -> None:
+        self._lay_out_switches(self.size.width)
         self._install_signals()
         self.engine.run_in_thread()
         self.set_interval(self.refresh_period, self.refresh_view)
