@@ -149,3 +149,21 @@ def test_a_name_without_a_proper_file_name_is_refused_and_the_old_one_kept(tmp_p
     with pytest.raises(CommandError, match=needle):
         execute(s, "a", str(tmp_path / name))
     assert s.data_file == str(tmp_path / "run.dat")
+
+
+def test_s_while_taking_data_leaves_the_display_off():
+    # GIVEN a station taking data (switch 8 on), its optional display off
+    from astro.station.state import TKDATA
+
+    s = StationState()
+    s.switches |= TKDATA
+    # WHEN s is pressed
+    out = execute(s, "s")
+    # THEN the display stays off (WPVSECS.C turns it off on every pass while TKDATA is set)
+    # and the note says why
+    assert s.display is False
+    assert "stays off while taking data" in out.note
+    # AND once data taking is over s toggles it as usual
+    s.switches &= ~TKDATA
+    execute(s, "s")
+    assert s.display is True

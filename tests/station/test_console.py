@@ -348,3 +348,29 @@ async def _switch_labels(tmp_path):
 def test_switch_labels_are_readable_in_an_80x24_terminal(tmp_path):
     # GIVEN the console in an 80×24 terminal
     asyncio.run(_switch_labels(tmp_path))
+
+
+async def _display_while_taking_data(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("s")
+        assert app.engine.state.display is True
+        await pilot.press("8")  # take data: the display goes off (WPVSECS.C)
+        await pump(pilot, veh)
+        assert app.engine.state.display is False
+        # WHEN the operator presses s while taking data
+        await pilot.press("s")
+        await pump(pilot, veh)
+        # THEN the display stays off and the message line says why
+        assert app.engine.state.display is False
+        assert "uplink display off" in str(app.query_one("#uplink").render())
+        assert "stays off while taking data" in str(app.query_one("#message").render())
+        # AND once data taking is over, s shows it again
+        await pilot.press("8", "s")
+        await pump(pilot, veh)
+        assert app.engine.state.display is True
+
+
+def test_s_while_taking_data_leaves_the_display_off(tmp_path):
+    # GIVEN a console with the uplink display on
+    asyncio.run(_display_while_taking_data(tmp_path))

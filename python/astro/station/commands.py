@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from .state import IRIS_MAX, StationState
+from .state import IRIS_MAX, TKDATA, StationState
 
 
 class CommandError(ValueError):
@@ -154,6 +154,11 @@ def execute(state: StationState, key: str, text: str | None = None) -> Outcome:
         state.iris = max(0, min(IRIS_MAX, state.iris + step))
         return Outcome(("RXCAMERA",), f"camera aperture {state.iris:02X}")
     if key == "s":
+        if state.switches & TKDATA and not state.display:
+            # WPVSECS.C turns the display off again on every pass while TKDATA is set (the
+            # thesis: the optional displays were turned off during data acquisition)
+            return Outcome(note="uplink display stays off while taking data (switch 8 on; "
+                                "as in 1990, for speed)")
         state.display = not state.display
         return Outcome(note=f"uplink display {'on' if state.display else 'off'}")
     if key == "o":
