@@ -265,3 +265,112 @@ def test_quitting_right_after_a_switch_still_delivers_it(tmp_path):
     # power on before the link stopped
     assert got[0] == ("link thread alive", True)
     assert not app.is_running and len(got) > 1 and got[-1] & 0x80
+
+
+async def _ctrl_q_in_prompt(tmp_path, pending):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        if pending:
+            await pilot.press("8")  # take data on: a run is pending
+        await pilot.press("e")  # the input line is open and has the focus
+        await pump(pilot, veh)
+        # WHEN the operator presses Ctrl-Q in it
+        await pilot.press("ctrl+q")
+        await pump(pilot, veh)
+        # THEN it cancels the input, as Esc does: the console neither quits nor warns
+        assert app.is_running
+        assert "shown" not in app.query_one("#prompt").classes
+        assert "cancelled" in str(app.query_one("#message").render())
+        assert app._quit_armed is None
+        # AND outside the input line Ctrl-Q quits (after the warning when a run is pending)
+        await pilot.press("ctrl+q")
+        await pump(pilot, veh)
+        assert app.is_running is pending
+
+
+def test_ctrl_q_in_the_input_line_cancels_it(tmp_path):
+    # GIVEN an idle console with the Euler-angle prompt open
+    asyncio.run(_ctrl_q_in_prompt(tmp_path, pending=False))
+
+
+def test_ctrl_q_in_the_input_line_cancels_it_during_a_data_run(tmp_path):
+    # GIVEN a console taking data, with the Euler-angle prompt open
+    asyncio.run(_ctrl_q_in_prompt(tmp_path, pending=True))
+
+
+async def _link_fails_during_run(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("8")  # take data on: a run is pending
+        await pump(pilot, veh)
+
+        def broken(*a, **k):
+            raise OSError("read from socket://peer failed: socket disconnected")
+
+        # WHEN the link fails (the next read raises in the link thread)
+        app.engine.endpoint.poll = broken
+        await pump(pilot, veh, 0.5)
+    # THEN the console leaves with status 1 and the line saying what was not saved
+    assert not app.is_running and app.return_code == 1
+    line, lost = app.exit_report
+    assert lost and line.startswith("DATA NOT SAVED: data run in progress (switch 8 on")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_link_failure_during_a_data_run_says_what_was_not_saved(tmp_path):
+    # GIVEN a console taking data
+    asyncio.run(_link_fails_during_run(tmp_path))
+
+
+def screen_lines(app) -> list[str]:
+    """The screen as rendered, one string per line (textual's compositor)."""
+    return [strip.text for strip in app.screen._compositor.render_strips()]
+
+
+async def _switch_labels(tmp_path):
+    from astro.station.console import SHORT
+
+    app, veh, frames = make(tmp_path)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pump(pilot, veh)
+        row = app.query_one("#switches")
+        app.query_one("#main").scroll_to_widget(row, animate=False)
+        await pump(pilot, veh)
+        # WHEN the switch row is read off the screen
+        lines = screen_lines(app)
+        top, bottom = max(row.region.y, 0), min(row.region.bottom, len(lines))
+        text = "\n".join(lines[top:bottom])
+        # THEN every switch shows its key and its label
+        for n, label in enumerate(SHORT):
+            assert f"{n + 1} {label}" in text, text
+
+
+def test_switch_labels_are_readable_in_an_80x24_terminal(tmp_path):
+    # GIVEN the console in an 80×24 terminal
+    asyncio.run(_switch_labels(tmp_path))
+
+
+async def _display_while_taking_data(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("s")
+        assert app.engine.state.display is True
+        await pilot.press("8")  # take data: the display goes off (WPVSECS.C)
+        await pump(pilot, veh)
+        assert app.engine.state.display is False
+        # WHEN the operator presses s while taking data
+        await pilot.press("s")
+        await pump(pilot, veh)
+        # THEN the display stays off and the message line says why
+        assert app.engine.state.display is False
+        assert "uplink display off" in str(app.query_one("#uplink").render())
+        assert "stays off while taking data" in str(app.query_one("#message").render())
+        # AND once data taking is over, s shows it again
+        await pilot.press("8", "s")
+        await pump(pilot, veh)
+        assert app.engine.state.display is True
+
+
+def test_s_while_taking_data_leaves_the_display_off(tmp_path):
+    # GIVEN a console with the uplink display on
+    asyncio.run(_display_while_taking_data(tmp_path))

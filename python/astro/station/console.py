@@ -43,6 +43,8 @@ JOGS = (
     ("full_stop", "rhc", 2, -1, "RHC yaw−"),
 )
 SHORT = ("Power", "P", "D", "Zero", "Depth", "I", "HC off", "Data")  # switch labels on screen
+# columns a switch and its label need: the Switch widget (10) and "7 HC off" (8), 1 spare
+SWITCH_CELL = 10 + max(len(f"{n + 1} {label}") for n, label in enumerate(SHORT)) + 1
 SAY_HOLD = 4.0  # s a direct reply to a key (jog, refusal, warning) stays on the message line
 BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
 
@@ -122,8 +124,8 @@ class SecsConsole(App):
     #main { height: 1fr; overflow-y: auto; scrollbar-size-vertical: 1; }
     #top { height: auto; }
     .panel { border: round $accent; padding: 0 1; height: auto; width: 1fr; }
-    #switches { height: auto; }
-    .sw { width: 1fr; height: auto; }
+    #switches { layout: grid; grid-size: 4; grid-rows: 3; height: auto; }
+    .sw { width: 1fr; height: 3; }
     .sw Static { width: auto; padding: 1 0 0 0; }
     .chart-row { height: 5; }
     .chart-label { width: 24; padding: 2 1 0 0; }
@@ -137,6 +139,9 @@ class SecsConsole(App):
         *[Binding(k, f"command('{k}')", COMMANDS[k].text.split(" (")[0], show=k in "eptrjla")
           for k in "idsoaetprjl"],
         Binding("escape", "escape", "Quit"),
+        # Textual's own quit key, overridden: in the input line it cancels, as Esc does
+        # (priority, so the Input widget cannot swallow it)
+        Binding("ctrl+q", "escape", "Quit", show=False, priority=True),
         *[Binding(str(n + 1), f"toggle({n})", SWITCHES[n][2], show=False) for n in range(8)],
         *[Binding(k, f"jog('{hc}', {axis}, {d})", label, show=False) for k, hc, axis, d, label in JOGS],
         Binding("c", "centre", "Centre HCs", show=False),
@@ -184,7 +189,20 @@ class SecsConsole(App):
         yield Static(id="message")
         yield Footer()
 
+    def on_resize(self, event) -> None:
+        self._lay_out_switches(event.size.width)
+
+    def _lay_out_switches(self, width: int) -> None:
+        """One row of eight switches when each gets SWITCH_CELL columns, else two of four
+        (80 columns: 8 × 10 would hide every label under the next switch)."""
+        try:
+            row = self.query_one("#switches")
+        except NoMatches:
+            return
+        row.styles.grid_size_columns = 8 if width >= 8 * SWITCH_CELL else 4
+
     def on_mount(self) -> None:
+        self._lay_out_switches(self.size.width)
         self._install_signals()
         self.engine.run_in_thread()
         self.set_interval(self.refresh_period, self.refresh_view)
@@ -202,7 +220,7 @@ class SecsConsole(App):
 
     def _refresh_view(self) -> None:
         if self.engine.error is not None:
-            self.exit(message=f"link failed: {self.engine.error}", return_code=1)
+            self.leave(failed=f"link failed: {self.engine.error}")
             return
         if self.gamepad is not None:
             thc, rhc = self.gamepad.read()
@@ -300,8 +318,9 @@ class SecsConsole(App):
         self.request_quit()
 
     async def action_quit(self) -> None:
-        """Textual's Ctrl-Q: the same rule as Esc (a pending run or dump is not lost silently)."""
-        self.request_quit()
+        """Textual's quit action (Ctrl-Q, the command palette): the same rule as Esc — in the
+        input line it cancels; a pending run or dump is not lost silently."""
+        self.action_escape()
 
     def request_quit(self) -> None:
         """Quit, unless a data run or dump is pending and this is the first try (then warn)."""
@@ -314,19 +333,24 @@ class SecsConsole(App):
             return
         self.leave()
 
-    def leave(self, signalled: bool = False) -> None:
+    def leave(self, signalled: bool = False, failed: str | None = None) -> None:
         """Stop now: save a dump that is all in, keep the line saying what was lost.
 
-        Exit status 1 when a signal stopped the station with data lost; 0 otherwise (an
-        operator who pressed Esc twice chose to discard)."""
+        Exit status 1 when a signal stopped the station with data lost, or when the link
+        failed (`failed`: the message shown on leaving; the DATA NOT SAVED line, if any, is
+        in `exit_report` as for every other way of leaving); 0 otherwise (an operator who
+        pressed Esc twice chose to discard)."""
         if self._left:
             return
         self._left = True
-        if self.before_leaving is not None:
-            self.before_leaving()
         p = self.engine.protocol
+        if failed is None and self.before_leaving is not None:
+            self.before_leaving()  # (a failed link takes nothing more)
         self.exit_report = self.engine.call(p.abandon)
         self.engine.call(p.command, "escape")
+        if failed is not None:
+            self.exit(message=failed, return_code=1)
+            return
         self.exit(return_code=1 if signalled and self.exit_report[1] else 0)
 
     def _install_signals(self) -> None:
