@@ -57,6 +57,19 @@ def test_while_dumping_the_status_is_repeated_and_txcount_answers_the_count():
     assert h.wire() == b"\xCA\x00\x03"
 
 
+def test_while_dumping_the_status_goes_out_every_cycle_when_the_interval_is_the_period():
+    # GIVEN status_interval = period = 0.4 s, a dump under way
+    h = Harness(status_interval=0.4)
+    _take_data(h, 3)
+    h.send(b"\xB1\x80")
+    h.wire()
+    # WHEN the cycles start with the usual jitter (a few ms late, then on time)
+    for dt in (0.41, 0.39, 0.4, 0.4, 0.38, 0.42, 0.4):
+        h.cycle(dt=dt)
+    # THEN RXSTATS (bit 0) goes out every cycle, every status_interval, none skipped
+    assert h.wire() == b"\xB1\x01" * 7
+
+
 def test_no_control_and_no_thrust_while_dumping():
     h = Harness(plant=FakePlant(roll=30.0))
     h.send(b"\xC4\x2D\x00\x00\x00")

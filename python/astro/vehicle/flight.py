@@ -48,6 +48,7 @@ __all__ = ["Vehicle", "make_controller", "describe_panel"]
 
 ZERO8 = (0,) * 8
 MEMORY_POLL_SLICE = 0.001  # wall s between polls of a memory link
+STATUS_TOLERANCE = 0.25  # periods: a dump RXSTATS is due this much before its time
 LINK_ERRORS_FATAL = 50  # consecutive failed polls after which the link is declared dead
 CENTRE = (0x80, 0x80, 0x80)
 _PANEL_NAMES = ((0x80, "power"), (0x40, "P"), (0x20, "D"), (0x10, "zero-reset"),
@@ -386,7 +387,10 @@ class Vehicle:
         if self.data.finished():
             self._end_dump()
             return
-        if t >= self._next_status and self.endpoint is not None:
+        # A cycle starts a little late or early (jitter, float sums): with the interval a
+        # multiple of the period, a plain t >= _next_status skipped every other due cycle.
+        if t >= self._next_status - STATUS_TOLERANCE * self.config.vehicle.period \
+                and self.endpoint is not None:
             self._next_status = t + self.config.vehicle.status_interval
             self.endpoint.send("RXSTATS", Status(self.status_byte()))
 
