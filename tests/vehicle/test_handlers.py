@@ -192,6 +192,22 @@ def test_zero_reset_levels_the_selected_gauge_pair_with_thrusters_at_zero():
     assert h.v.ctl.pgadj == (10, 0, 20)  # a[1]-a[0], untouched, a[2]-a[1]
 
 
+def test_zero_reset_centres_the_stored_hand_controllers():
+    h = Harness()
+    h.send(b"\xB1\x80")
+    h.send(b"\xA3\xFF\x80\x80")  # THC full +x
+    h.cycle()
+    assert h.v.motors == (15, 15, 15, 15, 0, 0, 0, 0)
+    # WHEN the station goes quiet on the HCs and zero reset is thrown, then released
+    h.send(b"\xB1\x90")
+    h.cycle(2)
+    h.send(b"\xB1\x80")
+    h.cycle()
+    # THEN the old THC value is gone (WPVASTRO.C reset branch: thc[i] = rhc[i] = 0x80)
+    assert h.v.thc == h.v.rhc == (0x80, 0x80, 0x80)
+    assert h.v.motors == (0,) * 8
+
+
 def test_depth_hold_captures_the_current_depth_when_engaged():
     plant = FakePlant(depth=10.0)
     h = Harness(plant=plant)

@@ -359,6 +359,10 @@ class Vehicle:
         if self.data.dumping:
             self._dump_cycle(t)
             return
+        if self.panel & SwitchPanel.ZERO_RESET:
+            # WPVASTRO.C's reset branch: "clear old values", thc[i] = rhc[i] = 0x80 (the core
+            # centres them only for this cycle; the stored bytes would come back after it)
+            self.thc = self.rhc = CENTRE
         out = self.ctl.step(counts[:4], counts[4:], self.thc, self.rhc)
         self.out = out
         if self.watchdog.tripped or not self.power:
