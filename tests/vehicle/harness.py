@@ -56,3 +56,39 @@ class Harness:
         for _ in range(n):
             self.advance(dt)
             self.v._cycle(self.clock.now())
+
+
+class SilentSerial:
+    """A serial link (not a MemoryLink, so the vehicle waits on it as on a port) whose station
+    never answers: ``wait`` sleeps the fake wall clock the whole timeout; ``sent`` holds
+    ``(loop time, bytes)`` of every write."""
+
+    def __init__(self, clock, wall):
+        self.clock, self.wall = clock, wall
+        self.sent = []
+
+    def write(self, data):
+        self.sent.append((self.clock.now(), bytes(data)))
+
+    def read_available(self):
+        return b""
+
+    def wait(self, timeout):
+        self.wall.sleep(timeout)
+
+    def close(self):
+        pass
+
+    def times_of(self, frame):
+        return [t for t, d in self.sent if d == frame]
+
+
+def serial_vehicle(backend=None, **vehicle_cfg):
+    """A Vehicle on a :class:`SilentSerial` link and a fake wall clock; returns (vehicle, link).
+    ``vehicle.run(duration=S)`` then runs S loop seconds at once, deterministically."""
+    wall = FakeWall()
+    clock = ScaledClock(1.0, monotonic=wall, sleep=wall.sleep)
+    link = SilentSerial(clock, wall)
+    cfg = defaults().with_values({"vehicle": vehicle_cfg})
+    v = Vehicle(cfg, link, backend or SimBackend(FakePlant()), clock=clock, log=EventLog())
+    return v, link

@@ -1,7 +1,11 @@
 """Data taking and the 1990 dump sequence, and the link watchdog, on the wire."""
 
+import pytest
+
+from astro.vehicle import NullBackend
+
 from .fakeplant import FakePlant
-from .harness import Harness
+from .harness import Harness, serial_vehicle
 from .test_handlers import decode_all
 
 
@@ -180,3 +184,36 @@ def test_a_full_buffer_drops_samples_logs_once_and_dumps_what_it_holds():
     h.send(b"\xB1\x80")
     assert h.wire() == b"\xCA\x00\x03\xB1\x01"
     assert "(3 dropped)" in h.log.lines("DUMP")[0]
+
+
+@pytest.mark.parametrize("period", [0.4, 1.0, 2.0])
+def test_a_silent_serial_link_is_re_polled_every_half_link_timeout_whatever_the_period(period):
+    # GIVEN a vehicle on a serial link whose station never answers (link_timeout 1 s)
+    v, link = serial_vehicle(period=period, link_timeout=1.0)
+    # WHEN it runs 3 s
+    v.run(duration=3.0)
+    # THEN TXSPANEL goes out at start-up and again every link_timeout / 2 = 0.5 s, so a
+    # re-poll is out before the failsafe trips at 1 s
+    assert link.times_of(b"\x60") == pytest.approx([0.0, 0.5, 1.0, 1.5, 2.0, 2.5], abs=1e-3)
+    assert v.watchdog.tripped_at == pytest.approx(1.0, abs=1e-3)
+
+
+def test_a_serial_vehicle_asks_for_the_panel_before_its_first_cycle():
+    # GIVEN a vehicle on a serial link, with a backend that notes what went out before it
+    # was first read
+    class Noting(NullBackend):
+        before_first_read = None
+
+        def read(self, t):
+            if self.before_first_read is None:
+                self.before_first_read = [d for _, d in link.sent]
+            return super().read(t)
+
+    backend = Noting()
+    v, link = serial_vehicle(backend)
+    # WHEN it runs its first cycle
+    v.run(max_cycles=1)
+    # THEN TXSPANEL had gone out already (WPVASTRO.C: AstroInit(); pvRequest(TXSPANEL);
+    # then the loop), once
+    assert backend.before_first_read == [b"\x60"]
+    assert link.times_of(b"\x60") == [0.0]

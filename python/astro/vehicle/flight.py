@@ -28,6 +28,7 @@ In-process use (the station's ``astro-run``)::
 
 from __future__ import annotations
 
+import math
 import threading
 from typing import Any, Callable
 
@@ -49,6 +50,7 @@ __all__ = ["Vehicle", "make_controller", "describe_panel"]
 ZERO8 = (0,) * 8
 MEMORY_POLL_SLICE = 0.001  # wall s between polls of a memory link
 STATUS_TOLERANCE = 0.25  # periods: a dump RXSTATS is due this much before its time
+WATCH_MARGIN = 1e-6  # loop s past a watch's timeout: its rule is "more than timeout"
 LINK_ERRORS_FATAL = 50  # consecutive failed polls after which the link is declared dead
 CENTRE = (0x80, 0x80, 0x80)
 _PANEL_NAMES = ((0x80, "power"), (0x40, "P"), (0x20, "D"), (0x10, "zero-reset"),
@@ -146,6 +148,7 @@ class Vehicle:
         self._lock = threading.RLock()
         self._thread: threading.Thread | None = None
         self.chain: Any = None  # handlers.RequestChain, set by handlers.install
+        self.watches: list[Any] = []  # the endpoint's WLEN watches, set by handlers.install
         self.loop = FixedRateLoop(vc.period, self.clock, self._cycle, idle=self._idle,
                                   wake_at=self._wake_at, on_wake=self._on_wake)
         self.endpoint = endpoint
@@ -308,11 +311,27 @@ class Vehicle:
                     self._end_dump()
 
     def _wake_at(self) -> float:
-        t = self.watchdog.deadline()
-        nxt = self.chain.next_time() if self.chain is not None else None
-        return t if nxt is None else min(t, nxt)
+        times = [self.watchdog.deadline()]
+        if self.chain is not None and self.chain.next_time() is not None:
+            times.append(self.chain.next_time())
+        times += [t for t in map(self._watch_due, self.watches) if t is not None]
+        return min(times)
+
+    def _watch_due(self, w: Any) -> float | None:
+        """Loop time at which the endpoint's WLEN watch ``w`` re-sends its request (its rule:
+        more than ``wlen`` messages, or more than ``timeout`` s, since the request or its
+        answer), or None while it is disabled. A serial link's poll waits for input before it
+        services the watches, so without this wake a silent link was re-polled only when the
+        wait ended at the next cycle (every period, up to 1 s late at long periods)."""
+        if w.enabled is not None and not w.enabled():
+            return None
+        if self.endpoint.message_count - w.last_count > w.wlen:
+            return -math.inf  # due now (the first request of a watch, too)
+        return None if w.timeout is None else w.last_time + w.timeout + WATCH_MARGIN
 
     def _on_wake(self, t: float) -> None:
+        if self.watches:
+            self._idle(0.0)  # poll without waiting: services the watches that are due
         if self.chain is not None:
             try:
                 self.chain.service(t)
@@ -409,7 +428,10 @@ class Vehicle:
         self.log("START", f"period {vc.period} s, time scale {self.clock.scale}x, "
                  f"link timeout {vc.link_timeout} s, controller {type(self.ctl).__module__}")
         # WPVASTRO.C asks pvRequest(TXSPANEL) before its loop: the TXSPANEL watch sends that
-        # first request on the first poll (a second one here would start a second chain).
+        # first request on the first poll (a second one here would start a second chain), so
+        # poll once, without waiting, before the first cycle. The loop's first poll comes
+        # after that cycle and, on a serial link, only once its wait for input has ended.
+        self._idle(0.0)
         try:
             self.loop.run(max_cycles, duration)
         finally:

@@ -189,8 +189,10 @@ def install(v: "Vehicle") -> None:
         ep.on_request(name, guard(name, fn))
 
     # WLEN policy (WPVASTRO.C main loop): the panel always, the hand controllers while polled.
-    # A lost request is re-sent after half the link timeout, before the watchdog trips.
+    # A lost request is re-sent after half the link timeout, before the watchdog trips; the
+    # loop wakes for that time (Vehicle._wake_at), so a silent serial link is re-polled on
+    # time whatever the period.
     opts = {"wlen": vc.wlen, "timeout": vc.link_timeout / 2}
-    ep.watch("TXSPANEL", **opts)
-    ep.watch("TXTHC", enabled=lambda: _hc_polling(v), **opts)
-    ep.watch("TXRHC", enabled=lambda: _hc_polling(v), **opts)
+    v.watches = [ep.watch("TXSPANEL", **opts),
+                 ep.watch("TXTHC", enabled=lambda: _hc_polling(v), **opts),
+                 ep.watch("TXRHC", enabled=lambda: _hc_polling(v), **opts)]
