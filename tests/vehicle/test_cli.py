@@ -74,6 +74,69 @@ def test_backend_factory_must_return_a_backend(capsys):
     assert code == 2 and "not an astro.vehicle.backends.Backend" in err
 
 
+def test_a_backend_module_that_does_not_compile_is_a_one_line_error(tmp_path, monkeypatch,
+                                                                   capsys):
+    # GIVEN a backend module with a syntax error
+    (tmp_path / "astro_badmod_syntax.py").write_text("syntax error here(\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    # WHEN it is plugged in
+    code, _, err = run_main(["--port", "loop://", "--backend", "astro_badmod_syntax:make"],
+                            capsys)
+    # THEN one line naming the module and the error, exit 2
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("astro-vehicle: error: --backend: cannot import astro_badmod_syntax: "
+                          "SyntaxError: ")
+    assert "(astro_badmod_syntax.py, line 1)" in err
+
+
+def test_plant_sim_and_a_backend_are_alternatives(capsys):
+    # GIVEN both (the usage shows [--plant sim | --backend ...]), WHEN started
+    code, _, err = run_main(["--port", "loop://", "--plant", "sim", "--backend",
+                             "tests.vehicle.test_cli:null_backend", "--duration", "0.1",
+                             "--time-scale", "20"], capsys)
+    # THEN refused in one line, exit 2 (--plant sim was silently ignored)
+    assert code == 2 and err.count("\n") == 1
+    assert "--backend: not allowed with argument --plant" in err
+
+
+CALLS = []  # every ClosingBackend call, in order
+
+
+class ClosingBackend(NullBackend):
+    def write(self, motors):
+        CALLS.append(("write", tuple(motors)))
+
+    def set_power(self, on):
+        CALLS.append(("set_power", on))
+
+    def close(self):
+        CALLS.append(("close",))
+
+
+def closing_backend(config):
+    return ClosingBackend()
+
+
+@pytest.mark.parametrize("port, status, last_calls", [
+    ("loop://", 0, [("write", (0,) * 8), ("set_power", False), ("close",)]),
+    ("/dev/no-such-tty-xyz", 2, [("close",)]),
+])
+def test_the_backend_is_closed_on_the_way_out_after_thrusters_zero_and_power_off(
+        port, status, last_calls, tmp_path, capsys):
+    import importlib
+
+    # the module --backend imports (pytest may hold this file under another name)
+    calls = importlib.import_module("tests.vehicle.test_cli").CALLS
+    calls.clear()
+    # GIVEN a plugged-in backend, WHEN the program ends (a run's end, or a port that fails)
+    code, _, _ = run_main(["--port", port, "--backend", "tests.vehicle.test_cli:closing_backend",
+                           "--time-scale", "20", "--duration", "0.5",
+                           "--log", str(tmp_path / "v.log")], capsys)
+    # THEN Backend.close() is the last call, once, after thrusters zero and main power off
+    assert code == status
+    assert calls[-len(last_calls):] == last_calls and calls.count(("close",)) == 1
+
+
 def test_runs_for_a_duration_on_a_loop_link_with_a_plugged_in_backend(tmp_path):
     # GIVEN a board plugged in through --backend, WHEN run for 2 simulated s at 20x
     log = tmp_path / "v.log"

@@ -51,14 +51,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--port", metavar="URL",
                    help="the link: a device (/dev/ttyUSB0, /dev/pts/N) or any pyserial URL "
                         "(socket://host:port, rfc2217://host:port, loop://); default [link] port")
-    p.add_argument("--plant", choices=("sim",), default="sim",
-                   help="what the flight software flies: 'sim' = astro_core.Plant "
-                        "(the only plant this program drives; real hardware plugs in through "
-                        "astro.vehicle.backends.Board, see docs/vehicle.md)")
-    p.add_argument("--backend", metavar="MODULE:CALLABLE",
-                   help="instead of --plant: import MODULE and call CALLABLE(config) for an "
-                        "astro.vehicle.backends.Backend — the seam where a real ADC/PWM board "
-                        "plugs in (docs/vehicle.md)")
+    plant = p.add_mutually_exclusive_group()  # usage: [--plant {sim} | --backend MODULE:CALLABLE]
+    plant.add_argument("--plant", choices=("sim",),
+                       help="what the flight software flies: 'sim' = astro_core.Plant, the "
+                            "default (the only plant this program drives; real hardware plugs "
+                            "in through --backend or astro.vehicle.backends.Board, see "
+                            "docs/vehicle.md)")
+    plant.add_argument("--backend", metavar="MODULE:CALLABLE",
+                       help="instead of --plant: import MODULE and call CALLABLE(config) for "
+                            "an astro.vehicle.backends.Backend — the seam where a real ADC/PWM "
+                            "board plugs in (docs/vehicle.md)")
     p.add_argument("--time-scale", metavar="K", type=float,
                    help="run the simulated world and the loop K times faster than real time "
                         "(default [vehicle] time_scale = 1)")
@@ -119,9 +121,14 @@ def _load_backend(spec: str, cfg):
     if not sep or not mod_name or not attr:
         raise UsageError(f"--backend {spec!r} must look like MODULE:CALLABLE")
     try:
-        factory = getattr(importlib.import_module(mod_name), attr)
+        module = importlib.import_module(mod_name)
     except ImportError as e:
         raise UsageError(f"--backend: cannot import {mod_name}: {e}") from None
+    except Exception as e:  # the module's own fault (SyntaxError, a raising top level, ...)
+        raise UsageError(f"--backend: cannot import {mod_name}: {type(e).__name__}: {e}") \
+            from None
+    try:
+        factory = getattr(module, attr)
     except AttributeError:
         raise UsageError(f"--backend: {mod_name} has no {attr}") from None
     try:
@@ -147,8 +154,6 @@ def run(argv: Sequence[str] | None = None) -> int:
         raise UsageError("no link: give --port URL (or [link] port in the config file)")
 
     from .backends import SimBackend
-    from .eventlog import EventLog
-    from .flight import Vehicle
     from .loop import ScaledClock
 
     clock = ScaledClock(cfg.vehicle.time_scale)
@@ -158,6 +163,29 @@ def run(argv: Sequence[str] | None = None) -> int:
             backend = SimBackend.from_config(cfg.plant, cfg.vehicle.period)
         except (ImportError, AttributeError, ValueError, TypeError) as e:
             raise UsageError(f"cannot start the simulator (--plant sim): {e}") from None
+    try:
+        return _fly(args, cfg, url, clock, backend)
+    finally:
+        _close_backend(backend)
+
+
+def _close_backend(backend) -> None:
+    """Backend.close() on every way out, after the vehicle has zeroed the thrusters and
+    switched main power off; a backend without ``close`` has nothing to release."""
+    close = getattr(backend, "close", None)
+    if not callable(close):
+        return
+    try:
+        close()
+    except Exception as e:
+        print(f"{PROG}: error: backend close failed: {type(e).__name__}: {e}", file=sys.stderr)
+
+
+def _fly(args, cfg, url, clock, backend) -> int:
+    """Open the link and the log, then run the vehicle until it stops (exit status)."""
+    from .eventlog import EventLog
+    from .flight import Vehicle
+
     link = open_link(cfg.link, url, clock)
     stream = _open_log(args.log)
     log = EventLog(stream)
