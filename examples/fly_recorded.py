@@ -23,7 +23,9 @@ def record(seconds: float, seed: int = 0) -> list[tuple[list[int], list[int]]]:
     ctl.set_euler(roll=45, pitch=0)
     reading = plant.step([0] * 8, CYCLE_S)
     samples = []
-    for _ in range(int(seconds / CYCLE_S)):
+    # the whole cycles in `seconds`; the 1e-9 because 1.2 / 0.4 is 2.9999999999999996 in
+    # floating point, and 1.2 s holds 3 cycles (as run_closed_loop counts them)
+    for _ in range(int(seconds / CYCLE_S + 1e-9)):
         samples.append((list(reading.gauges), list(reading.gyros)))
         out = astro_core.step(ctl, gauges=reading.gauges, gyros=reading.gyros,
                               thc=[128] * 3, rhc=[128] * 3)

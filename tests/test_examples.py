@@ -21,6 +21,14 @@ def test_fly_recorded_prints_a_row_per_cycle():
     assert len(lines) == 1 + 5 and all(len(line.split()) == 11 for line in lines[1:])
 
 
+@pytest.mark.parametrize("seconds, rows", [("1.2", 3), ("2.8", 7), ("1", 2)])
+def test_fly_recorded_counts_the_whole_cycles_in_the_time(seconds, rows):
+    # GIVEN a length that is a whole number of 0.4 s cycles only up to floating-point rounding
+    # WHEN replayed THEN a row for each whole cycle in it (run_closed_loop's count)
+    r = run(seconds)
+    assert r.returncode == 0 and len(r.stdout.splitlines()) == 1 + rows
+
+
 @pytest.mark.parametrize("arg, msg", [("abc", "SECONDS must be a number, got 'abc'"),
                                       ("-1", "SECONDS must be in (0, 3600], got -1")])
 def test_fly_recorded_bad_seconds_is_one_line_exit_2(arg, msg):

@@ -143,3 +143,21 @@ def test_given_seed_out_of_range_then_the_message_gives_the_inclusive_range():
     with pytest.raises(ValueError, match=r"0\.\.2\*\*64-1"):
         astro_core.Plant(seed=2**64)
     astro_core.Plant(seed=2**64 - 1)
+
+
+def test_whole_valued_floats_count_as_integers_as_in_the_controller():
+    # GIVEN a schedule built with numpy (floats) and float thruster levels
+    euler = np.linspace(0, 45, 2)  # [0.0, 45.0]
+    sc = {"duration": 2.0, "euler": [[0.0, float(euler[1]), 0.0]], "panel": 236.0,
+          "gains": {"p": [9.0, 9, 9]}}
+    # WHEN run THEN they fly as the integers they hold
+    a = astro_core.run_closed_loop(sc, seed=0)
+    b = astro_core.run_closed_loop({"duration": 2.0, "euler": [[0, 45, 0]], "panel": 236,
+                                    "gains": {"p": [9, 9, 9]}}, seed=0)
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    r1, r2 = astro_core.Plant(seed=0).step(np.zeros(8), 0.4), astro_core.Plant(seed=0).step([0] * 8, 0.4)
+    assert (r1.gauges, r1.gyros) == (r2.gauges, r2.gyros)
+    # AND a fraction, NaN or a bool is still refused, named
+    for bad in (45.5, float("nan"), True):
+        with pytest.raises(ValueError, match=r"scenario\.euler\[0\] = .* is not an integer"):
+            astro_core.run_closed_loop({"duration": 1.0, "euler": [bad, 0]})

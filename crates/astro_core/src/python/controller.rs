@@ -56,7 +56,7 @@ fn lock<'a, T>(m: &'a Mutex<T>, name: &str) -> PyResult<MutexGuard<'a, T>> {
 
 /// An integer in lo..=hi: a Python int, anything with `__index__` (numpy integers), or a
 /// float with a whole value (2048.0, what numpy's rounding gives); never NaN, 2048.5 or a bool.
-fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -> PyResult<i64> {
+pub(super) fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64, hi: i64) -> PyResult<i64> {
     // a bool is an int to Python, but True as a count or a gain is a slip, not a value
     if obj.is_instance_of::<PyBool>() {
         return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));

@@ -147,20 +147,10 @@ fn opt_num(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> 
     obj.filter(|o| !o.is_none()).map(|o| num(o, name)).transpose()
 }
 
+/// An integer in lo..=hi, read as the controller reads one (controller.md §8): an int, a
+/// numpy integer or a whole-valued float (`45.0` from `np.linspace`), never a bool or 45.5.
 fn int(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<i64> {
-    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyBool>() {
-        return Err(bad(obj, |r| format!("{name} = {r} is not an integer")));
-    }
-    let v: i64 = obj.extract().map_err(|e| {
-        bad_value(obj, e, |f, r| match f {
-            Failure::Overflow => format!("{name} = {r} is outside {lo}..{hi}"),
-            Failure::Kind => format!("{name} = {r} is not an integer in {lo}..{hi}"),
-        })
-    })?;
-    if v < lo || v > hi {
-        return Err(err(format!("{name} = {v} is outside {lo}..{hi}")));
-    }
-    Ok(v)
+    super::controller::int_in(obj, &|| name.to_string(), lo, hi)
 }
 
 fn items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bound<'py, PyAny>>> {
