@@ -180,3 +180,44 @@ def test_sigusr1_writes_loop_statistics_and_sigterm_stops_cleanly(tmp_path):
     text = log.read_text()
     assert text.count(" STATS cycles=") == 2  # on request, and at exit
     assert " STOP after " in text
+
+
+class FailingClose(NullBackend):
+    def close(self):
+        raise OSError(5, "board did not answer")
+
+
+def failing_close_backend(config):
+    return FailingClose()
+
+
+def test_a_backend_whose_close_fails_gives_exit_1(tmp_path, capsys):
+    # GIVEN a board whose close() raises WHEN a run ends THEN it is reported and the status is 1
+    code, _, err = run_main(["--port", "loop://", "--backend", "tests.vehicle.test_cli:failing_close_backend",
+                             "--time-scale", "20", "--duration", "0.5", "--log", str(tmp_path / "v.log")], capsys)
+    assert code == 1 and "backend close failed: OSError" in err
+
+
+@pytest.mark.skipif(not hasattr(__import__("signal"), "SIGHUP"), reason="no SIGHUP here")
+def test_a_hang_up_stops_the_vehicle_cleanly(tmp_path):
+    # GIVEN a running vehicle (its ssh session, say)
+    import signal
+    import time
+
+    log = tmp_path / "v.log"
+    p = subprocess.Popen([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
+                          "--backend", "tests.vehicle.test_cli:null_backend",
+                          "--time-scale", "20", "--log", str(log)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        end = time.monotonic() + 30
+        while not (log.exists() and " START link " in log.read_text()):
+            assert p.poll() is None and time.monotonic() < end, p.stderr.read()
+            time.sleep(0.05)
+        # WHEN it is hung up on THEN it stops as on SIGTERM: exit 0, STOP logged (not killed)
+        p.send_signal(signal.SIGHUP)
+        assert p.wait(10) == 0
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert " STOP after " in log.read_text()

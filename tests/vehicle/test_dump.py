@@ -74,6 +74,26 @@ def test_while_dumping_the_status_goes_out_every_cycle_when_the_interval_is_the_
     assert h.wire() == b"\xB1\x01" * 7
 
 
+def test_while_dumping_a_longer_interval_keeps_its_average_rate():
+    # GIVEN status_interval 1.0 s, longer than a cycle, a dump under way
+    h = Harness(status_interval=1.0)
+    _take_data(h, 3)
+    h.send(b"\xB1\x80")
+    h.wire()
+    # WHEN 40 cycles pass
+    sent = []
+    for _ in range(40):
+        h.cycle(dt=0.4)
+        if h.wire() == b"\xB1\x01":
+            sent.append(h.v.clock.now())
+    # THEN the status goes out at the first cycle at or after each interval, on a fixed grid:
+    # once a second on average (counting from the last send instead gave one every 1.35 s
+    # at this harness's cycle), never twice in a cycle
+    gaps = [b - a for a, b in zip(sent, sent[1:])]
+    assert 0.97 <= sum(gaps) / len(gaps) <= 1.03, gaps
+    assert min(gaps) > 0.4
+
+
 def test_no_control_and_no_thrust_while_dumping():
     h = Harness(plant=FakePlant(roll=30.0))
     h.send(b"\xC4\x2D\x00\x00\x00")
@@ -217,3 +237,23 @@ def test_a_serial_vehicle_asks_for_the_panel_before_its_first_cycle():
     # then the loop), once
     assert backend.before_first_read == [b"\x60"]
     assert link.times_of(b"\x60") == [0.0]
+
+
+def test_a_failing_serial_link_gets_its_whole_tolerance_of_failed_polls():
+    # GIVEN a serial vehicle whose link fails on every read (a hung-up port)
+    from astro.vehicle.flight import LINK_ERRORS_FATAL
+
+    v, link = serial_vehicle()
+
+    def dead():
+        raise OSError(5, "Input/output error")
+
+    link.read_available = dead
+    # WHEN it runs THEN it gives up with the link error, after exactly LINK_ERRORS_FATAL failed
+    # polls: the re-request wake-ups do not add polls of their own while the link is failing
+    with pytest.raises(OSError):
+        v.run(duration=60.0)
+    assert v.link_errors == LINK_ERRORS_FATAL
+    # on this fake clock the 50 waiting polls take 19.6 loop s; the extra no-wait polls of
+    # the wake-ups had made it 9.6
+    assert v.clock.now() > 15.0

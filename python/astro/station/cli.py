@@ -258,7 +258,13 @@ def _headless_body(engine, steps, cfg, sigs, leave) -> int:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         # a run or dump pending is not lost silently (the same line as for leaving any
         # other way; a dump with every sample in is still saved)
+        for sig in sigs:
+            signal.signal(sig, signal.SIG_IGN)  # a signal must not cut that file write short
         line, _lost = engine.call(engine.protocol.abandon)
+        try:
+            runner.service()  # print the events (the file written, if any) as evt lines
+        except RuntimeError:
+            pass
         if line:
             print(f"{PROG}: {line}", file=sys.stderr)
         return 1

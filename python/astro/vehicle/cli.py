@@ -163,22 +163,29 @@ def run(argv: Sequence[str] | None = None) -> int:
             backend = SimBackend.from_config(cfg.plant, cfg.vehicle.period)
         except (ImportError, AttributeError, ValueError, TypeError) as e:
             raise UsageError(f"cannot start the simulator (--plant sim): {e}") from None
+    code = 1
     try:
-        return _fly(args, cfg, url, clock, backend)
+        code = _fly(args, cfg, url, clock, backend)
     finally:
-        _close_backend(backend)
+        closed = _close_backend(backend)
+    # a board whose close failed may not have released its thrusters and power: say so in
+    # the exit status too
+    return code if closed else max(code, 1)
 
 
-def _close_backend(backend) -> None:
+def _close_backend(backend) -> bool:
     """Backend.close() on every way out, after the vehicle has zeroed the thrusters and
-    switched main power off; a backend without ``close`` has nothing to release."""
+    switched main power off; a backend without ``close`` has nothing to release. False if
+    close raised (reported on stderr)."""
     close = getattr(backend, "close", None)
     if not callable(close):
-        return
+        return True
     try:
         close()
     except Exception as e:
         print(f"{PROG}: error: backend close failed: {type(e).__name__}: {e}", file=sys.stderr)
+        return False
+    return True
 
 
 def _fly(args, cfg, url, clock, backend) -> int:
@@ -196,8 +203,11 @@ def _fly(args, cfg, url, clock, backend) -> int:
     def _stop(signum, frame):
         vehicle.loop.stop()
 
-    signal.signal(signal.SIGINT, _stop)
-    signal.signal(signal.SIGTERM, _stop)
+    # a hang-up (the ssh session to the vehicle computer dropped) stops it the same way:
+    # thrusters to zero and power off, not the last thrust left applied
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), _stop)
     if hasattr(signal, "SIGUSR1"):
         signal.signal(signal.SIGUSR1, lambda s, f: log("STATS", vehicle.loop_stats().line()))
     try:

@@ -330,8 +330,11 @@ class Vehicle:
         return None if w.timeout is None else w.last_time + w.timeout + WATCH_MARGIN
 
     def _on_wake(self, t: float) -> None:
-        if self.watches:
-            self._idle(0.0)  # poll without waiting: services the watches that are due
+        if self.watches and self._link_error_run == 0:
+            # poll without waiting: services the watches that are due (not while the link is
+            # failing: the next waiting poll will try, and each failed poll counts towards
+            # LINK_ERRORS_FATAL, so an extra one would halve the link's tolerance)
+            self._idle(0.0)
         if self.chain is not None:
             try:
                 self.chain.service(t)
@@ -414,7 +417,12 @@ class Vehicle:
         # multiple of the period, a plain t >= _next_status skipped every other due cycle.
         if t >= self._next_status - STATUS_TOLERANCE * self.config.vehicle.period \
                 and self.endpoint is not None:
-            self._next_status = t + self.config.vehicle.status_interval
+            # on a fixed grid from the dump's start (a late cycle does not push the rest
+            # later); after a long stall, from now
+            interval = self.config.vehicle.status_interval
+            self._next_status += interval
+            if self._next_status <= t:
+                self._next_status = t + interval
             self.endpoint.send("RXSTATS", Status(self.status_byte()))
 
     # --- running ---------------------------------------------------------------------
