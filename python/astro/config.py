@@ -25,7 +25,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import math
-import tomllib
+from astro.toml_compat import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -186,6 +186,8 @@ class Config:
         merged = {s: dict(v) for s, v in self._values.items()}
         for s, kv in overrides.items():
             sec = _ensure_section(s)
+            if not isinstance(kv, Mapping):
+                raise ConfigError(f"override: [{s}] must be a table of keys, got {kv!r}")
             for k, v in kv.items():
                 merged.setdefault(s, {})[k] = _check_key(sec, k, v, "override")
         return Config(merged, self.source)
@@ -203,8 +205,9 @@ class _Namespace:
 
 
 def _ensure_section(name: str) -> Section:
-    if name not in _REGISTRY:
-        # Convention: section [X] is provided by astro.X.config; importing it registers it.
+    if name not in _REGISTRY and name.isidentifier():
+        # Convention: section [X] is provided by astro.X.config; importing it registers it
+        # (only a plain name: ".x" or "a..b" is no package, just an unknown section).
         try:
             importlib.import_module(f"astro.{name}.config")
         except ModuleNotFoundError as e:

@@ -13,7 +13,7 @@ free-flight operator needs (its yaw stick reacts to each cycle).  Units: s, deg,
 
 from __future__ import annotations
 
-import tomllib
+from astro.toml_compat import tomllib
 import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path

@@ -7,7 +7,7 @@ newtons, newton-metres, feet, raw hand-controller bytes (0..255, 0x80 centre).
 
 from __future__ import annotations
 
-import tomllib
+from astro.toml_compat import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
