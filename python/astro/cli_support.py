@@ -23,6 +23,16 @@ class OneLineParser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+class ExitingParser(argparse.ArgumentParser):
+    """An argument parser whose errors print one line and exit with status 2 (no usage
+    dump), for a ``main`` that returns its status so a test can call it; subcommand parsers
+    are of this class too."""
+
+    def error(self, message: str):
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
 def tolerant_output(*streams) -> None:
     """Let ``streams`` (default stdout and stderr) print what their encoding cannot show.
 

@@ -204,6 +204,17 @@ class _Namespace:
         return f"<{', '.join(f'{k}={v!r}' for k, v in self.__dict__.items())}>"
 
 
+#: Sections registered by another module (astro.X.config), imported when every section is
+#: wanted: one file serves astro-run and astro-vehicle alike, so each program's
+#: --print-config and its unknown-section hints list them all.
+PROVIDED_ELSEWHERE = ("station",)
+
+
+def _register_all() -> None:
+    for name in PROVIDED_ELSEWHERE:
+        _ensure_section(name)
+
+
 def _ensure_section(name: str) -> Section:
     if name not in _REGISTRY and name.isidentifier():
         # Convention: section [X] is provided by astro.X.config; importing it registers it
@@ -214,6 +225,8 @@ def _ensure_section(name: str) -> Section:
             if e.name not in (f"astro.{name}", f"astro.{name}.config"):
                 raise
     if name not in _REGISTRY:
+        if name not in PROVIDED_ELSEWHERE:
+            _register_all()  # the hint and the list name every section
         near = difflib.get_close_matches(name, list(_REGISTRY), n=1)
         hint = f" (did you mean [{near[0]}]?)" if near else ""
         raise ConfigError(f"unknown section [{name}]{hint}; known sections: "
@@ -279,6 +292,7 @@ def load(path: str | Path | None = None, *, text: str | None = None) -> Config:
 def describe(names: Iterable[str] | None = None) -> str:
     """A commented TOML file of every key at its default (``astro-vehicle --print-config``)."""
     lines: list[str] = []
+    _register_all()
     for s in (names or sorted(_REGISTRY)):
         sec = _ensure_section(s)
         lines.append(f"# {sec.help}")

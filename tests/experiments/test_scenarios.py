@@ -2,7 +2,7 @@
 are rejected with a message naming the entry and the key."""
 
 import copy
-import tomllib
+from astro.toml_compat import tomllib
 
 import pytest
 

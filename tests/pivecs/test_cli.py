@@ -76,3 +76,13 @@ def test_a_baud_that_is_no_rate_is_refused(argv, capsys):
     with pytest.raises(SystemExit) as e:
         main(argv)
     assert e.value.code == 2 and "argument --baud: baud must be" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [["decode", "Vehicle", "C4"], ["bridge", "--baud", "0"], [], ["frobnicate"]])
+def test_argument_errors_are_one_line_without_the_usage(argv, capsys):
+    # GIVEN a wrong side, a bad rate, no command or an unknown one WHEN parsed
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    # THEN one line and exit 2, as astro-run and astro-vehicle do (no usage dump)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and "usage:" not in err

@@ -155,3 +155,24 @@ def test_every_type_error_has_the_right_article(typ):
     msg = str(e.value)
     assert msg.startswith(f"s.k = {wrong!r} must be ")
     assert msg.split(" must be ")[1] in ("an integer", "a number", "true or false", "a string")
+
+
+@pytest.mark.parametrize("name", ["..x", ".x", "x.", "a..b"])
+def test_a_section_name_that_is_no_plain_name_is_an_unknown_section(name):
+    # GIVEN a quoted section name with dots WHEN loaded THEN a ConfigError naming it (it was
+    # a ModuleNotFoundError traceback: the name went into an import)
+    with pytest.raises(c.ConfigError, match=rf"unknown section \[{name}\]"):
+        c.load(text=f'["{name}"]\nx = 1\n')
+
+
+def test_with_values_refuses_a_section_that_is_no_table():
+    with pytest.raises(c.ConfigError, match=r"override: \[vehicle\] must be a table"):
+        c.defaults().with_values({"vehicle": 5})
+
+
+def test_every_program_describes_every_section_of_the_shared_file():
+    # GIVEN one file for astro-run and astro-vehicle WHEN described THEN [station] is in it too
+    # (astro-vehicle's --print-config had left it out), and the hints know it
+    assert "[station]" in c.describe().splitlines()
+    with pytest.raises(c.ConfigError, match=r"did you mean \[station\]"):
+        c.load(text="[statoin]\nx = 1\n")

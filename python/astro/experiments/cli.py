@@ -11,16 +11,14 @@ import argparse
 import sys
 import time
 
+from astro.cli_support import ExitingParser
+
 PROFILES = ("thesis",)
 
 
-class _Parser(argparse.ArgumentParser):
-    """The experiment tools' parser: an error is one clear line and exit status 2 (no usage
-    dump); ``main`` still returns its status, so a test can call it."""
-
-    def error(self, message):
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        sys.exit(2)
+# The experiment tools' parser: an error is one clear line and exit status 2 (no usage
+# dump); ``main`` still returns its status, so a test can call it.
+_Parser = ExitingParser
 
 
 class Progress:

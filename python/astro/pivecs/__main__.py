@@ -12,6 +12,8 @@ import argparse
 import sys
 import time
 
+from astro.cli_support import ExitingParser
+
 from .links import LinkError, PtyBridge, open_serial
 from .parser import Parser
 from .tables import Side, table_for
@@ -95,7 +97,7 @@ def cmd_monitor(args, out) -> int:
 
 
 def main(argv=None, out=sys.stdout) -> int:
-    ap = argparse.ArgumentParser(prog="python -m astro.pivecs", description="PIVECS tools (docs/pivecs.md)")
+    ap = ExitingParser(prog="python -m astro.pivecs", description="PIVECS tools (docs/pivecs.md)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     b = sub.add_parser("bridge", help="two pseudo-terminals joined back to back")
     b.add_argument("--baud", type=_baud, default=None, help="pace the relay at this rate (bit/s, 11 bits a byte)")
