@@ -11,7 +11,7 @@ use std::sync::{Mutex, MutexGuard, TryLockError};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyFrozenSet, PyList, PySet, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PySet, PyString, PyTuple};
 
 use crate::controller::{Controller, ControllerState, CycleOutput, Gains, Profile, RawInput, Zeros};
 
@@ -78,10 +78,24 @@ pub(super) fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64,
         }
         Err(e) => return Err(or_msg(obj.py(), e, || format!("{} = {} is not an integer", name(), repr(obj)))),
     };
+    if !obj.is_instance_of::<PyInt>() && is_numpy_bool(obj) {
+        // numpy < 2.3 still gives np.True_ an (deprecated) __index__: the same slip as True
+        return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
+    }
     if v < lo || v > hi {
         return Err(err(format!("{} = {v} is outside {lo}..{hi}", name())));
     }
     Ok(v)
+}
+
+/// numpy's bool scalar (`numpy.bool_`): asked only of non-int objects that converted, by
+/// comparing type objects (numpy's bool type is looked up once).
+fn is_numpy_bool(obj: &Bound<'_, PyAny>) -> bool {
+    static NUMPY_BOOL: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
+    match NUMPY_BOOL.import(obj.py(), "numpy", "bool_") {
+        Ok(t) => obj.get_type().is(t),
+        Err(_) => false, // no numpy: nothing can be a numpy bool
+    }
 }
 
 /// `obj` (whose float value is `f`) as an integer if `f` is whole, finite and in lo..=hi.
