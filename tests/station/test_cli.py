@@ -80,7 +80,7 @@ def test_gamepad_mapping_and_missing_pygame(monkeypatch):
                         deadzone=0.0)
     assert thc == [1, 192, 128] and rhc == [128, 128, 192]
     monkeypatch.setitem(sys.modules, "pygame", None)  # import pygame -> ImportError
-    with pytest.raises(GamepadError, match=r"pip install 'astro\[gamepad\]'"):
+    with pytest.raises(GamepadError, match=r"python3 -m pip install '\.\[gamepad\]' in the clone"):
         open_gamepad(object())
 
 

@@ -200,7 +200,7 @@ def main(argv=None) -> int:
                     help="mean gauge count at the surface (default 2048)")
     ap.add_argument("--run", type=_number("--run", positive=True), default=None,
                     help="plot only run N (1 = first) of a 1990 file holding several; "
-                         "default: each run, FILE_runN.png (a CSV holds one run: --run 1 "
+                         "default: each run, FILE_dat_runN.png (a CSV holds one run: --run 1 "
                          "is ignored with a warning, N > 1 is an error)")
     ap.add_argument("--force", action="store_true", help="replace an existing image")
     args = ap.parse_args(argv)

@@ -39,7 +39,7 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
         "displayed depth (the simulator's gauges read ≈ 2048 at the surface)", unit="counts", range=(-4096.0, 4096.0)),
     Key("bell", bool, True, "ring the terminal bell on leak and link-loss alarms (`o` mutes)"),
     Key("gamepad", bool, False, "read the hand controllers from a gamepad (needs the 'gamepad' "
-        "extra: pip install 'astro[gamepad]')"),
+        "extra: python3 -m pip install '.[gamepad]' in the clone)"),
     Key("gamepad_index", int, 0, "which joystick pygame opens", range=(0, 15)),
     Key("gamepad_axes", int, [0, 1, 4, 3, 2, 5], "pygame axis number for THC x, y, z and RHC "
         "roll, pitch, yaw; -1 = not mapped (stays centred)", range=(-1, 31), length=6),

@@ -64,7 +64,7 @@ def open_gamepad(station_cfg) -> Gamepad:
         os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
         import pygame
     except ImportError:
-        raise GamepadError("gamepad = true needs pygame: pip install 'astro[gamepad]' "
+        raise GamepadError("gamepad = true needs pygame: python3 -m pip install '.[gamepad]' in the clone "
                            "(or set [station] gamepad = false and use the jog keys)") from None
     pygame.display.init()  # joystick events need the display subsystem on some platforms
     pygame.joystick.init()
