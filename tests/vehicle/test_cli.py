@@ -153,20 +153,31 @@ def test_runs_for_a_duration_on_a_loop_link_with_a_plugged_in_backend(tmp_path):
     assert 4 <= cycles <= 6
 
 
+def _started_vehicle(log):
+    """An astro-vehicle process on loop:// (a null board, 20x), once its log says START;
+    returns (process, deadline for the rest of the test)."""
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
+                          "--backend", "tests.vehicle.test_cli:null_backend",
+                          "--time-scale", "20", "--log", str(log)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    end = time.monotonic() + 30
+    while not (log.exists() and " START link " in log.read_text()):
+        if p.poll() is not None or time.monotonic() > end:
+            p.kill()
+            raise AssertionError(p.stderr.read())
+        time.sleep(0.05)
+    return p, end
+
+
 def test_sigusr1_writes_loop_statistics_and_sigterm_stops_cleanly(tmp_path):
     import signal
     import time
 
     log = tmp_path / "v.log"
-    p = subprocess.Popen([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
-                          "--backend", "tests.vehicle.test_cli:null_backend",
-                          "--time-scale", "20", "--log", str(log)],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    p, end = _started_vehicle(log)
     try:
-        end = time.monotonic() + 30
-        while not (log.exists() and " START link " in log.read_text()):
-            assert p.poll() is None and time.monotonic() < end, p.stderr.read()
-            time.sleep(0.05)
         time.sleep(0.2)
         p.send_signal(signal.SIGUSR1)
         while log.read_text().count(" STATS ") < 1:
@@ -202,18 +213,10 @@ def test_a_backend_whose_close_fails_gives_exit_1(tmp_path, capsys):
 def test_a_hang_up_stops_the_vehicle_cleanly(tmp_path):
     # GIVEN a running vehicle (its ssh session, say)
     import signal
-    import time
 
     log = tmp_path / "v.log"
-    p = subprocess.Popen([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
-                          "--backend", "tests.vehicle.test_cli:null_backend",
-                          "--time-scale", "20", "--log", str(log)],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    p, _ = _started_vehicle(log)
     try:
-        end = time.monotonic() + 30
-        while not (log.exists() and " START link " in log.read_text()):
-            assert p.poll() is None and time.monotonic() < end, p.stderr.read()
-            time.sleep(0.05)
         # WHEN it is hung up on THEN it stops as on SIGTERM: exit 0, STOP logged (not killed)
         p.send_signal(signal.SIGHUP)
         assert p.wait(10) == 0
