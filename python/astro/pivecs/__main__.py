@@ -98,7 +98,7 @@ def cmd_monitor(args, out) -> int:
 
 def main(argv=None, out=sys.stdout) -> int:
     ap = ExitingParser(prog="python -m astro.pivecs", description="PIVECS tools (docs/pivecs.md)")
-    sub = ap.add_subparsers(dest="cmd", required=True)
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="{bridge,decode,monitor}")
     b = sub.add_parser("bridge", help="two pseudo-terminals joined back to back")
     b.add_argument("--baud", type=_baud, default=None, help="pace the relay at this rate (bit/s, 11 bits a byte)")
     d = sub.add_parser("decode", help="decode hex bytes as one side's parser would")

@@ -261,10 +261,7 @@ def _headless_body(engine, steps, cfg, sigs, leave) -> int:
         for sig in sigs:
             signal.signal(sig, signal.SIG_IGN)  # a signal must not cut that file write short
         line, _lost = engine.call(engine.protocol.abandon)
-        try:
-            runner.service()  # print the events (the file written, if any) as evt lines
-        except RuntimeError:
-            pass
+        runner.print_events()  # the file written, if any, as evt lines (service() would raise)
         if line:
             print(f"{PROG}: {line}", file=sys.stderr)
         return 1

@@ -79,6 +79,10 @@ class HeadlessRunner:
             self._print(f"evt t={self.clock():.2f} {line}")
         self._log_seen = s.log_total
 
+    def print_events(self) -> None:
+        """Print the events not yet printed, even after the link failed (the last words)."""
+        self._events(self.engine.snapshot())
+
     def service(self) -> StationState:
         """Print new events and, when due, a telemetry line; returns a fresh snapshot."""
         if self.engine.error is not None:

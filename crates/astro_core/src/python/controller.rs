@@ -24,7 +24,12 @@ fn err(msg: String) -> PyErr {
 }
 
 fn repr(obj: &Bound<'_, PyAny>) -> String {
-    obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into())
+    let r = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into());
+    // a message names the value, it need not spell out 10**200
+    match r.char_indices().nth(80) {
+        Some((i, _)) => format!("{}…", &r[..i]),
+        None => r,
+    }
 }
 
 /// `e` is the user's value being the wrong kind (TypeError or ValueError from a conversion),
@@ -64,6 +69,11 @@ pub(super) fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64,
     if let Ok(f) = obj.cast::<PyFloat>() {
         return whole_in(obj, f.value(), name, lo, hi);
     }
+    if !obj.is_instance_of::<PyInt>() && is_numpy_bool(obj) {
+        // before the conversion: numpy < 2.3 still gives np.True_ an __index__, which warns
+        // (DeprecationWarning, an exception under -W error) before it converts; as True, a slip
+        return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
+    }
     let v = match obj.extract::<i64>() {
         Ok(v) => v,
         Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => {
@@ -78,10 +88,6 @@ pub(super) fn int_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String, lo: i64,
         }
         Err(e) => return Err(or_msg(obj.py(), e, || format!("{} = {} is not an integer", name(), repr(obj)))),
     };
-    if !obj.is_instance_of::<PyInt>() && is_numpy_bool(obj) {
-        // numpy < 2.3 still gives np.True_ an (deprecated) __index__: the same slip as True
-        return Err(err(format!("{} = {} is not an integer", name(), repr(obj))));
-    }
     if v < lo || v > hi {
         return Err(err(format!("{} = {v} is outside {lo}..{hi}", name())));
     }
