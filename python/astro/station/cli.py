@@ -254,30 +254,27 @@ def _headless_body(engine, steps, cfg, sigs, leave) -> int:
         code = runner.run(steps)
     except KeyboardInterrupt:
         code = 0
-    except RuntimeError as e:  # the link failed
+    except RuntimeError as e:  # the link failed: nothing more reaches the vehicle
         print(f"{PROG}: error: {e}", file=sys.stderr)
-        # a run or dump pending is not lost silently (the same line as for leaving any
-        # other way; a dump with every sample in is still saved)
-        for sig in sigs:
-            signal.signal(sig, signal.SIG_IGN)  # a signal must not cut that file write short
-        line, _lost = engine.call(engine.protocol.abandon)
-        runner.print_events()  # the file written, if any, as evt lines (service() would raise)
-        if line:
-            print(f"{PROG}: {line}", file=sys.stderr)
+        _last_words(engine, runner, sigs)
         return 1
-    # Stopped by a signal, a `quit` or the script's end: a run or dump still pending is not
-    # lost silently (a dump with every sample in is saved; see docs/station.md).
+    # Stopped by a signal, a `quit` or the script's end
+    lost = _last_words(engine, runner, sigs, leave)
+    return 1 if lost else code
+
+
+def _last_words(engine, runner, sigs, leave=None) -> bool:
+    """Leaving headless: a run or dump still pending is not lost silently (a dump with every
+    sample in is saved; docs/station.md), whichever way the run ended. True if data was lost."""
     for sig in sigs:
-        signal.signal(sig, signal.SIG_IGN)  # a second signal must not cut the file write short
-    leave()  # the commands of the last steps still reach the vehicle
+        signal.signal(sig, signal.SIG_IGN)  # a signal must not cut the file write short
+    if leave is not None:
+        leave()  # the commands of the last steps still reach the vehicle
     line, lost = engine.call(engine.protocol.abandon)
-    try:
-        runner.service()  # print the events (the file written, if any)
-    except RuntimeError:
-        pass
+    runner.print_events()  # the file written, if any, as evt lines
     if line:
         print(f"{PROG}: {line}", file=sys.stderr)
-    return 1 if lost else code
+    return lost
 
 
 def main(argv: Sequence[str] | None = None) -> None:

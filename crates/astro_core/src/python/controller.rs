@@ -24,8 +24,12 @@ fn err(msg: String) -> PyErr {
 }
 
 fn repr(obj: &Bound<'_, PyAny>) -> String {
-    let r = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into());
-    // a message names the value, it need not spell out 10**200
+    shortened(obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into()))
+}
+
+/// A repr for a message, cut to 80 characters: it names the value, it need not spell out
+/// 10**200 (the plant's messages cut theirs the same way).
+pub(super) fn shortened(r: String) -> String {
     match r.char_indices().nth(80) {
         Some((i, _)) => format!("{}…", &r[..i]),
         None => r,

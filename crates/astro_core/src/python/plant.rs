@@ -83,13 +83,7 @@ fn bad(obj: &Bound<'_, PyAny>, msg: impl FnOnce(&str) -> String) -> PyErr {
 /// propagate.
 fn repr(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     match obj.repr() {
-        Ok(r) => {
-            let r = r.to_string();
-            Ok(match r.char_indices().nth(80) {
-                Some((i, _)) => format!("{}…", &r[..i]),
-                None => r,
-            })
-        }
+        Ok(r) => Ok(super::controller::shortened(r.to_string())),
         Err(e) if e.is_instance_of::<PyException>(obj.py()) && !e.is_instance_of::<PyMemoryError>(obj.py()) => {
             Ok("<unrepresentable>".into())
         }
