@@ -138,7 +138,7 @@ def _with(mutate):
         events=[{"t_s": 500, "kind": "push", "duration_s": 1, "torque_nm": [1, 0, 0]}]), "t_s = 500"),
     (lambda d: d["scenario"][0].update(
         events=[{"t_s": 5, "kind": "push", "duration_s": 1}]), "non-zero force_n or torque_nm"),
-    (lambda d: d["scenario"][0].update(thc=[[0, 128, 128, 300]]), "thc[0][1:][2] = 300"),
+    (lambda d: d["scenario"][0].update(thc=[[0, 128, 128, 300]]), "thc[0][3] = 300"),
     (lambda d: d["scenario"].append(dict(d["scenario"][0])), "defined twice"),
     (lambda d: d["sweep"][0].update(base="nothing"), "is not a scenario"),
     (lambda d: d["sweep"][0].update(gain="k"), "gain = 'k'"),

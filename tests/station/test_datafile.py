@@ -43,6 +43,18 @@ def test_parse_refuses_truncated_file():
         datafile.parse_1990(text[: text.rindex("4")])
 
 
+def test_a_file_of_appended_runs_is_read_by_read_1990_runs(tmp_path):
+    # GIVEN a file the 1990 SECS appended two runs to (WPVSECS.C until `a` named a new one)
+    path = tmp_path / "two.dat"
+    path.write_text(datafile.format_1990((45, 0), ROWS) + datafile.format_1990((0, -30), ROWS[:1]))
+    # WHEN read THEN read_1990 refuses it, naming the way to read it, and read_1990_runs
+    # gives both runs in order
+    with pytest.raises(ValueError, match=r"holds 2 runs.*read_1990_runs"):
+        datafile.read_1990(path)
+    runs = datafile.read_1990_runs(path)
+    assert [(r.euler, r.rows) for r in runs] == [((45, 0), ROWS), ((0, -30), ROWS[:1])]
+
+
 def test_write_run_writes_both_files(tmp_path):
     dat, csv_name = datafile.write_run(str(tmp_path / "run1.dat"), (45, 0), ROWS, 0.4, flat)
     assert dat.endswith("run1.dat") and csv_name.endswith("run1.csv")

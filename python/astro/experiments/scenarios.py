@@ -184,14 +184,15 @@ def _text(where, key, v) -> str:
     return v
 
 
-def _ints(where, key, v, n, lo, hi) -> tuple[int, ...]:
-    """A list of ``n`` integers in lo..hi (``n`` None: any non-zero length)."""
+def _ints(where, key, v, n, lo, hi, first=0) -> tuple[int, ...]:
+    """A list of ``n`` integers in lo..hi (``n`` None: any non-zero length); ``first`` is
+    the index in ``key`` of ``v[0]`` (``v`` a tail of that list), for the messages."""
     if not isinstance(v, list) or (len(v) != n if n is not None else not v):
         what = f"{n} integers" if n is not None else "integers"
         raise _fail(where, f"{key} must be a list of {what}, got {v!r}")
     for k, x in enumerate(v):
         if isinstance(x, bool) or not isinstance(x, int) or not lo <= x <= hi:
-            raise _fail(where, f"{key}[{k}] = {x!r} must be an integer in {lo}..{hi}")
+            raise _fail(where, f"{key}[{first + k}] = {x!r} must be an integer in {lo}..{hi}")
     return tuple(v)
 
 
@@ -290,7 +291,7 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
         if t < last_t:
             raise _fail(where, f"thc[{k}] time {t} goes backwards")
         last_t = t
-        thc.append((t, *_ints(where, f"thc[{k}][1:]", row[1:], 3, 0, 255)))
+        thc.append((t, *_ints(where, f"thc[{k}]", row[1:], 3, 0, 255, first=1)))
     yaw = c.get("yaw_correction")
     if yaw is not None:
         if not isinstance(yaw, dict) or set(yaw) != {"levels_per_deg", "levels_per_dps", "max_levels"}:

@@ -128,14 +128,20 @@ def parse_1990(text: str) -> Run:
     """Read a one-run 1990-format file back; raises ValueError naming what is wrong."""
     runs = parse_1990_runs(text)
     if len(runs) != 1:
-        raise ValueError(f"1990 data file holds {len(runs)} runs, not one")
+        raise ValueError(f"1990 data file holds {len(runs)} runs, not one (read_1990_runs reads them all)")
     return runs[0]
 
 
 def read_1990(path: str | os.PathLike) -> Run:
-    """Read a 1990-format file written by the station (or by the 1990 SECS)."""
+    """Read a one-run 1990-format file written by the station (or by the 1990 SECS)."""
     with open(path, encoding="ascii") as fh:
         return parse_1990(fh.read())
+
+
+def read_1990_runs(path: str | os.PathLike) -> list[Run]:
+    """Every run of a 1990-format file, in order (the 1990 SECS appended runs to one file)."""
+    with open(path, encoding="ascii") as fh:
+        return parse_1990_runs(fh.read())
 
 
 def format_csv(
