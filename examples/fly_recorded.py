@@ -39,15 +39,21 @@ def usage_error(message: str) -> None:
 
 
 def seconds_arg(argv: list[str]) -> float:
-    """SECONDS (default 20), or exit 2 with one line saying what was wrong."""
+    """SECONDS (default 20), or exit 2 with one line saying what was wrong; -h or --help
+    prints this script's description and exits 0."""
+    if len(argv) > 1 and argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        sys.exit(0)
     if len(argv) > 2:
         usage_error("usage: [SECONDS]")
     try:
         seconds = float(argv[1]) if len(argv) > 1 else 20.0
     except ValueError:
         usage_error(f"SECONDS must be a number, got {argv[1]!r}")
-    if not 0 < seconds <= 3600:
-        usage_error(f"SECONDS must be in (0, 3600], got {argv[1]}")
+    # at least one whole cycle, else there is nothing to replay (1e-9 as in record())
+    if not CYCLE_S - 1e-9 <= seconds <= 3600:
+        usage_error(f"SECONDS must be in {CYCLE_S:.2f}..3600 (at least one {CYCLE_S:.2f} s cycle), "
+                    f"got {argv[1]}")
     return seconds
 
 

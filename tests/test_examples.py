@@ -29,8 +29,19 @@ def test_fly_recorded_counts_the_whole_cycles_in_the_time(seconds, rows):
     assert r.returncode == 0 and len(r.stdout.splitlines()) == 1 + rows
 
 
-@pytest.mark.parametrize("arg, msg", [("abc", "SECONDS must be a number, got 'abc'"),
-                                      ("-1", "SECONDS must be in (0, 3600], got -1")])
+@pytest.mark.parametrize("arg, msg", [
+    ("abc", "SECONDS must be a number, got 'abc'"),
+    ("-1", "SECONDS must be in 0.40..3600 (at least one 0.40 s cycle), got -1"),
+    ("0.1", "SECONDS must be in 0.40..3600 (at least one 0.40 s cycle), got 0.1"),
+])
 def test_fly_recorded_bad_seconds_is_one_line_exit_2(arg, msg):
     r = run(arg)
     assert r.returncode == 2 and r.stderr.strip().endswith(msg) and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("arg", ["-h", "--help"])
+def test_fly_recorded_help_prints_its_description(arg):
+    # GIVEN the help flag WHEN run THEN the docstring with its usage line, exit 0, nothing flown
+    r = run(arg)
+    assert r.returncode == 0 and "Usage: python3 examples/fly_recorded.py [SECONDS]" in r.stdout
+    assert "LSX" not in r.stdout.splitlines()[0]

@@ -76,6 +76,17 @@ def test_params_file_forms(tmp_path):
         run.load_params(tmp_path / "none.toml")
 
 
+def test_a_params_file_that_is_not_text_or_not_a_file_is_named(tmp_path):
+    # GIVEN a latin-1 parameter file and a folder given as one
+    f = tmp_path / "p.toml"
+    f.write_bytes(b'[params]\na = "\xff"\n')
+    # WHEN loaded THEN the error names the file and what is wrong with it
+    with pytest.raises(ValueError, match=r"p\.toml: not UTF-8 text \(byte 14 is 0xff\)"):
+        run.load_params(f)
+    with pytest.raises(ValueError, match=r"cannot read it: Is a directory"):
+        run.load_params(tmp_path)
+
+
 def test_cli_writes_report_and_refuses_to_overwrite(fake_core, tmp_path, capsys):
     out = tmp_path / "rep"
     rc = cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"])
@@ -180,11 +191,15 @@ def test_cli_user_errors_are_one_line_exit_2(fake_core, tmp_path, monkeypatch, c
 
 
 def test_cli_out_under_a_file_or_over_a_report_directory_is_one_line(fake_core, tmp_path, capsys):
-    # GIVEN --out below a plain file, and --out whose report.md is a directory
+    # GIVEN --out below a plain file, --out whose report.md is a directory, and one whose
+    # figures is a file
     (tmp_path / "afile").write_text("x")
     (tmp_path / "rd" / "report.md").mkdir(parents=True)
+    (tmp_path / "fd").mkdir()
+    (tmp_path / "fd" / "figures").write_text("x")
     for argv, msg in ((["--out", str(tmp_path / "afile" / "x")], "afile is a file, not a directory"),
-                      (["--out", str(tmp_path / "rd"), "--force"], "report.md is a directory")):
+                      (["--out", str(tmp_path / "rd"), "--force"], "report.md is a directory"),
+                      (["--out", str(tmp_path / "fd")], "figures is a file, not the figures' folder")):
         # WHEN run THEN one line naming the path, no errno text, exit 2
         assert cli.main([*argv, "--scenario", "roll_step"]) == 2
         err = capsys.readouterr().err

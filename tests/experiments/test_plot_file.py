@@ -313,3 +313,41 @@ def test_a_csv_row_with_too_few_or_too_many_fields_names_its_line(files, tmp_pat
     err = one_line_error(capsys)
     assert f"CSV line 4 (row 3) has {words}" in err and "non-integer" not in err
     assert not (tmp_path / "bad_csv.png").exists()
+
+
+@pytest.mark.parametrize("angle", ["inf", "1e400", "1e20", "45.5", "abc", ""])
+def test_a_csv_desired_angle_that_is_no_wire_angle_is_named(files, tmp_path, capsys, angle):
+    # GIVEN the station's CSV with its first row's desired roll replaced
+    _, csv_path = files
+    lines = csv_path.read_text(encoding="ascii").splitlines()
+    fields = lines[1].split(",")
+    fields[2] = angle
+    lines[1] = ",".join(fields)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(lines) + "\n", encoding="ascii")
+    # WHEN plotted THEN one line naming the file, the row and the column, nothing drawn
+    assert plot_file.main([str(bad)]) == 2
+    err = one_line_error(capsys)
+    assert f"bad.csv: CSV line 2 (row 1): desired_roll_deg = {angle!r} is not a whole number" in err
+    assert not (tmp_path / "bad_csv.png").exists()
+
+
+@pytest.mark.parametrize("fmt", ["1990", "csv"])
+def test_a_count_beyond_64_bits_is_out_of_range_in_one_line(files, tmp_path, capsys, fmt):
+    # GIVEN a data file whose first gauge count is 10**20 (no int64 holds it)
+    src = files[0] if fmt == "1990" else files[1]
+    text = src.read_text(encoding="ascii").replace(str(ROW[0]), str(10**20), 1)
+    bad = tmp_path / f"big.{'dat' if fmt == '1990' else 'csv'}"
+    bad.write_text(text, encoding="ascii")
+    # WHEN plotted THEN the one-line range error every out-of-range count gets, with the file
+    assert plot_file.main([str(bad)]) == 2
+    assert f"{bad.name}: raw counts outside 0..4095" in one_line_error(capsys)
+
+
+def test_a_1990_file_error_names_the_file(tmp_path, capsys):
+    # GIVEN a 1990 file announcing two samples and holding one and a part
+    bad = tmp_path / "trunc.dat"
+    bad.write_text("  45\t   0\n   2\n1\t2\t3\t4\t5\t6\t7\n1 2\n", encoding="ascii")
+    # WHEN plotted THEN the message starts with the file's name, as every other one does
+    assert plot_file.main([str(bad)]) == 2
+    assert f"error: {bad}: 1990 data file run 1 announces 2 samples" in one_line_error(capsys)

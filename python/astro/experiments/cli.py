@@ -72,6 +72,8 @@ def _check_out(out) -> None:
             break
     if (out / "report.md").is_dir():
         raise ValueError(f"--out {out}: {out / 'report.md'} is a directory, not the report")
+    if (out / "figures").exists() and not (out / "figures").is_dir():
+        raise ValueError(f"--out {out}: {out / 'figures'} is a file, not the figures' folder")
 
 
 def _make_out(out) -> None:

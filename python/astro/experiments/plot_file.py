@@ -37,6 +37,7 @@ DEFAULT_ZERO_COUNTS = 2048.0  # mean gauge count at the surface (station calibra
 GAUGE_COLS = datafile.CSV_COLUMNS[4:8]  # gauge1_counts … gauge4_counts
 GYRO_COLS = datafile.CSV_COLUMNS[8:11]  # gyro_roll_counts, gyro_pitch_counts, gyro_yaw_counts
 TIME_COL = datafile.CSV_COLUMNS[1]  # time_s: sample × the vehicle's period (format_csv)
+DESIRED_COLS = datafile.CSV_COLUMNS[2:4]  # desired_roll_deg, desired_pitch_deg
 
 
 class DataFileError(ValueError):
@@ -57,8 +58,30 @@ def parse_1990(text: str) -> list[StationData]:
         runs = datafile.parse_1990_runs(text)
     except ValueError as exc:
         raise DataFileError(str(exc)) from None
-    return [StationData(r.euler, np.asarray(r.rows, dtype=np.int64).reshape(len(r.rows), 7), "1990")
-            for r in runs]
+    return [StationData(r.euler, _raw(r.rows, f"run {k}: " if len(runs) > 1 else ""), "1990")
+            for k, r in enumerate(runs, 1)]
+
+
+def _raw(rows: list, which: str = "") -> np.ndarray:
+    """The (N, 7) count array of a run; a count beyond int64 is out of range like any other
+    count outside 0..4095 (`read_runs` checks the rest)."""
+    try:
+        return np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
+    except OverflowError:
+        raise DataFileError(f"{which}raw counts outside 0..4095") from None
+
+
+def _desired_angle(where: str, col: str, text: str | None) -> int:
+    """A desired angle of a CSV row: whole degrees on the wire's −255..255 (the 1990 header's
+    range), written as the station writes it ("45") or as a spreadsheet may ("45.0")."""
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not (math.isfinite(v) and v == int(v) and -255 <= v <= 255):
+        raise DataFileError(f"{where}: {col} = {text!r} is not a whole number of degrees "
+                            "in -255..255")
+    return int(v)
 
 
 def parse_csv(text: str) -> StationData:
@@ -80,10 +103,10 @@ def parse_csv(text: str) -> StationData:
                                 f"fields: {n}, the header has {len(header)}")
         try:
             rows.append([int(row[c]) for c in GAUGE_COLS + GYRO_COLS])
-            if k == 0 and "desired_roll_deg" in row:
-                desired = (int(float(row["desired_roll_deg"])), int(float(row["desired_pitch_deg"])))
         except (TypeError, ValueError):
             raise DataFileError(f"{where} has a non-integer count") from None
+        if k == 0 and DESIRED_COLS[0] in row:
+            desired = tuple(_desired_angle(where, c, row[c]) for c in DESIRED_COLS)
         if has_time:
             try:
                 times.append(float(row[TIME_COL]))
@@ -92,8 +115,7 @@ def parse_csv(text: str) -> StationData:
             if not math.isfinite(times[-1]) or (k and times[-1] < times[-2]):
                 raise DataFileError(f"{where}: {TIME_COL} = {row[TIME_COL]!r} is not "
                                     "a finite time at or after the previous row's")
-    raw = np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
-    return StationData(desired, raw, "csv", np.asarray(times, dtype=float) if has_time else None)
+    return StationData(desired, _raw(rows), "csv", np.asarray(times, dtype=float) if has_time else None)
 
 
 def read_runs(path: str | Path) -> list[StationData]:
@@ -110,8 +132,11 @@ def read_runs(path: str | Path) -> list[StationData]:
     if not text.strip():
         raise DataFileError(f"{path} is empty" + (" (a CSV needs its header row and samples)"
                                                   if is_csv else ""))
-    runs = [parse_csv(text)] if is_csv or text.lstrip().startswith("sample") \
-        or "," in text[:200] else parse_1990(text)
+    try:
+        runs = [parse_csv(text)] if is_csv or text.lstrip().startswith("sample") \
+            or "," in text[:200] else parse_1990(text)
+    except DataFileError as exc:
+        raise DataFileError(f"{path}: {exc}") from None
     for k, data in enumerate(runs, 1):
         which = f"{path}" + (f" run {k}" if len(runs) > 1 else "")
         if data.raw.size and (data.raw.min() < 0 or data.raw.max() > 4095):
@@ -195,7 +220,8 @@ def main(argv=None) -> int:
                     help="seconds per sample, overriding the file's times (default: a CSV's "
                          "time_s column; 0.40 s, the thesis cycle, for a 1990 file)")
     ap.add_argument("--counts-per-foot", type=_number("--counts-per-foot", positive=True),
-                    default=DEFAULT_COUNTS_PER_FT, help="gauge counts per foot of depth")
+                    default=DEFAULT_COUNTS_PER_FT,
+                    help=f"gauge counts per foot of depth (default {DEFAULT_COUNTS_PER_FT:g})")
     ap.add_argument("--zero-counts", type=_number("--zero-counts"), default=DEFAULT_ZERO_COUNTS,
                     help="mean gauge count at the surface (default 2048)")
     ap.add_argument("--run", type=_number("--run", positive=True), default=None,
