@@ -297,7 +297,9 @@ class Plant:
         and gusts); ``None`` is the same as 0, not a random seed. ``params``: overrides by
         name, each in the unit of ``plant_param_table()`` (e.g. ``pool_depth_ft`` in ft,
         ``thrust_fwd_n`` in N); an unknown name, a value outside its plausible range, or a
-        trim depth the pool does not hold raises ValueError naming it."""
+        trim depth the pool does not hold raises ValueError naming it (a trim depth out of
+        the pool names ``params["trim_depth_ft"]``, or ``params["pool_depth_ft"]`` when only
+        the pool was changed, with the limit of each rounded inward)."""
     def step(self, motors: Sequence[int], dt: float) -> PlantReading:
         """Fly ``dt`` s (0 < dt ≤ 3600; RK4 at physics_dt_s, 1 kHz default) with 8 thruster
         levels −15..15 (LSX USX LPX UPX LY UY SZ PZ), then sample the sensors. ValueError
@@ -324,7 +326,11 @@ class Plant:
         the walls (pool_length_m / 2, pool_width_m / 2) and depth at most the bottom
         (pool_depth_ft), each less the hull's least half-width (16 in: nearer, the hull is
         in the wall at any attitude), else ValueError naming the coordinate and its range.
-        Above the surface (depth < 0) is allowed: the vehicle is then in air."""
+        And at the given attitude no hull corner may be more than 1 mm into the bottom or
+        a wall (tilted, the hull reaches further: at 45° pitch depth is at most 10.073 ft in
+        the 12 ft pool), else ValueError naming the coordinate, the attitude and the limit
+        there. Printed limits are rounded inward, so each is accepted. Above the surface
+        (depth < 0) is allowed: the vehicle is then in air."""
     def set_velocity(self, velocity: Sequence[float] | None = None,
                      omega: Sequence[float] | None = None) -> None:
         """Set body velocity (m/s) and body rates (deg/s)."""
@@ -342,7 +348,9 @@ class Plant:
             radius: float = 2.0, t_start: float = 0.0, t_end: float = ...,
             gust: float = 0.0) -> None:
         """Side water jet at ``position`` (pool m) flowing along ``direction``: ``strength`` N
-        at the nozzle, fading as exp(−d²/radius²); ``gust`` = relative unsteadiness."""
+        at the nozzle, fading as exp(−d²/radius²) downstream; behind the nozzle (upstream)
+        it fades smoothly to zero within radius / 4, so it never pulls toward the nozzle;
+        ``gust`` = relative unsteadiness."""
     def leak(self, t: float, box: str) -> None:
         """Box 'control' | 'camera' | 'battery' starts leaking at t s."""
     def leak_bits(self) -> int:
@@ -377,15 +385,18 @@ def run_closed_loop(scenario: dict[str, Any], seed: int | None = None) -> dict[s
     Bad values raise ValueError naming their path (``scenario.pushes[0].frame``); a plant
     state that diverges raises ValueError naming what and the scenario time.
 
-    Scenario keys (all optional): duration s (60), control_period s (0.40),
+    Scenario keys (all optional): duration s (60; at least control_period, as the run is
+    floor(duration / control_period) whole cycles, else ValueError), control_period s (0.40),
     actuation_delay s (0.75·period), tsample s (profile's 0.395), params dict, panel
     (byte or [[t, byte], …]; default 0xEC), euler ([roll, pitch] or [[t, roll, pitch], …]),
     gains (dict p/d/i/depth or [[t, dict], …]; partial dicts keep the rest), thc / rhc
     ([x, y, z] bytes or [[t, x, y, z], …]), pushes [{t, duration, force, torque, frame} |
     {t, duration, random: True, force: N, torque: N m}], holds [{t, duration, roll, pitch,
     yaw?, position?}], jets [{position, direction, strength, radius, t_start, t_end, gust}],
-    leaks [{t, box}], initial {roll, pitch, yaw deg, depth ft, x, y m; inside the pool as for
-    Plant.set_pose}, zero_first (True: the §4.0 zeroing with divers' holds before t = 0).
+    leaks [{t, box}], initial {roll, pitch, yaw deg, depth ft (params' trim_depth_ft), x,
+    y m; a pose Plant.set_pose accepts, and with zero_first level too; a default depth out
+    of the pool names scenario.params["trim_depth_ft"] or ["pool_depth_ft"]}, zero_first
+    (True: the §4.0 zeroing with divers' holds before t = 0).
 
     Returns arrays with one row per control cycle: t, roll, pitch, yaw (deg), depth (ft),
     position (N, 3) m, omega (N, 3) deg/s, gauges (N, 4), gyros (N, 3), motors (N, 8),

@@ -161,3 +161,31 @@ def test_whole_valued_floats_count_as_integers_as_in_the_controller():
     for bad in (45.5, float("nan"), True):
         with pytest.raises(ValueError, match=r"scenario\.euler\[0\] = .* is not an integer"):
             astro_core.run_closed_loop({"duration": 1.0, "euler": [bad, 0]})
+
+
+def test_given_vehicle_behind_a_jets_nozzle_then_the_jet_leaves_it_alone():
+    # GIVEN a 50 N jet 1 m from the vehicle, its nozzle pointing away from it (the vehicle
+    # is upstream, behind the nozzle), and the same jet turned to point at it
+    def vx(direction):
+        p = astro_core.Plant(seed=1)
+        p.jet((-1.0, 0.0, -1.83), direction, 50.0)
+        # WHEN it drifts 2 s
+        p.advance([0] * 8, 2.0)
+        return p.truth().pool_velocity[0]
+
+    # THEN behind the nozzle nothing pulls it (it was drawn toward the nozzle at −0.19 m/s),
+    # in front it is blown away from it as before
+    assert abs(vx((-1.0, 0.0, 0.0))) < 0.01
+    assert vx((1.0, 0.0, 0.0)) > 0.1
+
+
+@pytest.mark.parametrize("scenario", [{"duration": 0.3}, {"duration": 1, "control_period": 5}])
+def test_given_duration_shorter_than_one_control_period_then_value_error_names_both(scenario):
+    # GIVEN a run with no whole control cycle in it (each cycle flies its full period)
+    # WHEN run THEN a ValueError names duration and control_period, not 0-row arrays
+    with pytest.raises(ValueError, match=r"^scenario\.duration = .* s is shorter than one scenario\.control_period = "
+                       r".* s: .* duration must be at least control_period"):
+        astro_core.run_closed_loop(scenario)
+    # AND one whole period is the one cycle at t = 0
+    r = astro_core.run_closed_loop({**scenario, "duration": scenario.get("control_period", 0.4)})
+    assert list(r["t"]) == [0.0]

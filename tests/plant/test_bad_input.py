@@ -42,7 +42,7 @@ def test_given_tank_option_then_the_depth_limit_follows_the_pool():
 @pytest.mark.parametrize("pose", [
     {"depth": -3.0},  # in air above the surface: modelled (gauges read their offsets)
     {"depth": 0.0},  # breaching the surface
-    {"depth": 10.6, "pitch": 45.0},  # the power-off analysis' pose: overlap resolved by contact
+    {"depth": 10.0, "pitch": 45.0},  # near the bottom, tilted: no hull corner in it
     {"x": 11.0, "y": -5.5},
 ])
 def test_given_position_the_model_handles_when_set_pose_then_it_is_accepted_and_flies(pose):
@@ -59,6 +59,59 @@ def test_given_heavy_vehicle_placed_level_at_the_depth_limit_then_it_rests_there
     p.set_pose(depth=10.66)  # the flat 2 mm above the bottom (limit 10.6667 ft)
     p.advance(OFF, 2.0)
     assert max(abs(v) for v in p.truth().pool_velocity) < 0.01
+
+
+def _printed_limit(msg):
+    """The limits in "at this attitude depth must be at most 10.073 ft (…" or "x must be in a..b m"."""
+    m = re.search(r"at this attitude \w+ must be (?:at most|in) (-?\d+\.\d+)(?:\.\.(-?\d+\.\d+))? (?:ft|m)", msg)
+    assert m, msg
+    return [float(v) for v in m.groups() if v is not None]
+
+
+@pytest.mark.parametrize("pose, key", [
+    ({"depth": 10.666, "pitch": 45.0}, "depth"),  # the tester's: thrown from 10.666 to 0.45 ft
+    ({"depth": 10.6, "roll": 45.0, "pitch": 45.0}, "depth"),
+    ({"depth": 10.6, "roll": 30.0, "pitch": 35.0}, "depth"),
+    ({"x": 11.023, "yaw": 45.0}, "x"),  # thrown back to x = 7.2 m
+    ({"y": -5.593, "yaw": 30.0}, "y"),
+])
+def test_given_pose_whose_hull_is_in_the_bottom_or_a_wall_at_its_attitude_when_set_pose_then_refused_and_the_printed_limit_is_accepted(pose, key):
+    # GIVEN a pose inside the box of positions, but with hull corners deep in the bottom or
+    # a wall at its attitude
+    p = astro_core.Plant(seed=1)
+    # WHEN placed THEN refused: the coordinate, the attitude, the overlap and the limit there
+    with pytest.raises(ValueError, match=rf"^{key} = .* at roll .*°, pitch .*°, yaw .*° puts the hull \d\.\d{{3}} m into the "
+                       rf"(bottom|wall at {key} = -?[\d.]+ m): at this attitude {key} must be") as e:
+        p.set_pose(**pose)
+    assert p.truth().depth == pytest.approx(6.0)  # nothing changed
+    # AND each limit the message prints is accepted
+    for v in _printed_limit(str(e.value)):
+        p.set_pose(**{**pose, key: v})
+
+
+def test_given_tilted_pose_at_its_printed_depth_limit_then_the_vehicle_settles_unthrown():
+    # GIVEN the vehicle placed at 45° pitch as deep as set_pose allows there
+    p = astro_core.Plant(seed=1)
+    with pytest.raises(ValueError, match=r"^depth = 10\.666 ft at roll 0°, pitch 45°, yaw 0° puts the hull 0\.182 m into "
+                       r"the bottom: at this attitude depth must be at most 10\.073 ft") as e:
+        p.set_pose(depth=10.666, pitch=45.0)
+    [d] = _printed_limit(str(e.value))
+    p.set_pose(depth=d, pitch=45.0)
+    # WHEN it flies 4 s with the thrusters off
+    least = d
+    for _ in range(400):
+        p.advance(OFF, 0.01)
+        least = min(least, p.truth().depth)
+    # THEN it stays by the bottom (from 10.666 ft it shot up to 0.45 ft at 3 m/s)
+    assert least > d - 0.2, least
+
+
+def test_given_scenario_initial_tilted_into_the_bottom_then_value_error_names_the_path():
+    # GIVEN the tester's run: start at 45° pitch at 10.6 ft (it reached 0.54 ft within 3 s)
+    # WHEN run THEN refused, naming scenario.initial.depth and the limit at that attitude
+    with pytest.raises(ValueError, match=r"^scenario\.initial\.depth = 10\.6 ft at roll 0°, pitch 45°, yaw 0° puts the "
+                       r"hull .* at this attitude depth must be at most 10\.073 ft"):
+        astro_core.run_closed_loop({"initial": {"pitch": 45, "depth": 10.6}, "duration": 6, "panel": 0})
 
 
 def test_given_scenario_initial_outside_the_pool_then_value_error_names_the_path():
@@ -105,10 +158,50 @@ def test_given_scenario_hold_jet_or_random_push_outside_the_model_then_the_runne
 
 
 def test_given_pool_shallower_than_the_trim_depth_then_plant_refuses_to_start_in_the_bottom():
-    with pytest.raises(ValueError, match=r"trim_depth_ft = 6(\.0)? ft is outside a pool_depth_ft = 4(\.0)? pool"):
+    # GIVEN only the pool changed, too shallow for the default 6 ft trim depth
+    # WHEN the plant is made THEN the error names pool_depth_ft, and both ways out
+    with pytest.raises(ValueError, match=r'^params\["pool_depth_ft"\] = 4(\.0)? ft is too shallow: the plant starts at '
+                       r"the trim depth, trim_depth_ft = 6(\.0)? ft \(its default\), so pool_depth_ft must be at least "
+                       r"7\.334 ft .*; or set trim_depth_ft to at most 2\.666 ft as well") as e:
         astro_core.Plant(params={"pool_depth_ft": 4.0})
-    p = astro_core.Plant(params={"pool_depth_ft": 4.0, "trim_depth_ft": 2.0})
-    assert p.truth().depth == pytest.approx(2.0)
+    # AND each way out the message prints is accepted
+    assert astro_core.Plant(params={"pool_depth_ft": 7.334}).truth().depth == pytest.approx(6.0)
+    p = astro_core.Plant(params={"pool_depth_ft": 4.0, "trim_depth_ft": 2.666})
+    assert p.truth().depth == pytest.approx(2.666)
+
+
+def test_given_trim_depth_just_below_the_limit_then_the_error_prints_the_limit_rounded_inward():
+    # GIVEN only trim_depth_ft set, 0.0003 ft past the 10.6667 ft limit of the 12 ft pool
+    # WHEN the plant is made THEN the error names trim_depth_ft and prints 10.666 (10.667
+    # is itself refused), with advice that fits a caller who set nothing else
+    with pytest.raises(ValueError) as e:
+        astro_core.Plant(params={"trim_depth_ft": 10.667})
+    msg = str(e.value)
+    assert msg.startswith('params["trim_depth_ft"] = 10.667 ft is outside a pool_depth_ft = 12 ft pool: the plant '
+                          "starts at the trim depth, which must be at most 10.666 ft there"), msg
+    assert msg.endswith("lower trim_depth_ft, or deepen pool_depth_ft to at least 12.001 ft"), msg
+    assert "as well" not in msg
+    # AND both limits it prints are accepted
+    astro_core.Plant(params={"trim_depth_ft": 10.666})
+    astro_core.Plant(params={"trim_depth_ft": 10.667, "pool_depth_ft": 12.001})
+
+
+@pytest.mark.parametrize("params, key", [
+    ({"pool_depth_ft": 5}, "pool_depth_ft"),
+    ({"trim_depth_ft": 11}, "trim_depth_ft"),
+    ({"trim_depth_ft": 11, "pool_depth_ft": 12}, "trim_depth_ft"),
+])
+def test_given_scenario_params_that_put_the_default_start_in_the_bottom_then_the_error_names_the_param(params, key):
+    # GIVEN a scenario with no `initial`: it starts at the params' trim depth
+    # WHEN that is in the bottom THEN the error names scenario.params[key], as Plant(params=…)
+    # does, not a scenario.initial.depth the caller never wrote
+    with pytest.raises(ValueError, match=rf'^scenario\.params\["{key}"\] = ') as e:
+        astro_core.run_closed_loop({"params": params, "duration": 2})
+    assert "initial" not in str(e.value)
+    # AND with an attitude but no depth in `initial` too, the start is checked at it
+    with pytest.raises(ValueError, match=r'^scenario\.params\["trim_depth_ft"\] = 10\.5 ft .* the trim depth at roll 0°, '
+                       r"pitch 45°, yaw 0°, which must be at most 10\.073 ft"):
+        astro_core.run_closed_loop({"params": {"trim_depth_ft": 10.5}, "initial": {"pitch": 45}, "duration": 2})
 
 
 # --- 1c. divergence ---------------------------------------------------------------------------
@@ -347,5 +440,10 @@ def test_given_the_limits_a_message_prints_then_they_are_accepted():
     x = float(re.search(r"x must be in -?[\d.]+\.\.([\d.]+) m", msgs[0])[1])
     y = float(re.search(r"y must be in -?[\d.]+\.\.([\d.]+) m", msgs[1])[1])
     d = float(re.search(r"at most ([\d.]+) ft", msgs[2])[1])
-    p.set_pose(x=x, y=-y, depth=d)
-    p.set_pose(x=-x, y=y, depth=d)
+    # The box's limits are where the hull's flats touch (its least half-width, 16 in): at an
+    # attitude that turns a flat to each surface. End-on to the end wall the hull's half
+    # length, 16.7 in, reaches 18 mm into it, and set_pose refuses that (see the tilted poses).
+    p.set_pose(x=x, depth=d, yaw=90.0)
+    p.set_pose(x=-x, depth=d, yaw=-90.0)
+    p.set_pose(y=-y, depth=d)
+    p.set_pose(y=y, depth=d)

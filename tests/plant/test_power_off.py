@@ -18,9 +18,15 @@ def half_range(x, q=1.0):
     return (np.percentile(x, 100 - q, axis=0) - np.percentile(x, q, axis=0)) / 2
 
 
+#: §5.4: "weighted down and placed at the bottom of the pool in several different
+#: orientations" — as deep as set_pose allows at each (level or rolled 45° the flat rests on
+#: the bottom at 10.667 ft; pitched 45° the lowest hull corner does at 10.073 ft).
+DEPTH_FT = {(0, 0): 10.6, (45, 0): 10.6, (0, 45): 10.0}
+
+
 def record(seed, roll, pitch):
     plant = astro_core.Plant(seed=seed, params={"net_buoyancy_n": -60.0})
-    plant.set_pose(roll=roll, pitch=pitch, depth=10.6)
+    plant.set_pose(roll=roll, pitch=pitch, depth=DEPTH_FT[roll, pitch])
     plant.hold(0.0, 1e6, roll=roll, pitch=pitch)
     plant.advance([0] * 8, 30.0)
     ctl = Controller()  # power off: RdAtoD still computes γc, βc every cycle

@@ -25,7 +25,7 @@ use pool::{Jet, Pool};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal, UnitSphere};
 use rand_pcg::Pcg64Mcg;
-use rigid_body::{add_wrench, euler_zyx, quat_zyx, BodyModel, BodyState};
+use rigid_body::{add_wrench, euler_zyx, quat_zyx, rot_of, BodyModel, BodyState};
 pub use sensors::LeakBox;
 use sensors::{gauge_positions, Gauges, Gyros};
 use thrusters::Thrusters;
@@ -193,6 +193,12 @@ pub struct Plant {
     // 40 bytes cost ≈ 15 % in some runs of the fused loop (its lanes' alignment).
 }
 
+/// How far a placed pose's hull corners may be in the bottom or a wall, m
+/// ([`Plant::check_pose`]): room for rounding at a flat resting on the bottom, and 1 mm
+/// stores 0.1 J per corner in the fitted penalty spring (2·10⁵ N/m) — the 0.182 m that
+/// threw the vehicle stored 3.3 kJ in its lowest corner alone.
+pub const PLACE_OVERLAP_M: f64 = 0.001;
+
 /// Where [`Plant::set_pose`] may put the body origin (see [`Plant::check_position`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PositionLimits {
@@ -245,7 +251,7 @@ impl Plant {
     }
 
     /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m. Unchecked:
-    /// callers that take a pose from outside check it with [`Plant::check_position`] first
+    /// callers that take a pose from outside check it with [`Plant::check_pose`] first
     /// (the Python binding and the runner do). Clears a divergence (the whole body state is
     /// replaced). At rest includes the props: a prop still spinning from the last command
     /// would push the placed vehicle off at once (the next command spins them up again).
@@ -258,9 +264,9 @@ impl Plant {
     /// The box the body origin may be placed in. Bottom and walls push on the hull's sixteen
     /// corners (pool.rs); closer to one than the hull's least half-width (half the 32 in
     /// section across flats) the hull is inside it whatever the attitude, and the penalty
-    /// contact either flings the vehicle out or, far enough in, the state overflows. Nearer
-    /// than that it depends on the attitude, and the contact resolves the overlap (the
-    /// power-off analysis holds the vehicle at 45° pitch at 10.6 ft in the 12 ft pool). The
+    /// contact either flings the vehicle out or, far enough in, the state overflows. Within
+    /// the box it depends on the attitude: [`Plant::check_pose`] checks a placed pose's
+    /// corners as well (holds keep to the box: the divers' springs hold the hull there). The
     /// surface is no wall: above it the model has the vehicle in air (no buoyancy, no
     /// thrust, gauges at their offsets), so depth has no lower limit.
     pub fn position_limits(&self) -> PositionLimits {
@@ -307,6 +313,66 @@ impl Plant {
             ));
         }
         Ok(())
+    }
+
+    /// Is a pose (roll, pitch, yaw °, depth ft, x m, y m) one [`Plant::set_pose`] may place
+    /// the vehicle at, from outside (the Python `set_pose`, the runner's `initial`)? First
+    /// [`Plant::check_position`]'s box, then the attitude: no hull corner more than
+    /// [`PLACE_OVERLAP_M`] into the bottom or a wall. The box alone let a tilted hull start
+    /// deep in the bottom (depth 10.666 ft at 45° pitch: 0.182 m), and the contact's penalty
+    /// spring, fitted for touching down, then released that compression at once and threw
+    /// the vehicle ~10 ft up. The error names the coordinate, the attitude and the limit at
+    /// that attitude, rounded inward like the box's. Runs only when a pose is placed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn check_pose(&self, prefix: &str, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
+        for (k, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw)] {
+            if !v.is_finite() {
+                return Err(PlantError::Arg(format!("{prefix}{k} = {v} must be finite")));
+            }
+        }
+        self.check_position(prefix, depth_ft, x_m, y_m)?;
+        let r = rot_of(&quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians()));
+        let reach = self.pool.reach(&r);
+        let pool = &self.pool;
+        let z = -depth_ft * FT;
+        // Clearance of the origin from each surface, in `Pool::reach`'s order.
+        let clear = [z + pool.depth_m, x_m + pool.half_len, pool.half_len - x_m, y_m + pool.half_wid, pool.half_wid - y_m];
+        let (i, pen) = (0..5).map(|i| (i, reach[i] - clear[i])).fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        if pen <= PLACE_OVERLAP_M {
+            return Ok(());
+        }
+        let att = format!("roll {roll}°, pitch {pitch}°, yaw {yaw}°");
+        let (up, down) = (|v: f64| (v * 1000.0).floor() / 1000.0, |v: f64| (v * 1000.0).ceil() / 1000.0);
+        let why = "placed further in, the contact's penalty spring starts compressed and throws the vehicle";
+        Err(PlantError::Arg(if i == 0 {
+            format!(
+                "{prefix}depth = {depth_ft} ft at {att} puts the hull {pen:.3} m into the bottom: at this \
+                 attitude depth must be at most {:.3} ft (its lowest corner is {:.3} m below the body \
+                 origin; {why})",
+                up(self.max_depth_ft(&r)),
+                reach[0]
+            )
+        } else {
+            let (name, v, half, lo, hi) = if i < 3 {
+                ("x", x_m, pool.half_len, reach[1], reach[2])
+            } else {
+                ("y", y_m, pool.half_wid, reach[3], reach[4])
+            };
+            let wall = if i % 2 == 1 { -half } else { half };
+            format!(
+                "{prefix}{name} = {v} m at {att} puts the hull {pen:.3} m into the wall at {name} = {wall} m: \
+                 at this attitude {name} must be in {:.3}..{:.3} m ({why})",
+                down(-half + lo - PLACE_OVERLAP_M),
+                up(half - hi + PLACE_OVERLAP_M)
+            )
+        }))
+    }
+
+    /// The deepest the body origin may be placed at attitude `r` (body to pool), ft: the
+    /// box's limit, or less where the hull reaches further down than across its flats.
+    pub fn max_depth_ft(&self, r: &nalgebra::Matrix3<f64>) -> f64 {
+        let at = (self.pool.depth_m - self.pool.reach(r)[0] + PLACE_OVERLAP_M) / FT;
+        self.position_limits().depth_ft.min(at)
     }
 
     /// Is `pos` (pool frame, m, z up) a place divers may hold the vehicle at? The same box as

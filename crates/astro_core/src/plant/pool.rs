@@ -11,7 +11,13 @@ use super::params::{Params, FT, INCH};
 use super::rigid_body::add_wrench;
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-/// A water jet at the pool side: pushes the vehicle along `dir` when it is near `pos`.
+/// Behind a jet's nozzle its force fades to zero over this fraction of its `radius_m`
+/// ([`Pool::jet_wrench`]): a short fade, as the water behind a nozzle is not blown at all,
+/// but not a step.
+pub const JET_BACK_FADE: f64 = 0.25;
+
+/// A water jet at the pool side: pushes the vehicle along `dir` when it is near `pos` and
+/// downstream of it (behind the nozzle the force fades to zero, see [`Pool::jet_wrench`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Jet {
     /// Nozzle position, pool frame, m.
@@ -86,6 +92,16 @@ impl Pool {
         self.hull[0].x.min(self.hull[0].y)
     }
 
+    /// How far the hull reaches from the body origin toward each surface at attitude `r`
+    /// (body to pool), m: the largest −n·(r·corner) over the sixteen contact corners, in
+    /// the order of `planes` (bottom, the walls at x = −, +half_len, y = −, +half_wid). A
+    /// placed pose keeps the origin at least this far from each surface, or the contact's
+    /// penalty spring starts compressed and throws the vehicle (docs/plant.md, Positions).
+    /// Only for placing a pose: never called in the integration step.
+    pub fn reach(&self, r: &Matrix3<f64>) -> [f64; 5] {
+        planes(self).map(|(n, _)| self.hull.iter().map(|c| -n.dot(&(r * c))).fold(f64::MIN, f64::max))
+    }
+
     /// Could the hull touch bottom or a wall within `margin` m of the body origin's motion?
     pub fn near(&self, pos: &Vector3<f64>, margin: f64) -> bool {
         planes(self).iter().any(|(n, d)| n.dot(pos) + d <= self.radius + margin)
@@ -140,7 +156,10 @@ impl Pool {
     }
 
     /// Jet wrench at time t, body frame about the origin; `gusts[i]` is jet i's current
-    /// gust factor (1 = mean).
+    /// gust factor (1 = mean). The force is `strength_n`·exp(−d²/r²) along `dir` downstream
+    /// of the nozzle; behind it, that times a smoothstep that is 1 at the nozzle's plane and
+    /// 0 from `JET_BACK_FADE`·r behind it (a jet pushes what is in front of it: SPEC §5's
+    /// "water jets at the pool sides" blow into the pool, they do not pull).
     pub fn jet_wrench(&self, t: f64, pos: &Vector3<f64>, r: &Matrix3<f64>, gusts: &[f64]) -> Vector6<f64> {
         let mut out = Vector6::zeros();
         for (j, g) in self.jets.iter().zip(gusts) {
@@ -148,7 +167,15 @@ impl Pool {
                 continue;
             }
             let rel = pos - j.pos;
-            let mag = j.strength_n * (-rel.norm_squared() / (j.radius_m * j.radius_m)).exp() * g.max(0.0);
+            let mut mag = j.strength_n * (-rel.norm_squared() / (j.radius_m * j.radius_m)).exp() * g.max(0.0);
+            // A jet blows downstream only: behind its nozzle (rel·dir < 0) the force fades to
+            // nothing over `JET_BACK_FADE` radii, by a C² smoothstep, so the fixed-step RK4
+            // meets no jump in the force or its first two derivatives. Downstream it is as it was.
+            let along = rel.dot(&j.dir);
+            if along < 0.0 {
+                let u = (1.0 + along / (JET_BACK_FADE * j.radius_m)).max(0.0);
+                mag *= u * u * u * (10.0 + u * (6.0 * u - 15.0));
+            }
             if mag < 1e-9 {
                 continue;
             }
@@ -251,5 +278,36 @@ mod tests {
         assert!(near[1] < -5.0 && far[1] > near[1]);
         let off = pool.jet_wrench(11.0, &Vector3::new(0.0, pool.half_wid - 1.0, -1.0), &Matrix3::identity(), &[1.0]);
         assert_eq!(off, Vector6::zeros());
+    }
+
+    #[test]
+    fn given_vehicle_behind_a_jets_nozzle_then_no_force_and_a_smooth_fade_to_it() {
+        // GIVEN a jet in mid-pool blowing along −x, 20 N at the nozzle, radius 2 m
+        let mut pool = Pool::new(&Params::default());
+        pool.jets.push(Jet {
+            pos: Vector3::new(-1.0, 0.0, -1.83),
+            dir: -Vector3::x(),
+            strength_n: 20.0,
+            radius_m: 2.0,
+            gust: 0.0,
+            t_start: 0.0,
+            t_end: 10.0,
+        });
+        let fx = |x: f64| pool.jet_wrench(1.0, &Vector3::new(x, 0.0, -1.83), &Matrix3::identity(), &[1.0])[0];
+        // WHEN the vehicle is 1 m upstream (behind the nozzle) THEN nothing pushes or pulls it
+        assert_eq!(fx(0.0), 0.0);
+        assert_eq!(fx(-1.0 + JET_BACK_FADE * 2.0 + 1e-9), 0.0);
+        // WHEN it is 1 m downstream THEN the force is the unchanged exp(−d²/r²) along the jet
+        assert!((fx(-2.0) + 20.0 * (-0.25f64).exp()).abs() < 1e-12, "{}", fx(-2.0));
+        // AND across the fade the force is continuous and monotone, from full at the nozzle's
+        // plane to zero behind it (no step for the fixed-step RK4 to meet)
+        let mut last = fx(-1.0);
+        assert!((last + 20.0).abs() < 1e-12);
+        for k in 1..=1000 {
+            let f = fx(-1.0 + k as f64 * 0.5e-3);
+            assert!(f <= 0.0 && f >= last && f - last < 0.1, "step at {k}: {last} → {f}");
+            last = f;
+        }
+        assert_eq!(last, 0.0);
     }
 }

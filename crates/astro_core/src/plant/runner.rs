@@ -180,6 +180,17 @@ fn check(s: &Scenario) -> Result<(), PlantError> {
     if !(s.control_period_s.is_finite() && s.control_period_s >= s.params.physics_dt_s && s.control_period_s <= 10.0) {
         return bad(format!("scenario.control_period = {} s must be in [physics_dt, 10]", s.control_period_s));
     }
+    // The runner flies whole cycles, each recorded at its t_k and then flown for the period
+    // after it (docs/plant.md, "Closed-loop runner"): floor(duration / period) of them.
+    // Shorter than one period there is none, and empty arrays would pass for a run.
+    if cycles(s) == 0 {
+        return bad(format!(
+            "scenario.duration = {} s is shorter than one scenario.control_period = {} s: the runner \
+             flies whole control cycles (each samples at its t_k, then flies the period after it), \
+             so duration must be at least control_period",
+            s.duration_s, s.control_period_s
+        ));
+    }
     if let Some(d) = s.actuation_delay_s {
         if !(d.is_finite() && (0.0..=s.control_period_s).contains(&d)) {
             return bad(format!("scenario.actuation_delay = {d} s must be in [0, control_period]"));
@@ -191,6 +202,11 @@ fn check(s: &Scenario) -> Result<(), PlantError> {
         }
     }
     Ok(())
+}
+
+/// The whole control cycles in `s.duration_s`.
+fn cycles(s: &Scenario) -> usize {
+    (s.duration_s / s.control_period_s + 1e-9).floor() as usize
 }
 
 /// Value of a step schedule at time t (last entry with time ≤ t), if any is due.
@@ -269,12 +285,15 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
     check(s)?;
     let mut plant = Plant::new(s.params.clone(), seed);
     let [r0, p0, y0, d0, x0, yy0] = s.initial;
-    for (k, v) in ["roll", "pitch", "yaw"].iter().zip([r0, p0, y0]) {
-        if !v.is_finite() {
-            return Err(PlantError::Arg(format!("scenario.initial.{k} = {v} must be finite")));
-        }
+    plant.check_pose("scenario.initial.", r0, p0, y0, d0, x0, yy0)?;
+    if s.zero_first {
+        // The zeroing holds it level at the start's position and yaw first (rolled 45° and
+        // 90° the octagon's corners are where they were level): longways, a level hull can
+        // reach a wall that the start's attitude keeps clear of.
+        plant.check_pose("scenario.initial.", 0.0, 0.0, y0, d0, x0, yy0).map_err(|e| {
+            PlantError::Arg(format!("{e}; the §4.0 zeroing (zero_first) holds the vehicle level there first"))
+        })?;
     }
-    plant.check_position("scenario.initial.", d0, x0, yy0)?;
     for (i, h) in s.holds.iter().enumerate() {
         if let Some(pos) = &h.pos {
             plant.check_hold_position(&format!("scenario.holds[{i}]."), pos)?;
@@ -316,7 +335,7 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
         plant.add_leak(t + offset, b);
     }
     let delay = s.actuation_delay_s.unwrap_or(0.75 * period).min(period);
-    let n = (s.duration_s / period + 1e-9).floor() as usize;
+    let n = cycles(s);
     let mut traj = Trajectory::with_capacity(n);
     let (mut ip, mut ie, mut ig, mut it, mut ir) = (0, 0, 0, 0, 0);
     let (mut thc, mut rhc) = ([0x80u8; 3], [0x80u8; 3]);
@@ -402,6 +421,42 @@ mod tests {
     fn given_bad_scenario_then_error_names_field() {
         let s = Scenario { control_period_s: 0.0, ..Scenario::default() };
         assert!(run(&s, 0).unwrap_err().to_string().contains("scenario.control_period"));
+    }
+
+    #[test]
+    fn given_duration_shorter_than_one_control_period_then_error_names_both() {
+        // GIVEN runs with no whole control cycle in them
+        for (d, p) in [(0.3, 0.4), (1.0, 5.0)] {
+            let s = Scenario { duration_s: d, control_period_s: p, zero_first: false, ..Scenario::default() };
+            // WHEN flown THEN a ValueError names duration and control_period (not 0 rows)
+            let e = run(&s, 0).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("scenario.duration = {d} s is shorter than one scenario.control_period = {p} s")), "{e}");
+        }
+        // AND exactly one period gives the one cycle at t = 0
+        let s = Scenario { duration_s: 0.4, zero_first: false, ..Scenario::default() };
+        assert_eq!(run(&s, 0).unwrap().t, vec![0.0]);
+    }
+
+    #[test]
+    fn given_initial_pose_tilted_into_the_bottom_then_error_names_depth_attitude_and_limit() {
+        // GIVEN a start at 45° pitch, deep enough that a hull corner is 0.182 m in the bottom
+        let mut s = Scenario { duration_s: 2.0, zero_first: false, ..Scenario::default() };
+        s.initial = [0.0, 45.0, 0.0, 10.666, 0.0, 0.0];
+        // WHEN run THEN refused, naming the path, the attitude and the limit there
+        let e = run(&s, 0).unwrap_err().to_string();
+        assert!(e.starts_with("scenario.initial.depth = 10.666 ft at roll 0°, pitch 45°, yaw 0° puts the hull"), "{e}");
+    }
+
+    #[test]
+    fn given_start_clear_of_the_wall_tilted_but_not_level_then_the_zeroing_pose_is_refused() {
+        // GIVEN a nose-down start near the end wall: vertical, the hull's length points down
+        let lim = Plant::new(Params::default(), 0).position_limits();
+        let mut s = Scenario { duration_s: 2.0, ..Scenario::default() };
+        s.initial = [0.0, 90.0, 0.0, 6.0, lim.x_m, 0.0];
+        assert!(run(&Scenario { zero_first: false, ..s.clone() }, 0).is_ok());
+        // WHEN zeroed first (held level there) THEN refused: level, the hull's end is in the wall
+        let e = run(&s, 0).unwrap_err().to_string();
+        assert!(e.contains("roll 0°, pitch 0°, yaw 0° puts the hull") && e.contains("zeroing"), "{e}");
     }
 
     #[test]

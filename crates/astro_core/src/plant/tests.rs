@@ -286,3 +286,76 @@ fn given_position_in_a_wall_or_the_bottom_then_check_position_names_it_and_its_r
     let e = plant.check_position("", 6.0, 0.0, f64::NAN).unwrap_err().to_string();
     assert!(e.contains("y = NaN m must be finite"), "{e}");
 }
+
+/// The limit a message prints ("… must be at most 10.166 ft", "… must be in -a..b m").
+fn printed_limits(e: &str) -> Vec<f64> {
+    let tail = e.split("at this attitude ").nth(1).expect(e);
+    let nums = tail.split(" (").next().unwrap().rsplit(' ').nth(1).unwrap();
+    nums.split("..").map(|v| v.parse().expect(v)).collect()
+}
+
+#[test]
+fn given_tilted_pose_with_hull_corners_in_the_bottom_then_check_pose_refuses_it_and_its_printed_limit_is_allowed() {
+    let plant = Plant::new(Params::default(), 1);
+    // GIVEN the tester's pose: inside the box, but at 45° pitch a corner is 0.182 m down in it
+    // WHEN checked as a placed pose THEN refused, naming depth, attitude, overlap and limit
+    let e = plant.check_pose("", 0.0, 45.0, 0.0, 10.666, 0.0, 0.0).unwrap_err().to_string();
+    assert!(
+        e.starts_with(
+            "depth = 10.666 ft at roll 0°, pitch 45°, yaw 0° puts the hull 0.182 m into the bottom: \
+             at this attitude depth must be at most 10.073 ft"
+        ),
+        "{e}"
+    );
+    assert!(plant.check_position("", 10.666, 0.0, 0.0).is_ok(), "the box (holds) is unchanged");
+    // AND every printed limit is allowed, for the bottom and the walls at several attitudes
+    for (att, d, x, y) in [
+        ([0.0, 45.0, 0.0], 10.666, 0.0, 0.0),
+        ([45.0, 45.0, 0.0], 10.6, 0.0, 0.0),
+        ([30.0, 35.0, 0.0], 10.6, 0.0, 0.0),
+        ([0.0, 0.0, 45.0], 6.0, 11.023, 0.0),
+        ([0.0, 0.0, 45.0], 6.0, -11.023, 0.0),
+        ([22.5, 0.0, 0.0], 6.0, 0.0, 5.593),
+        ([10.0, 20.0, 30.0], 6.0, 0.0, -5.593),
+    ] {
+        let [r, p, yw] = att;
+        let e = plant.check_pose("", r, p, yw, d, x, y).unwrap_err().to_string();
+        let lim = printed_limits(&e);
+        let ok = match (e.split(' ').next().unwrap(), lim.as_slice()) {
+            ("depth", [hi]) => plant.check_pose("", r, p, yw, *hi, x, y),
+            ("x", [lo, hi]) => plant.check_pose("", r, p, yw, d, *lo, y).and(plant.check_pose("", r, p, yw, d, *hi, y)),
+            ("y", [lo, hi]) => plant.check_pose("", r, p, yw, d, x, *lo).and(plant.check_pose("", r, p, yw, d, x, *hi)),
+            _ => panic!("{e}"),
+        };
+        assert!(ok.is_ok(), "{e}: {ok:?}");
+    }
+    // AND a level vehicle at the box's depth limit (resting on its flat) is allowed
+    let lim = plant.position_limits();
+    assert!(plant.check_pose("", 0.0, 0.0, 0.0, lim.depth_ft, 0.0, lim.y_m).is_ok());
+    // (and at the box's x limit when turned side-on to that wall; end-on the hull's half
+    // length, 16.7 in, is more than the 16 in across its flats)
+    assert!(plant.check_pose("", 0.0, 0.0, 90.0, lim.depth_ft, lim.x_m, 0.0).is_ok());
+    assert!(plant.check_pose("", 0.0, 0.0, 0.0, 6.0, lim.x_m, 0.0).is_err());
+    assert!(plant.check_pose("", 45.0, 0.0, 90.0, lim.depth_ft, 0.0, 0.0).is_ok(), "rolled 45°: on a flat");
+    // AND non-finite angles are named
+    let e = plant.check_pose("s.", f64::NAN, 0.0, 0.0, 6.0, 0.0, 0.0).unwrap_err().to_string();
+    assert_eq!(e, "s.roll = NaN must be finite");
+}
+
+#[test]
+fn given_pose_at_its_attitude_limit_then_the_vehicle_is_not_thrown() {
+    // GIVEN a heavy vehicle placed at 45° pitch at the deepest depth check_pose allows there
+    let mut plant = Plant::new(Params { net_buoyancy_n: -60.0, ..Params::default() }, 1);
+    let e = plant.check_pose("", 0.0, 45.0, 0.0, 10.666, 0.0, 0.0).unwrap_err().to_string();
+    let d = printed_limits(&e)[0];
+    plant.check_pose("", 0.0, 45.0, 0.0, d, 0.0, 0.0).unwrap();
+    plant.set_pose(0.0, 45.0, 0.0, d, 0.0, 0.0);
+    // WHEN it flies 4 s with the thrusters off
+    let mut least = f64::MAX;
+    for _ in 0..400 {
+        plant.advance(&OFF, 0.01).unwrap();
+        least = least.min(plant.truth().depth);
+    }
+    // THEN it settles on the bottom instead of shooting up (from 10.666 ft it reached 0.45 ft)
+    assert!(least > d - 0.2, "rose to {least} ft from {d} ft");
+}

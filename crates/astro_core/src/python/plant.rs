@@ -14,6 +14,7 @@ use crate::controller::Gains;
 use crate::plant::divers::{Hold, Push};
 use crate::plant::pool::Jet;
 use crate::plant::runner::{self, Scenario, Trajectory};
+use crate::plant::rigid_body::{quat_zyx, rot_of};
 use crate::plant::{check_motors, LeakBox, Params, Plant, PlantError, Reading, Truth, PARAM_TABLE};
 use nalgebra::Vector3;
 
@@ -209,6 +210,52 @@ fn params_from(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Params> {
     Ok(p)
 }
 
+/// Is `obj` a dict with `key` (a parameter the caller set)?
+fn has_key(obj: Option<&Bound<'_, PyAny>>, key: &str) -> bool {
+    obj.and_then(|o| o.cast::<PyDict>().ok()).is_some_and(|d| d.contains(key).unwrap_or(false))
+}
+
+/// A plant starts at its trim depth when no depth is given (`Plant()`, a scenario without
+/// `initial.depth`), at attitude `att` (roll, pitch, yaw °): is that depth one
+/// [`Plant::check_pose`] allows there? The error names the parameter the caller set, as
+/// `{name}["trim_depth_ft"]` or, when only the pool was changed, `{name}["pool_depth_ft"]`,
+/// and says how far either may go (limits rounded inward: each printed value is allowed).
+fn check_trim_start(p: &Plant, name: &str, trim_given: bool, att: [f64; 3]) -> PyResult<()> {
+    let (trim, pool) = (p.params().trim_depth_ft, p.params().pool_depth_ft);
+    let [roll, pitch, yaw] = att;
+    if !att.iter().all(|v| v.is_finite()) {
+        return Ok(()); // the runner names the angle
+    }
+    let r = rot_of(&quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians()));
+    let max = p.max_depth_ft(&r);
+    if trim <= max {
+        return Ok(());
+    }
+    // The limit is the pool's depth less a fixed reach: the pool needs as much more as the
+    // trim depth is over it.
+    let (up, down) = ((max * 1000.0).floor() / 1000.0, ((pool + trim - max) * 1000.0).ceil() / 1000.0);
+    let at = if att == [0.0; 3] { String::new() } else { format!(" at roll {roll}°, pitch {pitch}°, yaw {yaw}°") };
+    let what = "the hull's lowest corner just above the bottom";
+    Err(err(if trim_given || has_default(p, "pool_depth_ft") {
+        format!(
+            "{name}[\"trim_depth_ft\"] = {trim} ft is outside a pool_depth_ft = {pool} ft pool: the plant \
+             starts at the trim depth{at}, which must be at most {up:.3} ft there ({what}); lower \
+             trim_depth_ft, or deepen pool_depth_ft to at least {down:.3} ft"
+        )
+    } else {
+        format!(
+            "{name}[\"pool_depth_ft\"] = {pool} ft is too shallow: the plant starts at the trim depth{at}, \
+             trim_depth_ft = {trim} ft (its default), so pool_depth_ft must be at least {down:.3} ft \
+             ({what}); or set trim_depth_ft to at most {up:.3} ft as well"
+        )
+    }))
+}
+
+/// Is parameter `key` of `p` at its default?
+fn has_default(p: &Plant, key: &str) -> bool {
+    p.params().get(key) == Params::default().get(key)
+}
+
 fn leak_box(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<LeakBox> {
     let s = string(obj, |r| format!("{name} = {r} is not 'control', 'camera' or 'battery'"))?;
     LeakBox::parse(&s).ok_or_else(|| err(format!("{name} = {s:?} is not 'control', 'camera' or 'battery'")))
@@ -325,15 +372,7 @@ impl PyPlant {
         let seed = seed_of(seed)?;
         let p = Plant::new(params_from(params, "params")?, seed);
         // It starts at the trim depth: that must be inside the pool (as for set_pose).
-        let (trim, max) = (p.params().trim_depth_ft, p.position_limits().depth_ft);
-        if trim > max {
-            return Err(err(format!(
-                "params: the plant starts at the trim depth, and trim_depth_ft = {trim} ft is outside \
-                 a pool_depth_ft = {} pool: depth must be at most {max:.3} ft (the hull's least \
-                 half-width above the bottom); set trim_depth_ft as well",
-                p.params().pool_depth_ft
-            )));
-        }
+        check_trim_start(&p, "params", has_key(params, "trim_depth_ft"), [0.0; 3])?;
         Ok(PyPlant { p })
     }
 
@@ -373,7 +412,9 @@ impl PyPlant {
 
     /// Place at rest: roll, pitch, yaw degrees; depth ft (None = trim depth); x, y m (pool
     /// frame). The position must be inside the pool: |x|, |y| and depth at most the walls and
-    /// the bottom less the hull's least half-width (16 in); above the surface is allowed.
+    /// the bottom less the hull's least half-width (16 in); above the surface is allowed. At
+    /// the given attitude no hull corner may be more than 1 mm into the bottom or a wall
+    /// (`Plant::check_pose`).
     #[pyo3(
         signature = (roll=Arg::Omitted, pitch=Arg::Omitted, yaw=Arg::Omitted, depth=None, x=Arg::Omitted, y=Arg::Omitted),
         text_signature = "($self, roll=0.0, pitch=0.0, yaw=0.0, depth=None, x=0.0, y=0.0)"
@@ -385,7 +426,7 @@ impl PyPlant {
         let d = opt_num(depth, "depth")?.unwrap_or(self.p.params().trim_depth_ft);
         let x = num_or(&x, "x", 0.0)?;
         let y = num_or(&y, "y", 0.0)?;
-        self.p.check_position("", d, x, y).map_err(perr)?;
+        self.p.check_pose("", roll, pitch, yaw, d, x, y).map_err(perr)?;
         self.p.set_pose(roll, pitch, yaw, d, x, y);
         Ok(())
     }
@@ -446,7 +487,8 @@ impl PyPlant {
     }
 
     /// A side water jet at `position` (pool m) flowing along `direction`: `strength` N at the
-    /// nozzle, e-folding `radius` m, from `t_start` to `t_end` s, `gust` relative unsteadiness.
+    /// nozzle, e-folding `radius` m downstream, fading to zero within `radius`/4 behind the
+    /// nozzle; from `t_start` to `t_end` s, `gust` relative unsteadiness.
     #[pyo3(
         signature = (position, direction, strength, radius=Arg::Omitted, t_start=Arg::Omitted, t_end=Arg::Omitted, gust=Arg::Omitted),
         text_signature = "($self, position, direction, strength, radius=2.0, t_start=0.0, t_end=inf, gust=0.0)"
@@ -719,6 +761,7 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     check_keys(&d, "scenario", SCENARIO_KEYS)?;
     let mut s = Scenario { params: params_from(get(&d, "params")?.as_ref(), "scenario.params")?, ..Scenario::default() };
     s.initial[3] = s.params.trim_depth_ft;
+    let mut depth_given = false;
     s.duration_s = fget(&d, "duration", "scenario", s.duration_s)?;
     s.control_period_s = fget(&d, "control_period", "scenario", s.control_period_s)?;
     if let Some(v) = get(&d, "actuation_delay")? {
@@ -759,7 +802,15 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         for (k, key) in ["roll", "pitch", "yaw", "depth", "x", "y"].iter().enumerate() {
             s.initial[k] = fget(&i, key, "scenario.initial", s.initial[k])?;
         }
+        depth_given = get(&i, "depth")?.is_some();
         // Inside the pool: checked by the runner (runner::run), which names scenario.initial.*.
+    }
+    if !depth_given {
+        // The start depth is the params' trim depth: a pool too shallow for it is the params'
+        // fault, named as Plant(params=…) names it, not an `initial` the caller never wrote.
+        let params = get(&d, "params")?;
+        let plant = Plant::new(s.params.clone(), 0);
+        check_trim_start(&plant, "scenario.params", has_key(params.as_ref(), "trim_depth_ft"), [s.initial[0], s.initial[1], s.initial[2]])?;
     }
     if let Some(v) = get(&d, "pushes")? {
         for (i, x) in items(&v, "scenario.pushes")?.iter().enumerate() {
@@ -879,7 +930,8 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
 /// (int in 0..2**64-1; None = 0, not random) fixes every random stream.
 ///
 /// Scenario keys, all optional (unknown keys, bad values → ValueError naming the path, e.g.
-/// `scenario.pushes[0].frame`): duration s (60), control_period s (0.40), actuation_delay s
+/// `scenario.pushes[0].frame`): duration s (60; at least control_period: the run is
+/// floor(duration / control_period) whole cycles), control_period s (0.40), actuation_delay s
 /// (0.75 × period), tsample s (the profile's 0.395), params {name: value} in the units of
 /// plant_param_table(), panel (byte, or [[t s, byte], …]; 0xEC), euler ([roll, pitch] deg
 /// or [[t s, roll, pitch], …]), gains ({p, d, i, depth} lists of ints, or [[t s, dict], …];
@@ -888,7 +940,8 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
 /// {t, duration, random: True, force N, torque N m}], holds [{t s, duration s, roll deg,
 /// pitch deg, yaw deg?, position m (3)?}], jets [{position m (3), direction (3), strength N,
 /// radius m, t_start s, t_end s, gust}], leaks [{t s, box}], initial {roll, pitch, yaw deg,
-/// depth ft, x, y m} (at rest, inside the pool), zero_first (True: the §4.0 zeroing first).
+/// depth ft (trim_depth_ft), x, y m} (at rest, a pose set_pose accepts), zero_first (True:
+/// the §4.0 zeroing first).
 ///
 /// Returns numpy arrays, one row per control cycle: t s, roll pitch yaw deg (truth), depth
 /// ft, position (N, 3) m (pool), omega (N, 3) deg/s (body), gauges (N, 4) and gyros (N, 3)
