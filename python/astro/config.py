@@ -104,17 +104,34 @@ class Key:
             extra = (f", {allowed}" if self.choices else f" in {allowed}" if self.range else
                      "" if allowed == _TYPE_WORDS[t][2] else f" ({allowed})")
             raise ConfigError(f"{where} = {value!r} must be {want}{extra}")
-        given = value
+        given = _shown(value)
         if t is float:
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:  # an integer of hundreds of digits: beyond any float
+                value = math.inf if value > 0 else -math.inf
+                if self.range is not None:
+                    raise ConfigError(f"{where} = {given} is outside {self.describe_allowed()}") \
+                        from None
             if not math.isfinite(value):
-                raise ConfigError(f"{where} = {given!r} must be a finite number "
+                raise ConfigError(f"{where} = {given} must be a finite number "
                                   f"({self.describe_allowed()})")
         if self.range is not None and not self.range[0] <= value <= self.range[1]:
-            raise ConfigError(f"{where} = {given!r} is outside {self.describe_allowed()}")
+            raise ConfigError(f"{where} = {given} is outside {self.describe_allowed()}")
         if self.choices is not None and value not in self.choices:
             raise ConfigError(f"{where} = {value!r} is not {self.describe_allowed()}")
         return value
+
+
+SHOWN_DIGITS = 20  # a longer number is shown cut, so the error stays one readable line
+
+
+def _shown(value: Any) -> str:
+    """`value` as an error shows it: an integer of more than SHOWN_DIGITS digits cut, with …"""
+    text = repr(value)
+    if isinstance(value, int) and len(text) > SHOWN_DIGITS:
+        return text[:SHOWN_DIGITS] + "…"
+    return text
 
 
 def _fmt(x: float) -> str:
@@ -264,7 +281,8 @@ def load(path: str | Path | None = None, *, text: str | None = None) -> Config:
         if path is None:
             return defaults()
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            # utf-8-sig: a byte-order mark at the start (Windows Notepad writes one) is dropped
+            text = Path(path).read_text(encoding="utf-8-sig")
         except FileNotFoundError:
             raise ConfigError(f"configuration file {origin} does not exist") from None
         except (OSError, UnicodeDecodeError) as e:
@@ -322,8 +340,10 @@ BYTE = (0, 255)
 register(Section("vehicle", "Flight software on the vehicle (WPVASTRO.C main loop).", [
     Key("period", float, 0.40, "control-loop period; the thesis cycle is 0.40 s (§4.0); "
         "0.005 s is 200 Hz", unit="s", range=(0.004, 10.0)),
-    Key("time_scale", float, 1.0, "simulated world and loop run this many times faster than "
-        "real time (simulator only)", unit="x", range=(0.01, 1000.0)),
+    Key("time_scale", float, 1.0, "loop time runs this many times faster than real time: on "
+        "the vehicle the loop's clock (period, link watchdog) and the built-in simulator (a "
+        "--backend board does not speed up: warned about); on the station its timers, to match "
+        "a sped-up simulated vehicle at the far end", unit="x", range=(0.01, 1000.0)),
     Key("wlen", int, 5, "re-request what has not been heard within this many received "
         "messages (WLEN, PVASTRO.H)", unit="messages", range=(1, 255)),
     Key("chain_requests", bool, True, "ask again for the panel / hand controllers as soon as "

@@ -199,3 +199,66 @@ def test_headless_link_failure_during_a_run_says_what_was_not_saved(tmp_path, ca
     assert "astro-run: DATA NOT SAVED: data run in progress (switch 8 on" in err
     assert "Traceback" not in err
     assert not list(tmp_path.glob("*.dat"))
+
+
+def test_a_file_pattern_too_long_for_its_dump_is_refused_at_start(tmp_path, capsys):
+    # GIVEN a file_pattern of 240 characters: a legal Linux name, but its dump writes
+    # `.NAME.XXXXXXXX.tmp` first (and may number or tag it), more than 255 characters
+    cfg = tmp_path / "a.toml"
+    cfg.write_text(f'[station]\nfile_pattern = "{"b" * 240}.dat"\n')
+    script = tmp_path / "s.txt"
+    script.write_text("wait 0\n")
+    # WHEN astro-run starts THEN it is refused now, one line, exit 2 (not lost at dump time)
+    code, err = run(["--headless", "--config", str(cfg), "--data-dir", str(tmp_path),
+                     "--script", str(script)], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith("astro-run: error: [station] file_pattern ")
+    assert "is too long" in err and "File name too long" in err
+
+
+def test_a_vehicle_log_with_a_link_is_refused(tmp_path, capsys):
+    # GIVEN --vehicle-log, which is the built-in vehicle's log, and a link (no such vehicle)
+    script = tmp_path / "s.txt"
+    script.write_text("wait 0\n")
+    log = tmp_path / "vl.txt"
+    # WHEN astro-run starts THEN one line, exit 2, and no log file is made
+    code, err = run(["--headless", "--script", str(script), "--port", "loop://",
+                     "--vehicle-log", str(log), "--data-dir", str(tmp_path)], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith("astro-run: error: --vehicle-log is the built-in simulated vehicle's")
+    assert not log.exists()
+
+
+@pytest.mark.parametrize("k", ["0", "-3", "0.005"])
+def test_a_time_scale_out_of_range_names_the_range(k, capsys):
+    # GIVEN a --time-scale of zero, negative or too small
+    # WHEN astro-run starts THEN the one line gives the allowed range, whatever the value
+    code, err = run(["--headless", "--time-scale", k], capsys)
+    assert code == 2
+    assert err.strip() == f"astro-run: error: --time-scale = {float(k)} is outside 0.01..1000.0 (x)"
+
+
+def test_a_huge_integer_for_a_number_key_is_a_one_line_range_error(tmp_path, capsys):
+    # GIVEN a float key set to an integer of 401 digits (beyond any float)
+    cfg = tmp_path / "big.toml"
+    cfg.write_text("[vehicle]\nperiod = 1" + "0" * 400 + "\n")
+    # WHEN astro-run reads it THEN one line, the value cut short, exit 2, no traceback
+    code, err = run(["--headless", "--config", str(cfg)], capsys)
+    assert code == 2
+    assert err.strip() == (f"astro-run: error: {cfg}: vehicle.period = 1{'0' * 19}… is "
+                           "outside 0.004..10.0 (s)")
+
+
+def test_a_config_file_and_a_script_may_start_with_a_byte_order_mark(tmp_path):
+    # GIVEN a config file and a script saved by Windows Notepad (UTF-8 with a BOM)
+    cfg = tmp_path / "a.toml"
+    cfg.write_bytes(b"\xef\xbb\xbf[station]\ntelemetry_interval = 0.25\n")
+    script = tmp_path / "s.txt"
+    script.write_bytes(b"\xef\xbb\xbfwait 0.5\nprint\n")
+    # WHEN astro-run runs them THEN both are read as if the mark were not there
+    proc = subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                           "--headless", "--script", str(script), "--config", str(cfg),
+                           "--time-scale", "4", "--data-dir", str(tmp_path)],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "cmd t=" in proc.stdout and "line 1: wait time 0.5" in proc.stdout

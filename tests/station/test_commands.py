@@ -1,5 +1,7 @@
 """Table 2.3.1 keyboard commands: effects on the station state and input validation."""
 
+import os
+
 import pytest
 
 from astro.station.commands import COMMANDS, ESC, CommandError, execute, parse_values
@@ -167,3 +169,31 @@ def test_s_while_taking_data_leaves_the_display_off():
     s.switches &= ~TKDATA
     execute(s, "s")
     assert s.display is True
+
+
+def test_a_name_too_long_for_its_dump_is_refused_by_a(tmp_path):
+    # GIVEN a 300-character name (each file of its dump is first written as .NAME.XXXXXXXX.tmp)
+    s = StationState()
+    # WHEN `a` is given it THEN it is refused now, not lost at dump time, and no name is kept
+    with pytest.raises(CommandError, match="is too long.*File name too long"):
+        execute(s, "a", str(tmp_path / ("b" * 300 + ".dat")))
+    assert s.data_file is None
+
+
+def test_the_longest_name_a_accepts_is_written_under_every_name_its_dump_may_use(tmp_path):
+    # GIVEN the longest name `a` accepts in a folder of 255-character names
+    from astro.station import datafile
+    from astro.station.units import attitude_fn
+
+    n = max(k for k in range(150, 256)
+            if datafile.name_problem(str(tmp_path / ("b" * k + ".dat"))) is None)
+    name = str(tmp_path / ("b" * n + ".dat"))
+    execute(StationState(), "a", name)
+    # WHEN its dump is a leftover cut short, written twice (so numbered), each with its CSV
+    tagged = datafile.partial_name(datafile.partial_name(name, "leftover"))
+    rows = [(2048,) * 7]
+    written = [datafile.write_run(tagged, (0, 0), rows, 0.4, attitude_fn(14.0, 2048.0))
+               for _ in range(2)]
+    # THEN every file is written (no "File name too long" at dump time)
+    assert written[1][0].endswith("_leftover_partial_1.dat")
+    assert all(os.path.exists(f) for pair in written for f in pair)

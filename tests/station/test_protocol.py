@@ -327,14 +327,29 @@ def test_station_starts_from_the_config_gains_and_sends_them_once_the_link_is_up
     assert [n for n, _ in b.got].count("RXPGAIN") == 1
 
 
-def test_with_table_5_2_1_gains_nothing_unasked_goes_out_at_link_up(tmp_path):
-    # GIVEN a station with the default gains (what the vehicle starts with, AstroInit)
-    b = Bench(tmp_path)
+def test_even_table_5_2_1_gains_go_out_at_link_up_and_again_after_a_loss(tmp_path):
+    # GIVEN a station with the default gains, and a vehicle whose own [gains] may differ
+    # (astro-vehicle --config starts from the file's gains, not Table 5.2.1)
+    b = Bench(tmp_path, link_lost_after=2.0)
     # WHEN the vehicle is first heard
     b.veh.send("RXSTATS", Status.NONE)
     b.run(0.3)
-    # THEN no gain message is sent: the station only answers, as the 1990 SECS did
-    assert not [n for n, _ in b.got if n.endswith("GAIN")]
+    # THEN the station's gains go out once, so the vehicle flies what the panel shows
+    gains = {n: tuple(v) for n, v in b.got if n.endswith("GAIN")}
+    assert gains == {"RXPGAIN": (8, 8, 8), "RXRGAIN": (8, 8, 10), "RXIGAIN": (6, 7),
+                     "RXDPGAIN": (40, 40, 40)}
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    assert b.names().count("RXPGAIN") == 1
+    # AND WHEN the link is lost and then heard again (a vehicle restarted from its own config)
+    b.run(2.5)
+    assert b.s.link_lost
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    # THEN the gains go out again
+    assert not b.s.link_lost
+    assert [n for n in b.names() if n.endswith("GAIN")].count("RXPGAIN") == 2
+    assert b.names().count("RXDPGAIN") == 2
 
 
 def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeypatch):

@@ -79,3 +79,13 @@ def test_a_key_that_leaves_the_station_is_refused_with_a_pointer_to_quit(key):
     msg = str(info.value)
     assert msg.startswith("run.txt:2:") and "leave the station" in msg and "write quit" in msg
     assert len(msg.splitlines()) == 1
+
+
+def test_a_script_file_starting_with_a_byte_order_mark_loads(tmp_path):
+    # GIVEN a script saved by Windows Notepad (UTF-8 with a byte-order mark)
+    from astro.station.script import load
+
+    f = tmp_path / "s.txt"
+    f.write_bytes(b"\xef\xbb\xbfswitch power on\n")
+    # WHEN loaded THEN its first step is read as if the mark were not there
+    assert [(s.verb, s.args) for s in load(str(f))] == [("switch", ("power", "on"))]

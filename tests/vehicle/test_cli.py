@@ -224,3 +224,38 @@ def test_a_hang_up_stops_the_vehicle_cleanly(tmp_path):
         if p.poll() is None:
             p.kill()
     assert " STOP after " in log.read_text()
+
+
+def test_a_seed_with_a_backend_is_refused(capsys):
+    # GIVEN --seed, which only the built-in simulator uses, and a plugged-in backend
+    # WHEN started THEN refused in one line, exit 2, as --plant with --backend is
+    code, _, err = run_main(["--port", "loop://", "--backend", "tests.vehicle.test_cli:null_backend",
+                             "--seed", "3", "--duration", "0.1"], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert err.startswith("astro-vehicle: error: --seed is the built-in simulator's")
+
+
+def test_a_time_scale_with_a_backend_is_warned_about_in_one_line(tmp_path, capsys):
+    # GIVEN a backend (maybe a real board, which does not speed up) and --time-scale 20
+    log = tmp_path / "v.log"
+    # WHEN run THEN it runs (a backend may be a simulator), with one warning line on stderr
+    code, _, err = run_main(["--port", "loop://", "--backend", "tests.vehicle.test_cli:null_backend",
+                             "--time-scale", "20", "--duration", "0.5", "--log", str(log)], capsys)
+    assert code == 0
+    assert err.count("\n") == 1
+    assert err.startswith("astro-vehicle: warning: time scale 20 with --backend")
+    assert " STOP after " in log.read_text()
+    # AND at time scale 1 nothing is said
+    code, _, err = run_main(["--port", "loop://", "--backend", "tests.vehicle.test_cli:null_backend",
+                             "--duration", "0.1", "--log", str(log)], capsys)
+    assert code == 0 and err == ""
+
+
+def test_help_says_what_the_time_scale_scales(capsys):
+    # GIVEN --help and the [vehicle] time_scale key's help WHEN read THEN both say that a
+    # backend board does not speed up, and the key's that it scales the station's timers too
+    _, out, _ = run_main(["--help"], capsys)
+    assert "built-in simulator K times faster" in " ".join(out.split())
+    help_ = cfgmod.sections()["vehicle"].key("time_scale").help
+    assert "--backend board does not speed up" in help_ and "station its timers" in help_
+    assert "(simulator only)" not in help_

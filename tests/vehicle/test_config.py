@@ -176,3 +176,25 @@ def test_every_program_describes_every_section_of_the_shared_file():
     assert "[station]" in c.describe().splitlines()
     with pytest.raises(c.ConfigError, match=r"did you mean \[station\]"):
         c.load(text="[statoin]\nx = 1\n")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[vehicle]\nperiod = 1" + "0" * 400 + "\n",
+     "<text>: vehicle.period = 1" + "0" * 19 + "… is outside 0.004..10.0 (s)"),
+    ("[vehicle]\nperiod = -1" + "0" * 400 + "\n",
+     "<text>: vehicle.period = -" + "1" + "0" * 18 + "… is outside 0.004..10.0 (s)"),
+])
+def test_an_integer_beyond_any_float_is_a_range_error_with_the_value_cut(text, message):
+    # GIVEN a float key set to an integer too large to convert to a float (401 digits)
+    # WHEN loaded THEN a ConfigError naming the key and its range, the value cut to 20 digits
+    with pytest.raises(c.ConfigError) as e:
+        c.load(text=text)
+    assert str(e.value) == message
+
+
+def test_a_file_starting_with_a_byte_order_mark_loads(tmp_path):
+    # GIVEN a TOML file saved by Windows Notepad (UTF-8 with a byte-order mark)
+    f = tmp_path / "astro.toml"
+    f.write_bytes(b"\xef\xbb\xbf[vehicle]\nperiod = 0.5\n")
+    # WHEN loaded THEN the mark is ignored
+    assert c.load(f).vehicle.period == 0.5

@@ -11,7 +11,6 @@ User errors (bad option, config, script, port) print one line and exit with stat
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import signal
 import sys
@@ -48,12 +47,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--script", metavar="FILE", help="headless script of keys, switch changes "
                    "and waits (format: docs/station.md); needs --headless")
     p.add_argument("--time-scale", metavar="K", type=float, help="run K× faster than real "
-                   "time: station timers and, without --port, the simulated vehicle (tests, "
-                   "demos; default [vehicle] time_scale = 1)")
+                   "time, K in 0.01..1000: station timers and, without --port, the simulated "
+                   "vehicle; with --port, to match a vehicle simulated K× faster at the far end "
+                   "(tests, demos; default [vehicle] time_scale = 1)")
     p.add_argument("--data-dir", metavar="DIR", help="folder for automatically named data files "
                    "(default [station] data_dir)")
-    p.add_argument("--vehicle-log", metavar="FILE", help="append the simulated vehicle's event "
-                   "log to FILE (default: discarded in the console, stderr when headless)")
+    p.add_argument("--vehicle-log", metavar="FILE", help="append the built-in simulated "
+                   "vehicle's event log to FILE (default: discarded in the console, stderr when "
+                   "headless); refused with a link (--port), whose vehicle logs itself")
     p.add_argument("--print-config", action="store_true", help="print every configuration key "
                    "with its default as TOML and exit")
     return p
@@ -67,9 +68,7 @@ def _configure(args):
     try:
         cfg = cfgmod.load(args.config) if args.config else cfgmod.defaults()
         over: dict = {}
-        if args.time_scale is not None:
-            if not (math.isfinite(args.time_scale) and args.time_scale > 0):
-                raise UsageError(f"--time-scale {args.time_scale} must be a number > 0")
+        if args.time_scale is not None:  # its range is [vehicle] time_scale's, checked below
             over["vehicle"] = {"time_scale": args.time_scale}
         if args.data_dir is not None:
             over["station"] = {"data_dir": args.data_dir}
@@ -152,6 +151,10 @@ def run(argv: Sequence[str] | None = None) -> int:
 
     clock = ScaledClock(cfg.vehicle.time_scale)
     url = args.port or cfg.link.port
+    if url and args.vehicle_log:
+        # the vehicle at the far end of a link keeps its own log (astro-vehicle --log)
+        raise UsageError("--vehicle-log is the built-in simulated vehicle's log, and with a link "
+                         f"({url}) there is none; log on the vehicle (astro-vehicle --log FILE)")
     vehicle = None
     log_stream = None
     if url:

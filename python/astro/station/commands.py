@@ -113,7 +113,8 @@ def parse_values(cmd: Command, text: str) -> tuple[int, ...]:
 
 def parse_file_name(text: str) -> str:
     """Validate a data file name from `a`: not empty, not a directory, a name before its
-    extension and not hidden (datafile.stem_problem), its folder exists and takes new files."""
+    extension and not hidden (datafile.stem_problem), its folder exists and takes new files,
+    and files of that name can be created there (datafile.name_problem: not too long)."""
     name = text.strip()
     if not name:
         raise CommandError("file name is empty")
@@ -121,7 +122,7 @@ def parse_file_name(text: str) -> str:
         raise CommandError("file name contains a NUL byte")
     if os.path.isdir(name):
         raise CommandError(f"{name!r} is a directory, not a file name")
-    from .datafile import folder_problem, stem_problem
+    from .datafile import folder_problem, name_problem, stem_problem
 
     problem = stem_problem(name)
     if problem:
@@ -132,6 +133,9 @@ def parse_file_name(text: str) -> str:
     problem = folder_problem(folder)
     if problem:
         raise CommandError(f"folder {folder!r} {problem}")
+    problem = name_problem(name)
+    if problem:
+        raise CommandError(f"file name {name!r} {problem}")
     return name
 
 

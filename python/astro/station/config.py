@@ -24,9 +24,10 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
         "name given with `a` is relative to the current folder)"),
     Key("file_pattern", str, "astro_%Y%m%d_%H%M%S.dat", "data file name (strftime pattern) used "
         "when no name was given with `a`; checked at start-up: it must expand to a file name "
-        "(not hidden) in a folder that exists and takes new files"),
-    Key("telemetry_interval", float, 1.0, "headless mode prints a telemetry line this often "
-        "(station time, scaled by --time-scale)", unit="s", range=(0.01, 3600.0)),
+        "(not hidden) in a folder that exists and takes new files, short enough for the "
+        "longest name its dump may write (docs/station.md)"),
+    Key("telemetry_interval", float, 1.0, "headless mode prints a telemetry line this often, "
+        "on a fixed grid of station time (scaled by --time-scale)", unit="s", range=(0.01, 3600.0)),
     Key("refresh", float, 0.2, "console refresh period", unit="s", range=(0.02, 10.0)),
     Key("chart_span", float, 60.0, "strip charts show this much history", unit="s",
         range=(5.0, 3600.0)),

@@ -14,6 +14,7 @@ hard link onto the final name, which also refuses to replace anything).
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import os
 import tempfile
@@ -21,7 +22,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from astro.atomic import NEW_FILE_MODE, write_atomic
+from astro.atomic import NEW_FILE_MODE, temp_name_prefix, write_atomic
 
 from .state import gyro_rates_dps
 
@@ -171,20 +172,55 @@ def write_new(path: str | os.PathLike, text: str) -> None:
                  replace=False, mode=NEW_FILE_MODE, sync_folder=True)
 
 
-def folder_problem(folder: str) -> str | None:
-    """Why data files cannot be written in `folder` (None: they can).
-
-    Probes by creating and removing a temporary file, the way write_new starts."""
+def _probe(folder: str, prefix: str) -> OSError | None:
+    """Create and remove a temporary file `prefix…` in `folder`, the way write_new starts;
+    the error if it cannot be created."""
     try:
-        fd, tmp = tempfile.mkstemp(dir=folder or ".", prefix=".astro-probe.", suffix=".tmp")
+        fd, tmp = tempfile.mkstemp(dir=folder or ".", prefix=prefix, suffix=".tmp")
     except OSError as e:
-        return f"is not writable ({e.strerror or e})"
+        return e
     os.close(fd)
     try:
         os.unlink(tmp)
     except OSError:
         pass
     return None
+
+
+def folder_problem(folder: str) -> str | None:
+    """Why data files cannot be written in `folder` (None: they can).
+
+    Probes by creating and removing a temporary file, the way write_new starts."""
+    e = _probe(folder, ".astro-probe.")
+    return None if e is None else f"is not writable ({e.strerror or e})"
+
+
+# A dump may write its run under a longer name than the one given: `stem_N` if the name is
+# taken (up to this many), tagged `_leftover` and `_partial`; each file first under its
+# temporary name `.NAME.XXXXXXXX.tmp`. The longest of them is what a name is probed with.
+MOST_NUMBERED = 999
+
+
+def longest_name(name: str) -> str:
+    """The longest file name a run meant for `name` may be written under (no temporary part)."""
+    tagged = partial_name(partial_name(name, "leftover"))
+    stem, ext = os.path.splitext(tagged)
+    return f"{stem}_{MOST_NUMBERED}{max(ext, '.csv', key=len)}"
+
+
+def name_problem(name: str) -> str | None:
+    """Why a run's files cannot be created under `name` in its (writable) folder, e.g. a
+    name too long for the file system (None: they can). Probed with a temporary file of
+    the longest name its dump may use, so a name passed here is never lost at dump time."""
+    longest = longest_name(name)
+    e = _probe(os.path.dirname(name), temp_name_prefix(longest))
+    if e is None:
+        return None
+    if e.errno == errno.ENAMETOOLONG:
+        longest_tmp = len(temp_name_prefix(longest)) + len("XXXXXXXX.tmp")
+        return (f"is too long: its dump may write a temporary file name of {longest_tmp} "
+                f"characters ({e.strerror or e}); use a shorter name")
+    return f"cannot be created in its folder ({e.strerror or e})"
 
 
 def stem_problem(name: str) -> str | None:
@@ -228,6 +264,9 @@ def pattern_problem(data_dir: str, pattern: str) -> str | None:
     problem = folder_problem(folder)
     if problem:
         return f"expands to {name!r}, whose folder {folder!r} {problem}"
+    problem = name_problem(name)
+    if problem:
+        return f"expands to {name!r}, which {problem}"
     return None
 
 

@@ -43,6 +43,7 @@ class StationEngine:
         if gains is not None:  # the configuration's [gains]: what the vehicle starts with too
             self.state.gains = gains
         self.clock = clock
+        self.time_scale = time_scale
         self.lock = threading.RLock()
         self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
         # The parser times a stalled message at read time, so a UI thread holding the GIL

@@ -9,7 +9,8 @@ Output, one line each, flushed at once (so a pipe or a test sees it live):
     err t=3.00 line 4: refused: ...
 
 `t` is station time [s] (loop time, scaled by --time-scale). Telemetry lines come every
-`telemetry_interval` seconds of station time. With no script the station keeps the link
+`telemetry_interval` seconds of station time, on a fixed grid (a late line does not delay
+the next). With no script the station keeps the link
 alive (answers, polls) and prints telemetry until stopped (Ctrl-C / SIGTERM).
 Exit status: 0 done, 1 a `wait` timed out or the link failed.
 """
@@ -25,6 +26,9 @@ from .commands import CommandError
 from .engine import StationEngine
 from .script import Step
 from .state import HC_CENTRE, StationState
+
+
+POLL_WALL_S = 0.02  # a wait looks at the state at least this often (wall seconds)
 
 
 def telemetry_line(s: StationState, now: float) -> str:
@@ -61,6 +65,9 @@ class HeadlessRunner:
         self.out = sys.stdout if out is None else out
         self.interval = telemetry_interval
         self.clock = engine.clock
+        # station seconds per wall second: the runner sleeps in wall time (time.sleep) but
+        # its deadlines are station time
+        self.scale = getattr(engine, "time_scale", 1.0)
         self._sleep = sleep or (lambda dt: time.sleep(dt))
         self._next_tlm = self.clock()
         self._log_seen = 0
@@ -92,7 +99,10 @@ class HeadlessRunner:
         now = self.clock()
         if now >= self._next_tlm:
             self._print(telemetry_line(s, now))
-            self._next_tlm = now + self.interval
+            # the next point of the fixed grid start + k × interval: a line printed late does
+            # not push the later ones back (no drift), and a stalled run skips what it missed
+            missed = (now - self._next_tlm) // self.interval
+            self._next_tlm += (missed + 1) * self.interval
         return s
 
     def idle(self, seconds: float, until: Callable[[StationState], bool] | None = None) -> bool:
@@ -105,7 +115,10 @@ class HeadlessRunner:
             now = self.clock()
             if now >= end:
                 return until is None
-            self._sleep(min(0.02, end - now))
+            # wake at the end or the next telemetry line, whichever is first (station time
+            # turned into wall time), and at least every POLL_WALL_S for `until`
+            due = min(end, self._next_tlm) - now
+            self._sleep(min(POLL_WALL_S, max(0.0, due) / self.scale))
 
     # ---- steps -------------------------------------------------------------------------
     def run(self, steps: list[Step] | None) -> int:

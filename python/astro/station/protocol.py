@@ -29,11 +29,11 @@ from collections.abc import Callable
 from typing import Any
 
 from . import commands, datafile
-from .state import DATADUMP, Gains, LEAK_BOXES, LEAKS, TKDATA, Dump, Sample, StationState
+from .state import DATADUMP, LEAK_BOXES, LEAKS, TKDATA, Dump, Sample, StationState
 
 POLLS = ("TXSTATS", "TXPGAUGE", "TXGYROS")
 ANSWERS = ("TXTHC", "TXRHC", "TXSPANEL", "TXEULER", "TXPGAIN", "TXRGAIN", "TXIGAIN", "TXDPGAIN")
-GAINS = ("RXPGAIN", "RXRGAIN", "RXIGAIN", "RXDPGAIN")  # sent once at link-up if not Table 5.2.1
+GAINS = ("RXPGAIN", "RXRGAIN", "RXIGAIN", "RXDPGAIN")  # sent at link-up and link restored
 DATA = ("RXSTATS", "RXPGAUGE", "RXGYROS", "RXCOUNT", "COMAOK", "SHUTDN", "STOP")
 
 
@@ -90,7 +90,7 @@ class StationProtocol:
         self._leftover_joined = False
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
         self._run_started: float | None = None  # station time take data went on
-        self._gains_sent = False  # the link-up gains check has been done
+        self._gains_sent = False  # the gains went out when the link was first heard
         self._seen_dumping = False  # the status dumping bit was seen during this dump
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
@@ -248,23 +248,26 @@ class StationProtocol:
     def heard(self, now: float) -> None:
         """Any message at all arrived (requests included): the link is alive.
 
-        The first time, gains that differ from Table 5.2.1 (which the vehicle starts with,
-        AstroInit) go out once (RXPGAIN, RXRGAIN, RXIGAIN, RXDPGAIN, as if the operator had
-        entered them), so the panel never shows gains the vehicle is not flying. With the
-        default gains nothing unasked is sent, as in 1990."""
+        When the link is first heard, and again when it is heard after a loss, the station's
+        gains go out (RXPGAIN, RXRGAIN, RXIGAIN, RXDPGAIN, as if the operator had entered
+        them), so the panel never shows gains the vehicle is not flying: a vehicle starts
+        from its own configuration's [gains] (AstroInit's Table 5.2.1 by default), and one
+        restarted behind a lost link starts from them again."""
         s = self.state
-        if not self._gains_sent and self.endpoint is not None:
+        if self.endpoint is not None and (not self._gains_sent or s.link_lost):
             self._gains_sent = True
-            if s.gains != Gains():  # Table 5.2.1 is what the vehicle already flies
-                for name in GAINS:
-                    self.send(name)
-                g = s.gains
-                s.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
-                       f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}")
+            self._send_gains()
         s.link.last_heard = now
         if s.link_lost:
             s.link_lost = False
             s.note("link restored")
+
+    def _send_gains(self) -> None:
+        for name in GAINS:
+            self.send(name)
+        g = self.state.gains
+        self.state.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
+                        f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}")
 
     def _rx_shutdn(self, value, now) -> None:
         self.state.note("vehicle sent SHUTDN")

@@ -174,9 +174,10 @@ def parse(text: str, source: str = "<script>") -> list[Step]:
 
 
 def load(path: str) -> list[Step]:
-    """Parse the script file at `path`; a missing or non-UTF-8 file is a ScriptError too."""
+    """Parse the script file at `path`; a missing or non-UTF-8 file is a ScriptError too.
+    A byte-order mark at the start (Windows Notepad writes one) is dropped (utf-8-sig)."""
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding="utf-8-sig") as fh:
             text = fh.read()
     except OSError as e:
         raise ScriptError(f"cannot read script {path}: {e.strerror or e}") from None

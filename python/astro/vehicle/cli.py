@@ -34,8 +34,9 @@ examples:
 
 configuration: one TOML file shared with the station (sections [vehicle], [link],
 [controller], [gains], [plant], ...); see docs/config.md or --print-config. Command-line options
-override the file. All durations are in loop seconds: with --time-scale K the simulated world,
-the control loop and the link watchdog run K times faster than the wall clock.
+override the file. All durations are in loop seconds: with --time-scale K the loop's clock
+(period, link watchdog) and the built-in simulator run K times faster than the wall clock; a
+--backend board does not (K other than 1 with --backend is warned about, --seed refused).
 
 log: plain lines "<loop s> <wall s> <EVENT> <details>" (START, SWITCH, EULER, GAINS, DATA,
 DUMP, FAILSAFE, LEAK, SENSOR, STATS, STOP, ...), to --log FILE (appended) or standard error.
@@ -62,14 +63,17 @@ def build_parser() -> argparse.ArgumentParser:
                             "an astro.vehicle.backends.Backend — the seam where a real ADC/PWM "
                             "board plugs in (docs/vehicle.md)")
     p.add_argument("--time-scale", metavar="K", type=float,
-                   help="run the simulated world and the loop K times faster than real time "
-                        "(default [vehicle] time_scale = 1)")
+                   help="run the loop's clock (period, link watchdog, every duration) and the "
+                        "built-in simulator K times faster than real time; a --backend board "
+                        "does not speed up, so K other than 1 there is warned about (default "
+                        "[vehicle] time_scale = 1)")
     p.add_argument("--config", metavar="FILE", help="TOML configuration file")
     p.add_argument("--log", metavar="FILE", help="append the event log to FILE (default stderr)")
     p.add_argument("--period", metavar="S", type=float,
                    help="control period in loop seconds (default [vehicle] period = 0.40; "
                         "0.005 = 200 Hz)")
-    p.add_argument("--seed", metavar="N", type=int, help="simulator seed (default [plant] seed)")
+    p.add_argument("--seed", metavar="N", type=int, help="the built-in simulator's seed (default "
+                   "[plant] seed); refused with --backend, which has no use for it")
     p.add_argument("--duration", metavar="S", type=float,
                    help="stop S loop seconds after the loop starts: the cycles that start "
                         "before S run, then it stops at S without waiting for the next "
@@ -110,6 +114,20 @@ def _open_log(path: str | None):
         return open(path, "a", encoding="utf-8", buffering=1)
     except OSError as e:
         raise UsageError(f"cannot open log file {path}: {e.strerror}") from None
+
+
+def _check_backend_options(args: argparse.Namespace, cfg) -> None:
+    """What --backend makes meaningless: --seed is the built-in simulator's, refused as
+    --plant is; a time scale other than 1 only warned about, since a backend may be a
+    simulator of the user's (a real board does not run faster)."""
+    if args.seed is not None:
+        raise UsageError("--seed is the built-in simulator's (--plant sim); not allowed with "
+                         "--backend")
+    k = cfg.vehicle.time_scale
+    if k != 1:
+        print(f"{PROG}: warning: time scale {k:g} with --backend runs the loop {k:g}× real "
+              "time; right only if the backend simulates the vehicle, not for a real board",
+              file=sys.stderr)
 
 
 def _load_backend(spec: str, cfg):
@@ -157,6 +175,8 @@ def run(argv: Sequence[str] | None = None) -> int:
     from .loop import ScaledClock
 
     clock = ScaledClock(cfg.vehicle.time_scale)
+    if args.backend:
+        _check_backend_options(args, cfg)
     backend = _load_backend(args.backend, cfg) if args.backend else None
     if backend is None:
         try:
