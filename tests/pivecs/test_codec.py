@@ -1,5 +1,6 @@
 """Header formula, SPEC §4 test vectors and payload round trips of every message of both tables."""
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -106,11 +107,36 @@ def test_status_bits_are_the_pvsecs_h_names():
         (VEHICLE_TABLE, "RXEULER", (1, 2, 3), "roll, pitch"),
         (STATION_TABLE, "RXGYROS", None, "RXGYROS: cannot encode None"),
         (VEHICLE_TABLE, "RXTHC", 5, "RXTHC: cannot encode 5"),
+        # a numpy integer out of range, a bool (numpy's too) and a float are no counts
+        (STATION_TABLE, "RXPGAUGE", np.array([4096, 0, 0, 0], dtype=np.int64), r"Gauges.g1 must be an int 0..4095, got np.int64\(4096"),
+        (STATION_TABLE, "RXGYROS", (0, True, 0), r"Gyros.pitch must be an int 0..4095, got True"),
+        (VEHICLE_TABLE, "RXEULER", (np.True_, 0), r"Euler.roll must be an int of degrees −255..255, got np.True_"),
+        (VEHICLE_TABLE, "RXTHC", (0, np.float64(1.0), 0), r"Translation.y must be an int 0..255, got np.float64\(1.0\)"),
+        (STATION_TABLE, "RXCOUNT", 2048.0, "count must be an int 0..65535, got 2048.0"),
     ],
 )
 def test_encoders_name_the_bad_field(table, name, bad, match):
     with pytest.raises(ValueError, match=match):
         table[name].encode(bad)
+
+
+@pytest.mark.parametrize(
+    "table,name,value,plain",
+    [
+        (STATION_TABLE, "RXPGAUGE", Gauges(*np.array([2048, 2049, 2100, 4095])), (2048, 2049, 2100, 4095)),
+        (STATION_TABLE, "RXGYROS", np.array([2048, 0, 4095], dtype=np.uint16), (2048, 0, 4095)),
+        (VEHICLE_TABLE, "RXEULER", Euler(np.int32(-30), np.int32(45)), (-30, 45)),
+        (STATION_TABLE, "RXCOUNT", np.uint16(65535), 65535),
+        (VEHICLE_TABLE, "RXTHC", np.arange(3, dtype=np.uint8), (0, 1, 2)),
+        (VEHICLE_TABLE, "RXCAMERA", np.int8(15), 15),
+        (VEHICLE_TABLE, "RXSPANEL", np.uint8(0xEC), 0xEC),
+    ],
+    ids=lambda v: v if isinstance(v, str) else None,
+)
+def test_encoders_take_numpy_integers_in_range(table, name, value, plain):
+    # GIVEN a value in range made of numpy integer scalars (what arrays and their sums give)
+    # WHEN encoded THEN the frame is that of the same value in Python ints
+    assert table[name].encode(value) == table[name].encode(plain)
 
 
 @pytest.mark.parametrize("spec", ALL_SPECS, ids=SPEC_IDS)

@@ -10,6 +10,7 @@ import pytest
 from astro.pivecs import (
     WLEN,
     Endpoint,
+    Euler,
     Gauges,
     ManualClock,
     Side,
@@ -185,6 +186,57 @@ def test_a_silent_line_still_drops_a_stalled_message(pair):
     station.poll()
     # THEN the partial message is dropped and counted
     assert station.parser.stats.dropped == 1 and station.parser.pending == b""
+
+
+def test_a_reader_waiting_on_a_silent_line_drops_a_stalled_message_when_new_bytes_wake_it(pair):
+    # GIVEN the vehicle has read a lone noise byte 0xB1 (an RXSPANEL header without its data)
+    clock, vehicle, station = pair
+    got = []
+    vehicle.on("RXEULER", lambda m: got.append(m.value))
+    station.link.write(b"\xb1")
+    settle(clock, vehicle, seconds=0.01)
+    assert vehicle.parser.pending == b"\xb1"
+    # WHEN it waits on the line (as the vehicle loop does), which stays silent for three
+    # timeouts until the next real message arrives and wakes it
+    gap = vehicle.parser.inter_byte_timeout * 3
+    _peer_writes_during_next_wait(vehicle.link, clock, gap, lambda: station.send("RXEULER", Euler(-30, 45)))
+    vehicle.poll(timeout=1.0)
+    settle(clock, vehicle, seconds=0.05)
+    # THEN the noise byte was dropped before the new bytes were parsed: the message is whole,
+    # not read as the switch byte of an RXSPANEL (0xC4: main power on)
+    assert got == [Euler(-30, 45)]
+    assert vehicle.stats.rx_by_name.get("RXSPANEL", 0) == 0
+    assert (vehicle.stats.dropped, vehicle.stats.dropped_bytes, vehicle.stats.bad) == (1, 1, 0)
+
+
+def test_a_late_reader_that_then_waits_keeps_a_message_whose_bytes_arrived_in_time(pair):
+    # GIVEN the station has read the first 3 bytes of a message, and reads on only after a
+    # pause longer than the inter-byte timeout (the rest has long since arrived)
+    clock, vehicle, station = pair
+    vehicle.send("RXPGAUGE", Gauges(2048, 2049, 2100, 4095))
+    clock.advance(station.parser.inter_byte_timeout * 5)
+    station.link.read_available = _split_reads(station.link.read_available, 3)
+    first = station.poll()
+    clock.advance(station.parser.inter_byte_timeout * 5)
+    # WHEN it polls with a wait: the bytes are already there, so it never waits
+    second = station.poll(timeout=1.0)
+    # THEN the message is whole: a wait only counts as observed silence on a silent line
+    assert first == [] and [m.value for m in second] == [Gauges(2048, 2049, 2100, 4095)]
+    assert station.parser.stats.dropped == 0
+
+
+def _peer_writes_during_next_wait(link, clock, after, write):
+    """Make the next ``link.wait``: the line stays silent ``after`` s, then ``write()`` runs and
+    the wait goes on until the first of those bytes arrives (a memory link's wait ends there)."""
+    real_wait = link.wait
+
+    def wait(timeout):
+        link.wait = real_wait
+        clock.advance(after)
+        write()
+        real_wait(timeout - after)
+
+    link.wait = wait
 
 
 def _split_reads(read, first_len):

@@ -5,6 +5,7 @@ and the SPEC §4 data dump runs from TKDATA release to the station's file lines.
 """
 
 import random
+import threading
 import time
 from collections import Counter
 
@@ -189,3 +190,34 @@ def test_data_dump_sequence(endpoints):
     assert [tuple(int(x) for x in line.split("\t")) for line in s["lines"][2:]] == samples
     assert stn.stats.rx_by_name["RXPGAUGE"] == stn.stats.rx_by_name["RXGYROS"] == 25
     assert stn.stats.bad == veh.stats.bad == 0
+
+
+def test_a_reader_blocked_on_a_silent_line_drops_a_stalled_message_when_new_bytes_wake_it():
+    # GIVEN a vehicle endpoint on a real tty that has read a lone noise byte 0xB1 (an RXSPANEL
+    # header without its data), and a peer that writes a real RXEULER after a long silence
+    with PtyBridge() as bridge:
+        vlink, peer = open_serial(bridge.port_a), open_serial(bridge.port_b)
+        try:
+            veh = Endpoint(Side.VEHICLE, vlink)
+            got = []
+            veh.on("RXEULER", lambda m: got.append(m.value))
+            peer.write(b"\xb1")
+            end = time.monotonic() + 5.0
+            while veh.parser.pending != b"\xb1" and time.monotonic() < end:
+                veh.poll(0.05)
+            assert veh.parser.pending == b"\xb1"
+            silence = 10 * veh.parser.inter_byte_timeout  # wide margins on a loaded box
+            writer = threading.Timer(silence, peer.write, [VEHICLE_TABLE["RXEULER"].encode(Euler(-30, 45))])
+            writer.start()
+            # WHEN the vehicle waits on the line (as its flight loop does) until the bytes wake it
+            veh.poll(timeout=silence * 5)
+            while not got and time.monotonic() < end + silence * 5:
+                veh.poll(0.05)
+            writer.join()
+        finally:
+            vlink.close()
+            peer.close()
+    # THEN the noise byte was dropped, not read as the RXSPANEL header of the next byte (0xC4:
+    # main power on), and the message is whole
+    assert got == [Euler(-30, 45)]
+    assert veh.stats.rx_by_name.get("RXSPANEL", 0) == 0 and veh.stats.dropped == 1

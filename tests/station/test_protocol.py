@@ -65,6 +65,21 @@ def test_station_polls_status_gauges_gyros_and_decodes_gauges_as_packed():
     assert b.engine.endpoint.stats.tx_by_name["TXSTATS"] >= 1
 
 
+def test_a_noise_byte_before_a_silence_is_no_leak_alarm():
+    # GIVEN the station has read a lone noise byte 0xB1 (an RXSTATS header without its data)
+    b = Bench()
+    b.veh.link.write(b"\xb1")
+    # WHEN the line stays silent for 0.3 s (3 inter-byte timeouts, less than the 0.5 s the
+    # station once allowed) and then real gyro counts arrive
+    b.run(0.3)
+    b.veh.link.write(bytes.fromhex("C6 80 00 80 00 80 00"))
+    b.run(0.3)
+    # THEN the noise byte was dropped: the gyro header is no status byte (0xC6: two leaks)
+    assert b.s.gyros == (2048, 2048, 2048)
+    assert not any("Water in" in line for line in b.s.log)
+    assert b.engine.endpoint.stats.dropped == 1
+
+
 def test_leak_status_names_the_box():
     b = Bench()
     b.veh.on_request("TXSTATS", lambda: Status.CONTROL_LEAK | Status.BATTERY_LEAK)

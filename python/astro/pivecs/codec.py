@@ -19,8 +19,11 @@ refuses a frame the parser has already accepted).
 from __future__ import annotations
 
 import enum
+import operator
 from collections import namedtuple
 from typing import Any, Iterable
+
+from astro.reference.validate import _is_bool  # one test of "is a bool", numpy's included
 
 MAX_NUMBER = 31  # 5 bits of message number
 MAX_LENGTH = 7  # 3 bits of data length
@@ -100,10 +103,27 @@ Gyros = namedtuple("Gyros", "roll pitch yaw")
 """Rate gyro counts (RXGYROS): three 12-bit counts 0–4095, 2048 ≈ zero rate."""
 
 
+def _integer(value: Any) -> int | None:
+    """``value`` as an int if it is an integer, else None.
+
+    An integer is an int or anything whose ``__index__`` gives one: values often come from
+    numpy (``Gauges(*array)``), whose integer scalars are no ``int``. A bool is refused: True
+    is an int to Python, but as a count, an angle or a switch byte it is a slip (and numpy's
+    bool must be refused before its deprecated ``__index__`` runs, which warns before 2.3).
+    """
+    if _is_bool(value):
+        return None
+    try:
+        return operator.index(value)  # an int for an int (IntFlag too); TypeError for a float
+    except TypeError:
+        return None
+
+
 def _byte(value: Any, what: str, hi: int = 0xFF) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= hi:
+    v = _integer(value)
+    if v is None or not 0 <= v <= hi:
         raise ValueError(f"{what} must be an int 0..{hi}, got {value!r}")
-    return value
+    return v
 
 
 class Codec:
@@ -195,9 +215,10 @@ class SignMagnitudeEuler(Codec):
             raise ValueError(f"Euler needs (roll, pitch), got {values!r}")
         roll, pitch = values
         out = []
-        for name, v in (("roll", roll), ("pitch", pitch)):
-            if isinstance(v, bool) or not isinstance(v, int) or not -255 <= v <= 255:
-                raise ValueError(f"Euler.{name} must be an int of degrees −255..255, got {v!r}")
+        for name, value in (("roll", roll), ("pitch", pitch)):
+            v = _integer(value)
+            if v is None or not -255 <= v <= 255:
+                raise ValueError(f"Euler.{name} must be an int of degrees −255..255, got {value!r}")
             out.append(v)
         return bytes((abs(out[0]), abs(out[1]), int(out[0] < 0), int(out[1] < 0)))
 

@@ -103,6 +103,8 @@ class Endpoint:
         self._watches: list[Watch] = []
         self._answer_watches: dict[int, list[Watch]] = {}
         self._lookup = self.recv_table.by_header
+        self._unread = b""  # bytes :meth:`wait` read while looking at the line, for poll
+        self._silent_until: float | None = None  # when a wait on a silent line woke (clock s)
         if "COMTEST" in self.recv_table and "COMAOK" in self.send_table:
             self.on("COMTEST", lambda msg: self.send("COMAOK"))
 
@@ -196,20 +198,48 @@ class Endpoint:
         self._answer_watches[watch.answer.header].remove(watch)
 
     # --- receiving ----------------------------------------------------------------------
+    def wait(self, timeout: float) -> None:
+        """Block up to ``timeout`` s until bytes may be readable (the link's ``wait``).
+
+        While a partial message is pending the wait also observes the line for the parser: it
+        looks first (bytes already there are kept for :meth:`poll` and it does not wait), and
+        when it waited on a silent line it notes when it woke, the moment until which the
+        next :meth:`poll` knows the line was silent.
+        """
+        if not timeout > 0 or self._unread:
+            return
+        if self.parser.pending:
+            self._unread = self.link.read_available()
+            if self._unread:
+                return  # arrived at some unknown time, maybe in time: no silence observed
+        self.link.wait(timeout)
+        if self.parser.pending:
+            self._silent_until = self.clock()
+
     def poll(self, timeout: float = 0.0) -> list[Message]:
         """Read what the link has (waiting up to ``timeout`` s for it), run handlers, service watches.
 
         Returns the messages received, in order.
         """
-        if timeout > 0:
-            self.link.wait(timeout)
+        self.wait(timeout)
         data = self.link.read_available()
+        if self._unread:  # what wait found on the line comes first
+            data, self._unread = self._unread + data, b""
         now = self.clock()
-        # Read time is not arrival time (a UI thread or a loaded box can read late), so only a
-        # read that finds the line silent may judge a partial message stalled.
+        # A partial message is dropped only when the line is known to have been silent for
+        # longer than the inter-byte timeout. Read time is not arrival time (a UI thread or a
+        # loaded box can read late), so new bytes are no proof of a stall; what is proof is a
+        # read that finds nothing (silent until now), or a wait that began on a silent line
+        # and woke up after the deadline (silent until it woke: a reader blocked in the wait,
+        # such as the vehicle loop, wakes when bytes arrive, so its wake-up is taken as their
+        # arrival and they start afresh; without this, noise followed by a message more than
+        # the timeout later was read as one message). A reader that comes late to bytes
+        # already waiting never counts as having waited (see wait).
+        silent_until = now if not data else self._silent_until
+        self._silent_until = None
+        if silent_until is not None:
+            self.parser.expire(silent_until)
         frames = self.parser.feed_frames(data, now, arrival_time=False) if data else []
-        if not data:
-            self.parser.expire(now)
         msgs: list[Message] = []
         st = self.stats
         for frame in frames:

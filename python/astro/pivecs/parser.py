@@ -156,8 +156,8 @@ class Parser:
 
         ``arrival_time``: whether ``now`` is when the chunk's bytes arrived. A reader that only
         knows when it read (a serial port's buffer) passes False: a late read is then no proof
-        of a stall, so a partial message is dropped only by :meth:`expire` on a read that found
-        the line silent.
+        of a stall, so a partial message is dropped only by :meth:`expire`, called when the
+        reader knows the line was silent (see :meth:`Endpoint.poll`).
 
         A frame is header + data; its entry is ``table.by_header[frame[0]]``. This is the fast
         path: tokenising, lookup and filtering all run in C (``findall``, ``map``, ``compress``)

@@ -15,12 +15,12 @@ from typing import Any
 
 from astro.pivecs import Side
 from astro.pivecs.dispatcher import Endpoint
+from astro.pivecs.parser import DEFAULT_INTER_BYTE_TIMEOUT
 
 from .protocol import StationProtocol
 from .state import Gains, StationState
 
 
-INTER_BYTE_WALL_S = 0.5  # wall seconds before a half-received message is dropped
 # Leaving waits at most this long (station s) for what is queued to reach the vehicle: at
 # 9600 baud that is ~1700 bytes, far more than the station ever has queued (a few messages).
 DRAIN_LIMIT_S = 2.0
@@ -45,10 +45,11 @@ class StationEngine:
         self.clock = clock
         self.lock = threading.RLock()
         self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
-        # The parser times a stalled message at read time, so a UI thread holding the GIL
-        # while a frame is half read must not count as a stall: allow 0.5 s of wall time.
+        # The inter-byte timeout guards the physical line, whose bytes keep wall time: 0.1 wall
+        # seconds is time_scale times that in station seconds. No allowance for a UI thread
+        # that holds the GIL: a late read never drops a message (only observed silence does).
         self.endpoint = Endpoint(Side.STATION, link, clock=clock,
-                                 inter_byte_timeout=INTER_BYTE_WALL_S * time_scale)
+                                 inter_byte_timeout=DEFAULT_INTER_BYTE_TIMEOUT * time_scale)
         self.protocol.attach(self.endpoint, wlen=wlen)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -57,7 +58,9 @@ class StationEngine:
     def step(self, timeout: float = 0.01) -> None:
         """Service the link once: read, handle, answer, re-poll; then the protocol timers."""
         if timeout > 0:
-            self.endpoint.link.wait(timeout)  # outside the lock: the UI must never wait on it
+            # Outside the lock: the UI must never wait on it. The endpoint's wait (not the
+            # link's) so that a wait on a silent line counts as observed silence.
+            self.endpoint.wait(timeout)
         with self.lock:
             msgs = self.endpoint.poll()
             now = self.clock()
