@@ -23,7 +23,7 @@ import operator
 from collections import namedtuple
 from typing import Any, Iterable
 
-from astro.reference.validate import _is_bool  # one test of "is a bool", numpy's included
+from astro.scalars import is_bool
 
 MAX_NUMBER = 31  # 5 bits of message number
 MAX_LENGTH = 7  # 3 bits of data length
@@ -111,7 +111,7 @@ def _integer(value: Any) -> int | None:
     is an int to Python, but as a count, an angle or a switch byte it is a slip (and numpy's
     bool must be refused before its deprecated ``__index__`` runs, which warns before 2.3).
     """
-    if _is_bool(value):
+    if is_bool(value):
         return None
     try:
         return operator.index(value)  # an int for an int (IntFlag too); TypeError for a float

@@ -5,12 +5,7 @@ import numbers
 import operator
 from collections.abc import Mapping, Set
 
-
-def _is_bool(value) -> bool:
-    # True is an int to Python (and numpy's bool has __index__ before numpy 2.3), but as a
-    # count, a gain or a switch byte it is a slip; numpy 2 names its type "bool", 1.x "bool_"
-    kind = type(value)
-    return isinstance(value, bool) or (kind.__module__ == "numpy" and kind.__name__ in ("bool", "bool_"))
+from astro.scalars import is_bool as _is_bool
 
 
 def integer(name: str, value) -> int:
