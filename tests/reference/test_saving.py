@@ -245,6 +245,16 @@ def test_an_output_copies_as_itself_and_pickles_by_value(impl):
     ("roll", "x", r'fields\["roll"\] = .x. is not a number'),
     ("k", (1.0, 2.0), r'fields\["k"\] must have 3 values'),
     ("pgauge", None, r'fields\["pgauge"\] must be a sequence of 4 integers'),
+    ("prop", (99, 0, 0), r'fields\["prop"\]\[0\] = 99 is outside -15\.\.15'),
+    ("depth", (0, 0, -16), r'fields\["depth"\]\[2\] = -16 is outside -15\.\.15'),
+    ("gyros", (5000, 0, 0), r'fields\["gyros"\]\[0\] = 5000 is outside 0\.\.4095'),
+    ("pgauge", (0, 0, 0, 20000), r'fields\["pgauge"\]\[3\] = 20000 is outside -12288\.\.16384'),
+    ("esum", (1e9, 0.0), r'fields\["esum"\]\[0\] = 1000000000 is outside -200\.\.200'),
+    ("roll", float("nan"), r'fields\["roll"\] = NaN is outside -180\.\.180'),
+    ("pitch", 90.5, r'fields\["pitch"\] = 90\.5 is outside -90\.\.90'),
+    ("theta_e", float("inf"), r'fields\["theta_e"\] = inf is outside 0\.\.180'),
+    ("k", (0.0, float("nan"), 0.0), r'fields\["k"\]\[1\] = NaN is not finite'),
+    ("reversal", True, r'fields\["reversal"\] = True disagrees with fields\["flips"\] = 0'),
 ])
 def test_output_from_fields_checks_every_field(impl, key, value, match):
     # GIVEN an output's fields with one damaged WHEN rebuilt THEN ValueError names the field

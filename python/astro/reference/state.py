@@ -11,13 +11,12 @@ A value no sequence of calls could have left is refused too: a desired angle off
 
 import math
 
-from .csem import ESUM_LIMIT, PI
+from .csem import ESUM_LIMIT, PI, TMAX
 from .panel import euler_to_rad
 from .validate import flag, floats, number, ranged, vector
 
 PROFILES = ("thesis",)
 GAIN_COUNTS = (("p", 3), ("d", 3), ("i", 2), ("depth", 3))
-I32 = (-(2**31), 2**31 - 1)
 PGAUGE = (-3 * 4096, 4 * 4096)
 
 
@@ -88,7 +87,9 @@ def controller_state(state, name: str = "state") -> dict:
 
 
 def _shown(v: float) -> str:
-    # the core's (Rust's Display) spelling: 500.0 prints as 500
+    # the core's (Rust's Display) spelling: 500.0 prints as 500, NaN as NaN
+    if not math.isfinite(v):
+        return "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
     return repr(int(v)) if v == int(v) else repr(v)
 
 
@@ -103,10 +104,36 @@ def _on_euler_grid(name: str, desired: tuple) -> None:
             )
 
 
-# Output fields: (field, how it is checked). Ranges as the core stores them: motors −15..15,
-# bytes 0..255, terms, gauges and gyros 32-bit.
+# Output fields: (field, how it is checked). Ranges a cycle can produce (SPEC §3), as the core
+# checks them: motors and terms within the ±15 clamp, bytes 0..255, gyros 12 bits, gauges in
+# PGAUGE, γc −180..180°, βc −90..90° (q2 ≥ 0), θe 0..180°, sums within the integral clamp.
+TERM = (-TMAX, TMAX)  # clamp15: every term saturates where a motor does
+
+
 def _ints(n, lo, hi):
     return lambda key, v: vector(key, v, n, lo, hi)
+
+
+def _in(key: str, x: float, lo: float, hi: float) -> float:
+    if not lo <= x <= hi:  # False for NaN too
+        raise ValueError(f"{key} = {_shown(x)} is outside {_shown(lo)}..{_shown(hi)}")
+    return x
+
+
+def _angle(lo, hi):
+    return lambda key, v: _in(key, number(key, v), lo, hi)
+
+
+def _esum(key, v):
+    return tuple(_in(f"{key}[{i}]", x, -ESUM_LIMIT, ESUM_LIMIT) for i, x in enumerate(floats(key, v, 2)))
+
+
+def _axis(key, v):
+    k = floats(key, v, 3)
+    for i, x in enumerate(k):
+        if not math.isfinite(x):
+            raise ValueError(f"{key}[{i}] = {_shown(x)} is not finite")
+    return k
 
 
 def _byte(key, v):
@@ -124,21 +151,25 @@ OUTPUT_CHECKS = (
     ("reversal", flag),
     ("port_words", _ints(5, 0, 255)),
     ("zero_step_ports", _zero_step),
-    ("roll", number),
-    ("pitch", number),
-    ("theta_e", number),
-    ("k", lambda key, v: floats(key, v, 3)),
-    ("prop", _ints(3, *I32)),
-    ("deriv", _ints(3, *I32)),
-    ("integ", _ints(2, *I32)),
-    ("depth", _ints(3, *I32)),
-    ("esum", lambda key, v: floats(key, v, 2)),
-    ("pgauge", _ints(4, *I32)),
-    ("gyros", _ints(3, *I32)),
+    ("roll", _angle(-180, 180)),
+    ("pitch", _angle(-90, 90)),
+    ("theta_e", _angle(0, 180)),
+    ("k", _axis),
+    ("prop", _ints(3, *TERM)),
+    ("deriv", _ints(3, *TERM)),
+    ("integ", _ints(2, *TERM)),
+    ("depth", _ints(3, *TERM)),
+    ("esum", _esum),
+    ("pgauge", _ints(4, *PGAUGE)),
+    ("gyros", _ints(3, 0, 4095)),
 )
 
 
 def output_fields(fields) -> dict:
     """An ``Output.to_dict()`` dict, every field checked (named ``fields["motors"]``)."""
     d = _dict("fields", fields)
-    return {key: check(f'fields["{key}"]', _entry(d, "fields", key)) for key, check in OUTPUT_CHECKS}
+    out = {key: check(f'fields["{key}"]', _entry(d, "fields", key)) for key, check in OUTPUT_CHECKS}
+    if out["reversal"] != (out["flips"] != 0):
+        raise ValueError(f'fields["reversal"] = {out["reversal"]} disagrees with fields["flips"] = '
+                         f'{out["flips"]} (a reversal is flips != 0)')
+    return out

@@ -383,6 +383,10 @@ impl PyOutput {
     }
 }
 
+/// Adjusted gauges (and so their mean, the hold depth) lie in −3·4096..4·4096 (RdAtoD: a
+/// 12-bit count plus zero adjusts of at most ±4095 each).
+const PGAUGE: (i64, i64) = (-3 * 4096, 4 * 4096);
+
 fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
     let d = fields.cast::<PyDict>().map_err(|_| err(format!("fields must be a dict, got {}", type_name(fields))))?;
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> { d.get_item(key)?.ok_or_else(|| err(format!("fields has no {key:?} entry"))) };
@@ -392,26 +396,51 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
     fn i32s<const N: usize>(v: [i64; N]) -> [i32; N] {
         v.map(|x| x as i32)
     }
-    let big = (i32::MIN as i64, i32::MAX as i64);
+    // Ranges a cycle can produce (SPEC §3): terms within the ±15 clamp, gyros 12 bits, adjusted
+    // gauges in PGAUGE, γc −180..180°, βc −90..90° (q2 ≥ 0), θe 0..180°, sums within ±200.
+    let term = Profile::thesis().term_limit as i64;
+    let (lo_pg, hi_pg) = PGAUGE;
+    let within = |name: String, v: f64, lo: f64, hi: f64| -> PyResult<f64> {
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(err(format!("{name} = {v} is outside {lo}..{hi}")))
+        }
+    };
+    let angle = |k: &str, lo: f64, hi: f64| -> PyResult<f64> { within(key(k), float(k)?, lo, hi) };
+    let esum = float_seq::<2>(&get("esum")?, &key("esum"))?;
+    let lim = Profile::thesis().esum_limit;
+    for (i, v) in esum.iter().enumerate() {
+        within(format!("{}[{i}]", key("esum")), *v, -lim, lim)?;
+    }
+    let k = float_seq::<3>(&get("k")?, &key("k"))?;
+    if let Some(i) = k.iter().position(|v| !v.is_finite()) {
+        return Err(err(format!("{}[{i}] = {} is not finite", key("k"), k[i])));
+    }
+    let flips = ints("flips", 0, 255)? as u8;
+    let reversal = get("reversal")?.cast::<PyBool>().map_err(|_| err(format!("{} must be True or False", key("reversal"))))?.is_true();
+    if reversal != (flips != 0) {
+        return Err(err(format!("{} = {} disagrees with {} = {flips} (a reversal is flips != 0)", key("reversal"), if reversal { "True" } else { "False" }, key("flips"))));
+    }
     let zs = get("zero_step_ports")?;
     let inner = CycleOutput {
         motors: int_seq::<8>(&get("motors")?, &key("motors"), -15, 15)?.map(|v| v as i8),
         signs: ints("signs", 0, 255)? as u8,
-        flips: ints("flips", 0, 255)? as u8,
-        reversal: get("reversal")?.cast::<PyBool>().map_err(|_| err(format!("{} must be True or False", key("reversal"))))?.is_true(),
+        flips,
+        reversal,
         port_words: u8s(int_seq::<5>(&get("port_words")?, &key("port_words"), 0, 255)?),
         zero_step_ports: if zs.is_none() { None } else { Some(u8s(int_seq::<5>(&zs, &key("zero_step_ports"), 0, 255)?)) },
-        roll: float("roll")?,
-        pitch: float("pitch")?,
-        theta_e: float("theta_e")?,
-        k: float_seq::<3>(&get("k")?, &key("k"))?,
-        prop: i32s(int_seq::<3>(&get("prop")?, &key("prop"), big.0, big.1)?),
-        deriv: i32s(int_seq::<3>(&get("deriv")?, &key("deriv"), big.0, big.1)?),
-        integ: i32s(int_seq::<2>(&get("integ")?, &key("integ"), big.0, big.1)?),
-        depth: i32s(int_seq::<3>(&get("depth")?, &key("depth"), big.0, big.1)?),
-        esum: float_seq::<2>(&get("esum")?, &key("esum"))?,
-        pgauge: i32s(int_seq::<4>(&get("pgauge")?, &key("pgauge"), big.0, big.1)?),
-        gyros: i32s(int_seq::<3>(&get("gyros")?, &key("gyros"), big.0, big.1)?),
+        roll: angle("roll", -180.0, 180.0)?,
+        pitch: angle("pitch", -90.0, 90.0)?,
+        theta_e: angle("theta_e", 0.0, 180.0)?,
+        k,
+        prop: i32s(int_seq::<3>(&get("prop")?, &key("prop"), -term, term)?),
+        deriv: i32s(int_seq::<3>(&get("deriv")?, &key("deriv"), -term, term)?),
+        integ: i32s(int_seq::<2>(&get("integ")?, &key("integ"), -term, term)?),
+        depth: i32s(int_seq::<3>(&get("depth")?, &key("depth"), -term, term)?),
+        esum,
+        pgauge: i32s(int_seq::<4>(&get("pgauge")?, &key("pgauge"), lo_pg, hi_pg)?),
+        gyros: i32s(int_seq::<3>(&get("gyros")?, &key("gyros"), 0, 4095)?),
     };
     Ok(PyOutput { inner })
 }
@@ -554,8 +583,7 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
     };
     let desired = float_seq::<2>(&get("desired")?, &format!("{name}.desired"))?;
     let last = get("last_pgauge")?;
-    // adjusted gauges (and so their mean, the hold depth) lie in −3·4096..4·4096 (RdAtoD)
-    let (lo_pg, hi_pg) = (-3 * 4096, 4 * 4096);
+    let (lo_pg, hi_pg) = PGAUGE;
     let s = ControllerState {
         profile,
         gains,
