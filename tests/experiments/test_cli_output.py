@@ -56,7 +56,7 @@ def test_experiments_prints_its_table_to_a_narrow_stdout(fake_core, tmp_path, mo
     # WHEN the programme runs THEN it finishes, exit 0, with the table and summary printed
     assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 0
     text = printed()
-    assert "band " in text and "?" in text and "targets in band; report:" in text
+    assert "band " in text and "?" in text and "targets in band; " in text and "; report: " in text
     assert (out / "report.md").exists()
 
 

@@ -52,6 +52,52 @@ def test_written_file_reads_back_with_provenance(tmp_path):
     assert 'source = "fit: rate noise' in text and "plant_default = 6" in text
 
 
+def test_fitted_files_plant_defaults_are_the_plants_own_table():
+    # GIVEN the committed fitted set and the plant's parameter table
+    from astro.toml_compat import tomllib
+
+    entries = tomllib.loads(run.FITTED_FILE.read_text(encoding="utf-8"))["params"]
+    table = run.plant_defaults()
+    # THEN every entry's plant_default is the plant's default as the file writes it (%g),
+    # so the annotation cannot go stale when the plant's defaults move
+    stale = {k: (e["plant_default"], table[k]) for k, e in entries.items()
+             if e["plant_default"] != float(f"{table[k]:g}")}
+    assert not stale, (f"stale plant_default (file, plant): {stale}; rewrite with "
+                       "fit.refresh_plant_defaults(text, run.plant_defaults())")
+
+
+def test_refresh_plant_defaults_rewrites_the_entries_and_keeps_the_history():
+    # GIVEN a written fitted file with a hand-written history above [params]
+    params = {f.name: (f.lo + f.hi) / 2 for _, fr in fit.STAGES.values() for f in fr}
+    text = "# history: hand scans\n" + fit.to_toml(params, {"gyro_noise": 6.0}, (0,), {}, 0)
+    # WHEN its plant defaults are refreshed from a new table
+    new = fit.refresh_plant_defaults(text, {"gyro_noise": 7.5})
+    # THEN the history and the values stay, the default is the new one
+    assert new.startswith("# history: hand scans\n")
+    assert new.partition("[params]")[0] == text.partition("[params]")[0]
+    assert "plant_default = 7.5" in new and "plant_default = 6," not in new
+    from astro.toml_compat import tomllib
+
+    assert {k: v["value"] for k, v in tomllib.loads(new)["params"].items()} == pytest.approx(params)
+
+
+def test_defaults_note_says_when_the_plants_defaults_are_the_fitted_set(monkeypatch):
+    # GIVEN the committed fitted set, whose values the plant now has as its defaults
+    fitted = run.load_params(run.FITTED_FILE)
+    assert fitted and all(run.plant_defaults()[k] == v for k, v in fitted.items())
+    # WHEN --defaults is resolved
+    params, note = run.resolve_params(None, use_defaults=True)
+    # THEN nothing is overridden and the report's note says these are the fitted numbers
+    assert params == {}
+    assert note == "the plant's defaults (docs/plant.md), which are the fitted set fitted_params.toml"
+    assert "each equal to the plant's default" in run.resolve_params(None)[1]
+    # AND when one default differs from the fitted value the note does not claim it
+    moved = dict(run.plant_defaults(), cg_z_m=-0.004)
+    monkeypatch.setattr(run, "plant_defaults", lambda: moved)
+    assert run.resolve_params(None, use_defaults=True)[1] == "the plant's defaults (docs/plant.md)"
+    assert run.resolve_params(None)[1] == f"the fitted set fitted_params.toml ({len(fitted)} overrides)"
+
+
 class _Bowl:
     """A stand-in Evaluator: a smooth bowl in physical units, minimum inside the ranges."""
 

@@ -224,3 +224,120 @@ def test_overshoot_ignores_a_one_sample_spike_but_not_a_real_peak():
     y[80] = 45.0
     y[40:42] = 70.0
     assert m.peak_overshoot(t, y, 45.0, 0.0) == pytest.approx(25.0)
+
+
+def test_overshoot_is_nan_when_the_signal_or_target_holds_a_nan():
+    # GIVEN a 45° step with a real 15° overshoot and one NaN sample later on
+    t = times(20)
+    y = np.where(t < 2, 0.0, 45.0)
+    y[12:15] = 60.0
+    assert m.peak_overshoot(t, y, 45.0, 0.0) == pytest.approx(15.0)
+    y[20] = np.nan
+    # THEN the overshoot is nan (not 0), with or without spike rejection, as hold_band is
+    assert math.isnan(m.peak_overshoot(t, y, 45.0, 0.0))
+    assert math.isnan(m.peak_overshoot(t, y, 45.0, 0.0, reject_spikes=False))
+    assert math.isnan(m.hold_band(t, y - 45.0))
+    # AND a NaN target gives nan too
+    assert math.isnan(m.peak_overshoot(t, np.full_like(t, 45.0), float("nan"), 0.0))
+
+
+def _ar1(seed, n, phi=0.9):
+    rng = np.random.default_rng(seed)
+    e = rng.standard_normal(n)
+    y = np.zeros(n)
+    for k in range(1, n):
+        y[k] = phi * y[k - 1] + e[k]
+    return 3.0 * y / y.std()
+
+
+def _moving_average(seed, n, width=10):
+    e = np.random.default_rng(1000 + seed).standard_normal(n + width)
+    y = np.convolve(e, np.ones(width) / width, "valid")[:n]
+    return 3.0 * y / y.std()
+
+
+def test_limit_cycle_does_not_call_coloured_noise_sustained():
+    # GIVEN 70 s windows of ±3° coloured noise: AR(1) (φ = 0.9) and a 10-sample moving
+    # average, 50 seeds each (before the three-period / repeat rule: 6 and 10 "sustained")
+    t = np.arange(20, 90, DT)
+    ar = [m.limit_cycle(t, _ar1(s, t.size)) for s in range(50)]
+    ma = [m.limit_cycle(t, _moving_average(s, t.size)) for s in range(50)]
+    # THEN none of the AR(1) records and at most one moving average is called sustained
+    assert sum(o.sustained for o in ar) == 0
+    assert sum(o.sustained for o in ma) <= 1
+    # AND the tester's record (seed 32, "period 50 s" in a 70 s window) is noise
+    assert not m.limit_cycle(t, _ar1(32, t.size)).sustained
+    # AND a period longer than a third of the window is never reported
+    assert all(not o.sustained or o.period_s <= 70 / 3 for o in ar + ma)
+
+
+def test_limit_cycle_still_finds_a_noisy_sine_of_a_few_periods():
+    # GIVEN ±5° sines of 2 to 20 s period in ±1.5° noise over 70 s (3.5 to 35 periods)
+    t = np.arange(20, 90, DT)
+    rng = np.random.default_rng(7)
+    for period in (2.0, 4.0, 8.0, 12.0, 20.0):
+        for phase in range(5):
+            y = 5 * np.sin(2 * np.pi * t / period + phase) + rng.normal(0, 1.5, t.size)
+            osc = m.limit_cycle(t, y)
+            # THEN each is sustained, at its period
+            assert osc.sustained, (period, phase, osc)
+            assert osc.period_s == pytest.approx(period, rel=0.1)
+    # AND two periods in the window are too few to call it sustained
+    assert not m.limit_cycle(t, 5 * np.sin(2 * np.pi * t / 35.0)).sustained
+
+
+def test_spike_count_counts_spikes_on_the_first_and_last_samples():
+    # GIVEN a flat record with one spike on its first sample, or on its last
+    first, last, both = np.zeros(100), np.zeros(100), np.zeros(100)
+    first[0] = 30.0
+    last[99] = 30.0
+    both[[0, 99]] = 30.0
+    # THEN each is counted (its neighbourhood holds it once, not four more copies)
+    assert m.spike_count(first, 12.0) == 1
+    assert m.spike_count(last, 12.0) == 1
+    assert m.spike_count(both, 12.0) == 2
+    # AND a five-sample plateau at the start is no spike, as in the middle
+    plateau = np.zeros(100)
+    plateau[:5] = 30.0
+    assert m.spike_count(plateau, 12.0) == 0
+
+
+@pytest.mark.parametrize("bad_t, what", [
+    ([0.0, 2.0, 1.0, 3.0, 4.0], "non-decreasing"),
+    ([0.0, np.nan, 2.0, 3.0, 4.0], "finite"),
+    ([0.0, 1.0, np.inf, 3.0, 4.0], "finite"),
+])
+@pytest.mark.parametrize("metric", [
+    lambda t, x: m.hold_band(t, x),
+    lambda t, x: m.time_to_settle(t, x, 45.0),
+    lambda t, x: m.time_to_reach(t, x, 45.0),
+    lambda t, x: m.peak_overshoot(t, x, 45.0, 0.0),
+    lambda t, x: m.recovery_time(t, x, 0.0),
+    lambda t, x: m.mean_abs(t, x),
+    lambda t, x: m.drift(t, x),
+    lambda t, x: m.limit_cycle(t, x),
+])
+def test_time_based_metrics_refuse_bad_sample_times(metric, bad_t, what):
+    # GIVEN sample times that go backwards or hold a NaN / inf
+    # WHEN a metric that uses t is asked
+    # THEN it is a ValueError naming t
+    with pytest.raises(ValueError, match=f"t must be {what}"):
+        metric(np.array(bad_t), np.array([0.0, 45.0, 0.0, 45.0, 45.0]))
+
+
+def test_drift_and_mean_abs_go_by_time_on_an_uneven_grid():
+    # GIVEN a ramp x = t/12 over 120 s sampled every 0.01 s for 10 s, then every 1 s
+    t = np.r_[np.arange(0, 10, 0.01), np.arange(10, 120.5, 1.0)]
+    x = t / 12
+    # THEN drift takes the first and last fifth by time (0..24 s, 96..120 s): medians
+    # 5.07/12 (1015 samples, most in the first 10 s) and 108/12
+    assert m.drift(t, x) == pytest.approx(9.0 - 5.07 / 12, abs=1e-9)
+    # AND on an even grid it is still the median of the last minus the first fifth
+    even = np.arange(300) * 0.4
+    assert m.drift(even, even) == pytest.approx(np.median(even[-60:]) - np.median(even[:60]))
+    # AND mean_abs is a mean over time: 10 s at 1 then 10 s at 3 is 2 however sampled
+    tt = np.r_[np.arange(0, 10, 0.01), np.arange(10, 20.5, 1.0)]
+    xx = np.where(tt < 10, 1.0, 3.0)
+    assert m.mean_abs(tt, xx) == pytest.approx(2.0, abs=0.06)
+    # AND on an even grid it is the plain sample mean
+    assert m.mean_abs(even, np.sin(even)) == pytest.approx(np.mean(np.abs(np.sin(even))), rel=1e-12)

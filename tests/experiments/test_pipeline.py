@@ -260,3 +260,101 @@ def test_report_table_text_marks_misses(fake_core, prog):
     for t, v, ok in results:
         assert t.key in txt
     assert txt.count("ok") + txt.count("MISS") == len(results)
+
+
+@pytest.mark.parametrize("scenario, existing", [
+    ("roll_step", "figures/roll_step.png"),
+    ("power_off_0_0", "figures/power_off_0_0_sensors.png"),
+    ("pd_roll_step", "figures/pd_roll_step_error.png"),
+    ("pd_sweep_d", "figures/sweeps.png"),
+    ("roll_step", "report.md"),
+])
+def test_cli_an_existing_figure_is_refused_before_anything_is_flown(fake_core, tmp_path, capsys,
+                                                                     monkeypatch, scenario,
+                                                                     existing):
+    # GIVEN an --out that already holds one file the run would write
+    flown = []
+    monkeypatch.setattr(run, "run_many", lambda *a, **k: flown.append(1) or {})
+    out = tmp_path / "rep"
+    (out / "figures").mkdir(parents=True)
+    (out / existing).write_text("x")
+    # WHEN run without --force
+    assert cli.main(["--out", str(out), "--scenario", scenario, "--defaults"]) == 2
+    # THEN one line naming that file, exit 2, nothing flown and the file untouched
+    err = capsys.readouterr().err
+    assert f"{out / existing} exists (use --force to replace it)" in err
+    assert err.count("\n") == 1 and not flown
+    assert (out / existing).read_text() == "x"
+
+
+def test_planned_files_are_the_files_the_report_writes(fake_core, tmp_path, prog):
+    # GIVEN a selection with a sweep, a power-off run and a PD run with an error angle
+    names = ["pd_sweep_p", "power_off_0_0", "pd_roll_step", "roll_step"]
+    runs = run.run_many(run.select(prog, names), seed=0)
+    # WHEN the report is written
+    report.write(tmp_path, prog, runs, judge.judge(runs), profile="thesis", seed=0,
+                 params_note="test")
+    # THEN the files the pre-flight check looked at are exactly the files written
+    written = {str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()}
+    assert written == set(report.planned_files(prog, runs))
+
+
+def test_cli_a_selection_names_the_targets_it_leaves_unjudged(fake_core, tmp_path, capsys):
+    # GIVEN one D-sweep member, whose limit-cycle target also needs the final-gains PD run
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "pd_sweep_d_12", "--defaults"]) == 0
+    printed = capsys.readouterr().out
+    text = (out / "report.md").read_text(encoding="utf-8")
+    # THEN stdout and report.md say which targets were skipped and which runs each lacks
+    assert "limit_cycle_d12" in printed and "not judged: needs pd_roll_step_final_pd" in printed
+    assert "gauge_noise" in printed and "power_off_0_0, power_off_45_0, power_off_0_45" in printed
+    n = len(judge.TARGETS)
+    assert f"0 of 0 targets in band; {n} not judged (runs not selected); report:" in printed
+    assert f"Not judged here ({n} targets): their runs were not in this selection." in text
+    assert "- `limit_cycle_d12` (D gain 12 limit cycles): needs `pd_roll_step_final_pd`" in text
+    # AND a selection that judges everything it could lists only what it lacks
+    out2 = tmp_path / "rep2"
+    assert cli.main(["--out", str(out2), "--scenario", "roll_step", "--defaults"]) == 0
+    printed = capsys.readouterr().out
+    assert "roll_step_settle" in printed and "roll_step_settle  not judged" not in printed
+    assert f"{n - 2} not judged" in printed
+
+
+def test_report_and_figures_get_the_mode_open_gives(fake_core, tmp_path):
+    # GIVEN the process's umask (what a plain open(..., "w") would honour)
+    import os
+    import stat
+
+    from astro.atomic import NEW_FILE_MODE
+
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert NEW_FILE_MODE == 0o666 & ~mask
+    if NEW_FILE_MODE == 0o600:
+        pytest.skip("this umask makes open()'s mode mkstemp's 0600: nothing to tell apart")
+    # WHEN a report is written
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "power_off_0_0", "--defaults"]) == 0
+    # THEN report.md and every figure have that mode, not mkstemp's 0600
+    files = [out / "report.md", *sorted((out / "figures").iterdir())]
+    assert len(files) == 3
+    for f in files:
+        assert stat.S_IMODE(f.stat().st_mode) == NEW_FILE_MODE, f
+
+
+def test_force_removes_the_figures_only_the_replaced_report_showed(fake_core, tmp_path, capsys):
+    # GIVEN a report on roll_step, and a file in figures/ that no report wrote
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 0
+    (out / "figures" / "mine.png").write_bytes(b"not ours")
+    # WHEN pitch_step replaces it with --force
+    assert cli.main(["--out", str(out), "--scenario", "pitch_step", "--defaults", "--force"]) == 0
+    # THEN roll_step's figure is gone and the new report says so; the other file stays
+    figs = sorted(p.name for p in (out / "figures").iterdir())
+    assert figs == ["mine.png", "pitch_step.png"]
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert "its figures that this report does not show were removed: `roll_step.png`." in text
+    # AND a figure both reports show is replaced, not removed
+    assert cli.main(["--out", str(out), "--scenario", "pitch_step", "--defaults", "--force"]) == 0
+    assert sorted(p.name for p in (out / "figures").iterdir()) == ["mine.png", "pitch_step.png"]
+    assert "were removed" not in (out / "report.md").read_text(encoding="utf-8")

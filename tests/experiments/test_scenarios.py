@@ -175,3 +175,45 @@ def test_invalid_toml_is_a_scenario_error(tmp_path):
     bad.write_text("[[scenario]\nname=", encoding="utf-8")
     with pytest.raises(sc.ScenarioError, match="not valid TOML"):
         sc.load(bad)
+
+
+@pytest.mark.parametrize("key", ["cycle_s", "pre_roll_s", "record_s", "desired_before", "panel",
+                                 "p", "d", "i", "depth", "start_depth_ft"])
+def test_a_default_missing_from_defaults_is_named(key):
+    # GIVEN the committed file with one [defaults] key taken out
+    doc = _with(lambda d: d["defaults"].pop(key))
+    # WHEN it is loaded
+    # THEN a ScenarioError names [defaults] and the key (not a bare KeyError)
+    with pytest.raises(sc.ScenarioError) as exc:
+        sc.from_dict(doc)
+    assert f"[defaults]: missing key(s) {key!r}" in str(exc.value)
+
+
+@pytest.mark.parametrize("mutate, msg", [
+    # a misspelt default is unknown, with the key it was meant to be
+    (lambda d: d["defaults"].update(cylce_s=d["defaults"].pop("cycle_s")),
+     "[defaults]: unknown key(s) 'cylce_s' (did you mean 'cycle_s'?)"),
+    (lambda d: d["defaults"].update(foo=1), "[defaults]: unknown key(s) 'foo'"),
+    (lambda d: d["defaults"].update(name="x"), "[defaults]: unknown key(s) 'name'"),
+    # a misspelt array of tables or table is refused, not loaded as nothing
+    (lambda d: d.update(sweeps=d.pop("sweep")),
+     "unknown top-level table(s) or key(s) [[sweeps]] (did you mean [[sweep]]?)"),
+    (lambda d: d.update(default=d.pop("defaults")),
+     "unknown top-level table(s) or key(s) [default] (did you mean [defaults]?)"),
+    (lambda d: d.update(colour="red"), "unknown top-level table(s) or key(s) colour"),
+])
+def test_unknown_defaults_and_top_level_names_are_refused(mutate, msg):
+    # GIVEN the committed file with a misspelt or unknown name in [defaults] or at the top
+    # WHEN it is loaded
+    # THEN a ScenarioError names it (and the near miss when there is one)
+    with pytest.raises(sc.ScenarioError) as exc:
+        sc.from_dict(_with(mutate))
+    assert msg in str(exc.value)
+
+
+def test_a_default_may_be_given_as_any_scenario_key():
+    # GIVEN [defaults] that also sets an optional scenario key (a start heading)
+    prog = sc.from_dict(_with(lambda d: d["defaults"].update(start_yaw=10.0)))
+    # THEN it loads and the scenarios that do not set it take it
+    assert all(s.start_yaw == 10.0 for s in prog.scenarios
+               if "start_yaw" not in next(r for r in RAW["scenario"] if r["name"] == s.name))

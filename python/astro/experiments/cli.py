@@ -136,29 +136,31 @@ def main(argv=None) -> int:
                 raise ValueError(f"unknown scenario {unknown[0]!r} (see --list)")
         out = Path(args.out)
         _check_out(out)
-        if (out / "report.md").exists() and not args.force:
-            raise ValueError(f"{out / 'report.md'} exists (use --force to replace it)")
         if args.params and args.defaults:
             raise ValueError("--params and --defaults exclude each other")
         params, note = run.resolve_params(args.params, use_defaults=args.defaults)
         backend.check_params(params)  # a value the plant refuses: refused before --out is made
         selected = run.select(prog, names)
+        # report.md and every figure this selection draws: one that exists (without
+        # --force) or is a folder is refused now, not after the runs have been flown
+        report.check_free(out, prog, {s.name for s in selected}, force=args.force)
         _make_out(out)
         t0 = time.monotonic()
         runs = run.run_many(selected, seed=args.seed, params=params, profile=args.profile,
                             progress=Progress(len(selected)))
-        from .judge import judge
+        from .judge import judge, unjudged
 
-        results = judge(runs)
+        results, skipped = judge(runs), unjudged(runs)
         path = report.write(out, prog, runs, results, profile=args.profile, seed=args.seed,
                             params_note=note, force=args.force,
-                            runtime_s=time.monotonic() - t0)
+                            runtime_s=time.monotonic() - t0, skipped=skipped)
     except (ValueError, FileExistsError, OSError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"astro-experiments: error: {exc}\n")
         return 2
-    print(report.table_text(results))
-    print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; report: {path} "
-          f"({time.monotonic() - t0:.1f} s in all)")
+    print(report.table_text(results, skipped))
+    not_judged = f"{len(skipped)} not judged (runs not selected); " if skipped else ""
+    print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; {not_judged}"
+          f"report: {path} ({time.monotonic() - t0:.1f} s in all)")
     return 0
 
 

@@ -4,7 +4,8 @@ One PNG per run: (a) roll angle γ and (b) pitch angle β against time with the 
 angle and its ±5° band marked, and (c) depth against time with the ±0.5 ft band about the
 hold depth (§5.2, §5.3); for the power-off runs also the raw gauges and the gyro rates
 (§5.4); for the PD step runs also the error angle φe (Fig. 5.1.2).  Units: seconds,
-degrees, feet, counts.  Files are written atomically.
+degrees, feet, counts.  Files are written atomically, with the mode a plain open() gives
+a new file (0666 less the umask, astro.atomic.NEW_FILE_MODE), as the station's data files.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from astro.atomic import write_atomic  # noqa: E402
+from astro.atomic import NEW_FILE_MODE, write_atomic  # noqa: E402
 
 ANGLE_BAND_DEG = 5.0  # §5.2 / §6: "maintained within ±5 degrees"
 DEPTH_BAND_FT = 0.5  # §5.3: "within ±0.5 feet of the desired depth"
@@ -136,10 +137,10 @@ def save_figure(fig, path, force: bool = False) -> Path:
     except BaseException:
         plt.close(fig)
         raise
-    # Replaces (--force) as it always did; mkstemp's mode and no folder fsync, as before.
+    # Replaces (--force) as it always did; open()'s mode, not mkstemp's 0600; no folder fsync.
     try:
         write_atomic(path, lambda fh: fig.savefig(fh, format=fmt, dpi=110), binary=True,
-                     replace=True, sync_folder=False)
+                     replace=True, mode=NEW_FILE_MODE, sync_folder=False)
     finally:
         plt.close(fig)
     return path
@@ -149,10 +150,10 @@ save_png = save_figure  # the report's figures are all .png; kept for its caller
 
 
 def write_text_atomic(path, text: str, force: bool = False) -> Path:
-    """Write ``text`` (UTF-8) atomically; FileExistsError unless ``force``."""
+    """Write ``text`` (UTF-8) atomically, with open()'s mode; FileExistsError unless ``force``."""
     path = Path(path)
     if path.exists() and not force:
         raise FileExistsError(f"{path} exists (use --force to replace it)")
     write_atomic(path, lambda fh: fh.write(text), encoding="utf-8", replace=True,
-                 sync_folder=False)
+                 mode=NEW_FILE_MODE, sync_folder=False)
     return path

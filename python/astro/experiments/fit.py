@@ -322,6 +322,13 @@ def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
         "",
         "[params]",
     ]
+    return "\n".join(lines + params_lines(params, defaults)) + "\n"
+
+
+def params_lines(params: dict, defaults: dict) -> list[str]:
+    """The entries of the ``[params]`` table, by stage: value, unit, range, the plant's
+    default (``defaults``, from ``run.plant_defaults``), source and targets."""
+    lines = []
     for stage, (keys, frees) in STAGES.items():
         lines.append(f"# stage {stage}")
         for f in frees:
@@ -331,7 +338,20 @@ def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
                 f'{f.name} = {{ value = {params[f.name]:.6g}, unit = "{f.unit}", '
                 f"range = [{f.lo:g}, {f.hi:g}], plant_default = {defaults.get(f.name, math.nan):g}, "
                 f'source = "fit: {f.why}", targets = "{stage}: {" ".join(keys)}" }}')
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+def refresh_plant_defaults(text: str, defaults: dict) -> str:
+    """``text`` (a fitted_params.toml) with its entries rewritten from their values and
+    today's plant ``defaults``; the comment block above ``[params]`` is kept as it is."""
+    head, sep, _ = text.partition("\n[params]\n")
+    if not sep:
+        raise ValueError("no [params] table to refresh")
+    from astro.toml_compat import tomllib
+
+    params = {k: v["value"] if isinstance(v, dict) else v
+              for k, v in tomllib.loads(text)["params"].items()}
+    return head + sep + "\n".join(params_lines(params, defaults)) + "\n"
 
 
 SIGMA_MAX = 1.0  # the normalised coordinates span 0..1: a first step beyond that is no step
@@ -428,7 +448,7 @@ def main(argv=None) -> int:
             if not name.strip() or not math.isfinite(value):
                 raise ValueError(f"--set {item!r}: expected NAME=NUMBER, a finite number")
             start[name.strip()] = value
-        from .backend import _core, check_params
+        from .backend import check_params
 
         check_params(start)  # a name or value the plant refuses: before any search or table
         if args.write:  # a search's result is not lost to a file it cannot write at the end
@@ -436,8 +456,7 @@ def main(argv=None) -> int:
         if args.check:
             print(f"plant parameters: {note}")
             return 0 if print_table(start, seeds) else 1
-        core = _core()
-        defaults = dict(core.Plant(seed=0).params())
+        defaults = run.plant_defaults()
         params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method,
                              objective=args.objective, sigma=args.sigma)
         ok = print_table(params, seeds)

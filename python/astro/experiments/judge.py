@@ -195,3 +195,10 @@ def judge(runs: Runs, keys=None) -> list[tuple[Target, float, bool]]:
         v = float(MEASURES[t.key](runs))
         out.append((t, v, t.holds(v)))
     return out
+
+
+def unjudged(runs: Runs) -> list[tuple[Target, list[str]]]:
+    """(target, the runs it needs that are not in ``runs``) for every target ``judge``
+    skips: what a selection of runs leaves out."""
+    return [(t, [n for n in t.runs if n not in runs]) for t in TARGETS
+            if not all(n in runs for n in t.runs)]

@@ -1,7 +1,7 @@
 """Response metrics of the thesis's chapter 5, on sampled signals (pure numpy).
 
-Every function takes the sample times ``t`` (s, increasing) and the signal sampled at
-them.  Angles are degrees, depths feet, rates °/s; the unit of a result is the unit of
+Every function takes the sample times ``t`` (s, finite and non-decreasing: anything else
+is a ValueError naming ``t``) and the signal sampled at them.  Angles are degrees, depths feet, rates °/s; the unit of a result is the unit of
 its input unless stated.  Windows are ``t_from <= t <= t_to`` in the same clock as ``t``.
 Times returned are measured from ``t_from`` (or from the disturbance release); ``nan``
 means "never" — the caller judges that as a miss, never as a pass.
@@ -13,6 +13,7 @@ than ``tolerate_s`` may be ignored by passing it (default 0: nothing ignored).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,11 +21,25 @@ import numpy as np
 NAN = float("nan")
 
 
-def _window(t, x, t_from=-np.inf, t_to=np.inf):
+def _times(t, x):
+    """``t`` and ``x`` as float arrays, checked: 1-D, equal length, ``t`` finite and
+    non-decreasing (ValueError naming ``t`` and the first bad sample)."""
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     if t.shape != x.shape or t.ndim != 1:
         raise ValueError(f"t and signal must be 1-D of equal length, got {t.shape} and {x.shape}")
+    bad = np.nonzero(~np.isfinite(t))[0]
+    if bad.size:
+        raise ValueError(f"t must be finite: t[{bad[0]}] = {t[bad[0]]}")
+    back = np.nonzero(np.diff(t) < 0)[0]
+    if back.size:
+        k = back[0] + 1
+        raise ValueError(f"t must be non-decreasing: t[{k}] = {t[k]:g} after t[{k - 1}] = {t[k - 1]:g}")
+    return t, x
+
+
+def _window(t, x, t_from=-np.inf, t_to=np.inf):
+    t, x = _times(t, x)
     m = (t >= t_from) & (t <= t_to)
     return t[m], x[m]
 
@@ -62,9 +77,10 @@ def peak_overshoot(t, y, target: float, start: float, t_from=-np.inf, t_to=np.in
 
     For a 45° step from 0 this is max(y) − 45 (Fig. 5.2.2's "~35°" overshoot).  A
     one-sample angle spike from a gauge spike (§5.2, §5.4) is not an overshoot: with
-    ``reject_spikes`` the signal passes a running median of three first."""
+    ``reject_spikes`` the signal passes a running median of three first.  ``nan`` when
+    ``y`` in the window, ``target`` or ``start`` holds a NaN (as the other metrics)."""
     x = _window(t, y, t_from, t_to)[1]
-    if not x.size:
+    if not x.size or np.isnan(x).any() or np.isnan(target) or np.isnan(start):
         return NAN
     if reject_spikes:
         x = median3(x)
@@ -161,10 +177,23 @@ def depth_band(t, depth_ft, hold_ft: float, t_from=-np.inf, t_to=np.inf) -> floa
     return abs_percentile(x - hold_ft)
 
 
+def _sample_weights(t) -> np.ndarray:
+    """The time each sample stands for: half the gap to each neighbour, a whole gap at the
+    two ends (all equal on an even grid, so a weighted mean is the plain mean there)."""
+    if t.size < 2:
+        return np.ones_like(t)
+    gaps = np.diff(t)
+    w = np.empty_like(t)
+    w[1:-1] = 0.5 * (gaps[:-1] + gaps[1:])
+    w[0], w[-1] = gaps[0], gaps[-1]
+    return w if w.sum() > 0 else np.ones_like(t)
+
+
 def mean_abs(t, x, t_from=-np.inf, t_to=np.inf) -> float:
-    """Mean |x| in the window, e.g. the yaw rate about the pool vertical (°/s) of §6."""
-    x = _window(t, x, t_from, t_to)[1]
-    return float(np.mean(np.abs(x))) if x.size else NAN
+    """Mean |x| over time in the window, e.g. the yaw rate about the pool vertical (°/s)
+    of §6: each sample weighted by the time it stands for (``_sample_weights``)."""
+    tt, x = _window(t, x, t_from, t_to)
+    return float(np.average(np.abs(x), weights=_sample_weights(tt))) if x.size else NAN
 
 
 def noise_band(x, q: float = 95.0) -> float:
@@ -177,20 +206,31 @@ def noise_band(x, q: float = 95.0) -> float:
 
 
 def spike_count(x, threshold: float) -> int:
-    """Samples farther than ``threshold`` from the median of their 9-sample neighbourhood."""
+    """Samples farther than ``threshold`` from the median of their 9-sample neighbourhood
+    (the sample and up to four either side; near the ends only the samples there are, so
+    a spike on the first or last sample counts too)."""
     x = np.asarray(x, dtype=float)
     if x.size < 3:
         return 0
-    pad = np.pad(x, 4, mode="edge")
+    pad = np.pad(x, 4, mode="constant", constant_values=np.nan)  # nothing beyond the ends
     windows = np.lib.stride_tricks.sliding_window_view(pad, 9)
-    return int(np.count_nonzero(np.abs(x - np.median(windows, axis=1)) > threshold))
+    with warnings.catch_warnings():  # a run of 9 NaN samples has no median: not a spike
+        warnings.simplefilter("ignore", RuntimeWarning)
+        med = np.nanmedian(windows, axis=1)
+    return int(np.count_nonzero(np.abs(x - med) > threshold))
 
 
 def drift(t, x, frac: float = 0.2) -> float:
-    """Median of the last ``frac`` of the record minus the median of the first (x's unit)."""
-    x = np.asarray(x, dtype=float)
-    n = max(1, int(len(x) * frac))
-    return float(np.median(x[-n:]) - np.median(x[:n])) if x.size else NAN
+    """Median of the last ``frac`` of the record minus the median of the first (x's unit),
+    both by time: the samples within ``frac`` of the record's duration of its first and of
+    its last sample (each holds at least that sample)."""
+    t, x = _times(t, x)
+    if not x.size:
+        return NAN
+    span = frac * (t[-1] - t[0])
+    first = t <= t[0] + span + TIME_EPS_S
+    last = t >= t[-1] - span - TIME_EPS_S
+    return float(np.median(x[last]) - np.median(x[first]))
 
 
 @dataclass(frozen=True)
@@ -210,7 +250,13 @@ def limit_cycle(t, y, t_from=-np.inf, t_to=np.inf, min_amplitude: float = 2.0,
 
     Sustained means: the detrended signal's autocorrelation has a clear peak after its
     first zero crossing (periodic, not noise), the amplitude is at least ``min_amplitude``
-    (y's unit) and the second half of the window is not much quieter than the first."""
+    (y's unit) and the second half of the window is not much quieter than the first.  A
+    clear peak: the top of the first positive lobe after the first zero crossing is at
+    least ``min_correlation``, at a lag (the period) no longer than a third of the window
+    (three whole periods in it), the trough before it reaches ``−min_correlation`` and the
+    autocorrelation repeats near twice the period (at least ``min_correlation`` within a
+    quarter period of it).  Coloured noise (AR(1), moving averages) has a lobe like the
+    first but not the rest."""
     tt, x = _window(t, y, t_from, t_to)
     n = x.size
     if n < 8:
@@ -240,6 +286,8 @@ def limit_cycle(t, y, t_from=-np.inf, t_to=np.inf, min_amplitude: float = 2.0,
     lag = lobe_start + int(np.argmax(ac[lobe_start:lobe_end]))
     corr = float(ac[lag])
     dt = float(np.median(np.diff(tt)))
-    periodic = np.isfinite(corr) and corr >= min_correlation
+    periodic = bool(np.isfinite(corr) and corr >= min_correlation and 3 * lag <= n
+                    and np.min(ac[1:lag]) <= -min_correlation
+                    and np.max(ac[2 * lag - lag // 4:2 * lag + lag // 4 + 1]) >= min_correlation)
     sustained = bool(periodic and amp >= min_amplitude and np.isfinite(decay) and decay >= min_decay)
     return Oscillation(sustained, lag * dt if periodic else NAN, amp, corr, decay)

@@ -3,13 +3,15 @@
 The table has one row per SPEC §5 target: test, thesis figure, what the thesis says, the
 band, the simulated thesis-profile value and whether it is in the band.  Then one section
 per run with its PNG (figures.py) and its own numbers.  Nothing is overwritten unless
-``force``; every file is written atomically.
+``force`` (then the replaced report's figures this one does not show are removed); every
+file is written atomically.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+import re
+from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -88,8 +90,67 @@ def _figure(scn: Scenario, r: Trajectory, path: Path, force: bool) -> Path:
     return save_png(fig, path, force=force)
 
 
+def _whole_sweeps(prog: Programme, names: Collection[str]):
+    """The sweeps all of whose members are among the runs ``names``."""
+    return [sw for sw in prog.sweeps if all(mm.name in names for mm in sw.members)]
+
+
+def _sections(prog: Programme, names: Collection[str]) -> list[Scenario]:
+    """The runs that get their own section, in programme order: a sweep member only when
+    run without the rest of its sweep (a whole sweep is the sweeps figure)."""
+    whole = {mm.name for sw in _whole_sweeps(prog, names) for mm in sw.members}
+    return [scn for scn in prog.all_runs() if scn.name in names and scn.name not in whole]
+
+
+SWEEPS_PNG = "sweeps.png"
+
+
+def _png(scn: Scenario, what: str = "") -> str:
+    """A run's figure file name: its attitude figure, or ``what`` ("sensors", "error")."""
+    return f"{scn.name}_{what}.png" if what else f"{scn.name}.png"
+
+
+def planned_files(prog: Programme, names: Collection[str]) -> list[str]:
+    """Every file, relative to --out, a report on the runs ``names`` may write: report.md,
+    then figures/: the sweeps figure, each section's attitude figure, a power-off run's
+    sensors and a run with an error figure's error angle (drawn when the run recorded φe)."""
+    figs = [SWEEPS_PNG] if _whole_sweeps(prog, names) else []
+    for scn in _sections(prog, names):
+        figs.append(_png(scn))
+        if not scn.powered:
+            figs.append(_png(scn, "sensors"))
+        if scn.error_figure:
+            figs.append(_png(scn, "error"))
+    return ["report.md"] + [f"figures/{f}" for f in figs]
+
+
+def check_free(out_dir: str | Path, prog: Programme, names: Collection[str],
+               force: bool = False) -> None:
+    """ValueError (one line) naming the first file the report would write that is a
+    directory, or that exists when not ``force``: checked before anything is flown."""
+    out = Path(out_dir)
+    for rel in planned_files(prog, names):
+        path = out / rel
+        if path.is_dir():
+            raise ValueError(f"{path} is a directory, not a file the report can write")
+        if path.exists() and not force:
+            raise ValueError(f"{path} exists (use --force to replace it)")
+
+
+_FIGURE_LINK = re.compile(r"\]\(figures/([^)/\\]+)\)")
+
+
+def _named_figures(report: Path) -> list[str]:
+    """The figure files an earlier report.md shows (its ``](figures/NAME)`` links)."""
+    try:
+        text = report.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return []
+    return list(dict.fromkeys(_FIGURE_LINK.findall(text)))
+
+
 def _sweep_figure(prog: Programme, runs: Mapping[str, Trajectory], path: Path, force: bool):
-    sweeps = [sw for sw in prog.sweeps if all(mm.name in runs for mm in sw.members)]
+    sweeps = _whole_sweeps(prog, runs)
     if not sweeps:
         return None
     fig, axes = plt.subplots(1, len(sweeps), figsize=(3.2 * len(sweeps), 3.0), squeeze=False)
@@ -112,14 +173,21 @@ def _sweep_figure(prog: Programme, runs: Mapping[str, Trajectory], path: Path, f
 
 def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
           results: Sequence[tuple[Target, float, bool]], *, profile: str, seed: int,
-          params_note: str, force: bool = False, runtime_s: float | None = None) -> Path:
-    """Write report.md and figures/ into ``out_dir``; returns the report's path."""
+          params_note: str, force: bool = False, runtime_s: float | None = None,
+          skipped: Sequence[tuple[Target, Sequence[str]]] = ()) -> Path:
+    """Write report.md and figures/ into ``out_dir``; returns the report's path.
+
+    ``skipped``: the targets left unjudged and the runs each lacks (judge.unjudged), listed
+    under the table.  Replacing a report (``force``), the figures the old report.md showed
+    and this one does not are removed (only those: no other file in figures/ is touched),
+    once the new report is written, and the new report names them."""
     out = Path(out_dir)
     report = out / "report.md"
     if report.exists() and not force:
         raise FileExistsError(f"{report} exists (use --force to replace it)")
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
+    old_figures = _named_figures(report) if report.is_file() else []
 
     passed = sum(ok for _, _, ok in results)
     lines = [
@@ -141,35 +209,37 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
     for t, v, ok in results:
         lines.append(f"| {t.test} | {t.figure} | {t.thesis} | {t.band_text()} | "
                      f"{_fmt(v)} {t.unit} | {'yes' if ok else '**no**'} |")
+    if skipped:
+        lines += ["", f"Not judged here ({len(skipped)} targets): their runs were not in this "
+                      "selection.", ""]
+        lines += [f"- `{t.key}` ({t.test}): needs {', '.join(f'`{n}`' for n in need)}"
+                  for t, need in skipped]
     lines += ["", "How each value is measured:", ""]
     lines += [f"- `{t.key}`: {t.note}" for t, _, _ in results]
 
-    sweep_png = _sweep_figure(prog, runs, figdir / "sweeps.png", force)
+    written: list[str] = []
+    sweep_png = _sweep_figure(prog, runs, figdir / SWEEPS_PNG, force)
     if sweep_png:
+        written.append(sweep_png.name)
         lines += ["", "## Gain sweeps (§5.1, §5.2 first session)", "",
                   f"![gain sweeps](figures/{sweep_png.name})", ""]
 
     lines += ["", "## Runs", ""]
-    # sweep members get their own section only when run without the rest of their sweep
-    # (a whole sweep is the sweeps figure above)
-    whole = {mm.name for sw in prog.sweeps if all(x.name in runs for x in sw.members)
-             for mm in sw.members}
-    for scn in prog.all_runs():
-        if scn.name not in runs or scn.name in whole:
-            continue
+    for scn in _sections(prog, runs):
         r = runs[scn.name]
-        png = _figure(scn, r, figdir / f"{scn.name}.png", force)
+        png = _figure(scn, r, figdir / _png(scn), force)
         sensors = error = None
         if not scn.powered:
             label = figure_label(scn.sensor_figure or scn.figure)
             sensors = save_png(sensor_figure(r.t, r.gauges, r.rates_dps,
                                              f"{label} (simulated): {scn.title}"),
-                               figdir / f"{scn.name}_sensors.png", force=force)
+                               figdir / _png(scn, "sensors"), force=force)
         if scn.error_figure and r.theta_e is not None:
             error = save_png(error_angle_figure(
                 r.t, r.theta_e, f"{figure_label(scn.error_figure)} (simulated): {scn.title}",
                 "Error Angle φe (equivalent angle-axis)"),
-                figdir / f"{scn.name}_error.png", force=force)
+                figdir / _png(scn, "error"), force=force)
+        written += [p.name for p in (png, sensors, error) if p is not None]
         figs = figure_label(scn.figure) + "".join(
             f", {what} {figure_label(f)}" for what, f in (
                 ("depth", scn.depth_figure), ("sensors", scn.sensor_figure),
@@ -187,15 +257,30 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
             lines += [f"![{scn.name} error angle](figures/{error.name})", ""]
         lines += [f"- {k}: {_fmt(v)}" for k, v in run_summary(scn, r).items()]
         lines.append("")
+    # An earlier report's figures this one does not show would pass for this run's: removed
+    # (they are named by that report, so only files this tool wrote are touched).
+    stale = [n for n in old_figures if n not in written and (figdir / n).is_file()]
+    if stale:
+        lines += ["## Figures of the replaced report", "",
+                  "This report replaced an earlier one here; its figures that this report "
+                  "does not show were removed: " + ", ".join(f"`{n}`" for n in stale) + ".", ""]
     write_text_atomic(report, "\n".join(lines) + "\n", force=force)
+    for n in stale:
+        try:
+            (figdir / n).unlink()
+        except FileNotFoundError:
+            pass
     return report
 
 
-def table_text(results: Sequence[tuple[Target, float, bool]]) -> str:
-    """The targets as plain text lines (value against band), for the terminal."""
-    w = max((len(t.key) for t, _, _ in results), default=10)
+def table_text(results: Sequence[tuple[Target, float, bool]],
+               skipped: Sequence[tuple[Target, Sequence[str]]] = ()) -> str:
+    """The targets as plain text lines (value against band), for the terminal; then one
+    line per target left unjudged (``skipped``, judge.unjudged) with the runs it lacks."""
+    w = max((len(t.key) for t, _ in [*((t, 0) for t, _, _ in results), *skipped]), default=10)
     rows = [f"{t.key:<{w}}  {_fmt(v):>8} {t.unit:<12} band {t.band_text():<22} "
             f"{'ok' if ok else 'MISS'}" for t, v, ok in results]
+    rows += [f"{t.key:<{w}}  not judged: needs {', '.join(need)}" for t, need in skipped]
     return "\n".join(rows)
 
 

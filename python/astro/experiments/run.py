@@ -56,15 +56,39 @@ def load_params(path: str | Path) -> dict[str, float]:
     return out
 
 
+def plant_defaults() -> dict[str, float]:
+    """The plant's own default of every parameter, by name (``astro_core.plant_param_table``)."""
+    from .backend import _core
+
+    table = getattr(_core(), "plant_param_table", None)
+    if table is None:
+        raise RunnerUnavailable("astro_core has no plant_param_table (rebuild the extension)")
+    return {row["name"]: float(row["default"]) for row in table()}
+
+
+def _fitted_are_defaults(fitted: dict[str, float]) -> bool:
+    """True when every value of the fitted set is the plant's default already (the plant
+    took the fitted values over); False when any differs or the plant cannot be asked."""
+    try:
+        defaults = plant_defaults()
+    except RunnerUnavailable:
+        return False
+    return bool(fitted) and all(defaults.get(k) == v for k, v in fitted.items())
+
+
 def resolve_params(path: str | None, use_defaults: bool = False) -> tuple[dict[str, float], str]:
-    """The plant overrides to fly and a note for the report saying where they came from."""
+    """The plant overrides to fly and a note for the report saying where they came from
+    (and, for the plant's defaults and the fitted set, whether those are the same numbers)."""
+    fitted = load_params(FITTED_FILE) if FITTED_FILE.exists() else {}
+    same = _fitted_are_defaults(fitted) if (use_defaults or not path) else False
     if use_defaults:
-        return {}, "the plant's defaults (docs/plant.md)"
+        return {}, ("the plant's defaults (docs/plant.md)"
+                    + (f", which are the fitted set {FITTED_FILE.name}" if same else ""))
     if path:
         return load_params(path), f"overrides from {path}"
-    if FITTED_FILE.exists():
-        p = load_params(FITTED_FILE)
-        return p, f"the fitted set {FITTED_FILE.name} ({len(p)} overrides)"
+    if fitted:
+        return fitted, (f"the fitted set {FITTED_FILE.name} ({len(fitted)} overrides"
+                        + (", each equal to the plant's default)" if same else ")"))
     return {}, "the plant's defaults (no fitted set committed)"
 
 

@@ -7,6 +7,7 @@ newtons, newton-metres, feet, raw hand-controller bytes (0..255, 0x80 centre).
 
 from __future__ import annotations
 
+import difflib
 from astro.toml_compat import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -37,6 +38,15 @@ _SCENARIO_KEYS = {
     "cycle_s", "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction", "sweep",
     "sensor_figure", "error_figure",
 }
+#: [defaults] keys every scenario falls back on: the file must give each one.
+_REQUIRED_DEFAULTS = (
+    "cycle_s", "pre_roll_s", "record_s", "desired_before", "panel", "p", "d", "i", "depth",
+    "start_depth_ft",
+)
+#: [defaults] may set any scenario key but a name (it is merged into every scenario).
+_DEFAULT_KEYS = _SCENARIO_KEYS - {"name"}
+#: The file's top-level tables and arrays of tables.
+_TOP_LEVEL = {"defaults": "[defaults]", "scenario": "[[scenario]]", "sweep": "[[sweep]]"}
 _EVENT_KEYS = {"t_s", "kind", "duration_s", "torque_nm", "force_n", "frame"}
 _HOLD_KEYS = {"roll", "pitch", "at"}
 _SWEEP_KEYS = {"name", "base", "figure", "title", "gain", "values"}
@@ -164,6 +174,16 @@ def figure_label(figure: str) -> str:
 
 def _fail(where: str, msg: str) -> ScenarioError:
     return ScenarioError(f"{where}: {msg}")
+
+
+def _unknown(names, known, form=str) -> str:
+    """``'cylce_s' (did you mean 'cycle_s'?)``, for each of ``names`` not in ``known``;
+    ``form`` writes a name as the file spells it (e.g. ``[[sweep]]``)."""
+    out = []
+    for name in sorted(names):
+        near = difflib.get_close_matches(name, sorted(known), n=1)
+        out.append(form(name) + (f" (did you mean {form(near[0])}?)" if near else ""))
+    return ", ".join(out)
 
 
 def _list(where, key, v, what) -> list:
@@ -365,10 +385,29 @@ def load(path: str | Path = DEFAULT_FILE) -> Programme:
     return from_dict(doc)
 
 
+def _top_level_form(name, doc) -> str:
+    v = doc.get(name)
+    if name in _TOP_LEVEL:
+        return _TOP_LEVEL[name]
+    return f"[[{name}]]" if isinstance(v, list) else f"[{name}]" if isinstance(v, dict) else name
+
+
 def from_dict(doc: dict[str, Any]) -> Programme:
+    unknown = set(doc) - set(_TOP_LEVEL)
+    if unknown:
+        raise ScenarioError("unknown top-level table(s) or key(s) "
+                            + _unknown(unknown, _TOP_LEVEL, lambda n: _top_level_form(n, doc))
+                            + f" (known: {', '.join(_TOP_LEVEL.values())})")
     defaults = doc.get("defaults", {})
     if not isinstance(defaults, dict):
         raise ScenarioError(f"[defaults] must be a table, got {defaults!r}")
+    unknown = set(defaults) - _DEFAULT_KEYS
+    if unknown:
+        raise ScenarioError(f"[defaults]: unknown key(s) {_unknown(unknown, _DEFAULT_KEYS, repr)}")
+    missing = [k for k in _REQUIRED_DEFAULTS if k not in defaults]
+    if missing:
+        raise ScenarioError(f"[defaults]: missing key(s) {', '.join(map(repr, missing))} "
+                            "(every scenario falls back on them)")
     for key in ("scenario", "sweep"):
         if not isinstance(doc.get(key, []), list):
             raise ScenarioError(f"{key} must be an array of tables ([[{key}]]), got {doc[key]!r}")
