@@ -153,15 +153,15 @@ def test_runs_for_a_duration_on_a_loop_link_with_a_plugged_in_backend(tmp_path):
     assert 4 <= cycles <= 6
 
 
-def _started_vehicle(log):
+def _started_vehicle(log, **popen):
     """An astro-vehicle process on loop:// (a null board, 20x), once its log says START;
-    returns (process, deadline for the rest of the test)."""
+    returns (process, deadline for the rest of the test). ``popen``: more Popen arguments."""
     import time
 
     p = subprocess.Popen([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
                           "--backend", "tests.vehicle.test_cli:null_backend",
                           "--time-scale", "20", "--log", str(log)],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, **popen)
     end = time.monotonic() + 30
     while not (log.exists() and " START link " in log.read_text()):
         if p.poll() is not None or time.monotonic() > end:
@@ -224,6 +224,27 @@ def test_a_hang_up_stops_the_vehicle_cleanly(tmp_path):
         if p.poll() is None:
             p.kill()
     assert " STOP after " in log.read_text()
+
+
+@pytest.mark.skipif(not hasattr(__import__("signal"), "SIGHUP"), reason="no SIGHUP here")
+def test_under_nohup_a_hang_up_is_ignored(tmp_path):
+    # GIVEN a vehicle started with SIGHUP ignored, as `nohup astro-vehicle …` starts it
+    import signal
+    import time
+
+    log = tmp_path / "v.log"
+    p, _ = _started_vehicle(log, preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    try:
+        # WHEN hung up on THEN it keeps flying (the user asked to survive the logout)
+        p.send_signal(signal.SIGHUP)
+        time.sleep(1.0)
+        assert p.poll() is None and " STOP after " not in log.read_text()
+        # AND SIGTERM still stops it cleanly
+        p.send_signal(signal.SIGTERM)
+        assert p.wait(10) == 0
+    finally:
+        if p.poll() is None:
+            p.kill()
 
 
 def test_a_seed_with_a_backend_is_refused(capsys):

@@ -257,3 +257,30 @@ def test_a_failing_serial_link_gets_its_whole_tolerance_of_failed_polls():
     # on this fake clock the 50 waiting polls take 19.6 loop s; the extra no-wait polls of
     # the wake-ups had made it 9.6
     assert v.clock.now() > 15.0
+
+
+def test_a_failsafe_cleared_during_a_dump_says_thrust_comes_back_after_it():
+    # GIVEN a run being dumped and the link then silent past its timeout
+    h = Harness(link_timeout=1.0)
+    _take_data(h, 3)
+    h.send(b"\xB1\x80")
+    h.wire()
+    last = h.v.watchdog.last_heard
+    h.advance(1.0 - (h.clock.now() - last) + 1e-6)
+    h.v._watchdog_wake(h.clock.now())
+    assert h.v.watchdog.tripped and h.v.data.dumping
+    # WHEN a panel clears the failsafe mid-dump THEN the log does not claim thrust is back
+    h.send(b"\xB1\xE1")
+    cleared = [ln for ln in h.log.lines() if "FAILSAFE cleared" in ln]
+    assert cleared and cleared[-1].endswith("thrusters resume after the dump")
+    assert h.v.panel == 0  # defect 2: all off while dumping
+
+
+def test_shutdn_during_data_taking_names_itself_as_the_panel_change():
+    # GIVEN data being taken WHEN SHUTDN arrives (the station sent no panel)
+    h = Harness()
+    _take_data(h, 2)
+    h.send(b"\x10")
+    # THEN the SWITCH line that ends the run says SHUTDN made it, and the run is dumped
+    switch = [ln for ln in h.log.lines() if " SWITCH " in ln][-1]
+    assert "SHUTDN ends the run" in switch and h.v.data.dumping

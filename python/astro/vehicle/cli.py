@@ -225,8 +225,9 @@ def _fly(args, cfg, url, clock, backend) -> int:
 
     # a hang-up (the ssh session to the vehicle computer dropped) stops it the same way:
     # thrusters to zero and power off, not the last thrust left applied
+    # (a SIGHUP already ignored, as `nohup` leaves it, stays ignored: the user asked for that)
     for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        if hasattr(signal, name):
+        if hasattr(signal, name) and not (name == "SIGHUP" and signal.getsignal(signal.SIGHUP) == signal.SIG_IGN):
             signal.signal(getattr(signal, name), _stop)
     if hasattr(signal, "SIGUSR1"):
         signal.signal(signal.SIGUSR1, lambda s, f: log("STATS", vehicle.loop_stats().line()))

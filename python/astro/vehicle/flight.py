@@ -174,11 +174,14 @@ class Vehicle:
         return self.clock.now()
 
     # --- commands from the station (called by handlers) ------------------------------
-    def apply_panel(self, raw: int, t: float) -> None:
-        """RX_SPanel: a switch byte from the station at loop time ``t``."""
+    def apply_panel(self, raw: int, t: float, cause: str = "") -> None:
+        """RX_SPanel: a switch byte from the station at loop time ``t`` (``cause`` names a
+        change the vehicle makes itself, for the SWITCH line: the station did not send it)."""
         with self._lock:
             if self.watchdog.panel(t):
-                self.log("FAILSAFE", f"cleared by switch panel 0x{raw:02X}: thrusters resume")
+                # while dumping the panel stays all off (defect 2): thrust comes back after it
+                when = " after the dump" if self.data.dumping else ""
+                self.log("FAILSAFE", f"cleared by switch panel 0x{raw:02X}: thrusters resume{when}")
             if self.data.dumping:  # defect 2: the panel is all off while dumping
                 self.panel = 0
                 self._sync_controller_panel()
@@ -187,7 +190,7 @@ class Vehicle:
             changes = old ^ raw
             self.panel = raw
             if changes:
-                self.log("SWITCH", f"0x{raw:02X} {describe_panel(raw)} (was 0x{old:02X})")
+                self.log("SWITCH", f"0x{raw:02X} {describe_panel(raw)} (was 0x{old:02X}{cause})")
             if changes & SwitchPanel.TAKE_DATA:
                 if raw & SwitchPanel.TAKE_DATA:
                     self.data.start(t)
@@ -244,7 +247,7 @@ class Vehicle:
         with self._lock:
             self.thc = self.rhc = CENTRE
             if self.data.recording:
-                self.apply_panel(self.panel & ~SwitchPanel.TAKE_DATA, t)
+                self.apply_panel(self.panel & ~SwitchPanel.TAKE_DATA, t, cause="; SHUTDN ends the run")
             self.panel = 0
             self._sync_controller_panel()
             self._write(ZERO8)
