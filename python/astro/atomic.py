@@ -7,7 +7,7 @@ same folder (`.NAME.XXXXXXXX.tmp`, tempfile.mkstemp), fsync it, then put it in p
 
 - never replacing anything (`replace=False`): a hard link onto the name, which fails if the
   name exists; where there are no hard links, the name is reserved with an exclusive create
-  and our own reservation is then replaced (`link_new`); or
+  (an empty file) and our own reservation is then replaced (`link_new`); or
 - replacing what is there (`replace=True`, the experiments' --force): os.replace.
 
 The temporary file is removed whatever happens, unless the process dies first: such a
@@ -54,7 +54,9 @@ def link_new(tmp: str, path: str) -> None:
         raise
     except OSError:
         # No hard links here: reserve the name exclusively, then replace our own reservation.
-        os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        # Killed between the two, the name holds an empty file (open()'s mode, not os.open's
+        # 0o777) beside the complete `tmp`: astro.station.leftovers puts `tmp` in its place.
+        os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, NEW_FILE_MODE))
         os.replace(tmp, path)
 
 

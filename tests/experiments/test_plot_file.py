@@ -339,9 +339,12 @@ def test_a_count_beyond_64_bits_is_out_of_range_in_one_line(files, tmp_path, cap
     text = src.read_text(encoding="ascii").replace(str(ROW[0]), str(10**20), 1)
     bad = tmp_path / f"big.{'dat' if fmt == '1990' else 'csv'}"
     bad.write_text(text, encoding="ascii")
-    # WHEN plotted THEN the one-line range error every out-of-range count gets, with the file
+    # WHEN plotted THEN a one-line range error with the file: for a CSV the one every
+    # out-of-range count gets, for a 1990 file the reader's, naming the run, sample and line
     assert plot_file.main([str(bad)]) == 2
-    assert f"{bad.name}: raw counts outside 0..4095" in one_line_error(capsys)
+    want = ("1990 data file run 1 sample 1 (line 3): count 100000000000000000000 is outside "
+            "0..4095" if fmt == "1990" else "raw counts outside 0..4095")
+    assert f"{bad.name}: {want}" in one_line_error(capsys)
 
 
 def test_a_1990_file_error_names_the_file(tmp_path, capsys):

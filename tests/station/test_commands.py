@@ -197,3 +197,19 @@ def test_the_longest_name_a_accepts_is_written_under_every_name_its_dump_may_use
     # THEN every file is written (no "File name too long" at dump time)
     assert written[1][0].endswith("_leftover_partial_1.dat")
     assert all(os.path.exists(f) for pair in written for f in pair)
+
+
+def test_a_warns_of_a_dangling_symlink_under_a_name_of_the_pair(tmp_path):
+    # GIVEN a symbolic link to nowhere under the CSV twin's name (the dump cannot use it)
+    (tmp_path / "run.csv").symlink_to(tmp_path / "nowhere" / "q")
+    # WHEN `a run.dat` THEN the warning names it as taken
+    out = execute(StationState(), "a", str(tmp_path / "run.dat"))
+    assert f"{tmp_path / 'run.csv'} exists: a new name will be picked" in out.note
+
+
+@pytest.mark.parametrize("given", ["out.csv", "out.dat", "out"])
+def test_a_confirms_the_pair_of_files_the_dump_will_write(tmp_path, given):
+    # GIVEN an empty folder WHEN `a` names the run by its CSV, its 1990 file or its stem
+    out = execute(StationState(), "a", str(tmp_path / given))
+    # THEN the confirmation names both files written: out.dat and out.csv
+    assert out.note == f"data files {tmp_path / 'out.dat'} and {tmp_path / 'out.csv'}"

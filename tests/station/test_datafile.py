@@ -2,6 +2,7 @@
 
 import csv
 import os
+import re
 import subprocess
 import sys
 
@@ -113,3 +114,32 @@ def test_file_is_complete_when_killed_right_after(tmp_path):
     with open(tmp_path / "k.csv") as fh:
         assert len(fh.read().splitlines()) == 501
     assert sorted(os.listdir(tmp_path)) == ["k.csv", "k.dat"]
+
+
+@pytest.mark.parametrize("link_at", ["run.csv", "run.dat"])
+def test_a_dangling_symlink_takes_its_name_and_the_run_goes_to_the_next(tmp_path, link_at):
+    # GIVEN a symbolic link to nowhere under the run's 1990 or CSV name (os.path.exists says
+    # False for it, but no file can be created there)
+    (tmp_path / link_at).symlink_to(tmp_path / "nowhere" / "q")
+    # WHEN the run is written
+    dat, csv_name = datafile.write_run(str(tmp_path / "run.dat"), (0, 0), ROWS, 0.4, flat)
+    # THEN it goes to run_1.dat / run_1.csv, complete, and the link is left as it was
+    assert (dat, csv_name) == (str(tmp_path / "run_1.dat"), str(tmp_path / "run_1.csv"))
+    assert datafile.read_1990(dat).rows == ROWS
+    assert os.path.islink(tmp_path / link_at) and not os.path.exists(tmp_path / link_at)
+
+
+@pytest.mark.parametrize("value", [9999, -5, 10**20])
+def test_a_count_outside_12_bits_is_refused_naming_run_sample_line_and_value(tmp_path, value):
+    # GIVEN a one-run file whose second sample holds a count no 12-bit channel gives
+    rows = [ROWS[0], (1, 2, value, 4, 5, 6, 7)]
+    path = tmp_path / "bad.dat"
+    path.write_text(datafile.format_1990((0, 0), rows))
+    # WHEN read THEN a ValueError names the run, the sample, its line and the value
+    want = f"1990 data file run 1 sample 2 (line 4): count {value} is outside 0..4095"
+    with pytest.raises(ValueError, match=re.escape(want)):
+        datafile.read_1990(path)
+    # AND in a file of several runs, the run it is in
+    path.write_text(datafile.format_1990((0, 0), ROWS) + datafile.format_1990((0, 0), rows))
+    with pytest.raises(ValueError, match=re.escape("run 2 sample 2 (line 8): count")):
+        datafile.read_1990_runs(path)

@@ -7,6 +7,7 @@ import time
 
 import pytest
 
+from astro.atomic import NEW_FILE_MODE
 from astro.station import datafile, leftovers
 
 ROWS = [(k, k, k, k, 2048, 2048, 2048) for k in range(5)]
@@ -119,12 +120,21 @@ def test_a_complete_leftover_whose_name_holds_another_file_is_left_alone(tmp_pat
 
 def _killed_writer(folder, where):
     """Run write_run on k.dat in a child SIGKILLed at `where` (astro.atomic's link_new: before
-    the link; fsync_dir: after it), as a crash would."""
+    the link; fsync_dir: after it; "replace": where there are no hard links (os.link fails
+    with EPERM, as on vfat), between the exclusive create reserving k.dat and the replace of
+    that reservation), as a crash would."""
+    kill = "lambda *a: os.kill(os.getpid(), signal.SIGKILL)"
+    if where == "replace":
+        how = ("def no_links(*a):\n"
+               "    raise PermissionError(errno.EPERM, 'Operation not permitted')\n"
+               f"os.link, os.replace = no_links, {kill}\n")
+    else:
+        how = f"setattr(atomic, {where!r}, {kill})\n"
     code = (
-        "import os, signal\n"
+        "import errno, os, signal\n"
         "from astro import atomic\n"
         "from astro.station import datafile\n"
-        f"setattr(atomic, {where!r}, lambda *a: os.kill(os.getpid(), signal.SIGKILL))\n"
+        + how +
         "rows = [(k, k, k, k, 2048, 2048, 2048) for k in range(5)]\n"
         f"datafile.write_run({str(folder / 'k.dat')!r}, (45, 0), rows, 0.4, lambda g: (0.0, 0.0, 0.0))\n"
     )
@@ -135,9 +145,11 @@ def _killed_writer(folder, where):
     return [p for p in folder.iterdir() if p.name.endswith(".tmp")]
 
 
-@pytest.mark.parametrize("where,verb", [("link_new", "restored"), ("fsync_dir", "removed")])
+@pytest.mark.parametrize("where,verb", [("link_new", "restored"), ("fsync_dir", "removed"),
+                                       ("replace", "restored")])
 def test_astro_run_tidies_what_a_killed_station_left(tmp_path, where, verb):
-    # GIVEN a station killed just before (or just after) linking k.dat onto its name
+    # GIVEN a station killed just before (or just after) linking k.dat onto its name, or,
+    # without hard links, after reserving k.dat (an empty file) but before replacing it
     (tmp, ) = _killed_writer(tmp_path, where)
     script = tmp_path / "quit.txt"
     script.write_text("quit\n")
@@ -170,3 +182,29 @@ def test_a_cut_short_csv_leftover_is_removed_even_without_a_twin(tmp_path):
     tmp = leftover(tmp_path, "k.csv", full[:-5])  # the last line cut mid-number
     lines = leftovers.tidy(str(tmp_path))
     assert not tmp.exists() and lines == [f"removed {tmp}: an incomplete leftover of an interrupted write"]
+
+
+def test_without_hard_links_a_killed_write_leaves_an_empty_reservation_the_sweep_fills(tmp_path):
+    # GIVEN a station without hard links killed between reserving k.dat and replacing it
+    (tmp, ) = _killed_writer(tmp_path, "replace")
+    # THEN the reservation is empty, with a data file's mode (open()'s), not os.open's 0o777
+    st = os.stat(tmp_path / "k.dat")
+    assert st.st_size == 0 and st.st_mode & 0o777 == NEW_FILE_MODE
+    # WHEN the folder is tidied THEN the complete leftover takes the name, and one line says so
+    lines = leftovers.tidy(str(tmp_path))
+    assert datafile.read_1990(tmp_path / "k.dat").rows == ROWS and not tmp.exists()
+    assert os.stat(tmp_path / "k.dat").st_mode & 0o777 == NEW_FILE_MODE
+    assert lines == [f"restored {tmp_path / 'k.dat'} from {tmp}, the complete leftover of an "
+                     f"interrupted write (replacing the empty file it had reserved "
+                     f"{tmp_path / 'k.dat'} with)"]
+
+
+def test_a_young_empty_file_under_the_name_is_left_alone(tmp_path):
+    # GIVEN a complete old leftover of k.dat, and an empty k.dat made just now (the
+    # reservation of a writer that may still be at work)
+    tmp = leftover(tmp_path, "k.dat", datafile.format_1990((45, 0), ROWS))
+    (tmp_path / "k.dat").write_text("")
+    # WHEN tidied THEN neither is touched
+    lines = leftovers.tidy(str(tmp_path))
+    assert tmp.exists() and (tmp_path / "k.dat").read_text() == ""
+    assert lines[0].startswith(f"left {tmp} alone")

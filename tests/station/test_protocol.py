@@ -30,6 +30,14 @@ class Bench:
     def names(self):
         return [n for n, _ in self.got]
 
+    def take_data(self, seconds=0.1):
+        """A data run the vehicle sees: take data on, the vehicle asks for the panel (as the
+        real one does continuously), and `seconds` later take data off."""
+        self.p.set_switch("data", True)
+        self.veh.request("TXSPANEL")
+        self.run(seconds)
+        self.p.set_switch("data", False)
+
 
 def test_station_answers_the_vehicle_requests():
     b = Bench()
@@ -113,9 +121,7 @@ def test_dump_is_collected_and_written(tmp_path):
     b.veh.on_request("TXSTATS", lambda: status["v"])
     b.p.command("a", str(tmp_path / "run.dat"))
     b.p.command("e", "45 0")
-    b.p.set_switch("data", True)
-    b.run(0.2)
-    b.p.set_switch("data", False)
+    b.take_data(0.2)
     b.run(0.2)
     b.veh.on_request("TXPGAUGE", next_gauge)
     b.veh.on_request("TXGYROS", next_gyro)
@@ -153,9 +159,7 @@ def test_dump_from_a_1990_vehicle_that_ends_one_answer_past_the_count(tmp_path):
     b.veh.on_request("TXPGAUGE", answer("p", 0))
     b.veh.on_request("TXGYROS", answer("g", 1))
     b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.set_switch("data", True)
-    b.run(0.1)
-    b.p.set_switch("data", False)
+    b.take_data(0.1)
     b.run(0.1)
     v["dump"] = True
     b.veh.send("RXCOUNT", count)
@@ -192,8 +196,7 @@ def test_unexpected_count_is_ignored_and_empty_dump_finishes(tmp_path):
     b.run(0.3)
     assert b.s.dump is None and any("ignored RXCOUNT" in line for line in b.s.log)
     # WHEN a run with no samples ends THEN an empty, valid file is written
-    b.p.set_switch("data", True)
-    b.p.set_switch("data", False)
+    b.take_data()
     b.veh.send("RXCOUNT", 0)
     b.veh.send("RXSTATS", Status.DUMPING)
     b.veh.send("RXSTATS", Status.NONE)
@@ -226,10 +229,9 @@ def _dumping_bench(tmp_path, announced=3, have=1, name="run.dat"):
     """A bench whose vehicle announced `announced` samples and has sent `have` of them, for
     the run named `name` in tmp_path."""
     b = Bench(tmp_path)
-    b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
     b.p.command("a", str(tmp_path / name))
-    b.p.set_switch("data", True)
-    b.p.set_switch("data", False)
+    b.take_data()
+    b.veh.on_request("TXSTATS", lambda: Status.DUMPING)
     sent = {"g": 0, "y": 0}
 
     def gauge():
@@ -367,7 +369,6 @@ def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeyp
     monkeypatch.setattr(datafile, "write_run", refuse)
     out = io.StringIO()
     runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=b.run)
-    runner._dumps_expected = 1
     b.veh.on_request("TXSTATS", lambda: Status.NONE)  # the vehicle ends its dump
     # WHEN the script waits for the dump (timeout 300 s)
     t0 = b.clock()
@@ -528,7 +529,8 @@ class _DumpingVehicle:
     """The bench's vehicle dumping as ASTROMSG.C does: `dump(n)` sends RXCOUNT n and RXSTATS
     with the dumping bit; while dumping TXPGAUGE / TXGYROS give the next stored sample and
     TXSTATS the dumping bit until both streams are sent, otherwise live values and 00.
-    TXCOUNT is answered with the last count, dumping or not (TX_Count)."""
+    TXCOUNT is answered with the last count, dumping or not (TX_Count). It asks for the panel
+    continuously (WPVASTRO.C), so it sees take data go on."""
 
     LIVE = ((2048,) * 4, (2048,) * 3)
 
@@ -539,6 +541,7 @@ class _DumpingVehicle:
         bench.veh.on_request("TXGYROS", lambda: Gyros(*self._next("y", 1)))
         bench.veh.on_request("TXSTATS", self.status)
         bench.veh.on_request("TXCOUNT", lambda: self.count)
+        bench.veh.watch("TXSPANEL", timeout=0.1)
 
     def _next(self, stream, part):
         if not self.dumping:
@@ -650,3 +653,68 @@ def test_a_leftover_joined_part_way_says_its_first_samples_went_by_unseen(tmp_pa
     assert rows and set(rows) <= {103, 104}
     note = next(line for line in b.s.log if "PARTIAL" in line)
     assert "found the dump already under way" in note and "ended its dump early" not in note
+
+
+def test_a_take_data_pulse_the_vehicle_never_saw_is_no_run_and_wait_dump_awaits_the_real_one(tmp_path):
+    # GIVEN a vehicle that asks for the panel and dumps when told, and a script whose first
+    # take-data pulse ends before the vehicle can ask for the panel (two steps, no wait)
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+
+    def sleep(dt):  # the runner's waits drive the bench; the vehicle dumps the run it saw
+        b.run(dt)
+        panels = [int(value) for name, value in b.got if name == "RXSPANEL"]
+        if v.count == 0 and any(p & 0x01 for p in panels) and not panels[-1] & 0x01:
+            v.dump(1)  # it was sent take data on, then off: its run ends
+
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=sleep)
+    # WHEN the second, real run ends and the script waits for its dump
+    code = runner.run(parse("switch data on\nswitch data off\nwait 1\n"
+                            "switch data on\nwait 1\nswitch data off\nwait dump 30\n"))
+    # THEN the pulse is said to be no run, only the real run is awaited, and `wait dump`
+    # returns once its file is written
+    log = out.getvalue()
+    assert code == 0, log
+    assert log.count("take data was on too briefly for the vehicle to see it: no run") == 1
+    assert log.count("data taking stopped; waiting for the dump") == 1
+    assert b.s.runs_ended == 1 and b.s.runs_dumped == 1
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 1
+    assert "timed out" not in log
+
+
+def test_wait_heard_after_a_link_loss_waits_until_the_vehicle_is_heard_again(tmp_path):
+    # GIVEN a vehicle that was heard, then fell silent long enough for LINK LOST
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = Bench(tmp_path, link_lost_after=0.5)
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.run(0.3)
+    assert b.s.status_known and not b.s.link_lost
+    b.veh.on("TXSTATS", None)
+    b.run(1.0)
+    assert b.s.link_lost
+    t_lost = b.clock()
+
+    def sleep(dt):  # the vehicle answers again 3 s after the loss
+        b.run(dt)
+        if b.clock() - t_lost >= 3.0:
+            b.veh.on_request("TXSTATS", lambda: Status.NONE)
+
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=sleep)
+    # WHEN the script waits for the vehicle (timeout 30 s)
+    code = runner.run(parse("wait heard 30\n"))
+    # THEN the wait ends only once it is heard again, not at once
+    assert code == 0, out.getvalue()
+    assert b.clock() - t_lost >= 3.0 and not b.s.link_lost
+    assert "link restored" in out.getvalue()

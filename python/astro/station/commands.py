@@ -174,12 +174,14 @@ def execute(state: StationState, key: str, text: str | None = None) -> Outcome:
     if key == "a":
         name = parse_file_name(text or "")
         state.data_file = name
-        from .datafile import file_pair
+        from . import datafile
 
-        taken = [f for f in file_pair(name) if os.path.exists(f)]
+        pair = datafile.file_pair(name)
+        taken = [f for f in pair if datafile.taken(f)]  # a dangling symlink too
         warn = (f" ({' and '.join(taken)} exist{'s' if len(taken) == 1 else ''}: a new name will "
                 "be picked, never overwritten)") if taken else ""
-        return Outcome(note=f"data file {name}{warn}")
+        # the pair the dump writes: `a out.csv` writes out.dat and out.csv
+        return Outcome(note=f"data files {pair[0]} and {pair[1]}{warn}")
 
     values = parse_values(cmd, text or "")
     g = state.gains

@@ -72,6 +72,9 @@ def format_1990(euler: Sequence[int], rows: Sequence[Row]) -> str:
     return "".join(out)
 
 
+COUNT_MAX = 4095  # a raw count has 12 bits on the wire (gauges and gyros alike)
+
+
 def _is_header(nums: Sequence[int], i: int) -> bool:
     """Whether nums[i:i+3] can start a run: desired angles on the wire's −255..255, a count."""
     return (len(nums) - i >= 3 and -255 <= nums[i] <= 255 and -255 <= nums[i + 1] <= 255
@@ -91,6 +94,12 @@ def _non_integer(text: str) -> str:
     return "1990 data file holds a non-integer"
 
 
+def _cut(v: int) -> str:
+    """An integer for a message, cut if huge (a corrupt file may hold any number of digits)."""
+    text = str(v)
+    return text if len(text) <= 40 else text[:40] + "…"
+
+
 def parse_1990_runs(text: str) -> list[Run]:
     """Every run of a 1990-format file, in order; raises ValueError naming what is wrong.
 
@@ -99,9 +108,13 @@ def parse_1990_runs(text: str) -> list[Run]:
     may hold several runs back to back."""
     text = text.split("\x1a", 1)[0]  # DOS and CP/M end a text file at its first ^Z
     try:
-        nums = [int(tok) for tok in text.split()]
+        # (line.split() after splitlines gives text.split()'s tokens: every line break is
+        # whitespace to str.split)
+        numbered = [(int(tok), n) for n, line in enumerate(text.splitlines(), 1)
+                    for tok in line.split()]
     except ValueError:
         raise ValueError(_non_integer(text)) from None
+    nums = [v for v, _ in numbered]
     if len(nums) < 3:
         raise ValueError("1990 data file is too short: needs desired roll, pitch and a count")
     runs: list[Run] = []
@@ -120,6 +133,11 @@ def parse_1990_runs(text: str) -> list[Run]:
             extra = f" and {len(body) % 7} counts of a partial one" if len(body) % 7 else ""
             raise ValueError(f"1990 data file run {n} announces {count} samples but holds "
                              f"{len(body) // 7}{extra}")
+        for k, v in enumerate(body):
+            if not 0 <= v <= COUNT_MAX:
+                line = numbered[i + 3 + k][1]
+                raise ValueError(f"1990 data file run {n} sample {k // 7 + 1} (line {line}): "
+                                 f"count {_cut(v)} is outside 0..{COUNT_MAX}")
         runs.append(Run((nums[i], nums[i + 1]), [tuple(body[7 * k : 7 * k + 7]) for k in range(count)]))
         i += 3 + 7 * count
     return runs
@@ -285,11 +303,17 @@ def partial_name(name: str, tag: str = "partial") -> str:
     return f"{stem}_{tag}{ext}"
 
 
+def taken(path: str) -> bool:
+    """Whether a new file cannot be created at `path`: anything there, a dangling symbolic
+    link included (os.path.exists says False for one, but the link onto it would fail)."""
+    return os.path.lexists(path)
+
+
 def free_pair(name: str) -> tuple[str, str]:
-    """`file_pair(name)`, or the first `stem_N` variant for which neither file exists."""
+    """`file_pair(name)`, or the first `stem_N` variant for which neither file is `taken`."""
     dat, csv_name = file_pair(name)
     n = 0
-    while os.path.exists(dat) or os.path.exists(csv_name):
+    while taken(dat) or taken(csv_name):
         n += 1
         stem, ext = os.path.splitext(file_pair(name)[0])
         dat, csv_name = file_pair(f"{stem}_{n}{ext}")

@@ -71,7 +71,6 @@ class HeadlessRunner:
         self._sleep = sleep or (lambda dt: time.sleep(dt))
         self._next_tlm = self.clock()
         self._log_seen = 0
-        self._dumps_expected = 0
         self.failures = 0
 
     # ---- output ------------------------------------------------------------------------
@@ -142,10 +141,7 @@ class HeadlessRunner:
             return False
         if step.verb == "switch":
             name, how = step.args
-            before = e.state.switches & 0x01
             e.call(p.set_switch, name, None if how == "toggle" else how == "on")
-            if before and not e.state.switches & 0x01:
-                self._dumps_expected += 1
         elif step.verb == "key":
             key, text = step.args
             try:
@@ -172,10 +168,14 @@ class HeadlessRunner:
             self.idle(step.args[1])
             return True
         if what == "heard":
-            ok = self.idle(step.args[1], lambda s: s.link.last_heard is not None and s.status_known)
+            # while the link is lost, until the vehicle is heard again (link restored)
+            ok = self.idle(step.args[1], lambda s: s.link.last_heard is not None
+                           and s.status_known and not s.link_lost)
         elif what == "dump":
-            want = max(1, self._dumps_expected)
-            failed = self.engine.snapshot().save_failures
+            # the runs ended so far that the vehicle saw (a take-data pulse too brief for it
+            # is no run: protocol.set_switch); at least one, so a script may wait for its first
+            snap = self.engine.snapshot()
+            want, failed = max(1, snap.runs_ended), snap.save_failures
             # runs_dumped, not dumps_done: a leftover dump of an earlier station's run is not
             # the dump of a run this script ended
             ok = self.idle(step.args[1], lambda s: s.runs_dumped >= want or s.save_failures > failed)

@@ -7,7 +7,9 @@ data file (`.dat`, `.csv`, or the file pattern's extension) older than MIN_AGE_S
 writer still at work, e.g. a second station, is never touched) is
 
 - restored under NAME if it is a complete data file and NAME is free (no overwrite: the same
-  link-or-exclusive-create as write_new);
+  link-or-exclusive-create as write_new), or NAME is an empty file older than MIN_AGE_S:
+  where there are no hard links, the exclusive create's reservation of a write killed before
+  it could replace it (an empty file holds no run);
 - removed if it is NAME itself (killed after the link, before the clean-up) or incomplete;
 - left alone, and said so, if it is complete but NAME now holds another file: removing it
   would lose a run.
@@ -23,6 +25,7 @@ import csv
 import io
 import os
 import re
+import stat
 import time
 
 from astro.atomic import fsync_dir, link_new
@@ -140,7 +143,19 @@ def _remove(tmp: str, why: str) -> str:
     return f"removed {tmp}: {why}"
 
 
-def tidy_one(tmp: str, name: str) -> str:
+def _empty_reservation(name: str, now: float | None) -> bool:
+    """Whether `name` is an empty regular file older than MIN_AGE_S: what atomic.link_new's
+    exclusive create leaves when the write is killed before its replace. (An empty file holds
+    no run, and one that old is no reservation of a writer still at work.)"""
+    try:
+        st = os.lstat(name)
+    except OSError:
+        return False
+    now = time.time() if now is None else now
+    return stat.S_ISREG(st.st_mode) and st.st_size == 0 and now - st.st_mtime >= MIN_AGE_S
+
+
+def tidy_one(tmp: str, name: str, now: float | None = None) -> str:
     """Restore, remove or leave one leftover; returns the line saying which."""
     if _same_file(tmp, name):  # killed after the link: `name` is this very file, complete
         return _remove(tmp, f"the leftover of a finished write of {name}")
@@ -150,6 +165,13 @@ def tidy_one(tmp: str, name: str) -> str:
                 "file beside it its rows cannot be counted (rename it to keep it)")
     if not complete:
         return _remove(tmp, "an incomplete leftover of an interrupted write")
+    if _empty_reservation(name, now):
+        # killed between link_new's exclusive create and its replace (no hard links here):
+        # the empty file is that write's own reservation, and `tmp` the file meant for it
+        os.replace(tmp, name)
+        fsync_dir(os.path.dirname(os.path.abspath(name)))
+        return (f"restored {name} from {tmp}, the complete leftover of an interrupted write "
+                f"(replacing the empty file it had reserved {name} with)")
     if not os.path.lexists(name):
         try:
             link_new(tmp, name)
@@ -169,7 +191,7 @@ def tidy(folder: str, extensions=DATA_EXTENSIONS, now: float | None = None) -> l
     lines = []
     for tmp, name in find(folder, extensions, now):
         try:
-            lines.append(tidy_one(tmp, name))
+            lines.append(tidy_one(tmp, name, now))
         except OSError as e:
             lines.append(f"could not tidy {tmp}: {e.strerror or e}")
     return lines

@@ -10,7 +10,9 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
   for again (WPVSECS.C main loop; the time limit keeps a quiet link from stalling);
 - gauges are decoded exactly as TX_PGauge packs them (SPEC defect 3, done by the codec);
 - take-data switch: on the up edge it remembers and transmits the desired Euler angles, on
-  the down edge it zeroes them and transmits (WPVSECS.C "Data Acquisition");
+  the down edge it zeroes them and transmits (WPVSECS.C "Data Acquisition") and awaits the
+  dump, unless the vehicle was never sent the panel with take data on (a pulse between two of
+  its panel requests: no run, so no dump);
 - the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
   next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
   bit clears the run is written (datafile.write_run: the 1990 file and a CSV);
@@ -221,9 +223,15 @@ class StationProtocol:
             s.note("zero reset: depth switch = level gauge 1 to 2, integral = 4 to 3, "
                    "HC off = 2 to 3; gyro zeros recaptured")
         elif changed & TKDATA:
-            self._expect_dump = True
             s.euler_des = [0, 0]  # down clock pulse: back to (0, 0)
             self.send("RXEULER")
+            if not self._run_seen:
+                # on and off between two of the vehicle's panel requests: it never had take
+                # data on, so it recorded nothing and will dump nothing
+                s.note("take data was on too briefly for the vehicle to see it: no run")
+                return s.switches
+            self._expect_dump = True
+            s.runs_ended += 1
             s.note("data taking stopped; waiting for the dump")
         return s.switches
 
@@ -475,9 +483,9 @@ class StationProtocol:
             if self._run_started is not None and self.period_s > 0:
                 n = f", about {int((self.clock() - self._run_started) / self.period_s)} samples"
             return f"data run in progress (switch 8 on{n}; the vehicle has not dumped it)"
-        if self._expect_dump and self._run_seen:
+        if self._expect_dump:
             # (a run the vehicle never saw, switch 8 on and off between two of its panel
-            # requests, holds no data to lose)
+            # requests, holds no data to lose: set_switch expects no dump for it)
             return "data run ended but its dump has not started"
         return None
 

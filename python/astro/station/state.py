@@ -115,6 +115,7 @@ class StationState:
     gyros: tuple[int, int, int] | None = None  # latest live gyro counts
     attitude: tuple[float, float, float] | None = None  # roll [deg], pitch [deg], depth [ft]
     dump: Dump | None = None
+    runs_ended: int = 0  # data runs this station ended that the vehicle saw (`wait dump`)
     dumps_done: int = 0  # dumps written, leftovers included
     runs_dumped: int = 0  # of those, dumps of runs this station itself ended (`wait dump`)
     save_failures: int = 0  # dumps whose files could not be written
