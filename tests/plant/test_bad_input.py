@@ -18,7 +18,10 @@ STUB = Path(astro_core.__file__).with_name("__init__.pyi")
 # --- 1a. positions outside the pool ---------------------------------------------------------
 
 @pytest.mark.parametrize("pose, needle", [
-    ({"x": 100.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.023\.\.11\.023 m"),
+    # level and end-on to the walls at x = ±11.43 m the hull's half length (16.7 in, more than
+    # the 16 in across the flats) narrows the box's ±11.023 m: the message prints what is allowed
+    ({"x": 100.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.005\.\.11\.005 m at this attitude"),
+    ({"x": 100.0, "yaw": 90.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.023\.\.11\.023 m \("),
     ({"x": 12.0}, r"x = 12(\.0)? m is outside the pool"),
     ({"x": -11.2}, r"x = -11\.2 m is outside the pool"),
     ({"y": -6.5}, r"y = -6\.5 m is outside the pool: y must be in -5\.593\.\.5\.593 m"),
@@ -447,3 +450,27 @@ def test_given_the_limits_a_message_prints_then_they_are_accepted():
     p.set_pose(x=-x, depth=d, yaw=-90.0)
     p.set_pose(y=-y, depth=d)
     p.set_pose(y=y, depth=d)
+    # AND at the attitude the messages were given for (level), they are accepted too
+    p.set_pose(x=x, depth=d)
+    p.set_pose(x=-x, y=-y, depth=d)
+
+
+@pytest.mark.parametrize("att", [
+    {}, {"yaw": 90.0}, {"pitch": 45.0}, {"roll": 45.0, "pitch": 45.0}, {"roll": 30.0, "pitch": -35.0, "yaw": 20.0},
+    {"roll": 180.0}, {"pitch": 90.0, "yaw": 45.0}, {"roll": -60.0, "yaw": 200.0},
+])
+@pytest.mark.parametrize("coord, far", [("x", 30.0), ("x", -30.0), ("y", 9.0), ("y", -9.0), ("depth", 30.0)])
+def test_given_any_attitude_then_every_limit_a_refusal_prints_is_accepted_there(att, coord, far):
+    # GIVEN a pose far outside the pool at some attitude, refused
+    p = astro_core.Plant(seed=0)
+    with pytest.raises(ValueError) as e:
+        p.set_pose(**att, **{coord: far})
+    msg = str(e.value)
+    # WHEN the limit the message prints on that side is used at the same attitude
+    if coord == "depth":
+        limit = float(re.search(r"at most ([\d.]+) ft", msg)[1])
+    else:
+        lo, hi = re.search(rf"{coord} must be in (-?[\d.]+)\.\.(-?[\d.]+) m", msg).groups()
+        limit = float(hi if far > 0 else lo)
+    # THEN it is accepted (the box message and the attitude's message print the same ranges)
+    p.set_pose(**att, **{coord: limit})

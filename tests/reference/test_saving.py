@@ -250,9 +250,9 @@ def test_an_output_copies_as_itself_and_pickles_by_value(impl):
     ("gyros", (5000, 0, 0), r'fields\["gyros"\]\[0\] = 5000 is outside 0\.\.4095'),
     ("pgauge", (0, 0, 0, 20000), r'fields\["pgauge"\]\[3\] = 20000 is outside -12288\.\.16384'),
     ("esum", (1e9, 0.0), r'fields\["esum"\]\[0\] = 1000000000 is outside -200\.\.200'),
-    ("roll", float("nan"), r'fields\["roll"\] = NaN is outside -180\.\.180'),
-    ("pitch", 90.5, r'fields\["pitch"\] = 90\.5 is outside -90\.\.90'),
-    ("theta_e", float("inf"), r'fields\["theta_e"\] = inf is outside 0\.\.180'),
+    ("roll", float("nan"), r'fields\["roll"\] = NaN is outside -180\.00015203962414\.\.180\.00015203962414'),
+    ("pitch", 90.5, r'fields\["pitch"\] = 90\.5 is outside -90\.00007601981207\.\.90\.00007601981207'),
+    ("theta_e", float("inf"), r'fields\["theta_e"\] = inf is outside 0\.\.180\.00015203962414'),
     ("k", (0.0, float("nan"), 0.0), r'fields\["k"\]\[1\] = NaN is not finite'),
     ("reversal", True, r'fields\["reversal"\] = True disagrees with fields\["flips"\] = 0'),
 ])
@@ -261,6 +261,21 @@ def test_output_from_fields_checks_every_field(impl, key, value, match):
     fields = impl.Controller().step([2048] * 4, [2048] * 3).to_dict()
     with pytest.raises(ValueError, match=match):
         impl.Output._from_fields(dict(fields, **{key: value}))
+
+
+@pytest.mark.parametrize("gauges", [
+    [2048, 2048, 2100, 2000],  # upside down: γc = atan2(0, −100) = π, roll 180.000152° (PI = 3.14159)
+    [2000, 2000, 3000, 3000],  # on end: q2 = 0, βc = −π/2, pitch −90.000076°
+    [192, 192, 677, 679],      # near a half turn from level: θe above 180° in the listing's degrees
+])
+def test_outputs_at_the_ends_of_their_ranges_unpickle(impl, gauges):
+    # GIVEN a vehicle upside down or on end, desired level WHEN stepped THEN its output,
+    # whose angles pass 180° and 90° by the listing's π, comes back from a pickle equal
+    c = impl.Controller()
+    c.set_panel(0xEC)
+    o = c.step(gauges, [2048] * 3)
+    assert abs(o.roll) > 180 or abs(o.pitch) > 90 or o.theta_e > 180
+    assert pickle.loads(pickle.dumps(o)) == o
 
 
 def test_output_from_fields_refuses_a_non_dict(impl):

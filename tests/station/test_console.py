@@ -31,15 +31,36 @@ def sent(frames, header):
     return [f for f in frames if f[0] == header]
 
 
+async def last_sent(pilot, veh, frames, header, timeout=10.0):
+    """The last frame with `header` the vehicle got, pumping until one came or it is as
+    expected (the station's thread may be late on a loaded box; a generous deadline, not
+    a fixed pump, keeps the test from flaking)."""
+    end = time.monotonic() + timeout
+    while not sent(frames, header) and time.monotonic() < end:
+        veh.poll()
+        await pilot.pause(0.02)
+    got = sent(frames, header)
+    return got[-1] if got else None
+
+
+async def settled_last(pilot, veh, frames, header, want, timeout=10.0):
+    """Pump until the last `header` frame equals `want` or the deadline passes; returns it."""
+    end = time.monotonic() + timeout
+    while True:
+        got = await last_sent(pilot, veh, frames, header, timeout)
+        if got == want or time.monotonic() >= end:
+            return got
+        veh.poll()
+        await pilot.pause(0.02)
+
+
 async def _keys(tmp_path):
     app, veh, frames = make(tmp_path)
     async with app.run_test() as pilot:
         await pilot.press("i")
-        await pump(pilot, veh)
-        assert sent(frames, 0xB9)[-1] == bytes.fromhex("B901")  # RXCAMERA iris 1
+        assert await settled_last(pilot, veh, frames, 0xB9, bytes.fromhex("B901")) == bytes.fromhex("B901")  # RXCAMERA iris 1
         await pilot.press("d")
-        await pump(pilot, veh)
-        assert sent(frames, 0xB9)[-1] == bytes.fromhex("B900")
+        assert await settled_last(pilot, veh, frames, 0xB9, bytes.fromhex("B900")) == bytes.fromhex("B900")
 
         # e opens a prompt; typed values are stored, t transmits (defect 1)
         await pilot.press("e")
@@ -48,8 +69,8 @@ async def _keys(tmp_path):
         await pump(pilot, veh)
         assert not sent(frames, 0xC4)
         await pilot.press("t")
-        await pump(pilot, veh)
-        assert sent(frames, 0xC4)[-1] == bytes.fromhex("C41E2D0100")  # SPEC §4 vector
+        want = bytes.fromhex("C41E2D0100")  # SPEC §4 vector
+        assert await settled_last(pilot, veh, frames, 0xC4, want) == want
 
         for key, text, frame in (
             ("p", "9 9 9", "CB090909"),
@@ -60,15 +81,14 @@ async def _keys(tmp_path):
             await pilot.press(key)
             app.query_one("#prompt").value = text  # typing is exercised above with `e`
             await pilot.press("enter")
-            await pump(pilot, veh, 0.2)
-            assert sent(frames, int(frame[:2], 16))[-1] == bytes.fromhex(frame), key
+            want = bytes.fromhex(frame)
+            assert await settled_last(pilot, veh, frames, want[0], want) == want, key
 
         # switches 1 (power), 2 (P), 3 (D), 5 (depth), 6 (I): the SPEC's B1 EC
         for n in "12356":
             await pilot.press(n)
         veh.request("TXSPANEL")  # the panel goes out when the vehicle asks (TX_SPanel)
-        await pump(pilot, veh)
-        assert sent(frames, 0xB1)[-1] == bytes.fromhex("B1EC")
+        assert await last_sent(pilot, veh, frames, 0xB1) == bytes.fromhex("B1EC")
         assert app.query_one("#sw-power").value is True
 
         # a names the data file, s shows the uplink display
@@ -83,8 +103,7 @@ async def _keys(tmp_path):
         # jog: THC x up one step of 16 from centre
         await pilot.press("up")
         veh.request("TXTHC")
-        await pump(pilot, veh)
-        assert sent(frames, 0xA3)[-1] == bytes((0xA3, 0x90, 0x80, 0x80))
+        assert await last_sent(pilot, veh, frames, 0xA3) == bytes((0xA3, 0x90, 0x80, 0x80))
 
 
 async def _invalid(tmp_path):

@@ -106,8 +106,12 @@ def _on_euler_grid(name: str, desired: tuple) -> None:
 
 # Output fields: (field, how it is checked). Ranges a cycle can produce (SPEC §3), as the core
 # checks them: motors and terms within the ±15 clamp, bytes 0..255, gyros 12 bits, gauges in
-# PGAUGE, γc −180..180°, βc −90..90° (q2 ≥ 0), θe 0..180°, sums within the integral clamp.
+# PGAUGE, sums within the integral clamp, and γc within ±180°, βc within ±90° (q2 ≥ 0), θe
+# within 0..180° as the listing converts them, with its PI = 3.14159: a half turn math.pi
+# reads 180.00015203962414°, so the bounds are math.pi and math.pi/2 converted the same way.
 TERM = (-TMAX, TMAX)  # clamp15: every term saturates where a motor does
+HALF_TURN_DEG = math.pi * 180.0 / PI
+QUARTER_TURN_DEG = (math.pi / 2) * 180.0 / PI
 
 
 def _ints(n, lo, hi):
@@ -151,9 +155,9 @@ OUTPUT_CHECKS = (
     ("reversal", flag),
     ("port_words", _ints(5, 0, 255)),
     ("zero_step_ports", _zero_step),
-    ("roll", _angle(-180, 180)),
-    ("pitch", _angle(-90, 90)),
-    ("theta_e", _angle(0, 180)),
+    ("roll", _angle(-HALF_TURN_DEG, HALF_TURN_DEG)),
+    ("pitch", _angle(-QUARTER_TURN_DEG, QUARTER_TURN_DEG)),
+    ("theta_e", _angle(0, HALF_TURN_DEG)),
     ("k", _axis),
     ("prop", _ints(3, *TERM)),
     ("deriv", _ints(3, *TERM)),

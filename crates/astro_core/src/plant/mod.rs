@@ -193,6 +193,33 @@ pub struct Plant {
     // 40 bytes cost ≈ 15 % in some runs of the fused loop (its lanes' alignment).
 }
 
+/// Where a pose may be placed: the deepest depth (ft) and the x, y ranges (m).
+struct PoseLimits {
+    depth_ft: f64,
+    x: [f64; 2],
+    y: [f64; 2],
+}
+
+/// A limit printed rounded inward to the millimetre (or 0.001 ft): a maximum down, a minimum
+/// up, so every value a message allows is allowed.
+fn floor_mm(v: f64) -> f64 {
+    (v * 1000.0).floor() / 1000.0
+}
+
+fn ceil_mm(v: f64) -> f64 {
+    (v * 1000.0).ceil() / 1000.0
+}
+
+/// Every coordinate of a position finite, or an error naming it (`{prefix}depth` …).
+fn finite_position(prefix: &str, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
+    for (name, v, unit) in [("depth", depth_ft, "ft"), ("x", x_m, "m"), ("y", y_m, "m")] {
+        if !v.is_finite() {
+            return Err(PlantError::Arg(format!("{prefix}{name} = {v} {unit} must be finite")));
+        }
+    }
+    Ok(())
+}
+
 /// How far a placed pose's hull corners may be in the bottom or a wall, m
 /// ([`Plant::check_pose`]): room for rounding at a flat resting on the bottom, and 1 mm
 /// stores 0.1 J per corner in the fitted penalty spring (2·10⁵ N/m) — the 0.182 m that
@@ -283,32 +310,39 @@ impl Plant {
     /// coordinate as `{prefix}depth`, `{prefix}x` or `{prefix}y` and gives its allowed range.
     pub fn check_position(&self, prefix: &str, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
         let lim = self.position_limits();
+        let (x, y) = ([-lim.x_m, lim.x_m], [-lim.y_m, lim.y_m]);
+        self.check_box(prefix, depth_ft, x_m, y_m, &PoseLimits { depth_ft: lim.depth_ft, x, y })
+    }
+
+    /// [`Plant::check_position`]'s box test, printing `shown` as the allowed ranges: the box
+    /// itself, or (for a placed pose) the tighter ranges at its attitude, so that the limit a
+    /// message prints is one the whole check accepts.
+    fn check_box(&self, prefix: &str, depth_ft: f64, x_m: f64, y_m: f64, shown: &PoseLimits) -> Result<(), PlantError> {
+        let lim = self.position_limits();
         let bad = |m: String| Err(PlantError::Arg(m));
-        for (name, v, unit) in [("depth", depth_ft, "ft"), ("x", x_m, "m"), ("y", y_m, "m")] {
-            if !v.is_finite() {
-                return bad(format!("{prefix}{name} = {v} {unit} must be finite"));
-            }
-        }
+        finite_position(prefix, depth_ft, x_m, y_m)?;
         let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
-        // limits shown rounded inward, so every value the message allows is allowed
-        let inward = |v: f64| (v * 1000.0).floor() / 1000.0;
-        for (name, v, max, walls) in [("x", x_m, lim.x_m, self.pool.half_len), ("y", y_m, lim.y_m, self.pool.half_wid)] {
+        for (name, v, max, walls, [lo, hi]) in
+            [("x", x_m, lim.x_m, self.pool.half_len, shown.x), ("y", y_m, lim.y_m, self.pool.half_wid, shown.y)]
+        {
             if v.abs() > max {
-                let shown = inward(max);
                 return bad(format!(
-                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{shown:.3} m \
+                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{:.3} m{} \
                      ({margin} the walls at {name} = ±{walls} m; closer, the hull is in the wall at \
                      any attitude)",
-                    -shown
+                    ceil_mm(lo),
+                    floor_mm(hi),
+                    if hi < max { " at this attitude" } else { "" }
                 ));
             }
         }
         if depth_ft > lim.depth_ft {
             return bad(format!(
-                "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft \
+                "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft{} \
                  ({margin} the bottom at {} ft; deeper, the hull is through the bottom at any \
                  attitude; above the surface, depth < 0, the vehicle is in air)",
-                inward(lim.depth_ft),
+                floor_mm(shown.depth_ft),
+                if shown.depth_ft < lim.depth_ft { " at this attitude" } else { "" },
                 self.pool.depth_m / FT
             ));
         }
@@ -316,13 +350,14 @@ impl Plant {
     }
 
     /// Is a pose (roll, pitch, yaw °, depth ft, x m, y m) one [`Plant::set_pose`] may place
-    /// the vehicle at, from outside (the Python `set_pose`, the runner's `initial`)? First
+    /// the vehicle at, from outside (the Python `set_pose`, the runner's `initial`)?
     /// [`Plant::check_position`]'s box, then the attitude: no hull corner more than
     /// [`PLACE_OVERLAP_M`] into the bottom or a wall. The box alone let a tilted hull start
     /// deep in the bottom (depth 10.666 ft at 45° pitch: 0.182 m), and the contact's penalty
     /// spring, fitted for touching down, then released that compression at once and threw
-    /// the vehicle ~10 ft up. The error names the coordinate, the attitude and the limit at
-    /// that attitude, rounded inward like the box's. Runs only when a pose is placed.
+    /// the vehicle ~10 ft up. Either error prints the ranges at this attitude (within the
+    /// box), rounded inward, so every value a message allows is allowed. Runs only when a pose
+    /// is placed.
     #[allow(clippy::too_many_arguments)]
     pub fn check_pose(&self, prefix: &str, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
         for (k, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw)] {
@@ -330,9 +365,10 @@ impl Plant {
                 return Err(PlantError::Arg(format!("{prefix}{k} = {v} must be finite")));
             }
         }
-        self.check_position(prefix, depth_ft, x_m, y_m)?;
         let r = rot_of(&quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians()));
         let reach = self.pool.reach(&r);
+        let at = self.pose_limits(&reach);
+        self.check_box(prefix, depth_ft, x_m, y_m, &at)?;
         let pool = &self.pool;
         let z = -depth_ft * FT;
         // Clearance of the origin from each surface, in `Pool::reach`'s order.
@@ -342,37 +378,45 @@ impl Plant {
             return Ok(());
         }
         let att = format!("roll {roll}°, pitch {pitch}°, yaw {yaw}°");
-        let (up, down) = (|v: f64| (v * 1000.0).floor() / 1000.0, |v: f64| (v * 1000.0).ceil() / 1000.0);
+        let pen = ceil_mm(pen); // rounded up: just past the allowance reads 0.002 m, not 0.001
         let why = "placed further in, the contact's penalty spring starts compressed and throws the vehicle";
         Err(PlantError::Arg(if i == 0 {
             format!(
                 "{prefix}depth = {depth_ft} ft at {att} puts the hull {pen:.3} m into the bottom: at this \
                  attitude depth must be at most {:.3} ft (its lowest corner is {:.3} m below the body \
                  origin; {why})",
-                up(self.max_depth_ft(&r)),
+                floor_mm(at.depth_ft),
                 reach[0]
             )
         } else {
-            let (name, v, half, lo, hi) = if i < 3 {
-                ("x", x_m, pool.half_len, reach[1], reach[2])
-            } else {
-                ("y", y_m, pool.half_wid, reach[3], reach[4])
-            };
+            let (name, v, half, [lo, hi]) = if i < 3 { ("x", x_m, pool.half_len, at.x) } else { ("y", y_m, pool.half_wid, at.y) };
             let wall = if i % 2 == 1 { -half } else { half };
             format!(
                 "{prefix}{name} = {v} m at {att} puts the hull {pen:.3} m into the wall at {name} = {wall} m: \
                  at this attitude {name} must be in {:.3}..{:.3} m ({why})",
-                down(-half + lo - PLACE_OVERLAP_M),
-                up(half - hi + PLACE_OVERLAP_M)
+                ceil_mm(lo),
+                floor_mm(hi)
             )
         }))
+    }
+
+    /// The ranges a pose whose hull reaches `reach` ([`Pool::reach`]) may be placed in: the
+    /// box, narrowed where the hull reaches further than across its flats (plus the
+    /// [`PLACE_OVERLAP_M`] allowance, never past the box).
+    fn pose_limits(&self, reach: &[f64; 5]) -> PoseLimits {
+        let (lim, pool) = (self.position_limits(), &self.pool);
+        let a = PLACE_OVERLAP_M;
+        PoseLimits {
+            depth_ft: lim.depth_ft.min((pool.depth_m - reach[0] + a) / FT),
+            x: [(-lim.x_m).max(-pool.half_len + reach[1] - a), lim.x_m.min(pool.half_len - reach[2] + a)],
+            y: [(-lim.y_m).max(-pool.half_wid + reach[3] - a), lim.y_m.min(pool.half_wid - reach[4] + a)],
+        }
     }
 
     /// The deepest the body origin may be placed at attitude `r` (body to pool), ft: the
     /// box's limit, or less where the hull reaches further down than across its flats.
     pub fn max_depth_ft(&self, r: &nalgebra::Matrix3<f64>) -> f64 {
-        let at = (self.pool.depth_m - self.pool.reach(r)[0] + PLACE_OVERLAP_M) / FT;
-        self.position_limits().depth_ft.min(at)
+        self.pose_limits(&self.pool.reach(r)).depth_ft
     }
 
     /// Is `pos` (pool frame, m, z up) a place divers may hold the vehicle at? The same box as

@@ -397,8 +397,12 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         v.map(|x| x as i32)
     }
     // Ranges a cycle can produce (SPEC §3): terms within the ±15 clamp, gyros 12 bits, adjusted
-    // gauges in PGAUGE, γc −180..180°, βc −90..90° (q2 ≥ 0), θe 0..180°, sums within ±200.
+    // gauges in PGAUGE, sums within ±200, and γc within ±180°, βc within ±90° (q2 ≥ 0), θe
+    // within 0..180° as the listing converts them, with its π = 3.14159: a half turn fl(π)
+    // reads 180.00015203962414°, so the bounds are fl(π) and fl(π/2) converted the same way.
     let term = Profile::thesis().term_limit as i64;
+    let deg = |rad: f64| rad * 180.0 / Profile::thesis().pi;
+    let (half_turn, quarter_turn) = (deg(std::f64::consts::PI), deg(std::f64::consts::FRAC_PI_2));
     let (lo_pg, hi_pg) = PGAUGE;
     let within = |name: String, v: f64, lo: f64, hi: f64| -> PyResult<f64> {
         if (lo..=hi).contains(&v) {
@@ -430,9 +434,9 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         reversal,
         port_words: u8s(int_seq::<5>(&get("port_words")?, &key("port_words"), 0, 255)?),
         zero_step_ports: if zs.is_none() { None } else { Some(u8s(int_seq::<5>(&zs, &key("zero_step_ports"), 0, 255)?)) },
-        roll: angle("roll", -180.0, 180.0)?,
-        pitch: angle("pitch", -90.0, 90.0)?,
-        theta_e: angle("theta_e", 0.0, 180.0)?,
+        roll: angle("roll", -half_turn, half_turn)?,
+        pitch: angle("pitch", -quarter_turn, quarter_turn)?,
+        theta_e: angle("theta_e", 0.0, half_turn)?,
         k,
         prop: i32s(int_seq::<3>(&get("prop")?, &key("prop"), -term, term)?),
         deriv: i32s(int_seq::<3>(&get("deriv")?, &key("deriv"), -term, term)?),
