@@ -263,16 +263,17 @@ def test_output_from_fields_checks_every_field(impl, key, value, match):
         impl.Output._from_fields(dict(fields, **{key: value}))
 
 
-@pytest.mark.parametrize("gauges", [
-    [2048, 2048, 2100, 2000],  # upside down: γc = atan2(0, −100) = π, roll 180.000152° (PI = 3.14159)
-    [2000, 2000, 3000, 3000],  # on end: q2 = 0, βc = −π/2, pitch −90.000076°
-    [192, 192, 677, 679],      # near a half turn from level: θe above 180° in the listing's degrees
+@pytest.mark.parametrize("gauges, euler", [
+    ([2048, 2048, 2100, 2000], (0, 0)),     # upside down: γc = atan2(0, −100) = π, roll 180.000152° (PI = 3.14159)
+    ([2000, 2000, 3000, 3000], (0, 0)),     # on end: q2 = 0, βc = −π/2, pitch −90.000076°
+    ([2048, 2048, 2100, 2000], (0, -90)),   # upside down, desired nose down: θe 180.000152°
 ])
-def test_outputs_at_the_ends_of_their_ranges_unpickle(impl, gauges):
-    # GIVEN a vehicle upside down or on end, desired level WHEN stepped THEN its output,
-    # whose angles pass 180° and 90° by the listing's π, comes back from a pickle equal
+def test_outputs_at_the_ends_of_their_ranges_unpickle(impl, gauges, euler):
+    # GIVEN a vehicle upside down or on end, or a half turn from its set point, WHEN stepped
+    # THEN its output, whose angles pass 180° and 90° by the listing's π, unpickles equal
     c = impl.Controller()
     c.set_panel(0xEC)
+    c.set_euler(*euler)
     o = c.step(gauges, [2048] * 3)
     assert abs(o.roll) > 180 or abs(o.pitch) > 90 or o.theta_e > 180
     assert pickle.loads(pickle.dumps(o)) == o
