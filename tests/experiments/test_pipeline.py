@@ -358,3 +358,86 @@ def test_force_removes_the_figures_only_the_replaced_report_showed(fake_core, tm
     assert cli.main(["--out", str(out), "--scenario", "pitch_step", "--defaults", "--force"]) == 0
     assert sorted(p.name for p in (out / "figures").iterdir()) == ["mine.png", "pitch_step.png"]
     assert "were removed" not in (out / "report.md").read_text(encoding="utf-8")
+
+
+def test_force_keeps_the_files_a_report_not_written_here_links(fake_core, tmp_path):
+    # GIVEN a hand-written report.md in --out linking a diagram and a data file in figures/
+    # (and linking roll_step.png, a name this tool does write)
+    out = tmp_path / "rep"
+    (out / "figures").mkdir(parents=True)
+    (out / "report.md").write_text(
+        "# My notes\n\n![my diagram](figures/diagram.png)\n![data](figures/measurements.csv)\n"
+        "![old](figures/pitch_step.png)\n", encoding="utf-8")
+    for name in ("diagram.png", "measurements.csv", "pitch_step.png"):
+        (out / "figures" / name).write_bytes(b"mine")
+    # WHEN astro-experiments replaces it with --force
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults", "--force"]) == 0
+    # THEN none of them is removed: that report is not one this tool wrote
+    figs = sorted(p.name for p in (out / "figures").iterdir())
+    assert figs == ["diagram.png", "measurements.csv", "pitch_step.png", "roll_step.png"]
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert "were removed" not in text
+    # AND the new report lists them as kept, saying why
+    assert ("were kept, not removed (the replaced report.md is not one this tool wrote): "
+            "`diagram.png`, `measurements.csv`, `pitch_step.png`.") in text
+    # AND the new report carries the marker that makes it recognisably this tool's
+    assert report.MARKER in text.splitlines()
+
+
+@pytest.mark.parametrize("marker", [True, False], ids=["marker", "old-header"])
+def test_force_removes_only_this_tools_png_names_from_its_own_report(fake_core, tmp_path,
+                                                                      marker):
+    # GIVEN a report this tool wrote on roll_step (or one from before the marker line, known
+    # by its header), to which links to a diagram, a data file and a .png.csv were added
+    out = tmp_path / "rep"
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 0
+    rep = out / "report.md"
+    lines = rep.read_text(encoding="utf-8").splitlines()
+    if not marker:
+        lines.remove(report.MARKER)
+    lines += ["![d](figures/diagram.png)", "![c](figures/measurements.csv)",
+              "![e](figures/roll_step.png.csv)"]
+    rep.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    for name in ("diagram.png", "measurements.csv", "roll_step.png.csv"):
+        (out / "figures" / name).write_bytes(b"mine")
+    # WHEN pitch_step replaces it with --force
+    assert cli.main(["--out", str(out), "--scenario", "pitch_step", "--defaults", "--force"]) == 0
+    # THEN only roll_step.png (a figure this tool writes) is removed; the rest stay
+    figs = sorted(p.name for p in (out / "figures").iterdir())
+    assert figs == ["diagram.png", "measurements.csv", "pitch_step.png", "roll_step.png.csv"]
+    text = rep.read_text(encoding="utf-8")
+    assert "its figures that this report does not show were removed: `roll_step.png`." in text
+    # AND the others are listed as kept, not removed
+    assert ("were kept, not removed (they are not figures this tool writes): `diagram.png`, "
+            "`measurements.csv`, `roll_step.png.csv`.") in text
+
+
+def test_own_figures_are_the_png_names_planned_for_some_run(prog):
+    # GIVEN the programme
+    # WHEN the names --force may remove are listed
+    own = report.own_figures(prog)
+    # THEN they are sweeps.png and each run's PNGs, sweep members' included, all .png
+    assert {"sweeps.png", "roll_step.png", "pitch_step.png", "power_off_0_0_sensors.png",
+            "pd_sweep_d_12.png"} <= own
+    assert all(n.endswith(".png") and "/" not in n for n in own)
+    every = [s.name for s in prog.all_runs()]
+    for n in every:
+        assert {f.removeprefix("figures/") for f in report.planned_files(prog, [n])
+                if f != "report.md"} <= own
+
+
+def test_a_damaged_fitted_file_does_not_break_params_or_defaults(tmp_path, monkeypatch):
+    # GIVEN a fitted_params.toml that is not valid TOML, and a good --params file
+    bad = tmp_path / "fitted_params.toml"
+    bad.write_text("[params\n", encoding="utf-8")
+    monkeypatch.setattr(run, "FITTED_FILE", bad)
+    good = tmp_path / "p.toml"
+    good.write_text("[params]\na = 1.5\n", encoding="utf-8")
+    # WHEN --params FILE is given THEN that file is flown and the fitted file is not read
+    assert run.resolve_params(str(good)) == ({"a": 1.5}, f"overrides from {good}")
+    # AND --defaults flies the defaults, without claiming they are the fitted set
+    assert run.resolve_params(None, use_defaults=True) == (
+        {}, "the plant's defaults (docs/plant.md)")
+    # AND flying the fitted set itself still says what is wrong with it
+    with pytest.raises(ValueError, match="fitted_params.toml: not valid TOML"):
+        run.resolve_params(None)

@@ -3,13 +3,15 @@
 The table has one row per SPEC §5 target: test, thesis figure, what the thesis says, the
 band, the simulated thesis-profile value and whether it is in the band.  Then one section
 per run with its PNG (figures.py) and its own numbers.  Nothing is overwritten unless
-``force`` (then the replaced report's figures this one does not show are removed); every
-file is written atomically.
+``force`` (then the replaced report's figures this one does not show are removed, if that
+report is this tool's and they are PNGs this tool writes: see ``write``); every file is
+written atomically.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
@@ -139,14 +141,52 @@ def check_free(out_dir: str | Path, prog: Programme, names: Collection[str],
 
 _FIGURE_LINK = re.compile(r"\]\(figures/([^)/\\]+)\)")
 
+TITLE = "# ASTRO chapter 5 test programme, simulated"
+# The line every report.md this tool writes carries (an HTML comment: not rendered), so
+# that --force knows the report it replaces, and the figures that report shows, are ours.
+MARKER = "<!-- written by astro-experiments (python/astro/experiments/report.py) -->"
 
-def _named_figures(report: Path) -> list[str]:
-    """The figure files an earlier report.md shows (its ``](figures/NAME)`` links)."""
+
+def is_ours(text: str) -> bool:
+    """True when ``text`` is a report.md this tool wrote: it carries MARKER, or (a report
+    from before the marker) it starts with TITLE and has the "Controller profile **" line
+    that follows it."""
+    lines = text.splitlines()
+    if MARKER in lines:
+        return True
+    return bool(lines) and lines[0] == TITLE and any(
+        ln.startswith("Controller profile **") for ln in lines[1:5])
+
+
+def own_figures(prog: Programme) -> set[str]:
+    """Every figure name (in figures/) a report on some selection of ``prog`` may write:
+    planned_files for each run alone (its section's PNGs) and for all runs (sweeps.png)."""
+    names = [scn.name for scn in prog.all_runs()]
+    files = set(planned_files(prog, names))
+    for n in names:
+        files.update(planned_files(prog, [n]))
+    return {f.removeprefix("figures/") for f in files
+            if f.startswith("figures/") and f.endswith(".png")}
+
+
+def _named_figures(report: Path) -> tuple[list[str], bool]:
+    """The figure files an earlier report.md shows (its ``](figures/NAME)`` links), and
+    whether that report is one this tool wrote (is_ours)."""
     try:
         text = report.read_text(encoding="utf-8", errors="replace")
     except OSError:
-        return []
-    return list(dict.fromkeys(_FIGURE_LINK.findall(text)))
+        return [], False
+    return list(dict.fromkeys(_FIGURE_LINK.findall(text))), is_ours(text)
+
+
+def _replaced(prog: Programme, figdir: Path, old: list[str], ours: bool,
+              written: Collection[str]) -> tuple[list[str], list[str]]:
+    """The old report's figures the new one does not write, split into those to remove
+    (a PNG name own_figures lists, a file, and the old report is_ours) and those kept."""
+    mine = own_figures(prog) if ours else set()
+    left = [n for n in old if n not in written and os.path.lexists(figdir / n)]
+    stale = [n for n in left if n in mine and n.endswith(".png") and (figdir / n).is_file()]
+    return stale, [n for n in left if n not in stale]
 
 
 def _sweep_figure(prog: Programme, runs: Mapping[str, Trajectory], path: Path, force: bool):
@@ -179,19 +219,22 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
 
     ``skipped``: the targets left unjudged and the runs each lacks (judge.unjudged), listed
     under the table.  Replacing a report (``force``), the figures the old report.md showed
-    and this one does not are removed (only those: no other file in figures/ is touched),
-    once the new report is written, and the new report names them."""
+    and this one does not are removed once the new report is written, and the new report
+    names them; only those, and of them only PNG names this tool writes for some run of
+    ``prog`` (own_figures), and only when the old report.md is this tool's (is_ours).  Any
+    other file the old report showed is kept and the new report lists it as kept."""
     out = Path(out_dir)
     report = out / "report.md"
     if report.exists() and not force:
         raise FileExistsError(f"{report} exists (use --force to replace it)")
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
-    old_figures = _named_figures(report) if report.is_file() else []
+    old_figures, old_ours = _named_figures(report) if report.is_file() else ([], False)
 
     passed = sum(ok for _, _, ok in results)
     lines = [
-        "# ASTRO chapter 5 test programme, simulated",
+        TITLE,
+        MARKER,
         "",
         f"Controller profile **{profile}**, plant seed {seed}, 0.40 s cycle; plant parameters: "
         f"{params_note}.  Thesis: W. M. Power, MIT 1990, chapter 5 (figures cited by number).",
@@ -257,13 +300,22 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
             lines += [f"![{scn.name} error angle](figures/{error.name})", ""]
         lines += [f"- {k}: {_fmt(v)}" for k, v in run_summary(scn, r).items()]
         lines.append("")
-    # An earlier report's figures this one does not show would pass for this run's: removed
-    # (they are named by that report, so only files this tool wrote are touched).
-    stale = [n for n in old_figures if n not in written and (figdir / n).is_file()]
-    if stale:
-        lines += ["## Figures of the replaced report", "",
-                  "This report replaced an earlier one here; its figures that this report "
-                  "does not show were removed: " + ", ".join(f"`{n}`" for n in stale) + ".", ""]
+    # An earlier report's figures this one does not show would pass for this run's: removed,
+    # but only PNGs this tool could have written, named by a report this tool wrote; any
+    # other file the old report showed is left alone and listed as kept.
+    stale, kept = _replaced(prog, figdir, old_figures, old_ours, written)
+    if stale or kept:
+        lines += ["## Figures of the replaced report", ""]
+        if stale:
+            lines += ["This report replaced an earlier one here; its figures that this report "
+                      "does not show were removed: " + ", ".join(f"`{n}`" for n in stale) + ".",
+                      ""]
+        if kept:
+            why = ("they are not figures this tool writes" if old_ours
+                   else "the replaced report.md is not one this tool wrote")
+            lines += ["Files in figures/ that the replaced report showed and this one does "
+                      f"not were kept, not removed ({why}): "
+                      + ", ".join(f"`{n}`" for n in kept) + ".", ""]
     write_text_atomic(report, "\n".join(lines) + "\n", force=force)
     for n in stale:
         try:

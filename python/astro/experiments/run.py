@@ -78,14 +78,22 @@ def _fitted_are_defaults(fitted: dict[str, float]) -> bool:
 
 def resolve_params(path: str | None, use_defaults: bool = False) -> tuple[dict[str, float], str]:
     """The plant overrides to fly and a note for the report saying where they came from
-    (and, for the plant's defaults and the fitted set, whether those are the same numbers)."""
-    fitted = load_params(FITTED_FILE) if FITTED_FILE.exists() else {}
-    same = _fitted_are_defaults(fitted) if (use_defaults or not path) else False
-    if use_defaults:
-        return {}, ("the plant's defaults (docs/plant.md)"
-                    + (f", which are the fitted set {FITTED_FILE.name}" if same else ""))
-    if path:
+    (and, for the plant's defaults and the fitted set, whether those are the same numbers).
+    fitted_params.toml is loaded only when it is the set to fly (no ``path``, not
+    ``use_defaults``), and with ``use_defaults`` for the note, where a damaged file only
+    drops the note's claim; with ``path`` it is not read."""
+    if path and not use_defaults:  # the fitted file is not read: a damaged one is no matter
         return load_params(path), f"overrides from {path}"
+    if use_defaults:
+        try:  # only for the note: a fitted file that cannot be read is no reason to refuse
+            fitted = load_params(FITTED_FILE) if FITTED_FILE.exists() else {}
+        except ValueError:
+            fitted = {}
+        return {}, ("the plant's defaults (docs/plant.md)"
+                    + (f", which are the fitted set {FITTED_FILE.name}"
+                       if _fitted_are_defaults(fitted) else ""))
+    fitted = load_params(FITTED_FILE) if FITTED_FILE.exists() else {}  # the set to fly
+    same = _fitted_are_defaults(fitted)
     if fitted:
         return fitted, (f"the fitted set {FITTED_FILE.name} ({len(fitted)} overrides"
                         + (", each equal to the plant's default)" if same else ")"))
