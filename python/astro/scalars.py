@@ -1,5 +1,7 @@
 """Tests on Python and numpy scalars that more than one package needs."""
 
+import operator
+
 
 def is_bool(value) -> bool:
     """Whether ``value`` is a bool, Python's or numpy's.
@@ -13,3 +15,22 @@ def is_bool(value) -> bool:
     """
     kind = type(value)
     return isinstance(value, bool) or (kind.__module__ == "numpy" and kind.__name__ in ("bool", "bool_"))
+
+
+def as_integer(value) -> int | None:
+    """``value`` as an int if it is an integer, else None (floats included: whether a whole
+    float counts is the caller's choice).
+
+    An integer is an int or anything whose ``__index__`` gives one: values often come from
+    numpy (``Gauges(*array)``, a row of counts), whose integer scalars are no ``int``. A bool
+    is refused (see is_bool), before numpy's deprecated ``__index__`` on it can run and warn.
+
+    >>> as_integer(7), as_integer(True), as_integer(7.0)
+    (7, None, None)
+    """
+    if is_bool(value):
+        return None
+    try:
+        return operator.index(value)  # an int for an int (IntFlag too); TypeError for a float
+    except TypeError:
+        return None

@@ -225,6 +225,74 @@ def test_a_late_reader_that_then_waits_keeps_a_message_whose_bytes_arrived_in_ti
     assert station.parser.stats.dropped == 0
 
 
+def _wakes_late_from_next_wait(link, clock, late):
+    """Make the next ``link.wait`` end as usual (when bytes arrive), but its thread run only
+    ``late`` s after that (a scheduler delay, or a UI thread holding the GIL)."""
+    real_wait = link.wait
+
+    def wait(timeout):
+        link.wait = real_wait
+        real_wait(timeout)
+        clock.advance(late)
+
+    link.wait = wait
+
+
+def _half_read_gauges(clock, vehicle, station):
+    """The vehicle sends RXPGAUGE; the station reads its first bytes: a partial is pending."""
+    vehicle.send("RXPGAUGE", Gauges(2048, 2049, 2100, 4095))
+    clock.advance(0.0025)  # two of its 8 bytes have arrived (~1.1 ms a byte)
+    station.poll()
+    assert station.parser.pending
+
+
+def test_a_reader_that_wakes_late_within_its_wake_slack_keeps_a_message_that_arrived_in_time():
+    # GIVEN a station endpoint with a wake slack (the UI thread it shares the GIL with) that
+    # has read the first bytes of a message
+    clock = ManualClock()
+    a, b = memory_link_pair(clock=clock)
+    vehicle = Endpoint(Side.VEHICLE, a)
+    station = Endpoint(Side.STATION, b, wake_slack=0.4)
+    got = []
+    station.on("RXPGAUGE", lambda m: got.append(m.value))
+    _half_read_gauges(clock, vehicle, station)
+    # WHEN its wait ends on the next byte (~1 ms later) but its thread runs 150 ms late
+    _wakes_late_from_next_wait(station.link, clock, 0.15)
+    station.poll(timeout=0.5)
+    # THEN the message is whole: a wake-up later than the timeout but within the slack is no
+    # proof of a stall
+    assert got == [Gauges(2048, 2049, 2100, 4095)]
+    assert (station.stats.dropped, station.stats.bad) == (0, 0)
+
+
+def test_a_reader_with_a_wake_slack_still_drops_noise_followed_by_a_message_after_timeout_and_slack():
+    # GIVEN a vehicle endpoint with a wake slack that has read a lone noise byte 0xB1
+    clock = ManualClock()
+    a, b = memory_link_pair(clock=clock)
+    vehicle = Endpoint(Side.VEHICLE, a, wake_slack=0.4)
+    station = Endpoint(Side.STATION, b)
+    got = []
+    vehicle.on("RXEULER", lambda m: got.append(m.value))
+    station.link.write(b"\xb1")
+    settle(clock, vehicle, seconds=0.01)
+    # WHEN the line stays silent for longer than the timeout plus the slack, then a message
+    gap = vehicle.parser.inter_byte_timeout + vehicle.wake_slack + 0.05
+    _peer_writes_during_next_wait(vehicle.link, clock, gap, lambda: station.send("RXEULER", Euler(-30, 45)))
+    vehicle.poll(timeout=1.0)
+    settle(clock, vehicle, seconds=0.05)
+    # THEN the noise byte was dropped and the message is whole
+    assert got == [Euler(-30, 45)]
+    assert (vehicle.stats.dropped, vehicle.stats.dropped_bytes, vehicle.stats.bad) == (1, 1, 0)
+
+
+def test_a_negative_wake_slack_is_refused():
+    # GIVEN / WHEN an endpoint is made with a negative wake slack THEN ValueError names it
+    clock = ManualClock()
+    a, _ = memory_link_pair(clock=clock)
+    with pytest.raises(ValueError, match="wake_slack"):
+        Endpoint(Side.VEHICLE, a, wake_slack=-0.1)
+
+
 def _peer_writes_during_next_wait(link, clock, after, write):
     """Make the next ``link.wait``: the line stays silent ``after`` s, then ``write()`` runs and
     the wait goes on until the first of those bytes arrives (a memory link's wait ends there)."""

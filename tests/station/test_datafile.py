@@ -5,6 +5,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -143,3 +144,32 @@ def test_a_count_outside_12_bits_is_refused_naming_run_sample_line_and_value(tmp
     path.write_text(datafile.format_1990((0, 0), ROWS) + datafile.format_1990((0, 0), rows))
     with pytest.raises(ValueError, match=re.escape("run 2 sample 2 (line 8): count")):
         datafile.read_1990_runs(path)
+
+
+def test_free_pair_numbers_no_further_than_name_problem_probes(tmp_path):
+    # GIVEN run.dat and every numbered name up to the most name_problem probes are taken
+    for n in ["", *(f"_{k}" for k in range(1, datafile.MOST_NUMBERED + 1))]:
+        (tmp_path / f"run{n}.dat").touch()
+    # WHEN a run is written under that name
+    # THEN no longer, unprobed name is chosen: the error names the name and the range taken
+    with pytest.raises(FileExistsError, match=rf"run\.dat and .*run_1\.dat to .*run_{datafile.MOST_NUMBERED}\.dat are all taken"):
+        datafile.write_run(str(tmp_path / "run.dat"), (0, 0), [(2048,) * 7], 0.4,
+                           lambda g: (0.0, 0.0, 0.0))
+    assert not (tmp_path / f"run_{datafile.MOST_NUMBERED + 1}.dat").exists()
+
+
+def test_a_file_pattern_is_probed_at_its_widest_month_name(tmp_path, monkeypatch):
+    # GIVEN today is in May (the shortest month name), and the longest plain name the
+    # folder's file system takes for a run
+    real = time.strftime
+    monkeypatch.setattr(time, "strftime",
+                        lambda fmt, t=None: real(fmt, (2026, 5, 1, 12, 0, 0, 4, 121, 0) if t is None else t))
+    k = max(k for k in range(150, 256)
+            if datafile.name_problem(str(tmp_path / ("b" * k + ".dat"))) is None)
+    # WHEN a pattern with %B is checked whose May name fits but whose September one
+    # ("September", 9 characters) is one character too long
+    too_long = datafile.pattern_problem(str(tmp_path), "b" * (k - 8) + "%B.dat")
+    fits = datafile.pattern_problem(str(tmp_path), "b" * (k - 9) + "%B.dat")
+    # THEN it is refused at start-up, naming its widest expansion, not lost in September
+    assert too_long is not None and "is too long" in too_long and "September.dat" in too_long
+    assert fits is None

@@ -88,6 +88,31 @@ def test_a_noise_byte_before_a_silence_is_no_leak_alarm():
     assert b.engine.endpoint.stats.dropped == 1
 
 
+def test_a_link_thread_held_up_by_the_ui_keeps_a_message_whose_bytes_arrived_in_time():
+    # GIVEN a station at time scale 10 (its inter-byte timeout is 1 station second) that has
+    # read the first bytes of a gauge answer
+    b = Bench(time_scale=10.0)
+    b.veh.send("RXPGAUGE", Gauges(2048, 2049, 2100, 4095))
+    b.clock.advance(0.0025)
+    b.engine.step(0)
+    assert b.engine.endpoint.parser.pending
+    # WHEN its next wait ends on the next byte but the thread runs only 0.15 s of wall time
+    # later (1.5 station seconds: the console's UI thread held the GIL)
+    link = b.engine.endpoint.link
+    real_wait = link.wait
+
+    def late_wait(timeout):
+        link.wait = real_wait
+        real_wait(timeout)
+        b.clock.advance(1.5)
+
+    link.wait = late_wait
+    b.engine.step(0.5)
+    # THEN the answer is whole: within the UI's allowance a late wake-up is no stall
+    assert b.s.gauges == (2048, 2049, 2100, 4095)
+    assert b.engine.endpoint.stats.dropped == 0
+
+
 def test_leak_status_names_the_box():
     b = Bench()
     b.veh.on_request("TXSTATS", lambda: Status.CONTROL_LEAK | Status.BATTERY_LEAK)
@@ -702,6 +727,114 @@ def test_a_take_data_pulse_the_vehicle_never_saw_is_no_run_and_wait_dump_awaits_
     assert b.s.runs_ended == 1 and b.s.runs_dumped == 1
     assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 1
     assert "timed out" not in log
+
+
+def test_take_data_while_the_vehicle_starts_its_dump_is_refused(tmp_path):
+    # GIVEN a run at (45, 0) the vehicle saw has ended and the vehicle was sent take data
+    # off, so it begins its dump (the station has not heard that yet)
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    b.take_data(0.5)
+    b.run(0.2)
+    assert b.s.runs_ended == 1 and not [v for n, v in b.got if n == "RXSPANEL"][-1] & 0x01
+    # WHEN take data goes on and off (the vehicle asks for the panel in between), then the
+    # dump arrives
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(0.1)
+    b.p.set_switch("data", False)
+    v.dump(2)
+    b.run(3.0)
+    # THEN the up edge was refused (the vehicle ignores the panel while dumping): no second
+    # run is counted or sent to the vehicle, the dump is all `wait dump` awaits, and its file
+    # keeps its run's desired angles
+    assert "refused: take data while the vehicle is dumping (its dump has not started here yet); wait for the file" in b.s.log
+    assert not [v for n, v in b.got if n == "RXSPANEL"][-1] & 0x01
+    assert b.s.runs_ended == 1 and b.s.runs_dumped == 1 and b.p.unsaved() is None
+    run = datafile.read_1990(tmp_path / "run.dat")
+    assert len(run.rows) == 2 and tuple(run.euler) == (45, 0)
+
+
+def test_after_a_dump_the_vehicle_lost_a_later_run_is_still_a_run(tmp_path):
+    # GIVEN a run the vehicle saw ended, and the vehicle lost it (never dumps it)
+    b = Bench(tmp_path)
+    _DumpingVehicle(b)
+    b.take_data(0.5)
+    b.run(b.p.dump_resend_after + 0.5)
+    # WHEN the next run is taken
+    b.take_data(0.5)
+    # THEN it is a run, not refused (a dump awaited this long has been lost, not begun)
+    assert b.s.runs_ended == 2
+    assert not any("no run" in line for line in b.s.log)
+
+
+def _script_with_a_vehicle_dumping_its_runs(b, v, script, dumps):
+    """Run `script` headless on bench `b`; each time the vehicle sees take data go off, it
+    dumps that run with the next entry of `dumps` samples (None: it loses the run)."""
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    ended = []
+
+    def sleep(dt):
+        b.run(dt)
+        panels = [int(value) & 0x01 for name, value in b.got if name == "RXSPANEL"]
+        offs = sum(1 for a, c in zip(panels, panels[1:]) if a and not c)
+        if offs > len(ended):
+            ended.append(dumps[len(ended)])
+            if ended[-1] is not None:
+                v.dump(ended[-1])
+
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=sleep)
+    return runner.run(parse(script)), out.getvalue()
+
+
+RUN_AND_WAIT = "switch data on\nwait 1\nswitch data off\nwait dump {}\n"
+
+
+def test_wait_dump_after_a_failed_save_waits_only_for_its_own_run(tmp_path, monkeypatch):
+    # GIVEN a disk that refuses the first run's file, and a vehicle that dumps every run
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    real, calls = datafile.write_run, []
+
+    def refuse_once(*a, **k):
+        calls.append(a)
+        if len(calls) == 1:
+            raise PermissionError(13, "Permission denied")
+        return real(*a, **k)
+
+    monkeypatch.setattr(datafile, "write_run", refuse_once)
+    # WHEN a script takes two runs, waiting for each dump (timeout 60 s)
+    t0 = b.clock()
+    code, log = _script_with_a_vehicle_dumping_its_runs(
+        b, v, RUN_AND_WAIT.format(60) * 2, dumps=[2, 3])
+    # THEN the first wait fails at once, and the second returns once its file is written,
+    # not after its timeout
+    assert code == 1 and log.count("wait dump failed") == 1 and "timed out" not in log
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 3
+    assert b.clock() - t0 < 30
+
+
+def test_wait_dump_after_a_run_the_vehicle_lost_waits_only_for_its_own_run(tmp_path):
+    # GIVEN a vehicle that loses its first run (never dumps it) and dumps the second
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    # WHEN a script takes two runs, waiting 5 s for the first dump and 60 s for the second
+    t0 = b.clock()
+    code, log = _script_with_a_vehicle_dumping_its_runs(
+        b, v, RUN_AND_WAIT.format(5) + RUN_AND_WAIT.format(60), dumps=[None, 3])
+    # THEN only the first wait times out; the second returns once its file is written
+    assert code == 1 and log.count("wait dump timed out") == 1
+    assert b.s.runs_ended == 2 and len(datafile.read_1990(tmp_path / "run.dat").rows) == 3
+    assert b.clock() - t0 < 30
 
 
 def test_wait_heard_after_a_link_loss_waits_until_the_vehicle_is_heard_again(tmp_path):

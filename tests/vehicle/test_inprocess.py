@@ -156,3 +156,29 @@ def test_paced_link_releases_bytes_no_faster_than_the_line():
     link.wait(0.0)
     assert sum(len(d) for _, d in inner.writes) == 100 and link.queued_bytes == 0
     assert b"".join(d for _, d in inner.writes) == b"x" * 100
+
+
+def test_an_in_process_vehicle_keeps_a_command_the_station_wrote_in_two_pieces_50_ms_apart():
+    # GIVEN a vehicle at time scale 10 on a memory link, on a fake wall clock (nothing sleeps)
+    wall = [0.0]
+    clock = ScaledClock(10.0, monotonic=lambda: wall[0],
+                        sleep=lambda dt: wall.__setitem__(0, wall[0] + dt))
+    veh_link, stn_link = memory_link_pair(clock=clock.now, sleep=clock.sleep)
+    cfg = defaults().with_values({"vehicle": {"time_scale": 10.0}})
+    v = Vehicle(cfg, veh_link, SimBackend(astro_core.Plant(seed=0)), clock=clock, log=EventLog())
+    # WHEN the in-process station's link thread writes the first bytes of RXEULER (-30, 45),
+    # then stalls 50 ms of wall time (its UI held the GIL; 0.5 loop s) before the rest, and
+    # the vehicle reads the line meanwhile and finds it silent
+    frame = v.endpoint.recv_table["RXEULER"].encode(Euler(-30, 45))
+    stn_link.write(frame[:2])
+    wall[0] += 0.001
+    v.endpoint.poll()
+    wall[0] += 0.05
+    v.endpoint.poll()
+    stn_link.write(frame[2:])
+    wall[0] += 0.001
+    v.endpoint.poll()
+    # THEN the vehicle read the command whole: the line's timeout is 0.1 s of wall time, so
+    # a 50 ms stall of the station's thread cuts nothing
+    assert v.euler == (-30, 45)
+    assert (v.endpoint.stats.dropped, v.endpoint.stats.bad) == (0, 0)

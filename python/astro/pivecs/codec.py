@@ -19,11 +19,10 @@ refuses a frame the parser has already accepted).
 from __future__ import annotations
 
 import enum
-import operator
 from collections import namedtuple
 from typing import Any, Iterable
 
-from astro.scalars import is_bool
+from astro.scalars import as_integer as _integer
 
 MAX_NUMBER = 31  # 5 bits of message number
 MAX_LENGTH = 7  # 3 bits of data length
@@ -101,22 +100,6 @@ Gauges = namedtuple("Gauges", "g1 g2 g3 g4")
 """Pressure gauge counts (RXPGAUGE): four 12-bit counts 0–4095."""
 Gyros = namedtuple("Gyros", "roll pitch yaw")
 """Rate gyro counts (RXGYROS): three 12-bit counts 0–4095, 2048 ≈ zero rate."""
-
-
-def _integer(value: Any) -> int | None:
-    """``value`` as an int if it is an integer, else None.
-
-    An integer is an int or anything whose ``__index__`` gives one: values often come from
-    numpy (``Gauges(*array)``), whose integer scalars are no ``int``. A bool is refused: True
-    is an int to Python, but as a count, an angle or a switch byte it is a slip (and numpy's
-    bool must be refused before its deprecated ``__index__`` runs, which warns before 2.3).
-    """
-    if is_bool(value):
-        return None
-    try:
-        return operator.index(value)  # an int for an int (IntFlag too); TypeError for a float
-    except TypeError:
-        return None
 
 
 def _byte(value: Any, what: str, hi: int = 0xFF) -> int:

@@ -73,7 +73,11 @@ class Endpoint:
     ``side``: which end this is; it recognises ``recv_table`` (default: that side's 1990 table)
     and sends headers from ``send_table`` (default: the other side's). ``link``: any object with
     ``write``/``read_available``/``wait`` (see links.py). ``clock`` (s): default the link's.
-    ``inter_byte_timeout`` (s) goes to the :class:`Parser`.
+    ``inter_byte_timeout`` (s) goes to the :class:`Parser`. ``wake_slack`` (s, in the
+    endpoint's clock): how late this reader's thread may run after its wait ends; the
+    silence a wait observes counts only up to its wake-up minus this (see :meth:`wait`).
+    0 for a reader with a thread of its own (the vehicle process); the station passes an
+    allowance for the UI thread it shares the interpreter with.
     """
 
     def __init__(
@@ -85,6 +89,7 @@ class Endpoint:
         send_table: MessageTable | None = None,
         clock: Callable[[], float] | None = None,
         inter_byte_timeout: float = DEFAULT_INTER_BYTE_TIMEOUT,
+        wake_slack: float = 0.0,
     ) -> None:
         try:
             self.side = Side(side)
@@ -94,6 +99,9 @@ class Endpoint:
         self.send_table = table_for(self.side.peer) if send_table is None else send_table
         if self.recv_table.side is not self.side or self.send_table.side is not self.side.peer:
             raise ValueError(f"the {self.side.value} receives its own table and sends the peer's")
+        if not wake_slack >= 0:
+            raise ValueError(f"wake_slack must be >= 0 s, got {wake_slack!r}")
+        self.wake_slack = float(wake_slack)
         self.link = link
         self.clock = clock or getattr(link, "clock", None) or time.monotonic
         self.parser = Parser(self.recv_table, inter_byte_timeout, self.clock)
@@ -203,8 +211,10 @@ class Endpoint:
 
         While a partial message is pending the wait also observes the line for the parser: it
         looks first (bytes already there are kept for :meth:`poll` and it does not wait), and
-        when it waited on a silent line it notes when it woke, the moment until which the
-        next :meth:`poll` knows the line was silent.
+        when it waited on a silent line it notes when it woke, less ``wake_slack``: the moment
+        until which the next :meth:`poll` knows the line was silent. The wait ends when bytes
+        arrive, but the thread may run only later (scheduler, another thread holding the
+        GIL); without the slack, bytes that arrived in time would be judged a stall.
         """
         if not timeout > 0 or self._unread:
             return
@@ -214,7 +224,7 @@ class Endpoint:
                 return  # arrived at some unknown time, maybe in time: no silence observed
         self.link.wait(timeout)
         if self.parser.pending:
-            self._silent_until = self.clock()
+            self._silent_until = self.clock() - self.wake_slack
 
     def poll(self, timeout: float = 0.0) -> list[Message]:
         """Read what the link has (waiting up to ``timeout`` s for it), run handlers, service watches.
@@ -231,10 +241,10 @@ class Endpoint:
         # loaded box can read late), so new bytes are no proof of a stall; what is proof is a
         # read that finds nothing (silent until now), or a wait that began on a silent line
         # and woke up after the deadline (silent until it woke: a reader blocked in the wait,
-        # such as the vehicle loop, wakes when bytes arrive, so its wake-up is taken as their
-        # arrival and they start afresh; without this, noise followed by a message more than
-        # the timeout later was read as one message). A reader that comes late to bytes
-        # already waiting never counts as having waited (see wait).
+        # such as the vehicle loop, wakes when bytes arrive, so its wake-up less wake_slack is
+        # taken as their arrival and they start afresh; without this, noise followed by a
+        # message more than the timeout later was read as one message). A reader that comes
+        # late to bytes already waiting never counts as having waited (see wait).
         silent_until = now if not data else self._silent_until
         self._silent_until = None
         if silent_until is not None:

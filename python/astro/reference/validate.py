@@ -2,26 +2,24 @@
 
 import itertools
 import numbers
-import operator
 from collections.abc import Mapping, Set
 
-from astro.scalars import is_bool as _is_bool
+from astro.scalars import as_integer, is_bool as _is_bool
 
 
 def integer(name: str, value) -> int:
     """An int, anything with __index__ (numpy integers), or a float with a whole value
     (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools are refused."""
-    if _is_bool(value):
-        raise ValueError(f"{name} = {value!r} is not an integer")
     if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
-        # float, numpy float16..longdouble: a whole value only (False for NaN and ±inf too)
+        # float, numpy float16..longdouble: a whole value only (False for NaN and ±inf too);
+        # no bool is one (Python's is Integral, numpy's no Real)
         if not float(value).is_integer():
             raise ValueError(f"{name} = {value!r} is not an integer")
         return int(value)
-    try:
-        return operator.index(value)
-    except TypeError:
-        raise ValueError(f"{name} = {value!r} is not an integer") from None
+    v = as_integer(value)
+    if v is None:
+        raise ValueError(f"{name} = {value!r} is not an integer")
+    return v
 
 
 def ranged(name: str, value, lo: int, hi: int) -> int:

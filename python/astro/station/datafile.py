@@ -214,8 +214,9 @@ def folder_problem(folder: str) -> str | None:
 
 
 # A dump may write its run under a longer name than the one given: `stem_N` if the name is
-# taken (up to this many), tagged `_leftover` and `_partial`; each file first under its
-# temporary name `.NAME.XXXXXXXX.tmp`. The longest of them is what a name is probed with.
+# taken (up to this many: free_pair goes no further, so the probe covers every name it may
+# choose), tagged `_leftover` and `_partial`; each file first under its temporary name
+# `.NAME.XXXXXXXX.tmp`. The longest of them is what a name is probed with.
 MOST_NUMBERED = 999
 
 
@@ -261,6 +262,24 @@ def auto_name(data_dir: str, pattern: str) -> str:
     return os.path.join(data_dir, time.strftime(pattern))
 
 
+def _widest_times():
+    """Times whose strftime fields are at their widest, among them every month and weekday
+    name (%B, %A, %b, %a, and %c, %x in the locale), AM and PM (%p) and standard and summer
+    time (%Z); the numbers two digits or more (%-d, %-H, %-j without padding)."""
+    for month in range(1, 13):
+        for wday in range(7):
+            for hour in (10, 22):
+                for isdst in (0, 1):
+                    yield (2000, month, 28, hour, 59, 59, wday, 363, isdst)
+
+
+def widest_name(data_dir: str, pattern: str) -> str:
+    """`auto_name` at the time that gives the longest file name: the name a pattern is
+    probed with, since names such as %B's ("May", "September") vary in width."""
+    names = (os.path.join(data_dir, time.strftime(pattern, t)) for t in _widest_times())
+    return max(names, key=lambda n: len(os.fsencode(os.path.basename(n))))
+
+
 def pattern_problem(data_dir: str, pattern: str) -> str | None:
     """Why `[station] file_pattern` cannot name data files in `data_dir` (None: it can).
 
@@ -282,9 +301,12 @@ def pattern_problem(data_dir: str, pattern: str) -> str | None:
     problem = folder_problem(folder)
     if problem:
         return f"expands to {name!r}, whose folder {folder!r} {problem}"
-    problem = name_problem(name)
+    # in today's folder (checked above) under the widest name any day may give
+    widest = os.path.join(os.path.dirname(name), os.path.basename(widest_name(data_dir, pattern)))
+    problem = name_problem(widest)
     if problem:
-        return f"expands to {name!r}, which {problem}"
+        at = f" (at its widest {os.path.basename(widest)!r})" if widest != name else ""
+        return f"expands to {name!r}{at}, which {problem}"
     return None
 
 
@@ -310,12 +332,17 @@ def taken(path: str) -> bool:
 
 
 def free_pair(name: str) -> tuple[str, str]:
-    """`file_pair(name)`, or the first `stem_N` variant for which neither file is `taken`."""
+    """`file_pair(name)`, or the first `stem_N` variant (N up to MOST_NUMBERED) for which
+    neither file is `taken`; FileExistsError naming the name when all are. No further: a
+    longer name was not probed by name_problem and might be too long to create."""
     dat, csv_name = file_pair(name)
+    stem, ext = os.path.splitext(dat)
     n = 0
     while taken(dat) or taken(csv_name):
         n += 1
-        stem, ext = os.path.splitext(file_pair(name)[0])
+        if n > MOST_NUMBERED:
+            raise FileExistsError(errno.EEXIST, f"{file_pair(name)[0]} and {stem}_1{ext} to "
+                                  f"{stem}_{MOST_NUMBERED}{ext} are all taken", file_pair(name)[0])
         dat, csv_name = file_pair(f"{stem}_{n}{ext}")
     return dat, csv_name
 

@@ -25,6 +25,11 @@ from .state import Gains, StationState
 # 9600 baud that is ~1700 bytes, far more than the station ever has queued (a few messages).
 DRAIN_LIMIT_S = 2.0
 DRAIN_POLL_WALL_S = 0.002
+# How late the link thread may run after its wait ends (wall s): the UI thread may hold the
+# GIL that long. Noise followed by a message within this (plus the inter-byte timeout) of a
+# late wake-up may be read as one message here; the vehicle, which acts on what it reads,
+# has no slack (its loop has a thread of its own).
+UI_WAKE_SLACK_WALL_S = 0.4
 
 
 class StationEngine:
@@ -47,10 +52,13 @@ class StationEngine:
         self.lock = threading.RLock()
         self.protocol = StationProtocol(self.state, clock=clock, **protocol_opts)
         # The inter-byte timeout guards the physical line, whose bytes keep wall time: 0.1 wall
-        # seconds is time_scale times that in station seconds. No allowance for a UI thread
-        # that holds the GIL: a late read never drops a message (only observed silence does).
+        # seconds is time_scale times that in station seconds. A late read never drops a
+        # message, but a late wake-up from a wait would (it is taken as the bytes' arrival),
+        # and the link thread shares the GIL with the console's UI: its wake slack allows
+        # for that, so a message is dropped only after 0.5 s of wall time by a late thread.
         self.endpoint = Endpoint(Side.STATION, link, clock=clock,
-                                 inter_byte_timeout=DEFAULT_INTER_BYTE_TIMEOUT * time_scale)
+                                 inter_byte_timeout=DEFAULT_INTER_BYTE_TIMEOUT * time_scale,
+                                 wake_slack=UI_WAKE_SLACK_WALL_S * time_scale)
         self.protocol.attach(self.endpoint, wlen=wlen)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None

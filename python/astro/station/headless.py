@@ -176,9 +176,10 @@ class HeadlessRunner:
             # is no run: protocol.set_switch); at least one, so a script may wait for its first
             snap = self.engine.snapshot()
             want, failed = max(1, snap.runs_ended), snap.save_failures
-            # runs_dumped, not dumps_done: a leftover dump of an earlier station's run is not
-            # the dump of a run this script ended
-            ok = self.idle(step.args[1], lambda s: s.runs_dumped >= want or s.save_failures > failed)
+            # the dump of that run (or a later one), not a count of dumps: a leftover of an
+            # earlier station's run is not one this script ended, and an earlier run whose
+            # save failed or whose dump the vehicle lost must not make every later wait time out
+            ok = self.idle(step.args[1], lambda s: s.last_run_dumped >= want or s.save_failures > failed)
             if ok and self.engine.snapshot().save_failures > failed:
                 self.failures += 1
                 self._print(f"err t={self.clock():.2f} line {step.line}: wait dump failed: "

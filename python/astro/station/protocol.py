@@ -12,7 +12,8 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
 - take-data switch: on the up edge it remembers and transmits the desired Euler angles, on
   the down edge it zeroes them and transmits (WPVSECS.C "Data Acquisition") and awaits the
   dump, unless the vehicle was never sent the panel with take data on (a pulse between two of
-  its panel requests: no run, so no dump);
+  its panel requests: no run, so no dump); the up edge is refused while the vehicle dumps
+  (it ignores the panel then), also just before the station hears that dump start;
 - the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
   next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
   bit clears the run is written (datafile.write_run: the 1990 file and a CSV);
@@ -91,6 +92,7 @@ class StationProtocol:
         self._leftover_asked = False
         self._leftover_joined = False
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
+        self._off_sent: float | None = None  # when the vehicle was sent take data off, run ended
         self._run_started: float | None = None  # station time take data went on
         self._gains_sent = False  # the gains went out when the link was first heard
         self._seen_dumping = False  # the status dumping bit was seen during this dump
@@ -135,7 +137,19 @@ class StationProtocol:
         self._last_answer[name] = (now, value)
         if name == "RXSPANEL" and value & TKDATA:
             self._run_seen = True  # the vehicle has this run's take-data switch
+        elif name == "RXSPANEL" and self._expect_dump and self._off_sent is None:
+            self._off_sent = now  # the vehicle ends its run and starts the dump on reading this
         return value
+
+    def _vehicle_busy_dumping(self, now: float) -> bool:
+        """Whether the vehicle is dumping, so ignores the panel: a dump under way here, or its
+        status says so, or it was sent take data off for a run whose dump has not started here
+        yet. That last only for `dump_resend_after`: a vehicle that has begun no dump by then
+        has lost it (restarted), and a later run must not be refused for it."""
+        if self._dump_active() or self._vehicle_dumping():
+            return True
+        return (self._expect_dump and self._off_sent is not None
+                and now - self._off_sent <= self.dump_resend_after)
 
     def unanswered(self) -> list[str]:
         """The values the vehicle only gets by asking (the panel; the hand controllers while
@@ -201,13 +215,19 @@ class StationProtocol:
         old = s.switches
         s.set_switch(name, (not s.switch_on(name)) if on is None else on)
         changed = old ^ s.switches
-        if changed & TKDATA and s.switches & TKDATA and self._dump_active():
-            # The vehicle ignores the panel while it dumps; resetting the dump here would cut
-            # the run short and shift its time axis. Refuse the up edge instead.
+        if changed & TKDATA and s.switches & TKDATA and self._vehicle_busy_dumping(self.clock()):
+            # The vehicle ignores the panel while it dumps, so this would be no run; and
+            # resetting the dump (or the run's desired angles, for a dump not yet started
+            # here) would cut the run short, shift its time axis or mislabel it. Refuse the
+            # up edge instead.
             s.set_switch("data", False)
             d = s.dump
-            s.note(f"refused: take data while the dump is in progress ({len(d.gauges)}/"
-                   f"{len(d.gyros)} of {d.announced}); wait for the file")
+            if self._dump_active():
+                s.note(f"refused: take data while the dump is in progress ({len(d.gauges)}/"
+                       f"{len(d.gyros)} of {d.announced}); wait for the file")
+            else:
+                s.note("refused: take data while the vehicle is dumping (its dump has not "
+                       "started here yet); wait for the file")
             return s.switches
         if changed & TKDATA and s.switches & TKDATA:
             # up clock pulse: the step is applied when data taking starts (SPEC §6)
@@ -231,6 +251,7 @@ class StationProtocol:
                 s.note("take data was on too briefly for the vehicle to see it: no run")
                 return s.switches
             self._expect_dump = True
+            self._off_sent = None
             s.runs_ended += 1
             s.note("data taking stopped; waiting for the dump")
         return s.switches
@@ -336,7 +357,7 @@ class StationProtocol:
         euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
             s.dump = Dump(announced=count or 0, euler=euler if own else (0, 0), own=own,
-                          joined=not own and self._leftover_joined)
+                          joined=not own and self._leftover_joined, run=s.runs_ended if own else 0)
             self._leftover_asked = self._leftover_joined = False
             if own:
                 self._expect_dump = False
@@ -423,6 +444,7 @@ class StationProtocol:
         d.finished = True
         if d.own:
             self._run_euler = None
+            s.last_run_dumped = max(s.last_run_dumped, d.run)  # saved or not, that run is over
         rows = d.complete_samples()
         name = s.data_file or datafile.auto_name(self.data_dir, self.file_pattern)
         if not d.own:

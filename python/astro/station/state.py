@@ -77,6 +77,7 @@ class Dump:
     finished: bool = False  # the dumping bit has cleared and the run was written
     own: bool = True  # of a run this station ended (False: a leftover of an earlier station)
     joined: bool = False  # a leftover found already dumping: its first samples went by unseen
+    run: int = 0  # own: the run it is of, as runs_ended numbers them (the last ended at its start)
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
@@ -117,7 +118,10 @@ class StationState:
     dump: Dump | None = None
     runs_ended: int = 0  # data runs this station ended that the vehicle saw (`wait dump`)
     dumps_done: int = 0  # dumps written, leftovers included
-    runs_dumped: int = 0  # of those, dumps of runs this station itself ended (`wait dump`)
+    runs_dumped: int = 0  # of those, dumps of runs this station itself ended
+    # the last run (as runs_ended numbers them) whose dump ended, written or not: what `wait
+    # dump` waits for, so a run whose save failed or whose dump the vehicle lost delays no later wait
+    last_run_dumped: int = 0
     save_failures: int = 0  # dumps whose files could not be written
     last_file: str | None = None  # last data file written (1990 format)
     link: LinkHealth = field(default_factory=LinkHealth)

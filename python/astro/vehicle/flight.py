@@ -158,10 +158,12 @@ class Vehicle:
             raise ValueError("a time-scaled vehicle on a memory link needs the link on its clock: "
                              "memory_link_pair(clock=clock.now, sleep=clock.sleep)")
         if self.endpoint is None and link is not None:
-            # The parser's inter-byte timeout guards a physical line, whose bytes keep wall
-            # time: in loop seconds it is K times longer (a memory link runs on loop time).
-            ibt = DEFAULT_INTER_BYTE_TIMEOUT * (1.0 if isinstance(link, MemoryLink)
-                                                else self.clock.scale)
+            # The parser's inter-byte timeout is 0.1 s of wall time, K times that in loop
+            # seconds, on every link: a serial line's bytes keep wall time, and although a
+            # memory link paces its bytes in loop time, the in-process station writing them
+            # stalls in wall time (its link thread shares the GIL with the console's UI); 0.1
+            # loop s would be 10 ms of wall time at K = 10 and cut its commands apart.
+            ibt = DEFAULT_INTER_BYTE_TIMEOUT * self.clock.scale
             self.endpoint = Endpoint(Side.VEHICLE, link, clock=self.clock.now,
                                      recv_table=VEHICLE_EXT, send_table=STATION_EXT,
                                      inter_byte_timeout=ibt)
