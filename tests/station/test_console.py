@@ -7,6 +7,7 @@ from astro.pivecs import Side, Status, memory_link_pair
 from astro.pivecs.dispatcher import Endpoint
 from astro.station.console import SecsConsole
 from astro.station.engine import StationEngine
+from astro.station.state import SWITCHES
 
 
 def make(tmp_path, bell=False):
@@ -393,3 +394,139 @@ async def _display_while_taking_data(tmp_path):
 def test_s_while_taking_data_leaves_the_display_off(tmp_path):
     # GIVEN a console with the uplink display on
     asyncio.run(_display_while_taking_data(tmp_path))
+
+
+# Every key that flies the vehicle or sets a switch (docs/station.md "Keys"), and Tab
+# followed by space (a focused switch toggles on space).
+FLYING_KEYS = ("up", "down", "left", "right", "pageup", "pagedown", "home", "end",
+               "shift+up", "shift+down", "shift+left", "shift+right", "comma", "full_stop",
+               "c", *"12345678", "tab", "space")
+
+
+async def _flying_keys_in_prompt(tmp_path):
+    from astro.station.state import HC_CENTRE
+
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        await pilot.press("p")  # the input line is open and has the focus
+        app.query_one("#prompt").value = ""
+        # WHEN the operator presses every flying and switch key in it, one after another
+        for key in FLYING_KEYS:
+            await pilot.press(key)
+            s = app.engine.snapshot()
+            # THEN (after each: up then down would cancel out) neither hand controller
+            # moved and no switch changed
+            assert s.thc == [HC_CENTRE] * 3 and s.rhc == [HC_CENTRE] * 3, (key, s.thc, s.rhc)
+            assert s.switches == 0, (key, hex(s.switches))
+        await pump(pilot, veh, 0.3)
+        # AND the line is still open, with the focus, holding what was typed
+        assert not any(app.query_one(f"#sw-{name}").value for _, name, _ in SWITCHES)
+        assert "shown" in app.query_one("#prompt").classes
+        assert app.focused is app.query_one("#prompt")
+        assert "12345678" in app.query_one("#prompt").value.replace(" ", "")
+        # AND once the line is closed the same keys fly again
+        await pilot.press("escape", "up", "1")
+        veh.request("TXTHC")
+        want = bytes((0xA3, HC_CENTRE + 16, HC_CENTRE, HC_CENTRE))
+        assert await settled_last(pilot, veh, frames, 0xA3, want) == want
+        assert app.engine.snapshot().switches & SWITCHES[0][0]
+
+
+def test_flying_keys_do_nothing_while_the_input_line_is_open(tmp_path):
+    # GIVEN a console with the proportional-gain prompt open
+    asyncio.run(_flying_keys_in_prompt(tmp_path))
+
+
+async def until(pilot, veh, condition, timeout=10.0):
+    """Pump until condition() holds or the deadline passes; returns its last value."""
+    end = time.monotonic() + timeout
+    while not (ok := condition()) and time.monotonic() < end:
+        veh.poll()
+        await pilot.pause(0.02)
+    return ok
+
+
+def squeeze(text: str) -> str:
+    """`text` without white space (where a message wrapped does not matter)."""
+    return "".join(text.split())
+
+
+def message_rows(app) -> str:
+    box = app.query_one("#message").region
+    return "\n".join(screen_lines(app)[box.y:box.bottom])
+
+
+async def _long_messages(tmp_path):
+    app, veh, frames = make(tmp_path)
+    older = ("zero reset: depth switch = level gauge 1 to 2, integral = 4 to 3, HC off = 2 to 3;"
+             " gyro zeros recaptured")
+    newer = ("wrote 64 samples to /home/astro/runs/astro_20261215_110625 [run 7].dat and"
+             " /home/astro/runs/astro_20261215_110625 [run 7].csv")
+    app.engine.protocol.link_lost_after = 1e9  # no LINK LOST line after them on a slow box
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pump(pilot, veh)
+        # WHEN two messages longer than the screen is wide come, one after the other
+        app.engine.call(app.engine.state.note, older)
+        app.engine.call(app.engine.state.note, newer)
+        # THEN both are on the message lines whole, oldest first, the brackets as typed
+        want = squeeze(older + newer)
+        assert await until(pilot, veh, lambda: want in squeeze(message_rows(app))), message_rows(app)
+        assert app.screen.region.contains_region(app.query_one("#message").region)
+        # AND the panels still start at the top, the footer still on the last row
+        assert app.query_one("#status").region.y <= 1
+        assert app.query_one("Footer").region.y == 23
+
+
+def test_long_messages_are_readable_whole_in_an_80x24_terminal(tmp_path):
+    # GIVEN the console in an 80×24 terminal
+    asyncio.run(_long_messages(tmp_path))
+
+
+def test_messages_too_long_for_the_rows_keep_the_newest_whole():
+    from rich.text import Text
+
+    from astro.station.console import fit_messages
+
+    # GIVEN an older message of five rows' words and a newer one of two, at 20 columns
+    older, newer = " ".join(["older"] * 20), "newest message that wraps"
+    # WHEN they are fitted to four rows
+    rows = fit_messages([Text(older), Text(newer)], 20, rows=4).plain.split("\n")
+    # THEN the newest is whole on the last rows, the older cut to the rest ending in …
+    assert len(rows) == 4 and all(len(r) <= 20 for r in rows), rows
+    assert squeeze(" ".join(rows[2:])) == squeeze(newer)
+    assert rows[0].startswith("older") and rows[1].endswith("…")
+    # AND when they fit, each starts on its own row and nothing is cut
+    rows = fit_messages([Text("short one"), Text(newer)], 20, rows=4).plain.split("\n")
+    assert rows == ["short one", "newest message that", "wraps"]
+
+
+async def _footer(tmp_path, size):
+    app, veh, frames = make(tmp_path)
+    keys = ("a", "e", "t", "p", "r", "j", "l", "esc")
+    async with app.run_test(size=size) as pilot:
+        def footer() -> str:
+            return screen_lines(app)[-1]
+
+        # WHEN the key footer is read off the last row
+        # THEN every command key it lists is there with its label
+        shown = lambda: all(f" {k} " in f" {footer()}" for k in keys) and "Quit" in footer()
+        assert await until(pilot, veh, shown), footer()
+        # AND in the input line Esc reads "Cancel"; once it is closed, "Quit" again
+        await pilot.press("e")
+        assert await until(pilot, veh, lambda: "esc Cancel" in footer()), footer()
+        await pilot.press("escape")
+        assert await until(pilot, veh, lambda: "esc Quit" in footer()), footer()
+        return footer()
+
+
+def test_the_footer_shows_every_command_key_in_an_80x24_terminal(tmp_path):
+    # GIVEN the console in an 80×24 terminal
+    row = asyncio.run(_footer(tmp_path, (80, 24)))
+    assert "r Rate" in row and "l Depth" in row  # the short labels
+
+
+def test_the_footer_keeps_its_full_labels_in_a_wide_terminal(tmp_path):
+    # GIVEN the console in a 160-column terminal
+    row = asyncio.run(_footer(tmp_path, (160, 40)))
+    # THEN the labels are the full ones, and the palette key is there
+    assert "p Set proportional gains" in row and "^p palette" in row

@@ -5,8 +5,10 @@ aperture, P/D/I/depth gains, desired Euler angles, data file name); the optional
 display (hand controllers, switch byte, gyro rates in °/s with the station's formulas,
 gauge counts); roll, pitch and depth from the uplinked gauges; link health; strip charts;
 the eight switches. Keys are Table 2.3.1's plus switch toggles 1–8 and jog keys (see
-BINDINGS and docs/station.md). Leak and link-loss alarms turn red and ring the bell until
-muted with `o`.
+BINDINGS and docs/station.md); none of the switch and jog keys acts while the input line
+is open (check_action). At the bottom: the input line, the last two messages (each whole,
+wrapped: fit_messages) and the key footer (short labels when the full ones do not fit:
+ConsoleFooter). Leak and link-loss alarms turn red and ring the bell until muted with `o`.
 
 All station logic lives in StationEngine / StationProtocol; this module only shows the
 state and turns keys into engine calls.
@@ -14,14 +16,18 @@ state and turns keys into engine calls.
 
 from __future__ import annotations
 
+import io
 import time
 from collections.abc import Callable
 
+from rich.console import Console
+from rich.text import Text
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
 from textual.widgets import Footer, Input, Sparkline, Static, Switch
+from textual.widgets._footer import FooterKey  # (not exported; textual is pinned below 9)
 
 from .commands import COMMANDS, CommandError
 from .engine import StationEngine
@@ -45,7 +51,14 @@ JOGS = (
 SHORT = ("Power", "P", "D", "Zero", "Depth", "I", "HC off", "Data")  # switch labels on screen
 # columns a switch and its label need: the Switch widget (10) and "7 HC off" (8), 1 spare
 SWITCH_CELL = 10 + max(len(f"{n + 1} {label}") for n, label in enumerate(SHORT)) + 1
+# Actions that fly the vehicle or set a switch: none acts while the input line is open
+# (only what is typed goes into it; Up or PgUp there must not jog the hand controller)
+FLYING_ACTIONS = frozenset({"jog", "centre", "toggle"})
 SAY_HOLD = 4.0  # s a direct reply to a key (jog, refusal, warning) stays on the message line
+MESSAGE_ROWS = 6  # at most this many rows for the last two messages (they wrap, then are cut)
+# Footer labels when the full ones do not fit (80 columns): the status panel's own words
+FOOTER_SHORT = {"a": "File", "e": "Euler", "t": "Send Euler", "p": "Prop", "r": "Rate",
+                "j": "Intgrl", "l": "Depth", "escape": "Quit"}
 BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
 
 
@@ -114,6 +127,70 @@ def attitude_text(s: StationState, now: float) -> str:
             f"bad {L.bad_messages}   heard {heard}")
 
 
+_WRAP_CONSOLE = Console(file=io.StringIO())  # rich wraps with it (no output)
+
+
+def fit_messages(messages: list[Text], width: int, rows: int = MESSAGE_ROWS) -> Text:
+    """The message lines: `messages` oldest first, each starting on a line of its own and
+    wrapped at word boundaries to `width`. When all of them need more than `rows` rows the
+    newest is kept whole (leaving a row for each older one) and the older ones are cut,
+    their last row ending in `…`."""
+    width = max(width, 2)
+    wrapped = [list(m.wrap(_WRAP_CONSOLE, width)) or [Text("")] for m in messages]
+    for lines in wrapped:
+        for line in lines:
+            line.rstrip()  # the space a line broke at
+    out: list[Text] = []
+    budget = rows
+    for i in reversed(range(len(wrapped))):  # newest first
+        lines = wrapped[i]
+        keep = min(len(lines), max(1, budget - i))  # i older messages still want a row each
+        if keep < len(lines):
+            last = lines[keep - 1].copy()
+            if last.cell_len >= width:
+                last.truncate(width - 1)
+            last.append("…")
+            lines = [*lines[: keep - 1], last]
+        out = lines + out
+        budget -= keep
+        if budget <= 0:
+            break
+    return Text("\n").join(out)
+
+
+class ConsoleFooter(Footer):
+    """The key footer, always showing every command key it lists: the full labels when they
+    fit (with Textual's ^p palette key), else FOOTER_SHORT's (80 columns; the palette key
+    is then left off if it does not fit too: Ctrl-P still opens it). In the input line Esc
+    reads "Cancel"."""
+
+    def compose(self) -> ComposeResult:
+        keys = list(super().compose())
+        if getattr(self.app, "_prompt_key", None) is not None:
+            for k in keys:
+                if isinstance(k, FooterKey) and k.key == "escape":
+                    k.description = "Cancel"
+
+        def width(ks) -> int:  # FooterKey: " key " + "description " (+2 for the palette's)
+            return sum(len(k.key_display) + 3 + len(k.description)
+                       + (2 if k.has_class("-command-palette") else 0) for k in ks)
+
+        room = self.app.size.width
+        if width(keys) > room:
+            for k in keys:
+                if isinstance(k, FooterKey) and k.key in FOOTER_SHORT and k.description != "Cancel":
+                    k.tooltip = k.tooltip or k.description
+                    k.description = FOOTER_SHORT[k.key]
+            if width(keys) > room:
+                keys = [k for k in keys if not k.has_class("-command-palette")]
+        yield from keys
+
+
+class PanelSwitch(Switch, can_focus=False):
+    """A switch toggled by its key (1–8) or a click, never by the focus: Tab cannot move the
+    focus out of the input line onto a switch, nor space or Enter toggle one left focused."""
+
+
 class SecsConsole(App):
     """`astro-run` without --headless. `engine` must already be built; the app starts its thread."""
 
@@ -132,9 +209,9 @@ class SecsConsole(App):
     Sparkline { width: 1fr; height: 5; }
     #prompt { display: none; height: 3; }
     #prompt.shown { display: block; }
-    #message { height: 2; padding: 0 1; }
+    #message { height: auto; min-height: 2; max-height: %d; padding: 0 1; }
     .alarm { background: $error; }
-    """
+    """ % MESSAGE_ROWS
     BINDINGS = [
         *[Binding(k, f"command('{k}')", COMMANDS[k].text.split(" (")[0], show=k in "eptrjla")
           for k in "idsoaetprjl"],
@@ -163,6 +240,7 @@ class SecsConsole(App):
         self._quit_armed: str | None = None  # the pending data a first quit warned about
         self._left = False
         self._said_until = 0.0  # wall time until which a _say message stays on screen
+        self._messages: list[Text] = []  # what the message lines show (refit on resize)
         self.exit_report: tuple[str | None, bool] = (None, False)  # set on leaving (cli prints)
         self._syncing = False
         self._last_bell = float("-inf")
@@ -179,7 +257,7 @@ class SecsConsole(App):
             with Horizontal(id="switches"):
                 for n, (bit, name, label) in enumerate(SWITCHES):
                     with Horizontal(classes="sw"):
-                        yield Switch(False, id=f"sw-{name}")
+                        yield PanelSwitch(False, id=f"sw-{name}")
                         yield Static(f"{n + 1} {SHORT[n]}")
             for q, unit in (("roll", "°"), ("pitch", "°"), ("depth", "ft")):
                 with Horizontal(classes="chart-row"):
@@ -187,10 +265,15 @@ class SecsConsole(App):
                     yield Sparkline([0.0], id=f"chart-{q}")
         yield Input(id="prompt", disabled=True)
         yield Static(id="message")
-        yield Footer()
+        yield ConsoleFooter()
 
     def on_resize(self, event) -> None:
         self._lay_out_switches(event.size.width)
+        self._show_messages(self._messages)
+        try:
+            self.query_one(ConsoleFooter).refresh(recompose=True)  # labels for the new width
+        except NoMatches:
+            pass
 
     def _lay_out_switches(self, width: int) -> None:
         """One row of eight switches when each gets SWITCH_CELL columns, else two of four
@@ -252,7 +335,7 @@ class SecsConsole(App):
         if self._quit_armed is not None and self.engine.call(self.engine.protocol.unsaved) is None:
             self._quit_armed = None  # the run was saved: the next quit needs no confirmation
         if not self._prompt_key and time.monotonic() >= self._said_until:
-            self.query_one("#message", Static).update("\n".join(list(s.log)[-2:]))
+            self._show_messages([Text(line) for line in list(s.log)[-2:]])
         alarm = bool(s.leaks()) or s.link_lost
         if alarm and s.alarm_sound and self.bell_enabled and now - self._last_bell >= BELL_EVERY:
             self._last_bell = now
@@ -261,9 +344,31 @@ class SecsConsole(App):
     def _say(self, text: str, error: bool = False) -> None:
         """Show `text` on the message line and keep it there for SAY_HOLD seconds."""
         self._said_until = time.monotonic() + SAY_HOLD
-        self.query_one("#message", Static).update(f"[b red]{text}[/]" if error else text)
+        self._show_messages([Text(text, style="bold red" if error else "")])
+
+    def _show_messages(self, messages: list[Text]) -> None:
+        """Put `messages` (oldest first) on the message lines, each whole if they fit in
+        MESSAGE_ROWS rows (plain text: a `[` in a file name is not markup)."""
+        self._messages = messages
+        try:
+            box = self.query_one("#message", Static)
+        except NoMatches:
+            return
+        box.update(fit_messages(messages, self.size.width - 2))  # padding 0 1
 
     # ---- actions -----------------------------------------------------------------------
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """While the input line is open no key flies the vehicle or sets a switch (the arrow
+        and page keys, which the Input does not take, would otherwise jog the THC). The
+        command keys type into it (the Input takes them first, so the footer leaves them
+        off); should one reach the app there all the same, it does nothing."""
+        if self._prompt_key is not None:
+            if action in FLYING_ACTIONS:
+                return False
+            if action == "command":
+                return None
+        return True
+
     def action_command(self, key: str) -> None:
         cmd = COMMANDS[key]
         if cmd.needs_input:
@@ -283,6 +388,7 @@ class SecsConsole(App):
         box.disabled = False
         box.add_class("shown")
         self._prompt_key = key
+        self.refresh_bindings()  # the footer: Esc "Cancel"
         self._say(f"{cmd.prompt} — Enter to send, Esc to cancel")
         box.focus()
 
@@ -291,6 +397,7 @@ class SecsConsole(App):
         box.remove_class("shown")
         box.disabled = True
         self._prompt_key = None
+        self.refresh_bindings()
         self.set_focus(None)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
