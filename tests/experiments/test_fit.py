@@ -44,7 +44,8 @@ def test_every_target_is_fitted_in_exactly_one_stage():
 
 def test_written_file_reads_back_with_provenance(tmp_path):
     params = {f.name: (f.lo + f.hi) / 2 for _, fr in fit.STAGES.values() for f in fr}
-    text = fit.to_toml(params, {"gyro_noise": 6.0}, (0, 1), {"sensors": 0.0, "dynamics": 0.5}, 10)
+    text = fit.to_toml(params, {"gyro_noise": 6.0}, (0, 1), {"sensors": 0.0, "dynamics": 0.5},
+                       "--budget 10 --seeds 0,1 --write")
     p = tmp_path / "fitted.toml"
     p.write_text(text, encoding="utf-8")
     back = run.load_params(p)
@@ -69,7 +70,7 @@ def test_fitted_files_plant_defaults_are_the_plants_own_table():
 def test_refresh_plant_defaults_rewrites_the_entries_and_keeps_the_history():
     # GIVEN a written fitted file with a hand-written history above [params]
     params = {f.name: (f.lo + f.hi) / 2 for _, fr in fit.STAGES.values() for f in fr}
-    text = "# history: hand scans\n" + fit.to_toml(params, {"gyro_noise": 6.0}, (0,), {}, 0)
+    text = "# history: hand scans\n" + fit.to_toml(params, {"gyro_noise": 6.0}, (0,), {}, "--budget 0 --write")
     # WHEN its plant defaults are refreshed from a new table
     new = fit.refresh_plant_defaults(text, {"gyro_noise": 7.5})
     # THEN the history and the values stay, the default is the new one
@@ -189,3 +190,37 @@ def test_fit_write_to_an_out_it_cannot_write_is_refused_before_the_search(fake_c
         fit.main(["--out", str(tmp_path / "f.toml"), "--check"])
     assert exc.value.code == 2
     assert "--out names the file --write saves to" in capsys.readouterr().err
+
+
+def test_fit_write_records_the_whole_command_and_keeps_the_replaced_history(fake_core, tmp_path,
+                                                                          monkeypatch, capsys):
+    # GIVEN a fitted file with a history, and a search that returns at once
+    params = {f.name: (f.lo + f.hi) / 2 for _, fr in fit.STAGES.values() for f in fr}
+    out = tmp_path / "fitted.toml"
+    out.write_text("# History: hand scans on seeds 0-19\n"
+                   + fit.to_toml(params, {}, (0,), {}, "--budget 0 --write"), encoding="utf-8")
+    monkeypatch.setattr(fit, "fit", lambda *a, **k: (params, {"sensors": 0.0}))
+    monkeypatch.setattr(fit, "print_table", lambda *a, **k: True)
+    monkeypatch.setattr(run, "plant_defaults", lambda: {})
+    # WHEN fit --write runs with a stage and a method
+    argv = ["--stage", "sensors", "--method", "cmaes", "--budget", "0", "--seeds", "0",
+            "--from-defaults", "--write", "--out", str(out)]
+    assert fit.main(argv) == 0
+    text = out.read_text(encoding="utf-8")
+    # THEN the header names every option as typed, and the old history is still there
+    assert f"fit --stage sensors --method cmaes --budget 0 --seeds 0 --from-defaults --write --out {out}`" in text
+    assert "# History: hand scans on seeds 0-19" in text.partition("[params]")[0]
+    assert run.load_params(out) == pytest.approx(params)
+
+
+def test_fit_write_refuses_to_rewrite_an_installed_package(fake_core, tmp_path, monkeypatch, capsys):
+    # GIVEN astro installed (not a checkout): its fitted set is under site-packages
+    installed = tmp_path / "lib" / "site-packages" / "astro" / "experiments" / "fitted_params.toml"
+    monkeypatch.setattr(run, "FITTED_FILE", installed)
+    monkeypatch.setattr(fit, "fit", lambda *a, **k: pytest.fail("the search ran"))
+    # WHEN fit --write is run without --out THEN refused in one line, before any search
+    with pytest.raises(SystemExit) as exc:
+        fit.main(["--write", "--seeds", "0"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "give --out FILE" in err and "site-packages" in err
+    assert not installed.exists()

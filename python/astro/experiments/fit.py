@@ -14,8 +14,10 @@ so small misses still pull; "never" counts 10), or the number of targets × seed
 band, each plus its distance capped at one band width (``count``: what ``--check`` reports,
 so one "never" does not outweigh several near misses).
 
-``--write`` saves the result to fitted_params.toml with, for every number, its unit, range,
-the plant default it replaces and the targets that decided it.  ``--check`` only evaluates
+``--write`` saves the result to fitted_params.toml (or ``--out FILE``) with, for every number,
+its unit, range, the plant default it replaces and the targets that decided it, the command
+as typed, and the header of the file it replaces (its history).  Without ``--out`` it writes
+the checkout's file; an installed (not editable) package's copy is refused.  ``--check`` only evaluates
 the committed set and prints every target against its band (exit 1 on any miss).
 """
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import math
+import shlex
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -310,19 +313,31 @@ def print_table(params, seeds, out=None) -> bool:
     return ok_all
 
 
-def to_toml(params: dict, defaults: dict, seeds, scores, budget) -> str:
+def to_toml(params: dict, defaults: dict, seeds, scores, command: str, replaced: str = "") -> str:
+    """A fitted_params.toml: the header (``command``, the fit's arguments as typed), the
+    scores and the entries. ``replaced`` is the text of the file this one replaces: its
+    comment block above ``[params]`` (the history of earlier fits) is kept below the new
+    header, so a ``--write`` loses no provenance."""
     lines = [
         "# Plant parameters fitted so the thesis-profile controller lands in the SPEC §5 bands.",
-        f"# Written by `python -m astro.experiments.fit --budget {budget} --seeds "
-        f"{','.join(map(str, seeds))} --write` on {_dt.date.today().isoformat()}.",
+        f"# Written by `python -m astro.experiments.fit {command}` on {_dt.date.today().isoformat()}"
+        f" (seeds {','.join(map(str, seeds))}).",
         "# Each entry overrides the plant default of the same name (docs/plant.md) and stays",
         "# inside its plausible range; `targets` are the SPEC §5 rows that decided it.",
         "# Scores (sum of band misses in band widths over seeds; 0 = all in band): "
         + ", ".join(f"{k} {v:.4f}" for k, v in scores.items()),
-        "",
-        "[params]",
     ]
-    return "\n".join(lines + params_lines(params, defaults)) + "\n"
+    head = replaced.partition("\n[params]\n")[0] if "\n[params]\n" in replaced else ""
+    kept = [ln for ln in head.splitlines() if ln.startswith("#")]
+    if kept:
+        lines += ["# The header of the file this one replaced, kept:"] + kept
+    return "\n".join(lines + ["", "[params]"] + params_lines(params, defaults)) + "\n"
+
+
+def installed_copy(path: Path) -> bool:
+    """Whether ``path`` is inside an installed package (site-packages), not a source
+    checkout: writing there changes what every later run flies and is lost on reinstall."""
+    return any(part in ("site-packages", "dist-packages") for part in path.resolve().parts)
 
 
 def params_lines(params: dict, defaults: dict) -> list[str]:
@@ -431,6 +446,9 @@ def main(argv=None) -> int:
         ap.error("--out names the file --write saves to; give --write too")
     if args.check and args.write:
         ap.error("--check only evaluates the fitted set, so --write would save nothing new")
+    if args.write and args.out is None and installed_copy(run.FITTED_FILE):
+        ap.error(f"--write without --out would rewrite the installed package's "
+                 f"{run.FITTED_FILE}; give --out FILE (or install a checkout with pip install -e .)")
     out = Path(args.out) if args.out is not None else run.FITTED_FILE
     try:
         seeds = tuple(seed_value(s.strip(), "--seeds entry") for s in args.seeds.split(","))
@@ -463,8 +481,10 @@ def main(argv=None) -> int:
         if args.write:
             from .figures import write_text_atomic
 
+            command = " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+            replaced = out.read_text(encoding="utf-8") if out.is_file() else ""
             try:
-                write_text_atomic(out, to_toml(params, defaults, seeds, scores, args.budget),
+                write_text_atomic(out, to_toml(params, defaults, seeds, scores, command, replaced),
                                   force=True)
             except OSError as exc:
                 raise ValueError(f"--out {out}: cannot write it: {exc.strerror or exc}") from None

@@ -438,7 +438,12 @@ impl Plant {
         Err(PlantError::Arg(format!(
             "{prefix}position = ({}, {}, {}) m is not in the pool's water: x in ±{} m, y in ±{} m, \
              z in {}..0 m (z up, 0 at the surface)",
-            pos.x, pos.y, pos.z, pool.half_len, pool.half_wid, -pool.depth_m
+            pos.x,
+            pos.y,
+            pos.z,
+            floor_mm(pool.half_len),
+            floor_mm(pool.half_wid),
+            ceil_mm(-pool.depth_m)
         )))
     }
 
