@@ -498,6 +498,11 @@ def test_messages_too_long_for_the_rows_keep_the_newest_whole():
     # AND when they fit, each starts on its own row and nothing is cut
     rows = fit_messages([Text("short one"), Text(newer)], 20, rows=4).plain.split("\n")
     assert rows == ["short one", "newest message that", "wraps"]
+    # AND when the newest alone fills the rows (a dump's names in a long folder), it is
+    # whole and the older one is left out rather than cutting it
+    longest = " ".join(["newest"] * 11)  # four rows at 20 columns
+    rows = fit_messages([Text("older line"), Text(longest)], 20, rows=4).plain.split("\n")
+    assert squeeze(" ".join(rows)) == squeeze(longest) and "older" not in " ".join(rows)
 
 
 async def _footer(tmp_path, size):

@@ -63,7 +63,8 @@ BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped 
 
 
 def _fmt_gains(values) -> str:
-    return " ".join(f"{v:4d}" for v in values)
+    # 0..255 in three columns: a label and three gains fit the 22 columns a panel has at 80
+    return " ".join(f"{v:3d}" for v in values)
 
 
 def status_text(s: StationState) -> str:
@@ -76,7 +77,9 @@ def status_text(s: StationState) -> str:
     lines.append("")
     lines.append(f"Data      {data_status(s)}")
     lines.append(f"Aperture  {s.iris:02X}")
-    lines.append(f"Euler des roll {s.euler_des[0]:4d}°  pitch {s.euler_des[1]:4d}°")
+    # roll and pitch on lines of their own: together they wrap at 80 columns
+    lines.append(f"Roll des  {s.euler_des[0]:4d}°")
+    lines.append(f"Pitch des {s.euler_des[1]:4d}°")
     g = s.gains
     lines.append(f"Prop      {_fmt_gains(g.prop)}")
     lines.append(f"Rate      {_fmt_gains(g.rate)}")
@@ -133,8 +136,10 @@ _WRAP_CONSOLE = Console(file=io.StringIO())  # rich wraps with it (no output)
 def fit_messages(messages: list[Text], width: int, rows: int = MESSAGE_ROWS) -> Text:
     """The message lines: `messages` oldest first, each starting on a line of its own and
     wrapped at word boundaries to `width`. When all of them need more than `rows` rows the
-    newest is kept whole (leaving a row for each older one) and the older ones are cut,
-    their last row ending in `…`."""
+    newest is kept whole and the older ones get the rows left, cut with their last row
+    ending in `…`, or left out if none is left (a dump's file names in a long data folder
+    must stay readable: the operator needs them more than the line before). Only a newest
+    message longer than `rows` rows on its own is cut."""
     width = max(width, 2)
     wrapped = [list(m.wrap(_WRAP_CONSOLE, width)) or [Text("")] for m in messages]
     for lines in wrapped:
@@ -144,7 +149,9 @@ def fit_messages(messages: list[Text], width: int, rows: int = MESSAGE_ROWS) -> 
     budget = rows
     for i in reversed(range(len(wrapped))):  # newest first
         lines = wrapped[i]
-        keep = min(len(lines), max(1, budget - i))  # i older messages still want a row each
+        keep = min(len(lines), budget)
+        if keep <= 0:
+            break
         if keep < len(lines):
             last = lines[keep - 1].copy()
             if last.cell_len >= width:
