@@ -866,3 +866,128 @@ def test_wait_heard_after_a_link_loss_waits_until_the_vehicle_is_heard_again(tmp
     assert code == 0, out.getvalue()
     assert b.clock() - t_lost >= 3.0 and not b.s.link_lost
     assert "link restored" in out.getvalue()
+
+
+def test_take_data_on_again_before_the_vehicle_was_given_take_data_off_is_refused(tmp_path):
+    # GIVEN a run at (30, 0) the vehicle saw, just switched off, and the vehicle has not
+    # asked for the panel since (so it still has take data on)
+    b = Bench(tmp_path)
+    b.p.command("e", "30 0")
+    b.take_data(0.5)
+    b.p.command("e", "-20 0")
+    # WHEN take data goes on again
+    panel = b.p.set_switch("data", True)
+    # THEN the up edge is refused, saying why: the vehicle would see one run where the
+    # station counts two, and the dump would be labelled with the second run's angles
+    assert not panel & 0x01 and b.s.runs_ended == 1
+    assert b.p.refused == b.s.log[-1] == ("refused: take data: the vehicle has not yet been "
+                                          "given take data off for the last run; wait a moment")
+    assert b.p._run_euler == (30, 0)
+
+
+def test_a_vehicle_restarted_behind_a_lost_link_mid_run_gets_the_runs_angles_and_its_dump_is_partial(tmp_path):
+    # GIVEN a run at (20, 0) the vehicle saw (it was first heard then, and sent the angles
+    # in force with the gains)
+    b = Bench(tmp_path, link_lost_after=0.5)
+    b.p.command("a", str(tmp_path / "k.dat"))
+    b.p.command("e", "20 0")
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(0.2)
+    assert [tuple(v) for n, v in b.got if n == "RXEULER"] == [(20, 0), (20, 0)]
+    # WHEN the link is lost mid-run and a restarted vehicle is heard
+    b.run(1.0)
+    assert b.s.link_lost
+    b.got.clear()
+    v = _DumpingVehicle(b)
+    b.run(0.3)
+    # THEN the gains and the run's desired angles go out again
+    assert not b.s.link_lost
+    assert {n: tuple(x) for n, x in b.got if n in ("RXPGAIN", "RXEULER")} == {
+        "RXPGAIN": (8, 8, 8), "RXEULER": (20, 0)}
+    assert b.s.log[-2].endswith("depth 40 40 40; Euler angles 20 0")
+    # AND WHEN the run ends and the vehicle dumps what it recorded since its restart
+    b.p.set_switch("data", False)
+    b.run(0.3)
+    v.dump(2)
+    b.run(3.0)
+    # THEN the file is not written as a whole run: partial, with the reason
+    assert not (tmp_path / "k.dat").exists()
+    run = datafile.read_1990(tmp_path / "k_partial.dat")
+    assert len(run.rows) == 2 and tuple(run.euler) == (20, 0)
+    assert "2 of 2 samples (the link was lost during the run, so the vehicle may have restarted" in b.s.log[-1]
+
+
+def test_wait_dump_with_no_run_ended_returns_at_once_saying_so(tmp_path):
+    # GIVEN a script whose only take-data pulse the vehicle never saw (two steps, no wait)
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = Bench(tmp_path)
+    _DumpingVehicle(b)
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=b.run)
+    # WHEN it waits for the dump (timeout 20 s)
+    t0 = b.clock()
+    code = runner.run(parse("wait 1\nswitch data on\nswitch data off\nwait dump 20\n"))
+    # THEN the wait returns at once, saying there is no run to wait for, as it does when an
+    # earlier run's dump was written
+    log = out.getvalue()
+    assert code == 0, log
+    assert b.clock() - t0 < 2.0 and "timed out" not in log
+    assert "line 4: wait dump: no data run has ended (none the vehicle saw), so there is no dump" in log
+
+
+def test_take_data_with_no_vehicle_heard_says_so_not_that_it_was_too_brief(tmp_path):
+    # GIVEN no vehicle on the link, and take data on for 3 s (LINK LOST meanwhile)
+    b = Bench(tmp_path, link_lost_after=0.5)
+    b.p.set_switch("data", True)
+    b.run(3.0)
+    assert b.s.link_lost
+    # WHEN take data goes off
+    b.p.set_switch("data", False)
+    # THEN no run is counted, and the reason is the link, not a brief pulse
+    assert b.s.runs_ended == 0
+    assert b.s.log[-1] == ("take data was on 3.0 s, but the vehicle was not heard (link lost), "
+                           "so it never saw it: no run")
+
+
+def test_a_refused_switch_in_a_script_is_an_err_and_a_failed_step(tmp_path):
+    # GIVEN a dump in progress (1 of 3 received)
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=b.run)
+    runner.print_events()
+    # WHEN the script switches take data on
+    code = runner.run(parse("switch data on\nwait 0.1\n"))
+    # THEN the step is refused as an err line naming the script line (said once, not also as
+    # an evt), the script goes on, and it exits 1
+    log = out.getvalue()
+    assert code == 1, log
+    assert "line 1: refused: take data while the dump is in progress (1/1 of 3); wait for the file" in log
+    assert [line.split()[0] for line in log.splitlines() if "refused:" in line] == ["err"]
+    assert "line 2: wait time 0.1" in log
+
+
+def test_a_dump_cut_off_by_a_lost_link_says_so(tmp_path):
+    # GIVEN a dump in progress (1 of 3 received)
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    # WHEN the vehicle falls silent (it crashed) until LINK LOST, then a restarted vehicle,
+    # which has no dump, reports it is not dumping
+    b.veh.on("TXSTATS", None)
+    b.run(3.0)
+    assert b.s.link_lost
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    # THEN the sample received is kept as partial, and the reason is the link
+    assert len(datafile.read_1990(tmp_path / "run_partial.dat").rows) == 1
+    note = next(line for line in b.s.log if "PARTIAL" in line)
+    assert "1 of 3 samples (the link was lost during the dump)" in note

@@ -12,7 +12,8 @@ Output, one line each, flushed at once (so a pipe or a test sees it live):
 `telemetry_interval` seconds of station time, on a fixed grid (a late line does not delay
 the next). With no script the station keeps the link
 alive (answers, polls) and prints telemetry until stopped (Ctrl-C / SIGTERM).
-Exit status: 0 done, 1 a `wait` timed out or the link failed.
+Exit status: 0 done, 1 a step failed (a refused key or switch, a `wait` that timed out) or
+the link failed.
 """
 
 from __future__ import annotations
@@ -71,6 +72,7 @@ class HeadlessRunner:
         self._sleep = sleep or (lambda dt: time.sleep(dt))
         self._next_tlm = self.clock()
         self._log_seen = 0
+        self._quiet: set[int] = set()  # log lines (numbered as log_total counts) printed as err
         self.failures = 0
 
     # ---- output ------------------------------------------------------------------------
@@ -81,8 +83,10 @@ class HeadlessRunner:
     def _events(self, s: StationState) -> None:
         # state.log is a bounded deque: what is new is counted by the total ever added
         new = min(s.log_total - self._log_seen, len(s.log))
-        for line in list(s.log)[len(s.log) - new:]:
-            self._print(f"evt t={self.clock():.2f} {line}")
+        for k, line in enumerate(list(s.log)[len(s.log) - new:], start=s.log_total - new + 1):
+            if k not in self._quiet:
+                self._print(f"evt t={self.clock():.2f} {line}")
+        self._quiet = {k for k in self._quiet if k > s.log_total}
         self._log_seen = s.log_total
 
     def print_events(self) -> None:
@@ -141,7 +145,17 @@ class HeadlessRunner:
             return False
         if step.verb == "switch":
             name, how = step.args
-            e.call(p.set_switch, name, None if how == "toggle" else how == "on")
+
+            def switch():  # under the engine's lock: the refusal and its log line's number
+                p.set_switch(name, None if how == "toggle" else how == "on")
+                return p.refused, p.state.log_total
+
+            refused, k = e.call(switch)
+            if refused is not None:
+                self._quiet.add(k)  # said once, as the step's err line, after what led to it
+                self.print_events()
+                self._print(f"err t={self.clock():.2f} line {step.line}: {refused}")
+                self.failures += 1
         elif step.verb == "key":
             key, text = step.args
             try:
@@ -172,10 +186,16 @@ class HeadlessRunner:
             ok = self.idle(step.args[1], lambda s: s.link.last_heard is not None
                            and s.status_known and not s.link_lost)
         elif what == "dump":
-            # the runs ended so far that the vehicle saw (a take-data pulse too brief for it
-            # is no run: protocol.set_switch); at least one, so a script may wait for its first
+            # the runs ended so far that the vehicle saw (a take-data pulse too brief for it,
+            # or with no vehicle heard, is no run: protocol.set_switch)
             snap = self.engine.snapshot()
-            want, failed = max(1, snap.runs_ended), snap.save_failures
+            want, failed = snap.runs_ended, snap.save_failures
+            if want == 0:
+                # only the script ends a run: with none ended, no dump will come for it
+                self.print_events()
+                self._print(f"evt t={self.clock():.2f} line {step.line}: wait dump: no data run "
+                            "has ended (none the vehicle saw), so there is no dump to wait for")
+                return True
             # the dump of that run (or a later one), not a count of dumps: a leftover of an
             # earlier station's run is not one this script ended, and an earlier run whose
             # save failed or whose dump the vehicle lost must not make every later wait time out

@@ -12,8 +12,13 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
 - take-data switch: on the up edge it remembers and transmits the desired Euler angles, on
   the down edge it zeroes them and transmits (WPVSECS.C "Data Acquisition") and awaits the
   dump, unless the vehicle was never sent the panel with take data on (a pulse between two of
-  its panel requests: no run, so no dump); the up edge is refused while the vehicle dumps
-  (it ignores the panel then), also just before the station hears that dump start;
+  its panel requests, or no vehicle heard: no run, so no dump); the up edge is refused while
+  the vehicle dumps (it ignores the panel then), also just before the station hears that
+  dump start, and before the vehicle has been sent the panel with take data off at all (it
+  would never see the run end: two runs here, one there);
+- at link-up and when the link is heard after a loss the gains and the desired Euler angles
+  in force (the last sent) go out; a run or dump during which the link was lost is written
+  as partial (a vehicle restarted behind the loss recorded or dumped only part of it);
 - the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
   next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
   bit clears the run is written (datafile.write_run: the 1990 file and a CSV);
@@ -95,6 +100,10 @@ class StationProtocol:
         self._off_sent: float | None = None  # when the vehicle was sent take data off, run ended
         self._run_started: float | None = None  # station time take data went on
         self._gains_sent = False  # the gains went out when the link was first heard
+        self._euler_sent = (0, 0)  # the desired Euler angles the vehicle was last sent
+        self._run_link_lost = False  # the link was lost while take data was on, this run
+        # why the last set_switch was refused (None: it was not), for the headless runner
+        self.refused: str | None = None
         self._seen_dumping = False  # the status dumping bit was seen during this dump
         self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
         # a dump request may wait behind a full link; re-ask only after this long [s]
@@ -139,6 +148,8 @@ class StationProtocol:
             self._run_seen = True  # the vehicle has this run's take-data switch
         elif name == "RXSPANEL" and self._expect_dump and self._off_sent is None:
             self._off_sent = now  # the vehicle ends its run and starts the dump on reading this
+        elif name == "RXEULER":
+            self._euler_sent = value
         return value
 
     def _vehicle_busy_dumping(self, now: float) -> bool:
@@ -176,7 +187,10 @@ class StationProtocol:
 
     def send(self, name: str) -> None:
         """Send vehicle-table message `name` with its value taken from the state."""
-        self._out(name, self.value_of(name))
+        value = self.value_of(name)
+        if name == "RXEULER":
+            self._euler_sent = value
+        self._out(name, value)
 
     def value_of(self, name: str) -> Any:
         """The value the station sends for `name` (a vehicle-table message)."""
@@ -210,24 +224,37 @@ class StationProtocol:
         The panel is not pushed: as in 1990 (TX_SPanel is a request handler) it goes out when
         the vehicle asks, which it does continuously. An unasked RXSPANEL would make the
         vehicle's RX_SPanel start one more request chain that never ends.
+        A refused change is noted (the operator's message line) and kept in `refused`.
         """
         s = self.state
+        self.refused = None
         old = s.switches
         s.set_switch(name, (not s.switch_on(name)) if on is None else on)
         changed = old ^ s.switches
+        refusal = None
         if changed & TKDATA and s.switches & TKDATA and self._vehicle_busy_dumping(self.clock()):
             # The vehicle ignores the panel while it dumps, so this would be no run; and
             # resetting the dump (or the run's desired angles, for a dump not yet started
             # here) would cut the run short, shift its time axis or mislabel it. Refuse the
             # up edge instead.
-            s.set_switch("data", False)
             d = s.dump
             if self._dump_active():
-                s.note(f"refused: take data while the dump is in progress ({len(d.gauges)}/"
-                       f"{len(d.gyros)} of {d.announced}); wait for the file")
+                refusal = (f"refused: take data while the dump is in progress ({len(d.gauges)}/"
+                           f"{len(d.gyros)} of {d.announced}); wait for the file")
             else:
-                s.note("refused: take data while the vehicle is dumping (its dump has not "
-                       "started here yet); wait for the file")
+                refusal = ("refused: take data while the vehicle is dumping (its dump has not "
+                           "started here yet); wait for the file")
+        elif changed & TKDATA and s.switches & TKDATA and self._expect_dump and self._off_sent is None:
+            # The last run ended here, but the vehicle has not been answered a panel with
+            # take data off yet: it would see take data stay on, one run there where the
+            # station counts two, and its dump would carry this run's angles.
+            lost = " (the link is lost)" if s.link_lost else ""
+            refusal = ("refused: take data: the vehicle has not yet been given take data off "
+                       f"for the last run{lost}; wait a moment")
+        if refusal is not None:
+            s.set_switch("data", False)
+            self.refused = refusal
+            s.note(refusal)
             return s.switches
         if changed & TKDATA and s.switches & TKDATA:
             # up clock pulse: the step is applied when data taking starts (SPEC §6)
@@ -236,6 +263,7 @@ class StationProtocol:
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self._run_started = self.clock()
             self._run_seen = False
+            self._run_link_lost = False
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
         elif changed & 0x10 and s.switches & 0x10:
@@ -246,9 +274,14 @@ class StationProtocol:
             s.euler_des = [0, 0]  # down clock pulse: back to (0, 0)
             self.send("RXEULER")
             if not self._run_seen:
-                # on and off between two of the vehicle's panel requests: it never had take
-                # data on, so it recorded nothing and will dump nothing
-                s.note("take data was on too briefly for the vehicle to see it: no run")
+                # on and off between two of the vehicle's panel requests, or with no vehicle
+                # heard: it never had take data on, so it recorded nothing and will dump nothing
+                if s.link_lost:
+                    on_for = self.clock() - self._run_started
+                    s.note(f"take data was on {on_for:.1f} s, but the vehicle was not heard "
+                           "(link lost), so it never saw it: no run")
+                else:
+                    s.note("take data was on too briefly for the vehicle to see it: no run")
                 return s.switches
             self._expect_dump = True
             self._off_sent = None
@@ -281,22 +314,25 @@ class StationProtocol:
         gains go out (RXPGAIN, RXRGAIN, RXIGAIN, RXDPGAIN, as if the operator had entered
         them), so the panel never shows gains the vehicle is not flying: a vehicle starts
         from its own configuration's [gains] (AstroInit's Table 5.2.1 by default), and one
-        restarted behind a lost link starts from them again."""
+        restarted behind a lost link starts from them again. So do the desired Euler angles
+        last sent (a restarted vehicle starts from 0 0, even mid-run)."""
         s = self.state
         if self.endpoint is not None and (not self._gains_sent or s.link_lost):
             self._gains_sent = True
-            self._send_gains()
+            self._send_setpoints()
         s.link.last_heard = now
         if s.link_lost:
             s.link_lost = False
             s.note("link restored")
 
-    def _send_gains(self) -> None:
+    def _send_setpoints(self) -> None:
         for name in GAINS:
             self.send(name)
+        self._out("RXEULER", self._euler_sent)
         g = self.state.gains
         self.state.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
-                        f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}")
+                        f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}; "
+                        f"Euler angles {' '.join(map(str, self._euler_sent))}")
 
     def _rx_shutdn(self, value, now) -> None:
         self.state.note("vehicle sent SHUTDN")
@@ -357,7 +393,8 @@ class StationProtocol:
         euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
             s.dump = Dump(announced=count or 0, euler=euler if own else (0, 0), own=own,
-                          joined=not own and self._leftover_joined, run=s.runs_ended if own else 0)
+                          joined=not own and self._leftover_joined, run=s.runs_ended if own else 0,
+                          link_lost="run" if own and self._run_link_lost else "")
             self._leftover_asked = self._leftover_joined = False
             if own:
                 self._expect_dump = False
@@ -452,7 +489,9 @@ class StationProtocol:
         # A dump that ended before its announced count is kept, but under a name that says
         # so: its count line is what it holds, so as `run.dat` it would look like a whole,
         # shorter run.
-        partial = cut_short or (self._count_known and len(rows) < d.announced)
+        # A run during which the link was lost may hold only what a vehicle restarted behind
+        # the loss recorded, and its count cannot tell: it is partial whatever it holds.
+        partial = cut_short or d.link_lost == "run" or (self._count_known and len(rows) < d.announced)
         if partial:
             name = datafile.partial_name(name)
         csv_problem = ""
@@ -477,6 +516,11 @@ class StationProtocol:
             of = f"{d.announced}" if self._count_known else "?"
             if cut_short:
                 why = "the station stopped during its dump"
+            elif d.link_lost == "dump":
+                why = "the link was lost during the dump"
+            elif d.link_lost == "run":
+                why = ("the link was lost during the run, so the vehicle may have restarted "
+                       "and recorded only part of it")
             elif d.joined:
                 why = ("this station found the dump already under way, so its first samples went "
                        "by unseen; times count from the first sample received")
@@ -554,6 +598,10 @@ class StationProtocol:
         if since > self.link_lost_after and not s.link_lost:
             s.link_lost = True
             s.note(f"LINK LOST: nothing heard for {since:.1f} s")
+            if self._dump_active():
+                s.dump.link_lost = "dump"  # a vehicle restarted meanwhile ends it early
+            elif s.switches & TKDATA:
+                self._run_link_lost = True
 
     def _update_link(self, now: float) -> None:
         ep = self.endpoint

@@ -78,6 +78,9 @@ class Dump:
     own: bool = True  # of a run this station ended (False: a leftover of an earlier station)
     joined: bool = False  # a leftover found already dumping: its first samples went by unseen
     run: int = 0  # own: the run it is of, as runs_ended numbers them (the last ended at its start)
+    # "run" / "dump": the link was lost during the run or the dump, so the file may hold only
+    # part of it (a vehicle restarted behind the loss); "": it was not
+    link_lost: str = ""
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
