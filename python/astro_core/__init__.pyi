@@ -343,7 +343,10 @@ class Plant:
     def hold(self, t_start: float, duration: float, roll: float = 0.0, pitch: float = 0.0,
              yaw: float | None = None, position: Sequence[float] | None = None) -> None:
         """Divers hold the vehicle at (roll, pitch[, yaw]) degrees and at ``position`` (m,
-        pool frame; None = where it is when the hold starts), as for zeroing (§4.0)."""
+        pool frame, z up; None = where it is when the hold starts), as for zeroing (§4.0).
+        The position must be in the box set_pose uses (|x|, |y| and −z each at most the
+        walls and the bottom less 16 in), else ValueError printing the position and the
+        coordinate's range in m, rounded inward."""
     def jet(self, position: Sequence[float], direction: Sequence[float], strength: float,
             radius: float = 2.0, t_start: float = 0.0, t_end: float = ...,
             gust: float = 0.0) -> None:
@@ -390,13 +393,17 @@ def run_closed_loop(scenario: dict[str, Any], seed: int | None = None) -> dict[s
     actuation_delay s (0.75·period), tsample s (profile's 0.395), params dict, panel
     (byte or [[t, byte], …]; default 0xEC), euler ([roll, pitch] or [[t, roll, pitch], …]),
     gains (dict p/d/i/depth or [[t, dict], …]; partial dicts keep the rest), thc / rhc
-    ([x, y, z] bytes or [[t, x, y, z], …]), pushes [{t, duration, force, torque, frame} |
+    ([x, y, z] bytes or [[t, x, y, z], …]); only these flat forms (a row [t, [roll, pitch]]
+    is refused: "scenario.euler[0] must be [t, roll, pitch], got …"), a bad entry named by
+    its own index (scenario.euler[1][1]); pushes [{t, duration, force, torque, frame} |
     {t, duration, random: True, force: N, torque: N m}], holds [{t, duration, roll, pitch,
-    yaw?, position?}], jets [{position, direction, strength, radius, t_start, t_end, gust}],
-    leaks [{t, box}], initial {roll, pitch, yaw deg, depth ft (params' trim_depth_ft), x,
-    y m; a pose Plant.set_pose accepts, and with zero_first level too; a default depth out
-    of the pool names scenario.params["trim_depth_ft"] or ["pool_depth_ft"]}, zero_first
-    (True: the §4.0 zeroing with divers' holds before t = 0).
+    yaw?, position?}], jets [{position, direction, strength N (required, as in Plant.jet),
+    radius (2 m), t_start (0), t_end (inf), gust (0)}], leaks [{t, box}], initial {roll,
+    pitch, yaw deg, depth ft (omitted or None: params' trim_depth_ft), x, y m; a pose
+    Plant.set_pose accepts (None refused but for depth), and with zero_first level too, the
+    printed ranges being what both poses allow; a default depth out of the pool names
+    scenario.params["trim_depth_ft"] or ["pool_depth_ft"]}, zero_first (True: the §4.0
+    zeroing with divers' holds before t = 0).
 
     Returns arrays with one row per control cycle: t, roll, pitch, yaw (deg), depth (ft),
     position (N, 3) m, omega (N, 3) deg/s, gauges (N, 4), gyros (N, 3), motors (N, 8),

@@ -119,7 +119,7 @@ def test_given_same_seed_then_runner_is_deterministic():
     ({"gains": {"q": [8, 8, 8]}}, "q"),
     ({"pushes": [{"t": 0, "bogus": 1}]}, "bogus"),
     ({"leaks": [{"t": 0, "box": "hull"}]}, "box"),
-    ({"jets": [{"position": [10, 0, -1], "direction": [-1, 0, 0], "t_start": 5, "t_end": 1}]},
+    ({"jets": [{"position": [10, 0, -1], "direction": [-1, 0, 0], "strength": 10, "t_start": 5, "t_end": 1}]},
      r"scenario\.jets\[0\]\.t_end = 1 s is before scenario\.jets\[0\]\.t_start = 5 s"),
     ({"params": {"nope": 1}}, "nope"),
     ({"initial": {"depth": "deep"}}, "depth"),

@@ -18,7 +18,7 @@ STUB = Path(astro_core.__file__).with_name("__init__.pyi")
 # --- 1a. positions outside the pool ---------------------------------------------------------
 
 @pytest.mark.parametrize("pose, needle", [
-    # level and end-on to the walls at x = ±11.43 m the hull's half length (16.7 in, more than
+    # level and end-on to the walls at x = ±11.43 m the hull's half length (16.75 in, more than
     # the 16 in across the flats) narrows the box's ±11.023 m: the message prints what is allowed
     ({"x": 100.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.005\.\.11\.005 m at this attitude"),
     ({"x": 100.0, "yaw": 90.0}, r"x = 100(\.0)? m is outside the pool: x must be in -11\.023\.\.11\.023 m \("),
@@ -125,8 +125,8 @@ def test_given_scenario_initial_outside_the_pool_then_value_error_names_the_path
 
 
 @pytest.mark.parametrize("call, needle", [
-    (lambda p: p.hold(0, 10, position=(0, 0, -100)), r"position: depth = 328\.08\d* ft is outside the pool"),
-    (lambda p: p.hold(0, 10, position=(50, 0, -1)), r"position: x = 50(\.0)? m is outside the pool"),
+    (lambda p: p.hold(0, 10, position=(0, 0, -100)), r"position = \(0(\.0)?, 0(\.0)?, -100(\.0)?\) m is outside the pool: z must be"),
+    (lambda p: p.hold(0, 10, position=(50, 0, -1)), r"position = \(50(\.0)?, 0(\.0)?, -1(\.0)?\) m is outside the pool: x must be"),
     (lambda p: p.jet((100, 0, -1), (1, 0, 0), 10), r"position = \(100(\.0)?, 0(\.0)?, -1(\.0)?\) m is not in the pool's water"),
     (lambda p: p.jet((0, 0, 1), (1, 0, 0), 10), r"position = .* is not in the pool's water"),
     (lambda p: p.jet((11, 0, -1), (-1, 0, 0), -10), r"strength = -10(\.0)? N must be >= 0"),
@@ -151,8 +151,8 @@ def test_given_a_nozzle_on_the_wall_then_the_jet_is_accepted():
 
 
 @pytest.mark.parametrize("entry, path", [
-    ({"holds": [{"t": 0, "duration": 5, "position": [0, 0, -100]}]}, r"scenario\.holds\[0\]\.position: depth"),
-    ({"jets": [{"position": [0, 0, 5], "direction": [1, 0, 0]}]}, r"scenario\.jets\[0\]\.position = "),
+    ({"holds": [{"t": 0, "duration": 5, "position": [0, 0, -100]}]}, r"scenario\.holds\[0\]\.position = .* m is outside the pool: z must be"),
+    ({"jets": [{"position": [0, 0, 5], "direction": [1, 0, 0], "strength": 10}]}, r"scenario\.jets\[0\]\.position = "),
     ({"pushes": [{"t": 1, "random": True, "force": -3}]}, r"scenario\.pushes\[0\]\.force = -3(\.0)? N must be >= 0"),
 ])
 def test_given_scenario_hold_jet_or_random_push_outside_the_model_then_the_runner_names_the_path(entry, path):
@@ -354,8 +354,8 @@ def test_given_wrong_type_then_the_original_type_error_is_kept_as_the_cause():
     ({"pushes": [{"force": [1, 0]}]}, "scenario.pushes[0].force"),
     ({"holds": [{"position": [0, 0]}]}, "scenario.holds[0].position"),
     ({"holds": [{"duration": -2}]}, "scenario.holds[0].duration"),
-    ({"jets": [{"position": [0, 5, -1], "direction": [0, 0, 0]}]}, "scenario.jets[0].direction"),
-    ({"jets": [{"position": [0, 5, -1], "direction": [0, -1, 0], "radius": 0}]}, "scenario.jets[0].radius"),
+    ({"jets": [{"position": [0, 5, -1], "direction": [0, 0, 0], "strength": 10}]}, "scenario.jets[0].direction"),
+    ({"jets": [{"position": [0, 5, -1], "direction": [0, -1, 0], "strength": 10, "radius": 0}]}, "scenario.jets[0].radius"),
     ({"gains": [[0, {"p": [1, 2]}]]}, "scenario.gains[0][1].p"),
     ({"gains": {"d": [1, 2, 3, 4]}}, "scenario.gains.d"),
     ({"params": {"nope": 1}}, "scenario.params"),
@@ -445,7 +445,7 @@ def test_given_the_limits_a_message_prints_then_they_are_accepted():
     d = float(re.search(r"at most ([\d.]+) ft", msgs[2])[1])
     # The box's limits are where the hull's flats touch (its least half-width, 16 in): at an
     # attitude that turns a flat to each surface. End-on to the end wall the hull's half
-    # length, 16.7 in, reaches 18 mm into it, and set_pose refuses that (see the tilted poses).
+    # length, 16.75 in, reaches 18 mm into it, and set_pose refuses that (see the tilted poses).
     p.set_pose(x=x, depth=d, yaw=90.0)
     p.set_pose(x=-x, depth=d, yaw=-90.0)
     p.set_pose(y=-y, depth=d)
@@ -474,3 +474,174 @@ def test_given_any_attitude_then_every_limit_a_refusal_prints_is_accepted_there(
         limit = float(hi if far > 0 else lo)
     # THEN it is accepted (the box message and the attitude's message print the same ranges)
     p.set_pose(**att, **{coord: limit})
+
+
+# --- 7. second tester round (/tmp/reports/plant2.md) -------------------------------------------
+
+def _run(scenario):
+    return astro_core.run_closed_loop({"duration": 0.4, **scenario}, seed=0)
+
+
+@pytest.mark.parametrize("att", [
+    {"pitch": 90.0}, {"pitch": 90.0, "yaw": 30.0}, {"roll": 90.0, "pitch": 80.0}, {"pitch": -75.0, "yaw": 180.0},
+    {"roll": 45.0, "pitch": 90.0, "yaw": 90.0},
+])
+@pytest.mark.parametrize("coord, far", [("x", 30.0), ("x", -30.0), ("y", 9.0), ("y", -9.0)])
+def test_given_zero_first_start_outside_the_pool_then_the_printed_range_is_one_the_whole_run_accepts(att, coord, far):
+    # GIVEN a start outside the pool at an attitude whose own limit is wider than the level
+    # pose's the §4.0 zeroing (zero_first, the default) holds first
+    # WHEN run THEN refused, printing the range both poses allow (−11.005..11.005 m for x
+    # level end-on, not the start's −11.023..11.023)
+    with pytest.raises(ValueError, match=rf"^scenario\.initial\.{coord} = -?{abs(far):g}(\.0)? m is outside the pool") as e:
+        _run({"initial": {**att, coord: far}})
+    lo, hi = map(float, re.search(rf"{coord} must be in (-?[\d.]+)\.\.(-?[\d.]+) m", str(e.value)).groups())
+    # AND the limit printed on that side starts the run at the first try
+    _run({"initial": {**att, coord: hi if far > 0 else lo}})
+    # AND 2 mm further is refused (the range is not needlessly narrow)
+    with pytest.raises(ValueError):
+        _run({"initial": {**att, coord: (hi + 0.002) if far > 0 else (lo - 0.002)}})
+
+
+def test_given_zero_first_and_an_end_on_level_start_then_the_message_says_the_zeroing_sets_the_range():
+    # GIVEN x = 30 m at 90° pitch (the start itself would allow the box's 11.023 m)
+    with pytest.raises(ValueError) as e:
+        _run({"initial": {"x": 30, "pitch": 90}})
+    # THEN the range is the level pose's, and the message says why
+    assert re.search(r"x must be in -11\.005\.\.11\.005 m, as the §4\.0 zeroing \(zero_first\) holds the vehicle "
+                     r"level there first \(at roll 0°, pitch 0°, yaw 0° the hull reaches 0\.425 m", str(e.value)), str(e.value)
+    # AND without the zeroing the start's own (the box's) range is printed
+    with pytest.raises(ValueError, match=r"x must be in -11\.023\.\.11\.023 m \(the hull's least half-width"):
+        _run({"initial": {"x": 30, "pitch": 90}, "zero_first": False})
+
+
+@pytest.mark.parametrize("pose, coord, wall", [
+    ({"x": -12.0, "pitch": 10.0, "yaw": 200.0}, "x", 11.43),
+    ({"y": 8.0, "roll": 20.0, "yaw": 30.0}, "y", 6.0),
+])
+def test_given_a_range_set_by_the_attitude_then_the_bracket_explains_that_number(pose, coord, wall):
+    # GIVEN a pose outside the pool whose attitude narrows the box's range
+    p = astro_core.Plant(seed=0)
+    with pytest.raises(ValueError) as e:
+        p.set_pose(**pose)
+    msg = str(e.value)
+    # THEN the bracket gives the hull's reach toward that wall at this attitude and the 1 mm
+    # allowance, and they make the printed limit (not the box's least half-width)
+    m = re.search(rf"{coord} must be in (-?[\d.]+)\.\.([\d.]+) m at this attitude \(at roll .*° the hull reaches "
+                  rf"([\d.]+) m from the body origin toward the wall at {coord} = -?{wall:g} m, and a placed pose may "
+                  rf"be 0\.001 m into it\)$", msg)
+    assert m, msg
+    hi, reach = float(m[2]), float(m[3])
+    assert abs(wall - reach + 0.001 - hi) < 0.0011, msg
+    assert "least half-width" not in msg
+
+
+def test_given_a_depth_set_by_the_attitude_then_the_bracket_gives_the_lowest_corner():
+    p = astro_core.Plant(seed=0)
+    with pytest.raises(ValueError) as e:
+        p.set_pose(depth=30, pitch=45)
+    msg = str(e.value)
+    m = re.search(r"depth must be at most ([\d.]+) ft at this attitude \(at roll 0°, pitch 45°, yaw 0° the hull's "
+                  r"lowest corner is ([\d.]+) m below the body origin, and a placed pose may be 0\.001 m into the "
+                  r"bottom at 12 ft", msg)
+    assert m, msg
+    assert abs((12 * 0.3048 - float(m[2]) + 0.001) / 0.3048 - float(m[1])) < 0.002, msg
+
+
+@pytest.mark.parametrize("scenario, message", [
+    ({"euler": [[0, 45, 0], [1, 45.5, 0]]}, r"scenario.euler[1][1] = 45.5 is not an integer"),
+    ({"euler": [[0, 45, 0], [1, 0, 300]]}, r"scenario.euler[1][2] = 300 is outside -255..255"),
+    ({"thc": [[0, 128, 128, 300]]}, r"scenario.thc[0][3] = 300 is outside 0..255"),
+    ({"rhc": [[0, 128, 300, 128]]}, r"scenario.rhc[0][2] = 300 is outside 0..255"),
+    ({"euler": [[0, 45]]}, r"scenario.euler[0] must be [t, roll, pitch], got [0, 45]"),
+    ({"euler": [[0, [45, 0]]]}, r"scenario.euler[0] must be [t, roll, pitch], got [0, [45, 0]]"),
+    ({"thc": [[0, [128, 128, 128]]]}, r"scenario.thc[0] must be [t, x, y, z], got [0, [128, 128, 128]]"),
+    ({"euler": [[0, 45, 0], 5]}, r"scenario.euler[1] must be [t, roll, pitch], got 5"),
+    ({"euler": [45, 0, 0]}, r"scenario.euler must be [roll, pitch] or [[t, roll, pitch], …], got [45, 0, 0]"),
+    ({"euler": 45}, r"scenario.euler must be [roll, pitch] or [[t, roll, pitch], …], got 45"),
+    ({"panel": [[0, 236, 1]]}, r"scenario.panel[0] must be [t, byte], got [0, 236, 1]"),
+    ({"gains": [[0]]}, r"scenario.gains[0] must be [t, dict], got [0]"),
+])
+def test_given_bad_schedule_entry_then_it_is_named_by_its_own_index_and_the_shape_is_said(scenario, message):
+    # GIVEN a schedule with a bad entry or a row of the wrong shape (the nested [t, [roll,
+    # pitch]] form included: it is refused, not read) WHEN run THEN the message is exactly
+    # the path the user wrote and what it must be
+    with pytest.raises(ValueError) as e:
+        _run({"zero_first": False, **scenario})
+    assert str(e.value) == message
+
+
+def test_given_numpy_schedule_values_then_messages_print_numbers_not_reprs():
+    import numpy as np
+    # GIVEN numpy scalars and arrays in a schedule
+    for scenario, message in [
+        ({"euler": [[0, np.float64(45.5), 0]]}, "scenario.euler[0][1] = 45.5 is not an integer"),
+        ({"euler": np.array([[0, 45.5, 0]])}, "scenario.euler[0][1] = 45.5 is not an integer"),
+        ({"euler": [np.float32(2.5), 0]}, "scenario.euler[0] = 2.5 is not an integer"),
+        ({"thc": np.array([[0.0, 128, 128, 300]])}, "scenario.thc[0][3] = 300.0 is outside 0..255"),
+    ]:
+        # WHEN run THEN the number is printed as a number
+        with pytest.raises(ValueError) as e:
+            _run({"zero_first": False, **scenario})
+        assert str(e.value) == message
+    # AND whole numpy values still fly as the integers they hold
+    _run({"zero_first": False, "euler": np.array([[0.0, 45.0, 0.0]]), "thc": [np.int64(0), 128, 128]})
+
+
+@pytest.mark.parametrize("key", ["roll", "pitch", "yaw", "x", "y"])
+def test_given_initial_none_then_refused_as_set_pose_refuses_it(key):
+    # GIVEN None for a coordinate of initial, which set_pose refuses
+    with pytest.raises(ValueError, match=rf"^{key} must be a number, got None$"):
+        astro_core.Plant().set_pose(**{key: None})
+    # WHEN run THEN the same refusal, named by its path
+    with pytest.raises(ValueError, match=rf"^scenario\.initial\.{key} must be a number, got None$"):
+        _run({"zero_first": False, "initial": {key: None}})
+
+
+def test_given_initial_depth_none_then_it_is_the_trim_depth_as_in_set_pose():
+    # GIVEN depth None (set_pose's "trim depth") WHEN run THEN it starts at the trim depth
+    a = _run({"zero_first": False, "initial": {"depth": None}})
+    b = _run({"zero_first": False})
+    assert list(a["depth"]) == list(b["depth"])
+
+
+@pytest.mark.parametrize("position, message", [
+    ((0, 0, -3.2513), r"position = (0, 0, -3.2513) m is outside the pool: z must be at least -3.251 m (z up, 0 at the "
+                      r"surface; the hull's least half-width, 0.406 m, above the bottom at z = -3.6576 m; deeper, the "
+                      r"hull is through the bottom at any attitude)"),
+    ((11.1, 0, -1), r"position = (11.1, 0, -1) m is outside the pool: x must be in -11.023..11.023 m (the hull's least "
+                    r"half-width, 0.406 m, from the walls at x = ±11.43 m; closer, the hull is in the wall at any attitude)"),
+])
+def test_given_hold_position_outside_the_box_then_the_message_is_in_metres_as_given(position, message):
+    # GIVEN a hold's position in m, z up, just outside the box
+    p = astro_core.Plant(seed=0)
+    # WHEN added THEN the message gives the position as written and the limit in m, rounded inward
+    with pytest.raises(ValueError) as e:
+        p.hold(0, 1, position=position)
+    assert str(e.value) == message
+    # AND the printed limit is accepted
+    lim = float(re.search(r"(?:at least |\.\.)(-?[\d.]+) m", message)[1])
+    p.hold(0, 1, position=(0, 0, lim) if position[2] < -3 else (lim, 0, -1))
+    with pytest.raises(ValueError, match=r"^scenario\.holds\[0\]\.position = \(0, 0, -3\.2513\) m is outside the pool: z"):
+        _run({"zero_first": False, "holds": [{"position": [0, 0, -3.2513]}]})
+
+
+def test_given_scenario_jet_without_strength_then_refused_as_plant_jet_requires_it():
+    # GIVEN a jet without strength (Plant.jet requires it; the scenario used to fly 10 N)
+    with pytest.raises(TypeError):
+        astro_core.Plant().jet((0, 0, -1), (1, 0, 0))
+    # WHEN run THEN refused, naming it
+    with pytest.raises(ValueError, match=r"^scenario\.jets\[0\]\.strength is required$"):
+        _run({"zero_first": False, "jets": [{"position": [0, 0, -1], "direction": [1, 0, 0]}]})
+
+
+def test_given_docs_then_they_give_the_hull_geometry_the_contact_model_uses():
+    # GIVEN the parameters behind the hull's sixteen contact corners
+    p = astro_core.Plant().params()
+    half_len = (p["shell_length_in"] + p["battery_box_depth_in"] + p["front_lid_depth_in"]) / 2
+    doc = " ".join((Path(__file__).parents[2] / "docs" / "plant.md").read_text().split())
+    # THEN plant.md says where the hull is, its half length (as computed) and how it rests
+    assert f"half length, {half_len:g} in" in doc and "16.7 in" not in doc
+    assert "centred lengthwise on the body origin" in doc
+    assert "rests on a flat" in doc
+    # AND a scenario jet's strength is documented as required
+    assert "`strength` are required, as in `Plant.jet`" in doc

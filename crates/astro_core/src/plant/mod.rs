@@ -200,6 +200,16 @@ struct PoseLimits {
     y: [f64; 2],
 }
 
+/// A pose checked at a position ([`Plant::check_start`]): its attitude (roll, pitch, yaw °),
+/// how a message says a range is this pose's (after the range), and what it appends to a
+/// message about this pose's hull.
+#[derive(Clone, Copy)]
+struct Placement<'a> {
+    att: [f64; 3],
+    label: &'a str,
+    note: &'a str,
+}
+
 /// A limit printed rounded inward to the millimetre (or 0.001 ft): a maximum down, a minimum
 /// up, so every value a message allows is allowed.
 fn floor_mm(v: f64) -> f64 {
@@ -309,91 +319,163 @@ impl Plant {
     /// Is (depth ft, x m, y m) a position [`Plant::set_pose`] may use? The error names the
     /// coordinate as `{prefix}depth`, `{prefix}x` or `{prefix}y` and gives its allowed range.
     pub fn check_position(&self, prefix: &str, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
-        let lim = self.position_limits();
-        let (x, y) = ([-lim.x_m, lim.x_m], [-lim.y_m, lim.y_m]);
-        self.check_box(prefix, depth_ft, x_m, y_m, &PoseLimits { depth_ft: lim.depth_ft, x, y })
-    }
-
-    /// [`Plant::check_position`]'s box test, printing `shown` as the allowed ranges: the box
-    /// itself, or (for a placed pose) the tighter ranges at its attitude, so that the limit a
-    /// message prints is one the whole check accepts.
-    fn check_box(&self, prefix: &str, depth_ft: f64, x_m: f64, y_m: f64, shown: &PoseLimits) -> Result<(), PlantError> {
-        let lim = self.position_limits();
-        let bad = |m: String| Err(PlantError::Arg(m));
-        finite_position(prefix, depth_ft, x_m, y_m)?;
-        let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
-        for (name, v, max, walls, [lo, hi]) in
-            [("x", x_m, lim.x_m, self.pool.half_len, shown.x), ("y", y_m, lim.y_m, self.pool.half_wid, shown.y)]
-        {
-            if v.abs() > max {
-                return bad(format!(
-                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{:.3} m{} \
-                     ({margin} the walls at {name} = ±{walls} m; closer, the hull is in the wall at \
-                     any attitude)",
-                    ceil_mm(lo),
-                    floor_mm(hi),
-                    if hi < max { " at this attitude" } else { "" }
-                ));
-            }
-        }
-        if depth_ft > lim.depth_ft {
-            return bad(format!(
-                "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft{} \
-                 ({margin} the bottom at {} ft; deeper, the hull is through the bottom at any \
-                 attitude; above the surface, depth < 0, the vehicle is in air)",
-                floor_mm(shown.depth_ft),
-                if shown.depth_ft < lim.depth_ft { " at this attitude" } else { "" },
-                self.pool.depth_m / FT
-            ));
-        }
-        Ok(())
+        self.check_placements(prefix, &[], depth_ft, x_m, y_m)
     }
 
     /// Is a pose (roll, pitch, yaw °, depth ft, x m, y m) one [`Plant::set_pose`] may place
-    /// the vehicle at, from outside (the Python `set_pose`, the runner's `initial`)?
-    /// [`Plant::check_position`]'s box, then the attitude: no hull corner more than
-    /// [`PLACE_OVERLAP_M`] into the bottom or a wall. The box alone let a tilted hull start
-    /// deep in the bottom (depth 10.666 ft at 45° pitch: 0.182 m), and the contact's penalty
-    /// spring, fitted for touching down, then released that compression at once and threw
-    /// the vehicle ~10 ft up. Either error prints the ranges at this attitude (within the
-    /// box), rounded inward, so every value a message allows is allowed. Runs only when a pose
-    /// is placed.
+    /// the vehicle at, from outside (the Python `set_pose`)? [`Plant::check_position`]'s box,
+    /// then the attitude: no hull corner more than [`PLACE_OVERLAP_M`] into the bottom or a
+    /// wall. The box alone let a tilted hull start deep in the bottom (depth 10.666 ft at 45°
+    /// pitch: 0.182 m), and the contact's penalty spring, fitted for touching down, then
+    /// released that compression at once and threw the vehicle ~10 ft up. Either error prints
+    /// the ranges at this attitude (within the box), rounded inward, so every value a message
+    /// allows is allowed, and says what sets them. Runs only when a pose is placed.
     #[allow(clippy::too_many_arguments)]
     pub fn check_pose(&self, prefix: &str, roll: f64, pitch: f64, yaw: f64, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
-        for (k, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw)] {
+        self.check_start(prefix, [roll, pitch, yaw], false, depth_ft, x_m, y_m)
+    }
+
+    /// [`Plant::check_pose`] for a run's start at attitude `att` (roll, pitch, yaw °): with
+    /// `zero_first` the §4.0 zeroing holds the vehicle level at the same place and yaw
+    /// first, and that pose is checked as well. The ranges a message prints are the
+    /// intersection over both poses (rounded inward), so every value printed is one the
+    /// whole run accepts, and the message says which pose sets the limit.
+    pub fn check_start(&self, prefix: &str, att: [f64; 3], zero_first: bool, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
+        for (k, v) in ["roll", "pitch", "yaw"].into_iter().zip(att) {
             if !v.is_finite() {
                 return Err(PlantError::Arg(format!("{prefix}{k} = {v} must be finite")));
             }
         }
-        let r = rot_of(&quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians()));
-        let reach = self.pool.reach(&r);
-        let at = self.pose_limits(&reach);
-        self.check_box(prefix, depth_ft, x_m, y_m, &at)?;
+        let start = Placement { att, label: " at this attitude", note: "" };
+        let level = Placement {
+            att: [0.0, 0.0, att[2]],
+            label: ", as the §4.0 zeroing (zero_first) holds the vehicle level there first",
+            note: "; the §4.0 zeroing (zero_first) holds the vehicle level there first",
+        };
+        if zero_first && att != level.att {
+            self.check_placements(prefix, &[start, level], depth_ft, x_m, y_m)
+        } else {
+            self.check_placements(prefix, &[start], depth_ft, x_m, y_m)
+        }
+    }
+
+    /// The check behind [`Plant::check_position`] (no poses: the box) and
+    /// [`Plant::check_start`]: the position in the box, then each pose's hull corners at most
+    /// [`PLACE_OVERLAP_M`] into the bottom or a wall. Every range printed is the intersection
+    /// over the box and `poses`, rounded inward; the message explains the limit that binds
+    /// (the box's margin, or how far the hull reaches at that pose's attitude).
+    fn check_placements(&self, prefix: &str, poses: &[Placement<'_>], depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
+        let lim = self.position_limits();
         let pool = &self.pool;
+        let bad = |m: String| Err(PlantError::Arg(m));
+        finite_position(prefix, depth_ft, x_m, y_m)?;
+        let reach: Vec<[f64; 5]> = poses
+            .iter()
+            .map(|p| {
+                let [roll, pitch, yaw] = p.att;
+                self.pool.reach(&rot_of(&quat_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians())))
+            })
+            .collect();
+        // The intersection of the poses' ranges (each within the box), and the pose that
+        // sets each limit, in `Pool::reach`'s order (bottom, x −, x +, y −, y +; None: the box).
+        let a = PLACE_OVERLAP_M;
+        let mut l = [lim.depth_ft, -lim.x_m, lim.x_m, -lim.y_m, lim.y_m];
+        let mut by: [Option<usize>; 5] = [None; 5];
+        for (j, r) in reach.iter().enumerate() {
+            let at = self.pose_limits(r);
+            let v = [at.depth_ft, at.x[0], at.x[1], at.y[0], at.y[1]];
+            for i in 0..5 {
+                // the minimum sides (x −, y −) rise, the others fall
+                if (i % 2 == 1 && v[i] > l[i]) || (i % 2 == 0 && v[i] < l[i]) {
+                    l[i] = v[i];
+                    by[i] = Some(j);
+                }
+            }
+        }
+        let (max_depth_ft, xr, yr) = (l[0], [l[1], l[2]], [l[3], l[4]]);
+        let att_of = |j: usize| {
+            let [roll, pitch, yaw] = poses[j].att;
+            format!("roll {roll}°, pitch {pitch}°, yaw {yaw}°")
+        };
+        let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
+        for (name, v, max, half, [lo, hi], surf) in
+            [("x", x_m, lim.x_m, pool.half_len, xr, 1), ("y", y_m, lim.y_m, pool.half_wid, yr, 3)]
+        {
+            if v.abs() > max {
+                // the side the value is on: the wall at −half (surface `surf`) or +half
+                let (i, wall) = if v < 0.0 { (surf, -half) } else { (surf + 1, half) };
+                let (at, why) = match by[i] {
+                    None => (String::new(), format!("{margin} the walls at {name} = ±{half} m; closer, the hull is in the wall at any attitude")),
+                    Some(j) => (
+                        poses[j].label.to_string(),
+                        format!(
+                            "at {} the hull reaches {:.3} m from the body origin toward the wall at {name} = {wall} m, \
+                             and a placed pose may be {a} m into it",
+                            att_of(j),
+                            reach[j][i]
+                        ),
+                    ),
+                };
+                return bad(format!(
+                    "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{:.3} m{at} ({why})",
+                    ceil_mm(lo),
+                    floor_mm(hi)
+                ));
+            }
+        }
+        let air = "above the surface, depth < 0, the vehicle is in air";
+        let bottom_ft = pool.depth_m / FT;
+        if depth_ft > lim.depth_ft {
+            let (at, why) = match by[0] {
+                None => (String::new(), format!("{margin} the bottom at {bottom_ft} ft; deeper, the hull is through the bottom at any attitude; {air}")),
+                Some(j) => (
+                    poses[j].label.to_string(),
+                    format!(
+                        "at {} the hull's lowest corner is {:.3} m below the body origin, and a placed pose may be \
+                         {a} m into the bottom at {bottom_ft} ft; {air}",
+                        att_of(j),
+                        reach[j][0]
+                    ),
+                ),
+            };
+            return bad(format!(
+                "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft{at} ({why})",
+                floor_mm(max_depth_ft)
+            ));
+        }
+        // Inside the box: the pose whose hull is furthest into a surface, if past the
+        // allowance. The clearance is the same for every pose (one position), so the pose
+        // furthest in at a surface is the one that sets that surface's printed limit.
         let z = -depth_ft * FT;
         // Clearance of the origin from each surface, in `Pool::reach`'s order.
         let clear = [z + pool.depth_m, x_m + pool.half_len, pool.half_len - x_m, y_m + pool.half_wid, pool.half_wid - y_m];
-        let (i, pen) = (0..5).map(|i| (i, reach[i] - clear[i])).fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
-        if pen <= PLACE_OVERLAP_M {
-            return Ok(());
+        let mut worst: Option<(usize, usize, f64)> = None;
+        for (j, r) in reach.iter().enumerate() {
+            for i in 0..5 {
+                let pen = r[i] - clear[i];
+                if pen > a && worst.is_none_or(|w| pen > w.2) {
+                    worst = Some((j, i, pen));
+                }
+            }
         }
-        let att = format!("roll {roll}°, pitch {pitch}°, yaw {yaw}°");
+        let Some((j, i, pen)) = worst else { return Ok(()) };
+        let (att, note) = (att_of(j), poses[j].note);
         let pen = ceil_mm(pen); // rounded up: just past the allowance reads 0.002 m, not 0.001
         let why = "placed further in, the contact's penalty spring starts compressed and throws the vehicle";
         Err(PlantError::Arg(if i == 0 {
             format!(
                 "{prefix}depth = {depth_ft} ft at {att} puts the hull {pen:.3} m into the bottom: at this \
                  attitude depth must be at most {:.3} ft (its lowest corner is {:.3} m below the body \
-                 origin; {why})",
-                floor_mm(at.depth_ft),
-                reach[0]
+                 origin; {why}){note}",
+                floor_mm(max_depth_ft),
+                reach[j][0]
             )
         } else {
-            let (name, v, half, [lo, hi]) = if i < 3 { ("x", x_m, pool.half_len, at.x) } else { ("y", y_m, pool.half_wid, at.y) };
+            let (name, v, half, [lo, hi]) = if i < 3 { ("x", x_m, pool.half_len, xr) } else { ("y", y_m, pool.half_wid, yr) };
             let wall = if i % 2 == 1 { -half } else { half };
             format!(
                 "{prefix}{name} = {v} m at {att} puts the hull {pen:.3} m into the wall at {name} = {wall} m: \
-                 at this attitude {name} must be in {:.3}..{:.3} m ({why})",
+                 at this attitude {name} must be in {:.3}..{:.3} m ({why}){note}",
                 ceil_mm(lo),
                 floor_mm(hi)
             )
@@ -420,9 +502,36 @@ impl Plant {
     }
 
     /// Is `pos` (pool frame, m, z up) a place divers may hold the vehicle at? The same box as
-    /// [`Plant::check_position`] (z = −depth), named `{prefix}position`.
+    /// [`Plant::check_position`] (z = −depth), in the position's own terms: the error prints
+    /// `{prefix}position` as given and the range of the coordinate that is out, in m (z up),
+    /// rounded inward.
     pub fn check_hold_position(&self, prefix: &str, pos: &Vector3<f64>) -> Result<(), PlantError> {
-        self.check_position(&format!("{prefix}position: "), -pos.z / FT, pos.x, pos.y)
+        let (lim, pool) = (self.position_limits(), &self.pool);
+        let p = format!("{prefix}position = ({}, {}, {}) m", pos.x, pos.y, pos.z);
+        if !pos.iter().all(|v| v.is_finite()) {
+            return Err(PlantError::Arg(format!("{p} must be finite")));
+        }
+        let margin = format!("the hull's least half-width, {:.3} m,", lim.margin_m);
+        for (name, v, max, half) in [("x", pos.x, lim.x_m, pool.half_len), ("y", pos.y, lim.y_m, pool.half_wid)] {
+            if v.abs() > max {
+                return Err(PlantError::Arg(format!(
+                    "{p} is outside the pool: {name} must be in {:.3}..{:.3} m ({margin} from the walls at \
+                     {name} = ±{half} m; closer, the hull is in the wall at any attitude)",
+                    ceil_mm(-max),
+                    floor_mm(max)
+                )));
+            }
+        }
+        let z_min = -lim.depth_ft * FT;
+        if pos.z < z_min {
+            return Err(PlantError::Arg(format!(
+                "{p} is outside the pool: z must be at least {:.3} m (z up, 0 at the surface; {margin} \
+                 above the bottom at z = {:.4} m; deeper, the hull is through the bottom at any attitude)",
+                ceil_mm(z_min),
+                -pool.depth_m
+            )));
+        }
+        Ok(())
     }
 
     /// Is `pos` (pool frame, m, z up) a jet nozzle's place: in the water, walls included?

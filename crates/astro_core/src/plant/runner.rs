@@ -285,15 +285,11 @@ pub fn run(s: &Scenario, seed: u64) -> Result<Trajectory, PlantError> {
     check(s)?;
     let mut plant = Plant::new(s.params.clone(), seed);
     let [r0, p0, y0, d0, x0, yy0] = s.initial;
-    plant.check_pose("scenario.initial.", r0, p0, y0, d0, x0, yy0)?;
-    if s.zero_first {
-        // The zeroing holds it level at the start's position and yaw first (rolled 45° and
-        // 90° the octagon's corners are where they were level): longways, a level hull can
-        // reach a wall that the start's attitude keeps clear of.
-        plant.check_pose("scenario.initial.", 0.0, 0.0, y0, d0, x0, yy0).map_err(|e| {
-            PlantError::Arg(format!("{e}; the §4.0 zeroing (zero_first) holds the vehicle level there first"))
-        })?;
-    }
+    // With zero_first the zeroing holds it level at the start's position and yaw first (rolled
+    // 45° and 90° the octagon's corners are where they were level): longways, a level hull
+    // can reach a wall that the start's attitude keeps clear of. Both poses are checked, and
+    // a message prints the ranges both allow.
+    plant.check_start("scenario.initial.", [r0, p0, y0], s.zero_first, d0, x0, yy0)?;
     for (i, h) in s.holds.iter().enumerate() {
         if let Some(pos) = &h.pos {
             plant.check_hold_position(&format!("scenario.holds[{i}]."), pos)?;
@@ -457,6 +453,31 @@ mod tests {
         // WHEN zeroed first (held level there) THEN refused: level, the hull's end is in the wall
         let e = run(&s, 0).unwrap_err().to_string();
         assert!(e.contains("roll 0°, pitch 0°, yaw 0° puts the hull") && e.contains("zeroing"), "{e}");
+    }
+
+    #[test]
+    fn given_zero_first_start_outside_the_pool_then_the_printed_range_is_what_both_poses_allow() {
+        // GIVEN a start far out at 90° pitch (its own x range is the box's ±11.023 m), zeroed
+        // first, held level there (±11.005 m end-on)
+        let mut s = Scenario { duration_s: 0.4, ..Scenario::default() };
+        s.initial = [0.0, 90.0, 0.0, 6.0, 30.0, 0.0];
+        // WHEN run THEN the message prints the level pose's range and says why
+        let e = run(&s, 0).unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "scenario.initial.x = 30 m is outside the pool: x must be in -11.005..11.005 m, as the §4.0 \
+                 zeroing (zero_first) holds the vehicle level there first (at roll 0°, pitch 0°, yaw 0° the hull \
+                 reaches 0.425 m"
+            ),
+            "{e}"
+        );
+        // AND the printed limit starts the run at the first try
+        s.initial[4] = 11.005;
+        run(&s, 0).unwrap();
+        // AND without the zeroing the start's own range is printed
+        s.initial[4] = 30.0;
+        let e = run(&Scenario { zero_first: false, ..s.clone() }, 0).unwrap_err().to_string();
+        assert!(e.contains("x must be in -11.023..11.023 m (the hull's least half-width"), "{e}");
     }
 
     #[test]

@@ -333,13 +333,52 @@ fn given_tilted_pose_with_hull_corners_in_the_bottom_then_check_pose_refuses_it_
     let lim = plant.position_limits();
     assert!(plant.check_pose("", 0.0, 0.0, 0.0, lim.depth_ft, 0.0, lim.y_m).is_ok());
     // (and at the box's x limit when turned side-on to that wall; end-on the hull's half
-    // length, 16.7 in, is more than the 16 in across its flats)
+    // length, 16.75 in, is more than the 16 in across its flats)
     assert!(plant.check_pose("", 0.0, 0.0, 90.0, lim.depth_ft, lim.x_m, 0.0).is_ok());
     assert!(plant.check_pose("", 0.0, 0.0, 0.0, 6.0, lim.x_m, 0.0).is_err());
     assert!(plant.check_pose("", 45.0, 0.0, 90.0, lim.depth_ft, 0.0, 0.0).is_ok(), "rolled 45°: on a flat");
     // AND non-finite angles are named
     let e = plant.check_pose("s.", f64::NAN, 0.0, 0.0, 6.0, 0.0, 0.0).unwrap_err().to_string();
     assert_eq!(e, "s.roll = NaN must be finite");
+}
+
+#[test]
+fn given_a_range_the_attitude_narrows_then_the_message_explains_that_number() {
+    let plant = Plant::new(Params::default(), 1);
+    // GIVEN the tester's pose: far out, at an attitude whose x range is narrower than the box's
+    let e = plant.check_pose("", 0.0, 10.0, 200.0, 6.0, -12.0, 0.0).unwrap_err().to_string();
+    // THEN the bracket gives the hull's reach toward that wall there and the 1 mm allowance
+    // (not the box's least half-width), and they make the printed limit
+    let want = "x = -12 m is outside the pool: x must be in -10.870..10.870 m at this attitude (at roll 0°, \
+                pitch 10°, yaw 200° the hull reaches 0.560 m from the body origin toward the wall at x = -11.43 m, \
+                and a placed pose may be 0.001 m into it)";
+    assert_eq!(e, want);
+    // AND a depth the attitude narrows gives the lowest corner
+    let e = plant.check_pose("", 0.0, 45.0, 0.0, 30.0, 0.0, 0.0).unwrap_err().to_string();
+    assert!(
+        e.starts_with(
+            "depth = 30 ft is outside the pool: depth must be at most 10.073 ft at this attitude (at roll 0°, \
+             pitch 45°, yaw 0° the hull's lowest corner is 0.588 m below the body origin, and a placed pose may be \
+             0.001 m into the bottom at 12 ft;"
+        ),
+        "{e}"
+    );
+    // AND where the box's limit holds (side-on), its own explanation stays
+    let e = plant.check_pose("", 0.0, 0.0, 90.0, 6.0, 12.0, 0.0).unwrap_err().to_string();
+    assert!(e.ends_with("m is outside the pool: x must be in -11.023..11.023 m (the hull's least half-width, 0.406 m, \
+                         from the walls at x = ±11.43 m; closer, the hull is in the wall at any attitude)"), "{e}");
+}
+
+#[test]
+fn given_hold_position_outside_the_box_then_the_message_is_in_metres_as_given() {
+    let plant = Plant::new(Params::default(), 1);
+    // GIVEN a hold position given as z in m, 0.1 mm below the box
+    let e = plant.check_hold_position("", &Vector3::new(0.0, 0.0, -3.2513)).unwrap_err().to_string();
+    // THEN the message is in m, as written, its limit rounded inward (and that limit accepted)
+    assert!(e.starts_with("position = (0, 0, -3.2513) m is outside the pool: z must be at least -3.251 m (z up"), "{e}");
+    assert!(plant.check_hold_position("", &Vector3::new(0.0, 0.0, -3.251)).is_ok());
+    let e = plant.check_hold_position("h.", &Vector3::new(0.0, 5.6, -1.0)).unwrap_err().to_string();
+    assert!(e.starts_with("h.position = (0, 5.6, -1) m is outside the pool: y must be in -5.593..5.593 m"), "{e}");
 }
 
 #[test]

@@ -144,14 +144,37 @@ fn opt_num(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> 
 
 /// An integer in lo..=hi, read as the controller reads one (controller.md §8): an int, a
 /// numpy integer or a whole-valued float (`45.0` from `np.linspace`), never a bool or 45.5.
+///
+/// A numpy float scalar (or another float subclass) is read as the float it holds, so that a
+/// message prints the number (`= 45.5 is not an integer`), not its repr (`np.float64(45.5)`).
 fn int(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<i64> {
-    super::controller::int_in(obj, &|| name.to_string(), lo, hi)
+    let name = || name.to_string();
+    if (obj.is_instance_of::<PyFloat>() && !obj.is_exact_instance_of::<PyFloat>()) || is_numpy_floating(obj) {
+        if let Ok(f) = obj.extract::<f64>() {
+            return super::controller::int_in(PyFloat::new(obj.py(), f).as_any(), &name, lo, hi);
+        }
+    }
+    super::controller::int_in(obj, &name, lo, hi)
+}
+
+/// An instance of `numpy.floating` (float16 … longdouble; numpy's type looked up once).
+fn is_numpy_floating(obj: &Bound<'_, PyAny>) -> bool {
+    static FLOATING: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
+    match FLOATING.import(obj.py(), "numpy", "floating") {
+        Ok(t) => obj.is_instance(t).unwrap_or(false),
+        Err(_) => false, // no numpy: nothing is a numpy float
+    }
 }
 
 fn items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bound<'py, PyAny>>> {
-    let not_seq = |e: PyErr| bad_value(obj, e, |_, r| format!("{name} must be a sequence, got {r}"));
+    items_or(obj, &|r| format!("{name} must be a sequence, got {r}"))
+}
+
+/// [`items`] with the message for a value that is no sequence (`msg` gets its repr).
+fn items_or<'py>(obj: &Bound<'py, PyAny>, msg: &dyn Fn(&str) -> String) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let not_seq = |e: PyErr| bad_value(obj, e, |_, r| msg(r));
     if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyDict>() {
-        return Err(bad(obj, |r| format!("{name} must be a sequence, got {r}")));
+        return Err(bad(obj, |r| msg(r)));
     }
     let it = obj.try_iter().map_err(not_seq)?;
     it.collect::<PyResult<_>>().map_err(not_seq)
@@ -674,62 +697,82 @@ fn dget(d: &Bound<'_, PyDict>, k: &str, prefix: &str, default: f64) -> PyResult<
     }
 }
 
-/// A schedule: either one value (at t = 0) or a list of [t, value…] rows. `is_row` tells a
-/// single value from a list of rows.
-fn schedule<T>(o: &Bound<'_, PyAny>, name: &str, single: &dyn Fn(&Bound<'_, PyAny>, &str) -> PyResult<T>, row_is_list: bool) -> PyResult<Vec<(f64, T)>> {
-    let as_rows = |o: &Bound<'_, PyAny>| -> PyResult<Vec<(f64, T)>> {
-        let mut out = Vec::new();
-        let mut last = f64::NEG_INFINITY;
-        for (i, r) in items(o, name)?.iter().enumerate() {
-            let rn = format!("{name}[{i}]");
-            let row = items(r, &rn)?;
-            if row.len() < 2 {
-                return Err(err(format!("{rn} must be [t, value]")));
-            }
-            let t = num(&row[0], &format!("{rn}[0] (t)"))?;
-            if t < last {
-                return Err(err(format!("{rn}: times must not decrease")));
-            }
-            last = t;
-            let v = if row.len() == 2 {
-                single(&row[1], &format!("{rn}[1]"))?
-            } else {
-                let rest = PyList::new(o.py(), &row[1..])?;
-                single(rest.as_any(), &format!("{rn}[1:]"))?
-            };
-            out.push((t, v));
+/// A schedule's rows (`items`, the schedule's entries): each `shape` (`[t, byte]`,
+/// `[t, roll, pitch]`, …: t then `width` values), its t not before the row above. Gives
+/// each row's t and entries; a message names the row (`{name}[i]`) or its entry
+/// (`{name}[i][0] (t)`).
+fn rows<'py>(items: Vec<Bound<'py, PyAny>>, name: &str, shape: &str, width: usize) -> PyResult<Vec<(f64, Vec<Bound<'py, PyAny>>)>> {
+    let mut out = Vec::with_capacity(items.len());
+    let mut last = f64::NEG_INFINITY;
+    for (i, r) in items.iter().enumerate() {
+        let rn = format!("{name}[{i}]");
+        let wrong = |x: &str| format!("{rn} must be {shape}, got {x}");
+        let row = items_or(r, &wrong)?;
+        if row.len() != width + 1 {
+            return Err(bad(r, wrong));
         }
-        Ok(out)
-    };
-    // A single value when the first element is not itself a [t, value] row.
-    // (A value that is no sequence is taken as single, for `single` to name what is wrong;
-    // what the caller's own iteration or __index__ raises propagates.)
-    let py = o.py();
-    let is_single = if row_is_list {
-        match items(o, name) {
-            Ok(v) => match v.first() {
-                None => true,
-                Some(f) if f.is_instance_of::<PyFloat>() => true,
-                Some(f) => match f.extract::<i64>() {
-                    Ok(_) => true,
-                    Err(e) => match failure(py, &e) {
-                        Some(Failure::Overflow) => true,
-                        Some(Failure::Kind) => false,
-                        None => return Err(e),
-                    },
-                },
-            },
-            Err(e) if e.is_instance_of::<PyValueError>(py) => true,
-            Err(e) => return Err(e),
+        let t = num(&row[0], &format!("{rn}[0] (t)"))?;
+        if t < last {
+            return Err(err(format!("{rn}: times must not decrease")));
         }
-    } else {
-        !(o.is_instance_of::<PyList>() || o.is_instance_of::<PyTuple>())
-    };
-    if is_single {
-        Ok(vec![(0.0, single(o, name)?)])
-    } else {
-        as_rows(o)
+        last = t;
+        out.push((t, row));
     }
+    Ok(out)
+}
+
+/// A schedule of one value per row: the value alone (at t = 0; anything but a list or a
+/// tuple) or `[[t, value], …]` (`shape`, e.g. `[t, byte]`), the value named `{name}[i][1]`.
+fn schedule<T>(o: &Bound<'_, PyAny>, name: &str, shape: &str, single: &dyn Fn(&Bound<'_, PyAny>, &str) -> PyResult<T>) -> PyResult<Vec<(f64, T)>> {
+    if !(o.is_instance_of::<PyList>() || o.is_instance_of::<PyTuple>()) {
+        return Ok(vec![(0.0, single(o, name)?)]);
+    }
+    let r = rows(items(o, name)?, name, shape, 1)?;
+    r.into_iter().enumerate().map(|(i, (t, row))| Ok((t, single(&row[1], &format!("{name}[{i}][1]"))?))).collect()
+}
+
+/// A schedule of N integers in lo..=hi (`values` names them: "roll, pitch", "x, y, z"):
+/// `[v…]` alone (at t = 0) or `[[t, v…], …]`, each entry named by its own index
+/// (`{name}[i][k]`). Only these flat forms: a row `[t, [v…]]` is refused, as any other shape.
+fn int_schedule<const N: usize>(o: &Bound<'_, PyAny>, name: &str, values: &str, lo: i64, hi: i64) -> PyResult<Vec<(f64, [i64; N])>> {
+    let py = o.py();
+    let forms = |r: &str| format!("{name} must be [{values}] or [[t, {values}], …], got {r}");
+    let all = items_or(o, &forms)?;
+    // One value when its first entry is a number (an int, a numpy integer, a float: the
+    // integer check names a fraction); rows when it is anything else. What the caller's own
+    // __index__ raises propagates.
+    let is_single = match all.first() {
+        None => true,
+        Some(f) if f.is_instance_of::<PyFloat>() || is_numpy_floating(f) => true,
+        Some(f) => match f.extract::<i64>() {
+            Ok(_) => true,
+            Err(e) => match failure(py, &e) {
+                Some(Failure::Overflow) => true,
+                Some(Failure::Kind) => false,
+                None => return Err(e),
+            },
+        },
+    };
+    let mut out = Vec::new();
+    if is_single {
+        if all.len() != N {
+            return Err(bad(o, forms));
+        }
+        let mut v = [0i64; N];
+        for (k, x) in all.iter().enumerate() {
+            v[k] = int(x, &format!("{name}[{k}]"), lo, hi)?;
+        }
+        out.push((0.0, v));
+        return Ok(out);
+    }
+    for (i, (t, row)) in rows(all, name, &format!("[t, {values}]"), N)?.into_iter().enumerate() {
+        let mut v = [0i64; N];
+        for k in 0..N {
+            v[k] = int(&row[k + 1], &format!("{name}[{i}][{}]", k + 1), lo, hi)?;
+        }
+        out.push((t, v));
+    }
+    Ok(out)
 }
 
 fn gains_of(o: &Bound<'_, PyAny>, name: &str, base: Gains) -> PyResult<Gains> {
@@ -774,16 +817,16 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         s.zero_first = boolean(&v, "scenario.zero_first")?;
     }
     if let Some(v) = get(&d, "panel")? {
-        s.panel = schedule(&v, "scenario.panel", &|x, n| Ok(int(x, n, 0, 255)? as u8), false)?;
+        s.panel = schedule(&v, "scenario.panel", "[t, byte]", &|x, n| Ok(int(x, n, 0, 255)? as u8))?;
     }
     if let Some(v) = get(&d, "euler")? {
-        let rows = schedule(&v, "scenario.euler", &|x, n| ints::<2>(x, n, -255, 255), true)?;
+        let rows = int_schedule::<2>(&v, "scenario.euler", "roll, pitch", -255, 255)?;
         s.euler = rows.into_iter().map(|(t, [r, p])| (t, r as i32, p as i32)).collect();
     }
     if let Some(v) = get(&d, "gains")? {
         // Each gains dict is parsed in time order on top of the one before, under the name
         // of where it sits (scenario.gains, or scenario.gains[i][1]).
-        let rows = schedule(&v, "scenario.gains", &|x, n| Ok((x.clone().unbind(), n.to_string())), false)?;
+        let rows = schedule(&v, "scenario.gains", "[t, dict]", &|x, n| Ok((x.clone().unbind(), n.to_string())))?;
         let mut g = s.profile.default_gains;
         for (t, (x, n)) in rows {
             g = gains_of(x.bind(o.py()), &n, g)?;
@@ -792,15 +835,20 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     }
     for (key, slot) in [("thc", 0), ("rhc", 1)] {
         if let Some(v) = get(&d, key)? {
-            let rows = schedule(&v, &format!("scenario.{key}"), &|x, n| Ok(ints::<3>(x, n, 0, 255)?.map(|b| b as u8)), true)?;
+            let rows = int_schedule::<3>(&v, &format!("scenario.{key}"), "x, y, z", 0, 255)?;
+            let rows = rows.into_iter().map(|(t, v)| (t, v.map(|b| b as u8))).collect();
             if slot == 0 { s.thc = rows } else { s.rhc = rows }
         }
     }
     if let Some(v) = get(&d, "initial")? {
         let i = dict(&v, "scenario.initial")?;
         check_keys(&i, "scenario.initial", &["roll", "pitch", "yaw", "depth", "x", "y"])?;
+        // As set_pose takes them: depth None is the trim depth, any other None is refused.
         for (k, key) in ["roll", "pitch", "yaw", "depth", "x", "y"].iter().enumerate() {
-            s.initial[k] = fget(&i, key, "scenario.initial", s.initial[k])?;
+            match i.get_item(key)? {
+                Some(v) if !(v.is_none() && *key == "depth") => s.initial[k] = num(&v, &format!("scenario.initial.{key}"))?,
+                _ => {}
+            }
         }
         depth_given = get(&i, "depth")?.is_some();
         // Inside the pool: checked by the runner (runner::run), which names scenario.initial.*.
@@ -864,7 +912,7 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
                 &n,
                 &pos,
                 &dir,
-                fget(&j, "strength", &n, 10.0)?,
+                num(&get(&j, "strength")?.ok_or_else(|| err(format!("{n}strength is required")))?, &format!("{n}strength"))?,
                 fget(&j, "radius", &n, 2.0)?,
                 fget(&j, "t_start", &n, 0.0)?,
                 match get(&j, "t_end")? { Some(t) => end_time(&t, &format!("{n}t_end"))?, None => f64::INFINITY },
@@ -935,13 +983,14 @@ fn traj_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict
 /// (0.75 × period), tsample s (the profile's 0.395), params {name: value} in the units of
 /// plant_param_table(), panel (byte, or [[t s, byte], …]; 0xEC), euler ([roll, pitch] deg
 /// or [[t s, roll, pitch], …]), gains ({p, d, i, depth} lists of ints, or [[t s, dict], …];
-/// partial dicts keep the rest), thc / rhc ([x, y, z] bytes or [[t s, x, y, z], …]),
+/// partial dicts keep the rest), thc / rhc ([x, y, z] bytes or [[t s, x, y, z], …]; only
+/// these flat rows, a bad entry named by its own index, scenario.euler[1][1]),
 /// pushes [{t s, duration s, force N (3), torque N m (3), frame 'body' | 'pool'} or
 /// {t, duration, random: True, force N, torque N m}], holds [{t s, duration s, roll deg,
-/// pitch deg, yaw deg?, position m (3)?}], jets [{position m (3), direction (3), strength N,
-/// radius m, t_start s, t_end s, gust}], leaks [{t s, box}], initial {roll, pitch, yaw deg,
-/// depth ft (trim_depth_ft), x, y m} (at rest, a pose set_pose accepts), zero_first (True:
-/// the §4.0 zeroing first).
+/// pitch deg, yaw deg?, position m (3)?}], jets [{position m (3), direction (3), strength N
+/// (these three required), radius m, t_start s, t_end s, gust}], leaks [{t s, box}],
+/// initial {roll, pitch, yaw deg, depth ft (trim_depth_ft), x, y m} (at rest, a pose
+/// set_pose accepts, None as it takes it), zero_first (True: the §4.0 zeroing first).
 ///
 /// Returns numpy arrays, one row per control cycle: t s, roll pitch yaw deg (truth), depth
 /// ft, position (N, 3) m (pool), omega (N, 3) deg/s (body), gauges (N, 4) and gyros (N, 3)
