@@ -224,3 +224,17 @@ def test_fit_write_refuses_to_rewrite_an_installed_package(fake_core, tmp_path, 
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "give --out FILE" in err and "site-packages" in err
     assert not installed.exists()
+
+
+def test_repeated_writes_keep_each_history_once():
+    # GIVEN a file with a history, replaced by one write and then by another
+    params = {f.name: (f.lo + f.hi) / 2 for _, fr in fit.STAGES.values() for f in fr}
+    first = "# History: hand scans\n" + fit.to_toml(params, {}, (0,), {}, "--budget 1 --write")
+    second = fit.to_toml(params, {}, (0,), {}, "--budget 2 --write", replaced=first)
+    third = fit.to_toml(params, {}, (0,), {}, "--budget 3 --write", replaced=second)
+    head = third.partition("[params]")[0]
+    # THEN the newest command heads it, every earlier command and the history are kept once,
+    # and the boilerplate lines are not stacked up
+    assert head.count("# History: hand scans") == 1 and head.count(fit.KEPT_LINE) == 1
+    assert all(head.count(f"--budget {n} --write`") == 1 for n in (1, 2, 3))
+    assert head.count(fit._HEADER_TEMPLATE[0]) == 1

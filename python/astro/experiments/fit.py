@@ -319,19 +319,29 @@ def to_toml(params: dict, defaults: dict, seeds, scores, command: str, replaced:
     comment block above ``[params]`` (the history of earlier fits) is kept below the new
     header, so a ``--write`` loses no provenance."""
     lines = [
-        "# Plant parameters fitted so the thesis-profile controller lands in the SPEC §5 bands.",
+        _HEADER_TEMPLATE[0],
         f"# Written by `python -m astro.experiments.fit {command}` on {_dt.date.today().isoformat()}"
         f" (seeds {','.join(map(str, seeds))}).",
-        "# Each entry overrides the plant default of the same name (docs/plant.md) and stays",
-        "# inside its plausible range; `targets` are the SPEC §5 rows that decided it.",
+        *_HEADER_TEMPLATE[1:],
         "# Scores (sum of band misses in band widths over seeds; 0 = all in band): "
         + ", ".join(f"{k} {v:.4f}" for k, v in scores.items()),
     ]
     head = replaced.partition("\n[params]\n")[0] if "\n[params]\n" in replaced else ""
-    kept = [ln for ln in head.splitlines() if ln.startswith("#")]
+    # the replaced header less the lines every written file has (this header's own), so
+    # repeated writes keep each history once instead of stacking copies of the boilerplate
+    own = set(_HEADER_TEMPLATE) | {KEPT_LINE}
+    kept = [ln for ln in head.splitlines() if ln.startswith("#") and ln not in own]
     if kept:
-        lines += ["# The header of the file this one replaced, kept:"] + kept
+        lines += [KEPT_LINE] + kept
     return "\n".join(lines + ["", "[params]"] + params_lines(params, defaults)) + "\n"
+
+
+KEPT_LINE = "# The header of the file this one replaced, kept:"
+_HEADER_TEMPLATE = (
+    "# Plant parameters fitted so the thesis-profile controller lands in the SPEC §5 bands.",
+    "# Each entry overrides the plant default of the same name (docs/plant.md) and stays",
+    "# inside its plausible range; `targets` are the SPEC §5 rows that decided it.",
+)
 
 
 def installed_copy(path: Path) -> bool:
