@@ -279,6 +279,24 @@ def test_outputs_at_the_ends_of_their_ranges_unpickle(impl, gauges, euler):
     assert pickle.loads(pickle.dumps(o)) == o
 
 
+def test_both_implementations_name_the_same_first_bad_field():
+    # GIVEN an output's fields with two damaged (and one missing), in the same dict for both
+    import astro.reference as ref
+    import astro_core as core
+
+    fields = core.Controller().step([2048] * 4, [2048] * 3).to_dict()
+    bad = dict(fields, motors=(99,) + fields["motors"][1:], esum=(500.0, 0.0))
+    gone = {k: v for k, v in bad.items() if k != "motors"}
+    for damaged in (bad, gone):
+        # WHEN each rebuilds an Output THEN both refuse it naming the same field first
+        msgs = []
+        for impl in (core, ref):
+            with pytest.raises(ValueError) as e:
+                impl.Output._from_fields(damaged)
+            msgs.append(str(e.value))
+        assert msgs[0] == msgs[1] and '"motors"' in msgs[0], msgs
+
+
 def test_output_from_fields_refuses_a_non_dict(impl):
     with pytest.raises(ValueError, match="fields must be a dict, got list"):
         impl.Output._from_fields([])

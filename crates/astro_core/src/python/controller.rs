@@ -412,40 +412,51 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         }
     };
     let angle = |k: &str, lo: f64, hi: f64| -> PyResult<f64> { within(key(k), float(k)?, lo, hi) };
-    let esum = float_seq::<2>(&get("esum")?, &key("esum"))?;
-    let lim = Profile::thesis().esum_limit;
-    for (i, v) in esum.iter().enumerate() {
-        within(format!("{}[{i}]", key("esum")), *v, -lim, lim)?;
-    }
-    let k = float_seq::<3>(&get("k")?, &key("k"))?;
-    if let Some(i) = k.iter().position(|v| !v.is_finite()) {
-        return Err(err(format!("{}[{i}] = {} is not finite", key("k"), k[i])));
-    }
-    let flips = ints("flips", 0, 255)? as u8;
-    let reversal = get("reversal")?.cast::<PyBool>().map_err(|_| err(format!("{} must be True or False", key("reversal"))))?.is_true();
-    if reversal != (flips != 0) {
-        return Err(err(format!("{} = {} disagrees with {} = {flips} (a reversal is flips != 0)", key("reversal"), if reversal { "True" } else { "False" }, key("flips"))));
-    }
-    let zs = get("zero_step_ports")?;
+    let esum = || -> PyResult<[f64; 2]> {
+        let v = float_seq::<2>(&get("esum")?, &key("esum"))?;
+        let lim = Profile::thesis().esum_limit;
+        for (i, x) in v.iter().enumerate() {
+            within(format!("{}[{i}]", key("esum")), *x, -lim, lim)?;
+        }
+        Ok(v)
+    };
+    let axis = || -> PyResult<[f64; 3]> {
+        let k = float_seq::<3>(&get("k")?, &key("k"))?;
+        match k.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(err(format!("{}[{i}] = {} is not finite", key("k"), k[i]))),
+            None => Ok(k),
+        }
+    };
+    let flag = |k: &str| -> PyResult<bool> {
+        Ok(get(k)?.cast::<PyBool>().map_err(|_| err(format!("{} must be True or False", key(k))))?.is_true())
+    };
+    // field by field in FIELDS' order (the reference's too), so both name the same first bad one
     let inner = CycleOutput {
         motors: int_seq::<8>(&get("motors")?, &key("motors"), -15, 15)?.map(|v| v as i8),
         signs: ints("signs", 0, 255)? as u8,
-        flips,
-        reversal,
+        flips: ints("flips", 0, 255)? as u8,
+        reversal: flag("reversal")?,
         port_words: u8s(int_seq::<5>(&get("port_words")?, &key("port_words"), 0, 255)?),
-        zero_step_ports: if zs.is_none() { None } else { Some(u8s(int_seq::<5>(&zs, &key("zero_step_ports"), 0, 255)?)) },
+        zero_step_ports: match get("zero_step_ports")? {
+            zs if zs.is_none() => None,
+            zs => Some(u8s(int_seq::<5>(&zs, &key("zero_step_ports"), 0, 255)?)),
+        },
         roll: angle("roll", -half_turn, half_turn)?,
         pitch: angle("pitch", -quarter_turn, quarter_turn)?,
         theta_e: angle("theta_e", 0.0, half_turn)?,
-        k,
+        k: axis()?,
         prop: i32s(int_seq::<3>(&get("prop")?, &key("prop"), -term, term)?),
         deriv: i32s(int_seq::<3>(&get("deriv")?, &key("deriv"), -term, term)?),
         integ: i32s(int_seq::<2>(&get("integ")?, &key("integ"), -term, term)?),
         depth: i32s(int_seq::<3>(&get("depth")?, &key("depth"), -term, term)?),
-        esum,
+        esum: esum()?,
         pgauge: i32s(int_seq::<4>(&get("pgauge")?, &key("pgauge"), lo_pg, hi_pg)?),
         gyros: i32s(int_seq::<3>(&get("gyros")?, &key("gyros"), 0, 4095)?),
     };
+    if inner.reversal != (inner.flips != 0) {
+        let shown = if inner.reversal { "True" } else { "False" };
+        return Err(err(format!("{} = {shown} disagrees with {} = {} (a reversal is flips != 0)", key("reversal"), key("flips"), inner.flips)));
+    }
     Ok(PyOutput { inner })
 }
 
