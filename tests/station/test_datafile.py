@@ -146,15 +146,18 @@ def test_a_count_outside_12_bits_is_refused_naming_run_sample_line_and_value(tmp
         datafile.read_1990_runs(path)
 
 
-def test_free_pair_numbers_no_further_than_name_problem_probes(tmp_path):
+def test_past_every_numbered_name_a_run_is_still_saved_under_a_name_no_longer_than_probed(tmp_path):
     # GIVEN run.dat and every numbered name up to the most name_problem probes are taken
     for n in ["", *(f"_{k}" for k in range(1, datafile.MOST_NUMBERED + 1))]:
         (tmp_path / f"run{n}.dat").touch()
     # WHEN a run is written under that name
-    # THEN no longer, unprobed name is chosen: the error names the name and the range taken
-    with pytest.raises(FileExistsError, match=rf"run\.dat and .*run_1\.dat to .*run_{datafile.MOST_NUMBERED}\.dat are all taken"):
-        datafile.write_run(str(tmp_path / "run.dat"), (0, 0), [(2048,) * 7], 0.4,
-                           lambda g: (0.0, 0.0, 0.0))
+    dat, csv_name = datafile.write_run(str(tmp_path / "run.dat"), (0, 0), [(2048,) * 7], 0.4,
+                                       lambda g: (0.0, 0.0, 0.0))
+    # THEN it is saved, under a new name no longer than the longest numbered one (the one
+    # name_problem probes), never a longer, unprobed one
+    assert os.path.dirname(dat) == str(tmp_path) and re.fullmatch(r"run_[0-9a-z]{3}\.dat", os.path.basename(dat))
+    assert csv_name == dat[:-4] + ".csv"
+    assert datafile.read_1990(dat).rows == [(2048,) * 7]
     assert not (tmp_path / f"run_{datafile.MOST_NUMBERED + 1}.dat").exists()
 
 

@@ -3,6 +3,7 @@
 from astro.pivecs import Gauges, Gyros, ManualClock, Side, Status, memory_link_pair
 from astro.pivecs.dispatcher import Endpoint
 from astro.station import datafile
+from astro.station.protocol import POLLS
 from astro.station.engine import StationEngine
 
 
@@ -765,9 +766,11 @@ def test_after_a_dump_the_vehicle_lost_a_later_run_is_still_a_run(tmp_path):
     b.run(b.p.dump_resend_after + 0.5)
     # WHEN the next run is taken
     b.take_data(0.5)
-    # THEN it is a run, not refused (a dump awaited this long has been lost, not begun)
+    # THEN it is a run, not refused (a dump awaited this long has been lost, not begun), and
+    # the first run is said to be lost: a later dump is not taken as its
     assert b.s.runs_ended == 2
     assert not any("no run" in line for line in b.s.log)
+    assert "the vehicle never dumped run 1 (it may have restarted): its data is lost" in b.s.log
 
 
 def _script_with_a_vehicle_dumping_its_runs(b, v, script, dumps):
@@ -991,3 +994,122 @@ def test_a_dump_cut_off_by_a_lost_link_says_so(tmp_path):
     assert len(datafile.read_1990(tmp_path / "run_partial.dat").rows) == 1
     note = next(line for line in b.s.log if "PARTIAL" in line)
     assert "1 of 3 samples (the link was lost during the dump)" in note
+
+
+def test_a_restarted_vehicles_live_answers_after_a_link_lost_mid_dump_are_not_the_dump(tmp_path):
+    # GIVEN a dump in progress (1 of 3 received), and the vehicle falls silent (it crashed)
+    # until LINK LOST
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    for n in POLLS:
+        b.veh.on(n, None)
+    b.run(3.0)
+    assert b.s.link_lost
+    # WHEN a restarted vehicle, not dumping, answers its polls with live readings (as a real
+    # one does) and is heard again
+    asked = []
+
+    def answer(name, value):
+        asked.append(name)
+        return value
+
+    b.veh.on_request("TXSTATS", lambda: answer("TXSTATS", Status.NONE))
+    b.veh.on_request("TXPGAUGE", lambda: answer("TXPGAUGE", Gauges(2048, 2048, 2048, 2048)))
+    b.veh.on_request("TXGYROS", lambda: answer("TXGYROS", Gyros(2048, 2048, 2048)))
+    b.veh.request("TXSPANEL")
+    b.run(0.3)
+    # THEN the station asks whether it still dumps before any sample, and its "not dumping"
+    # ends the file at once: partial, with only the sample received before the loss
+    assert asked[:1] == ["TXSTATS"] and b.s.dump.finished
+    assert not (tmp_path / "run.dat").exists()
+    assert datafile.read_1990(tmp_path / "run_partial.dat").rows == [(100, 200, 300, 400, 2048, 2048, 2000)]
+    assert "1 of 3 samples (the link was lost during the dump)" in b.s.log[-1]
+
+
+def test_a_vehicle_still_dumping_after_a_link_loss_goes_on_with_its_dump(tmp_path):
+    # GIVEN a dump in progress (1 of 3 received), and the link lost for a while
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    b.veh.on("TXSTATS", None)
+    b.run(3.0)
+    assert b.s.link_lost
+    # WHEN the same vehicle, still dumping, is heard again and gives its last two samples
+    rest = [(Gauges(101, 201, 301, 401), Gyros(2049, 2049, 2001)),
+            (Gauges(102, 202, 302, 402), Gyros(2050, 2050, 2002))]
+    sent = {"g": 0, "y": 0}
+
+    def next_of(stream, part):
+        k = sent[stream]
+        sent[stream] += 1
+        return rest[k][part] if k < len(rest) else None
+
+    b.veh.on_request("TXPGAUGE", lambda: next_of("g", 0))
+    b.veh.on_request("TXGYROS", lambda: next_of("y", 1))
+    b.veh.on_request("TXSTATS", lambda: Status.DUMPING if min(sent.values()) < len(rest) else Status.NONE)
+    b.veh.request("TXSPANEL")
+    b.run(6.0)
+    # THEN its dumping status resumes the dump: every sample is in the file, which is still
+    # marked partial (answers may have been lost with the link)
+    rows = datafile.read_1990(tmp_path / "run_partial.dat").rows
+    assert [r[0] for r in rows] == [100, 101, 102]
+    assert "3 of 3 samples (the link was lost during the dump)" in b.s.log[-1]
+
+
+def test_a_run_started_while_the_vehicle_may_still_dump_the_last_one_keeps_each_runs_angles(tmp_path):
+    # GIVEN a run at (45, 0) has ended and the vehicle was given take data off (so begins
+    # its dump), and at that moment the link drops for 3 s (longer than the dump wait)
+    b = Bench(tmp_path, link_lost_after=0.5)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    b.take_data(0.5)
+    b.run(0.15)
+    assert b.p._off_sent is not None
+    end = b.clock() + 3.0
+    while b.clock() < end:  # the station alone: the vehicle hears and says nothing
+        b.engine.step(0.005)
+    assert b.s.link_lost
+    # WHEN the operator sets (-20, 0) and switches take data on, and the vehicle comes back
+    # still dumping the first run
+    b.p.command("e", "-20 0")
+    b.p.set_switch("data", True)
+    v.dump(2)
+    b.run(3.0)
+    # THEN the up edge was refused (the vehicle may be dumping, unheard), and the dump is
+    # written as the first run's, with its angles
+    assert b.p.refused and "vehicle is dumping" in b.p.refused
+    assert b.s.runs_ended == 1 and b.s.runs_dumped == 1 and b.p.unsaved() is None
+    run = datafile.read_1990(tmp_path / "run.dat")
+    assert tuple(run.euler) == (45, 0) and len(run.rows) == 2
+
+
+def test_a_run_started_with_the_link_lost_is_written_as_partial(tmp_path):
+    # GIVEN the link is lost (a vehicle heard once, then silent)
+    b = Bench(tmp_path, link_lost_after=0.5)
+    b.p.command("a", str(tmp_path / "k.dat"))
+    b.veh.request("TXSPANEL")
+    b.run(1.0)
+    assert b.s.link_lost
+    # WHEN take data goes on while it is lost, then a (restarted) vehicle is heard and sees
+    # the run, which ends and is dumped
+    b.p.set_switch("data", True)
+    v = _DumpingVehicle(b)
+    b.run(0.3)
+    b.p.set_switch("data", False)
+    b.run(0.3)
+    v.dump(2)
+    b.run(3.0)
+    # THEN the file is partial: the link was lost during the run
+    assert not (tmp_path / "k.dat").exists()
+    assert len(datafile.read_1990(tmp_path / "k_partial.dat").rows) == 2
+    assert "(the link was lost during the run" in b.s.log[-1]
+
+
+def test_a_snapshot_keeps_every_field_of_the_dump(tmp_path):
+    # GIVEN a dump of the station's first run in progress, cut by a link loss
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    b.veh.on("TXSTATS", None)
+    b.run(3.0)
+    # WHEN a snapshot is taken
+    snap = b.s.snapshot()
+    # THEN its dump equals the live one (run number and link loss included), in copied lists
+    assert snap.dump == b.s.dump and (snap.dump.run, snap.dump.link_lost) == (1, "dump")
+    assert snap.dump.gauges is not b.s.dump.gauges and snap.dump.gyros is not b.s.dump.gyros

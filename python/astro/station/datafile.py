@@ -17,6 +17,8 @@ import csv
 import errno
 import io
 import os
+import random
+import string
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -333,17 +335,25 @@ def taken(path: str) -> bool:
 
 def free_pair(name: str) -> tuple[str, str]:
     """`file_pair(name)`, or the first `stem_N` variant (N up to MOST_NUMBERED) for which
-    neither file is `taken`; FileExistsError naming the name when all are. No further: a
-    longer name was not probed by name_problem and might be too long to create."""
+    neither file is `taken`; with all of those taken, a `stem_XXX` of random lower-case
+    letters and digits as long as `stem_MOST_NUMBERED` (so a run is not lost to naming).
+    No longer name: it was not probed by name_problem and might be too long to create.
+    FileExistsError naming the name only if every name tried is taken."""
     dat, csv_name = file_pair(name)
     stem, ext = os.path.splitext(dat)
     n = 0
     while taken(dat) or taken(csv_name):
         n += 1
-        if n > MOST_NUMBERED:
-            raise FileExistsError(errno.EEXIST, f"{file_pair(name)[0]} and {stem}_1{ext} to "
-                                  f"{stem}_{MOST_NUMBERED}{ext} are all taken", file_pair(name)[0])
-        dat, csv_name = file_pair(f"{stem}_{n}{ext}")
+        if n <= MOST_NUMBERED:
+            suffix = str(n)
+        elif n <= 2 * MOST_NUMBERED:
+            suffix = "".join(random.choices(string.ascii_lowercase + string.digits,
+                                            k=len(str(MOST_NUMBERED))))
+        else:
+            raise FileExistsError(errno.EEXIST, f"{file_pair(name)[0]}, {stem}_1{ext} to "
+                                  f"{stem}_{MOST_NUMBERED}{ext} and {MOST_NUMBERED} random "
+                                  "names like them are all taken", file_pair(name)[0])
+        dat, csv_name = file_pair(f"{stem}_{suffix}{ext}")
     return dat, csv_name
 
 

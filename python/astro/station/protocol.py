@@ -86,7 +86,17 @@ class StationProtocol:
         self.skipped_answers = 0
         self.started = clock()
         self._dump_activity = float("-inf")
-        self._run_euler: tuple[int, int] | None = None
+        self._run_euler = (0, 0)  # the desired angles of the run taken now (the last up edge)
+        # the run that ended last: (its number as runs_ended counts them, its desired angles,
+        # whether the link was lost during it); its dump is labelled with these, not with a
+        # later run's (a run may start while the vehicle, unheard, still dumps this one)
+        self._ended: tuple[int, tuple[int, int], bool] = (0, (0, 0), False)
+        self._status_at = float("-inf")  # when a status (RXSTATS) was last heard
+        self._restored_at = float("-inf")  # when the link was last heard after a loss
+        # the link was lost during the dump: the samples received by then (gauges, gyros);
+        # none is asked for until a status says whether the vehicle still dumps (a vehicle
+        # restarted behind the loss answers sample requests with live readings)
+        self._recheck: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
         # RXCOUNT heard with no run of ours ended: a leftover dump (a run an earlier station
@@ -155,12 +165,20 @@ class StationProtocol:
     def _vehicle_busy_dumping(self, now: float) -> bool:
         """Whether the vehicle is dumping, so ignores the panel: a dump under way here, or its
         status says so, or it was sent take data off for a run whose dump has not started here
-        yet. That last only for `dump_resend_after`: a vehicle that has begun no dump by then
-        has lost it (restarted), and a later run must not be refused for it."""
+        yet. That last until the vehicle has lost that run (`_run_lost`)."""
         if self._dump_active() or self._vehicle_dumping():
             return True
-        return (self._expect_dump and self._off_sent is not None
-                and now - self._off_sent <= self.dump_resend_after)
+        return self._expect_dump and self._off_sent is not None and not self._run_lost(now)
+
+    def _run_lost(self, now: float) -> bool:
+        """The vehicle was sent take data off `dump_resend_after` ago and has begun no dump:
+        it lost that run (restarted). Only with the link up and a status heard since the off
+        and since the link came back saying it is not dumping: a vehicle not heard may still
+        be dumping that run."""
+        s = self.state
+        return (not s.link_lost and not self._vehicle_dumping()
+                and now - self._off_sent > self.dump_resend_after
+                and self._status_at > max(self._off_sent, self._restored_at))
 
     def unanswered(self) -> list[str]:
         """The values the vehicle only gets by asking (the panel; the hand controllers while
@@ -259,11 +277,16 @@ class StationProtocol:
         if changed & TKDATA and s.switches & TKDATA:
             # up clock pulse: the step is applied when data taking starts (SPEC §6)
             s.display = False  # WPVSECS.C: the optional display is off during acquisition
+            if self._expect_dump:
+                # past _run_lost (else refused above): a dump from now on is not that run's
+                self._expect_dump = False
+                s.note(f"the vehicle never dumped run {self._ended[0]} (it may have "
+                       "restarted): its data is lost")
             s.dump = None
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self._run_started = self.clock()
             self._run_seen = False
-            self._run_link_lost = False
+            self._run_link_lost = s.link_lost  # a run started with the link lost: lost during it
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
         elif changed & 0x10 and s.switches & 0x10:
@@ -286,6 +309,7 @@ class StationProtocol:
             self._expect_dump = True
             self._off_sent = None
             s.runs_ended += 1
+            self._ended = (s.runs_ended, self._run_euler, self._run_link_lost)
             s.note("data taking stopped; waiting for the dump")
         return s.switches
 
@@ -323,7 +347,10 @@ class StationProtocol:
         s.link.last_heard = now
         if s.link_lost:
             s.link_lost = False
+            self._restored_at = now
             s.note("link restored")
+            if self._recheck is not None:
+                self._out("TXSTATS")  # still dumping, or restarted? (no sample asked till then)
 
     def _send_setpoints(self) -> None:
         for name in GAINS:
@@ -342,12 +369,16 @@ class StationProtocol:
         new = int(value)
         changed = (s.status ^ new) if s.status_known else new
         s.status, s.status_known = new, True
+        self._status_at = now
         if changed & LEAKS:
             for bit, box in LEAK_BOXES:
                 if changed & bit:
                     s.note(f"Water in {box.capitalize()} Box!" if new & bit else f"{box} box dry")
         if new & DATADUMP:
             if self._dump_active():
+                if self._recheck is not None:
+                    self._recheck = None  # not restarted: the dump goes on
+                    self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
                 self._ask_next()  # all samples may be in: a vehicle still dumping wants more
             elif self._expect_dump:
                 self._start_dump(None, now)  # our run's dump (its RXCOUNT may have been lost)
@@ -367,7 +398,8 @@ class StationProtocol:
         else:
             self._leftover_count = None  # the vehicle is not dumping: no leftover
             self._leftover_asked = False
-            if self._dump_active() and (self._seen_dumping or self._all_in()):
+            if self._dump_active() and (self._seen_dumping or self._all_in()
+                                        or self._recheck is not None):
                 self._finish_dump()
 
     def _all_in(self) -> bool:
@@ -390,11 +422,12 @@ class StationProtocol:
         """RXCOUNT (count known) or the dumping bit (count asked for with TXCOUNT); `own`:
         of the run this station ended (else a leftover, its desired angles unknown)."""
         s = self.state
-        euler = self._run_euler or (s.euler_des[0], s.euler_des[1])
         if not self._dump_active():
-            s.dump = Dump(announced=count or 0, euler=euler if own else (0, 0), own=own,
-                          joined=not own and self._leftover_joined, run=s.runs_ended if own else 0,
-                          link_lost="run" if own and self._run_link_lost else "")
+            run, euler, lost = self._ended if own else (0, (0, 0), False)
+            s.dump = Dump(announced=count or 0, euler=euler, own=own,
+                          joined=not own and self._leftover_joined, run=run,
+                          link_lost="run" if lost else "")
+            self._recheck = None
             self._leftover_asked = self._leftover_joined = False
             if own:
                 self._expect_dump = False
@@ -432,6 +465,8 @@ class StationProtocol:
         # stream (WPVASTRO.C: p >= count+1 && g >= count+1), and the 1990 station asked for
         # as long as the dumping bit was set (RX_PGauge, RX_Gyros). Extra answers are dropped.
         extra = have >= d.announced
+        if self._recheck is not None:
+            return  # the link was lost: first whether the vehicle still dumps (_rx_stats)
         if self._count_known and self._outstanding[req] == 0 and (not extra or self._vehicle_dumping()):
             self._outstanding[req] += 1
             self._out(req)
@@ -479,8 +514,12 @@ class StationProtocol:
         s = self.state
         d = s.dump
         d.finished = True
+        if self._recheck is not None:
+            # the link was lost and the vehicle not heard dumping since: what came after the
+            # loss may be a restarted vehicle's live readings, not the dump
+            del d.gauges[self._recheck[0]:], d.gyros[self._recheck[1]:]
+            self._recheck = None
         if d.own:
-            self._run_euler = None
             s.last_run_dumped = max(s.last_run_dumped, d.run)  # saved or not, that run is over
         rows = d.complete_samples()
         name = s.data_file or datafile.auto_name(self.data_dir, self.file_pattern)
@@ -491,7 +530,7 @@ class StationProtocol:
         # shorter run.
         # A run during which the link was lost may hold only what a vehicle restarted behind
         # the loss recorded, and its count cannot tell: it is partial whatever it holds.
-        partial = cut_short or d.link_lost == "run" or (self._count_known and len(rows) < d.announced)
+        partial = cut_short or bool(d.link_lost) or (self._count_known and len(rows) < d.announced)
         if partial:
             name = datafile.partial_name(name)
         csv_problem = ""
@@ -585,7 +624,9 @@ class StationProtocol:
             # nothing for a while: assume the request or its answer was lost
             d = s.dump
             self._dump_activity = now
-            if not self._count_known:
+            if self._recheck is not None:
+                self._out("TXSTATS")  # whether the vehicle still dumps, before any sample
+            elif not self._count_known:
                 self._out("TXCOUNT")
             else:
                 self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
@@ -598,8 +639,11 @@ class StationProtocol:
         if since > self.link_lost_after and not s.link_lost:
             s.link_lost = True
             s.note(f"LINK LOST: nothing heard for {since:.1f} s")
-            if self._dump_active():
-                s.dump.link_lost = "dump"  # a vehicle restarted meanwhile ends it early
+            if self._dump_active() and not self._all_in():
+                # a vehicle restarted meanwhile ends it early (one with every sample sent
+                # has only its end-of-dump status left: that dump is whole)
+                s.dump.link_lost = "dump"
+                self._recheck = (len(s.dump.gauges), len(s.dump.gyros))
             elif s.switches & TKDATA:
                 self._run_link_lost = True
 

@@ -182,7 +182,6 @@ class StationState:
             log=collections.deque(self.log, maxlen=self.log.maxlen),
             dump=None
             if self.dump is None
-            else Dump(self.dump.announced, list(self.dump.gauges), list(self.dump.gyros), self.dump.euler,
-                      self.dump.finished, self.dump.own),
+            else dataclasses.replace(self.dump, gauges=list(self.dump.gauges), gyros=list(self.dump.gyros)),
         )
         return snap
