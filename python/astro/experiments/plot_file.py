@@ -58,17 +58,13 @@ def parse_1990(text: str) -> list[StationData]:
         runs = datafile.parse_1990_runs(text)
     except ValueError as exc:
         raise DataFileError(str(exc)) from None
-    return [StationData(r.euler, _raw(r.rows, f"run {k}: " if len(runs) > 1 else ""), "1990")
-            for k, r in enumerate(runs, 1)]
+    # the reader has refused any count outside 0..4095, naming its run, sample and line
+    return [StationData(r.euler, _raw(r.rows), "1990") for r in runs]
 
 
-def _raw(rows: list, which: str = "") -> np.ndarray:
-    """The (N, 7) count array of a run; a count beyond int64 is out of range like any other
-    count outside 0..4095 (`read_runs` checks the rest)."""
-    try:
-        return np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
-    except OverflowError:
-        raise DataFileError(f"{which}raw counts outside 0..4095") from None
+def _raw(rows: list) -> np.ndarray:
+    """The (N, 7) count array of a run whose counts are checked to be 12-bit."""
+    return np.asarray(rows, dtype=np.int64).reshape(len(rows), 7)
 
 
 def _desired_angle(where: str, col: str, text: str | None) -> int:
@@ -102,9 +98,13 @@ def parse_csv(text: str) -> StationData:
             raise DataFileError(f"{where} has too {'few' if n < len(header) else 'many'} "
                                 f"fields: {n}, the header has {len(header)}")
         try:
-            rows.append([int(row[c]) for c in GAUGE_COLS + GYRO_COLS])
+            counts = [int(row[c]) for c in GAUGE_COLS + GYRO_COLS]
         except (TypeError, ValueError):
             raise DataFileError(f"{where} has a non-integer count") from None
+        for c, v in zip(GAUGE_COLS + GYRO_COLS, counts):
+            if not 0 <= v <= 4095:  # as the 1990 reader: the A/D's 12 bits (any int64 too)
+                raise DataFileError(f"raw counts outside 0..4095 ({where}: {c} = {row[c][:40]})")
+        rows.append(counts)
         if k == 0 and DESIRED_COLS[0] in row:
             desired = tuple(_desired_angle(where, c, row[c]) for c in DESIRED_COLS)
         if has_time:
@@ -137,12 +137,9 @@ def read_runs(path: str | Path) -> list[StationData]:
             or "," in text[:200] else parse_1990(text)
     except DataFileError as exc:
         raise DataFileError(f"{path}: {exc}") from None
-    for k, data in enumerate(runs, 1):
-        which = f"{path}" + (f" run {k}" if len(runs) > 1 else "")
-        if data.raw.size and (data.raw.min() < 0 or data.raw.max() > 4095):
-            raise DataFileError(f"{which}: raw counts outside 0..4095")
+    for k, data in enumerate(runs, 1):  # (both parsers have range-checked the counts)
         if not len(data.raw):
-            raise DataFileError(f"{which} holds no samples")
+            raise DataFileError(f"{path}" + (f" run {k}" if len(runs) > 1 else "") + " holds no samples")
     return runs
 
 
