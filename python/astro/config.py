@@ -25,6 +25,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import math
+from astro.scalars import shortened
 from astro.toml_compat import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,9 +130,7 @@ SHOWN_DIGITS = 20  # a longer number is shown cut, so the error stays one readab
 def _shown(value: Any) -> str:
     """`value` as an error shows it: an integer of more than SHOWN_DIGITS digits cut, with …"""
     text = repr(value)
-    if isinstance(value, int) and len(text) > SHOWN_DIGITS:
-        return text[:SHOWN_DIGITS] + "…"
-    return text
+    return shortened(text, SHOWN_DIGITS) if isinstance(value, int) else text
 
 
 def _fmt(x: float) -> str:

@@ -1,4 +1,4 @@
-"""Tests on Python and numpy scalars that more than one package needs."""
+"""Tests on Python and numpy scalars, and their display in messages, that more than one package needs."""
 
 import operator
 
@@ -34,3 +34,13 @@ def as_integer(value) -> int | None:
         return operator.index(value)  # an int for an int (IntFlag too); TypeError for a float
     except TypeError:
         return None
+
+
+def shortened(text: str, limit: int = 40) -> str:
+    """``text`` cut to ``limit`` characters and marked with …, for a value in a one-line
+    error (a corrupt file or a typo may hold any number of digits).
+
+    >>> shortened("1" * 50, 20)
+    '11111111111111111111…'
+    """
+    return text if len(text) <= limit else text[:limit] + "…"

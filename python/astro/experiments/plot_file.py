@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from astro.scalars import shortened
 from astro.station import datafile
 from astro.station.units import gauge_attitude
 
@@ -103,7 +104,7 @@ def parse_csv(text: str) -> StationData:
             raise DataFileError(f"{where} has a non-integer count") from None
         for c, v in zip(GAUGE_COLS + GYRO_COLS, counts):
             if not 0 <= v <= 4095:  # as the 1990 reader: the A/D's 12 bits (any int64 too)
-                raise DataFileError(f"raw counts outside 0..4095 ({where}: {c} = {row[c][:40]})")
+                raise DataFileError(f"raw counts outside 0..4095 ({where}: {c} = {shortened(row[c])})")
         rows.append(counts)
         if k == 0 and DESIRED_COLS[0] in row:
             desired = tuple(_desired_angle(where, c, row[c]) for c in DESIRED_COLS)

@@ -25,6 +25,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from astro.atomic import NEW_FILE_MODE, temp_name_prefix, write_atomic
+from astro.scalars import shortened
 
 from .state import gyro_rates_dps
 
@@ -96,12 +97,6 @@ def _non_integer(text: str) -> str:
     return "1990 data file holds a non-integer"
 
 
-def _cut(v: int) -> str:
-    """An integer for a message, cut if huge (a corrupt file may hold any number of digits)."""
-    text = str(v)
-    return text if len(text) <= 40 else text[:40] + "…"
-
-
 def parse_1990_runs(text: str) -> list[Run]:
     """Every run of a 1990-format file, in order; raises ValueError naming what is wrong.
 
@@ -139,7 +134,7 @@ def parse_1990_runs(text: str) -> list[Run]:
             if not 0 <= v <= COUNT_MAX:
                 line = numbered[i + 3 + k][1]
                 raise ValueError(f"1990 data file run {n} sample {k // 7 + 1} (line {line}): "
-                                 f"count {_cut(v)} is outside 0..{COUNT_MAX}")
+                                 f"count {shortened(str(v))} is outside 0..{COUNT_MAX}")
         runs.append(Run((nums[i], nums[i + 1]), [tuple(body[7 * k : 7 * k + 7]) for k in range(count)]))
         i += 3 + 7 * count
     return runs
