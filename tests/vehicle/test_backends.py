@@ -161,3 +161,51 @@ def test_null_backend_is_a_level_vehicle_at_rest():
     assert b.read(1.0).gauges == (2048,) * 4
     b.write((0,) * 8)
     assert b.motors == (0,) * 8
+
+
+class _PortBoard:
+    def __init__(self, adc):
+        self.adc, self.writes = list(adc), []
+
+    def read_adc(self, ch):
+        return self.adc[ch]
+
+    def read_leaks(self):
+        return 0
+
+    def write_ports(self, words):
+        self.writes.append(tuple(words))
+
+    def set_power(self, on):
+        pass
+
+    def set_iris(self, n):
+        pass
+
+
+def test_a_reversal_zero_step_carries_the_new_direction_bits_to_the_board():
+    # GIVEN a board-driven vehicle with power and D feedback, the roll gyro reading a roll
+    # rate one way (the D term drives the roll thrusters one way)
+    from .harness import Harness
+    h = Harness()
+    board = _PortBoard([2048] * 4 + [2548, 2048, 2048])
+    h.v.backend = BoardBackend(board)
+    h.send(b"\xB1\xA0")
+    h.cycle()
+    # WHEN the rate reverses, so the roll thrusters reverse
+    board.adc[4] = 1548
+    h.cycle()
+    out = h.v.out
+    assert out.reversal and any(m < 0 for m in out.motors) and any(m > 0 for m in out.motors)
+    # THEN FireMotors' zero step goes out with the NEW signs (EngageMotors(TmpMotors, signs)),
+    # exactly the core's zero-step words, and then the command's own words
+    assert board.writes[-2:] == [out.zero_step_ports, out.port_words]
+    assert board.writes[-2][4] == out.signs and out.signs != 0
+
+
+def test_port_words_take_the_direction_byte_given_and_refuse_a_bad_one():
+    assert port_words((0,) * 8, 0x90) == (0, 0, 0, 0, 0x90)
+    assert port_words((1, -2, 3, 4, -5, 6, 7, -15), None)[4] == 0x92
+    for bad in (256, -1, True, 1.0):
+        with pytest.raises(ValueError, match="signs"):
+            port_words((0,) * 8, bad)

@@ -284,3 +284,28 @@ def test_shutdn_during_data_taking_names_itself_as_the_panel_change():
     # THEN the SWITCH line that ends the run says SHUTDN made it, and the run is dumped
     switch = [ln for ln in h.log.lines() if " SWITCH " in ln][-1]
     assert "SHUTDN ends the run" in switch and h.v.data.dumping
+
+
+def test_depth_switched_on_after_a_dump_holds_the_depth_of_that_moment():
+    # GIVEN a run with depth control on, then its dump, during which the vehicle (unpowered)
+    # sinks by 200 counts: WPVASTRO.C reads the A/D on every pass, dumping or not
+    h = Harness()
+    h.send(b"\xB1\x88")
+    h.cycle()
+    h.send(b"\xB1\x89")
+    h.cycle(2)
+    h.send(b"\xB1\x88")
+    assert h.v.data.dumping
+    deeper = [c + 200 for c in h.plant.sensors().gauges]
+    h.plant.gauge_override = deeper
+    h.cycle(2)
+    while h.v.data.dumping:
+        h.send(b"\x70\x78")
+        h.wire()
+    # WHEN depth control is switched on again after the dump
+    h.send(b"\xB1\x88")
+    # THEN it holds today's mean gauge count (SPEC §3: "captures the current mean gauge
+    # count"), not the one from before the dump, and drives no heave
+    assert h.v.ctl.hold_depth == sum(deeper) // 4
+    h.cycle()
+    assert h.v.out.depth == (0, 0, 0)

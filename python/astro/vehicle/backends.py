@@ -7,7 +7,8 @@ One small interface, :class:`Backend`:
   and the leak bits of PORT3B (``LKMASK`` 0x0E: 0x02 camera, 0x04 control, 0x08 battery box);
 * ``write(motors)`` ← 8 ints −15…15 in the listing's order LSX USX LPX UPX LY UY SZ PZ
   (negative = reverse); the loop does the reversal-through-zero step of ``FireMotors`` itself by
-  writing twice;
+  writing twice, the first time through ``write_reversal(motors, signs)``: the reversing
+  thrusters at zero with the NEW direction bits (which a level of 0 cannot carry);
 * ``set_power(on)``: main thruster power (``FirePneu``: CNTRL3 bit 7); ``set_iris(n)``: camera
   iris nibble 0–15 (``FireCamera``: PORT2B); ``close()``.
 
@@ -62,6 +63,13 @@ class Backend(ABC):
     @abstractmethod
     def write(self, motors: Sequence[int]) -> None:
         """Thruster command, 8 ints −15…15 (see module doc for order and sign)."""
+
+    def write_reversal(self, motors: Sequence[int], signs: int) -> None:
+        """FireMotors' zero step: ``motors`` with the reversing thrusters at 0, and ``signs``,
+        the direction bits of the command that follows (bit i ⇔ motor i reversed; EngageMotors
+        is called with the new signs). Default ``write(motors)``: a thruster at level 0 pushes
+        nothing whichever way its direction line is set; a board overrides it."""
+        self.write(motors)
 
     def set_power(self, on: bool) -> None:
         """Main thruster power on/off."""
@@ -206,13 +214,17 @@ class Board(Protocol):
     def set_iris(self, iris: int) -> None: ...
 
 
-def port_words(motors: Sequence[int]) -> tuple[int, int, int, int, int]:
+def port_words(motors: Sequence[int], signs: int | None = None) -> tuple[int, int, int, int, int]:
     """EngageMotors (ASTROFN1.C): magnitudes two to a byte, upper motor in the high nibble,
     and the direction byte (bit i ⇔ motor i reversed) — the byte the 1990 listing replaced by
-    ``motormags[0]`` (SPEC §3.1 defect 5)."""
+    ``motormags[0]`` (SPEC §3.1 defect 5). ``signs`` (0–255) gives the direction byte where the
+    levels cannot: FireMotors' zero step carries the signs of the command after it."""
     m = check_motors(motors)
     mag = [abs(v) for v in m]
-    signs = sum(1 << i for i, v in enumerate(m) if v < 0)
+    if signs is None:
+        signs = sum(1 << i for i, v in enumerate(m) if v < 0)
+    elif isinstance(signs, bool) or not isinstance(signs, int) or not 0 <= signs <= 0xFF:
+        raise ValueError(f"signs = {signs!r} is not a direction byte 0..255")
     return ((mag[5] << 4) | mag[4], (mag[3] << 4) | mag[2], (mag[1] << 4) | mag[0],
             (mag[7] << 4) | mag[6], signs)
 
@@ -244,6 +256,9 @@ class BoardBackend(Backend):
 
     def write(self, motors: Sequence[int]) -> None:
         self.board.write_ports(port_words(motors))
+
+    def write_reversal(self, motors: Sequence[int], signs: int) -> None:
+        self.board.write_ports(port_words(motors, signs))
 
     def set_power(self, on: bool) -> None:
         self.board.set_power(on)

@@ -8,7 +8,9 @@ One control cycle (every ``[vehicle] period`` loop seconds, thesis 0.40 s):
    zero-reset, hand controllers), drive the thrusters (zero when main power is off, the link
    watchdog has tripped, or the controller failed), with ``FireMotors``'s zero step first when a
    thruster reverses; record a sample while TKDATA is on;
-3. while dumping: RXSTATS every ``status_interval``; end the dump when every sample is sent.
+3. while dumping: the controller steps with the panel all off, which only reads the gauges
+   (RdAtoDX runs on every pass, so a depth captured after the dump is today's); RXSTATS every
+   ``status_interval``; end the dump when every sample is sent.
 
 Between cycles the loop polls the link, so messages are handled as they arrive and the link
 watchdog zeroes the thrusters at the moment the silence passes ``link_timeout``.
@@ -384,6 +386,10 @@ class Vehicle:
             if self.endpoint is not None:
                 self.endpoint.send("RXSTATS", Status(self.status_byte()))
         if self.data.dumping:
+            # WPVASTRO.C reads the A/D on every pass, dumping or not (RdAtoDX), so a depth
+            # switched on after the dump captures today's depth: the panel is all off here,
+            # so this step computes the gauges and nothing else.
+            self.out = self.ctl.step(counts[:4], counts[4:], CENTRE, CENTRE)
             self._dump_cycle(t)
             return
         if self.panel & SwitchPanel.ZERO_RESET:
@@ -396,8 +402,9 @@ class Vehicle:
             self._write(ZERO8)
         else:
             if out.reversal:  # FireMotors: thrusters that reverse pass through zero first
-                self._write(tuple(0 if out.flips >> i & 1 else m
-                                  for i, m in enumerate(out.motors)))
+                self.motors = tuple(0 if out.flips >> i & 1 else m
+                                    for i, m in enumerate(out.motors))
+                self.backend.write_reversal(self.motors, out.signs)
             self._write(tuple(out.motors))
         if self.data.recording:
             if self.config.vehicle.record == "raw":
