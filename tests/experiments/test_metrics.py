@@ -341,3 +341,65 @@ def test_drift_and_mean_abs_go_by_time_on_an_uneven_grid():
     assert m.mean_abs(tt, xx) == pytest.approx(2.0, abs=0.06)
     # AND on an even grid it is the plain sample mean
     assert m.mean_abs(even, np.sin(even)) == pytest.approx(np.mean(np.abs(np.sin(even))), rel=1e-12)
+
+
+_NAN_SIGNAL_METRICS = {
+    "hold_band": lambda t, e: m.hold_band(t, e),
+    "steady_offset": lambda t, e: m.steady_offset(t, e),
+    "peak_overshoot": lambda t, e: m.peak_overshoot(t, e, 45.0, 0.0),
+    "time_to_reach": lambda t, e: m.time_to_reach(t, e, 0.0, 5.0),
+    "time_to_settle": lambda t, e: m.time_to_settle(t, e, 0.0, 5.0),
+    "recovery_time": lambda t, e: m.recovery_time(t, e, 1.0),
+    "recovery_time hold_s": lambda t, e: m.recovery_time(t, e, 1.0, hold_s=10.0),
+    "peak_to_peak": lambda t, e: m.peak_to_peak(t, e),
+    "depth_band": lambda t, e: m.depth_band(t, e, 0.0),
+    "mean_abs": lambda t, e: m.mean_abs(t, e),
+    "noise_band": lambda t, e: m.noise_band(e),
+    "spike_count": lambda t, e: m.spike_count(e, 12.0),
+    "drift": lambda t, e: m.drift(t, e),
+    "limit_cycle": lambda t, e: m.limit_cycle(t, e).amplitude,
+}
+
+
+@pytest.mark.parametrize("name", sorted(_NAN_SIGNAL_METRICS))
+def test_every_metric_is_nan_when_the_signal_holds_a_nan(name):
+    # GIVEN a flat zero error (every metric has a number for it) with one NaN sample
+    t = np.arange(0, 30, 0.4)
+    e = np.zeros_like(t)
+    metric = _NAN_SIGNAL_METRICS[name]
+    assert not math.isnan(metric(t, e))
+    e[10] = np.nan
+    # WHEN the metric is taken
+    got = metric(t, e)
+    # THEN it is nan (docs/experiments.md, metrics.py), not a number read off the rest
+    assert math.isnan(got)
+    if name == "limit_cycle":
+        assert not m.limit_cycle(t, e).sustained
+
+
+@pytest.mark.parametrize("name, metric", [
+    ("time_to_reach target", lambda t, e: m.time_to_reach(t, e, math.nan, 5.0)),
+    ("time_to_reach band", lambda t, e: m.time_to_reach(t, e, 0.0, math.nan)),
+    ("time_to_settle target", lambda t, e: m.time_to_settle(t, e, math.nan, 5.0)),
+    ("time_to_settle band", lambda t, e: m.time_to_settle(t, e, 0.0, math.nan)),
+    ("recovery_time band", lambda t, e: m.recovery_time(t, e, 1.0, band=math.nan)),
+    ("recovery_time hold_s band", lambda t, e: m.recovery_time(t, e, 1.0, math.nan, hold_s=5.0)),
+    ("depth_band hold", lambda t, e: m.depth_band(t, e, math.nan)),
+    ("spike_count threshold", lambda t, e: m.spike_count(e, math.nan)),
+])
+def test_a_nan_target_band_or_threshold_gives_nan(name, metric):
+    # GIVEN a flat zero error and a NaN given as the target, band or threshold
+    t = np.arange(0, 30, 0.4)
+    # THEN the metric is nan
+    assert math.isnan(metric(t, np.zeros_like(t)))
+
+
+def test_a_nan_outside_the_window_does_not_spoil_the_metric():
+    # GIVEN a NaN sample before the window starts
+    t = np.arange(0, 30, 0.4)
+    e = np.zeros_like(t)
+    e[2] = np.nan
+    # THEN metrics of the window after it are numbers
+    assert m.time_to_settle(t, e, 0.0, 5.0, t_from=5.0) == pytest.approx(0.2, abs=1e-9)
+    assert m.recovery_time(t, e, 5.0) == pytest.approx(0.2, abs=1e-9)
+    assert m.hold_band(t, e, t_from=5.0) == 0.0

@@ -4,7 +4,9 @@ Every function takes the sample times ``t`` (s, finite and non-decreasing: anyth
 is a ValueError naming ``t``) and the signal sampled at them.  Angles are degrees, depths feet, rates °/s; the unit of a result is the unit of
 its input unless stated.  Windows are ``t_from <= t <= t_to`` in the same clock as ``t``.
 Times returned are measured from ``t_from`` (or from the disturbance release); ``nan``
-means "never" — the caller judges that as a miss, never as a pass.
+means "never" — the caller judges that as a miss, never as a pass.  A NaN among the
+samples judged (the window's) or in a target, band or threshold also gives ``nan``
+(``spike_count`` too), as does an empty window.
 
 "Settles" follows SPEC §5: the error stays inside the band for the rest of the run.  The
 thesis judged its plots "except for an occasional spike" (§5.2, §5.4): excursions shorter
@@ -13,7 +15,6 @@ than ``tolerate_s`` may be ignored by passing it (default 0: nothing ignored).
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,12 @@ def _times(t, x):
         k = back[0] + 1
         raise ValueError(f"t must be non-decreasing: t[{k}] = {t[k]:g} after t[{k - 1}] = {t[k - 1]:g}")
     return t, x
+
+
+def _has_nan(x, *scalars) -> bool:
+    """True when the samples ``x`` or any of ``scalars`` (a target, band, threshold) hold a
+    NaN: every metric then gives ``nan``, never a number read off the other samples."""
+    return bool(np.isnan(x).any() or np.isnan(np.asarray(scalars, dtype=float)).any())
 
 
 def _window(t, x, t_from=-np.inf, t_to=np.inf):
@@ -80,7 +87,7 @@ def peak_overshoot(t, y, target: float, start: float, t_from=-np.inf, t_to=np.in
     ``reject_spikes`` the signal passes a running median of three first.  ``nan`` when
     ``y`` in the window, ``target`` or ``start`` holds a NaN (as the other metrics)."""
     x = _window(t, y, t_from, t_to)[1]
-    if not x.size or np.isnan(x).any() or np.isnan(target) or np.isnan(start):
+    if not x.size or _has_nan(x, target, start):
         return NAN
     if reject_spikes:
         x = median3(x)
@@ -91,6 +98,8 @@ def peak_overshoot(t, y, target: float, start: float, t_from=-np.inf, t_to=np.in
 def time_to_reach(t, y, target: float, band: float = 5.0, t_from=-np.inf) -> float:
     """First time after ``t_from`` that |y − target| ≤ band (§5.1's "response time")."""
     tt, x = _window(t, y, t_from)
+    if _has_nan(x, target, band):
+        return NAN
     hit = np.nonzero(np.abs(x - target) <= band)[0]
     if not hit.size:
         return NAN
@@ -130,6 +139,8 @@ def time_to_settle(t, y, target: float, band: float = 5.0, t_from=-np.inf,
                    tolerate_s: float = 0.0) -> float:
     """Time after ``t_from`` from which |y − target| ≤ band for the rest of the record."""
     tt, x = _window(t, y, t_from)
+    if _has_nan(x, target, band, tolerate_s):
+        return NAN
     k = _settle_index(tt, np.abs(x - target) <= band, tolerate_s)
     if k is None:
         return NAN
@@ -148,6 +159,8 @@ def recovery_time(t, err, t_release: float, band: float = 7.5, tolerate_s: float
     if hold_s is None:
         return time_to_settle(t, err, 0.0, band, t_from=t_release, tolerate_s=tolerate_s)
     tt, x = _window(t, err, t_release)
+    if _has_nan(x, band, tolerate_s, hold_s):
+        return NAN
     inside = np.abs(x) <= band
     n = inside.size
     for k in np.nonzero(inside)[0]:
@@ -205,18 +218,19 @@ def noise_band(x, q: float = 95.0) -> float:
     return abs_percentile(x - np.median(x), q) if x.size else NAN
 
 
-def spike_count(x, threshold: float) -> int:
+def spike_count(x, threshold: float) -> int | float:
     """Samples farther than ``threshold`` from the median of their 9-sample neighbourhood
     (the sample and up to four either side; near the ends only the samples there are, so
-    a spike on the first or last sample counts too)."""
+    a spike on the first or last sample counts too).  ``nan`` when ``x`` or ``threshold``
+    holds a NaN, as the other metrics: a lost sample is not "no spike"."""
     x = np.asarray(x, dtype=float)
+    if _has_nan(x, threshold):
+        return NAN
     if x.size < 3:
         return 0
     pad = np.pad(x, 4, mode="constant", constant_values=np.nan)  # nothing beyond the ends
     windows = np.lib.stride_tricks.sliding_window_view(pad, 9)
-    with warnings.catch_warnings():  # a run of 9 NaN samples has no median: not a spike
-        warnings.simplefilter("ignore", RuntimeWarning)
-        med = np.nanmedian(windows, axis=1)
+    med = np.nanmedian(windows, axis=1)  # the padding's NaN only: x holds none
     return int(np.count_nonzero(np.abs(x - med) > threshold))
 
 
@@ -259,7 +273,7 @@ def limit_cycle(t, y, t_from=-np.inf, t_to=np.inf, min_amplitude: float = 2.0,
     first but not the rest."""
     tt, x = _window(t, y, t_from, t_to)
     n = x.size
-    if n < 8:
+    if n < 8 or _has_nan(x):
         return Oscillation(False, NAN, NAN, NAN, NAN)
     x = x - np.polyval(np.polyfit(tt, x, 1), tt)
     amp = 0.5 * float(np.percentile(x, 97.5) - np.percentile(x, 2.5))
