@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from astro.experiments import backend, cli, judge, report, run, scenarios
+from astro.experiments import backend, cli, figures, judge, report, run, scenarios
 from astro.reference.mixer import strip
 
 
@@ -285,6 +285,28 @@ def test_cli_an_existing_figure_is_refused_before_anything_is_flown(fake_core, t
     assert f"{out / existing} exists (use --force to replace it)" in err
     assert err.count("\n") == 1 and not flown
     assert (out / existing).read_text() == "x"
+
+
+@pytest.mark.parametrize("existing", ["report.md", "figures/roll_step.png"])
+def test_cli_a_dangling_symlink_in_place_of_a_file_is_refused_without_force(
+        fake_core, tmp_path, capsys, monkeypatch, existing):
+    # GIVEN an --out whose report.md or figure is a symbolic link to nothing (a dangling
+    # link counts as existing, as for the station's data files, docs/station.md)
+    flown = []
+    monkeypatch.setattr(run, "run_many", lambda *a, **k: flown.append(1) or {})
+    out = tmp_path / "rep"
+    (out / "figures").mkdir(parents=True)
+    (out / existing).symlink_to(tmp_path / "nothere")
+    # WHEN run without --force
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 2
+    # THEN one line naming it, exit 2, nothing flown and the link left as it was
+    err = capsys.readouterr().err
+    assert f"{out / existing} exists (use --force to replace it)" in err
+    assert err.count("\n") == 1 and not flown
+    assert (out / existing).is_symlink() and not (tmp_path / "nothere").exists()
+    # AND the writers themselves refuse it too (not only the pre-flight check)
+    with pytest.raises(FileExistsError, match="exists"):
+        figures.write_text_atomic(out / existing, "x")
 
 
 def test_planned_files_are_the_files_the_report_writes(fake_core, tmp_path, prog):

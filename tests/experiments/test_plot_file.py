@@ -67,6 +67,21 @@ def test_cli_writes_png_and_never_overwrites(files, capsys):
     assert out.stat().st_size > 1000
 
 
+def test_a_dangling_symlink_as_the_image_is_refused_without_force(files, tmp_path, capsys):
+    # GIVEN the image's name taken by a symbolic link to nothing
+    dat, _ = files
+    png = dat.parent / "run_dat.png"
+    png.symlink_to(tmp_path / "nothere.png")
+    # WHEN plotted without --force THEN one line, exit 2, the link left alone
+    assert plot_file.main([str(dat)]) == 2
+    err = capsys.readouterr().err
+    assert f"{png} exists (use --force to replace it)" in err and err.count("\n") == 1
+    assert png.is_symlink() and not (tmp_path / "nothere.png").exists()
+    # AND with --force it is replaced by the image
+    assert plot_file.main([str(dat), "--force"]) == 0
+    assert not png.is_symlink() and png.read_bytes()[:4] == b"\x89PNG"
+
+
 @pytest.mark.parametrize("text, msg", [
     ("\n  30\t   0\n   3\n1 2 3 4 5 6 7\n", "announces 3 samples"),
     ("\n  30\t   0\n   1\n1 2 x 4 5 6 7\n", "line 4: 'x' is not an integer"),

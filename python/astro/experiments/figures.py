@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from astro.atomic import NEW_FILE_MODE, write_atomic  # noqa: E402
+from astro.station.datafile import taken  # noqa: E402
 
 ANGLE_BAND_DEG = 5.0  # §5.2 / §6: "maintained within ±5 degrees"
 DEPTH_BAND_FT = 0.5  # §5.3: "within ±0.5 feet of the desired depth"
@@ -132,7 +133,7 @@ def save_figure(fig, path, force: bool = False) -> Path:
         fmt = figure_format(path)
         if path.is_dir():
             raise IsADirectoryError(f"{path} is a directory, not an image file")
-        if path.exists() and not force:
+        if taken(str(path)) and not force:  # a dangling symlink counts, as for data files
             raise FileExistsError(f"{path} exists (use --force to replace it)")
     except BaseException:
         plt.close(fig)
@@ -152,7 +153,7 @@ save_png = save_figure  # the report's figures are all .png; kept for its caller
 def write_text_atomic(path, text: str, force: bool = False) -> Path:
     """Write ``text`` (UTF-8) atomically, with open()'s mode; FileExistsError unless ``force``."""
     path = Path(path)
-    if path.exists() and not force:
+    if taken(str(path)) and not force:
         raise FileExistsError(f"{path} exists (use --force to replace it)")
     write_atomic(path, lambda fh: fh.write(text), encoding="utf-8", replace=True,
                  mode=NEW_FILE_MODE, sync_folder=False)

@@ -266,7 +266,7 @@ def main(argv=None) -> int:
         for _, _, out in outs:  # refuse before drawing anything: nothing half-done
             if out.is_dir():
                 raise DataFileError(f"{out}: is a directory, not an image file")
-            if out.exists() and not args.force:
+            if datafile.taken(str(out)) and not args.force:  # a dangling symlink too
                 raise DataFileError(f"{out} exists (use --force to replace it)")
 
         for k, data, out in outs:

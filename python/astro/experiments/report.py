@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from astro.station.datafile import taken
+
 from . import metrics as m
 from .figures import (DEPTH_BAND_FT, attitude_figure, error_angle_figure, save_png,
                       sensor_figure, write_text_atomic)
@@ -135,7 +137,7 @@ def check_free(out_dir: str | Path, prog: Programme, names: Collection[str],
         path = out / rel
         if path.is_dir():
             raise ValueError(f"{path} is a directory, not a file the report can write")
-        if path.exists() and not force:
+        if taken(str(path)) and not force:  # a dangling symlink too (datafile.taken)
             raise ValueError(f"{path} exists (use --force to replace it)")
 
 
@@ -225,7 +227,7 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
     other file the old report showed is kept and the new report lists it as kept."""
     out = Path(out_dir)
     report = out / "report.md"
-    if report.exists() and not force:
+    if taken(str(report)) and not force:
         raise FileExistsError(f"{report} exists (use --force to replace it)")
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
