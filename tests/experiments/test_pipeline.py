@@ -182,12 +182,16 @@ def test_a_sweep_member_runs_alone_and_is_listed(fake_core, tmp_path, capsys):
     (["--out", "X", "--profile", "turbo"], "unknown profile 'turbo'"),
     (["--out", "X", "--params", "missing.toml"], "no such parameter file"),
     (["--out", "X", "--params", "a.toml", "--defaults"], "exclude each other"),
+    # an empty --params is no file, not "the fitted set" (it was silently ignored)
+    (["--out", "X", "--params", ""], "--params must name a TOML file, got ''"),
+    (["--out", "X", "--params", "", "--defaults"], "exclude each other"),
 ])
 def test_cli_user_errors_are_one_line_exit_2(fake_core, tmp_path, monkeypatch, capsys, argv, msg):
     monkeypatch.chdir(tmp_path)
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
     assert msg in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "X").exists()  # refused before --out is made
 
 
 def test_cli_out_under_a_file_or_over_a_report_directory_is_one_line(fake_core, tmp_path, capsys):

@@ -136,8 +136,10 @@ def main(argv=None) -> int:
                 raise ValueError(f"unknown scenario {unknown[0]!r} (see --list)")
         out = Path(args.out)
         _check_out(out)
-        if args.params and args.defaults:
+        if args.params is not None and args.defaults:
             raise ValueError("--params and --defaults exclude each other")
+        if args.params == "":  # no file named: not "the fitted set"
+            raise ValueError(f"--params must name a TOML file, got {args.params!r}")
         params, note = run.resolve_params(args.params, use_defaults=args.defaults)
         backend.check_params(params)  # a value the plant refuses: refused before --out is made
         selected = run.select(prog, names)
