@@ -242,12 +242,15 @@ def test_cli_a_scenario_named_twice_runs_once(fake_core, tmp_path):
 
 
 @pytest.mark.parametrize("seeds, msg", [("-1", "must be in 0..4294967295, got -1"),
-                                        ("0,x", "must be an integer, got 'x'")])
+                                        ("0,x", "must be an integer, got 'x'"),
+                                        ("0,0", "0 is repeated (each seed once)"),
+                                        ("3,1, 03", "3 is repeated (each seed once)")])
 def test_fit_bad_seeds_exit_2_naming_the_entry(seeds, msg, capsys):
     from astro.experiments import fit
 
     assert fit.main(["--check", "--seeds", seeds]) == 2
-    assert f"--seeds entry {msg}" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"--seeds entry {msg}" in err and err.count("\n") == 1
 
 
 def test_cli_bad_seed_exits_2(capsys):

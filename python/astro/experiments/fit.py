@@ -462,6 +462,9 @@ def main(argv=None) -> int:
     out = Path(args.out) if args.out is not None else run.FITTED_FILE
     try:
         seeds = tuple(seed_value(s.strip(), "--seeds entry") for s in args.seeds.split(","))
+        again = next((s for k, s in enumerate(seeds) if s in seeds[:k]), None)
+        if again is not None:  # counted twice it would pass for two seeds in band
+            raise ValueError(f"--seeds entry {again} is repeated (each seed once)")
     except ValueError as exc:
         sys.stderr.write(f"{ap.prog}: error: {exc} (--seeds takes seeds separated by commas)\n")
         return 2
