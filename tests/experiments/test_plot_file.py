@@ -128,6 +128,62 @@ def test_a_1990_file_with_appended_runs_plots_each_or_the_one_asked(tmp_path, ca
         datafile.parse_1990(dat.read_text(encoding="ascii"))
 
 
+@pytest.mark.parametrize("value", ["1.5", "x", "0", "-1", "inf", "nan"])
+def test_run_must_be_a_whole_number(files, capsys, value):
+    # GIVEN a file holding one run, and a --run that is no run number
+    dat, _ = files
+    # WHEN plotted THEN one line saying what --run must be, exit 2, nothing drawn
+    with pytest.raises(SystemExit) as exc:  # the parser's own error, as for --period
+        plot_file.main([str(dat), "--run", value])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"--run must be a whole number ≥ 1, got {value!r}" in err and err.count("\n") == 1
+    assert not (dat.parent / "run_dat.png").exists()
+
+
+def test_run_2_0_is_run_2(tmp_path):
+    # GIVEN a file of two runs WHEN --run 2.0 THEN it is --run 2 (a whole number)
+    dat = tmp_path / "day.dat"
+    dat.write_text(datafile.format_1990((30, 0), rows(5)) + "\n"
+                   + datafile.format_1990((0, 45), rows(8)), encoding="ascii")
+    assert plot_file.main([str(dat), "--run", "2.0"]) == 0 and (tmp_path / "day_dat.png").exists()
+
+
+def test_an_empty_appended_run_is_needed_only_when_it_is_drawn(tmp_path, capsys):
+    # GIVEN a day's file whose second (last) run was started and holds no samples
+    dat = tmp_path / "day.dat"
+    dat.write_text(datafile.format_1990((30, 0), rows(5)) + "\n"
+                   + datafile.format_1990((0, 45), []), encoding="ascii")
+    assert [len(r.raw) for r in plot_file.read_runs(dat, allow_empty=True)] == [5, 0]
+    # WHEN --run 1 is drawn THEN it is, with nothing said about run 2
+    assert plot_file.main([str(dat), "--run", "1"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == f"{tmp_path / 'day_dat.png'}\n" and captured.err == ""
+    # WHEN --run 2 is asked for THEN one line naming the empty run, exit 2
+    assert plot_file.main([str(dat), "--run", "2", "--force"]) == 2
+    err = capsys.readouterr().err
+    assert f"{dat} run 2 holds no samples" in err and err.count("\n") == 1
+    # WHEN every run is drawn THEN run 1 is, and a warning names the empty run 2
+    assert plot_file.main([str(dat)]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == f"{tmp_path / 'day_dat_run1.png'}\n"
+    assert captured.err == f"astro-plot: warning: {dat} run 2 holds no samples: not drawn\n"
+    assert not (tmp_path / "day_dat_run2.png").exists()
+    # AND the one-run readers still refuse an empty run
+    with pytest.raises(plot_file.DataFileError, match="run 2 holds no samples"):
+        plot_file.read_runs(dat)
+
+
+def test_a_file_whose_only_run_is_empty_is_refused(tmp_path, capsys):
+    # GIVEN a 1990 file with one run of no samples WHEN plotted THEN one line, exit 2
+    dat = tmp_path / "none.dat"
+    dat.write_text(datafile.format_1990((30, 0), []), encoding="ascii")
+    assert plot_file.main([str(dat)]) == 2
+    err = capsys.readouterr().err
+    assert f"{dat} holds no samples" in err and err.count("\n") == 1
+    assert not (tmp_path / "none_dat.png").exists()
+
+
 def test_a_dos_end_of_file_mark_is_read_as_the_end():
     # GIVEN a 1990 file as a DOS editor saved it, ^Z last WHEN read THEN the same run
     text = datafile.format_1990((45, 0), rows(2))

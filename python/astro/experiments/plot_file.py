@@ -119,9 +119,16 @@ def parse_csv(text: str) -> StationData:
     return StationData(desired, _raw(rows), "csv", np.asarray(times, dtype=float) if has_time else None)
 
 
-def read_runs(path: str | Path) -> list[StationData]:
+def no_samples(path, k: int, count: int) -> str:
+    """The one-line complaint that run ``k`` of ``count`` in ``path`` holds no samples."""
+    return f"{path}" + (f" run {k}" if count > 1 else "") + " holds no samples"
+
+
+def read_runs(path: str | Path, allow_empty: bool = False) -> list[StationData]:
     """Every run in a station data file of either format (a CSV holds one); DataFileError
-    if it is neither or a run is unusable."""
+    if it is neither or a run is unusable, or a run holds no samples (unless
+    ``allow_empty``: then such a run is returned, its ``raw`` empty, for the caller to
+    judge: astro-plot needs only the runs it draws)."""
     content = Path(path).read_bytes()
     if content.startswith(codecs.BOM_UTF8):  # Excel's "CSV UTF-8" starts with one
         content = content[len(codecs.BOM_UTF8):]
@@ -139,8 +146,8 @@ def read_runs(path: str | Path) -> list[StationData]:
     except DataFileError as exc:
         raise DataFileError(f"{path}: {exc}") from None
     for k, data in enumerate(runs, 1):  # (both parsers have range-checked the counts)
-        if not len(data.raw):
-            raise DataFileError(f"{path}" + (f" run {k}" if len(runs) > 1 else "") + " holds no samples")
+        if not len(data.raw) and not allow_empty:
+            raise DataFileError(no_samples(path, k, len(runs)))
     return runs
 
 
@@ -202,6 +209,17 @@ def _number(name, positive=False):
     return conv
 
 
+def _run_number(s):
+    """argparse type of --run: a whole number ≥ 1 ("2" or "2.0"), or one line naming it."""
+    try:
+        v = float(s)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v >= 1 and v == int(v)):
+        raise argparse.ArgumentTypeError(f"--run must be a whole number ≥ 1, got {s!r}")
+    return int(v)
+
+
 def main(argv=None) -> int:
     from astro.cli_support import tolerant_output
 
@@ -222,10 +240,10 @@ def main(argv=None) -> int:
                     help=f"gauge counts per foot of depth (default {DEFAULT_COUNTS_PER_FT:g})")
     ap.add_argument("--zero-counts", type=_number("--zero-counts"), default=DEFAULT_ZERO_COUNTS,
                     help="mean gauge count at the surface (default 2048)")
-    ap.add_argument("--run", type=_number("--run", positive=True), default=None,
+    ap.add_argument("--run", type=_run_number, default=None,
                     help="plot only run N (1 = first) of a 1990 file holding several; "
-                         "default: each run, FILE_dat_runN.png (a CSV holds one run: --run 1 "
-                         "is ignored with a warning, N > 1 is an error)")
+                         "default: each run that holds samples, FILE_dat_runN.png (a CSV holds "
+                         "one run: --run 1 is ignored with a warning, N > 1 is an error)")
     ap.add_argument("--force", action="store_true", help="replace an existing image")
     args = ap.parse_args(argv)
     src = Path(args.file)
@@ -247,19 +265,26 @@ def main(argv=None) -> int:
             figure_format(base)  # refuse before reading: .png, .jpg/.jpeg, .pdf or .svg
         except ValueError as exc:
             raise DataFileError(f"--out {exc}") from None
-        runs = read_runs(src)
+        runs = read_runs(src, allow_empty=True)  # only the runs drawn must hold samples
         picked = list(enumerate(runs, 1))
         if args.run is not None:
-            n = int(args.run)
+            n = args.run
             if runs[0].fmt == "csv":  # a CSV file holds exactly one run
-                if n != args.run or n != 1:
-                    raise DataFileError(f"--run {args.run:g}: {src} is a CSV file, which holds "
+                if n != 1:
+                    raise DataFileError(f"--run {n}: {src} is a CSV file, which holds "
                                         "one run (--run picks a run of a 1990 file)")
                 sys.stderr.write(f"astro-plot: warning: --run 1 ignored: {src} is a CSV file, "
                                  "which holds one run\n")
-            elif n != args.run or n > len(runs):
-                raise DataFileError(f"--run {args.run:g}: {src} holds {len(runs)} run(s)")
+            elif n > len(runs):
+                raise DataFileError(f"--run {n}: {src} holds {len(runs)} run(s)")
             picked = [(n, runs[n - 1])]
+        empty = [k for k, d in picked if not len(d.raw)]
+        if len(empty) == len(picked):  # nothing to draw: the (first) empty run is named
+            raise DataFileError(no_samples(src, empty[0], len(runs)))
+        for k in empty:  # a day's file with an aborted run: the others are still drawn
+            sys.stderr.write(f"astro-plot: warning: {no_samples(src, k, len(runs))}: "
+                             "not drawn\n")
+        picked = [(k, d) for k, d in picked if len(d.raw)]
         several = len(runs) > 1
         outs = [(k, d, base.with_name(f"{base.stem}_run{k}{base.suffix}") if several and args.run is None
                  else base) for k, d in picked]
