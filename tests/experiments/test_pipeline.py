@@ -470,3 +470,41 @@ def test_a_damaged_fitted_file_does_not_break_params_or_defaults(tmp_path, monke
     # AND flying the fitted set itself still says what is wrong with it
     with pytest.raises(ValueError, match="fitted_params.toml: not valid TOML"):
         run.resolve_params(None)
+
+
+def test_ctrl_c_while_flying_is_one_line_exit_130_and_leaves_no_empty_folder(
+        fake_core, tmp_path, capsys, monkeypatch):
+    # GIVEN a run interrupted (Ctrl-C) while the scenarios are flown, into a new --out
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(run, "run_many", interrupted)
+    out = tmp_path / "new" / "rep"
+    # WHEN it is interrupted THEN one line, no traceback, exit 130 (128 + SIGINT)
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 130
+    err = capsys.readouterr().err
+    assert err == "astro-experiments: interrupted: nothing written\n"
+    # AND the folders it created (out, figures/ and the missing parent) are gone again
+    assert not (tmp_path / "new").exists()
+    # AND an --out that was there before stays, without the figures/ this run made in it
+    out.mkdir(parents=True)
+    (out / "notes.txt").write_text("mine")
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 130
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+
+
+def test_ctrl_c_while_the_report_is_written_names_what_was_written(fake_core, tmp_path, capsys,
+                                                                    monkeypatch):
+    # GIVEN a run interrupted after its figures were written, before report.md
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(report, "write_text_atomic", interrupted)
+    out = tmp_path / "rep"
+    # WHEN it is interrupted THEN exit 130 and one line naming the figure and the missing report
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 130
+    err = capsys.readouterr().err.splitlines()  # the progress line, then the message
+    assert err[-1] == (f"astro-experiments: interrupted: wrote figures/roll_step.png in {out} "
+                       "but not report.md")
+    assert len(err) == 2 and "Traceback" not in "".join(err)
+    # AND the figure is whole, no report (nor a temporary file) is left, and figures/ stays
+    assert (out / "figures" / "roll_step.png").read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in out.rglob("*")) == ["figures", "roll_step.png"]

@@ -91,6 +91,38 @@ def _make_out(out) -> None:
             raise ValueError(f"--out {out}: {folder} {problem}")
 
 
+def _missing_dirs(out) -> list:
+    """The folders ``_make_out`` would create for ``out`` (out/figures, out and any missing
+    parents), deepest first: those an interrupted run removes again if they are empty."""
+    missing = [p for p in (out / "figures", out, *out.parents) if not p.exists()]
+    return sorted(missing, key=lambda p: len(p.parts), reverse=True)
+
+
+def _file_state(path):
+    """What identifies the file at ``path`` (None if nothing): an atomic write changes it."""
+    try:
+        st = path.lstat()
+    except OSError:
+        return None
+    return (st.st_ino, st.st_mtime_ns, st.st_size)
+
+
+def _interrupted(out, planned, before, created) -> str:
+    """After Ctrl-C: remove the folders this run created that are still empty and say, in
+    one line, which of the planned files it wrote (each is whole: written atomically)."""
+    for folder in created:
+        try:
+            folder.rmdir()  # only an empty one: a folder holding anything stays
+        except OSError:
+            pass
+    written = [rel for rel in planned if _file_state(out / rel) != before.get(rel)]
+    if not written:
+        return "interrupted: nothing written"
+    shown = ", ".join(written[:4]) + (f" and {len(written) - 4} more" if len(written) > 4 else "")
+    return (f"interrupted: wrote {shown} in {out}"
+            + ("" if "report.md" in written else " but not report.md"))
+
+
 def main(argv=None) -> int:
     from pathlib import Path
 
@@ -114,6 +146,7 @@ def main(argv=None) -> int:
     ap.add_argument("--list", action="store_true", help="list scenario and sweep names, then exit")
     args = ap.parse_args(argv)
 
+    out, planned, before, created = None, [], {}, []  # what a Ctrl-C has to account for
     try:
         prog = scenarios.load()
         if args.list:
@@ -146,6 +179,9 @@ def main(argv=None) -> int:
         # report.md and every figure this selection draws: one that exists (without
         # --force) or is a folder is refused now, not after the runs have been flown
         report.check_free(out, prog, {s.name for s in selected}, force=args.force)
+        planned = report.planned_files(prog, {s.name for s in selected})
+        before = {rel: _file_state(out / rel) for rel in planned}
+        created = _missing_dirs(out)
         _make_out(out)
         t0 = time.monotonic()
         runs = run.run_many(selected, seed=args.seed, params=params, profile=args.profile,
@@ -159,6 +195,11 @@ def main(argv=None) -> int:
     except (ValueError, FileExistsError, OSError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"astro-experiments: error: {exc}\n")
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: no traceback, no empty folders, 128 + SIGINT
+        if getattr(sys.stderr, "isatty", lambda: False)():
+            sys.stderr.write("\n")  # end the progress bar's line
+        sys.stderr.write(f"astro-experiments: {_interrupted(out, planned, before, created)}\n")
+        return 130
     print(report.table_text(results, skipped))
     not_judged = f"{len(skipped)} not judged (runs not selected); " if skipped else ""
     print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; {not_judged}"
