@@ -170,6 +170,30 @@ def test_bad_entries_name_what_is_wrong(mutate, msg):
     assert "scenario" in str(exc.value) or "sweep" in str(exc.value)
 
 
+@pytest.mark.parametrize("table", ["scenario", "sweep"])
+@pytest.mark.parametrize("name", [["a"], 5, "", "../evil", "a/b", ".hidden", "a b", "x" * 65,
+                                  "é", "-lead"])
+def test_a_name_that_is_no_safe_file_name_is_refused(table, name):
+    # GIVEN the committed file with one scenario's or sweep's name not a safe file name
+    # (it becomes figures/NAME.png, and a sweep's NAME_VALUE is a member's)
+    # WHEN it is loaded
+    # THEN a ScenarioError names the entry, the form a name must have and the value
+    with pytest.raises(sc.ScenarioError) as exc:
+        sc.from_dict(_with(lambda d: d[table][0].update(name=name)))
+    msg = str(exc.value)
+    assert f"{table} " in msg and "name must be a letter or digit, then letters, digits, " \
+        "'_' or '-' (at most 64 characters)" in msg and f"got {name!r}" in msg
+
+
+@pytest.mark.parametrize("name", ["a", "Run-2", "x" * 64, "0_start"])
+def test_a_safe_name_is_accepted_and_planned_under_figures(name):
+    # GIVEN a scenario renamed to a safe file name WHEN loaded THEN its figure is NAME.png
+    from astro.experiments import report
+
+    prog = sc.from_dict(_with(lambda d: d["scenario"][0].update(name=name)))
+    assert f"figures/{name}.png" in report.planned_files(prog, [name])
+
+
 def test_invalid_toml_is_a_scenario_error(tmp_path):
     bad = tmp_path / "s.toml"
     bad.write_text("[[scenario]\nname=", encoding="utf-8")

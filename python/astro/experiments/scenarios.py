@@ -8,6 +8,7 @@ newtons, newton-metres, feet, raw hand-controller bytes (0..255, 0x80 centre).
 from __future__ import annotations
 
 import difflib
+import re
 from astro.toml_compat import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -204,6 +205,19 @@ def _text(where, key, v) -> str:
     return v
 
 
+#: A scenario or sweep name is part of file names (figures/NAME.png, NAME_sensors.png): a
+#: letter or digit, then letters, digits, "_" or "-", at most 64 characters in all.
+NAME_FORM = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
+NAME_FORM_TEXT = "a letter or digit, then letters, digits, '_' or '-' (at most 64 characters)"
+
+
+def _name(where, v) -> str:
+    """A scenario's or sweep's ``name``: a string of NAME_FORM, else ScenarioError."""
+    if not isinstance(v, str) or not NAME_FORM.fullmatch(v):
+        raise _fail(where, f"name must be {NAME_FORM_TEXT}, got {v!r}")
+    return v
+
+
 def _ints(where, key, v, n, lo, hi, first=0) -> tuple[int, ...]:
     """A list of ``n`` integers in lo..hi (``n`` None: any non-zero length); ``first`` is
     the index in ``key`` of ``v[0]`` (``v`` a tail of that list), for the messages."""
@@ -278,6 +292,7 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
     for key in ("name", "group", "figure", "title", "desired"):
         if key not in c:
             raise _fail(where, f"missing key {key!r}")
+    name = _name(where, c["name"])
     if c["group"] not in GROUPS:
         raise _fail(where, f"group = {c['group']!r} unknown (known: {', '.join(GROUPS)})")
     record_s = _num(where, "record_s", c["record_s"], 1.0, 3600.0)
@@ -321,7 +336,7 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
                           _num(where, "yaw_correction.levels_per_dps", yaw["levels_per_dps"], 0, 15),
                           int(_num(where, "yaw_correction.max_levels", yaw["max_levels"], 0, 15)))
     return Scenario(
-        name=str(c["name"]), group=c["group"], figure=str(c["figure"]), title=str(c["title"]),
+        name=name, group=c["group"], figure=str(c["figure"]), title=str(c["title"]),
         panel=_panel(where, c["panel"]),
         p=_ints(where, "p", c["p"], 3, 0, 255), d=_ints(where, "d", c["d"], 3, 0, 255),
         i=_ints(where, "i", c["i"], 2, 0, 255), depth=_ints(where, "depth", c["depth"], 3, 0, 255),
@@ -351,6 +366,7 @@ def _sweep(raw: dict[str, Any], by_name: dict[str, Scenario]) -> Sweep:
     for key in ("name", "base", "figure", "title", "gain", "values"):
         if key not in raw:
             raise _fail(where, f"missing key {key!r}")
+    _name(where, raw["name"])  # its members' names (NAME_VALUE) are file names too
     if not isinstance(raw["base"], str) or raw["base"] not in by_name:
         raise _fail(where, f"base = {raw['base']!r} is not a scenario")
     gain = raw["gain"]
