@@ -117,12 +117,11 @@ def miss(target, value) -> float:
     """Distance outside the band in band widths (0 inside; 10 for "never"/nan)."""
     if value is None or not math.isfinite(value):
         return 10.0  # "never" (nan) or a degenerate ratio: judged a miss, as Target.holds does
+    if target.holds(value):
+        return 0.0
     width = (target.hi - target.lo) if math.isfinite(target.hi) else max(target.lo, 1e-9)
-    if value < target.lo:
-        return (target.lo - value) / width
-    if value > target.hi:
-        return (value - target.hi) / width
-    return 0.0
+    d = (target.lo - value) / width if value <= target.lo else (value - target.hi) / width
+    return max(d, 1e-9)  # on an open end (Target.lo_open, hi_open): out, if only just
 
 
 def miss_count(target, value) -> float:

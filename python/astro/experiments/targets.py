@@ -1,7 +1,8 @@
 """The SPEC §5 calibration bands as data, each with its thesis section and figure.
 
 A target is a number measured from one or more runs of the programme (how: run.py
-``MEASURES[key]``) and a closed band ``lo <= value <= hi`` it must land in.  Where SPEC §5
+``MEASURES[key]``) and a band ``lo <= value <= hi`` it must land in, open at an end
+(``lo_open``, ``hi_open``: ``lo < value``, ``value < hi``) where SPEC §5 says "<" or "larger".  Where SPEC §5
 gives words ("same", "±5 counts") the band below is our reading of them, stated in ``note``.
 
 Windows used throughout (s from the take-data up-clock, t = 0), as judge.py measures them:
@@ -35,16 +36,23 @@ class Target:
     unit: str
     runs: tuple[str, ...]  # scenario/sweep-member names the measurement needs
     note: str = ""
+    lo_open: bool = False  # lo itself is out of band (SPEC "larger": lo < value)
+    hi_open: bool = False  # hi itself is out of band (SPEC "<": value < hi)
 
     def holds(self, value: float) -> bool:
-        """True only for a finite value inside [lo, hi]; nan ("never") is a miss."""
-        return value is not None and math.isfinite(value) and self.lo <= value <= self.hi
+        """True only for a finite value inside the band (lo and hi in it unless open);
+        nan ("never") is a miss."""
+        if value is None or not math.isfinite(value):
+            return False
+        above = self.lo < value if self.lo_open else self.lo <= value
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return above and below
 
     def band_text(self) -> str:
         if self.hi == INF:
-            return f"≥ {self.lo:g} {self.unit}".strip()
+            return f"{'>' if self.lo_open else '≥'} {self.lo:g} {self.unit}".strip()
         if self.lo == 0.0:
-            return f"≤ {self.hi:g} {self.unit}".strip()
+            return f"{'<' if self.hi_open else '≤'} {self.hi:g} {self.unit}".strip()
         return f"{self.lo:g}–{self.hi:g} {self.unit}".strip()
 
 
@@ -130,11 +138,13 @@ TARGETS: tuple[Target, ...] = (
            "time after the diver lets go until both errors are within ±7.5° for 10 s"),
     Target("yaw_rate_0_0", "yaw rate during regulation at (0°,0°)", "§6",
            "held to less than 1.0 degrees per second", 0.0, 1.0, "deg/s",
-           ("regulation_0_0",), "mean |rotation rate about the pool vertical| (truth)"),
+           ("regulation_0_0",), "mean |rotation rate about the pool vertical| (truth)",
+           hi_open=True),  # SPEC §5: "< 1.0 °/s"
     Target("yaw_rate_ordering", "yaw rate larger at other attitudes", "§6",
            "greater when the teleoperator was in other orientations", 1.0, INF, "×",
            ("regulation_0_0", "regulation_45_0", "regulation_0_45"),
-           "min(yaw rate at (45°,0°), (0°,45°)) over yaw rate at (0°,0°)"),
+           "min(yaw rate at (45°,0°), (0°,45°)) over yaw rate at (0°,0°)",
+           lo_open=True),  # SPEC §5: "larger at other attitudes", so 1× is no pass
     Target("depth_hold_best", "depth hold, all tests (best run)", "5.3.1 (§5.3)",
            "within ±0.5 feet of the desired depth most of the time", 0.3, 0.8, "ft",
            _DEPTH_RUNS, "smallest per-run p95 |gauge depth − hold depth|"),
