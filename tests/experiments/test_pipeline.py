@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from astro.experiments import backend, cli, judge, report, run, scenarios
+from astro.experiments import backend, cli, figures, judge, report, run, scenarios
 from astro.reference.mixer import strip
 
 
@@ -182,12 +182,16 @@ def test_a_sweep_member_runs_alone_and_is_listed(fake_core, tmp_path, capsys):
     (["--out", "X", "--profile", "turbo"], "unknown profile 'turbo'"),
     (["--out", "X", "--params", "missing.toml"], "no such parameter file"),
     (["--out", "X", "--params", "a.toml", "--defaults"], "exclude each other"),
+    # an empty --params is no file, not "the fitted set" (it was silently ignored)
+    (["--out", "X", "--params", ""], "--params must name a TOML file, got ''"),
+    (["--out", "X", "--params", "", "--defaults"], "exclude each other"),
 ])
 def test_cli_user_errors_are_one_line_exit_2(fake_core, tmp_path, monkeypatch, capsys, argv, msg):
     monkeypatch.chdir(tmp_path)
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
     assert msg in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "X").exists()  # refused before --out is made
 
 
 def test_cli_out_under_a_file_or_over_a_report_directory_is_one_line(fake_core, tmp_path, capsys):
@@ -238,12 +242,15 @@ def test_cli_a_scenario_named_twice_runs_once(fake_core, tmp_path):
 
 
 @pytest.mark.parametrize("seeds, msg", [("-1", "must be in 0..4294967295, got -1"),
-                                        ("0,x", "must be an integer, got 'x'")])
+                                        ("0,x", "must be an integer, got 'x'"),
+                                        ("0,0", "0 is repeated (each seed once)"),
+                                        ("3,1, 03", "3 is repeated (each seed once)")])
 def test_fit_bad_seeds_exit_2_naming_the_entry(seeds, msg, capsys):
     from astro.experiments import fit
 
     assert fit.main(["--check", "--seeds", seeds]) == 2
-    assert f"--seeds entry {msg}" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"--seeds entry {msg}" in err and err.count("\n") == 1
 
 
 def test_cli_bad_seed_exits_2(capsys):
@@ -285,6 +292,28 @@ def test_cli_an_existing_figure_is_refused_before_anything_is_flown(fake_core, t
     assert f"{out / existing} exists (use --force to replace it)" in err
     assert err.count("\n") == 1 and not flown
     assert (out / existing).read_text() == "x"
+
+
+@pytest.mark.parametrize("existing", ["report.md", "figures/roll_step.png"])
+def test_cli_a_dangling_symlink_in_place_of_a_file_is_refused_without_force(
+        fake_core, tmp_path, capsys, monkeypatch, existing):
+    # GIVEN an --out whose report.md or figure is a symbolic link to nothing (a dangling
+    # link counts as existing, as for the station's data files, docs/station.md)
+    flown = []
+    monkeypatch.setattr(run, "run_many", lambda *a, **k: flown.append(1) or {})
+    out = tmp_path / "rep"
+    (out / "figures").mkdir(parents=True)
+    (out / existing).symlink_to(tmp_path / "nothere")
+    # WHEN run without --force
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 2
+    # THEN one line naming it, exit 2, nothing flown and the link left as it was
+    err = capsys.readouterr().err
+    assert f"{out / existing} exists (use --force to replace it)" in err
+    assert err.count("\n") == 1 and not flown
+    assert (out / existing).is_symlink() and not (tmp_path / "nothere").exists()
+    # AND the writers themselves refuse it too (not only the pre-flight check)
+    with pytest.raises(FileExistsError, match="exists"):
+        figures.write_text_atomic(out / existing, "x")
 
 
 def test_planned_files_are_the_files_the_report_writes(fake_core, tmp_path, prog):
@@ -441,3 +470,41 @@ def test_a_damaged_fitted_file_does_not_break_params_or_defaults(tmp_path, monke
     # AND flying the fitted set itself still says what is wrong with it
     with pytest.raises(ValueError, match="fitted_params.toml: not valid TOML"):
         run.resolve_params(None)
+
+
+def test_ctrl_c_while_flying_is_one_line_exit_130_and_leaves_no_empty_folder(
+        fake_core, tmp_path, capsys, monkeypatch):
+    # GIVEN a run interrupted (Ctrl-C) while the scenarios are flown, into a new --out
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(run, "run_many", interrupted)
+    out = tmp_path / "new" / "rep"
+    # WHEN it is interrupted THEN one line, no traceback, exit 130 (128 + SIGINT)
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 130
+    err = capsys.readouterr().err
+    assert err == "astro-experiments: interrupted: nothing written\n"
+    # AND the folders it created (out, figures/ and the missing parent) are gone again
+    assert not (tmp_path / "new").exists()
+    # AND an --out that was there before stays, without the figures/ this run made in it
+    out.mkdir(parents=True)
+    (out / "notes.txt").write_text("mine")
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 130
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+
+
+def test_ctrl_c_while_the_report_is_written_names_what_was_written(fake_core, tmp_path, capsys,
+                                                                    monkeypatch):
+    # GIVEN a run interrupted after its figures were written, before report.md
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(report, "write_text_atomic", interrupted)
+    out = tmp_path / "rep"
+    # WHEN it is interrupted THEN exit 130 and one line naming the figure and the missing report
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 130
+    err = capsys.readouterr().err.splitlines()  # the progress line, then the message
+    assert err[-1] == (f"astro-experiments: interrupted: wrote figures/roll_step.png in {out} "
+                       "but not report.md")
+    assert len(err) == 2 and "Traceback" not in "".join(err)
+    # AND the figure is whole, no report (nor a temporary file) is left, and figures/ stays
+    assert (out / "figures" / "roll_step.png").read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in out.rglob("*")) == ["figures", "roll_step.png"]

@@ -117,12 +117,11 @@ def miss(target, value) -> float:
     """Distance outside the band in band widths (0 inside; 10 for "never"/nan)."""
     if value is None or not math.isfinite(value):
         return 10.0  # "never" (nan) or a degenerate ratio: judged a miss, as Target.holds does
+    if target.holds(value):
+        return 0.0
     width = (target.hi - target.lo) if math.isfinite(target.hi) else max(target.lo, 1e-9)
-    if value < target.lo:
-        return (target.lo - value) / width
-    if value > target.hi:
-        return (value - target.hi) / width
-    return 0.0
+    d = (target.lo - value) / width if value <= target.lo else (value - target.hi) / width
+    return max(d, 1e-9)  # on an open end (Target.lo_open, hi_open): out, if only just
 
 
 def miss_count(target, value) -> float:
@@ -462,6 +461,9 @@ def main(argv=None) -> int:
     out = Path(args.out) if args.out is not None else run.FITTED_FILE
     try:
         seeds = tuple(seed_value(s.strip(), "--seeds entry") for s in args.seeds.split(","))
+        again = next((s for k, s in enumerate(seeds) if s in seeds[:k]), None)
+        if again is not None:  # counted twice it would pass for two seeds in band
+            raise ValueError(f"--seeds entry {again} is repeated (each seed once)")
     except ValueError as exc:
         sys.stderr.write(f"{ap.prog}: error: {exc} (--seeds takes seeds separated by commas)\n")
         return 2
