@@ -4,20 +4,31 @@ Hand-written. Sections are owned by their areas: keep edits inside your own sect
 """
 
 from collections.abc import Sequence
-from typing import SupportsIndex
+from typing import Any, SupportsFloat, SupportsIndex, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
+# What the runtime takes (shared by both sections). An integer is an int, a numpy integer
+# (anything with __index__) or a float with a whole value (2048.0, what np.linspace or
+# np.zeros give; 2048.5, NaN and bools are refused at runtime, which no type can say);
+# a number is anything float() reads (numpy floats and integers included). A vector of
+# either is a sequence (list, tuple, bytes, ...) or a 1-D numpy array of numbers.
+_Int = int | float | SupportsIndex | np.floating[Any]
+_Float = SupportsFloat
+_NumberArray = npt.NDArray[np.integer[Any] | np.floating[Any]]
+_IntVector = Sequence[_Int] | _NumberArray
+_FloatVector = Sequence[_Float] | _NumberArray
+
 # ==========================================================================================
 # BEGIN controller section (owner: controller core; docs/controller.md is the contract)
 # ==========================================================================================
 
-_Int = int | float | SupportsIndex  # a float only with a whole value (2048.0); 2048.5, NaN, bools refused
 _IntArray = npt.ArrayLike  # an (N, k) array of integers, or of floats with whole values; NaN, 2048.5, objects refused
 
+@final
 class Output:
     """One controller cycle's result (read-only; equality by value; docs/controller.md §7)."""
 
@@ -74,7 +85,7 @@ class Output:
         """Adjusted, flipped gyros roll, pitch, yaw, counts 0..4095 (2048 = zero rate)."""
     def to_dict(self) -> dict[str, object]:
         """All fields by name."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     def __hash__(self) -> int: ...
     def __copy__(self) -> Output:
         """The object itself (outputs are read-only)."""
@@ -85,19 +96,20 @@ class Output:
     def _from_fields(fields: dict[str, object]) -> Output:
         """An Output from the dict ``to_dict`` gives (every field checked; ValueError names it)."""
 
+@final
 class Controller:
     """Thesis-profile controller (SPEC §3) with the Table 5.2.1 gains P 8/8/8 D 8/8/10 I 6/7 depth 40/40/40.
 
     While a call holds its state (a ``step_batch`` in another thread), other calls on it raise ValueError.
     """
 
-    def __init__(self) -> None: ...
+    def __new__(cls) -> Controller: ...
     def set_gains(
         self,
-        p: Sequence[_Int] | None = None,
-        d: Sequence[_Int] | None = None,
-        i: Sequence[_Int] | None = None,
-        depth: Sequence[_Int] | None = None,
+        p: _IntVector | None = None,
+        d: _IntVector | None = None,
+        i: _IntVector | None = None,
+        depth: _IntVector | None = None,
     ) -> None:
         """Replace the gains of the terms given (p, d, depth: 3 ints; i: 2 ints; each 0..255, dimensionless).
 
@@ -111,10 +123,10 @@ class Controller:
         """RX_Euler: desired roll and pitch, integer degrees −255..255; clears the integral sums."""
     def step(
         self,
-        gauges: Sequence[_Int],
-        gyros: Sequence[_Int],
-        thc: Sequence[_Int] | None = None,
-        rhc: Sequence[_Int] | None = None,
+        gauges: _IntVector,
+        gyros: _IntVector,
+        thc: _IntVector | None = None,
+        rhc: _IntVector | None = None,
     ) -> Output:
         """One control cycle. gauges: 4 raw counts 0..4095; gyros: 3 raw counts 0..4095 (roll, pitch, yaw);
         thc, rhc: 3 hand-controller bytes 0..255 (0x80 centre; None = centred)."""
@@ -152,10 +164,10 @@ class Controller:
 
 def step(
     ctl: Controller,
-    gauges: Sequence[_Int],
-    gyros: Sequence[_Int],
-    thc: Sequence[_Int] | None = None,
-    rhc: Sequence[_Int] | None = None,
+    gauges: _IntVector,
+    gyros: _IntVector,
+    thc: _IntVector | None = None,
+    rhc: _IntVector | None = None,
 ) -> Output:
     """Module-level form of ``Controller.step`` (counts 0..4095, bytes 0..255)."""
 
@@ -165,7 +177,7 @@ def step_batch(
     gyros: _IntArray,
     thc: _IntArray | None = None,
     rhc: _IntArray | None = None,
-    fields: Sequence[str] | None = None,
+    fields: Sequence[str] | npt.NDArray[np.str_] | None = None,
 ) -> dict[str, np.ndarray]:
     """Step one controller through N cycles (GIL released).
 
@@ -179,10 +191,11 @@ def step_batch(
     unchanged) when the output arrays cannot be allocated.
     """
 
+@final
 class ControllerBank:
     """M independent controllers stepped one cycle each by ``step_bank``."""
 
-    def __init__(self, n: _Int | None = None, controllers: ControllerBank | Sequence[Controller] | None = None) -> None:
+    def __new__(cls, n: _Int | None = None, controllers: ControllerBank | Sequence[Controller] | None = None) -> ControllerBank:
         """``n`` (0..1 000 000) new thesis-profile controllers, or copies of ``controllers`` (a bank or
         a sequence of Controllers, not a set; one of the two)."""
     def __len__(self) -> int: ...
@@ -192,10 +205,10 @@ class ControllerBank:
         """Replace every controller by these states."""
     def set_gains(
         self,
-        p: Sequence[_Int] | None = None,
-        d: Sequence[_Int] | None = None,
-        i: Sequence[_Int] | None = None,
-        depth: Sequence[_Int] | None = None,
+        p: _IntVector | None = None,
+        d: _IntVector | None = None,
+        i: _IntVector | None = None,
+        depth: _IntVector | None = None,
         index: _Int | None = None,
     ) -> None:
         """As ``Controller.set_gains``, for every controller or only ``index``."""
@@ -211,7 +224,7 @@ class ControllerBank:
         gyros: _IntArray,
         thc: _IntArray | None = None,
         rhc: _IntArray | None = None,
-        fields: Sequence[str] | None = None,
+        fields: Sequence[str] | npt.NDArray[np.str_] | None = None,
     ) -> dict[str, np.ndarray]:
         """Same as ``step_bank(self, ...)``."""
 
@@ -221,7 +234,7 @@ def step_bank(
     gyros: _IntArray,
     thc: _IntArray | None = None,
     rhc: _IntArray | None = None,
-    fields: Sequence[str] | None = None,
+    fields: Sequence[str] | npt.NDArray[np.str_] | None = None,
 ) -> dict[str, np.ndarray]:
     """Step M independent controllers one cycle each (GIL released): row j of gauges (M, 4),
     gyros (M, 3) raw counts 0..4095 and thc/rhc (M, 3) bytes 0..255 (or None) feeds controller j.
@@ -237,8 +250,7 @@ def step_bank(
 
 # --- plant --- (docs/plant.md is the contract; units in every docstring)
 
-from typing import Any, TypedDict  # noqa: E402
-
+@final
 class PlantReading:
     """Raw sensor counts sampled at the end of a step, as RdAtoD reads the A/D."""
 
@@ -250,6 +262,7 @@ class PlantReading:
         """Roll, pitch, yaw gyros, 12-bit counts; 2048 ≈ 0 °/s, ≈22.9 counts per °/s;
         raw roll and yaw counts fall with positive body rate (RdAtoD flips them)."""
 
+@final
 class PlantTruth:
     """The simulated vehicle's true state."""
 
@@ -281,6 +294,7 @@ class PlantTruth:
     def pool_velocity(self) -> tuple[float, float, float]:
         """Pool-frame velocity, m/s."""
 
+@final
 class Plant:
     """The simulated ASTRO (6-DOF body, thrusters, pool, divers, sensors).
 
@@ -289,7 +303,7 @@ class Plant:
     ``advance`` / ``sample`` raise ValueError naming what diverged and the time span, and
     keep doing so until ``set_pose`` places the vehicle again: no NaN reaches a reading."""
 
-    def __init__(self, seed: int | None = None, params: dict[str, float] | None = None) -> None:
+    def __new__(cls, seed: SupportsIndex | None = None, params: dict[str, float] | None = None) -> Plant:
         """A plant at rest, level, at the trim depth (``trim_depth_ft``, ft) in the middle
         of the pool (x = y = 0 m), plant clock t = 0 s.
 
@@ -300,11 +314,11 @@ class Plant:
         trim depth the pool does not hold raises ValueError naming it (a trim depth out of
         the pool names ``params["trim_depth_ft"]``, or ``params["pool_depth_ft"]`` when only
         the pool was changed, with the limit of each rounded inward)."""
-    def step(self, motors: Sequence[int], dt: float) -> PlantReading:
+    def step(self, motors: _IntVector, dt: _Float) -> PlantReading:
         """Fly ``dt`` s (0 < dt ≤ 3600; RK4 at physics_dt_s, 1 kHz default) with 8 thruster
         levels −15..15 (LSX USX LPX UPX LY UY SZ PZ), then sample the sensors. ValueError
         if the state diverges (see the class docstring)."""
-    def advance(self, motors: Sequence[int], dt: float) -> None:
+    def advance(self, motors: _IntVector, dt: _Float) -> None:
         """Fly ``dt`` s without sampling (ValueError on divergence, as ``step``)."""
     def sample(self) -> PlantReading:
         """Sample the sensors now (ValueError while the state is diverged)."""
@@ -319,8 +333,8 @@ class Plant:
     @property
     def holding(self) -> bool:
         """True while divers hold the vehicle."""
-    def set_pose(self, roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0,
-                 depth: float | None = None, x: float = 0.0, y: float = 0.0) -> None:
+    def set_pose(self, roll: _Float = 0.0, pitch: _Float = 0.0, yaw: _Float = 0.0,
+                 depth: _Float | None = None, x: _Float = 0.0, y: _Float = 0.0) -> None:
         """Place at rest: roll/pitch/yaw degrees, depth ft (None = trim depth), x/y m (pool
         frame); clears a divergence. The position must be inside the pool: |x|, |y| at most
         the walls (pool_length_m / 2, pool_width_m / 2) and depth at most the bottom
@@ -331,30 +345,30 @@ class Plant:
         the 12 ft pool), else ValueError naming the coordinate, the attitude and the limit
         there. Printed limits are rounded inward, so each is accepted. Above the surface
         (depth < 0) is allowed: the vehicle is then in air."""
-    def set_velocity(self, velocity: Sequence[float] | None = None,
-                     omega: Sequence[float] | None = None) -> None:
+    def set_velocity(self, velocity: _FloatVector | None = None,
+                     omega: _FloatVector | None = None) -> None:
         """Set body velocity (m/s) and body rates (deg/s)."""
-    def push(self, t_start: float, duration: float, force: Sequence[float] | None = None,
-             torque: Sequence[float] | None = None, frame: str = "body") -> None:
+    def push(self, t_start: _Float, duration: _Float, force: _FloatVector | None = None,
+             torque: _FloatVector | None = None, frame: str = "body") -> None:
         """Diver push: force N ('body' or 'pool' frame) and torque N m (body) from t_start s."""
-    def random_push(self, t_start: float, duration: float, force: float = 0.0,
-                    torque: float = 0.0) -> None:
+    def random_push(self, t_start: _Float, duration: _Float, force: _Float = 0.0,
+                    torque: _Float = 0.0) -> None:
         """Push of force N and torque N m (sizes, >= 0) in seeded random directions."""
-    def hold(self, t_start: float, duration: float, roll: float = 0.0, pitch: float = 0.0,
-             yaw: float | None = None, position: Sequence[float] | None = None) -> None:
+    def hold(self, t_start: _Float, duration: _Float, roll: _Float = 0.0, pitch: _Float = 0.0,
+             yaw: _Float | None = None, position: _FloatVector | None = None) -> None:
         """Divers hold the vehicle at (roll, pitch[, yaw]) degrees and at ``position`` (m,
         pool frame, z up; None = where it is when the hold starts), as for zeroing (§4.0).
         The position must be in the box set_pose uses (|x|, |y| and −z each at most the
         walls and the bottom less 16 in), else ValueError printing the position and the
         coordinate's range in m, rounded inward."""
-    def jet(self, position: Sequence[float], direction: Sequence[float], strength: float,
-            radius: float = 2.0, t_start: float = 0.0, t_end: float = ...,
-            gust: float = 0.0) -> None:
+    def jet(self, position: _FloatVector, direction: _FloatVector, strength: _Float,
+            radius: _Float = 2.0, t_start: _Float = 0.0, t_end: _Float = ...,
+            gust: _Float = 0.0) -> None:
         """Side water jet at ``position`` (pool m) flowing along ``direction``: ``strength`` N
         at the nozzle, fading as exp(−d²/radius²) downstream; behind the nozzle (upstream)
         it fades smoothly to zero within radius / 4, so it never pulls toward the nozzle;
         ``gust`` = relative unsteadiness."""
-    def leak(self, t: float, box: str) -> None:
+    def leak(self, t: _Float, box: str) -> None:
         """Box 'control' | 'camera' | 'battery' starts leaking at t s."""
     def leak_bits(self) -> int:
         """RXSTATS leak bits now: 0x04 control, 0x02 camera, 0x08 battery."""
@@ -381,7 +395,7 @@ def plant_param_table() -> list[_PlantParamInfo]:
     """Every plant parameter, one plain dict each: name, unit, default, min, max (the
     plausible range an override must respect), source, doc."""
 
-def run_closed_loop(scenario: dict[str, Any], seed: int | None = None) -> dict[str, np.ndarray]:
+def run_closed_loop(scenario: dict[str, Any], seed: SupportsIndex | None = None) -> dict[str, np.ndarray]:
     """Fly a scenario closed-loop (plant + Rust thesis controller), GIL released. ``seed``:
     int in 0..2**64-1 fixing every random stream; ``None`` is the same as 0, not random.
 

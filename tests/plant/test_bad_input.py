@@ -382,7 +382,7 @@ def _stub_defaults(fn):
 def test_given_stub_then_plant_and_run_closed_loop_defaults_match_the_runtime():
     tree = _stub_plant_section()
     plant = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Plant")
-    init = next(n for n in plant.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+    init = next(n for n in plant.body if isinstance(n, ast.FunctionDef) and n.name == "__new__")  # pyo3 constructors live on __new__ (stubtest)
     rcl = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "run_closed_loop")
     for stub_fn, runtime in [(init, astro_core.Plant), (rcl, astro_core.run_closed_loop)]:
         sig = inspect.signature(runtime)
@@ -411,7 +411,7 @@ def test_given_docstrings_then_they_give_units():
     tree = _stub_plant_section()
     plant = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Plant")
     doc = {n.name: ast.get_docstring(n) or "" for n in plant.body if isinstance(n, ast.FunctionDef)}
-    assert "ft" in doc["__init__"] and "None" in doc["__init__"]
+    assert "ft" in doc["__new__"] and "None" in doc["__new__"]
     assert all(u in doc["truth"] for u in ("degrees", "ft", "m/s", "deg/s", " s"))
     runtime_params = astro_core.Plant.params.__doc__
     assert "unit" in runtime_params and "inches" in runtime_params
