@@ -8,7 +8,9 @@ returns a numpy array of the same values (``zero_step_ports``: zeros where there
 reversal, as the core's array). Every input is checked before any controller changes.
 """
 
-from collections.abc import Mapping, Set
+from collections.abc import Mapping, Sequence, Set
+
+from astro.scalars import shortened
 
 from . import panel as sw
 from . import validate
@@ -40,18 +42,47 @@ def _field_names(fields) -> tuple:
 
 
 def _rows(name: str, rows, width: int, lo: int, hi: int) -> list:
-    """Every row of an (N, width) input as a tuple of checked integers; an element is named
-    `name[j, i]`, as the core names it."""
-    shape = f"{name} must be an (N, {width}) array of integers, got {rows!r}"
+    """Every row of an (N, width) input as a tuple of checked integers, refused as the core
+    refuses it (it reads the input with numpy.asarray): what numpy makes no array of, or a
+    ragged one; an array whose dtype is not integer or float (object, bool, string); any
+    shape but (N, width) (an empty list is zero rows). An element is named `name[j, i]`."""
+    kind = f"{name} must be an integer array of shape (N, {width}), got"
     try:
-        lists = [_row(row) for row in _row(rows)]
+        top = _row(rows)
+        shape = _shape(rows, top)
     except (TypeError, ValueError):
-        raise ValueError(shape) from None
-    for j, row in enumerate(lists):
-        if len(row) != width:
-            raise ValueError(f"{name} must have shape (N, {width}), but row {j} has {len(row)} values")
-    return [tuple(validate.ranged(f"{name}[{j}, {i}]", v, lo, hi) for i, v in enumerate(row))
-            for j, row in enumerate(lists)]
+        # not iterable (None, 5): here the core names numpy's dtype('O') or shape (); this
+        # wording is the reference's own, which tests/reference/test_batch.py holds it to
+        raise ValueError(f"{name} must be an (N, {width}) array of integers, got {rows!r}") from None
+    if shape is None:  # ragged: numpy makes no array of it
+        raise ValueError(f"{kind} {shortened(repr(rows), 80)}")
+    if shape == (0,):  # an empty list (or 1-D array): zero rows, whatever its dtype
+        return []
+    dtype = getattr(rows, "dtype", None)
+    if dtype is not None and getattr(dtype, "kind", None) not in ("i", "u", "f"):
+        raise ValueError(f"{kind} dtype {dtype!r}")
+    if len(shape) != 2 or shape[1] != width:
+        raise ValueError(f"{name} must have shape (N, {width}), got shape {shape!r}")
+    return [tuple(validate.ranged(f"{name}[{j}, {i}]", v, lo, hi) for i, v in enumerate(_row(row)))
+            for j, row in enumerate(top)]
+
+
+def _shape(values, items=None):
+    """The shape numpy gives ``values`` (``items``: its items, if already listed): an
+    array's own; for nested sequences (lists, tuples, ranges, ...; a string or a bytes
+    object is a scalar to numpy) the lengths down to the scalars, None when ragged; () for a
+    scalar (anything else)."""
+    shape = getattr(values, "shape", None)
+    if isinstance(shape, tuple) and hasattr(values, "dtype"):
+        return shape
+    if items is None:
+        if not isinstance(values, Sequence) or isinstance(values, (str, bytes)):
+            return ()
+        items = _row(values)
+    inner = {_shape(v) for v in items}
+    if len(inner) > 1 or None in inner:
+        return None
+    return (len(items),) + (inner.pop() if inner else ())
 
 
 def _row(values) -> list:
@@ -138,6 +169,9 @@ class ControllerBank:
 
     def __len__(self) -> int:
         return len(self._ctls)
+
+    def __repr__(self) -> str:
+        return f"ControllerBank({len(self._ctls)} controllers)"  # the core's
 
     # --- saving: every controller's Controller.__getstate__, as astro_core pickles a bank ---
     def __getstate__(self) -> list:

@@ -7,25 +7,41 @@ from collections.abc import Mapping, Set
 from astro.scalars import as_integer, is_bool as _is_bool
 
 
+def real(value) -> float:
+    """The float a real number holds. A float (a subclass too) is read for the value it
+    holds, not through its ``__float__``, as the core reads one (CPython's PyFloat_AsDouble);
+    anything else through ``float()``, whose TypeError or ValueError the caller maps."""
+    return float.__float__(value) if isinstance(value, float) else float(value)
+
+
 def integer(name: str, value) -> int:
     """An int, anything with __index__ (numpy integers), or a float with a whole value
-    (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools are refused."""
+    (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools are refused; so is a value
+    whose conversion raises TypeError or ValueError (docs/controller.md §8)."""
+    wrong = f"{name} = {value!r} is not an integer"
     if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
         # float, numpy float16..longdouble: a whole value only (False for NaN and ±inf too);
         # no bool is one (Python's is Integral, numpy's no Real)
-        if not float(value).is_integer():
-            raise ValueError(f"{name} = {value!r} is not an integer")
-        return int(value)
-    v = as_integer(value)
+        try:
+            f = real(value)
+        except (TypeError, ValueError):
+            raise ValueError(wrong) from None
+        if not f.is_integer():
+            raise ValueError(wrong)
+        return int(f)
+    try:
+        v = as_integer(value)
+    except ValueError:  # an __index__ of the user's refusing its own value
+        v = None
     if v is None:
-        raise ValueError(f"{name} = {value!r} is not an integer")
+        raise ValueError(wrong)
     return v
 
 
 def ranged(name: str, value, lo: int, hi: int) -> int:
     v = integer(name, value)
     if not lo <= v <= hi:
-        shown = float(value) if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral) else v
+        shown = real(value) if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral) else v
         raise ValueError(f"{name} = {shown!r} is outside {lo}..{hi}")
     return v
 
@@ -38,7 +54,7 @@ def number(name: str, value) -> float:
     if _is_bool(value) or not (hasattr(kind, "__float__") or hasattr(kind, "__index__")):
         raise ValueError(f"{name} = {value!r} is not a number")
     try:
-        return float(value)
+        return real(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} = {value!r} is not a number") from None
 
@@ -47,9 +63,17 @@ def items(name: str, values, n: int, what: str = "integers") -> list:
     """The n items of a sequence, unconverted. bytes, bytearray and memoryview are sequences
     of integers (a natural encoding of hand-controller and gain bytes, as the core reads
     them); strings, sets and dicts are refused (their order is arbitrary, or a string's
-    characters are no counts)."""
+    characters are no counts). A wrong length is counted for a list or a tuple; any other
+    iterable is read for n + 1 items at most, so "got more" (the core's messages)."""
     if isinstance(values, (str, Set, Mapping)):
         raise ValueError(f"{name} must be a sequence of {n} {what}, got {values!r}")
+    if isinstance(values, (list, tuple)):
+        if len(values) != n:
+            raise ValueError(f"{name} must have {n} values, got {len(values)}")
+        return list(values)
+    if isinstance(values, memoryview) and values.ndim > 1:
+        # Python cannot iterate one (NotImplementedError); its rows, as a 2-D ndarray's
+        values = iter(values.tolist())
     try:
         # n + 1 items at most: enough to tell a wrong length, and an endless iterator ends
         got = list(itertools.islice(values, n + 1))

@@ -1,0 +1,147 @@
+"""The reference and the core answer the same input the same way ("the same API shape so
+tests can swap one for the other"): the same value, or the same exception type and message
+(docs/controller.md §8, §11)."""
+
+import astro_core
+import numpy as np
+import pytest
+
+import astro.reference as reference
+
+G = [2048, 2048, 1523, 2573]
+R = [2048, 2048, 2048]
+GA = np.array([G, G])
+RA = np.array([R, R])
+
+
+class FloatTypeError(float):
+    """A float whose __float__ refuses (TypeError): the value it holds is still 3.0."""
+
+    def __float__(self):
+        raise TypeError("no float for you")
+
+
+class FloatValueError(float):
+    def __float__(self):
+        raise ValueError("no float for you")
+
+
+class HalfTypeError(float):
+    def __float__(self):
+        raise TypeError("no float for you")
+
+
+def _outcome(mod, call):
+    """("ok", value) or (exception type, message) of ``call(mod)``."""
+    try:
+        result = call(mod)
+    except Exception as e:  # noqa: BLE001: compared, not swallowed
+        return type(e), str(e)
+    return "ok", result
+
+
+def _panel_after(mod, value):
+    c = mod.Controller()
+    c.set_panel(value)
+    return c.panel
+
+
+def _gains_after(mod, **kw):
+    c = mod.Controller()
+    c.set_gains(**kw)
+    return c.gains
+
+
+def _motors(mod, gauges, gyros=R):
+    return mod.step(mod.Controller(), gauges, gyros).motors
+
+
+CASES = {
+    # 3a: a float subclass whose __float__ raises: the core reads the value the float holds
+    "panel-float-subclass-TypeError": lambda mod: _panel_after(mod, FloatTypeError(3.0)),
+    "panel-float-subclass-ValueError": lambda mod: _panel_after(mod, FloatValueError(3.0)),
+    "panel-float-subclass-not-whole": lambda mod: _panel_after(mod, HalfTypeError(3.5)),
+    "euler-float-subclass": lambda mod: mod.Controller().set_euler(FloatTypeError(3.0), 0),
+    "gain-float-subclass": lambda mod: _gains_after(mod, p=[FloatTypeError(3.0), 8, 8]),
+    "gauge-float-subclass": lambda mod: _motors(mod, [FloatTypeError(2048.0), 2048, 1523, 2573]),
+    "gauge-float-subclass-out-of-range": lambda mod: _motors(mod, [FloatTypeError(5000.0), 2048, 1523, 2573]),
+    # 3b: the batch calls read their arrays as numpy does
+    "batch-object-dtype-gauges": lambda mod: mod.step_batch(mod.Controller(), GA.astype(object), RA),
+    "batch-object-dtype-gyros": lambda mod: mod.step_batch(mod.Controller(), GA, RA.astype(object)),
+    "batch-bool-dtype": lambda mod: mod.step_batch(mod.Controller(), GA.astype(bool), RA),
+    "batch-(0, 5)": lambda mod: mod.step_batch(mod.Controller(), np.zeros((0, 5)), np.zeros((0, 3))),
+    "batch-1-D": lambda mod: mod.step_batch(mod.Controller(), np.zeros(4), np.zeros((1, 3))),
+    "batch-3-D": lambda mod: mod.step_batch(mod.Controller(), np.zeros((2, 4, 1)), RA),
+    "batch-list-wrong-width": lambda mod: mod.step_batch(mod.Controller(), [[1, 2, 3, 4, 5]], [R]),
+    "batch-list-1-D": lambda mod: mod.step_batch(mod.Controller(), G, [R]),
+    "batch-ragged-list": lambda mod: mod.step_batch(mod.Controller(), [G, G + [1]], [R, R]),
+    "batch-thc-wrong-width": lambda mod: mod.step_batch(mod.Controller(), GA, RA, thc=np.zeros((2, 2))),
+    "bank-object-dtype": lambda mod: mod.step_bank(mod.ControllerBank(2), GA.astype(object), RA),
+    "batch-empty-object-1-D": lambda mod: len(mod.step_batch(mod.Controller(), np.zeros(0, object), np.zeros((0, 3)))["motors"]),
+    # 3c: a list or a tuple too long is counted; another iterable is read one item past
+    "list-too-long": lambda mod: _motors(mod, G, R + [2048]),
+    "tuple-too-long": lambda mod: _motors(mod, tuple(G) + (1,)),
+    "gains-list-too-long": lambda mod: _gains_after(mod, p=[1] * 5),
+    "iterator-too-long": lambda mod: _motors(mod, iter(G + [1])),
+    "ndarray-too-long": lambda mod: _motors(mod, np.array(G + [1])),
+    "bytes-too-long": lambda mod: _gains_after(mod, i=b"\x01\x02\x03"),
+    # 4: a 2-D memoryview is its rows, as a 2-D ndarray
+    "gains-2-D-ndarray": lambda mod: _gains_after(mod, p=np.zeros((2, 3), int)),
+    # 3d: reprs
+    "bank-repr": lambda mod: repr(mod.ControllerBank(3)),
+    "empty-bank-repr": lambda mod: repr(mod.ControllerBank(0)),
+}
+
+
+@pytest.mark.parametrize("call", CASES.values(), ids=CASES.keys())
+def test_given_an_input_when_given_to_both_then_they_answer_alike(call):
+    # GIVEN an input WHEN the core and the reference take it
+    core = _outcome(astro_core, call)
+    ref = _outcome(reference, call)
+    # THEN the same value, or the same exception type and message
+    assert ref == core
+
+
+def test_given_a_float_subclass_whose_float_raises_then_its_value_is_used():
+    # GIVEN a float subclass holding 236.0 whose __float__ raises TypeError
+    c = reference.Controller()
+    # WHEN it is the panel THEN the value it holds is taken, no TypeError escapes
+    c.set_panel(FloatTypeError(236.0))
+    assert c.panel == 236
+    # AND one holding 3.5 is refused as 3.5 is, naming the argument
+    with pytest.raises(ValueError, match=r"^roll = 3\.5 is not an integer$"):
+        c.set_euler(HalfTypeError(3.5), 0)
+
+
+def test_given_a_too_long_list_then_the_message_counts_its_values():
+    with pytest.raises(ValueError, match=r"^gyros must have 3 values, got 4$"):
+        reference.step(reference.Controller(), G, R + [2048])
+
+
+def test_given_an_object_or_wrongly_shaped_array_then_step_batch_refuses_it_naming_it():
+    c = reference.Controller()
+    with pytest.raises(ValueError, match=r"^gauges must be an integer array of shape \(N, 4\), got dtype dtype\('O'\)$"):
+        reference.step_batch(c, GA.astype(object), RA)
+    with pytest.raises(ValueError, match=r"^gauges must have shape \(N, 4\), got shape \(0, 5\)$"):
+        reference.step_batch(c, np.zeros((0, 5)), np.zeros((0, 3)))
+
+
+def test_given_a_2d_memoryview_for_gains_then_value_error_names_p_as_for_a_2d_ndarray():
+    # GIVEN a (2, 3) memoryview, which Python cannot iterate (NotImplementedError)
+    view = memoryview(bytes(6)).cast("B", (2, 3))
+    # WHEN given as p THEN ValueError naming p, the core's message for a (2, 3) ndarray
+    # (the core's own memoryview fix is another change's; compared with its ndarray answer)
+    with pytest.raises(ValueError) as core:
+        astro_core.Controller().set_gains(p=np.zeros((2, 3), int))
+    with pytest.raises(ValueError, match=r"^p must have 3 values, got 2$") as ref:
+        reference.Controller().set_gains(p=view)
+    assert str(ref.value) == str(core.value)
+    # AND a (4, 3) one is read one row past, as a (4, 3) ndarray is
+    with pytest.raises(ValueError, match=r"^d must have 3 values, got more$"):
+        reference.Controller().set_gains(d=memoryview(bytes(12)).cast("B", (4, 3)))
+    with pytest.raises(ValueError, match=r"^d must have 3 values, got more$"):
+        astro_core.Controller().set_gains(d=np.zeros((4, 3), int))
+
+
+def test_given_a_bank_then_its_repr_is_the_cores():
+    assert repr(reference.ControllerBank(3)) == "ControllerBank(3 controllers)" == repr(astro_core.ControllerBank(3))
