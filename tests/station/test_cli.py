@@ -170,8 +170,9 @@ def test_a_terminal_that_cannot_show_a_degree_sign_gets_the_line_anyway(tmp_path
 
 
 def test_headless_link_failure_during_a_run_says_what_was_not_saved(tmp_path, capsys):
-    # GIVEN a headless station on a socket:// link whose peer hangs up after 0.5 s, and a
-    # script that starts a data run at once
+    # GIVEN a headless station on a socket:// link whose peer, a vehicle asking for the
+    # panel (TXSPANEL, 0x60) as the real one does continuously, so that it sees take data go
+    # on, hangs up after 0.5 s; and a script that starts a data run at once
     import socket
     import threading
     import time
@@ -183,7 +184,9 @@ def test_headless_link_failure_during_a_run_says_what_was_not_saved(tmp_path, ca
 
     def peer():
         conn, _ = srv.accept()
-        time.sleep(0.5)
+        for _ in range(10):
+            conn.sendall(b"\x60")
+            time.sleep(0.05)
         conn.close()
         srv.close()
 

@@ -213,3 +213,43 @@ def test_a_confirms_the_pair_of_files_the_dump_will_write(tmp_path, given):
     out = execute(StationState(), "a", str(tmp_path / given))
     # THEN the confirmation names both files written: out.dat and out.csv
     assert out.note == f"data files {tmp_path / 'out.dat'} and {tmp_path / 'out.csv'}"
+
+
+@pytest.mark.parametrize(
+    "key,text,needle",
+    [
+        ("p", "1_0 2 3", "roll '1_0' is not a whole number"),  # int() takes digit groups
+        ("p", "\u0663 2 3", "roll '\u0663' is not a whole number"),  # Arabic-Indic three
+        ("e", "45 \uff10", "pitch '\uff10' is not a whole number"),  # full-width zero
+        ("l", "40 40 ４０", "z '４０' is not a whole number"),
+        ("r", "+ 8 8", "roll '\\+' is not a whole number"),
+    ],
+)
+def test_only_ascii_whole_numbers_are_accepted_naming_the_field(key, text, needle):
+    # GIVEN a station WHEN a gain or angle is typed with a digit group or non-ASCII digits
+    s = StationState()
+    before = (list(s.gains.prop), list(s.gains.rate), list(s.gains.depth), list(s.euler_des))
+    # THEN it is refused naming the field, and nothing changes
+    with pytest.raises(CommandError, match=needle):
+        execute(s, key, text)
+    assert before == (s.gains.prop, s.gains.rate, s.gains.depth, s.euler_des)
+
+
+def test_signed_ascii_whole_numbers_are_still_accepted():
+    # GIVEN a station WHEN angles are typed with signs and leading zeros THEN they are taken
+    s = StationState()
+    execute(s, "e", "+045, -010")
+    assert s.euler_des == [45, -10]
+
+
+def test_a_huge_whole_number_is_refused_in_one_short_line():
+    # GIVEN a gain of 5000 digits (beyond int()'s digit limit) WHEN typed
+    with pytest.raises(CommandError) as info:
+        execute(StationState(), "p", "9" * 5000 + " 8 8")
+    # THEN the refusal names the field, in one short line
+    msg = str(info.value)
+    assert msg.startswith("roll 999") and "\n" not in msg and len(msg) < 100
+    # and a long one int() still converts is refused by its range, shortened too
+    with pytest.raises(CommandError, match="roll 9{40}… is outside 0…255") as info:
+        execute(StationState(), "p", "9" * 300 + " 8 8")
+    assert len(str(info.value)) < 100

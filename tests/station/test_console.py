@@ -28,6 +28,14 @@ async def pump(pilot, veh, seconds=0.15):
         await pilot.pause(0.02)
 
 
+async def take_data(pilot, veh):
+    """Switch 8 on, and the vehicle asks for the panel (as the real one does continuously),
+    so it sees the run: a run pending. (One it never saw is no run, and nothing pending.)"""
+    await pilot.press("8")
+    await pump(pilot, veh, 0.05)
+    veh.request("TXSPANEL")
+
+
 def sent(frames, header):
     return [f for f in frames if f[0] == header]
 
@@ -129,6 +137,28 @@ async def _invalid(tmp_path):
         assert "pitch 95 is outside" in str(app.query_one("#message").render())
 
 
+async def _digit_groups_and_foreign_digits(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test() as pilot:
+        for typed, field in (("1_0 2 3", "roll '1_0'"), ("\u0663 2 3", "roll '\u0663'")):
+            # WHEN a gain is typed at the p prompt with a digit group or an Arabic-Indic digit
+            await pilot.press("p")
+            app.query_one("#prompt").value = typed
+            await pilot.press("enter")
+            await pump(pilot, veh, 0.2)
+            # THEN it is refused naming the field, nothing is sent, the gains stay
+            message = str(app.query_one("#message").render())
+            assert f"refused: {field} is not a whole number" in message
+            assert not sent(frames, 0xCB)
+            assert app.engine.state.gains.prop == [8, 8, 8]
+            await pilot.press("escape")
+
+
+def test_the_prompt_takes_only_ascii_whole_numbers(tmp_path):
+    # GIVEN a console
+    asyncio.run(_digit_groups_and_foreign_digits(tmp_path))
+
+
 async def _leak(tmp_path):
     app, veh, frames = make(tmp_path, bell=True)
     bells = []
@@ -165,7 +195,7 @@ def test_leak_status_shows_the_alarm(tmp_path, monkeypatch):
 async def _quit_during_run(tmp_path):
     app, veh, frames = make(tmp_path)
     async with app.run_test() as pilot:
-        await pilot.press("8")  # take data on: a run is pending
+        await take_data(pilot, veh)  # take data on: a run is pending
         await pump(pilot, veh)
         # WHEN the operator presses Esc (or Ctrl-Q) once
         await pilot.press("escape")
@@ -291,7 +321,7 @@ async def _ctrl_q_in_prompt(tmp_path, pending):
     app, veh, frames = make(tmp_path)
     async with app.run_test() as pilot:
         if pending:
-            await pilot.press("8")  # take data on: a run is pending
+            await take_data(pilot, veh)  # take data on: a run is pending
         await pilot.press("e")  # the input line is open and has the focus
         await pump(pilot, veh)
         # WHEN the operator presses Ctrl-Q in it
@@ -321,7 +351,7 @@ def test_ctrl_q_in_the_input_line_cancels_it_during_a_data_run(tmp_path):
 async def _link_fails_during_run(tmp_path):
     app, veh, frames = make(tmp_path)
     async with app.run_test() as pilot:
-        await pilot.press("8")  # take data on: a run is pending
+        await take_data(pilot, veh)  # take data on: a run is pending
         await pump(pilot, veh)
 
         def broken(*a, **k):

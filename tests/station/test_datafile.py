@@ -176,3 +176,15 @@ def test_a_file_pattern_is_probed_at_its_widest_month_name(tmp_path, monkeypatch
     # THEN it is refused at start-up, naming its widest expansion, not lost in September
     assert too_long is not None and "is too long" in too_long and "September.dat" in too_long
     assert fits is None
+
+
+def test_csv_rows_carry_the_set_point_in_force_from_their_sample_on(tmp_path):
+    # GIVEN a run of 5 samples started at (45, 0), set to (10, -10) from sample 3 on
+    rows = [(2048,) * 7] * 5
+    dat, csv_name = datafile.write_run(str(tmp_path / "run.dat"), (45, 0), rows, 0.4, flat,
+                                       setpoints=((0, (45, 0)), (3, (10, -10))))
+    # THEN each CSV row has the angles of its sample, and the 1990 header the run's start
+    with open(csv_name) as fh:
+        desired = [tuple(r[2:4]) for r in list(csv.reader(fh))[1:]]
+    assert desired == [("45", "0")] * 3 + [("10", "-10")] * 2
+    assert datafile.read_1990(dat).euler == (45, 0)

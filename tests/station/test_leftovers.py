@@ -208,3 +208,18 @@ def test_a_young_empty_file_under_the_name_is_left_alone(tmp_path):
     lines = leftovers.tidy(str(tmp_path))
     assert tmp.exists() and (tmp_path / "k.dat").read_text() == ""
     assert lines[0].startswith(f"left {tmp} alone")
+
+
+def test_a_csv_leftover_with_more_rows_than_its_1990_twin_is_left_alone(tmp_path):
+    # GIVEN g.dat, a complete run of 5 samples, and an old CSV leftover of g.csv with 7
+    # whole rows (another run's CSV: more rows than the twin holds, so not cut short)
+    datafile.write_new(tmp_path / "g.dat", datafile.format_1990((0, 0), ROWS))
+    more = ROWS + [(9, 9, 9, 9, 2048, 2048, 2048)] * 2
+    tmp = leftover(tmp_path, "g.csv", datafile.format_csv((0, 0), more, 0.4, flat))
+    # WHEN the folder is tidied
+    lines = leftovers.tidy(str(tmp_path))
+    # THEN it is not removed as incomplete: left where it is, and one line says so
+    assert tmp.exists() and not (tmp_path / "g.csv").exists()
+    assert len(lines) == 1
+    assert lines[0].startswith(f"left {tmp} alone") and "rename it to keep it" in lines[0]
+    assert "7 rows" in lines[0] and "5 samples" in lines[0]

@@ -292,9 +292,12 @@ def _dumping_bench(tmp_path, announced=3, have=1, name="run.dat"):
 
 
 def test_stopping_during_a_run_says_what_is_not_saved(tmp_path):
-    # GIVEN a data run in progress (take data on, nothing dumped yet)
+    # GIVEN a data run in progress (take data on, the vehicle given the panel, nothing
+    # dumped yet)
     b = Bench(tmp_path)
     b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(0.2)
     # WHEN the station stops THEN it reports the run as not saved and writes nothing
     assert "data run in progress" in b.p.unsaved()
     line, lost = b.p.abandon()
@@ -1113,3 +1116,73 @@ def test_a_snapshot_keeps_every_field_of_the_dump(tmp_path):
     # THEN its dump equals the live one (run number and link loss included), in copied lists
     assert snap.dump == b.s.dump and (snap.dump.run, snap.dump.link_lost) == (1, "dump")
     assert snap.dump.gauges is not b.s.dump.gauges and snap.dump.gyros is not b.s.dump.gyros
+
+
+def test_each_csv_row_carries_the_set_point_in_force_at_its_sample(tmp_path):
+    # GIVEN a run at (45, 0) whose take-data edge reaches the vehicle (its panel answer) at
+    # `edge`, and `e 10 -10` + `t` 2.1 s later (5.25 sample periods of 0.4 s)
+    import csv
+
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "lab.dat"))
+    b.p.command("e", "45 0")
+    b.run(0.3)
+    b.p.set_switch("data", True)
+    while not any(n == "RXSPANEL" and int(x) & 0x01 for n, x in b.got):
+        b.run(0.005)
+    edge = b.clock()
+    b.run(2.1 - (b.clock() - edge))
+    b.p.command("e", "10 -10")
+    b.p.command("t")
+    sent = b.clock() - edge
+    b.run(4.0 - (b.clock() - edge))
+    # WHEN the run ends and the vehicle dumps its 10 samples
+    b.p.set_switch("data", False)
+    b.run(0.3)
+    v.dump(10)
+    b.run(3.0)
+    # THEN the rows before the send carry (45, 0), those after it (10, -10): the vehicle
+    # records one sample a period from its edge, at an unknown phase within the period, so
+    # the change lands on sample floor(5.25) or the next (±1 sample, docs/station.md)
+    with open(tmp_path / "lab.csv") as fh:
+        desired = [(int(r[2]), int(r[3])) for r in list(csv.reader(fh))[1:]]
+    assert len(desired) == 10
+    first = desired.index((10, -10))
+    assert int(sent / 0.4) <= first <= int(sent / 0.4) + 1
+    assert desired == [(45, 0)] * first + [(10, -10)] * (10 - first)
+    # and the 1990 file's header holds the angles the run started with, as WPVSECS.C's did
+    assert datafile.read_1990(tmp_path / "lab.dat").euler == (45, 0)
+
+
+def test_a_run_the_vehicle_never_heard_is_no_run_even_with_switch_8_left_on(tmp_path):
+    # GIVEN no vehicle on the link and take data on for 3 s (LINK LOST meanwhile)
+    b = Bench(tmp_path, link_lost_after=0.5)
+    b.p.set_switch("data", True)
+    b.run(3.0)
+    assert b.s.link_lost
+    # WHEN the station stops with switch 8 still on
+    # THEN nothing is pending: the same "no run" verdict as with switch 8 off, no sample count
+    assert b.p.unsaved() is None
+    line, lost = b.p.abandon()
+    assert not lost
+    assert line == ("take data was on 3.0 s, but the vehicle was not heard (link lost), so it "
+                    "never saw it: no run")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_nothing_is_said_about_the_link_after_the_shutdowns_file_is_written(tmp_path):
+    # GIVEN a dump with 1 of 3 samples in, the vehicle still dumping
+    b = _dumping_bench(tmp_path, announced=3, have=1)
+    # WHEN the station stops (its partial file written) while the link still runs, the
+    # vehicle still saying it dumps, then falling silent
+    line, lost = b.p.abandon()
+    assert lost and "PARTIAL run, 1 of 3 samples" in line
+    said = b.s.log_total
+    for _ in range(3):
+        b.veh.send("RXSTATS", Status.DUMPING)
+        b.run(0.5)
+    b.veh.on_request("TXSTATS", lambda: None)
+    b.run(5.0)
+    # THEN no line follows the file's: no "no dump was announced", no LINK LOST
+    assert b.s.log_total == said, list(b.s.log)[-3:]

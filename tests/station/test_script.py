@@ -54,12 +54,31 @@ def test_good_script_parses_to_steps():
         ("wait soon", "not a number"),
         ("wait roll 50 40", "above high bound"),
         ("print now", "takes no arguments"),
+        # only ASCII numbers, as docs/station.md promises (int() and float() take more)
+        ("key p 1_0 2 3", "roll '1_0' is not a whole number"),
+        ("key p \u0663 2 3", "roll '\u0663' is not a whole number"),
+        ("thc 1_0 0 0", "x '1_0' is not a whole number"),
+        ("rhc 0 \u0663 0", "pitch '\u0663' is not a whole number"),
+        ("wait 1_0", "wait '1_0' is not a number"),
+        ("wait \u0663", "wait '\u0663' is not a number"),
+        ("wait 1e3", "wait '1e3' is not a number"),
+        ("wait heard 2_0", "timeout '2_0' is not a number"),
+        ("wait roll \uff11 5", "low bound '\uff11' is not a number"),
+        ("wait roll 0 inf", "high bound 'inf' is not a number"),
+        ("wait nan", "wait 'nan' is not a number"),
     ],
 )
 def test_bad_line_is_reported_with_its_number(line, needle):
     with pytest.raises(ScriptError, match=needle) as info:
         parse("switch power on\n" + line, "run.txt")
     assert str(info.value).startswith("run.txt:2:")
+
+
+def test_decimal_times_and_signed_bounds_are_accepted():
+    # GIVEN the decimal forms docs/station.md shows WHEN parsed THEN kept as numbers
+    steps = parse("wait 2.5\nwait .5\nwait 3.\nwait roll -10 +10.25 4\nthc -5 +5 0\n")
+    assert [s.args for s in steps] == [("time", 2.5), ("time", 0.5), ("time", 3.0),
+                                       ("roll", -10.0, 10.25, 4.0), (-5, 5, 0)]
 
 
 def test_a_zero_timeout_is_allowed():

@@ -2,7 +2,7 @@
 
 A command either acts at once (i d s o t ESC) or asks for values (a e p r j l). Input is
 validated before anything changes: gains 0–255, roll −180…180°, pitch −90…90°, whole
-numbers only. SPEC defect 1: the listing binds `r` twice; here `t` transmits the Euler
+numbers only, in ASCII (`whole_number`; a script's times: `decimal_number`). SPEC defect 1: the listing binds `r` twice; here `t` transmits the Euler
 angles and `r` sets the rate gains, as Table 2.3.1 says.
 
 `execute` returns the names of the messages (from the vehicle's table, PVASTRO.MSG) that
@@ -12,7 +12,10 @@ must now be sent; `protocol` builds their bytes from the state.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
+
+from astro.scalars import shortened
 
 from .state import IRIS_MAX, TKDATA, StationState
 
@@ -91,6 +94,32 @@ class Outcome:
     quit: bool = False
 
 
+# The operator's numbers, ASCII only: int() and float() would also take digit groups (`1_0`),
+# other scripts' digits (`٣`, `３`) and, for float, exponents and inf / nan.
+_WHOLE = re.compile(r"[+-]?[0-9]+")
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+
+
+def whole_number(tok: str, name: str) -> int:
+    """`tok` as a whole number, `[+-]?[0-9]+` in ASCII; CommandError naming `name` if not.
+    Every place that reads the operator's whole numbers (the prompts, a script's key values
+    and hand-controller offsets) uses this one."""
+    if not _WHOLE.fullmatch(tok):
+        raise CommandError(f"{name} {shortened(tok)!r} is not a whole number")
+    try:
+        return int(tok)
+    except ValueError:  # more digits than int() converts (4300 by default)
+        raise CommandError(f"{name} {shortened(tok)} has too many digits") from None
+
+
+def decimal_number(tok: str, name: str) -> float:
+    """`tok` as a decimal number (`2`, `2.5`, `.5`, `-10`; ASCII, no exponent, no inf or
+    nan); CommandError naming `name` if not. A script's times and bounds use this one."""
+    if not _DECIMAL.fullmatch(tok):
+        raise CommandError(f"{name} {shortened(tok)!r} is not a number")
+    return float(tok)
+
+
 def parse_values(cmd: Command, text: str) -> tuple[int, ...]:
     """Parse `text` ("8 8 10" or "8,8,10") into the command's validated integers."""
     tokens = text.replace(",", " ").split()
@@ -101,12 +130,9 @@ def parse_values(cmd: Command, text: str) -> tuple[int, ...]:
         )
     values = []
     for f, tok in zip(cmd.fields, tokens):
-        try:
-            v = int(tok, 10)
-        except ValueError:
-            raise CommandError(f"{f.name} {tok!r} is not a whole number") from None
+        v = whole_number(tok, f.name)
         if not f.lo <= v <= f.hi:
-            raise CommandError(f"{f.name} {v} is outside {f.lo}…{f.hi}{f.unit}")
+            raise CommandError(f"{f.name} {shortened(str(v))} is outside {f.lo}…{f.hi}{f.unit}")
         values.append(v)
     return tuple(values)
 

@@ -4,7 +4,8 @@ Two files per run, written together:
 - the 1990 format as SPEC §4 lays it out, with WPVSECS.C's field widths: the desired roll
   and pitch (`%4d\\t%4d`), the sample count (`%4ld`), then one line per sample of seven
   tab-separated raw counts (four gauges, three gyros);
-- a CSV with a header row: sample, time, raw counts and engineering units.
+- a CSV with a header row: sample, time, the desired angles in force at that sample, raw
+  counts and engineering units.
 
 Rules: an existing file is never overwritten (the next free name `stem_1`, `stem_2`, … is
 chosen and reported), and a file appears on disk only complete (temp file, fsync, then a
@@ -160,18 +161,32 @@ def read_1990_runs(path: str | os.PathLike) -> list[Run]:
         return parse_1990_runs(fh.read())
 
 
+# The desired angles during a run: (first sample, (roll, pitch)) in sample order, each in
+# force from its sample until the next one's.
+Setpoints = Sequence[tuple[int, tuple[int, int]]]
+
+
 def format_csv(
-    euler: Sequence[int], rows: Sequence[Row], period_s: float, attitude: AttitudeFn
+    euler: Sequence[int], rows: Sequence[Row], period_s: float, attitude: AttitudeFn,
+    setpoints: Setpoints = (),
 ) -> str:
-    """CSV text: one line per sample, time = index × `period_s` [s] (the vehicle's cycle)."""
+    """CSV text: one line per sample, time = index × `period_s` [s] (the vehicle's cycle).
+
+    The desired angles of sample k are those of the last `setpoints` entry starting at or
+    before k, else `euler` (the run's angles at its start)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
+    changes = sorted(setpoints, key=lambda c: c[0])
+    desired, i = tuple(euler), 0
     for k, row in enumerate(rows):
+        while i < len(changes) and changes[i][0] <= k:
+            desired = tuple(changes[i][1])
+            i += 1
         roll, pitch, depth = attitude(row[:4])
         rates = gyro_rates_dps(row[4:7])
         w.writerow(
-            [k, f"{k * period_s:.3f}", euler[0], euler[1], *row]
+            [k, f"{k * period_s:.3f}", desired[0], desired[1], *row]
             + [f"{roll:.3f}", f"{pitch:.3f}", f"{depth:.4f}"]
             + [f"{r:.3f}" for r in rates]
         )
@@ -366,8 +381,12 @@ def write_run(
     rows: Sequence[Row],
     period_s: float,
     attitude: AttitudeFn,
+    setpoints: Setpoints = (),
 ) -> tuple[str, str]:
     """Write the 1990 file and the CSV for one run; returns the two paths actually used.
+
+    `euler` is the run's desired angles at its start (the 1990 file's header, as WPVSECS.C
+    printed eulerdes at the up edge); `setpoints` the changes during it, for the CSV's rows.
 
     If `name` (or its CSV sibling) exists, the next free `stem_N` name is used instead.
     CsvNotWritten if the 1990 file was written but the CSV failed (kept: it is complete).
@@ -379,7 +398,7 @@ def write_run(
         except FileExistsError:
             continue
         try:
-            write_new(csv_name, format_csv(euler, rows, period_s, attitude))
+            write_new(csv_name, format_csv(euler, rows, period_s, attitude, setpoints))
         except FileExistsError:
             os.unlink(dat)
             continue

@@ -12,10 +12,12 @@ writer still at work, e.g. a second station, is never touched) is
   it could replace it (an empty file holds no run);
 - removed if it is NAME itself (killed after the link, before the clean-up) or incomplete;
 - left alone, and said so, if it is complete but NAME now holds another file: removing it
-  would lose a run.
+  would lose a run; so is a whole CSV whose rows cannot be checked against its 1990 twin
+  (there is none, or it holds fewer samples than the CSV rows: no cut-short write).
 
 Complete means: a 1990 file that parses with its announced count and ends with its last
 line; a CSV with our header, whole rows, and as many rows as its 1990 twin (same stem).
+Incomplete: anything else, but a whole CSV is incomplete only with fewer rows than its twin.
 Every action is one line for the operator. Nothing else in the folder is touched.
 """
 
@@ -118,17 +120,31 @@ def _csv_rows(text: str | None) -> int | None:
     return len(rows) - 1
 
 
-def is_complete(tmp: str, name: str) -> bool | None:
-    """Whether leftover `tmp` holds the whole of the file `name` was to be; None when that
-    cannot be told (a well-formed CSV without a 1990 twin to count its rows against)."""
+def _judge(tmp: str, name: str) -> tuple[bool | None, str]:
+    """(is_complete's answer, and when None why it cannot be told: the line's reason)."""
     text = _read(tmp)
     if _is_csv(name):
         rows = _csv_rows(text)
         if rows is None:
-            return False  # cut short or not ours: incomplete whatever its twin says
+            return False, ""  # cut short or not ours: incomplete whatever its twin says
         want = _twin_count(name)
-        return None if want is None else rows == want
-    return _count_1990(text) is not None
+        if want is None:
+            return None, ("without that run's 1990 file beside it its rows cannot be "
+                          "counted")
+        if rows > want:
+            # whole rows past the twin's count: no write cut short, but not that 1990 file's
+            # CSV either (another run's, say): removing it might lose a run
+            return None, (f"its {rows} rows are more than the {want} samples of the 1990 "
+                          "file beside it, so that file cannot vouch for it")
+        return rows == want, ""
+    return _count_1990(text) is not None, ""
+
+
+def is_complete(tmp: str, name: str) -> bool | None:
+    """Whether leftover `tmp` holds the whole of the file `name` was to be; None when that
+    cannot be told: a well-formed CSV without a 1990 twin to count its rows against, or
+    with more rows than its twin holds samples (not cut short, so not incomplete)."""
+    return _judge(tmp, name)[0]
 
 
 def _same_file(a: str, b: str) -> bool:
@@ -159,10 +175,9 @@ def tidy_one(tmp: str, name: str, now: float | None = None) -> str:
     """Restore, remove or leave one leftover; returns the line saying which."""
     if _same_file(tmp, name):  # killed after the link: `name` is this very file, complete
         return _remove(tmp, f"the leftover of a finished write of {name}")
-    complete = is_complete(tmp, name)
+    complete, why = _judge(tmp, name)
     if complete is None:
-        return (f"left {tmp} alone: it may be a complete {name}, but without that run's 1990 "
-                "file beside it its rows cannot be counted (rename it to keep it)")
+        return f"left {tmp} alone: it may be a complete {name}, but {why} (rename it to keep it)"
     if not complete:
         return _remove(tmp, "an incomplete leftover of an interrupted write")
     if _empty_reservation(name, now):

@@ -21,7 +21,10 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
   as partial (a vehicle restarted behind the loss recorded or dumped only part of it);
 - the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
   next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
-  bit clears the run is written (datafile.write_run: the 1990 file and a CSV);
+  bit clears the run is written (datafile.write_run: the 1990 file and a CSV, whose rows
+  carry the desired angles in force at each sample, mapped from when each RXEULER was sent
+  onto the run's sample clock, ±1 sample: `_run_setpoints`);
+- leaving (`abandon`): what is pending is saved or said, then nothing more is handled;
 - with no run of its own ended, a dump starts only when announced (RXCOUNT, then the
   dumping bit): a leftover of an earlier station's run, written as `NAME_leftover.dat`
   and not counted by `wait dump`; a dumping bit alone only asks the vehicle for its count.
@@ -31,6 +34,7 @@ Message handling itself is `on_message(name, value, now)`, so it can be driven w
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable
@@ -88,9 +92,10 @@ class StationProtocol:
         self._dump_activity = float("-inf")
         self._run_euler = (0, 0)  # the desired angles of the run taken now (the last up edge)
         # the run that ended last: (its number as runs_ended counts them, its desired angles,
-        # whether the link was lost during it); its dump is labelled with these, not with a
-        # later run's (a run may start while the vehicle, unheard, still dumps this one)
-        self._ended: tuple[int, tuple[int, int], bool] = (0, (0, 0), False)
+        # whether the link was lost during it, its set points by sample: datafile.Setpoints);
+        # its dump is labelled with these, not with a later run's (a run may start while the
+        # vehicle, unheard, still dumps this one)
+        self._ended: tuple[int, tuple[int, int], bool, tuple] = (0, (0, 0), False, ())
         self._status_at = float("-inf")  # when a status (RXSTATS) was last heard
         self._restored_at = float("-inf")  # when the link was last heard after a loss
         # the link was lost during the dump: the samples received by then (gauges, gyros);
@@ -107,6 +112,9 @@ class StationProtocol:
         self._leftover_asked = False
         self._leftover_joined = False
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
+        self._run_edge: float | None = None  # when it was first sent that panel: sample 0's clock
+        self._run_sends: list[tuple[float, tuple[int, int]]] = []  # RXEULER sent, this run
+        self._closed = False  # abandon() has run: the station is leaving, nothing more is said
         self._off_sent: float | None = None  # when the vehicle was sent take data off, run ended
         self._run_started: float | None = None  # station time take data went on
         self._gains_sent = False  # the gains went out when the link was first heard
@@ -155,12 +163,43 @@ class StationProtocol:
             return None
         self._last_answer[name] = (now, value)
         if name == "RXSPANEL" and value & TKDATA:
+            if not self._run_seen:
+                self._run_edge = now  # the vehicle records from its reading of this panel
             self._run_seen = True  # the vehicle has this run's take-data switch
         elif name == "RXSPANEL" and self._expect_dump and self._off_sent is None:
             self._off_sent = now  # the vehicle ends its run and starts the dump on reading this
         elif name == "RXEULER":
-            self._euler_sent = value
+            self._euler_went(value)
         return value
+
+    def _euler_went(self, value) -> None:
+        """RXEULER `value` is being sent (by `t`, a take-data edge, an answer to TXEULER, or
+        the set points at link-up): the angles the vehicle flies from now on, and during a
+        run a row of the run's set points (`_run_setpoints`)."""
+        value = (int(value[0]), int(value[1]))
+        self._euler_sent = value
+        if self.state.switches & TKDATA and self._run_started is not None:
+            self._run_sends.append((self.clock(), value))
+
+    def _run_setpoints(self) -> tuple[tuple[int, tuple[int, int]], ...]:
+        """The run's desired angles by sample (datafile.Setpoints): each RXEULER sent during
+        it, from the sample the vehicle recorded first after it.
+
+        The vehicle records one sample a `period_s` from the take-data edge, the first at its
+        first cycle after reading the panel (`_run_edge`, when the station sent it), so at an
+        unknown phase within a period: a send `d` after the edge lands on sample
+        floor(d / period) or the next. It is put on the nearer estimate,
+        ceil(d / period − ½) (the phase taken as half a period), so a row may be one sample
+        early or late around each change (link delays are the same for both messages)."""
+        out: list[tuple[int, tuple[int, int]]] = []
+        for t, value in self._run_sends:
+            d = t - (self._run_edge if self._run_edge is not None else t)
+            k = max(0, math.ceil(d / self.period_s - 0.5)) if self.period_s > 0 else 0
+            if out and out[-1][0] == k:
+                out[-1] = (k, value)  # two sends before one sample: the later is in force
+            elif not out or out[-1][1] != value:
+                out.append((k, value))
+        return tuple(out)
 
     def _vehicle_busy_dumping(self, now: float) -> bool:
         """Whether the vehicle is dumping, so ignores the panel: a dump under way here, or its
@@ -207,7 +246,7 @@ class StationProtocol:
         """Send vehicle-table message `name` with its value taken from the state."""
         value = self.value_of(name)
         if name == "RXEULER":
-            self._euler_sent = value
+            self._euler_went(value)
         self._out(name, value)
 
     def value_of(self, name: str) -> Any:
@@ -286,6 +325,8 @@ class StationProtocol:
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self._run_started = self.clock()
             self._run_seen = False
+            self._run_edge = None
+            self._run_sends = []
             self._run_link_lost = s.link_lost  # a run started with the link lost: lost during it
             self.send("RXEULER")
             s.note(f"taking data at roll {s.euler_des[0]}° pitch {s.euler_des[1]}°")
@@ -299,19 +340,24 @@ class StationProtocol:
             if not self._run_seen:
                 # on and off between two of the vehicle's panel requests, or with no vehicle
                 # heard: it never had take data on, so it recorded nothing and will dump nothing
-                if s.link_lost:
-                    on_for = self.clock() - self._run_started
-                    s.note(f"take data was on {on_for:.1f} s, but the vehicle was not heard "
-                           "(link lost), so it never saw it: no run")
-                else:
-                    s.note("take data was on too briefly for the vehicle to see it: no run")
+                s.note(self._no_run())
                 return s.switches
             self._expect_dump = True
             self._off_sent = None
             s.runs_ended += 1
-            self._ended = (s.runs_ended, self._run_euler, self._run_link_lost)
+            self._ended = (s.runs_ended, self._run_euler, self._run_link_lost,
+                           self._run_setpoints())
             s.note("data taking stopped; waiting for the dump")
         return s.switches
+
+    def _no_run(self) -> str:
+        """Why the run taken now (take data on since `_run_started`) is none: the vehicle
+        was never sent the panel with take data on, so it recorded nothing."""
+        on_for = self.clock() - self._run_started
+        if self.state.link_lost:
+            return (f"take data was on {on_for:.1f} s, but the vehicle was not heard "
+                    "(link lost), so it never saw it: no run")
+        return "take data was on too briefly for the vehicle to see it: no run"
 
     def set_hand_controllers(self, thc=None, rhc=None) -> None:
         """New hand-controller bytes (0–255, 0x80 centre), sent when the vehicle asks (TX_THC,
@@ -324,7 +370,11 @@ class StationProtocol:
 
     # ---- receiving ---------------------------------------------------------------------
     def on_message(self, name: str, value: Any, now: float) -> None:
-        """Handle one data message from the station's table (decoded by the codec)."""
+        """Handle one data message from the station's table (decoded by the codec). Once
+        the station is leaving (`abandon`) nothing more is handled: the shutdown's line is
+        the last word, and a vehicle still dumping what was just saved is no news."""
+        if self._closed:
+            return
         self.heard(now)
         key = name[2:] if name.startswith("RX") else name
         handler = getattr(self, "_rx_" + key.lower(), None)
@@ -341,6 +391,8 @@ class StationProtocol:
         restarted behind a lost link starts from them again. So do the desired Euler angles
         last sent (a restarted vehicle starts from 0 0, even mid-run)."""
         s = self.state
+        if self._closed:
+            return
         if self.endpoint is not None and (not self._gains_sent or s.link_lost):
             self._gains_sent = True
             self._send_setpoints()
@@ -355,6 +407,7 @@ class StationProtocol:
     def _send_setpoints(self) -> None:
         for name in GAINS:
             self.send(name)
+        self._euler_went(self._euler_sent)
         self._out("RXEULER", self._euler_sent)
         g = self.state.gains
         self.state.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
@@ -423,10 +476,10 @@ class StationProtocol:
         of the run this station ended (else a leftover, its desired angles unknown)."""
         s = self.state
         if not self._dump_active():
-            run, euler, lost = self._ended if own else (0, (0, 0), False)
+            run, euler, lost, setpoints = self._ended if own else (0, (0, 0), False, ())
             s.dump = Dump(announced=count or 0, euler=euler, own=own,
                           joined=not own and self._leftover_joined, run=run,
-                          link_lost="run" if lost else "")
+                          link_lost="run" if lost else "", setpoints=setpoints)
             self._recheck = None
             self._leftover_asked = self._leftover_joined = False
             if own:
@@ -535,7 +588,8 @@ class StationProtocol:
             name = datafile.partial_name(name)
         csv_problem = ""
         try:
-            dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude)
+            dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude,
+                                               d.setpoints)
         except datafile.CsvNotWritten as e:
             # the 1990 file is complete on disk: say exactly what was and was not saved
             dat, csv_name = e.dat, None
@@ -583,6 +637,8 @@ class StationProtocol:
                 return None  # every sample is in: abandon() saves it
             total = str(d.announced) if self._count_known else "?"
             return f"dump in progress ({n} of {total} samples received)"
+        if s.switches & TKDATA and not self._run_seen:
+            return None  # never sent to the vehicle, which recorded nothing: no run (_no_run)
         if s.switches & TKDATA:
             n = ""
             if self._run_started is not None and self.period_s > 0:
@@ -600,8 +656,17 @@ class StationProtocol:
         A dump with every announced sample received is written as usual (the vehicle only had
         its end-of-dump status left to send). A dump cut short keeps the samples received,
         written as a partial run (`NAME_partial.dat`, never looking whole); the rest is lost.
+        Take data on that the vehicle was never sent is no run, said as when it goes off.
+        Afterwards the protocol handles nothing more (`_closed`): the station is leaving, and
+        a vehicle still dumping what was just saved, or falling silent, is no news.
         Returns (a line for the operator or None, whether data was lost).
         """
+        try:
+            return self._abandon()
+        finally:
+            self._closed = True
+
+    def _abandon(self) -> tuple[str | None, bool]:
         lost = self.unsaved()
         if lost is None and self._dump_active():
             ok = self._finish_dump()
@@ -613,11 +678,16 @@ class StationProtocol:
             return f"DATA NOT SAVED: {lost}; {self.state.log[-1]}", True
         if lost is not None:
             return f"DATA NOT SAVED: {lost}", True
+        if self.state.switches & TKDATA and self._run_started is not None:
+            return self._no_run(), False  # (unsaved: not seen by the vehicle)
         return None, False
 
     # ---- timers ------------------------------------------------------------------------
     def tick(self, now: float | None = None) -> None:
-        """Dump re-requests on a stalled dump, link health, link-loss alarm. Call often."""
+        """Dump re-requests on a stalled dump, link health, link-loss alarm. Call often.
+        Nothing once the station is leaving (`abandon`)."""
+        if self._closed:
+            return
         now = self.clock() if now is None else now
         s = self.state
         if self._dump_active() and now - self._dump_activity > self.dump_resend_after:

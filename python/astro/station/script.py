@@ -27,7 +27,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .commands import COMMANDS, CommandError, parse_file_name, parse_values
+from astro.scalars import shortened
+
+from .commands import (COMMANDS, CommandError, decimal_number, parse_file_name, parse_values,
+                       whole_number)
 from .state import SWITCH_BITS
 
 
@@ -51,13 +54,8 @@ LEAVE_KEYS = ("esc", "escape", "ctrl-q", "ctrl+q", "^q")
 
 
 def _num(tok: str, what: str) -> float:
-    try:
-        v = float(tok)
-    except ValueError:
-        raise ValueError(f"{what} {tok!r} is not a number") from None
-    if not v == v or v in (float("inf"), float("-inf")):
-        raise ValueError(f"{what} {tok!r} is not a finite number")
-    return v
+    """A time or bound: a decimal number in ASCII (commands.decimal_number)."""
+    return decimal_number(tok, what)
 
 
 def _timeout(toks: list[str], at: int, what: str) -> float:
@@ -76,12 +74,9 @@ def _offsets(toks: list[str], names: tuple[str, ...]) -> tuple[int, ...]:
         raise ValueError(f"needs 3 offsets ({' '.join(names)}), got {len(toks)}")
     out = []
     for n, t in zip(names, toks):
-        try:
-            v = int(t)
-        except ValueError:
-            raise ValueError(f"{n} {t!r} is not a whole number") from None
+        v = whole_number(t, n)
         if not -128 <= v <= 127:
-            raise ValueError(f"{n} {v} is outside −128…127")
+            raise ValueError(f"{n} {shortened(str(v))} is outside −128…127")
         out.append(v)
     return tuple(out)
 

@@ -74,6 +74,9 @@ class Dump:
     gauges: list[tuple[int, int, int, int]] = field(default_factory=list)  # data[p][0..3]
     gyros: list[tuple[int, int, int]] = field(default_factory=list)  # data[g][4..6]
     euler: tuple[int, int] = (0, 0)  # desired roll, pitch [deg] when the run started
+    # the desired angles sent during the run, by sample: (first sample, (roll, pitch)) each
+    # (datafile.Setpoints; the CSV's per-row desired angles, ±1 sample around a change)
+    setpoints: tuple[tuple[int, tuple[int, int]], ...] = ()
     finished: bool = False  # the dumping bit has cleared and the run was written
     own: bool = True  # of a run this station ended (False: a leftover of an earlier station)
     joined: bool = False  # a leftover found already dumping: its first samples went by unseen
