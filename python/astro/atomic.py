@@ -22,6 +22,12 @@ from collections.abc import Callable
 from typing import IO
 
 
+def taken(path: str) -> bool:
+    """Whether a new file cannot be created at `path`: anything there, a dangling symbolic
+    link included (os.path.exists says False for one, but the link onto it would fail)."""
+    return os.path.lexists(path)
+
+
 def _umask() -> int:
     old = os.umask(0o022)
     os.umask(old)

@@ -18,8 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from astro.atomic import NEW_FILE_MODE, write_atomic  # noqa: E402
-from astro.station.datafile import taken  # noqa: E402
+from astro.atomic import NEW_FILE_MODE, taken, write_atomic  # noqa: E402
 
 ANGLE_BAND_DEG = 5.0  # §5.2 / §6: "maintained within ±5 degrees"
 DEPTH_BAND_FT = 0.5  # §5.3: "within ±0.5 feet of the desired depth"

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from astro.station.datafile import taken
+from astro.atomic import taken
 
 from . import metrics as m
 from .figures import (DEPTH_BAND_FT, attitude_figure, error_angle_figure, save_png,
@@ -137,7 +137,7 @@ def check_free(out_dir: str | Path, prog: Programme, names: Collection[str],
         path = out / rel
         if path.is_dir():
             raise ValueError(f"{path} is a directory, not a file the report can write")
-        if taken(str(path)) and not force:  # a dangling symlink too (datafile.taken)
+        if taken(str(path)) and not force:  # a dangling symlink too (astro.atomic.taken)
             raise ValueError(f"{path} exists (use --force to replace it)")
 
 

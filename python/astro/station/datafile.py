@@ -25,7 +25,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from astro.atomic import NEW_FILE_MODE, temp_name_prefix, write_atomic
+from astro.atomic import NEW_FILE_MODE, taken, temp_name_prefix, write_atomic
 from astro.scalars import shortened
 
 from .state import gyro_rates_dps
@@ -335,12 +335,6 @@ def partial_name(name: str, tag: str = "partial") -> str:
     "leftover": a run this station did not take, `stem_leftover.ext`)."""
     stem, ext = os.path.splitext(file_pair(name)[0])
     return f"{stem}_{tag}{ext}"
-
-
-def taken(path: str) -> bool:
-    """Whether a new file cannot be created at `path`: anything there, a dangling symbolic
-    link included (os.path.exists says False for one, but the link onto it would fail)."""
-    return os.path.lexists(path)
 
 
 def free_pair(name: str) -> tuple[str, str]:
