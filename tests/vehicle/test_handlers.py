@@ -244,16 +244,21 @@ def test_handler_errors_are_logged_not_raised():
 
 
 class _Ep:
-    def __init__(self):
+    """The part of an Endpoint a RequestChain uses: request, and when each kind was last sent."""
+
+    def __init__(self, clock):
+        self.clock = clock
         self.sent = []
+        self.last_requested = {}
 
     def request(self, name):
         self.sent.append(name)
+        self.last_requested[name] = self.clock()
 
 
 def test_request_chain_merges_duplicate_chains_and_spaces_requests():
     t = [0.0]
-    ep = _Ep()
+    ep = _Ep(lambda: t[0])
     from astro.vehicle.handlers import RequestChain
     chain = RequestChain(ep, lambda: t[0], min_interval=0.02)
     chain.again("TXSPANEL")  # the first answer: ask at once
@@ -268,6 +273,70 @@ def test_request_chain_merges_duplicate_chains_and_spaces_requests():
     assert ep.sent == ["TXSPANEL", "TXSPANEL"]  # one request for three answers
     chain.again("TXTHC")  # kinds are independent
     assert ep.sent[-1] == "TXTHC"
+
+
+def test_a_watch_re_request_counts_as_the_last_request_of_its_kind():
+    from astro.vehicle.handlers import RequestChain
+
+    # GIVEN a chain on an endpoint whose WLEN watch has just re-requested the panel
+    t = [5.3903]
+    ep = _Ep(lambda: t[0])
+    chain = RequestChain(ep, lambda: t[0], min_interval=0.02)
+    ep.request("TXSPANEL")  # the watch's re-request
+    # WHEN its answer arrives 0.3 ms later
+    t[0] = 5.3906
+    chain.again("TXSPANEL")
+    # THEN the chain does not ask again at once (the station would ignore a repeat that
+    # soon), but request_interval after the watch's request
+    assert ep.sent == ["TXSPANEL"]
+    assert chain.next_time() == pytest.approx(5.3903 + 0.02)
+    t[0] = 5.4103
+    chain.service(t[0])
+    assert ep.sent == ["TXSPANEL", "TXSPANEL"]
+
+
+def test_a_watch_re_request_while_a_chain_request_is_due_moves_it_on():
+    from astro.vehicle.handlers import RequestChain
+
+    # GIVEN a chain request due at 0.02 s
+    t = [0.0]
+    ep = _Ep(lambda: t[0])
+    chain = RequestChain(ep, lambda: t[0], min_interval=0.02)
+    chain.again("TXTHC")
+    t[0] = 0.001
+    chain.again("TXTHC")
+    assert chain.next_time() == pytest.approx(0.02)
+    # WHEN a watch re-requests that kind at 0.015 s
+    t[0] = 0.015
+    ep.request("TXTHC")
+    # THEN at 0.02 s nothing more goes out; the chain's request waits until 0.035 s
+    t[0] = 0.02
+    chain.service(t[0])
+    assert ep.sent == ["TXTHC", "TXTHC"]
+    assert chain.next_time() == pytest.approx(0.035)
+    t[0] = 0.035
+    chain.service(t[0])
+    assert ep.sent == ["TXTHC", "TXTHC", "TXTHC"]
+
+
+def test_the_endpoint_records_when_each_request_was_last_sent():
+    from astro.pivecs import ManualClock, Side, memory_link_pair
+    from astro.pivecs.dispatcher import Endpoint
+
+    # GIVEN a vehicle endpoint with a WLEN watch on the panel
+    clock = ManualClock()
+    veh_link, _ = memory_link_pair(clock=clock)
+    ep = Endpoint(Side.VEHICLE, veh_link)
+    ep.watch("TXSPANEL", timeout=0.5)
+    # WHEN the watch sends its first request, and later a direct request goes out
+    t0 = clock()
+    ep.poll()
+    first = ep.last_requested["TXSPANEL"]
+    clock.advance(0.25)
+    ep.request("TXTHC")
+    # THEN both are recorded, each at its time
+    assert first == pytest.approx(t0)
+    assert ep.last_requested["TXTHC"] == pytest.approx(clock())
 
 
 def test_unsolicited_panels_do_not_multiply_request_chains():

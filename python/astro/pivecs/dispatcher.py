@@ -107,6 +107,8 @@ class Endpoint:
         self.parser = Parser(self.recv_table, inter_byte_timeout, self.clock)
         self.stats = LinkStats()
         self.message_count = 0  # the 1990 CurrMsg / MsgNum: good messages received so far
+        # clock time each request was last sent, by name (a watch's re-request included)
+        self.last_requested: dict[str, float] = {}
         self._handlers: list[Handler | None] = [None] * 256
         self._watches: list[Watch] = []
         self._answer_watches: dict[int, list[Watch]] = {}
@@ -170,6 +172,7 @@ class Endpoint:
             raise ValueError(f"{name} carries {spec.length} data bytes; a request is a header without data")
         self.send(name)
         self.stats.requests += 1
+        self.last_requested[name] = self.clock()
 
     def watch(
         self,

@@ -183,14 +183,22 @@ class StationProtocol:
     def unanswered(self) -> list[str]:
         """The values the vehicle only gets by asking (the panel; the hand controllers while
         power is on and they are not disabled, when it polls them) that changed since they
-        were last answered: leaving now would never deliver them. A value never asked for
-        is left out (the vehicle is not polling it, so waiting would not help)."""
+        were last answered, or, not yet answered in this station's life, differ from what the
+        station started with (the vehicle's own start: panel off, hand controllers centred):
+        leaving now would never deliver them. The vehicle asks for the panel every half
+        second, so a change made before its first request here is waited for too. With no
+        vehicle heard yet there is none to ask, and nothing is waited for."""
         s = self.state
+        if s.link.last_heard is None:
+            return []
+        start = StationState()
+        first = {"RXSPANEL": start.switches, "RXTHC": tuple(start.thc),
+                 "RXRHC": tuple(start.rhc)}
         names = ["RXSPANEL"]
         if s.switch_on("power") and not s.switch_on("hcoff"):
             names += ["RXTHC", "RXRHC"]
         return [n for n in names
-                if n in self._last_answer and self._last_answer[n][1] != self.value_of(n)]
+                if self._last_answer.get(n, (None, first[n]))[1] != self.value_of(n)]
 
     def _live_polls(self) -> bool:
         return not self._dump_active() and (self.poll == "always" or self.state.display)

@@ -46,8 +46,10 @@ class RequestChain:
     Without request ids, every unsolicited answer (SECS sends RXSPANEL on each switch change)
     starts one more request→answer chain in 1990, and chains never die: the line fills. Here an
     answer *schedules* the next request of its kind no sooner than ``min_interval`` (loop s)
-    after the last one, and a kind already scheduled is not scheduled twice, so duplicate chains
-    merge into one. ``enabled = False`` leaves only the WLEN watches.
+    after the last request of that kind the endpoint sent (``ep.last_requested``: the chain's
+    own or a WLEN watch's re-request, whichever was later), and a kind already scheduled is
+    not scheduled twice, so duplicate chains merge into one. ``enabled = False`` leaves only
+    the WLEN watches.
     """
 
     def __init__(self, ep, clock, min_interval: float, enabled: bool = True):
@@ -55,9 +57,12 @@ class RequestChain:
         self.clock = clock
         self.min_interval = min_interval
         self.enabled = enabled
-        self._last: dict[str, float] = {}
         self._due: dict[str, float] = {}
         self.merged = 0
+
+    def _earliest(self, name: str, now: float) -> float:
+        last = self.ep.last_requested.get(name)
+        return now if last is None else max(now, last + self.min_interval)
 
     def again(self, name: str) -> None:
         """An answer to ``name`` arrived: ask again (now or when the interval allows)."""
@@ -66,16 +71,18 @@ class RequestChain:
         if name in self._due:
             self.merged += 1
             return
-        self._due[name] = max(self.clock(), self._last.get(name, -1e18) + self.min_interval)
+        self._due[name] = self._earliest(name, self.clock())
         self.service(self.clock())
 
     def service(self, now: float) -> None:
-        """Send every request that is due."""
+        """Send every request that is due (one a watch sent meanwhile moves it on)."""
         for name, t in list(self._due.items()):
+            t = max(t, self._earliest(name, now))
             if t <= now + 1e-9:
                 del self._due[name]
-                self._last[name] = now
                 self.ep.request(name)
+            else:
+                self._due[name] = t
 
     def next_time(self) -> float | None:
         return min(self._due.values()) if self._due else None
