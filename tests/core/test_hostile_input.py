@@ -233,3 +233,72 @@ def test_an_empty_bank_still_checks_its_gains():
     # GIVEN a bank of no controllers WHEN given a bad gain THEN refused, as the reference does
     with pytest.raises(ValueError, match=r"p\[2\] = 300 is outside 0..255"):
         astro_core.ControllerBank(0).set_gains(p=(1, 2, 300))
+
+
+@pytest.mark.parametrize("protocol", range(0, 6))
+def test_a_controller_pickles_with_every_protocol_bit_for_bit(protocol):
+    import pickle
+
+    # GIVEN a used controller (docs/controller.md §7: Controllers pickle)
+    c = _used_controller()
+    # WHEN pickled with protocol 0..5
+    back = pickle.loads(pickle.dumps(c, protocol))
+    # THEN the same state, and the same next outputs, bit for bit
+    assert type(back) is astro_core.Controller and back.__getstate__() == c.__getstate__()
+    for i in range(5):
+        g, r = [2100 - 5 * i, 2010, 2000 + 7 * i, 2030], [2000 + 3 * i, 2048, 2060]
+        assert back.step(g, r) == c.step(g, r)
+
+
+def test_a_2d_memoryview_for_gains_is_a_value_error_naming_the_argument():
+    # GIVEN a 2-D memoryview of six bytes (shape (2, 3))
+    c = astro_core.Controller()
+    view = memoryview(bytes(6)).cast("B", (2, 3))
+    # WHEN given as the P gains THEN ValueError naming p (not NotImplementedError), nothing changed
+    with pytest.raises(ValueError, match=r"^p must "):
+        c.set_gains(p=view)
+    with pytest.raises(ValueError, match=r"^p must "):
+        c.set_gains(p=memoryview(bytes(6)).cast("B", (3, 2)))
+    assert c.gains["p"] == (8, 8, 8)
+    # AND a 1-D memoryview of bytes is still read as gain bytes
+    c.set_gains(p=memoryview(b"\x09\x08\x07"))
+    assert c.gains["p"] == (9, 8, 7)
+
+
+@pytest.mark.parametrize("call", ["step_batch", "step_bank"])
+def test_a_masked_array_with_a_masked_count_is_refused_naming_it(call):
+    # GIVEN gauges as a masked array with one masked count (numpy's conversion drops the mask)
+    g = np.ma.masked_array([[2048, 2048, 1523, 2573]], mask=[[0, 0, 1, 0]])
+    run = {
+        "step_batch": lambda impl, gg: impl.step_batch(impl.Controller(), gg, [REST]),
+        "step_bank": lambda impl, gg: impl.step_bank([impl.Controller()], gg, [REST]),
+    }[call]
+    # WHEN stepped THEN both implementations refuse it naming the first masked element
+    for impl in IMPLS:
+        with pytest.raises(ValueError, match=r"^gauges\[0, 2\] = masked is not an integer$"):
+            run(impl, g)
+    # AND a masked array with nothing masked is its values
+    clear = np.ma.masked_array([[2048, 2048, 1523, 2573]], mask=[[0, 0, 0, 0]])
+    out = run(astro_core, clear)
+    assert out["pgauge"].tolist() == [[2048, 2048, 1523, 2573]]
+
+
+@pytest.mark.parametrize("gauges, match", [
+    ([[10**30, 1, 2, 3]], r"^gauges\[0, 0\] = 1000000000000000000000000000000 is outside 0\.\.4095$"),
+    ([[10**200, 1, 2, 3]], r"^gauges\[0, 0\] = 10{79}… is outside 0\.\.4095$"),
+    ([[1, 2, 3, 4], [1, None, 3, 4]], r"^gauges\[1, 1\] = None is not an integer$"),
+    (None, r"^gauges is required: an integer array of shape \(N, 4\), got None$"),
+])
+def test_a_batch_element_numpy_keeps_as_an_object_is_named_as_step_names_it(gauges, match):
+    # GIVEN gauges numpy can only hold as Python objects (an int beyond 64 bits, a None), or None
+    # WHEN stepped as a batch THEN the message is the element's own, not "dtype('O')"
+    with pytest.raises(ValueError, match=match):
+        astro_core.step_batch(astro_core.Controller(), gauges, [REST] * (1 if gauges is None else len(gauges)))
+
+
+def test_an_object_array_of_valid_counts_steps_as_the_same_integers():
+    # GIVEN an object array of ordinary ints WHEN stepped THEN as the int64 array would be
+    rows = np.array([[2048, 2048, 1523, 2573]], dtype=object)
+    a = astro_core.step_batch(astro_core.Controller(), rows, [REST])
+    b = astro_core.step_batch(astro_core.Controller(), rows.astype(np.int64), [REST])
+    assert all(np.array_equal(a[k], b[k]) for k in a)

@@ -645,3 +645,86 @@ def test_given_docs_then_they_give_the_hull_geometry_the_contact_model_uses():
     assert "rests on a flat" in doc
     # AND a scenario jet's strength is documented as required
     assert "`strength` are required, as in `Plant.jet`" in doc
+
+
+# --- unordered containers and byte strings where a vector is expected ------------------------
+# docs/controller.md §8 (which "Bad input" in docs/plant.md points to): sets, dicts and strings
+# have no order of their own; bytes are integers to Python, never forces or positions.
+
+@pytest.mark.parametrize("call, name", [
+    (lambda p: p.step({0, 1, 2, 3, 4, 5, 6, 7}, 0.1), "motors"),
+    (lambda p: p.set_velocity(velocity={0.1, 0.2, 0.3}), "velocity"),
+    (lambda p: p.set_velocity(omega=frozenset({1.0, 2.0, 3.0})), "omega"),
+    (lambda p: p.push(0, 1, force={1.0, 2.0, 3.0}), "force"),
+    (lambda p: p.push(0, 1, torque={1.0, 2.0, 3.0}), "torque"),
+    (lambda p: p.push(0, 1, force=b"abc"), "force"),
+    (lambda p: p.push(0, 1, force=bytearray(b"abc")), "force"),
+    (lambda p: p.hold(0, 1, position={0.0, 1.0, -1.0}), "position"),
+    (lambda p: p.jet([0.0, 0.0, -1.0], {1.0, 2.0, 0.0}, 5.0), "direction"),
+    (lambda p: p.jet({0.0, 1.0, -1.0}, [1.0, 0.0, 0.0], 5.0), "position"),
+])
+def test_given_a_set_or_bytes_for_a_plant_vector_then_value_error_names_the_argument(call, name):
+    # GIVEN a plant WHEN a vector argument is a set (arbitrary order) or a byte string
+    p = astro_core.Plant(seed=0)
+    before = p.truth().depth
+    # THEN ValueError names the argument, as the controller's binding does, and nothing changed
+    with pytest.raises(ValueError, match=rf"^{name} must be a sequence of \d+ (numbers|integers), got "):
+        call(p)
+    assert p.truth().depth == before and p.time == 0.0
+
+
+@pytest.mark.parametrize("scenario, path", [
+    ({"duration": 0.4, "euler": {45, 0}}, r"scenario\.euler must be \[roll, pitch\]"),
+    ({"duration": 0.4, "euler": [[0.0, 45, 0], {1.0, 10, 0}]}, r"scenario\.euler\[1\] must be \[t, roll, pitch\]"),
+    ({"duration": 0.4, "gains": {"p": {12, 8, 4}}}, r"scenario\.gains\.p must be a sequence of 3 integers"),
+    ({"duration": 0.4, "thc": {128, 129, 130}}, r"scenario\.thc must be \[x, y, z\]"),
+    ({"duration": 0.4, "rhc": frozenset({128, 129, 130})}, r"scenario\.rhc must be \[x, y, z\]"),
+    ({"duration": 0.4, "pushes": [{"force": {1.0, 2.0, 3.0}}]}, r"scenario\.pushes\[0\]\.force must be a sequence of 3 numbers"),
+    ({"duration": 0.4, "holds": [{"position": {0.0, 1.0, -1.0}}]}, r"scenario\.holds\[0\]\.position must be a sequence of 3 numbers"),
+    ({"duration": 0.4, "jets": [{"position": [0, 0, -1], "direction": {1.0, 2.0, 0.0}, "strength": 1}]},
+     r"scenario\.jets\[0\]\.direction must be a sequence of 3 numbers"),
+])
+def test_given_a_set_in_a_scenario_then_the_runner_refuses_it_by_path(scenario, path):
+    # GIVEN a scenario with a set where a sequence belongs WHEN flown THEN ValueError names the path
+    with pytest.raises(ValueError, match=path):
+        astro_core.run_closed_loop(scenario)
+
+
+def test_given_bytes_for_motor_levels_then_they_are_read_as_integers_as_the_controller_reads_them():
+    # GIVEN motor levels as bytes (integers 0..255 to Python, as hand-controller bytes are)
+    p = astro_core.Plant(seed=0)
+    # WHEN stepped THEN they are taken as the integers they hold
+    p.step(bytes(8), 0.1)
+    assert p.time == pytest.approx(0.1)
+
+
+# --- huge floats in messages -----------------------------------------------------------------
+
+@pytest.mark.parametrize("call, needle", [
+    (lambda: astro_core.Plant().step([0] * 8, 1e300), r"^dt = 1e300 s must be finite"),
+    (lambda: astro_core.Plant().step([0] * 8, -1e300), r"^dt = -1e300 s must be finite"),
+    (lambda: astro_core.Plant().set_pose(depth=1e300), r"^depth = 1e300 ft is outside the pool"),
+    (lambda: astro_core.Plant().set_pose(x=-2.5e200), r"^x = -2\.5e200 m is outside the pool"),
+    (lambda: astro_core.Plant().push(0, -1e300), r"^duration = -1e300 s must be >= 0"),
+    (lambda: astro_core.Plant().hold(0, 1, position=[0, 0, -1e300]), r"^position = \(0, 0, -1e300\) m is outside"),
+    (lambda: astro_core.Plant().jet([0, 0, -1], [1, 0, 0], -1e300), r"^strength = -1e300 N must be >= 0"),
+    (lambda: astro_core.run_closed_loop({"duration": 1e300}), r"^scenario\.duration = 1e300 s must be in"),
+    (lambda: astro_core.run_closed_loop({"duration": 1, "initial": {"depth": 1e300}}), r"^scenario\.initial\.depth = 1e300 ft"),
+    (lambda: astro_core.Plant(params={"mass_dry_kg": 1e300}), r"mass_dry_kg = 1e300 is outside"),
+])
+def test_given_a_huge_float_then_the_message_prints_it_short(call, needle):
+    # GIVEN a number far out of range WHEN refused THEN the message prints it in exponent form
+    # on one short line (as a huge int is cut with "…")
+    with pytest.raises(ValueError) as e:
+        call()
+    msg = str(e.value)
+    assert re.search(needle, msg), msg
+    assert "\n" not in msg and "0000000000" not in msg and len(msg) < 330, msg
+
+
+def test_given_ordinary_numbers_then_messages_print_them_as_before():
+    # GIVEN ordinary out-of-range values WHEN refused THEN they print as Rust's plain Display
+    with pytest.raises(ValueError, match=r"^dt = 5000 s must be finite"):
+        astro_core.Plant().step([0] * 8, 5000.0)
+    with pytest.raises(ValueError, match=r"^scenario\.duration = 0\.0001 s is shorter"):
+        astro_core.run_closed_loop({"duration": 0.0001})

@@ -233,7 +233,8 @@ def test_an_output_copies_as_itself_and_pickles_by_value(impl):
     assert back == o and hash(back) == hash(o) and back is not o
     assert impl.Output._from_fields(o.to_dict()) == o
     # AND an output with another value is unequal
-    other = dict(fields, signs=fields["signs"] ^ 1)
+    # (gyros: a field no other constrains; a flipped sign bit now disagrees with the motors)
+    other = dict(fields, gyros=(fields["gyros"][0] ^ 1,) + fields["gyros"][1:])
     assert impl.Output._from_fields(other) != o
 
 
@@ -310,3 +311,121 @@ def test_the_extremes_calls_can_leave_are_accepted(impl):
     # WHEN loaded THEN it is taken as it is
     c.__setstate__(s)
     assert c.__getstate__() == s
+
+
+# --- fields against each other (docs/controller.md §7: only what a cycle can produce) ---------
+
+def _reversing_output(impl):
+    """A cycle that reverses motors: flips, a zero step, negative motors."""
+    c = impl.Controller()
+    c.set_panel(0xEC)
+    c.set_euler(roll=45, pitch=0)
+    o = c.step([2048, 2048, 1523, 2573], [2048, 2048, 2048])
+    assert o.reversal and any(m < 0 for m in o.motors)
+    return o.to_dict()
+
+
+def _flip_a_sign(f):
+    return dict(f, signs=f["signs"] ^ (1 << next(i for i, m in enumerate(f["motors"]) if m < 0)))
+
+
+def _other_port_words(f):
+    return dict(f, port_words=(f["port_words"][0] ^ 1,) + f["port_words"][1:])
+
+
+@pytest.mark.parametrize(("damage", "match"), [
+    (_flip_a_sign, r'fields\["signs"\] = \d+ disagrees with fields\["motors"\]'),
+    (lambda f: dict(f, signs=0), r'fields\["signs"\] = 0 disagrees with fields\["motors"\]'),
+    (lambda f: dict(f, flips=0), r'fields\["reversal"\] = True disagrees with fields\["flips"\] = 0'),
+    (_other_port_words, r'fields\["port_words"\] = \(.*\) disagrees with fields\["motors"\]'),
+    (lambda f: dict(f, zero_step_ports=None), r'fields\["zero_step_ports"\] = None disagrees with fields\["reversal"\] = True'),
+    (lambda f: dict(f, zero_step_ports=f["port_words"]), r'fields\["zero_step_ports"\] = \(.*\) disagrees with fields\["motors"\] and fields\["flips"\]'),
+    (lambda f: dict(f, flips=0, reversal=False), r'fields\["zero_step_ports"\] = \(.*\) disagrees with fields\["reversal"\] = False'),
+], ids=["sign-bit", "signs-0", "flips-0", "port-words", "no-zero-step", "wrong-zero-step", "zero-step-no-reversal"])
+def test_output_from_fields_refuses_fields_no_cycle_produces_together(impl, damage, match):
+    # GIVEN a reversing cycle's fields with one made to disagree with the others
+    bad = damage(_reversing_output(impl))
+    # WHEN rebuilt THEN ValueError names the field that disagrees
+    with pytest.raises(ValueError, match=match):
+        impl.Output._from_fields(bad)
+
+
+@pytest.mark.parametrize("damage", [
+    _flip_a_sign, _other_port_words,
+    lambda f: dict(f, zero_step_ports=None, port_words=(0,) * 5),
+    lambda f: dict(f, flips=0, reversal=False, signs=0),
+    lambda f: dict(f, zero_step_ports=(0,) * 5, reversal=False),
+], ids=["sign-bit", "port-words", "two-bad", "three-bad", "two-bad-2"])
+def test_both_implementations_name_the_same_field_that_disagrees(damage):
+    # GIVEN the same damaged fields for both implementations
+    bad = damage(_reversing_output(astro_core))
+    msgs = []
+    for impl in (astro_core, reference):
+        # WHEN each rebuilds an Output THEN both refuse it with the same message
+        with pytest.raises(ValueError) as e:
+            impl.Output._from_fields(bad)
+        msgs.append(str(e.value))
+    assert msgs[0] == msgs[1], msgs
+
+
+def test_every_output_real_cycles_produce_is_accepted_by_both():
+    # GIVEN random cycles of a controller whose panel, set point and inputs keep changing
+    # (power off keeping old signs, zero resets, reversals)
+    import random
+
+    rnd = random.Random(1990)
+    for impl in (astro_core, reference):
+        c = impl.Controller()
+        for _ in range(3000 if impl is astro_core else 600):
+            if rnd.random() < 0.1:
+                c.set_panel(rnd.choice([0x00, 0x04, 0x84, 0xEC, 0xFC, 0x1E, 0x9E, rnd.randrange(256)]))
+            if rnd.random() < 0.05:
+                c.set_euler(rnd.randrange(-255, 256), rnd.randrange(-255, 256))
+            g = [rnd.randrange(4096) if rnd.random() < 0.3 else 2048 + rnd.randrange(-80, 81) for _ in range(4)]
+            r = [rnd.randrange(4096) for _ in range(3)]
+            o = c.step(g, r, thc=[rnd.randrange(256) for _ in range(3)], rhc=[rnd.randrange(256) for _ in range(3)])
+            # WHEN its fields are rebuilt THEN both implementations take them
+            for rebuild in (astro_core, reference):
+                rebuild.Output._from_fields(o.to_dict())
+
+
+# --- unknown entries ---------------------------------------------------------------------
+
+@pytest.mark.parametrize(("extra", "match"), [
+    ({"panle": 0}, r'^state has an unknown entry "panle" \(did you mean "panel"\?\)$'),
+    ({"old_sign": 0}, r'^state has an unknown entry "old_sign" \(did you mean "old_signs"\?\)$'),
+    ({"version": 2}, r'^state has an unknown entry "version"$'),
+    ({3: 0}, r'^state has an unknown entry 3$'),
+])
+def test_a_state_with_an_unknown_entry_is_refused_by_name(impl, extra, match):
+    # GIVEN a used controller's state with an entry no state has
+    c = used(impl)
+    before = c.__getstate__()
+    # WHEN restored THEN ValueError names the entry (with the nearest known one) and nothing changed
+    with pytest.raises(ValueError, match=match):
+        c.__setstate__(dict(before, **{}) | extra)
+    assert c.__getstate__() == before
+
+
+def test_a_state_with_an_unknown_gain_is_refused_by_name(impl):
+    s = impl.Controller().__getstate__()
+    s["gains"] = dict(s["gains"], dept=(1, 2, 3))
+    with pytest.raises(ValueError, match=r'^state\["gains"\] has an unknown entry "dept" \(did you mean "depth"\?\)$'):
+        impl.Controller().__setstate__(s)
+
+
+@pytest.mark.parametrize(("extra", "match"), [
+    ({"flip": 0}, r'^fields has an unknown entry "flip" \(did you mean "flips"\?\)$'),
+    ({"motor_levels": 0}, r'^fields has an unknown entry "motor_levels"$'),
+])
+def test_fields_with_an_unknown_entry_are_refused_the_same_in_both(extra, match):
+    fields = astro_core.Controller().step([2048] * 4, [2048] * 3).to_dict() | extra
+    for impl in (astro_core, reference):
+        with pytest.raises(ValueError, match=match):
+            impl.Output._from_fields(fields)
+
+
+def test_a_bank_state_with_an_unknown_entry_is_refused_naming_its_index(impl):
+    good = impl.Controller().__getstate__()
+    with pytest.raises(ValueError, match=r'^states\[1\] has an unknown entry "esums" \(did you mean "esum"\?\)$'):
+        impl.ControllerBank(2).__setstate__([good, dict(good, esums=(0.0, 0.0))])

@@ -11,6 +11,7 @@ A value no sequence of calls could have left is refused too: a desired angle off
 
 import math
 
+from . import mixer
 from .csem import ESUM_LIMIT, PI, TMAX
 from .panel import euler_to_rad
 from .validate import flag, floats, number, ranged, vector
@@ -18,6 +19,9 @@ from .validate import flag, floats, number, ranged, vector
 PROFILES = ("thesis",)
 GAIN_COUNTS = (("p", 3), ("d", 3), ("i", 2), ("depth", 3))
 PGAUGE = (-3 * 4096, 4 * 4096)
+#: The entries of a ``Controller.__getstate__`` dict, in its order.
+STATE_KEYS = ("profile", "gains", "panel", "desired", "esum", "ddepth", "pgadj", "gyroadj",
+              "last_pgauge", "capture_pending", "old_signs")
 
 
 def _entry(d: dict, name: str, key: str):
@@ -26,10 +30,39 @@ def _entry(d: dict, name: str, key: str):
     return d[key]
 
 
-def _dict(name: str, value) -> dict:
+def _dict(name: str, value, known) -> dict:
+    """`value` as a dict with no key outside `known` (a misspelt entry would be silently
+    dropped otherwise): ValueError naming the first unknown key, with a "did you mean"."""
     if not isinstance(value, dict):
         raise ValueError(f"{name} must be a dict, got {type(value).__name__}")
+    for key in value:
+        if not (isinstance(key, str) and key in known):
+            near = _nearest(key, known) if isinstance(key, str) else None
+            hint = f' (did you mean "{near}"?)' if near else ""
+            shown = f'"{key}"' if isinstance(key, str) else repr(key)
+            raise ValueError(f"{name} has an unknown entry {shown}{hint}")
     return value
+
+
+def _distance(a: str, b: str) -> int:
+    """Levenshtein distance, by characters."""
+    row = list(range(len(b) + 1))
+    for i, ca in enumerate(a):
+        prev, row[0] = row[0], i + 1
+        for j, cb in enumerate(b):
+            prev, row[j + 1] = row[j + 1], min(prev + (ca != cb), row[j] + 1, row[j + 1] + 1)
+    return row[len(b)]
+
+
+def _nearest(key: str, known):
+    """The known name closest to `key` (edit distance at most 2 and under half the longer
+    length; the first in `known`'s order on a tie), as the core's `args::nearest`."""
+    best = None
+    for k in known:
+        d = _distance(key, k)
+        if d <= 2 and 2 * d < max(len(key), len(k)) and (best is None or d < best[0]):
+            best = (d, k)
+    return best[1] if best else None
 
 
 def _profile(name: str, value) -> str:
@@ -43,6 +76,7 @@ def _profile(name: str, value) -> str:
 def _gains(name: str, value) -> dict:
     if not isinstance(value, dict):
         raise ValueError(f'{name}["gains"] must be a dict')
+    _dict(f'{name}["gains"]', value, [key for key, _ in GAIN_COUNTS])
     out = {}
     for key, n in GAIN_COUNTS:
         if key not in value:
@@ -64,7 +98,7 @@ def controller_state(state, name: str = "state") -> dict:
     """A ``Controller.__getstate__`` dict, every entry checked and in canonical types (ints,
     floats, tuples), ready to be assigned; ValueError naming the first bad entry, checked in
     the core's order (the finiteness of the set point and sums last)."""
-    d = _dict(name, state)
+    d = _dict(name, state, STATE_KEYS)
     get = lambda key: _entry(d, name, key)  # noqa: E731
     s = {"profile": _profile(name, get("profile")), "gains": _gains(name, get("gains"))}
     s["desired"] = floats(f"{name}.desired", get("desired"), 2)
@@ -87,10 +121,14 @@ def controller_state(state, name: str = "state") -> dict:
 
 
 def _shown(v: float) -> str:
-    # the core's (Rust's Display) spelling: 500.0 prints as 500, NaN as NaN
+    # the core's spelling (astro_core::plant::Num): Rust's Display (500.0 prints as 500, NaN
+    # as NaN) for 0 and 1e-4 <= |v| < 1e16, else its exponent form (1e300, 2.5e-7)
     if not math.isfinite(v):
         return "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
-    return repr(int(v)) if v == int(v) else repr(v)
+    if v == 0 or 1e-4 <= abs(v) < 1e16:
+        return repr(int(v)) if v == int(v) else repr(v)
+    mantissa, exponent = repr(v).split("e")
+    return f"{mantissa}e{int(exponent)}"
 
 
 def _on_euler_grid(name: str, desired: tuple) -> None:
@@ -170,10 +208,46 @@ OUTPUT_CHECKS = (
 
 
 def output_fields(fields) -> dict:
-    """An ``Output.to_dict()`` dict, every field checked (named ``fields["motors"]``)."""
-    d = _dict("fields", fields)
+    """An ``Output.to_dict()`` dict, every field checked (named ``fields["motors"]``), then
+    the fields against each other (``_consistent``)."""
+    d = _dict("fields", fields, [key for key, _ in OUTPUT_CHECKS])
     out = {key: check(f'fields["{key}"]', _entry(d, "fields", key)) for key, check in OUTPUT_CHECKS}
-    if out["reversal"] != (out["flips"] != 0):
-        raise ValueError(f'fields["reversal"] = {out["reversal"]} disagrees with fields["flips"] = '
-                         f'{out["flips"]} (a reversal is flips != 0)')
+    _consistent(out)
     return out
+
+
+def _words(w) -> str:
+    return "(" + ", ".join(str(v) for v in w) + ")"
+
+
+def _consistent(o: dict) -> None:
+    """What holds across the fields of every cycle (JetSelect, FireMotors, EngageMotors;
+    power off and reset included), in the order of the field each names, as the core's
+    ``consistent``: signs are the motors' direction bits (set exactly where a motor is
+    negative); ``reversal`` is ``flips != 0``; the port words pack the magnitudes and signs;
+    a zero step is there exactly on a reversal, the flipped motors at 0 with the new
+    direction bits. (flips = signs ^ OldSigns, and OldSigns survives power off: any byte.)"""
+    motors, signs, flips = o["motors"], o["signs"], o["flips"]
+    want = sum(1 << i for i, m in enumerate(motors) if m < 0)
+    if signs != want:
+        raise ValueError(f'fields["signs"] = {signs} disagrees with fields["motors"] '
+                         f"(a bit is set exactly where a motor is negative: {want})")
+    if o["reversal"] != (flips != 0):
+        raise ValueError(f'fields["reversal"] = {o["reversal"]} disagrees with fields["flips"] = '
+                         f"{flips} (a reversal is flips != 0)")
+    mags = [abs(m) for m in motors]
+    ports = mixer.engage_motors(mags, signs)
+    if tuple(o["port_words"]) != ports:
+        raise ValueError(f'fields["port_words"] = {_words(o["port_words"])} disagrees with '
+                         f'fields["motors"] (EngageMotors packs them as {_words(ports)})')
+    zero = mixer.engage_motors([0 if flips >> i & 1 else m for i, m in enumerate(mags)], signs)
+    z = o["zero_step_ports"]
+    if o["reversal"] and z is None:
+        raise ValueError('fields["zero_step_ports"] = None disagrees with fields["reversal"] = True '
+                         "(a reversal sends its zero step first)")
+    if not o["reversal"] and z is not None:
+        raise ValueError(f'fields["zero_step_ports"] = {_words(z)} disagrees with fields["reversal"] = '
+                         "False (only a reversal has a zero step)")
+    if z is not None and tuple(z) != zero:
+        raise ValueError(f'fields["zero_step_ports"] = {_words(z)} disagrees with fields["motors"] and '
+                         f'fields["flips"] (the flipped motors at 0: {_words(zero)})')

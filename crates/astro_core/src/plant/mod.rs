@@ -30,6 +30,28 @@ pub use sensors::LeakBox;
 use sensors::{gauge_positions, Gauges, Gyros};
 use thrusters::Thrusters;
 
+/// A caller's number as every message prints one: Rust's `{}` (`0.4`, `-3`, `1000000000`)
+/// for 0, NaN, ±inf and 1e-4 <= |v| < 1e16, else `{:e}` (`1e300`, `-2.5e-7`), so a message
+/// stays one short line however far out the value is.
+///
+/// ```
+/// use astro_core::plant::Num;
+/// assert_eq!(format!("{} {} {} {}", Num(0.4), Num(-3.0), Num(1e300), Num(2.5e-7)), "0.4 -3 1e300 2.5e-7");
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (v, a) = (self.0, self.0.abs());
+        if !v.is_finite() || v == 0.0 || (1e-4..1e16).contains(&a) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 /// Raw sensor counts, as RdAtoD reads them from the A/D (before any zero adjustment).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Reading {
@@ -105,7 +127,7 @@ impl std::fmt::Display for PlantError {
                 "motors[{index}] ({}) = {value} is outside -15..15",
                 thrusters::NAMES[*index]
             ),
-            PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600"),
+            PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600", dt = Num(*dt)),
             PlantError::Arg(s) => write!(f, "{s}"),
             PlantError::Diverged(d) => write!(
                 f,
@@ -224,7 +246,7 @@ fn ceil_mm(v: f64) -> f64 {
 fn finite_position(prefix: &str, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
     for (name, v, unit) in [("depth", depth_ft, "ft"), ("x", x_m, "m"), ("y", y_m, "m")] {
         if !v.is_finite() {
-            return Err(PlantError::Arg(format!("{prefix}{name} = {v} {unit} must be finite")));
+            return Err(PlantError::Arg(format!("{prefix}{name} = {v} {unit} must be finite", v = Num(v))));
         }
     }
     Ok(())
@@ -343,7 +365,7 @@ impl Plant {
     pub fn check_start(&self, prefix: &str, att: [f64; 3], zero_first: bool, depth_ft: f64, x_m: f64, y_m: f64) -> Result<(), PlantError> {
         for (k, v) in ["roll", "pitch", "yaw"].into_iter().zip(att) {
             if !v.is_finite() {
-                return Err(PlantError::Arg(format!("{prefix}{k} = {v} must be finite")));
+                return Err(PlantError::Arg(format!("{prefix}{k} = {v} must be finite", v = Num(v))));
             }
         }
         let start = Placement { att, label: " at this attitude", note: "" };
@@ -395,7 +417,7 @@ impl Plant {
         let (max_depth_ft, xr, yr) = (l[0], [l[1], l[2]], [l[3], l[4]]);
         let att_of = |j: usize| {
             let [roll, pitch, yaw] = poses[j].att;
-            format!("roll {roll}°, pitch {pitch}°, yaw {yaw}°")
+            format!("roll {roll}°, pitch {pitch}°, yaw {yaw}°", roll = Num(roll), pitch = Num(pitch), yaw = Num(yaw))
         };
         let margin = format!("the hull's least half-width, {:.3} m, from", lim.margin_m);
         for (name, v, max, half, [lo, hi], surf) in
@@ -419,7 +441,8 @@ impl Plant {
                 return bad(format!(
                     "{prefix}{name} = {v} m is outside the pool: {name} must be in {:.3}..{:.3} m{at} ({why})",
                     ceil_mm(lo),
-                    floor_mm(hi)
+                    floor_mm(hi),
+                    v = Num(v)
                 ));
             }
         }
@@ -440,7 +463,8 @@ impl Plant {
             };
             return bad(format!(
                 "{prefix}depth = {depth_ft} ft is outside the pool: depth must be at most {:.3} ft{at} ({why})",
-                floor_mm(max_depth_ft)
+                floor_mm(max_depth_ft),
+                depth_ft = Num(depth_ft)
             ));
         }
         // Inside the box: the pose whose hull is furthest into a surface, if past the
@@ -468,7 +492,8 @@ impl Plant {
                  attitude depth must be at most {:.3} ft (its lowest corner is {:.3} m below the body \
                  origin; {why}){note}",
                 floor_mm(max_depth_ft),
-                reach[j][0]
+                reach[j][0],
+                depth_ft = Num(depth_ft)
             )
         } else {
             let (name, v, half, [lo, hi]) = if i < 3 { ("x", x_m, pool.half_len, xr) } else { ("y", y_m, pool.half_wid, yr) };
@@ -477,7 +502,8 @@ impl Plant {
                 "{prefix}{name} = {v} m at {att} puts the hull {pen:.3} m into the wall at {name} = {wall} m: \
                  at this attitude {name} must be in {:.3}..{:.3} m ({why}){note}",
                 ceil_mm(lo),
-                floor_mm(hi)
+                floor_mm(hi),
+                v = Num(v)
             )
         }))
     }
@@ -507,7 +533,7 @@ impl Plant {
     /// rounded inward.
     pub fn check_hold_position(&self, prefix: &str, pos: &Vector3<f64>) -> Result<(), PlantError> {
         let (lim, pool) = (self.position_limits(), &self.pool);
-        let p = format!("{prefix}position = ({}, {}, {}) m", pos.x, pos.y, pos.z);
+        let p = format!("{prefix}position = ({}, {}, {}) m", Num(pos.x), Num(pos.y), Num(pos.z));
         if !pos.iter().all(|v| v.is_finite()) {
             return Err(PlantError::Arg(format!("{p} must be finite")));
         }
@@ -547,9 +573,9 @@ impl Plant {
         Err(PlantError::Arg(format!(
             "{prefix}position = ({}, {}, {}) m is not in the pool's water: x in ±{} m, y in ±{} m, \
              z in {}..0 m (z up, 0 at the surface)",
-            pos.x,
-            pos.y,
-            pos.z,
+            Num(pos.x),
+            Num(pos.y),
+            Num(pos.z),
             floor_mm(pool.half_len),
             floor_mm(pool.half_wid),
             ceil_mm(-pool.depth_m)

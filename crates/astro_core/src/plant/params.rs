@@ -38,7 +38,7 @@ impl fmt::Display for ParamError {
         match self {
             ParamError::Unknown(n) => write!(f, "unknown plant parameter {n:?}"),
             ParamError::OutOfRange { name, value, min, max } => {
-                write!(f, "plant parameter {name} = {value} is outside {min}..{max}")
+                write!(f, "plant parameter {name} = {value} is outside {min}..{max}", value = super::Num(*value))
             }
         }
     }

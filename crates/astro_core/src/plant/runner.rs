@@ -14,7 +14,7 @@
 
 use super::divers::{Hold, Push};
 use super::pool::Jet;
-use super::{LeakBox, Params, Plant, PlantError, Reading, Truth};
+use super::{LeakBox, Num, Params, Plant, PlantError, Reading, Truth};
 use crate::controller::{Controller, Gains, Profile, RawInput};
 
 /// Length of each zeroing phase, s.
@@ -175,10 +175,10 @@ impl Trajectory {
 fn check(s: &Scenario) -> Result<(), PlantError> {
     let bad = |m: String| Err(PlantError::Arg(m));
     if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 1.0e5) {
-        return bad(format!("scenario.duration = {} s must be in (0, 1e5]", s.duration_s));
+        return bad(format!("scenario.duration = {} s must be in (0, 1e5]", Num(s.duration_s)));
     }
     if !(s.control_period_s.is_finite() && s.control_period_s >= s.params.physics_dt_s && s.control_period_s <= 10.0) {
-        return bad(format!("scenario.control_period = {} s must be in [physics_dt, 10]", s.control_period_s));
+        return bad(format!("scenario.control_period = {} s must be in [physics_dt, 10]", Num(s.control_period_s)));
     }
     // The runner flies whole cycles, each recorded at its t_k and then flown for the period
     // after it (docs/plant.md, "Closed-loop runner"): floor(duration / period) of them.
@@ -188,17 +188,17 @@ fn check(s: &Scenario) -> Result<(), PlantError> {
             "scenario.duration = {} s is shorter than one scenario.control_period = {} s: the runner \
              flies whole control cycles (each samples at its t_k, then flies the period after it), \
              so duration must be at least control_period",
-            s.duration_s, s.control_period_s
+            Num(s.duration_s), Num(s.control_period_s)
         ));
     }
     if let Some(d) = s.actuation_delay_s {
         if !(d.is_finite() && (0.0..=s.control_period_s).contains(&d)) {
-            return bad(format!("scenario.actuation_delay = {d} s must be in [0, control_period]"));
+            return bad(format!("scenario.actuation_delay = {d} s must be in [0, control_period]", d = Num(d)));
         }
     }
     if let Some(ts) = s.tsample_s {
         if !(ts.is_finite() && ts > 0.0 && ts <= 10.0) {
-            return bad(format!("scenario.tsample = {ts} s must be in (0, 10]"));
+            return bad(format!("scenario.tsample = {ts} s must be in (0, 10]", ts = Num(ts)));
         }
     }
     Ok(())

@@ -9,48 +9,18 @@
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyOverflowError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PySet, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyTuple};
+
+use super::args::{err, no_unknown_keys, or_msg, repr, seq_of, unordered, wrong_kind, Values};
+use crate::plant::Num;
 
 use crate::controller::{Controller, ControllerState, CycleOutput, Gains, Profile, RawInput, Zeros};
 
 // ---------------------------------------------------------------------------------------
 // Validation helpers
 // ---------------------------------------------------------------------------------------
-
-fn err(msg: String) -> PyErr {
-    PyValueError::new_err(msg)
-}
-
-fn repr(obj: &Bound<'_, PyAny>) -> String {
-    shortened(obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "<unrepresentable>".into()))
-}
-
-/// A repr for a message, cut to 80 characters: it names the value, it need not spell out
-/// 10**200 (the plant's messages cut theirs the same way).
-pub(super) fn shortened(r: String) -> String {
-    match r.char_indices().nth(80) {
-        Some((i, _)) => format!("{}…", &r[..i]),
-        None => r,
-    }
-}
-
-/// `e` is the user's value being the wrong kind (TypeError or ValueError from a conversion),
-/// as opposed to KeyboardInterrupt, MemoryError or the like, which must reach the caller as
-/// they are.
-fn wrong_kind(py: Python<'_>, e: &PyErr) -> bool {
-    e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py)
-}
-
-/// Map a wrong-kind conversion error to `msg()`; pass any other exception through.
-fn or_msg(py: Python<'_>, e: PyErr, msg: impl FnOnce() -> String) -> PyErr {
-    if wrong_kind(py, &e) {
-        err(msg())
-    } else {
-        e
-    }
-}
 
 /// The state behind a Python object, or ValueError if a call (a batch step in another thread,
 /// say) holds it.
@@ -132,61 +102,12 @@ fn is_real(obj: &Bound<'_, PyAny>) -> bool {
 
 /// A sequence of exactly N integers in lo..=hi (tuples and lists on a fast path).
 fn int_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<[i64; N]> {
-    seq_of(obj, name, "integers", |item, item_name| int_in(item, item_name, lo, hi))
+    seq_of(obj, name, Values::Integers, |item, item_name| int_in(item, item_name, lo, hi))
 }
 
 /// A sequence of exactly N numbers (floats or ints; bools refused).
 fn float_seq<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
-    seq_of(obj, name, "numbers", float_in)
-}
-
-/// A sequence of exactly N values, each through `conv` (named `name[i]`): tuples and lists on
-/// a fast path; sets, dicts and strings refused; an iterator read for at most N + 1 items.
-#[inline(always)]
-fn seq_of<T: Copy + Default, const N: usize>(
-    obj: &Bound<'_, PyAny>,
-    name: &str,
-    what: &str,
-    conv: impl Fn(&Bound<'_, PyAny>, &dyn Fn() -> String) -> PyResult<T>,
-) -> PyResult<[T; N]> {
-    let mut out = [T::default(); N];
-    let check_len = |n: usize| -> PyResult<()> {
-        if n != N {
-            Err(err(format!("{name} must have {N} values, got {n}")))
-        } else {
-            Ok(())
-        }
-    };
-    if let Ok(t) = obj.cast::<PyTuple>() {
-        check_len(t.len())?;
-        for (i, item) in t.iter().enumerate() {
-            out[i] = conv(&item, &|| format!("{name}[{i}]"))?;
-        }
-    } else if let Ok(l) = obj.cast::<PyList>() {
-        check_len(l.len())?;
-        for (i, item) in l.iter().enumerate() {
-            out[i] = conv(&item, &|| format!("{name}[{i}]"))?;
-        }
-    } else {
-        let py = obj.py();
-        let msg = || format!("{name} must be a sequence of {N} {what}, got {}", repr(obj));
-        // unordered containers would put the values in an arbitrary order
-        let unordered = obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() || obj.is_instance_of::<PyDict>();
-        if unordered || obj.is_instance_of::<PyString>() {
-            return Err(err(msg()));
-        }
-        let iter = obj.try_iter().map_err(|e| or_msg(py, e, msg))?;
-        // at most N + 1 items: enough to tell a wrong length, and an endless iterator ends
-        let items: Vec<Bound<'_, PyAny>> = iter.take(N + 1).collect::<PyResult<_>>().map_err(|e| or_msg(py, e, msg))?;
-        if items.len() > N {
-            return Err(err(format!("{name} must have {N} values, got more")));
-        }
-        check_len(items.len())?;
-        for (i, item) in items.iter().enumerate() {
-            out[i] = conv(item, &|| format!("{name}[{i}]"))?;
-        }
-    }
-    Ok(out)
+    seq_of(obj, name, Values::Numbers, float_in)
 }
 
 fn u8s<const N: usize>(v: [i64; N]) -> [u8; N] {
@@ -389,6 +310,7 @@ const PGAUGE: (i64, i64) = (-3 * 4096, 4 * 4096);
 
 fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
     let d = fields.cast::<PyDict>().map_err(|_| err(format!("fields must be a dict, got {}", type_name(fields))))?;
+    no_unknown_keys(d, "fields", &FIELDS)?;
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> { d.get_item(key)?.ok_or_else(|| err(format!("fields has no {key:?} entry"))) };
     let key = |k: &str| format!("fields[{k:?}]");
     let ints = |k: &str, lo: i64, hi: i64| -> PyResult<i64> { int_in(&get(k)?, &|| key(k), lo, hi) };
@@ -408,7 +330,7 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         if (lo..=hi).contains(&v) {
             Ok(v)
         } else {
-            Err(err(format!("{name} = {v} is outside {lo}..{hi}")))
+            Err(err(format!("{name} = {} is outside {}..{}", Num(v), Num(lo), Num(hi))))
         }
     };
     let angle = |k: &str, lo: f64, hi: f64| -> PyResult<f64> { within(key(k), float(k)?, lo, hi) };
@@ -453,11 +375,65 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         pgauge: i32s(int_seq::<4>(&get("pgauge")?, &key("pgauge"), lo_pg, hi_pg)?),
         gyros: i32s(int_seq::<3>(&get("gyros")?, &key("gyros"), 0, 4095)?),
     };
-    if inner.reversal != (inner.flips != 0) {
-        let shown = if inner.reversal { "True" } else { "False" };
-        return Err(err(format!("{} = {shown} disagrees with {} = {} (a reversal is flips != 0)", key("reversal"), key("flips"), inner.flips)));
-    }
+    consistent(&inner)?;
     Ok(PyOutput { inner })
+}
+
+/// The checks across fields that hold for every cycle (JetSelect, FireMotors and EngageMotors
+/// as `Controller::step` runs them, power off and reset included), in the order of the field
+/// each names, as the reference's `state._consistent`: signs are motors' direction bits
+/// (`saturate`: a bit is set exactly where the sum, and so the motor, is negative; power off
+/// and reset give zeros and 0); `reversal` is `flips != 0`; the port words are EngageMotors'
+/// packing of the magnitudes and signs; a zero step is there exactly on a reversal, the
+/// flipped motors at 0 with the new direction bits. (`flips` itself is `signs ^ OldSigns`,
+/// any byte: OldSigns survives power off, so nothing here bounds it.)
+fn consistent(o: &CycleOutput) -> PyResult<()> {
+    let key = |k: &str| format!("fields[{k:?}]");
+    let shown = |b: bool| if b { "True" } else { "False" };
+    let words = |w: &[u8; 5]| format!("({}, {}, {}, {}, {})", w[0], w[1], w[2], w[3], w[4]);
+    let signs = o.motors.iter().enumerate().fold(0u8, |a, (i, &m)| a | (u8::from(m < 0) << i));
+    if o.signs != signs {
+        return Err(err(format!(
+            "{} = {} disagrees with {} (a bit is set exactly where a motor is negative: {signs})",
+            key("signs"),
+            o.signs,
+            key("motors")
+        )));
+    }
+    if o.reversal != (o.flips != 0) {
+        return Err(err(format!("{} = {} disagrees with {} = {} (a reversal is flips != 0)", key("reversal"), shown(o.reversal), key("flips"), o.flips)));
+    }
+    let mags = o.motors.map(|m| m.unsigned_abs());
+    let ports = crate::controller::mixer::port_words(&mags, o.signs);
+    if o.port_words != ports {
+        return Err(err(format!(
+            "{} = {} disagrees with {} (EngageMotors packs them as {})",
+            key("port_words"),
+            words(&o.port_words),
+            key("motors"),
+            words(&ports)
+        )));
+    }
+    let mut flipped_off = mags;
+    for (i, m) in flipped_off.iter_mut().enumerate() {
+        if o.flips & (1 << i) != 0 {
+            *m = 0;
+        }
+    }
+    let zero = crate::controller::mixer::port_words(&flipped_off, o.signs);
+    match (o.reversal, o.zero_step_ports) {
+        (true, None) => Err(err(format!("{} = None disagrees with {} = True (a reversal sends its zero step first)", key("zero_step_ports"), key("reversal")))),
+        (false, Some(z)) => Err(err(format!("{} = {} disagrees with {} = False (only a reversal has a zero step)", key("zero_step_ports"), words(&z), key("reversal")))),
+        (true, Some(z)) if z != zero => Err(err(format!(
+            "{} = {} disagrees with {} and {} (the flipped motors at 0: {})",
+            key("zero_step_ports"),
+            words(&z),
+            key("motors"),
+            key("flips"),
+            words(&zero)
+        ))),
+        _ => Ok(()),
+    }
 }
 
 const FIELDS: [&str; 17] = [
@@ -566,6 +542,10 @@ fn state_dict<'py>(py: Python<'py>, s: &ControllerState) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
+/// The entries of a `Controller.__getstate__` dict (`state_dict`), in its order.
+const STATE_KEYS: [&str; 11] =
+    ["profile", "gains", "panel", "desired", "esum", "ddepth", "pgadj", "gyroadj", "last_pgauge", "capture_pending", "old_signs"];
+
 /// A number (float or int, not a bool), as a float.
 fn float_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String) -> PyResult<f64> {
     if obj.is_instance_of::<PyBool>() {
@@ -577,6 +557,7 @@ fn float_in(obj: &Bound<'_, PyAny>, name: &dyn Fn() -> String) -> PyResult<f64> 
 /// A controller from a dict made by `Controller.__getstate__`; `name` prefixes messages.
 fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Controller> {
     let d = state.cast::<PyDict>().map_err(|_| err(format!("{name} must be a dict, got {}", type_name(state))))?;
+    no_unknown_keys(d, name, &STATE_KEYS)?;
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(key)?.ok_or_else(|| err(format!("{name} has no {key:?} entry")))
     };
@@ -589,6 +570,7 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
     };
     let gd = get("gains")?;
     let g = gd.cast::<PyDict>().map_err(|_| err(format!("{name}[\"gains\"] must be a dict")))?;
+    no_unknown_keys(g, &format!("{name}[\"gains\"]"), &["p", "d", "i", "depth"])?;
     let gain = |k: &str| -> PyResult<Bound<'_, PyAny>> { g.get_item(k)?.ok_or_else(|| err(format!("{name}[\"gains\"] has no {k:?} entry"))) };
     let gains = Gains {
         p: u8s(int_seq::<3>(&gain("p")?, &format!("{name}.gains.p"), 0, 255)?),
@@ -695,6 +677,12 @@ impl PyController {
         state_dict(py, &s)
     }
 
+    /// Pickling, every protocol (0 and 1 too): a fresh Controller given `__getstate__()`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (), Bound<'py, PyDict>)> {
+        let state = state_dict(slf.py(), &slf.get().state()?.state())?;
+        Ok((slf.get_type().into_any(), (), state))
+    }
+
     /// Restore a state saved by `__getstate__` (every entry checked first).
     fn __setstate__(&self, state: &Bound<'_, PyAny>) -> PyResult<()> {
         let c = controller_from_dict(state, "state")?;
@@ -794,6 +782,26 @@ fn whole_counts(np: &Bound<'_, PyModule>, arr: &Bound<'_, PyAny>, name: &str, co
     Err(err(format!("{name}[{}, {}] = {} {what}", idx / cols, idx % cols, float_repr(np.py(), v))))
 }
 
+/// A numpy masked array with a masked element is refused, naming the first one (as the
+/// reference, which reads `masked` as the value, names it): numpy's conversion would drop
+/// the mask and step on the hidden value.
+fn masked(np: &Bound<'_, PyModule>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<()> {
+    let ma = np.getattr("ma")?;
+    if !ma.call_method1("isMaskedArray", (obj,))?.is_truthy()? {
+        return Ok(());
+    }
+    let mask = ma.call_method1("getmaskarray", (obj,))?;
+    if !mask.call_method0("any")?.is_truthy()? {
+        return Ok(());
+    }
+    let first: Vec<usize> = np.call_method1("argwhere", (&mask,))?.get_item(0)?.call_method0("tolist")?.extract()?;
+    let at = match first.as_slice() {
+        [j, i] => format!("[{j}, {i}]"),
+        idx => format!("[{}]", idx.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")),
+    };
+    Err(err(format!("{name}{at} = masked is not an integer")))
+}
+
 /// An (N, cols) array of integers in lo..=hi, as contiguous i64: integer dtypes, or floats
 /// with whole values (`whole_counts`); bools, NaN, 2048.5 and objects refused.
 fn int_array<'py>(
@@ -805,6 +813,11 @@ fn int_array<'py>(
     hi: i64,
 ) -> PyResult<PyReadonlyArray2<'py, i64>> {
     let np = py.import("numpy")?;
+    let shape_of = || format!("an integer array of shape (N, {cols})");
+    if obj.is_none() {
+        return Err(err(format!("{name} is required: {}, got None", shape_of())));
+    }
+    masked(&np, obj, name)?;
     let arr = np
         .call_method1("asarray", (obj,))
         .map_err(|e| or_msg(py, e, || format!("{name} must be an integer array of shape (N, {cols}), got {}", repr(obj))))?;
@@ -818,7 +831,7 @@ fn int_array<'py>(
     };
     let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
     // bool ("b") is refused as `step` refuses True for a count; floats must hold whole values
-    if !matches!(kind.as_str(), "i" | "u" | "f") {
+    if !matches!(kind.as_str(), "i" | "u" | "f" | "O") {
         let dt = repr(&arr.getattr("dtype")?);
         return Err(err(format!("{name} must be an integer array of shape (N, {cols}), got dtype {dt}")));
     }
@@ -829,6 +842,16 @@ fn int_array<'py>(
             dims => format!("({})", dims.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
         };
         return Err(err(format!("{name} must have shape (N, {cols}), got shape {got}")));
+    }
+    if kind == "O" {
+        // Python objects (an int beyond 64 bits, a None in a row): each read as `step` reads
+        // one, so the message names the element and says what it is
+        let items = arr.call_method0("ravel")?.call_method0("tolist")?;
+        let mut vals = Vec::with_capacity(shape[0] * cols);
+        for (idx, item) in items.try_iter()?.enumerate() {
+            vals.push(int_in(&item?, &|| format!("{name}[{}, {}]", idx / cols, idx % cols), lo, hi)?);
+        }
+        return Ok(PyArray1::from_vec(py, vals).reshape([shape[0], cols])?.readonly());
     }
     if kind == "f" {
         whole_counts(&np, &arr, name, cols, lo, hi)?;
@@ -1472,7 +1495,7 @@ fn controller_items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bo
     let py = obj.py();
     let msg = || format!("{name} must be a ControllerBank or a sequence of Controllers, got {}", type_name(obj));
     // a set's order is arbitrary, so row j would meet an arbitrary controller
-    if [obj.is_instance_of::<PyString>(), obj.is_instance_of::<PyDict>(), obj.is_instance_of::<PySet>(), obj.is_instance_of::<PyFrozenSet>()].contains(&true) {
+    if unordered(obj) {
         return Err(err(msg()));
     }
     let iter = obj.try_iter().map_err(|e| or_msg(py, e, msg))?;

@@ -8,15 +8,17 @@
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyException, PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyTuple};
 
 use crate::controller::Gains;
 use crate::plant::divers::{Hold, Push};
 use crate::plant::pool::Jet;
 use crate::plant::runner::{self, Scenario, Trajectory};
 use crate::plant::rigid_body::{quat_zyx, rot_of};
-use crate::plant::{check_motors, LeakBox, Params, Plant, PlantError, Reading, Truth, PARAM_TABLE};
+use crate::plant::{check_motors, LeakBox, Num, Params, Plant, PlantError, Reading, Truth, PARAM_TABLE};
 use nalgebra::Vector3;
+
+use super::args::{seq_of, shortened, unordered, Values};
 
 fn err(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
@@ -84,7 +86,7 @@ fn bad(obj: &Bound<'_, PyAny>, msg: impl FnOnce(&str) -> String) -> PyErr {
 /// propagate.
 fn repr(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     match obj.repr() {
-        Ok(r) => Ok(super::controller::shortened(r.to_string())),
+        Ok(r) => Ok(shortened(r.to_string())),
         Err(e) if e.is_instance_of::<PyException>(obj.py()) && !e.is_instance_of::<PyMemoryError>(obj.py()) => {
             Ok("<unrepresentable>".into())
         }
@@ -110,7 +112,7 @@ fn float(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
 fn num(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     let v = float(obj, name)?;
     if !v.is_finite() {
-        return Err(err(format!("{name} = {v} must be finite")));
+        return Err(err(format!("{name} = {v} must be finite", v = Num(v))));
     }
     Ok(v)
 }
@@ -173,35 +175,22 @@ fn items<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<Bound<'py, Py
 /// [`items`] with the message for a value that is no sequence (`msg` gets its repr).
 fn items_or<'py>(obj: &Bound<'py, PyAny>, msg: &dyn Fn(&str) -> String) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let not_seq = |e: PyErr| bad_value(obj, e, |_, r| msg(r));
-    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyDict>() {
+    if unordered(obj) {
         return Err(bad(obj, |r| msg(r)));
     }
     let it = obj.try_iter().map_err(not_seq)?;
     it.collect::<PyResult<_>>().map_err(not_seq)
 }
 
+/// N finite numbers, read by the controller's sequence reader ([`seq_of`]: sets, dicts,
+/// strings and bytes refused).
 fn nums<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
-    let v = items(obj, name)?;
-    if v.len() != N {
-        return Err(err(format!("{name} must have {N} values, got {}", v.len())));
-    }
-    let mut out = [0.0; N];
-    for (i, x) in v.iter().enumerate() {
-        out[i] = num(x, &format!("{name}[{i}]"))?;
-    }
-    Ok(out)
+    seq_of(obj, name, Values::Numbers, |x, n| num(x, &n()))
 }
 
+/// N integers in lo..=hi, read as [`nums`] reads numbers (bytes taken, as by the controller).
 fn ints<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<[i64; N]> {
-    let v = items(obj, name)?;
-    if v.len() != N {
-        return Err(err(format!("{name} must have {N} values, got {}", v.len())));
-    }
-    let mut out = [0i64; N];
-    for (i, x) in v.iter().enumerate() {
-        out[i] = int(x, &format!("{name}[{i}]"), lo, hi)?;
-    }
-    Ok(out)
+    seq_of(obj, name, Values::Integers, |x, n| int(x, &n(), lo, hi))
 }
 
 /// A str argument (its conversion failure named, see [`bad_value`]).
@@ -257,8 +246,9 @@ fn check_trim_start(p: &Plant, name: &str, trim_given: bool, att: [f64; 3]) -> P
     // The limit is the pool's depth less a fixed reach: the pool needs as much more as the
     // trim depth is over it.
     let (up, down) = ((max * 1000.0).floor() / 1000.0, ((pool + trim - max) * 1000.0).ceil() / 1000.0);
-    let at = if att == [0.0; 3] { String::new() } else { format!(" at roll {roll}°, pitch {pitch}°, yaw {yaw}°") };
+    let at = if att == [0.0; 3] { String::new() } else { format!(" at roll {roll}°, pitch {pitch}°, yaw {yaw}°", roll = Num(roll), pitch = Num(pitch), yaw = Num(yaw)) };
     let what = "the hull's lowest corner just above the bottom";
+    let (trim, pool) = (Num(trim), Num(pool));
     Err(err(if trim_given || has_default(p, "pool_depth_ft") {
         format!(
             "{name}[\"trim_depth_ft\"] = {trim} ft is outside a pool_depth_ft = {pool} ft pool: the plant \
@@ -577,7 +567,7 @@ impl PyPlant {
 fn window(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     let d = num(obj, name)?;
     if d < 0.0 {
-        return Err(err(format!("{name} = {d} s must be >= 0")));
+        return Err(err(format!("{name} = {d} s must be >= 0", d = Num(d))));
     }
     Ok(d)
 }
@@ -586,7 +576,7 @@ fn window(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
 fn end_time(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     let v = float(obj, name)?;
     if !(v.is_finite() || v == f64::INFINITY) {
-        return Err(err(format!("{name} = {v} s must be finite or +inf")));
+        return Err(err(format!("{name} = {v} s must be finite or +inf", v = Num(v))));
     }
     Ok(v)
 }
@@ -612,7 +602,7 @@ fn hold_of(p: &str, t0: f64, dur: f64, roll: f64, pitch: f64, yaw: Option<f64>, 
 fn magnitudes(p: &str, force: f64, torque: f64) -> PyResult<()> {
     for (name, v, unit) in [("force", force, "N"), ("torque", torque, "N m")] {
         if v < 0.0 {
-            return Err(err(format!("{p}{name} = {v} {unit} must be >= 0: a random push's size (its direction is random)")));
+            return Err(err(format!("{p}{name} = {v} {unit} must be >= 0: a random push's size (its direction is random)", v = Num(v))));
         }
     }
     Ok(())
@@ -626,16 +616,16 @@ fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, st
         return Err(err(format!("{p}direction must not be zero")));
     }
     if radius <= 0.0 {
-        return Err(err(format!("{p}radius = {radius} m must be > 0")));
+        return Err(err(format!("{p}radius = {radius} m must be > 0", radius = Num(radius))));
     }
     if gust < 0.0 {
-        return Err(err(format!("{p}gust = {gust} must be >= 0")));
+        return Err(err(format!("{p}gust = {gust} must be >= 0", gust = Num(gust))));
     }
     if strength < 0.0 {
-        return Err(err(format!("{p}strength = {strength} N must be >= 0 (the flow runs along direction)")));
+        return Err(err(format!("{p}strength = {strength} N must be >= 0 (the flow runs along direction)", strength = Num(strength))));
     }
     if t1 < t0 {
-        return Err(err(format!("{p}t_end = {t1} s is before {p}t_start = {t0} s")));
+        return Err(err(format!("{p}t_end = {t1} s is before {p}t_start = {t0} s", t1 = Num(t1), t0 = Num(t0))));
     }
     Ok(Jet { pos, dir: dir.normalize(), strength_n: strength, radius_m: radius, gust, t_start: t0, t_end: t1 })
 }
