@@ -87,7 +87,7 @@ def test_step_bank_on_a_list_updates_those_controllers():
 @pytest.mark.parametrize("call, msg", [
     (lambda c: reference.step_batch(c, [[2048] * 4, [2048] * 4], [[2048] * 3]), "gyros has 1 rows but gauges has 2"),
     (lambda c: reference.step_batch(c, [[2048, 2048, 2048, 5000]], [[2048] * 3]), r"gauges\[0, 3\] = 5000 is outside 0..4095"),
-    (lambda c: reference.step_batch(c, [[2048] * 4], None), r"gyros must be an \(N, 3\) array of integers, got None"),
+    (lambda c: reference.step_batch(c, [[2048] * 4], None), r"^gyros is required: an integer array of shape \(N, 3\), got None$"),
     (lambda c: reference.step_batch(c, [[2048] * 4], [[2048] * 3], fields=["nope"]), "unknown field 'nope'"),
     (lambda c: reference.step_bank(reference.ControllerBank(2), [[2048] * 4], [[2048] * 3]), "gauges has 1 rows but the bank has 2"),
     (lambda c: reference.step_bank([c, c], [[2048] * 4] * 2, [[2048] * 3] * 2), r"ctls\[1\] appears more than once"),

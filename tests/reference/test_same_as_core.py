@@ -37,6 +37,8 @@ def _outcome(mod, call):
         result = call(mod)
     except Exception as e:  # noqa: BLE001: compared, not swallowed
         return type(e), str(e)
+    if isinstance(result, dict) and "motors" in result:  # batch fields: arrays or rows
+        result = {k: np.asarray(v).tolist() for k, v in result.items()}
     return "ok", result
 
 
@@ -44,6 +46,11 @@ def _panel_after(mod, value):
     c = mod.Controller()
     c.set_panel(value)
     return c.panel
+
+
+def _panel_set(c, panel):
+    c.set_panel(panel)
+    return c
 
 
 def _gains_after(mod, **kw):
@@ -76,6 +83,8 @@ CASES = {
     "batch-list-1-D": lambda mod: mod.step_batch(mod.Controller(), G, [R]),
     "batch-ragged-list": lambda mod: mod.step_batch(mod.Controller(), [G, G + [1]], [R, R]),
     "batch-thc-wrong-width": lambda mod: mod.step_batch(mod.Controller(), GA, RA, thc=np.zeros((2, 2))),
+    "batch-object-dtype-huge": lambda mod: mod.step_batch(mod.Controller(), np.array([[10**30, 1, 2, 3]], object), RA[:1]),
+    "batch-none-gyros": lambda mod: mod.step_batch(mod.Controller(), GA, None),
     "bank-object-dtype": lambda mod: mod.step_bank(mod.ControllerBank(2), GA.astype(object), RA),
     "batch-empty-object-1-D": lambda mod: len(mod.step_batch(mod.Controller(), np.zeros(0, object), np.zeros((0, 3)))["motors"]),
     # 3c: a list or a tuple too long is counted; another iterable is read one item past
@@ -89,6 +98,7 @@ CASES = {
     "gains-2-D-ndarray": lambda mod: _gains_after(mod, p=np.zeros((2, 3), int)),
     # 3d: reprs
     "bank-repr": lambda mod: repr(mod.ControllerBank(3)),
+    "controller-repr": lambda mod: repr(_panel_set(mod.Controller(), 0xEC)),
     "empty-bank-repr": lambda mod: repr(mod.ControllerBank(0)),
 }
 
@@ -118,29 +128,30 @@ def test_given_a_too_long_list_then_the_message_counts_its_values():
         reference.step(reference.Controller(), G, R + [2048])
 
 
-def test_given_an_object_or_wrongly_shaped_array_then_step_batch_refuses_it_naming_it():
+def test_given_an_object_or_wrongly_shaped_array_then_step_batch_reads_or_refuses_it_naming_it():
     c = reference.Controller()
-    with pytest.raises(ValueError, match=r"^gauges must be an integer array of shape \(N, 4\), got dtype dtype\('O'\)$"):
-        reference.step_batch(c, GA.astype(object), RA)
+    # an object array is read element by element, as the core reads it: the element is named
+    assert len(reference.step_batch(c, GA.astype(object), RA)["motors"]) == len(GA)
+    bad = GA.astype(object)
+    bad[0, 2] = 10**30
+    with pytest.raises(ValueError, match=r"^gauges\[0, 2\] = 1000.* is outside 0\.\.4095$"):
+        reference.step_batch(c, bad, RA)
+    with pytest.raises(ValueError, match=r"^gauges must be an integer array of shape \(N, 4\), got dtype dtype\('bool'\)$"):
+        reference.step_batch(c, GA > 0, RA)
     with pytest.raises(ValueError, match=r"^gauges must have shape \(N, 4\), got shape \(0, 5\)$"):
         reference.step_batch(c, np.zeros((0, 5)), np.zeros((0, 3)))
 
 
-def test_given_a_2d_memoryview_for_gains_then_value_error_names_p_as_for_a_2d_ndarray():
-    # GIVEN a (2, 3) memoryview, which Python cannot iterate (NotImplementedError)
-    view = memoryview(bytes(6)).cast("B", (2, 3))
-    # WHEN given as p THEN ValueError naming p, the core's message for a (2, 3) ndarray
-    # (the core's own memoryview fix is another change's; compared with its ndarray answer)
-    with pytest.raises(ValueError) as core:
-        astro_core.Controller().set_gains(p=np.zeros((2, 3), int))
-    with pytest.raises(ValueError, match=r"^p must have 3 values, got 2$") as ref:
-        reference.Controller().set_gains(p=view)
-    assert str(ref.value) == str(core.value)
-    # AND a (4, 3) one is read one row past, as a (4, 3) ndarray is
-    with pytest.raises(ValueError, match=r"^d must have 3 values, got more$"):
-        reference.Controller().set_gains(d=memoryview(bytes(12)).cast("B", (4, 3)))
-    with pytest.raises(ValueError, match=r"^d must have 3 values, got more$"):
-        astro_core.Controller().set_gains(d=np.zeros((4, 3), int))
+def test_given_a_2d_memoryview_for_gains_then_both_refuse_it_by_name():
+    # GIVEN a (2, 3) and a (4, 3) memoryview, which Python cannot iterate (NotImplementedError)
+    for shape in ((2, 3), (4, 3)):
+        view = memoryview(bytes(shape[0] * shape[1])).cast("B", shape)
+        # WHEN given as p THEN both implementations refuse it with the same message naming p
+        with pytest.raises(ValueError) as core:
+            astro_core.Controller().set_gains(p=view)
+        with pytest.raises(ValueError, match=r"^p must be a sequence of 3 integers, got a 2-D memoryview$") as ref:
+            reference.Controller().set_gains(p=view)
+        assert str(ref.value) == str(core.value)
 
 
 def test_given_a_bank_then_its_repr_is_the_cores():

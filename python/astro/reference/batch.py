@@ -44,9 +44,11 @@ def _field_names(fields) -> tuple:
 def _rows(name: str, rows, width: int, lo: int, hi: int) -> list:
     """Every row of an (N, width) input as a tuple of checked integers, refused as the core
     refuses it (it reads the input with numpy.asarray): what numpy makes no array of, or a
-    ragged one; an array whose dtype is not integer or float (object, bool, string); any
+    ragged one; an array whose dtype is not integer, float or object (bool, string); any
     shape but (N, width) (an empty list is zero rows). An element is named `name[j, i]`."""
     kind = f"{name} must be an integer array of shape (N, {width}), got"
+    if rows is None:
+        raise ValueError(f"{name} is required: an integer array of shape (N, {width}), got None")
     try:
         top = _row(rows)
         shape = _shape(rows, top)
@@ -59,7 +61,9 @@ def _rows(name: str, rows, width: int, lo: int, hi: int) -> list:
     if shape == (0,):  # an empty list (or 1-D array): zero rows, whatever its dtype
         return []
     dtype = getattr(rows, "dtype", None)
-    if dtype is not None and getattr(dtype, "kind", None) not in ("i", "u", "f"):
+    # an object array (an int beyond 64 bits, a None) is read element by element, as the
+    # core reads it: the message is then the element's
+    if dtype is not None and getattr(dtype, "kind", None) not in ("i", "u", "f", "O"):
         raise ValueError(f"{kind} dtype {dtype!r}")
     if len(shape) != 2 or shape[1] != width:
         raise ValueError(f"{name} must have shape (N, {width}), got shape {shape!r}")

@@ -140,6 +140,9 @@ class Controller:
         """The profile's name: this reference is the thesis profile only."""
         return "thesis"
 
+    def __repr__(self) -> str:
+        return f'Controller(profile="{self.profile}", panel=0x{self.panel:02X})'
+
     @property
     def panel(self) -> int:
         """The switch byte (SPEC §3)."""

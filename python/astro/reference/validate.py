@@ -63,17 +63,23 @@ def items(name: str, values, n: int, what: str = "integers") -> list:
     """The n items of a sequence, unconverted. bytes, bytearray and memoryview are sequences
     of integers (a natural encoding of hand-controller and gain bytes, as the core reads
     them); strings, sets and dicts are refused (their order is arbitrary, or a string's
-    characters are no counts). A wrong length is counted for a list or a tuple; any other
-    iterable is read for n + 1 items at most, so "got more" (the core's messages)."""
+    characters are no counts). A wrong length is counted for anything with a length; any
+    other iterable is read for n + 1 items at most, so "got more" (the core's messages)."""
     if isinstance(values, (str, Set, Mapping)):
         raise ValueError(f"{name} must be a sequence of {n} {what}, got {values!r}")
     if isinstance(values, (list, tuple)):
         if len(values) != n:
             raise ValueError(f"{name} must have {n} values, got {len(values)}")
         return list(values)
-    if isinstance(values, memoryview) and values.ndim > 1:
-        # Python cannot iterate one (NotImplementedError); its rows, as a 2-D ndarray's
-        values = iter(values.tolist())
+    if isinstance(values, memoryview) and values.ndim != 1:
+        # Python cannot iterate one (NotImplementedError); refused by name, as the core does
+        raise ValueError(f"{name} must be a sequence of {n} {what}, got a {values.ndim}-D memoryview")
+    try:
+        size = len(values)  # a sized one (ndarray, bytes, range, ...) is counted, as the core does
+    except TypeError:
+        size = None
+    if size is not None and size != n:
+        raise ValueError(f"{name} must have {n} values, got {size}")
     try:
         # n + 1 items at most: enough to tell a wrong length, and an endless iterator ends
         got = list(itertools.islice(values, n + 1))
