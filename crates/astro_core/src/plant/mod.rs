@@ -77,9 +77,24 @@ pub struct Divergence {
     /// Plant time at the start and the end of the flight, s.
     pub from: f64,
     pub to: f64,
-    /// The parts of the state not finite (position, attitude, velocity, rates, slosh).
+    /// The parts of the state not finite (position, attitude, velocity, rates, slosh), or,
+    /// with `beyond`, past their physical bounds (velocity, rates, position).
     pub what: Vec<&'static str>,
+    /// Finite but past [`MAX_SPEED_MPS`], [`MAX_RATE_DPS`] or [`OUTSIDE_POOL_M`].
+    pub beyond: bool,
 }
+
+/// The fastest the plant flies, m/s: ≈ 60 × the vehicle's own top speed (≈ 0.5 m/s on its
+/// thrusters), and what a fall from 100 m above the water reaches at the 0.43 g the model
+/// gives a vehicle in air. A faster state is a divergence ([`Plant::check_velocity`] refuses
+/// it as an input).
+pub const MAX_SPEED_MPS: f64 = 30.0;
+/// The fastest rate on any body axis, deg/s: 3 turns a second, 12 × the gyros' ±90 °/s range
+/// (the thrusters turn the vehicle at a few °/s, divers at tens).
+pub const MAX_RATE_DPS: f64 = 1080.0;
+/// How far beyond a wall or the bottom the body origin may get, m, before the state is a
+/// divergence (the contact model keeps it within centimetres of them).
+pub const OUTSIDE_POOL_M: f64 = 10.0;
 
 impl PlantError {
     /// The same error with its times moved by `dt` s (the runner reports scenario time).
@@ -107,6 +122,16 @@ impl std::fmt::Display for PlantError {
             ),
             PlantError::Dt(dt) => write!(f, "dt = {dt} s must be finite, > 0 and <= 3600"),
             PlantError::Arg(s) => write!(f, "{s}"),
+            PlantError::Diverged(d) if d.beyond => write!(
+                f,
+                "the plant state diverged: {} beyond what the model flies (speed {MAX_SPEED_MPS} m/s, \
+                 rates {MAX_RATE_DPS} deg/s, {OUTSIDE_POOL_M} m outside the pool) after flying from \
+                 t = {:.3} s to t = {:.3} s (an input far beyond what the model integrates: a \
+                 velocity, a force or a pose inside a wall)",
+                d.what.join(", "),
+                d.from,
+                d.to
+            ),
             PlantError::Diverged(d) => write!(
                 f,
                 "the plant state diverged: {} not finite after flying from t = {:.3} s to \
@@ -249,7 +274,16 @@ pub struct PositionLimits {
 }
 
 impl Plant {
-    /// A plant at rest, level, at the trim depth in the middle of the pool.
+    /// [`Plant::new`] for a parameter set from outside: `Err` naming the parameters when
+    /// they do not make a body together ([`Params::check`]).
+    pub fn try_new(params: Params, seed: u64) -> Result<Self, ParamError> {
+        params.check()?;
+        Ok(Plant::new(params, seed))
+    }
+
+    /// A plant at rest, level, at the trim depth in the middle of the pool. Unchecked (callers
+    /// with a set from outside use [`Plant::try_new`]); a set that makes the mass matrix
+    /// singular does not panic, its first flight reports a divergence.
     pub fn new(params: Params, seed: u64) -> Self {
         let mut rng_sensor = Pcg64Mcg::seed_from_u64(seed.wrapping_mul(2).wrapping_add(0x5eed));
         let rng_env = Pcg64Mcg::seed_from_u64(seed.wrapping_mul(2).wrapping_add(0x5eee));
@@ -569,15 +603,40 @@ impl Plant {
     #[cold]
     #[inline(never)]
     fn still_diverged(&self) -> PlantError {
-        PlantError::StillDiverged(Box::new(Divergence { from: self.t, to: self.t, what: self.non_finite() }))
+        PlantError::StillDiverged(Box::new(Divergence { from: self.t, to: self.t, what: self.non_finite(), beyond: false }))
     }
 
-    /// Set body velocities: [u v w] m/s, [p q r] deg/s.
+    /// Set body velocities: [u v w] m/s, [p q r] deg/s. The water inside turns with the hull
+    /// (SPEC §5: it "moves with it"): the sloshing water is given the same rates, so the state
+    /// set is the rigid motion asked for, with no sloshing relative to the frame —
+    /// `set_velocity([0; 3], [0; 3])` brings the vehicle and its water to rest. Unchecked:
+    /// callers with values from outside check them with [`Plant::check_velocity`] first.
     pub fn set_velocity(&mut self, v_mps: [f64; 3], omega_dps: [f64; 3]) {
         for k in 0..3 {
             self.state.nu[k] = v_mps[k];
             self.state.nu[k + 3] = omega_dps[k].to_radians();
+            self.state.slosh[k] = omega_dps[k].to_radians();
         }
+    }
+
+    /// Are these velocities ones [`Plant::set_velocity`] may set? Finite, speed at most
+    /// [`MAX_SPEED_MPS`] and each rate at most [`MAX_RATE_DPS`]: beyond them the state would
+    /// be a divergence at the next flight. `{prefix}velocity` / `{prefix}omega` name them.
+    pub fn check_velocity(&self, prefix: &str, v_mps: [f64; 3], omega_dps: [f64; 3]) -> Result<(), PlantError> {
+        let speed = Vector3::from(v_mps).norm();
+        if !v_mps.iter().all(|v| v.is_finite()) || !(speed <= MAX_SPEED_MPS) {
+            return Err(PlantError::Arg(format!(
+                "{prefix}velocity = ({}, {}, {}) m/s must be finite with a speed of at most {MAX_SPEED_MPS} m/s",
+                v_mps[0], v_mps[1], v_mps[2]
+            )));
+        }
+        if let Some(k) = (0..3).find(|&k| !(omega_dps[k].abs() <= MAX_RATE_DPS)) {
+            return Err(PlantError::Arg(format!(
+                "{prefix}omega[{k}] = {} deg/s must be finite and within ±{MAX_RATE_DPS} deg/s",
+                omega_dps[k]
+            )));
+        }
+        Ok(())
     }
 
     pub fn add_push(&mut self, p: Push) {
@@ -676,13 +735,49 @@ impl Plant {
     /// After a stretch that began at `t0`: one branch-free pass over the sixteen state
     /// variables (the sub-step loop itself is untouched; NaN and ∞ persist through the RK4
     /// sums, so the end state shows them).
+    /// Then the physical bounds: a finite state far beyond anything the vehicle does (speed
+    /// over [`MAX_SPEED_MPS`], a rate over [`MAX_RATE_DPS`], the body origin more than
+    /// [`OUTSIDE_POOL_M`] beyond a wall or the bottom) is a divergence too — a few
+    /// comparisons per flight, none per physics step.
     #[inline(always)]
     fn check_finite(&mut self, t0: f64) -> Result<(), PlantError> {
-        if self.state_finite() {
-            Ok(())
-        } else {
-            Err(self.diverged_since(t0))
+        if !self.state_finite() {
+            return Err(self.diverged_since(t0));
         }
+        let s = &self.state;
+        let (v, w, p) = (s.v(), s.w(), &s.pos);
+        let pool = &self.pool;
+        let beyond = (v.norm_squared() > MAX_SPEED_MPS * MAX_SPEED_MPS)
+            | (w.amax() > MAX_RATE_DPS.to_radians())
+            | (p.x.abs() > pool.half_len + OUTSIDE_POOL_M)
+            | (p.y.abs() > pool.half_wid + OUTSIDE_POOL_M)
+            | (-p.z > pool.depth_m + OUTSIDE_POOL_M);
+        if beyond {
+            return Err(self.beyond_since(t0));
+        }
+        Ok(())
+    }
+
+    /// The bounds [`Plant::check_finite`] found crossed after a stretch from `t0`; marks the
+    /// state as [`Plant::diverged_since`] does.
+    #[cold]
+    #[inline(never)]
+    fn beyond_since(&mut self, t0: f64) -> PlantError {
+        let s = &self.state;
+        let pool = &self.pool;
+        let p = &s.pos;
+        let mut what = Vec::new();
+        if s.v().norm() > MAX_SPEED_MPS {
+            what.push("velocity");
+        }
+        if s.w().amax() > MAX_RATE_DPS.to_radians() {
+            what.push("rates");
+        }
+        if p.x.abs() > pool.half_len + OUTSIDE_POOL_M || p.y.abs() > pool.half_wid + OUTSIDE_POOL_M || -p.z > pool.depth_m + OUTSIDE_POOL_M {
+            what.push("position");
+        }
+        self.state.pos.z = f64::NAN;
+        PlantError::Diverged(Box::new(Divergence { from: t0, to: self.t, what, beyond: true }))
     }
 
     #[inline(always)]
@@ -699,7 +794,7 @@ impl Plant {
     fn diverged_since(&mut self, t0: f64) -> PlantError {
         let what = self.non_finite();
         self.state.pos.z = f64::NAN;
-        PlantError::Diverged(Box::new(Divergence { from: t0, to: self.t, what }))
+        PlantError::Diverged(Box::new(Divergence { from: t0, to: self.t, what, beyond: false }))
     }
 
     /// The parts of the state that are not finite.

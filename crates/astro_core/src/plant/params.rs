@@ -31,6 +31,9 @@ pub struct ParamInfo {
 pub enum ParamError {
     Unknown(String),
     OutOfRange { name: String, value: f64, min: f64, max: f64 },
+    /// A set whose values are each in range but do not make a body together (the message
+    /// names the parameters and the limit; [`Params::check`]).
+    Inconsistent(String),
 }
 
 impl fmt::Display for ParamError {
@@ -40,11 +43,23 @@ impl fmt::Display for ParamError {
             ParamError::OutOfRange { name, value, min, max } => {
                 write!(f, "plant parameter {name} = {value} is outside {min}..{max}")
             }
+            ParamError::Inconsistent(m) => write!(f, "{m}"),
         }
     }
 }
 
 impl std::error::Error for ParamError {}
+
+/// The least radius of gyration about the mass centre the rigid body (dry parts plus the
+/// carried water) may have on any axis, m ([`Params::check`]). 0.15 m is all of that mass
+/// packed uniformly into a ball 0.47 m across (k = √(2/5)·R, R = 0.237 m), little more than
+/// half the 32 in (0.81 m) section, while the vehicle carries its shell, frame and thrusters at
+/// the outside of the section and its water throughout it (a uniform fill of the 32 in ×
+/// 33.5 in hull gives k ≈ 0.34 m; the defaults have 0.27–0.37 m). Less is no ASTRO, and far
+/// less is no body at all: the inertias are given about the body origin, and below m·r² (r the
+/// mass centre's offset) the mass matrix is indefinite — negative kinetic energy, a torque
+/// turning the vehicle the other way — or singular.
+pub const MIN_GYRATION_RADIUS_M: f64 = 0.15;
 
 macro_rules! param_set {
     ($( $(#[$m:meta])* $name:ident : $unit:literal = $def:expr, [$lo:expr, $hi:expr], $src:literal, $doc:literal; )*) => {
@@ -212,6 +227,45 @@ impl Params {
             self.set(k, v)?;
         }
         Ok(self)
+    }
+
+    /// Do the values, each in its range, make a body together? The rigid body's inertia
+    /// about its mass centre (the inertias are given about the body origin, less m·r² of the
+    /// mass centre's offset r) must be at least m·[`MIN_GYRATION_RADIUS_M`]² on every axis,
+    /// which keeps M_RB (and M = M_RB + M_A, the added mass and inertia being ≥ 0) positive
+    /// definite with margin, and every such set integrates at `physics_dt_s` up to 1 ms. The
+    /// error names the parameters behind the axis and the limit. Runs once per plant.
+    pub fn check(&self) -> Result<(), ParamError> {
+        let m = self.mass_dry_kg + self.water_carried_kg;
+        // As BodyModel::new: the carried water sits at the CB.
+        let c = |g: f64, b: f64| (g * self.mass_dry_kg + b * self.water_carried_kg) / m;
+        let r = [c(self.cg_x_m, self.cb_x_m), c(self.cg_y_m, self.cb_y_m), c(self.cg_z_m, self.cb_z_m)];
+        let axes = [
+            ("roll", "inertia_xx", self.inertia_xx, [1, 2]),
+            ("pitch", "inertia_yy", self.inertia_yy, [0, 2]),
+            ("yaw", "inertia_zz", self.inertia_zz, [0, 1]),
+        ];
+        let xyz = ["x", "y", "z"];
+        let min = m * MIN_GYRATION_RADIUS_M * MIN_GYRATION_RADIUS_M;
+        for (axis, name, i_dry, [a, b]) in axes {
+            let i_o = i_dry + self.water_inertia;
+            let r2 = r[a] * r[a] + r[b] * r[b];
+            let i_cg = i_o - m * r2;
+            if !(i_cg >= min) {
+                let (na, nb) = (xyz[a], xyz[b]);
+                return Err(ParamError::Inconsistent(format!(
+                    "plant parameters {name} = {i_dry} and water_inertia = {} kg m^2 give a {axis} inertia \
+                     about the mass centre of {i_cg:.3} kg m^2 ({i_o} kg m^2 about the body origin less \
+                     m·r² = {m} kg × ({:.4} m)², the mass centre's {na}{nb} offset from cg_{na}_m, \
+                     cb_{na}_m, cg_{nb}_m, cb_{nb}_m, mass_dry_kg and water_carried_kg), below the \
+                     plausible minimum {min:.3} kg m^2 (m × ({MIN_GYRATION_RADIUS_M} m)²): raise {name} or \
+                     water_inertia, or bring the CG and CB nearer the origin",
+                    self.water_inertia,
+                    r2.sqrt(),
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// (name, value) pairs in table order.

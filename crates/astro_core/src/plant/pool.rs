@@ -48,6 +48,29 @@ pub struct Pool {
     pub jets: Vec<Jet>,
 }
 
+/// The unit vector along `d`, or `None` for a zero or non-finite `d` (a jet's direction).
+/// Scaled by its largest component first, so no square overflows or underflows: (1e200, 0, 0)
+/// and (1e-200, 0, 0) are both +x (through the squared norm the first was ∞ and normalised to
+/// 0 — a silent no-jet — and the second 0, "zero").
+///
+/// ```
+/// use astro_core::plant::pool::unit_direction;
+/// use nalgebra::Vector3;
+/// assert_eq!(unit_direction(&Vector3::new(1e200, 0.0, 0.0)), Some(Vector3::x()));
+/// assert_eq!(unit_direction(&Vector3::new(0.0, -1e-200, 0.0)), Some(-Vector3::y()));
+/// assert_eq!(unit_direction(&Vector3::zeros()), None);
+/// assert_eq!(unit_direction(&Vector3::new(f64::INFINITY, 0.0, 0.0)), None);
+/// assert_eq!(unit_direction(&Vector3::new(f64::NAN, 1.0, 0.0)), None);
+/// ```
+pub fn unit_direction(d: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let big = d.amax();
+    if !(d.iter().all(|v| v.is_finite()) && big > 0.0) {
+        return None;
+    }
+    let s = d / big;
+    Some(s / s.norm())
+}
+
 /// The outward normals of the surfaces the hull can hit, and their offsets: n·x ≥ −d inside.
 fn planes(p: &Pool) -> [(Vector3<f64>, f64); 5] {
     [

@@ -161,7 +161,10 @@ impl BodyModel {
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s));
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&s);
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_o);
-        let minv = m.try_inverse().expect("mass matrix is positive definite");
+        // Params::check keeps M positive definite (Plant::try_new); a set it refuses, passed
+        // unchecked, must not panic here: a singular M gives NaN rates, and the first flight
+        // reports a divergence.
+        let minv = m.try_inverse().unwrap_or_else(|| Matrix6::from_element(f64::NAN));
         let weight = p.mass_dry_kg * G;
         let rho_g = p.water_density * G;
         let d_trim = p.trim_depth_ft * FT;

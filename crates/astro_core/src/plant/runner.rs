@@ -174,6 +174,9 @@ impl Trajectory {
 
 fn check(s: &Scenario) -> Result<(), PlantError> {
     let bad = |m: String| Err(PlantError::Arg(m));
+    if let Err(e) = s.params.check() {
+        return bad(format!("scenario.params: {e}"));
+    }
     if !(s.duration_s.is_finite() && s.duration_s > 0.0 && s.duration_s <= 1.0e5) {
         return bad(format!("scenario.duration = {} s must be in (0, 1e5]", s.duration_s));
     }

@@ -398,3 +398,143 @@ fn given_pose_at_its_attitude_limit_then_the_vehicle_is_not_thrown() {
     // THEN it settles on the bottom instead of shooting up (from 10.666 ft it reached 0.45 ft)
     assert!(least > d - 0.2, "rose to {least} ft from {d} ft");
 }
+
+// --- review round 3 (plant tester) ---
+
+/// The set of the tester's repro_panic.py: each value in range, M singular.
+fn singular_params() -> Params {
+    Params::default()
+        .with_overrides([
+            ("mass_dry_kg", 256.0), ("water_carried_kg", 192.0), ("cg_x_m", -0.140625),
+            ("cb_x_m", -0.140625), ("cg_z_m", 0.0), ("cg_y_m", 0.0), ("water_inertia", 0.0),
+            ("added_inertia_z", 0.0), ("added_mass_y", 40.0), ("inertia_zz", 8.133196721311476),
+        ])
+        .unwrap()
+}
+
+#[test]
+fn given_in_range_params_with_a_singular_mass_matrix_when_built_then_an_error_not_a_panic() {
+    // GIVEN the singular set WHEN checked THEN the error names the axis, its parameters, the limit
+    let e = Plant::try_new(singular_params(), 0).map(|_| ()).unwrap_err().to_string();
+    assert!(e.starts_with("plant parameters inertia_zz = 8.133196721311476 and water_inertia = 0 kg m^2 give a yaw inertia about the mass centre of"), "{e}");
+    assert!(e.contains("cg_x_m") && e.contains("plausible minimum 10.080 kg m^2"), "{e}");
+    assert!(!e.contains('\n'), "{e}");
+    // WHEN built unchecked THEN no panic: the first flight reports a divergence
+    let mut p = Plant::new(singular_params(), 0);
+    assert!(matches!(p.advance(&OFF, 0.1), Err(PlantError::Diverged(_))));
+    // WHEN run THEN the runner names scenario.params
+    let s = runner::Scenario { params: singular_params(), ..runner::Scenario::default() };
+    let e = runner::run(&s, 0).unwrap_err().to_string();
+    assert!(e.starts_with("scenario.params: plant parameters inertia_zz"), "{e}");
+}
+
+#[test]
+fn given_inertia_below_the_parallel_axis_minimum_then_refused_and_defaults_accepted() {
+    // GIVEN repro_mass.py's set (indefinite M: negative kinetic energy) THEN refused
+    let p = Params::default()
+        .with_overrides([
+            ("inertia_zz", 8.0), ("water_inertia", 0.0), ("added_inertia_z", 0.0), ("added_mass_y", 20.0),
+            ("cg_x_m", -0.15), ("cb_x_m", -0.15), ("mass_dry_kg", 260.0), ("water_carried_kg", 200.0),
+        ])
+        .unwrap();
+    assert!(p.check().unwrap_err().to_string().contains("yaw inertia about the mass centre"));
+    // GIVEN repro_div2.py's (default masses, yaw ≈ 1.5 kg m^2 about the CG) THEN refused
+    let p = Params::default()
+        .with_overrides([("inertia_zz", 8.0), ("water_inertia", 0.0), ("cg_x_m", -0.15), ("cb_x_m", -0.15)])
+        .unwrap();
+    let e = p.check().unwrap_err().to_string();
+    assert!(e.contains("yaw inertia about the mass centre of 1.475 kg m^2"), "{e}");
+    // GIVEN the defaults (= the fitted set) THEN accepted, every axis with room
+    Params::default().check().unwrap();
+    // GIVEN a roll shortfall THEN the message names the roll parameters
+    let p = Params::default().with_overrides([("inertia_xx", 8.0), ("water_inertia", 0.0), ("mass_dry_kg", 260.0), ("water_carried_kg", 200.0)]).unwrap();
+    assert!(p.check().unwrap_err().to_string().starts_with("plant parameters inertia_xx = 8 and water_inertia = 0"));
+}
+
+#[test]
+fn given_every_accepted_set_at_its_extremes_then_the_mass_matrix_is_positive_definite() {
+    // GIVEN the corners of the mass, offset and inertia ranges that pass the check
+    // THEN M (with the least added mass and inertia) is positive definite: kinetic energy > 0.
+    let mut n = 0;
+    for &md in &[120.0, 260.0] {
+        for &mw in &[40.0, 200.0] {
+            for &x in &[-0.15, 0.05] {
+                for &z in &[-0.03, 0.0] {
+                    for &i in &[8.0, 12.0, 40.0] {
+                        for &wi in &[0.0, 20.0] {
+                            let p = Params::default().with_overrides([
+                                ("mass_dry_kg", md), ("water_carried_kg", mw), ("cg_x_m", x), ("cb_x_m", x),
+                                ("cg_z_m", z), ("cb_z_m", -0.02), ("cg_y_m", 0.01), ("cb_y_m", -0.01),
+                                ("inertia_xx", i), ("inertia_yy", i), ("inertia_zz", i), ("water_inertia", wi),
+                                ("added_inertia_x", 0.0), ("added_inertia_y", 0.0), ("added_inertia_z", 0.0),
+                                ("added_mass_x", 20.0), ("added_mass_y", 20.0), ("added_mass_z", 20.0),
+                            ]).unwrap();
+                            if p.check().is_ok() {
+                                n += 1;
+                                let m = rigid_body::BodyModel::new(&p).m;
+                                assert!(m.cholesky().is_some(), "{p:?}");
+                                let ev = m.symmetric_eigen().eigenvalues.min();
+                                assert!(ev > 1.0, "least eigenvalue {ev} of M for {p:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 50, "only {n} sets accepted");
+}
+
+#[test]
+fn given_a_finite_state_far_beyond_the_model_when_flown_then_it_is_a_divergence() {
+    // GIVEN repro_explode.py: rates of 1e8 deg/s, one microsecond
+    let mut p = Plant::new(Params::default(), 0);
+    p.set_velocity([0.0; 3], [1e8; 3]);
+    let e = p.advance(&OFF, 1e-6).unwrap_err();
+    let PlantError::Diverged(ref d) = e else { panic!("{e:?}") };
+    assert!(d.beyond && d.what.contains(&"rates"), "{e}");
+    assert!(e.to_string().starts_with("the plant state diverged: velocity, rates, position beyond what the model flies (speed 30 m/s, rates 1080 deg/s, 10 m outside the pool) after flying from t = 0.000 s"), "{e}");
+    // THEN it stays diverged until placed again
+    assert!(matches!(p.advance(&OFF, 0.1), Err(PlantError::StillDiverged(_))));
+    // GIVEN a speed just past the bound THEN velocity is named; just under THEN it flies
+    let mut p = Plant::new(Params::default(), 0);
+    p.set_velocity([30.5, 0.0, 0.0], [0.0; 3]);
+    assert!(matches!(p.advance(&OFF, 1e-3), Err(PlantError::Diverged(d)) if d.what == vec!["velocity"]));
+    let mut p = Plant::new(Params::default(), 0);
+    p.set_velocity([0.0, 0.0, 5.0], [0.0, 0.0, 200.0]);
+    p.advance(&OFF, 1e-3).unwrap();
+    // GIVEN a huge jet (1e300 N) THEN a divergence, not a NaN pitch later
+    let mut p = Plant::new(Params::default(), 0);
+    p.add_jet(pool::Jet { pos: Vector3::new(-5.0, 0.0, -1.8), dir: Vector3::x(), strength_n: 1e300, radius_m: 2.0, gust: 0.0, t_start: 0.0, t_end: f64::INFINITY });
+    assert!(matches!(p.advance(&OFF, 0.4), Err(PlantError::Diverged(_))));
+}
+
+#[test]
+fn given_velocities_from_outside_then_check_velocity_refuses_the_absurd() {
+    let p = Plant::new(Params::default(), 0);
+    p.check_velocity("", [1.0, 0.0, 0.0], [10.0, 0.0, -90.0]).unwrap();
+    let e = p.check_velocity("", [0.0; 3], [1e8, 0.0, 0.0]).unwrap_err().to_string();
+    assert_eq!(e, "omega[0] = 100000000 deg/s must be finite and within ±1080 deg/s");
+    let e = p.check_velocity("scenario.x.", [40.0, 0.0, 0.0], [0.0; 3]).unwrap_err().to_string();
+    assert!(e.starts_with("scenario.x.velocity = (40, 0, 0) m/s must be finite"), "{e}");
+    assert!(p.check_velocity("", [f64::NAN, 0.0, 0.0], [0.0; 3]).is_err());
+    assert!(p.check_velocity("", [0.0; 3], [0.0, f64::INFINITY, 0.0]).is_err());
+}
+
+#[test]
+fn given_a_spinning_vehicle_when_set_velocity_zero_then_it_and_its_water_are_at_rest() {
+    // GIVEN a balanced vehicle spun up about x (the slosh water spins too)
+    let p0 = Params::default()
+        .with_overrides([("net_buoyancy_n", 0.0), ("cg_x_m", -0.05), ("cg_y_m", 0.0), ("cg_z_m", 0.0), ("cb_x_m", -0.05), ("gas_volume_l", 0.0)])
+        .unwrap();
+    let mut p = Plant::new(p0, 0);
+    p.set_velocity([0.0; 3], [20.0, 0.0, 0.0]);
+    // THEN set_velocity set the water turning with the hull: no relative slosh
+    assert_eq!(p.state.slosh, p.state.w());
+    p.advance(&OFF, 5.0).unwrap();
+    // WHEN set to rest THEN no kinetic energy and no motion 2 s later
+    p.set_velocity([0.0; 3], [0.0; 3]);
+    assert_eq!(p.kinetic_energy(), 0.0);
+    p.advance(&OFF, 2.0).unwrap();
+    assert!(p.truth().omega_dps[0].abs() < 1e-3, "{:?}", p.truth().omega_dps);
+}
