@@ -347,7 +347,10 @@ class Plant:
         (depth < 0) is allowed: the vehicle is then in air."""
     def set_velocity(self, velocity: _FloatVector | None = None,
                      omega: _FloatVector | None = None) -> None:
-        """Set body velocity (m/s) and body rates (deg/s)."""
+        """Set body velocity (m/s) and body rates (deg/s). The water inside turns with the hull
+        (no sloshing relative to the frame), so the state set is exactly this rigid motion:
+        ``set_velocity([0, 0, 0], [0, 0, 0])`` brings vehicle and water to rest. Speed at most
+        30 m/s and each rate within ±1080 deg/s, else ValueError."""
     def push(self, t_start: _Float, duration: _Float, force: _FloatVector | None = None,
              torque: _FloatVector | None = None, frame: str = "body") -> None:
         """Diver push: force N ('body' or 'pool' frame) and torque N m (body) from t_start s."""

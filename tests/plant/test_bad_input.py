@@ -211,13 +211,13 @@ def test_given_scenario_params_that_put_the_default_start_in_the_bottom_then_the
 
 def _diverging_plants():
     a = astro_core.Plant(seed=0)
-    a.set_velocity(velocity=[1e5, 0.0, 0.0])
+    a.push(0.0, 0.05, torque=[1e9, 0.0, 0.0])  # (set_velocity refuses a speed beyond 30 m/s)
     b = astro_core.Plant(seed=0)
     b.push(0.0, 1.0, force=[1e9, 0.0, 0.0])
     return [a, b]
 
 
-@pytest.mark.parametrize("k", [0, 1], ids=["velocity-1e5", "push-1e9"])
+@pytest.mark.parametrize("k", [0, 1], ids=["torque-1e9", "push-1e9"])
 def test_given_state_driven_non_finite_when_stepping_then_value_error_says_what_and_when(k):
     p = _diverging_plants()[k]
     with pytest.raises(ValueError, match=r"diverged: .*velocity.* from t = 0\.000 s to t = 0\.400 s"):

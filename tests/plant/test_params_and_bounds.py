@@ -19,7 +19,6 @@ STIFF = {"inertia_zz": 8.0, "water_inertia": 0.0, "added_inertia_z": 0.0, "added
          "hold_stiffness_att": 5000.0, "hold_damping_att": 3000.0,
          "hold_stiffness_pos": 10.0, "hold_damping_pos": 1.0}
 
-NEEDS_BINDING = "needs python/plant.rs to build Plant() with Plant::try_new (fixer F's report)"
 
 
 @pytest.mark.parametrize("par, inertia", [(SINGULAR, "-0.726"), (INDEFINITE, "-2.350"), (STIFF, "1.475")])
@@ -35,19 +34,10 @@ def test_given_inertia_below_the_minimum_about_the_cg_when_run_then_value_error_
     assert "\n" not in msg
 
 
-@pytest.mark.skip(reason=NEEDS_BINDING)
 @pytest.mark.parametrize("par", [SINGULAR, INDEFINITE, STIFF])
 def test_given_inertia_below_the_minimum_about_the_cg_when_plant_then_value_error(par):
     with pytest.raises(ValueError, match=r"^params: plant parameters inertia_zz = 8.* yaw inertia about the mass centre"):
         astro_core.Plant(seed=0, params=par)
-
-
-def test_given_a_singular_set_when_plant_then_no_panic_its_first_flight_is_a_divergence():
-    # GIVEN repro_panic.py's set WHEN built (the binding does not check it yet) THEN no panic
-    p = astro_core.Plant(seed=0, params=SINGULAR)
-    # THEN its first flight is a ValueError, not a PanicException
-    with pytest.raises(ValueError, match="diverged"):
-        p.advance(OFF, 0.1)
 
 
 def test_given_the_defaults_and_the_fitted_set_then_accepted():
@@ -66,13 +56,14 @@ def test_given_the_defaults_and_the_fitted_set_then_accepted():
 
 
 def test_given_rates_far_beyond_the_model_when_stepped_then_divergence_not_a_reading():
-    # GIVEN repro_explode.py: rates of 1e8 deg/s
+    # GIVEN a diver torque of 30 kN m for 0.05 s, which spins the vehicle past three turns a
+    # second while the state stays finite (set_velocity refuses such rates at its door)
     p = astro_core.Plant(seed=0)
-    p.set_velocity([0, 0, 0], [1e8, 1e8, 1e8])
-    # WHEN one microsecond is flown THEN a divergence names the bounds
+    p.push(0.0, 0.05, torque=[3e4, 0, 0])
+    # WHEN 0.1 s is flown THEN a divergence names the bounds
     with pytest.raises(ValueError, match=r"the plant state diverged: .*rates.* beyond what the model flies "
                                          r"\(speed 30 m/s, rates 1080 deg/s, 10 m outside the pool\)"):
-        p.step(OFF, 1e-6)
+        p.step(OFF, 0.1)
     # THEN it stays diverged: no reading 2.5e8 ft above the surface
     with pytest.raises(ValueError, match="diverged in an earlier flight"):
         p.sample()
@@ -116,7 +107,6 @@ def test_given_a_fresh_plant_when_set_velocity_then_the_water_turns_with_the_hul
     assert p.truth().omega[0] > 19.5
 
 
-@pytest.mark.skip(reason="needs python/plant.rs jet_of to use pool::unit_direction (fixer F's report)")
 @pytest.mark.parametrize("direction", [(1e200, 0, 0), (1e-200, 0, 0)])
 def test_given_a_very_large_or_small_direction_when_jet_then_it_blows_along_it(direction):
     def vx(d):
@@ -128,7 +118,6 @@ def test_given_a_very_large_or_small_direction_when_jet_then_it_blows_along_it(d
     assert vx(direction) == pytest.approx(vx((1, 0, 0)), rel=1e-12)
 
 
-@pytest.mark.skip(reason="needs python/plant.rs set_velocity to call Plant::check_velocity (fixer F's report)")
 def test_given_absurd_rates_when_set_velocity_then_value_error():
     p = astro_core.Plant(seed=0)
     with pytest.raises(ValueError, match=r"^omega\[0\] = 100000000(\.0)? deg/s must be finite and within ±1080 deg/s$"):

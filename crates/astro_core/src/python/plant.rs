@@ -383,7 +383,7 @@ impl PyPlant {
     #[pyo3(signature = (seed=None, params=None))]
     fn new(seed: Option<&Bound<'_, PyAny>>, params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let seed = seed_of(seed)?;
-        let p = Plant::new(params_from(params, "params")?, seed);
+        let p = Plant::try_new(params_from(params, "params")?, seed).map_err(|e| err(format!("params: {e}")))?;
         // It starts at the trim depth: that must be inside the pool (as for set_pose).
         check_trim_start(&p, "params", has_key(params, "trim_depth_ft"), [0.0; 3])?;
         Ok(PyPlant { p })
@@ -444,11 +444,12 @@ impl PyPlant {
         Ok(())
     }
 
-    /// Set body velocity (m/s) and rates (deg/s).
+    /// Set body velocity (m/s) and rates (deg/s); the water inside turns with the hull.
     #[pyo3(signature = (velocity=None, omega=None))]
     fn set_velocity(&mut self, velocity: Option<&Bound<'_, PyAny>>, omega: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let v = velocity.map(|o| nums::<3>(o, "velocity")).transpose()?.unwrap_or([0.0; 3]);
         let w = omega.map(|o| nums::<3>(o, "omega")).transpose()?.unwrap_or([0.0; 3]);
+        self.p.check_velocity("", v, w).map_err(perr)?;
         self.p.set_velocity(v, w);
         Ok(())
     }
@@ -612,9 +613,14 @@ fn magnitudes(p: &str, force: f64, torque: f64) -> PyResult<()> {
 fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, strength: f64, radius: f64, t0: f64, t1: f64, gust: f64) -> PyResult<Jet> {
     let pos = Vector3::from(nums::<3>(position, &format!("{p}position"))?);
     let dir = Vector3::from(nums::<3>(direction, &format!("{p}direction"))?);
-    if dir.norm() < 1e-9 {
-        return Err(err(format!("{p}direction must not be zero")));
-    }
+    let Some(unit) = crate::plant::pool::unit_direction(&dir) else {
+        return Err(err(format!(
+            "{p}direction = ({}, {}, {}) must be finite and not zero",
+            Num(dir.x),
+            Num(dir.y),
+            Num(dir.z)
+        )));
+    };
     if radius <= 0.0 {
         return Err(err(format!("{p}radius = {radius} m must be > 0", radius = Num(radius))));
     }
@@ -627,7 +633,7 @@ fn jet_of(p: &str, position: &Bound<'_, PyAny>, direction: &Bound<'_, PyAny>, st
     if t1 < t0 {
         return Err(err(format!("{p}t_end = {t1} s is before {p}t_start = {t0} s", t1 = Num(t1), t0 = Num(t0))));
     }
-    Ok(Jet { pos, dir: dir.normalize(), strength_n: strength, radius_m: radius, gust, t_start: t0, t_end: t1 })
+    Ok(Jet { pos, dir: unit, strength_n: strength, radius_m: radius, gust, t_start: t0, t_end: t1 })
 }
 
 /// Table of every plant parameter: list of dicts with name, unit, default, min, max, source, doc.
@@ -847,7 +853,7 @@ fn scenario_of(o: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         // The start depth is the params' trim depth: a pool too shallow for it is the params'
         // fault, named as Plant(params=…) names it, not an `initial` the caller never wrote.
         let params = get(&d, "params")?;
-        let plant = Plant::new(s.params.clone(), 0);
+        let plant = Plant::try_new(s.params.clone(), 0).map_err(|e| err(format!("scenario.params: {e}")))?;
         check_trim_start(&plant, "scenario.params", has_key(params.as_ref(), "trim_depth_ft"), [s.initial[0], s.initial[1], s.initial[2]])?;
     }
     if let Some(v) = get(&d, "pushes")? {
