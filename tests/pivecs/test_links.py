@@ -187,3 +187,10 @@ def test_a_pty_that_refuses_its_settings_is_reset_and_retried_once(monkeypatch):
             assert link.serial.parity == serial.PARITY_ODD
         assert calls == [bridge.port_a] * 2
     assert cflag & termios.CSIZE == termios.CS8
+
+
+def test_a_url_pyserial_trips_over_is_a_link_error_naming_it():
+    # GIVEN a loop:// URL with a bad option (pyserial's own message then raises KeyError)
+    # WHEN it is opened THEN a LinkError names the URL (both programs make it one line, exit 2)
+    with pytest.raises(LinkError, match=r"cannot open serial link 'loop://\?x'"):
+        open_serial("loop://?x")

@@ -92,3 +92,38 @@ def serial_vehicle(backend=None, **vehicle_cfg):
     cfg = defaults().with_values({"vehicle": vehicle_cfg})
     v = Vehicle(cfg, link, backend or SimBackend(FakePlant()), clock=clock, log=EventLog())
     return v, link
+
+
+def board_vehicle(board, **vehicle_cfg):
+    """A Vehicle on ``BoardBackend(board)``, a memory link and a fake wall clock, driven by
+    hand: returns ``(vehicle, send(bytes), cycle(), wire())``; ``send`` delivers bytes as the
+    station, ``cycle`` runs one control cycle 0.4 s later, ``wire`` is what the vehicle sent
+    since the last call."""
+    from astro.vehicle.backends import BoardBackend
+
+    wall = FakeWall()
+    clock = ScaledClock(1.0, monotonic=wall, sleep=wall.sleep)
+    veh_link, stn_link = memory_link_pair(clock=clock.now, sleep=clock.sleep)
+    vc = {"chain_requests": False, "link_timeout": 60.0, "wlen": 255}
+    vc.update(vehicle_cfg)
+    cfg = defaults().with_values({"vehicle": vc, "controller": {"implementation": "core"}})
+    v = Vehicle(cfg, veh_link, BoardBackend(board), clock=clock, log=EventLog())
+    v.watchdog.heard(clock.now())
+    v._idle(0.0)
+    wall.t += 0.05
+    stn_link.read_available()  # the watches' first requests
+
+    def send(data):
+        stn_link.write(bytes(data))
+        wall.t += 0.05
+        v._idle(0.0)
+
+    def cycle():
+        wall.t += 0.4
+        v._cycle(clock.now())
+
+    def wire():
+        wall.t += 0.05
+        return stn_link.read_available()
+
+    return v, send, cycle, wire

@@ -209,3 +209,98 @@ def test_port_words_take_the_direction_byte_given_and_refuse_a_bad_one():
     for bad in (256, -1, True, 1.0):
         with pytest.raises(ValueError, match="signs"):
             port_words((0,) * 8, bad)
+
+
+class _CountsBoard(_PortBoard):
+    """A board whose channels can fail (``fail``: channels raising TimeoutError) and whose leak
+    port can fail (``leak_fail``)."""
+
+    def __init__(self, adc, leaks=0):
+        super().__init__(adc)
+        self.leaks, self.fail, self.leak_fail = leaks, set(), False
+
+    def read_adc(self, ch):
+        if ch in self.fail:
+            raise TimeoutError(f"A/D channel {ch} busy")
+        return self.adc[ch]
+
+    def read_leaks(self):
+        if self.leak_fail:
+            raise OSError("port 3B")
+        return self.leaks
+
+
+@pytest.mark.parametrize("raw, clamped", [(5000, 4095), (4096, 4095), (-1, 0)])
+def test_a_count_outside_12_bits_is_clamped_logged_and_counted_not_masked(raw, clamped):
+    # GIVEN a board whose gauge 1 reads outside 0..4095 (masking made 5000 read as 904)
+    from .harness import board_vehicle
+    v, _, cycle, _ = board_vehicle(_CountsBoard([raw] + [2048] * 6))
+    # WHEN the vehicle runs a cycle
+    cycle()
+    # THEN the controller got the clamped count, and it is a logged, counted range fault
+    assert v.frame.gauges[0] == raw  # the backend passes the count on as the board gave it
+    assert v.sensors.check(1.0, (raw,) + (2048,) * 6)[0] == clamped
+    assert v.snapshot()["sensor_faults"] >= 1
+    assert any(f"SENSOR gauge1 count {raw} outside 0..4095, clamped" in ln for ln in v.log.lines())
+
+
+def test_a_channel_that_always_fails_is_a_sensor_fault_and_its_errors_are_in_the_snapshot():
+    # GIVEN a board whose converter channel 0 times out on every read (it never read)
+    from .harness import board_vehicle
+    board = _CountsBoard([2100] * 4 + [2048] * 3)
+    board.fail = {0}
+    v, _, cycle, _ = board_vehicle(board)
+    # WHEN the vehicle runs 30 cycles
+    for _ in range(30):
+        cycle()
+    s = v.snapshot()
+    # THEN the failing channel is a sensor fault, logged, and the read errors are visible
+    assert s["sensor_faults"] >= 1 and s["read_errors"] == v.backend.read_errors >= 30
+    lines = [ln for ln in v.log.lines() if " SENSOR gauge1 " in ln]
+    assert lines and "read failed" in lines[0] and "no good count yet" in lines[0]
+
+
+def test_a_run_of_failed_reads_after_good_ones_is_a_sensor_fault_once_per_run():
+    # GIVEN a board whose gyro_yaw channel reads, then fails stuck_cycles times in a row
+    from .harness import board_vehicle
+    board = _CountsBoard([2048] * 7)
+    v, _, cycle, _ = board_vehicle(board)
+    cycle()
+    board.fail = {6}
+    n = v.config.vehicle.stuck_cycles
+    for _ in range(n - 1):
+        cycle()
+    # THEN fewer failures than that are only counted by the backend
+    assert v.snapshot()["sensor_faults"] == 0 and v.snapshot()["read_errors"] == n - 1
+    # WHEN one more fails THEN it is one fault, logged with the count held
+    cycle()
+    cycle()
+    assert v.sensors.counts.read_failed[6] == 1
+    assert any("SENSOR gyro_yaw read failed" in ln and "holding the last good count 2048" in ln
+               for ln in v.log.lines())
+
+
+def test_a_failed_leak_read_keeps_the_last_good_leak_bits_and_is_logged():
+    # GIVEN a control-box leak reported, WHEN one read of the leak port fails
+    from .harness import board_vehicle
+    board = _CountsBoard([2048] * 7, leaks=0x04)
+    v, _, cycle, wire = board_vehicle(board)
+    cycle()
+    assert wire() == b"\xB1\x04"
+    board.leak_fail = True
+    cycle()
+    board.leak_fail = False
+    cycle()
+    # THEN no false all-clear goes out or into the log, and the error is logged and counted
+    assert wire() == b"" and v.status_byte() & 0x0E == 0x04
+    assert [ln for ln in v.log.lines() if " LEAK " in ln][-1].endswith("new: control box")
+    assert len([ln for ln in v.log.lines() if " LEAK " in ln]) == 1
+    assert any("SENSOR leak_port read failed" in ln for ln in v.log.lines())
+    assert v.snapshot()["sensor_faults"] == 1 and v.snapshot()["read_errors"] == 1
+
+
+def test_a_backend_without_direction_lines_gets_plain_writes():
+    # GIVEN a backend that only implements write WHEN written with signs THEN write(motors)
+    b = NullBackend()
+    b.write_with_signs((0, -3, 0, 0, 0, 0, 0, 0), 0x02)
+    assert b.motors == (0, -3, 0, 0, 0, 0, 0, 0)

@@ -38,6 +38,7 @@ def test_help_documents_every_option_and_exits_0(capsys):
     (["--port", "loop://", "--backend", "no_such_mod_xyz:f"], "cannot import no_such_mod_xyz"),
     (["--port", "/dev/no-such-tty-xyz", "--backend", "tests.vehicle.test_cli:null_backend"],
      "cannot open serial link"),
+    (["--port", "loop://?x", "--duration", "0.1"], "cannot open serial link 'loop://?x'"),
 ])
 def test_user_errors_are_one_line_and_exit_2(argv, words, capsys):
     code, out, err = run_main(argv, capsys)
@@ -280,3 +281,101 @@ def test_help_says_what_the_time_scale_scales(capsys):
     help_ = cfgmod.sections()["vehicle"].key("time_scale").help
     assert "--backend board does not speed up" in help_ and "station its timers" in help_
     assert "(simulator only)" not in help_
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/dev/full"), reason="no /dev/full here")
+def test_a_log_that_cannot_be_written_is_reported_once_and_exits_1(capsys):
+    # GIVEN a log file on a full disk WHEN a run ends
+    code, _, err = run_main(["--port", "loop://", "--backend", "tests.vehicle.test_cli:null_backend",
+                             "--duration", "0.5", "--log", "/dev/full"],
+                            capsys)
+    # THEN the failure was said once on stderr, and the status says the record is lost
+    assert code == 1
+    assert err.count("cannot write the log: No space left on device") == 1
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+class FileClosingBackend(NullBackend):
+    """Appends "closed" to $ASTRO_TEST_CLOSED when closed (for a program in another process)."""
+
+    def close(self):
+        import os
+
+        with open(os.environ["ASTRO_TEST_CLOSED"], "a", encoding="utf-8") as f:
+            f.write("closed\n")
+
+
+def file_closing_backend(config):
+    return FileClosingBackend()
+
+
+@pytest.mark.parametrize("signame", ["SIGTERM", "SIGHUP", "SIGINT", "SIGUSR1"])
+def test_a_signal_while_the_port_is_still_opening_stops_cleanly(signame, tmp_path):
+    # GIVEN a vehicle whose port is still opening (an RFC 2217 server that never answers)
+    import os
+    import signal
+    import socket
+    import time
+
+    if not hasattr(signal, signame):
+        pytest.skip(f"no {signame} here")
+    closed = tmp_path / "closed.txt"
+    with socket.socket() as srv:
+        srv.bind(("127.0.0.1", 0))
+        srv.listen(1)
+        srv.settimeout(30)
+        port = srv.getsockname()[1]
+        p = subprocess.Popen([sys.executable, "-m", "astro.vehicle",
+                              "--port", f"rfc2217://127.0.0.1:{port}",
+                              "--backend", "tests.vehicle.test_cli:file_closing_backend",
+                              "--duration", "30"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                             env=dict(os.environ, ASTRO_TEST_CLOSED=str(closed)))
+        try:
+            conn, _ = srv.accept()
+            time.sleep(0.3)
+            # WHEN a signal comes
+            p.send_signal(getattr(signal, signame))
+            if signame == "SIGUSR1":
+                # THEN SIGUSR1 does not kill it (it has no loop to report on yet) ...
+                time.sleep(0.5)
+                assert p.poll() is None, p.stderr.read()
+                p.send_signal(signal.SIGTERM)
+            # THEN it stops cleanly (exit 0, one line, no traceback) and the backend is closed
+            err = p.communicate(timeout=20)[1]
+            conn.close()
+        finally:
+            if p.poll() is None:
+                p.kill()
+    stop = "SIGTERM" if signame == "SIGUSR1" else signame
+    assert p.returncode == 0, err
+    assert err.strip() == f"astro-vehicle: stopped by {stop} before the loop started"
+    assert closed.read_text().split() == ["closed"]
+
+
+def test_the_first_cycle_does_not_hold_the_loop_past_the_link_timeout(tmp_path):
+    # GIVEN the built-in simulator at 10x with no station WHEN it runs 3 simulated s
+    log = tmp_path / "v.log"
+    r = subprocess.run([sys.executable, "-m", "astro.vehicle", "--port", "loop://",
+                        "--time-scale", "10", "--duration", "3", "--log", str(log)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    # THEN the failsafe trips as documented, about 1.00 s after START (the first Plant.step's
+    # numpy import, 0.2-0.4 s of wall time, 2-4 s at 10x, used to land in the first cycle:
+    # 2.14 s); the margin is for a loaded machine (0.1 s here is 10 ms of wall time)
+    fs = [ln for ln in log.read_text().splitlines() if " FAILSAFE link silent " in ln]
+    assert fs
+    assert float(fs[0].split(" FAILSAFE link silent ")[1].split()[0]) < 1.8
+
+
+def test_the_simulator_backend_is_ready_before_the_loop_starts():
+    # GIVEN a fresh process WHEN the built-in simulator's backend is made
+    code = ("import sys, time; from astro.config import defaults; "
+            "from astro.vehicle.backends import SimBackend; "
+            "b = SimBackend.from_config(defaults().plant); ready = 'numpy' in sys.modules; "
+            "t = time.monotonic(); b.read(0.4); print(ready, time.monotonic() - t)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    # THEN numpy (which the core imports on its first float argument) is already loaded, and
+    # the first read takes no import
+    loaded, first_read = r.stdout.split()
+    assert loaded == "True" and float(first_read) < 0.1, r.stderr

@@ -2,7 +2,7 @@
 
 import pytest
 
-from astro.vehicle.failsafe import LeakMonitor, LinkWatchdog, SensorMonitor
+from astro.vehicle.failsafe import LEAKS_FAILED, LeakMonitor, LinkWatchdog, SensorMonitor
 
 
 def test_watchdog_trips_after_the_timeout_and_only_a_panel_clears_it():
@@ -85,3 +85,36 @@ def test_logging_is_rate_limited_per_channel_but_counting_is_not():
         m.check(0.1 * i, [2048, 2048, 2048, 2048, 2048 + (1600 if i % 2 else 0), 2048, 2048])
     assert m.counts.jumps[4] == 19
     assert len(lines) == 1
+
+
+def test_a_channel_that_never_read_is_a_fault_at_once_and_logged_again_later():
+    # GIVEN a monitor WHEN channel 0 fails from the first reading on (bit 0 of failed)
+    m, lines = _monitor(log_every=10.0)
+    for i in range(40):
+        m.check(0.4 * i, [2048] * 7, failed=0x01)
+    # THEN it is one fault (one episode), logged at once and again every log_every seconds
+    assert m.counts.read_failed[0] == 1 and m.counts.total() == 1
+    assert [ln for ln in lines if "gauge1 read failed" in ln and "no good count yet" in ln]
+    assert len(lines) == 2
+
+
+def test_a_run_of_failed_reads_is_a_fault_once_it_lasts_stuck_cycles():
+    m, lines = _monitor()
+    m.check(0.0, [2048] * 7)
+    for i in range(1, m.stuck_cycles):
+        m.check(0.4 * i, [2048] * 7, failed=0x40)
+    assert m.counts.read_failed[6] == 0 and lines == []
+    m.check(99.0, [2048] * 7, failed=0x40)
+    assert m.counts.read_failed[6] == 1 and "gyro_yaw read failed" in lines[-1]
+    # a good reading ends the episode; the next run is a new one
+    m.check(100.0, [2048] * 7)
+    for i in range(m.stuck_cycles):
+        m.check(101.0 + i, [2048] * 7, failed=0x40)
+    assert m.counts.read_failed[6] == 2
+
+
+def test_every_failed_leak_port_read_is_counted():
+    m, lines = _monitor()
+    m.check(0.0, [2048] * 7, failed=LEAKS_FAILED)
+    m.check(0.4, [2048] * 7, failed=LEAKS_FAILED)
+    assert m.counts.read_failed[7] == 2 and "SENSOR leak_port read failed" in lines[0]

@@ -160,6 +160,9 @@ def open_serial(
     except (termios.error, OSError) as exc:
         raise LinkError(f"cannot configure serial link {url!r} as {baudrate} baud "
                         f"{bytesize}{parity}{stopbits:g}: {_describe_os_error(exc)}") from exc
+    except Exception as exc:  # pyserial's own bugs on a malformed URL (loop://?x: KeyError)
+        raise LinkError(f"cannot open serial link {url!r}: pyserial could not parse or open "
+                        f"it ({type(exc).__name__}: {exc})") from exc
     return SerialLink(port, clock)
 
 

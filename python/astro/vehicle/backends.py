@@ -6,9 +6,12 @@ One small interface, :class:`Backend`:
   reads them (``adnum[0..3]`` gauges, ``adnum[4..6]`` gyros, before any zeroing or flipping)
   and the leak bits of PORT3B (``LKMASK`` 0x0E: 0x02 camera, 0x04 control, 0x08 battery box);
 * ``write(motors)`` ← 8 ints −15…15 in the listing's order LSX USX LPX UPX LY UY SZ PZ
-  (negative = reverse); the loop does the reversal-through-zero step of ``FireMotors`` itself by
-  writing twice, the first time through ``write_reversal(motors, signs)``: the reversing
-  thrusters at zero with the NEW direction bits (which a level of 0 cannot carry);
+  (negative = reverse); the vehicle writes every command through ``write_with_signs(motors,
+  signs)``, with the direction bits the controller core believes the thrusters have (a level
+  of 0 cannot carry one): FireMotors' reversal-through-zero step (the reversing thrusters at
+  zero with the NEW direction bits, then the command), and every zero the vehicle writes on
+  its own (power off, failsafe, dump, SHUTDN) with the bits last commanded, so a direction
+  line never switches under a non-zero magnitude;
 * ``set_power(on)``: main thruster power (``FirePneu``: CNTRL3 bit 7); ``set_iris(n)``: camera
   iris nibble 0–15 (``FireCamera``: PORT2B); ``close()``.
 
@@ -25,8 +28,10 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence
 
+from .failsafe import LEAKS_FAILED  # SensorFrame.failed: the leak port's read failed
+
 __all__ = ["SensorFrame", "Backend", "SimBackend", "Board", "BoardBackend", "PortIOBoard",
-           "port_words", "NullBackend"]
+           "port_words", "NullBackend", "LEAKS_FAILED"]
 
 N_MOTORS = 8
 TMAX = 15  # PVASTRO.H: largest thruster magnitude
@@ -34,11 +39,17 @@ TMAX = 15  # PVASTRO.H: largest thruster magnitude
 
 @dataclass(frozen=True)
 class SensorFrame:
-    """One sensor reading (A/D counts 0–4095, leak bits as in the RXSTATS byte)."""
+    """One sensor reading: A/D counts (12-bit, 0–4095, as the converter gave them: the
+    vehicle's failsafes clamp, log and count any outside), leak bits as in the RXSTATS byte.
+
+    ``failed``: what could not be read this time, bit ``ch`` for A/D channel 0–6 (its count is
+    the last good one, or 2048 if it never read), ``LEAKS_FAILED`` (0x80) for the leak port
+    (``leaks`` are the last good bits); the vehicle's failsafes judge it."""
 
     gauges: tuple[int, int, int, int]
     gyros: tuple[int, int, int]
     leaks: int = 0
+    failed: int = 0
 
 
 def check_motors(motors: Sequence[int]) -> tuple[int, ...]:
@@ -64,11 +75,13 @@ class Backend(ABC):
     def write(self, motors: Sequence[int]) -> None:
         """Thruster command, 8 ints −15…15 (see module doc for order and sign)."""
 
-    def write_reversal(self, motors: Sequence[int], signs: int) -> None:
-        """FireMotors' zero step: ``motors`` with the reversing thrusters at 0, and ``signs``,
-        the direction bits of the command that follows (bit i ⇔ motor i reversed; EngageMotors
-        is called with the new signs). Default ``write(motors)``: a thruster at level 0 pushes
-        nothing whichever way its direction line is set; a board overrides it."""
+    def write_with_signs(self, motors: Sequence[int], signs: int) -> None:
+        """``motors`` with ``signs``, the direction byte (bit i ⇔ motor i reversed) the
+        controller core believes the thrusters have, where a level of 0 cannot carry it:
+        FireMotors' zero step (the reversing thrusters at 0 with the new signs, as EngageMotors
+        gets them) and the zeros the vehicle writes on its own (the signs last commanded).
+        Default ``write(motors)``: a thruster at level 0 pushes nothing whichever way its
+        direction line is set; a board with direction lines overrides it."""
         self.write(motors)
 
     def set_power(self, on: bool) -> None:
@@ -103,6 +116,19 @@ class NullBackend(Backend):
         self.iris = iris
 
 
+def _preload_numpy() -> None:
+    """The core looks numpy's float type up on its first float argument (the first
+    ``Plant.step``'s ``dt``), importing numpy: 0.2–0.4 s of wall time that, inside the first
+    control cycle, held the loop long enough to trip the link watchdog at K = 10 and to eat a
+    short ``--duration``. Done here, before START and before the loop's clock starts."""
+    import importlib
+
+    try:
+        importlib.import_module("numpy")
+    except ImportError:
+        pass
+
+
 class SimBackend(Backend):
     """``astro_core.Plant`` as the vehicle: each ``read(t)`` advances the simulated world to
     ``t`` holding the thruster command (zero while main power is off), in sub-steps of at most
@@ -134,6 +160,7 @@ class SimBackend(Backend):
         self.power = False
         self.iris = 0
         self._last: SensorFrame | None = None
+        _preload_numpy()
 
     @classmethod
     def from_config(cls, plant_cfg: Any, period: float = 0.40) -> "SimBackend":
@@ -218,7 +245,8 @@ def port_words(motors: Sequence[int], signs: int | None = None) -> tuple[int, in
     """EngageMotors (ASTROFN1.C): magnitudes two to a byte, upper motor in the high nibble,
     and the direction byte (bit i ⇔ motor i reversed) — the byte the 1990 listing replaced by
     ``motormags[0]`` (SPEC §3.1 defect 5). ``signs`` (0–255) gives the direction byte where the
-    levels cannot: FireMotors' zero step carries the signs of the command after it."""
+    levels cannot: FireMotors' zero step carries the signs of the command after it, a zero
+    the vehicle writes on its own the signs last commanded."""
     m = check_motors(motors)
     mag = [abs(v) for v in m]
     if signs is None:
@@ -230,34 +258,38 @@ def port_words(motors: Sequence[int], signs: int | None = None) -> tuple[int, in
 
 
 class BoardBackend(Backend):
-    """A :class:`Board` as a backend. Channel read errors (``OSError``/``TimeoutError``) yield
-    the last good count so the failsafes, not an exception, deal with a flaky converter."""
+    """A :class:`Board` as a backend. A read error (``OSError``/``TimeoutError``) of an A/D
+    channel yields its last good count (2048 before the first), of the leak port the last good
+    leak bits; either is flagged in ``SensorFrame.failed`` and counted in ``read_errors``, so
+    the failsafes, not an exception, deal with a flaky converter. Counts are passed on as the
+    board gives them: one outside 0–4095 is clamped, logged and counted by the failsafes."""
 
     def __init__(self, board: Board):
         self.board = board
         self._last = [2048] * 7
+        self._leaks = 0
         self.read_errors = 0
 
     def read(self, t: float) -> SensorFrame:
-        counts = []
+        failed = 0
         for ch in range(7):
             try:
-                counts.append(int(self.board.read_adc(ch)) & 0xFFF)
+                self._last[ch] = int(self.board.read_adc(ch))
             except (OSError, TimeoutError):
                 self.read_errors += 1
-                counts.append(self._last[ch])
-        self._last = counts
+                failed |= 1 << ch
         try:
-            leaks = int(self.board.read_leaks()) & 0x0E
+            self._leaks = int(self.board.read_leaks()) & 0x0E
         except (OSError, TimeoutError):
             self.read_errors += 1
-            leaks = 0
-        return SensorFrame(tuple(counts[:4]), tuple(counts[4:]), leaks)
+            failed |= LEAKS_FAILED
+        c = self._last
+        return SensorFrame((c[0], c[1], c[2], c[3]), (c[4], c[5], c[6]), self._leaks, failed)
 
     def write(self, motors: Sequence[int]) -> None:
         self.board.write_ports(port_words(motors))
 
-    def write_reversal(self, motors: Sequence[int], signs: int) -> None:
+    def write_with_signs(self, motors: Sequence[int], signs: int) -> None:
         self.board.write_ports(port_words(motors, signs))
 
     def set_power(self, on: bool) -> None:
@@ -267,7 +299,7 @@ class BoardBackend(Backend):
         self.board.set_iris(iris & 0x0F)
 
     def close(self) -> None:
-        self.write((0,) * N_MOTORS)
+        self.write((0,) * N_MOTORS)  # levels first, then the direction byte (PortIOBoard)
         self.board.set_power(False)
 
 

@@ -1,8 +1,12 @@
 """``astro-vehicle``: the flight software on a serial link, flying the simulator.
 
 User errors (a bad option, a missing or invalid config file, a port that will not open) print
-one line ``astro-vehicle: error: …`` and exit with status 2; no traceback. SIGINT/SIGTERM stop
-the loop cleanly (thrusters zero, final STATS line); SIGUSR1 writes a STATS line at once.
+one line ``astro-vehicle: error: …`` and exit with status 2; no traceback. SIGINT/SIGTERM/SIGHUP
+stop the loop cleanly (thrusters zero, final STATS line), from the moment ``run`` starts: one
+that comes while the backend is made or the port is opening ends the start-up there (the
+backend, if made, is still closed); SIGUSR1 writes a STATS line at once (before the loop runs
+it does nothing). A log that cannot be written is reported once on stderr and makes the exit
+status 1.
 """
 
 from __future__ import annotations
@@ -12,7 +16,7 @@ import math
 import os
 import signal
 import sys
-from typing import Sequence
+from typing import Any, Sequence
 
 from astro.cli_support import OneLineParser, UsageError, open_link, run_main
 
@@ -41,8 +45,9 @@ override the file. All durations are in loop seconds: with --time-scale K the lo
 log: plain lines "<loop s> <wall s> <EVENT> <details>" (START, SWITCH, EULER, GAINS, DATA,
 DUMP, FAILSAFE, LEAK, SENSOR, STATS, STOP, ...), to --log FILE (appended) or standard error.
 
-exit status: 0 after a clean stop (SIGINT, SIGTERM, --duration), 2 on a usage or
-configuration error, 1 if the link fails while running.
+exit status: 0 after a clean stop (SIGINT, SIGTERM, SIGHUP, --duration), 2 on a usage or
+configuration error, 1 if the link fails while running, the backend's close fails or the
+log cannot be written.
 """
 
 
@@ -159,7 +164,69 @@ def _load_backend(spec: str, cfg):
     return backend
 
 
+class _Interrupted(KeyboardInterrupt):
+    """A stop signal before the loop runs: ends the start-up where it is (a KeyboardInterrupt,
+    so no ``except Exception`` on the way, a backend factory's or pyserial's, swallows it)."""
+
+
+class _Signals:
+    """SIGINT, SIGTERM and SIGHUP stop the vehicle; SIGUSR1 writes a STATS line. Installed
+    before anything slow (the backend, the port, the log), so none of them kills the process
+    uncleanly: until a vehicle runs, a stop signal raises :class:`_Interrupted`; then it stops
+    the loop. A SIGHUP already ignored at start (``nohup``) stays ignored. ``restore()`` puts
+    the previous handlers back."""
+
+    def __init__(self) -> None:
+        self.vehicle: Any = None  # the Vehicle, once made
+        self.signum: int | None = None
+        self._saved: dict[int, Any] = {}
+        names = ["SIGINT", "SIGTERM"]
+        if hasattr(signal, "SIGHUP") and signal.getsignal(signal.SIGHUP) != signal.SIG_IGN:
+            names.append("SIGHUP")
+        for name in names:
+            self._install(getattr(signal, name), self._stop)
+        if hasattr(signal, "SIGUSR1"):
+            self._install(signal.SIGUSR1, self._stats)
+
+    def _install(self, signum: int, handler) -> None:
+        try:
+            self._saved[signum] = signal.signal(signum, handler)
+        except ValueError:  # not the main thread (run() called from a thread): no handlers
+            pass
+
+    def _stop(self, signum, frame) -> None:
+        self.signum = signum
+        if self.vehicle is not None:
+            self.vehicle.loop.stop()
+        else:
+            raise _Interrupted
+
+    def _stats(self, signum, frame) -> None:
+        v = self.vehicle
+        if v is not None:
+            v.log("STATS", v.loop_stats().line())
+
+    def restore(self) -> None:
+        for signum, handler in self._saved.items():
+            try:
+                signal.signal(signum, handler)
+            except (ValueError, TypeError):
+                pass
+
+
 def run(argv: Sequence[str] | None = None) -> int:
+    signals = _Signals()
+    try:
+        return _run(argv, signals)
+    except _Interrupted:
+        name = signal.Signals(signals.signum).name if signals.signum else "a signal"
+        print(f"{PROG}: stopped by {name} before the loop started", file=sys.stderr)
+        return 0
+    finally:
+        signals.restore()
+
+
+def _run(argv: Sequence[str] | None, signals: _Signals) -> int:
     args = build_parser().parse_args(argv)
     if args.print_config:
         from astro import config as cfgmod
@@ -185,7 +252,7 @@ def run(argv: Sequence[str] | None = None) -> int:
             raise UsageError(f"cannot start the simulator (--plant sim): {e}") from None
     code = 1
     try:
-        code = _fly(args, cfg, url, clock, backend)
+        code = _fly(args, cfg, url, clock, backend, signals)
     finally:
         closed = _close_backend(backend)
     # a board whose close failed may not have released its thrusters and power: say so in
@@ -208,43 +275,42 @@ def _close_backend(backend) -> bool:
     return True
 
 
-def _fly(args, cfg, url, clock, backend) -> int:
+def _log_failed(e: OSError) -> None:
+    print(f"{PROG}: error: cannot write the log: {e.strerror or e}; the run goes on "
+          "unrecorded (exit status 1)", file=sys.stderr)
+
+
+def _fly(args, cfg, url, clock, backend, signals: _Signals) -> int:
     """Open the link and the log, then run the vehicle until it stops (exit status)."""
     from .eventlog import EventLog
     from .flight import Vehicle
 
     link = open_link(cfg.link, url, clock)
-    stream = _open_log(args.log)
-    log = EventLog(stream)
-    vehicle = Vehicle(cfg, link, backend, clock=clock, log=log)
-    log("START", f"link {url}" + (f", config {cfg.source}" if cfg.source else "")
-        + f", pid {os.getpid()}")
-
-    def _stop(signum, frame):
-        vehicle.loop.stop()
-
-    # a hang-up (the ssh session to the vehicle computer dropped) stops it the same way:
-    # thrusters to zero and power off, not the last thrust left applied
-    # (a SIGHUP already ignored, as `nohup` leaves it, stays ignored: the user asked for that)
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        if hasattr(signal, name) and not (name == "SIGHUP" and signal.getsignal(signal.SIGHUP) == signal.SIG_IGN):
-            signal.signal(getattr(signal, name), _stop)
-    if hasattr(signal, "SIGUSR1"):
-        signal.signal(signal.SIGUSR1, lambda s, f: log("STATS", vehicle.loop_stats().line()))
     try:
-        # in the loop itself, not a timer started before it: a timer's stop was seen only at
-        # the next cycle deadline (up to a period late) and counted from before the loop began
-        vehicle.run(duration=args.duration)
-    except OSError as e:
-        log("ERROR", f"link failed: {e}")
-        print(f"{PROG}: error: link failed: {e}", file=sys.stderr)
-        return 1
+        stream = _open_log(args.log)
+        log = EventLog(stream, on_error=_log_failed)
+        vehicle = Vehicle(cfg, link, backend, clock=clock, log=log)
+        # from here a stop signal stops the loop (a hang-up too: the ssh session to the
+        # vehicle computer dropped), thrusters to zero and power off
+        signals.vehicle = vehicle
+        log("START", f"link {url}" + (f", config {cfg.source}" if cfg.source else "")
+            + f", pid {os.getpid()}")
+        code = 0
+        try:
+            # in the loop itself, not a timer started before it: a timer's stop was seen only
+            # at the next cycle deadline (up to a period late) and counted from before the loop
+            vehicle.run(duration=args.duration)
+        except OSError as e:
+            log("ERROR", f"link failed: {e}")
+            print(f"{PROG}: error: link failed: {e}", file=sys.stderr)
+            code = 1
+        # the run is not lost, but its record is
+        return max(code, 1) if log.write_error is not None else code
     finally:
         try:
             link.close()
         except OSError:
             pass
-    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -5,10 +5,12 @@
   resumes, so a station that comes back sending hand-controller bytes alone cannot restart the
   thrusters. While tripped it asks for the panel again every ``timeout``.
 * :class:`LeakMonitor`: new leak bits → report at once (the caller sends RXSTATS unasked).
-* :class:`SensorMonitor`: a gauge or gyro stuck at 0 or 4095, or jumping further between two
-  readings than any vehicle can move, is logged (first time, then at most every ``log_every``
-  loop seconds per channel) and counted; readings are never rejected, since the 1990
-  controller used them as they came and the thesis profile must still reproduce it.
+* :class:`SensorMonitor`: a gauge or gyro stuck at 0 or 4095, jumping further between two
+  readings than any vehicle can move, outside 0–4095, or failing to read (no good count yet,
+  or ``stuck_cycles`` failed reads in a row), and a failed read of the leak port, is logged
+  (first time, then at most every ``log_every`` loop seconds per channel) and counted;
+  readings are never rejected, since the 1990 controller used them as they came and the
+  thesis profile must still reproduce it.
 """
 
 from __future__ import annotations
@@ -16,9 +18,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
-__all__ = ["LinkWatchdog", "LeakMonitor", "SensorMonitor", "SENSOR_NAMES"]
+__all__ = ["LinkWatchdog", "LeakMonitor", "SensorMonitor", "SENSOR_NAMES", "LEAKS_FAILED"]
 
 SENSOR_NAMES = ("gauge1", "gauge2", "gauge3", "gauge4", "gyro_roll", "gyro_pitch", "gyro_yaw")
+LEAK_PORT = 7  # SensorMonitor channel index of the leak port (read failures only)
+LEAKS_FAILED = 0x80  # bit of a ``failed`` mask for the leak port (SensorFrame.failed)
 LEAK_NAMES = {0x02: "camera box", 0x04: "control box", 0x08: "battery box"}
 
 
@@ -88,14 +92,17 @@ class LeakMonitor:
 
 @dataclass
 class SensorCounts:
-    """Per-channel counters of implausible readings."""
+    """Per-channel counters of implausible readings (``read_failed`` has an eighth entry, the
+    leak port)."""
 
     stuck: list[int] = field(default_factory=lambda: [0] * 7)
     jumps: list[int] = field(default_factory=lambda: [0] * 7)
     out_of_range: list[int] = field(default_factory=lambda: [0] * 7)
+    read_failed: list[int] = field(default_factory=lambda: [0] * 8)
 
     def total(self) -> int:
-        return sum(self.stuck) + sum(self.jumps) + sum(self.out_of_range)
+        return (sum(self.stuck) + sum(self.jumps) + sum(self.out_of_range)
+                + sum(self.read_failed))
 
 
 class SensorMonitor:
@@ -103,7 +110,9 @@ class SensorMonitor:
 
     ``stuck_cycles``: readings in a row at 0 or 4095 that make a channel stuck (counted once per
     episode). A gauge may move ``max_gauge_step + max_gauge_rate·dt`` counts between readings
-    ``dt`` seconds apart, a gyro ``max_gyro_step`` counts; more is a jump.
+    ``dt`` seconds apart, a gyro ``max_gyro_step`` counts; more is a jump. A channel whose
+    read fails (``failed`` mask of :meth:`check`) before it ever read, or ``stuck_cycles``
+    times in a row, is a fault (once per episode); every failed read of the leak port is one.
     ``log(line)`` receives plain lines.
     """
 
@@ -119,18 +128,50 @@ class SensorMonitor:
         self._rail_run = [0] * 7
         self._prev: list[int] | None = None
         self._prev_t = 0.0
-        self._last_logged = [-1e18] * 7
+        self._last_logged = [-1e18] * 8
+        self._fail_run = [0] * 8
+        self._good = [False] * 8  # channel has read at least once
 
     def _report(self, ch: int, t: float, what: str) -> None:
         if t - self._last_logged[ch] >= self.log_every:
             self._last_logged[ch] = t
             c = self.counts
+            if ch == LEAK_PORT:
+                self.log(f"SENSOR leak_port {what} (read_failed={c.read_failed[ch]})")
+                return
             self.log(f"SENSOR {SENSOR_NAMES[ch]} {what} (stuck={c.stuck[ch]} "
-                     f"jumps={c.jumps[ch]} range={c.out_of_range[ch]})")
+                     f"jumps={c.jumps[ch]} range={c.out_of_range[ch]} "
+                     f"read_failed={c.read_failed[ch]})")
 
-    def check(self, t: float, counts: Sequence[int]) -> list[int]:
+    def _read_failures(self, t: float, failed: int, counts: Sequence[int]) -> None:
+        for ch in range(8):
+            bit = LEAKS_FAILED if ch == LEAK_PORT else 1 << ch
+            if not failed & bit:
+                self._fail_run[ch] = 0
+                self._good[ch] = True
+                continue
+            self._fail_run[ch] += 1
+            run = self._fail_run[ch]
+            if ch == LEAK_PORT:
+                self.counts.read_failed[ch] += 1
+                self._report(ch, t, f"read failed ({run} in a row): last good leak bits kept")
+                continue
+            good = self._good[ch]
+            if run == (self.stuck_cycles if good else 1):  # a new episode
+                self.counts.read_failed[ch] += 1
+            if not good:
+                self._report(ch, t, f"read failed {run} times in a row, no good count yet: "
+                             f"using {counts[ch]!r}")
+            elif run >= self.stuck_cycles:
+                self._report(ch, t, f"read failed {run} times in a row: holding the last "
+                             f"good count {counts[ch]!r}")
+
+    def check(self, t: float, counts: Sequence[int], failed: int = 0) -> list[int]:
         """Judge one reading at loop time ``t``; returns the seven counts clamped to 0–4095
-        (a backend bug must not crash the controller, which refuses out-of-range counts)."""
+        (a backend bug must not crash the controller, which refuses out-of-range counts).
+        ``failed``: the reading's failed reads (``SensorFrame.failed``: bit ``ch`` for A/D
+        channel ``ch``, ``LEAKS_FAILED`` for the leak port)."""
+        self._read_failures(t, failed, counts)
         out = []
         for ch, raw in enumerate(counts):
             try:

@@ -44,7 +44,7 @@ from .backends import Backend, SimBackend
 from .datatake import DataTaker
 from .eventlog import EventLog
 from .extensions import STATION_EXT, VEHICLE_EXT
-from .failsafe import LeakMonitor, LinkWatchdog, SensorMonitor
+from .failsafe import LEAKS_FAILED, LeakMonitor, LinkWatchdog, SensorMonitor
 from .loop import FixedRateLoop, ScaledClock, StatsReport
 
 __all__ = ["Vehicle", "make_controller", "describe_panel"]
@@ -54,6 +54,7 @@ MEMORY_POLL_SLICE = 0.001  # wall s between polls of a memory link
 STATUS_TOLERANCE = 0.25  # periods: a dump RXSTATS is due this much before its time
 WATCH_MARGIN = 1e-6  # loop s past a watch's timeout: its rule is "more than timeout"
 LINK_ERRORS_FATAL = 50  # consecutive failed polls after which the link is declared dead
+WRITE_ERROR_LOG_EVERY = 10.0  # loop s between ERROR lines of a run of failed thruster writes
 CENTRE = (0x80, 0x80, 0x80)
 _PANEL_NAMES = ((0x80, "power"), (0x40, "P"), (0x20, "D"), (0x10, "zero-reset"),
                 (0x08, "depth"), (0x04, "I"), (0x02, "no-HC"), (0x01, "take-data"))
@@ -137,8 +138,14 @@ class Vehicle:
         # Outputs of the last cycle.
         self.out: Any = None
         self.frame: Any = None
-        self.motors = ZERO8
+        self.motors = ZERO8  # the last command the backend took
+        self.motors_known = True  # False while the last thruster write failed
+        self.signs = 0  # direction byte the core's next FireMotors compares against (OldSigns)
+        self._ctl_panel = 0  # the panel the controller was last given
         self.power = False
+        self.write_errors = 0
+        self._write_error_run = 0
+        self._write_error_logged = -math.inf
         self.cycles = 0
         self.controller_errors = 0
         self.handler_errors = 0
@@ -186,6 +193,12 @@ class Vehicle:
                 # while dumping the panel stays all off (defect 2): thrust comes back after it
                 when = " after the dump" if self.data.dumping else ""
                 self.log("FAILSAFE", f"cleared by switch panel 0x{raw:02X}: thrusters resume{when}")
+            self._set_panel(raw, t, cause)
+
+    def _set_panel(self, raw: int, t: float, cause: str = "") -> None:
+        """The panel becomes ``raw`` (all off while dumping, defect 2), with its SWITCH line and
+        the data taking it starts or ends; the watchdog is the caller's."""
+        with self._lock:
             if self.data.dumping:  # defect 2: the panel is all off while dumping
                 self.panel = 0
                 self._sync_controller_panel()
@@ -210,6 +223,7 @@ class Vehicle:
         # integral does not wind up against thrusters that are not there.
         p = self.panel & ~SwitchPanel.MAIN_POWER if self.watchdog.tripped else self.panel
         self.ctl.set_panel(int(p))
+        self._ctl_panel = int(p)
         self._set_power(bool(p & SwitchPanel.MAIN_POWER) and not self.data.dumping)
 
     def _set_power(self, on: bool) -> None:
@@ -250,8 +264,9 @@ class Vehicle:
         """SHUTDN (ShutDown): panel all off, hand controllers centred, power off, thrusters zero."""
         with self._lock:
             self.thc = self.rhc = CENTRE
-            if self.data.recording:
-                self.apply_panel(self.panel & ~SwitchPanel.TAKE_DATA, t, cause="; SHUTDN ends the run")
+            # the panel as it really becomes (all off), a run in progress ending in its dump
+            self._set_panel(0, t, cause="; SHUTDN ends the run" if self.data.recording
+                            else "; SHUTDN")
             self.panel = 0
             self._sync_controller_panel()
             self._write(ZERO8)
@@ -284,9 +299,33 @@ class Vehicle:
             return tuple(min(max(int(v), 0), 4095) for v in gy)  # type: ignore[return-value]
 
     # --- the loop --------------------------------------------------------------------
-    def _write(self, motors: tuple[int, ...]) -> None:
-        self.motors = tuple(motors)
-        self.backend.write(self.motors)
+    def _write(self, motors: tuple[int, ...], signs: int | None = None) -> bool:
+        """Thrusters ← ``motors`` with the direction byte ``signs`` (default the core's old
+        signs, ``self.signs``: a zero the vehicle writes on its own keeps the direction lines
+        as the core believes them, so its next FireMotors sees a reversal where there is one).
+        A backend that raises is logged (first of a run, then every WRITE_ERROR_LOG_EVERY loop
+        s with the count) and counted; the thrusters are then in an unknown state
+        (``motors_known`` False, ``motors`` the last command the backend took). False if so."""
+        motors = tuple(motors)
+        try:
+            self.backend.write_with_signs(motors, self.signs if signs is None else signs)
+        except Exception as e:
+            self.write_errors += 1
+            self._write_error_run += 1
+            self.motors_known = False
+            t = self.clock.now()
+            if self._write_error_run == 1 or t - self._write_error_logged >= WRITE_ERROR_LOG_EVERY:
+                self._write_error_logged = t
+                self.log("ERROR", f"thruster write failed: {type(e).__name__}: {e}; thrusters' "
+                         f"state unknown ({self._write_error_run} failed in a row, "
+                         f"{self.write_errors} in all)")
+            return False
+        if self._write_error_run:
+            self.log("ERROR", f"thruster write ok again after {self._write_error_run} failed")
+            self._write_error_run = 0
+        self.motors = motors
+        self.motors_known = True
+        return True
 
     def _idle(self, timeout: float) -> None:
         if self.endpoint is None:
@@ -364,11 +403,9 @@ class Vehicle:
                 self._cycle_locked(t)
             except Exception as e:  # never die of bad data; hold the thrusters at zero
                 self.controller_errors += 1
-                try:
-                    self._write(ZERO8)
-                except Exception:
-                    pass
-                self.log("ERROR", f"cycle: {type(e).__name__}: {e}; thrusters zero")
+                zeroed = self._write(ZERO8)
+                self.log("ERROR", f"cycle: {type(e).__name__}: {e}; "
+                         + ("thrusters zero" if zeroed else "thrusters' state unknown"))
         if self._next_stats is not None and t >= self._next_stats:
             self._next_stats = t + self.config.vehicle.stats_interval
             self.log("STATS", self.loop_stats().line())
@@ -377,9 +414,12 @@ class Vehicle:
         self.cycles += 1
         self._watchdog_wake(t)
         frame = self.backend.read(t)
-        counts = self.sensors.check(t, (*frame.gauges, *frame.gyros))
+        failed = int(getattr(frame, "failed", 0))
+        counts = self.sensors.check(t, (*frame.gauges, *frame.gyros), failed)
         self.frame = frame
-        appeared, cleared = self.leaks.update(frame.leaks)
+        # a failed leak-port read is no all-clear: the last good bits stand
+        leaks = self.leaks.bits if failed & LEAKS_FAILED else frame.leaks
+        appeared, cleared = self.leaks.update(leaks)
         if appeared or cleared:
             self.log("LEAK", f"now: {LeakMonitor.names(self.leaks.bits)}"
                      + (f"; new: {LeakMonitor.names(appeared)}" if appeared else ""))
@@ -398,14 +438,17 @@ class Vehicle:
             self.thc = self.rhc = CENTRE
         out = self.ctl.step(counts[:4], counts[4:], self.thc, self.rhc)
         self.out = out
+        if self._ctl_panel & (SwitchPanel.MAIN_POWER | SwitchPanel.ZERO_RESET):
+            self.signs = int(out.signs)  # the core ran FireMotors: its OldSigns are these now
         if self.watchdog.tripped or not self.power:
             self._write(ZERO8)
         else:
+            zero_step = True
             if out.reversal:  # FireMotors: thrusters that reverse pass through zero first
-                self.motors = tuple(0 if out.flips >> i & 1 else m
-                                    for i, m in enumerate(out.motors))
-                self.backend.write_reversal(self.motors, out.signs)
-            self._write(tuple(out.motors))
+                zero_step = self._write(tuple(0 if out.flips >> i & 1 else m
+                                              for i, m in enumerate(out.motors)), out.signs)
+            if zero_step:  # never the new directions at full level without the zero step
+                self._write(tuple(out.motors), out.signs)
         if self.data.recording:
             if self.config.vehicle.record == "raw":
                 ok = self.data.record(counts[:4], counts[4:])
@@ -507,4 +550,6 @@ class Vehicle:
                 "sensor_faults": self.sensors.counts.total(),
                 "controller_errors": self.controller_errors,
                 "handler_errors": self.handler_errors, "link_errors": self.link_errors,
+                "motors_known": self.motors_known, "write_errors": self.write_errors,
+                "read_errors": int(getattr(self.backend, "read_errors", 0)),
             }
