@@ -379,3 +379,10 @@ def test_extension_requests_answer_loop_stats_and_thruster_words():
     assert frame[0] == STATION_EXT["RXMOTORS"].header
     assert motors_from_words(STATION_EXT["RXMOTORS"].decode(frame[1:])) == h.v.motors
     assert h.v.motors == (0, 0, 0, 0, 15, -15, -15, 15)
+    # AND with power off the words are the zeros written, with the direction lines they kept
+    h.send(b"\xB1\x00")
+    h.cycle()
+    h.wire()
+    h.send(b"\x40")
+    words = STATION_EXT["RXMOTORS"].decode(h.wire()[1:])
+    assert tuple(words) == (0, 0, 0, 0, 0b0110_0000)

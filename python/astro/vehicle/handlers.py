@@ -186,7 +186,7 @@ def install(v: "Vehicle") -> None:
     def tx_motors():
         from .backends import port_words
 
-        return port_words(v.motors)
+        return port_words(v.motors, v.signs)  # the direction byte written, a level 0's too
 
     for name, fn in (("TXLOOPST", tx_loopst), ("TXMOTORS", tx_motors)):
         if name in ep.recv_table:  # extensions (extensions.py), when the endpoint knows them
