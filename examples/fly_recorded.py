@@ -12,7 +12,7 @@ import sys
 
 import astro_core
 
-CYCLE_S = 0.40  # the thesis's control period (§3.5)
+CYCLE_S = 0.40  # the thesis's control period: 0.40 s measured (§3.4, §4.0; "about 0.4 seconds", §6.0)
 
 
 def record(seconds: float, seed: int = 0) -> list[tuple[list[int], list[int]]]:

@@ -140,7 +140,18 @@ def test_a_pickled_reference_controller_steps_on_exactly_like_the_original():
         ("desired", (1e306, 0.0), r"desired\[0\] = .* is not an angle set_euler makes"),
         ("esum", (500.0, 0.0), r"esum\[0\] = 500 is beyond the integral clamp ±200"),
         ("esum", (0.0, -200.25), r"esum\[1\] = -200\.25 is beyond the integral clamp ±200"),
-        ("ddepth", 10**12, r"state\.ddepth = 1000000000000 is outside -12288\.\.16384"),
+        ("ddepth", 10**12, r"state\.ddepth = 1000000000000 is outside -4095\.\.8190"),
+        # docs/controller.md §7: per entry, what RdAtoD and the zero captures can leave
+        ("ddepth", 16000, r"state\.ddepth = 16000 is outside -4095\.\.8190"),
+        ("ddepth", -4096, r"state\.ddepth = -4096 is outside -4095\.\.8190"),
+        ("last_pgauge", (16000,) * 4, r"state\.last_pgauge\[0\] = 16000 is outside -8190\.\.12285"),
+        ("last_pgauge", (2048, 8191, 2048, 2048), r"state\.last_pgauge\[1\] = 8191 is outside -4095\.\.8190"),
+        ("last_pgauge", (2048, 2048, -1, 2048), r"state\.last_pgauge\[2\] = -1 is outside 0\.\.4095"),
+        ("last_pgauge", (2048, 2048, 2048, -4096), r"state\.last_pgauge\[3\] = -4096 is outside -4095\.\.8190"),
+        ("pgadj", (-4096, 0, 0), r"state\.pgadj\[0\] = -4096 is outside -4095\.\.4095"),
+        ("gyroadj", (-2048, 0, 0), r"state\.gyroadj\[0\] = -2048 is outside -2047\.\.2048"),
+        ("gyroadj", (0, 2048, 0), r"state\.gyroadj\[1\] = 2048 is outside -2048\.\.2047"),
+        ("gyroadj", (0, 0, 2049.0), r"state\.gyroadj\[2\] = 2049\.0 is outside -2047\.\.2048"),
     ],
 )
 def test_a_damaged_state_is_refused_by_name_and_changes_nothing(impl, key, value, match):
@@ -249,7 +260,11 @@ def test_an_output_copies_as_itself_and_pickles_by_value(impl):
     ("prop", (99, 0, 0), r'fields\["prop"\]\[0\] = 99 is outside -15\.\.15'),
     ("depth", (0, 0, -16), r'fields\["depth"\]\[2\] = -16 is outside -15\.\.15'),
     ("gyros", (5000, 0, 0), r'fields\["gyros"\]\[0\] = 5000 is outside 0\.\.4095'),
-    ("pgauge", (0, 0, 0, 20000), r'fields\["pgauge"\]\[3\] = 20000 is outside -12288\.\.16384'),
+    ("pgauge", (0, 0, 0, 20000), r'fields\["pgauge"\]\[3\] = 20000 is outside -4095\.\.8190'),
+    # docs/controller.md §7: each gauge as RdAtoD adjusts it (pgauge[2] is the raw count)
+    ("pgauge", (2048, 2048, 16000, 2573), r'fields\["pgauge"\]\[2\] = 16000 is outside 0\.\.4095'),
+    ("pgauge", (-8191, 2048, 2048, 2048), r'fields\["pgauge"\]\[0\] = -8191 is outside -8190\.\.12285'),
+    ("pgauge", (2048, -4096, 2048, 2048), r'fields\["pgauge"\]\[1\] = -4096 is outside -4095\.\.8190'),
     ("esum", (1e9, 0.0), r'fields\["esum"\]\[0\] = 1000000000 is outside -200\.\.200'),
     ("roll", float("nan"), r'fields\["roll"\] = NaN is outside -180\.00015203962414\.\.180\.00015203962414'),
     ("pitch", 90.5, r'fields\["pitch"\] = 90\.5 is outside -90\.00007601981207\.\.90\.00007601981207'),
@@ -307,10 +322,15 @@ def test_the_extremes_calls_can_leave_are_accepted(impl):
     # GIVEN a controller set to (−255°, 255°) and its sums at the clamp, as stepping leaves them
     c = impl.Controller()
     c.set_euler(roll=-255, pitch=255)
-    s = dict(c.__getstate__(), esum=(200.0, -200.0), ddepth=16384)
+    s = dict(c.__getstate__(), esum=(200.0, -200.0), ddepth=8190)
     # WHEN loaded THEN it is taken as it is
     c.__setstate__(s)
     assert c.__getstate__() == s
+    # AND so are the other ends of every counted entry (docs/controller.md §7)
+    for ends in (dict(ddepth=-4095, pgadj=(-4095,) * 3, gyroadj=(-2047, -2048, -2047), last_pgauge=(-8190, -4095, 0, -4095)),
+                 dict(ddepth=8190, pgadj=(4095,) * 3, gyroadj=(2048, 2047, 2048), last_pgauge=(12285, 8190, 4095, 8190))):
+        c.__setstate__(dict(s, **ends))
+        assert c.__getstate__() == dict(s, **ends)
 
 
 # --- fields against each other (docs/controller.md §7: only what a cycle can produce) ---------

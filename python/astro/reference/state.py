@@ -3,10 +3,12 @@
 The shapes are astro_core's (docs/controller.md §7, "Saving a controller"), so a state saved
 by either implementation loads into the other. Every entry is checked before anything is
 built, and a bad one is named the way the core names it (``state.pgadj[2]``,
-``fields["motors"]``). The ranges are the core's storage: counts of the zero adjusts within
-±4095, gauges after adjusting (and so their mean, the hold depth) within −3·4096..4·4096.
-A value no sequence of calls could have left is refused too: a desired angle off
-``set_euler``'s grid of integer degrees −255..255, a sum beyond the integral clamp.
+``fields["motors"]``). The ranges are what a cycle can leave (docs/controller.md §7): each
+gauge zero a difference of two 12-bit counts (±4095), each gyro zero ``gyros − 0x800``
+(negated for roll and yaw), each adjusted gauge what RdAtoD makes of a count and those
+zeros (``PGAUGE``), the hold depth their truncated mean. A value no sequence of calls could
+have left is refused too: a desired angle off ``set_euler``'s grid of integer degrees
+−255..255, a sum beyond the integral clamp.
 """
 
 import math
@@ -14,11 +16,19 @@ import math
 from . import mixer
 from .csem import ESUM_LIMIT, PI, TMAX
 from .panel import euler_to_rad
-from .validate import flag, floats, number, ranged, vector
+from .validate import flag, floats, items, number, ranged, vector
 
 PROFILES = ("thesis",)
 GAIN_COUNTS = (("p", 3), ("d", 3), ("i", 2), ("depth", 3))
-PGAUGE = (-3 * 4096, 4 * 4096)
+#: Adjusted gauge i, RdAtoD on a count a (0..4095) and zeros p (−4095..4095 each):
+#: a0 + p0 + p2, a1 + p2, a2, a3 − p1.
+PGAUGE = ((-8190, 12285), (-4095, 8190), (0, 4095), (-4095, 8190))
+#: The hold depth, FDepthCtl's mean of the four, truncated toward zero as C divides.
+DDEPTH = (-4095, 8190)
+#: Gauge zeros (PGADJ captures: a difference of two counts) and gyro zeros (the reset
+#: branch's gyros − 0x800, negated for roll and yaw).
+PGADJ = ((-4095, 4095),) * 3
+GYROADJ = ((-2047, 2048), (-2048, 2047), (-2047, 2048))
 #: The entries of a ``Controller.__getstate__`` dict, in its order.
 STATE_KEYS = ("profile", "gains", "panel", "desired", "esum", "ddepth", "pgadj", "gyroadj",
               "last_pgauge", "capture_pending", "old_signs")
@@ -65,6 +75,11 @@ def _nearest(key: str, known):
     return best[1] if best else None
 
 
+def _each(name: str, values, ranges) -> tuple:
+    """A sequence of len(ranges) integers, item i within ranges[i] (as ``vector`` names them)."""
+    return tuple(ranged(f"{name}[{i}]", v, *ranges[i]) for i, v in enumerate(items(name, values, len(ranges))))
+
+
 def _profile(name: str, value) -> str:
     if not isinstance(value, str):
         raise ValueError(f'{name}["profile"] must be a profile name')
@@ -105,10 +120,10 @@ def controller_state(state, name: str = "state") -> dict:
     last = get("last_pgauge")
     s["panel"] = ranged(f"{name}.panel", get("panel"), 0, 255)
     s["esum"] = floats(f"{name}.esum", get("esum"), 2)
-    s["ddepth"] = ranged(f"{name}.ddepth", get("ddepth"), *PGAUGE)
-    s["pgadj"] = vector(f"{name}.pgadj", get("pgadj"), 3, -4095, 4095)
-    s["gyroadj"] = vector(f"{name}.gyroadj", get("gyroadj"), 3, -4095, 4095)
-    s["last_pgauge"] = None if last is None else vector(f"{name}.last_pgauge", last, 4, *PGAUGE)
+    s["ddepth"] = ranged(f"{name}.ddepth", get("ddepth"), *DDEPTH)
+    s["pgadj"] = _each(f"{name}.pgadj", get("pgadj"), PGADJ)
+    s["gyroadj"] = _each(f"{name}.gyroadj", get("gyroadj"), GYROADJ)
+    s["last_pgauge"] = None if last is None else _each(f"{name}.last_pgauge", last, PGAUGE)
     s["capture_pending"] = flag(f"{name}.capture_pending", get("capture_pending"))
     s["old_signs"] = ranged(f"{name}.old_signs", get("old_signs"), 0, 255)
     _finite(name, "desired", s["desired"])
@@ -143,8 +158,8 @@ def _on_euler_grid(name: str, desired: tuple) -> None:
 
 
 # Output fields: (field, how it is checked). Ranges a cycle can produce (SPEC §3), as the core
-# checks them: motors and terms within the ±15 clamp, bytes 0..255, gyros 12 bits, gauges in
-# PGAUGE, sums within the integral clamp, and γc within ±180°, βc within ±90° (q2 ≥ 0), θe
+# checks them: motors and terms within the ±15 clamp, bytes 0..255, gyros 12 bits, gauges each
+# in its PGAUGE range, sums within the integral clamp, and γc within ±180°, βc within ±90° (q2 ≥ 0), θe
 # within 0..180° as the listing converts them, with its PI = 3.14159: a half turn math.pi
 # reads 180.00015203962414°, so the bounds are math.pi and math.pi/2 converted the same way.
 TERM = (-TMAX, TMAX)  # clamp15: every term saturates where a motor does
@@ -202,7 +217,7 @@ OUTPUT_CHECKS = (
     ("integ", _ints(2, *TERM)),
     ("depth", _ints(3, *TERM)),
     ("esum", _esum),
-    ("pgauge", _ints(4, *PGAUGE)),
+    ("pgauge", lambda key, v: _each(key, v, PGAUGE)),
     ("gyros", _ints(3, 0, 4095)),
 )
 

@@ -6,7 +6,9 @@
 //! - **scaled**: a published ROV model (Fossen 2011 §7 box-shaped ROV coefficients, and
 //!   open-frame ROV identifications of comparable size) scaled to ASTRO's 32 in × 31 in body;
 //! - **fit**: chosen so that the thesis controller lands in the SPEC §5 bands; the
-//!   experiments issue refits these.
+//!   experiments issue refits these;
+//! - **assumed**: a figure the thesis does not give, chosen as its doc string says;
+//! - **physical constant**: a property of water, not of ASTRO or its pools.
 //!
 //! Frames (SPEC §2): body x forward, y port, z up, origin at the centre of the gauge array;
 //! pool frame z up with the surface at z = 0 (depth = −z). SI units inside the plant except
@@ -155,14 +157,14 @@ param_set! {
     z_units_x_m: "m" = -0.0511546, [-0.3, 0.3], "fit (python/astro/experiments/fitted_params.toml)", "x position of SZ, PZ";
     z_units_y_m: "m" = 0.33, [0.2, 0.41], "fit", "|y| of SZ (starboard) and PZ (port)";
 
-    // --- pool (thesis §4.0, §5.1) ---
-    pool_depth_ft: "ft" = 12.0, [4.0, 60.0], "thesis §5.1", "water depth: 12 ft pool; 40 for the neutral-buoyancy tank";
+    // --- pool (thesis §1.0 names the pools, §4.0 the set-up; neither gives a size) ---
+    pool_depth_ft: "ft" = 12.0, [4.0, 60.0], "assumed", "water depth; the thesis names the MIT Alumni Pool and the MSFC Neutral Buoyancy Simulator (§1.0) but gives neither depth: 12 ft leaves room under the 6 ft trim depth (trim_depth_ft) for the 33.5 in hull; 40 for NASA's published depth of the simulator";
     pool_length_m: "m" = 22.86, [5.0, 60.0], "fit", "pool length along pool x (25 yd)";
     pool_width_m: "m" = 12.0, [5.0, 60.0], "fit", "pool width along pool y";
     contact_stiffness: "N/m" = 2.0e5, [1.0e4, 1.0e6], "fit", "penalty stiffness of the hull against bottom and walls";
     contact_damping: "N s/m" = 6.0e3, [1.0e2, 5.0e4], "fit", "penalty damping (normal)";
     contact_friction: "1" = 0.5, [0.0, 1.5], "fit", "Coulomb friction coefficient, regularised";
-    water_density: "kg/m^3" = 998.0, [990.0, 1030.0], "thesis §5.4", "fresh pool water";
+    water_density: "kg/m^3" = 998.0, [990.0, 1030.0], "physical constant", "fresh water at about 21 °C (998 kg/m^3); the range reaches sea water (1030)";
 
     // --- divers holding the vehicle (thesis §4.0) ---
     hold_stiffness_att: "N m/rad" = 600.0, [10.0, 5000.0], "fit", "how firmly divers hold an attitude";
@@ -171,7 +173,7 @@ param_set! {
     hold_damping_pos: "N s/m" = 800.0, [1.0, 5000.0], "fit", "divers' damping of translation while holding";
 
     // --- pressure gauges (thesis §2.2, §5.4; Omega PX242-030G-5V into a 12-bit A/D) ---
-    gauge_counts_per_ft: "counts/ft" = 14.0, [9.4, 18.8], "fit", "gauge sensitivity; thesis §5.3: depth gain 40 gives full thrust at ~2 ft";
+    gauge_counts_per_ft: "counts/ft" = 14.0, [9.67, 19.33], "fit", "gauge sensitivity; thesis §5.3: depth gain 40 gives full thrust at ~2 ft (FDepthCtl: at 29 counts, 2.07 ft at 14 counts/ft); the range is 29/3 to 29/1.5 counts/ft rounded inward, full thrust within SPEC's 1.5-3 ft";
     gauge_offset_1: "counts" = 2048.0, [0.0, 3000.0], "fit", "gauge 1 reading at zero depth";
     gauge_offset_2: "counts" = 2051.0, [0.0, 3000.0], "fit", "gauge 2 reading at zero depth";
     gauge_offset_3: "counts" = 2046.0, [0.0, 3000.0], "fit", "gauge 3 reading at zero depth";
@@ -185,7 +187,7 @@ param_set! {
 
     // --- rate gyros (thesis §2.2, §5.4; Humphrey RT02-0608-1, ±5 V for ±90 °/s) ---
     gyro_counts_per_dps: "counts/(deg/s)" = 22.876, [20.0, 25.0], "thesis App. B", "1/0.043714 from the station display formula (SPEC §2)";
-    gyro_zero_counts: "counts" = 2048.0, [1900.0, 2200.0], "thesis App. A", "count at zero rate (0x800 in RdAtoD)";
+    gyro_zero_counts: "counts" = 2048.0, [1900.0, 2200.0], "thesis App. A", "count at zero rate (0x800 in WPVASTRO.C: the reset branch's gyroadj[i] = gyros[i] - 0x800 and AstroInit's gyros[i] = 0x800; 2048 in FDerFdBk)";
     gyro_range_dps: "deg/s" = 90.0, [90.0, 90.0], "thesis §2.2", "saturation of each gyro";
     gyro_noise: "counts" = 7.90071, [0.0, 30.0], "fit (python/astro/experiments/fitted_params.toml)", "white noise std (thesis §5.4: ±0.5-1 °/s)";
     gyro_zero_error: "counts" = 10.0, [0.0, 60.0], "fit", "std of each gyro's initial zero error";

@@ -304,9 +304,31 @@ impl PyOutput {
     }
 }
 
-/// Adjusted gauges (and so their mean, the hold depth) lie in −3·4096..4·4096 (RdAtoD: a
-/// 12-bit count plus zero adjusts of at most ±4095 each).
-const PGAUGE: (i64, i64) = (-3 * 4096, 4 * 4096);
+/// What RdAtoD can make of a 12-bit count a (0..4095) with zero adjusts p, each a difference
+/// of two counts (−4095..4095, the PGADJ captures): pgauge[0] = a0 + p0 + p2, pgauge[1] =
+/// a1 + p2, pgauge[2] = a2, pgauge[3] = a3 − p1 (docs/controller.md §7).
+const PGAUGE: [(i64, i64); 4] = [(-8190, 12285), (-4095, 8190), (0, 4095), (-4095, 8190)];
+
+/// The hold depth: FDepthCtl's mean of four adjusted gauges, an integer (C's division
+/// truncates toward zero): (−16380)/4..32760/4.
+const DDEPTH: (i64, i64) = (-4095, 8190);
+
+/// A captured gauge zero (`pgadj`): a difference of two 12-bit counts.
+const PGADJ: [(i64, i64); 3] = [(-4095, 4095); 3];
+
+/// A captured gyro zero (`gyroadj`): `gyros − 0x800` on a 12-bit reading, negated for roll and
+/// yaw (WPVASTRO.C reset branch).
+const GYROADJ: [(i64, i64); 3] = [(-2047, 2048), (-2048, 2047), (-2047, 2048)];
+
+/// A sequence of exactly N integers, item i within `ranges[i]` (messages as [`int_seq`]'s).
+fn int_seq_each<const N: usize>(obj: &Bound<'_, PyAny>, name: &str, ranges: &[(i64, i64); N]) -> PyResult<[i64; N]> {
+    let next = std::cell::Cell::new(0usize);
+    seq_of(obj, name, Values::Integers, |item, item_name| {
+        // seq_of converts items 0..N in order, once each, after checking the length
+        let i = next.replace(next.get() + 1).min(N - 1);
+        int_in(item, item_name, ranges[i].0, ranges[i].1)
+    })
+}
 
 fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
     let d = fields.cast::<PyDict>().map_err(|_| err(format!("fields must be a dict, got {}", type_name(fields))))?;
@@ -319,13 +341,12 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         v.map(|x| x as i32)
     }
     // Ranges a cycle can produce (SPEC §3): terms within the ±15 clamp, gyros 12 bits, adjusted
-    // gauges in PGAUGE, sums within ±200, and γc within ±180°, βc within ±90° (q2 ≥ 0), θe
+    // gauges each in its PGAUGE range, sums within ±200, and γc within ±180°, βc within ±90° (q2 ≥ 0), θe
     // within 0..180° as the listing converts them, with its π = 3.14159: a half turn fl(π)
     // reads 180.00015203962414°, so the bounds are fl(π) and fl(π/2) converted the same way.
     let term = Profile::thesis().term_limit as i64;
     let deg = |rad: f64| rad * 180.0 / Profile::thesis().pi;
     let (half_turn, quarter_turn) = (deg(std::f64::consts::PI), deg(std::f64::consts::FRAC_PI_2));
-    let (lo_pg, hi_pg) = PGAUGE;
     let within = |name: String, v: f64, lo: f64, hi: f64| -> PyResult<f64> {
         if (lo..=hi).contains(&v) {
             Ok(v)
@@ -372,7 +393,7 @@ fn output_from_dict(fields: &Bound<'_, PyAny>) -> PyResult<PyOutput> {
         integ: i32s(int_seq::<2>(&get("integ")?, &key("integ"), -term, term)?),
         depth: i32s(int_seq::<3>(&get("depth")?, &key("depth"), -term, term)?),
         esum: esum()?,
-        pgauge: i32s(int_seq::<4>(&get("pgauge")?, &key("pgauge"), lo_pg, hi_pg)?),
+        pgauge: i32s(int_seq_each(&get("pgauge")?, &key("pgauge"), &PGAUGE)?),
         gyros: i32s(int_seq::<3>(&get("gyros")?, &key("gyros"), 0, 4095)?),
     };
     consistent(&inner)?;
@@ -580,22 +601,21 @@ fn controller_from_dict(state: &Bound<'_, PyAny>, name: &str) -> PyResult<Contro
     };
     let desired = float_seq::<2>(&get("desired")?, &format!("{name}.desired"))?;
     let last = get("last_pgauge")?;
-    let (lo_pg, hi_pg) = PGAUGE;
     let s = ControllerState {
         profile,
         gains,
         panel: int_in(&get("panel")?, &|| format!("{name}.panel"), 0, 255)? as u8,
         desired: (desired[0], desired[1]),
         esum: float_seq::<2>(&get("esum")?, &format!("{name}.esum"))?,
-        ddepth: int_in(&get("ddepth")?, &|| format!("{name}.ddepth"), lo_pg, hi_pg)?,
+        ddepth: int_in(&get("ddepth")?, &|| format!("{name}.ddepth"), DDEPTH.0, DDEPTH.1)?,
         zeros: Zeros {
-            pgadj: int_seq::<3>(&get("pgadj")?, &format!("{name}.pgadj"), -4095, 4095)?.map(|v| v as i32),
-            gyroadj: int_seq::<3>(&get("gyroadj")?, &format!("{name}.gyroadj"), -4095, 4095)?.map(|v| v as i32),
+            pgadj: int_seq_each(&get("pgadj")?, &format!("{name}.pgadj"), &PGADJ)?.map(|v| v as i32),
+            gyroadj: int_seq_each(&get("gyroadj")?, &format!("{name}.gyroadj"), &GYROADJ)?.map(|v| v as i32),
         },
         last_pgauge: if last.is_none() {
             None
         } else {
-            Some(int_seq::<4>(&last, &format!("{name}.last_pgauge"), lo_pg, hi_pg)?.map(|v| v as i32))
+            Some(int_seq_each(&last, &format!("{name}.last_pgauge"), &PGAUGE)?.map(|v| v as i32))
         },
         capture_pending: get("capture_pending")?
             .cast::<PyBool>()
