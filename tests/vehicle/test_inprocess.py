@@ -41,6 +41,29 @@ def _zeroing_holds(plant, phase=3.0):
     return panels
 
 
+def _assert_paced_at_0_4_s(r, ran):
+    # cycles start on the 0.4 s grid: a slot the shared machine made us miss is skipped, not
+    # run late, so the mean period is the grid's over the slots kept; every slot of the `ran`
+    # loop seconds is either, a loaded machine may cost a few, a broken pacer more than 1 in 10
+    assert r.cycles + r.skipped >= int(ran / 0.4), (ran, r)
+    assert r.skipped <= 0.1 * (r.cycles + r.skipped), r
+    assert r.mean_period == pytest.approx(0.4 * (r.cycles - 1 + r.skipped) / (r.cycles - 1), abs=0.01)
+
+
+def test_the_pacing_check_refuses_a_loop_that_skips_most_of_its_slots():
+    from types import SimpleNamespace
+
+    # GIVEN the stats of loops that ran 22.8 s, one running 5 of its 57 slots (the mean
+    # period over them consistent with the grid), one losing 2 slots to a loaded machine
+    broken = SimpleNamespace(cycles=5, skipped=52, mean_period=0.4 * 56 / 4)
+    steady = SimpleNamespace(cycles=55, skipped=2, mean_period=0.4 * 56 / 54)
+    # WHEN the in-process test's pacing check looks at them THEN the broken one fails it
+    with pytest.raises(AssertionError):
+        _assert_paced_at_0_4_s(broken, 22.8)
+    # AND a loop that lost a couple of slots to a loaded machine passes
+    _assert_paced_at_0_4_s(steady, 22.8)
+
+
 def test_threaded_vehicle_zeroes_flies_45_degrees_then_fails_safe_when_the_station_stops():
     clock = ScaledClock(K)
     veh_link, stn_link = memory_link_pair(clock=clock.now, sleep=clock.sleep)
@@ -84,11 +107,11 @@ def test_threaded_vehicle_zeroes_flies_45_degrees_then_fails_safe_when_the_stati
         v.stop()
     assert not v.running
     assert v.log.lines("STOP")
-    r = v.loop_stats()
-    # cycles start on the 0.4 s grid: a slot the shared machine made us miss is skipped, not
-    # run late, so the mean period is the grid's over the slots kept
-    assert r.cycles + r.skipped >= 55
-    assert r.mean_period == pytest.approx(0.4 * (r.cycles - 1 + r.skipped) / (r.cycles - 1), abs=0.01)
+    # the loop ran from its START to its STOP line (loop s, the lines' first field); how long
+    # after the clock's start it began is the machine's business (≈ 2.5 s of loop time here)
+    ran = float(v.log.lines("STOP")[0].split()[0]) - float(v.log.lines("START")[0].split()[0])
+    assert ran >= 18.0, v.log.lines()
+    _assert_paced_at_0_4_s(v.loop_stats(), ran)
 
 
 def test_a_scheduled_leak_reaches_the_status_byte_at_once():

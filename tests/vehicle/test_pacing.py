@@ -116,3 +116,45 @@ def test_a_failing_port_is_reported_to_the_writer():
             raise AssertionError("the pump's LinkError was lost")
     finally:
         link.close(timeout=0.0)
+
+
+def test_close_counts_the_bytes_a_failing_port_lost():
+    from astro.pivecs.links import LinkError
+
+    # GIVEN a port that takes 10 bytes and then fails (the adapter was unplugged mid-message)
+    class FailsAfter10(WireRecorder):
+        def write(self, data):
+            if len(self.sent()) >= 10:
+                raise LinkError("write to /dev/ttyUSB0 failed: gone")
+            super().write(data)
+
+    inner = FailsAfter10()
+    link = PacedLink(inner, baudrate=9600, bits=11)
+    # WHEN 100 bytes are written, the pump meets the failure, and the owner's last call is close
+    link.write(b"x" * 100)
+    time.sleep(0.3)
+    unsent = link.close()
+    # THEN close says the 90 bytes that never reached the wire were not sent
+    assert len(inner.sent()) == 10
+    assert unsent == 90 and link.unsent == 90
+    assert inner.closed
+
+
+def test_a_write_after_close_is_refused():
+    from astro.pivecs.links import LinkError
+
+    # GIVEN a paced link that was written to and closed
+    inner = WireRecorder()
+    link = PacedLink(inner, baudrate=9600, bits=11)
+    link.write(b"a" * 20)
+    assert link.close() == 0
+    # WHEN the owner writes again THEN it is told the link is closed, and nothing is queued
+    try:
+        link.write(b"b" * 20)
+    except LinkError as e:
+        assert "closed" in str(e)
+    else:
+        raise AssertionError("a write after close() was queued where no pump sends it")
+    assert link.in_flight == 0 and inner.sent() == b"a" * 20
+    # AND a second close changes nothing
+    assert link.close() == 0

@@ -8,7 +8,8 @@ written bytes no faster than the line would, and no slower: like a UART's transm
 ``write`` queues and never blocks, and a pump thread of the link's own puts each queued byte
 on the inner link when its time on the line comes, back to back, whatever the writer does
 next (a writer held up past the peer's 0.1 s inter-byte timeout must not cut its message in
-two). ``in_flight`` counts the queue and the inner link's own; ``close`` flushes first.
+two). ``in_flight`` counts the queue and the inner link's own; ``close`` flushes first and
+says how many written bytes never went out, those a failing port lost included.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import threading
 import time
 from collections import deque
 from typing import Any, Callable
+
+from astro.pivecs.links import LinkError
 
 __all__ = ["PacedLink", "FLUSH_LIMIT_WALL_S"]
 
@@ -32,7 +35,8 @@ class PacedLink:
     many wall seconds one clock second takes (1/K for a K× time-scaled clock), used to turn the
     time of the next release into the pump's wall-clock wait. An error of the inner link met by
     the pump (the port went away) is raised by the owner's next ``write``, ``read_available``
-    or ``wait``.
+    or ``wait``; the bytes it could not send count in what ``close`` returns. Writing after
+    ``close`` raises :class:`~astro.pivecs.links.LinkError`.
     """
 
     def __init__(self, link: Any, baudrate: int = 9600, bits: float = 11.0,
@@ -47,6 +51,8 @@ class PacedLink:
         self._free_at = -1e18  # clock time at which the line is free for the next byte
         self.queued_bytes = 0
         self.unsent = 0  # bytes close() could not send
+        self._lost = 0  # bytes dropped by a failed write of the inner link
+        self._closed = False
         self._cv = threading.Condition()
         self._pump: threading.Thread | None = None
         self._closing = False
@@ -69,7 +75,11 @@ class PacedLink:
                 self._queue[0] = chunk[n:]
         if out:
             self.queued_bytes -= len(out)
-            self.link.write(bytes(out))
+            try:
+                self.link.write(bytes(out))
+            except BaseException:
+                self._lost += len(out)
+                raise
 
     def _pump_loop(self) -> None:
         with self._cv:
@@ -79,6 +89,7 @@ class PacedLink:
                         self._drain()
                     except BaseException as e:  # kept for the owner's next call
                         self._error = e
+                        self._lost += self.queued_bytes
                         self._queue.clear()
                         self.queued_bytes = 0
                         self._cv.notify_all()
@@ -104,6 +115,8 @@ class PacedLink:
     # ---- the link interface ----------------------------------------------------------
     def write(self, data: bytes) -> None:
         with self._cv:
+            if self._closed:
+                raise LinkError(f"write of {len(data)} bytes to a closed paced link")
             if self._error is not None:
                 raise self._error
             if data:
@@ -137,10 +150,15 @@ class PacedLink:
 
     def close(self, timeout: float | None = None) -> int:
         """Send what is queued (waiting at most its line time plus ``timeout`` wall s,
-        default FLUSH_LIMIT_WALL_S), then close the inner link. Returns the number of bytes
-        that could not be sent (also kept in ``unsent``): 0 when everything went out."""
+        default FLUSH_LIMIT_WALL_S), then close the inner link. Returns the number of written
+        bytes that never went out (also kept in ``unsent``): those still queued when the limit
+        came and those a failing port lost; 0 when everything went out. A second close does
+        nothing more and returns the same."""
         extra = FLUSH_LIMIT_WALL_S if timeout is None else timeout
         with self._cv:
+            if self._closed:
+                return self.unsent
+            self._closed = True
             end = (time.monotonic() + extra
                    + self.queued_bytes * self.byte_time * self.wall_per_clock)
             self._closing = True
@@ -150,7 +168,7 @@ class PacedLink:
                 if left <= 0:
                     break
                 self._cv.wait(left)
-            self.unsent = self.queued_bytes
+            self.unsent = self.queued_bytes + self._lost
             self._queue.clear()
             self.queued_bytes = 0
             self._cv.notify_all()
