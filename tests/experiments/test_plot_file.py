@@ -425,3 +425,89 @@ def test_a_1990_file_error_names_the_file(tmp_path, capsys):
     # WHEN plotted THEN the message starts with the file's name, as every other one does
     assert plot_file.main([str(bad)]) == 2
     assert f"error: {bad}: 1990 data file run 1 announces 2 samples" in one_line_error(capsys)
+
+
+def _stepped_csv(tmp_path):
+    # a run at (0, 0) whose operator sent (45, 0) with `e` + `t` from sample 6 on
+    path = tmp_path / "step.csv"
+    path.write_text(datafile.format_csv((0, 0), rows(12), 0.4, attitude_fn(14.0, 0.0),
+                                        setpoints=((0, (0, 0)), (6, (45, 0)))), encoding="ascii")
+    return path
+
+
+def test_a_csv_keeps_the_desired_angles_of_every_row(tmp_path):
+    # GIVEN a station CSV whose set point steps from (0, 0) to (45, 0) at sample 6
+    data = plot_file.read(_stepped_csv(tmp_path))
+    # WHEN read THEN each sample has the angles in force at it, and the run's start stays
+    assert data.desired == (0, 0)
+    per = plot_file.desired_per_sample(data)
+    assert per.shape == (12, 2)
+    assert per[:6].tolist() == [[0, 0]] * 6 and per[6:].tolist() == [[45, 0]] * 6
+    # AND a 1990 file, whose header holds one set point, has it on every sample
+    dat = tmp_path / "one.dat"
+    dat.write_text(datafile.format_1990((30, 0), rows(4)), encoding="ascii")
+    assert plot_file.desired_per_sample(plot_file.read(dat)).tolist() == [[30, 0]] * 4
+
+
+def test_a_stepped_set_point_is_drawn_stepped_and_named_in_the_title(tmp_path):
+    # GIVEN the stepped CSV
+    data = plot_file.read(_stepped_csv(tmp_path))
+    # WHEN plotted
+    t = plot_file.sample_times(data)
+    fig = plot_file.plot(data, plot_file.title(data, "step.csv", t), None, 14.0)
+    # THEN the roll axes' desired line is a step: 0 until 2.4 s, 45 from there on
+    roll_ax = fig.axes[0]
+    line = next(ln for ln in roll_ax.get_lines() if ln.get_label() == "desired")
+    assert line.get_drawstyle() == "steps-post"
+    assert list(line.get_ydata()) == [0.0] * 6 + [45.0] * 6
+    # AND the ±5° band follows it: 40..50 over the last samples, -5..5 over the first
+    band = next(c for c in roll_ax.collections if c.get_label().startswith("±"))
+    ys = np.concatenate([p.vertices[:, 1] for p in band.get_paths()])
+    assert ys.max() == pytest.approx(50.0) and ys.min() == pytest.approx(-5.0)
+    # AND the title names both set points and when the second began
+    title = fig._suptitle.get_text()
+    assert "desired 0°, 0°" in title and "45°, 0° from 2.4 s" in title, title
+
+
+def test_the_cli_titles_a_stepped_run_with_both_set_points(tmp_path, capsys, monkeypatch):
+    # GIVEN the stepped CSV WHEN astro-plot draws it THEN the title it used names the step
+    seen = []
+    real = plot_file.plot
+    monkeypatch.setattr(plot_file, "plot", lambda data, title, *a, **k: seen.append(title)
+                        or real(data, title, *a, **k))
+    assert plot_file.main([str(_stepped_csv(tmp_path))]) == 0
+    assert len(seen) == 1 and "45°, 0° from 2.4 s" in seen[0] and "12 samples, csv" in seen[0]
+
+
+def test_a_later_row_s_desired_angle_is_checked_too(files, tmp_path, capsys):
+    # GIVEN the station's CSV with its fourth row's desired pitch made no wire angle
+    _, csv_path = files
+    lines = csv_path.read_text(encoding="ascii").splitlines()
+    fields = lines[4].split(",")
+    fields[3] = "300"
+    lines[4] = ",".join(fields)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(lines) + "\n", encoding="ascii")
+    # WHEN plotted THEN one line naming that row and column
+    assert plot_file.main([str(bad)]) == 2
+    assert "bad.csv: CSV line 5 (row 4): desired_pitch_deg = '300' is not a whole number" \
+        in one_line_error(capsys)
+
+
+def test_a_file_that_cannot_be_read_is_named(tmp_path, capsys, monkeypatch):
+    # GIVEN a data file whose read fails with an I/O error (as /proc/self/mem does)
+    src = tmp_path / "run.dat"
+    src.write_text(datafile.format_1990((30, 0), rows(3)), encoding="ascii")
+    real = plot_file.Path.read_bytes
+
+    def failing(self):
+        if self == src:
+            raise OSError(5, "Input/output error")
+        return real(self)
+
+    monkeypatch.setattr(plot_file.Path, "read_bytes", failing)
+    # WHEN plotted THEN one line naming the file and the error, exit 2, nothing drawn
+    assert plot_file.main([str(src)]) == 2
+    err = one_line_error(capsys)
+    assert f"error: cannot read {src}: Input/output error" in err, err
+    assert not (tmp_path / "run_dat.png").exists()

@@ -34,7 +34,8 @@ def attitude_figure(t, roll, pitch, desired, title, depth_ft=None, hold_ft=None,
                     depth_label="hold depth"):
     """A Figure with roll γ, pitch β (deg) and optionally depth (ft) against time (s).
 
-    ``desired`` is (roll, pitch) in degrees, either constant or arrays the length of ``t``."""
+    ``desired`` is (roll, pitch) in degrees, either constant or arrays the length of ``t``;
+    sample k's holds until sample k + 1, so the line and the band step where it changes."""
     rows = 3 if depth_ft is not None else 2
     fig, axes = plt.subplots(rows, 1, figsize=(7.0, 2.4 * rows), sharex=True)
     t = np.asarray(t, dtype=float)
@@ -42,9 +43,9 @@ def attitude_figure(t, roll, pitch, desired, title, depth_ft=None, hold_ft=None,
                            (axes[1], pitch, desired[1], "(b) Pitch Angle Beta")):
         d = np.broadcast_to(np.asarray(d, dtype=float), t.shape)
         ax.plot(t, y, color="k", lw=0.9)
-        ax.plot(t, d, color="0.3", lw=0.8, ls="--", label="desired")
+        ax.plot(t, d, color="0.3", lw=0.8, ls="--", label="desired", drawstyle="steps-post")
         ax.fill_between(t, d - ANGLE_BAND_DEG, d + ANGLE_BAND_DEG, color="tab:green",
-                        alpha=0.12, label=f"±{ANGLE_BAND_DEG:g}°")
+                        alpha=0.12, label=f"±{ANGLE_BAND_DEG:g}°", step="post")
         ax.set_ylabel("degrees")
         ax.set_title(name, fontsize=9, loc="left")
         ax.grid(alpha=0.3)

@@ -7,7 +7,9 @@ counts with the reference estimator (astro.reference, Eq. (5)–(6)) in both cas
 CSV and its 1990 twin plot identically; depth is the mean gauge count (FDepthCtl's
 ``cdepth``) over ``--counts-per-foot``.  Sample times: a CSV's own ``time_s`` column (the
 station writes sample × period); a 1990 file has none, so index × 0.40 s (§4.0); an explicit
-``--period`` overrides both.  A 1990 file may hold several runs back to back (WPVSECS.C
+``--period`` overrides both.  The desired roll and pitch are each sample's: a CSV row's
+own (a set point sent mid-run steps the line and the ±5° band), a 1990 file's one header
+pair over the whole run.  A 1990 file may hold several runs back to back (WPVSECS.C
 appended until the name was changed): each is plotted to its own PNG, or ``--run N`` picks
 one (a CSV holds one run: ``--run 1`` is ignored with a warning, ``--run N`` > 1 refused).
 The PNG is named after the file with its format: ``run.dat`` → ``run_dat.png``,
@@ -51,6 +53,31 @@ class StationData:
     raw: np.ndarray  # (N, 7) int: gauges 1-4, gyros roll/pitch/yaw (counts 0..4095)
     fmt: str  # "1990" or "csv"
     t: np.ndarray | None = None  # s, the file's own sample times (a CSV's time_s), if any
+    # (N, 2) int deg: each sample's desired [roll, pitch] (a CSV's per-row columns), if any
+    desired_rows: np.ndarray | None = None
+
+
+def desired_per_sample(data: StationData) -> np.ndarray:
+    """(N, 2) desired [roll, pitch] (deg) in force at each sample: a CSV's own per-row angles
+    (the station writes each RXEULER sent during the run from its sample on), else the run's
+    one set point (the 1990 header's, or (0, 0) for a CSV without the columns)."""
+    if data.desired_rows is not None:
+        return data.desired_rows
+    return np.tile(np.asarray(data.desired, dtype=np.int64), (len(data.raw), 1))
+
+
+def title(data: StationData, name: str, t: np.ndarray, run: str = "") -> str:
+    """The figure's title: file, ``run`` (e.g. "run 2 of 3, "), the desired angles (each
+    change of set point with the time it began), sample count and format."""
+    per = desired_per_sample(data)
+    changes = [k for k in range(1, len(per)) if (per[k] != per[k - 1]).any()]
+    first = tuple(per[0]) if len(per) else data.desired
+    parts = [f"desired {first[0]}°, {first[1]}°"]
+    for k in changes[:3]:
+        parts.append(f"{per[k][0]}°, {per[k][1]}° from {t[k]:.1f} s")
+    if len(changes) > 3:
+        parts.append(f"… ({len(changes)} changes)")
+    return f"{name}  ({run}{' → '.join(parts)}; {len(data.raw)} samples, {data.fmt})"
 
 
 def parse_1990(text: str) -> list[StationData]:
@@ -90,7 +117,8 @@ def parse_csv(text: str) -> StationData:
     if missing:
         raise DataFileError(f"CSV lacks column(s) {', '.join(missing)}")
     has_time = TIME_COL in header
-    rows, times, desired = [], [], (0, 0)
+    has_desired = all(c in header for c in DESIRED_COLS)
+    rows, times, desired = [], [], []
     for k, row in enumerate(reader):
         where = f"CSV line {reader.line_num} (row {k + 1})"  # line: in the file, header 1
         # DictReader fills a short row with None and puts a long row's extras under None
@@ -106,8 +134,8 @@ def parse_csv(text: str) -> StationData:
             if not 0 <= v <= 4095:  # as the 1990 reader: the A/D's 12 bits (any int64 too)
                 raise DataFileError(f"raw counts outside 0..4095 ({where}: {c} = {shortened(row[c])})")
         rows.append(counts)
-        if k == 0 and DESIRED_COLS[0] in row:
-            desired = tuple(_desired_angle(where, c, row[c]) for c in DESIRED_COLS)
+        if has_desired:  # each row's set point, as the station wrote it (docs/station.md)
+            desired.append([_desired_angle(where, c, row[c]) for c in DESIRED_COLS])
         if has_time:
             try:
                 times.append(float(row[TIME_COL]))
@@ -116,7 +144,10 @@ def parse_csv(text: str) -> StationData:
             if not math.isfinite(times[-1]) or (k and times[-1] < times[-2]):
                 raise DataFileError(f"{where}: {TIME_COL} = {row[TIME_COL]!r} is not "
                                     "a finite time at or after the previous row's")
-    return StationData(desired, _raw(rows), "csv", np.asarray(times, dtype=float) if has_time else None)
+    per = np.asarray(desired, dtype=np.int64).reshape(len(desired), 2) if has_desired else None
+    start = tuple(int(v) for v in per[0]) if per is not None and len(per) else (0, 0)
+    return StationData(start, _raw(rows), "csv", np.asarray(times, dtype=float) if has_time else None,
+                       per)
 
 
 def no_samples(path, k: int, count: int) -> str:
@@ -129,7 +160,10 @@ def read_runs(path: str | Path, allow_empty: bool = False) -> list[StationData]:
     if it is neither or a run is unusable, or a run holds no samples (unless
     ``allow_empty``: then such a run is returned, its ``raw`` empty, for the caller to
     judge: astro-plot needs only the runs it draws)."""
-    content = Path(path).read_bytes()
+    try:
+        content = Path(path).read_bytes()
+    except OSError as exc:  # e.g. EIO: the message names the file, not just the errno
+        raise DataFileError(f"cannot read {path}: {exc.strerror or exc}") from None
     if content.startswith(codecs.BOM_UTF8):  # Excel's "CSV UTF-8" starts with one
         content = content[len(codecs.BOM_UTF8):]
     try:
@@ -189,9 +223,10 @@ def plot(data: StationData, title: str, period_s: float | None, counts_per_ft: f
 
     roll, pitch, depth = engineering(data.raw, counts_per_ft, zero_counts)
     t = sample_times(data, period_s)
+    per = desired_per_sample(data)  # a set point sent mid-run: the line and band step
     # The hold depth was captured before data taking and is not in the file: the run's
     # median depth stands in for it, and the legend says so.
-    return attitude_figure(t, roll, pitch, data.desired, title, depth_ft=depth,
+    return attitude_figure(t, roll, pitch, (per[:, 0], per[:, 1]), title, depth_ft=depth,
                            hold_ft=float(np.median(depth)), depth_label="run median")
 
 
@@ -296,9 +331,8 @@ def main(argv=None) -> int:
 
         for k, data, out in outs:
             run = f"run {k} of {len(runs)}, " if several else ""
-            fig = plot(data, f"{src.name}  ({run}desired {data.desired[0]}°, {data.desired[1]}°; "
-                             f"{len(data.raw)} samples, {data.fmt})", args.period,
-                       args.counts_per_foot, args.zero_counts)
+            fig = plot(data, title(data, src.name, sample_times(data, args.period), run),
+                       args.period, args.counts_per_foot, args.zero_counts)
             save_figure(fig, out, force=args.force)
             print(out)
     except (DataFileError, OSError) as exc:
