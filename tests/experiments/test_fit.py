@@ -238,3 +238,58 @@ def test_repeated_writes_keep_each_history_once():
     assert head.count("# History: hand scans") == 1 and head.count(fit.KEPT_LINE) == 1
     assert all(head.count(f"--budget {n} --write`") == 1 for n in (1, 2, 3))
     assert head.count(fit._HEADER_TEMPLATE[0]) == 1
+
+
+HEAVY_WET = ["--set", "water_inertia=0", "--set", "mass_dry_kg=260", "--set", "water_carried_kg=200"]
+
+
+def _no_evaluation(monkeypatch):
+    def refuse(*a, **k):
+        raise AssertionError("a parameter set was evaluated")
+    monkeypatch.setattr(fit.Evaluator, "score", refuse)
+    monkeypatch.setattr(fit, "print_table", refuse)
+
+
+def test_a_search_box_the_plant_refuses_in_part_is_refused_before_any_evaluation(monkeypatch,
+                                                                                capsys):
+    # GIVEN a start the plant accepts (heavier, no water inertia) whose dynamics search box
+    # reaches inertia_xx = 8, where the roll inertia about the mass centre is below the
+    # plant's minimum, and a fit that must not evaluate anything
+    import astro_core
+
+    astro_core.Plant(seed=0, params={"water_inertia": 0, "mass_dry_kg": 260,
+                                     "water_carried_kg": 200})
+    _no_evaluation(monkeypatch)
+    # WHEN the fit is started from it
+    assert fit.main([*HEAVY_WET, "--seeds", "0", "--from-defaults", "--budget", "1"]) == 2
+    # THEN one line, exit 2: the stage, the corner the plant refuses, the --set values, why
+    captured = capsys.readouterr()
+    err = captured.err
+    assert err.count("\n") == 1 and err.startswith("python -m astro.experiments.fit: error: ")
+    assert "the dynamics stage's search box reaches inertia_xx = 8" in err, err
+    assert "with --set water_inertia=0 --set mass_dry_kg=260 --set water_carried_kg=200)" in err
+    assert "below the plausible minimum" in err
+    assert captured.out == ""
+
+
+def test_the_shipped_search_boxes_fit_the_plant_from_the_defaults_and_the_fitted_set():
+    # GIVEN the plant's defaults and the committed fitted set as starts
+    for start in ({}, run.resolve_params(None)[0]):
+        # WHEN their search boxes are checked THEN every corner is a plant the plant accepts
+        fit.check_search_box(start)
+
+
+def test_a_start_the_plant_refuses_is_named_once_with_its_set_values(monkeypatch, capsys):
+    # GIVEN a start whose roll inertia the plant refuses (the cross-parameter check)
+    _no_evaluation(monkeypatch)
+    for extra in ([], ["--check"]):
+        # WHEN the fit (or its check) is started from it
+        argv = [*HEAVY_WET, "--set", "inertia_xx=8", "--seeds", "0", "--from-defaults", *extra]
+        assert fit.main(argv) == 2
+        err = capsys.readouterr().err
+        # THEN one line naming the --set values, the plant's reason said once
+        assert err.count("\n") == 1
+        assert "the start (the plant's defaults" in err and "with --set water_inertia=0 --set " \
+            "mass_dry_kg=260 --set water_carried_kg=200 --set inertia_xx=8)" in err, err
+        assert err.count("plant parameters") == 1 and "params: " not in err, err
+        assert "rejected: params" not in err

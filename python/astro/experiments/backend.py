@@ -27,6 +27,7 @@ Units: s, deg, ft, N, N·m, m.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -175,17 +176,30 @@ def fly(scn: Scenario, *, seed: int, params: dict, profile: str = "thesis",
     return fly_stepped(scn, seed=seed, params=params, core=core)
 
 
+# the plant's own prefix ("params: ", 'params["name"]: '): the argument of its call, not
+# the user's, so the message is given without it
+_PLANT_ARG_PREFIX = re.compile(r'^params(\["[^"]*"\])?: ')
+
+
 def _plant(core, seed, params):
     try:
         return core.Plant(seed=seed, params=dict(params) if params else None)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"plant parameters rejected: {exc}") from None
+        msg = _PLANT_ARG_PREFIX.sub("", str(exc), count=1)
+        # the plant's messages name "plant parameter(s)" already; say it once
+        raise ValueError(msg if "plant parameter" in msg
+                         else f"plant parameters rejected: {msg}") from None
 
 
-def check_params(params: dict, core=None) -> None:
+def check_params(params: dict, core=None, source: str | None = None) -> None:
     """ValueError, naming the parameter, if the plant refuses ``params`` (an unknown name, a
-    value outside its range): asked before anything is flown or written."""
-    _plant(core or _core(), 0, params)
+    value outside its range, values that together make no body): asked before anything is
+    flown or written. ``source`` (e.g. "--params p.toml") starts the message: where the
+    user gave them."""
+    try:
+        _plant(core or _core(), 0, params)
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}" if source else str(exc)) from None
 
 
 def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:

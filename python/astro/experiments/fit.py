@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import itertools
 import math
 import shlex
 import sys
@@ -97,6 +98,37 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[Free, ...]]] = {
         Free("z_units_x_m", -0.2, 0.2, "m", why="heave-pitch coupling under depth hold"),
     )),
 }
+
+
+# The parameters of the plant's cross-parameter check (Params::check in
+# crates/astro_core/src/plant/params.rs: each axis's inertia about the mass centre, the
+# inertias and water_inertia less m·r² of the mass centre's offset, at least m × 0.15²).
+CROSS_CHECKED = frozenset({
+    "inertia_xx", "inertia_yy", "inertia_zz", "water_inertia", "mass_dry_kg",
+    "water_carried_kg", "cg_x_m", "cg_y_m", "cg_z_m", "cb_x_m", "cb_y_m", "cb_z_m"})
+
+
+def check_search_box(start: dict, stages=None, source: str = "the start") -> None:
+    """ValueError (one line) if the search box of a stage to run holds parameter sets the
+    plant refuses as a whole (its inertia check), so a fit does not fail partway: every
+    corner of the stage's cross-checked free parameters, the others at ``start``. With the
+    masses held (no stage frees them) the check's margin is linear in the inertias and
+    concave in each CG coordinate, so its least value over the box is at a corner."""
+    from .backend import check_params
+
+    for stage, (_, frees) in STAGES.items():
+        if stages and stage not in stages:
+            continue
+        box = [f for f in frees if f.name in CROSS_CHECKED]
+        for corner in itertools.product(*((f.lo, f.hi) for f in box)):
+            values = {f.name: v for f, v in zip(box, corner)}
+            try:
+                check_params({**start, **values})
+            except ValueError as exc:
+                at = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+                raise ValueError(
+                    f"the {stage} stage's search box reaches {at} (its ranges are fit.STAGES'), "
+                    f"which the plant refuses with {source}: {exc}") from None
 
 
 def _encode(free, x):
@@ -271,7 +303,8 @@ METHODS = {"es": search, "cmaes": search_pop}
 
 def fit(budget: int, seeds, start: dict, log=print, stages=None,
         method: str = "es", objective: str = "distance",
-        sigma: float | None = None) -> tuple[dict, dict[str, float]]:
+        sigma: float | None = None, source: str = "the start") -> tuple[dict, dict[str, float]]:
+    check_search_box(start, stages, source)  # before any evaluation: no failure partway
     rng = np.random.default_rng(20261214)
     params = dict(start)
     scores = {}
@@ -480,7 +513,9 @@ def main(argv=None) -> int:
             start[name.strip()] = value
         from .backend import check_params
 
-        check_params(start)  # a name or value the plant refuses: before any search or table
+        source = (f"the start ({note}"
+                  + (", with" + "".join(f" --set {s}" for s in args.set) if args.set else "") + ")")
+        check_params(start, source=source)  # refused by the plant: before any search or table
         if args.write:  # a search's result is not lost to a file it cannot write at the end
             _check_writable(out)
         if args.check:
@@ -488,7 +523,7 @@ def main(argv=None) -> int:
             return 0 if print_table(start, seeds) else 1
         defaults = run.plant_defaults()
         params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method,
-                             objective=args.objective, sigma=args.sigma)
+                             objective=args.objective, sigma=args.sigma, source=source)
         ok = print_table(params, seeds)
         if args.write:
             from .figures import write_text_atomic
