@@ -4,9 +4,9 @@ User errors (a bad option, a missing or invalid config file, a port that will no
 one line ``astro-vehicle: error: …`` and exit with status 2; no traceback. SIGINT/SIGTERM/SIGHUP
 stop the loop cleanly (thrusters zero, final STATS line), from the moment ``run`` starts: one
 that comes while the backend is made or the port is opening ends the start-up there (the
-backend, if made, is still closed); SIGUSR1 writes a STATS line at once (before the loop runs
-it does nothing). A log that cannot be written is reported once on stderr and makes the exit
-status 1.
+backend, if made, is still closed); SIGUSR1 writes a STATS line within one loop pass (before
+the loop runs it does nothing). The handlers only set flags the loop acts on (_Signals). A
+log that cannot be written is reported once on stderr and makes the exit status 1.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import math
 import os
 import signal
 import sys
+import time
 from typing import Any, Sequence
 
 from astro.cli_support import OneLineParser, UsageError, open_link, run_main
@@ -174,11 +175,20 @@ class _Signals:
     before anything slow (the backend, the port, the log), so none of them kills the process
     uncleanly: until a vehicle runs, a stop signal raises :class:`_Interrupted`; then it stops
     the loop. A SIGHUP already ignored at start (``nohup``) stays ignored. ``restore()`` puts
-    the previous handlers back."""
+    the previous handlers back.
+
+    A handler runs in the main thread between two of its bytecodes, wherever the loop is, so
+    once a vehicle runs it takes no lock and writes nothing: it only sets a flag, and
+    :meth:`attend` (run by the loop every pass, :meth:`watch`) stops the loop or writes the
+    STATS line from ordinary code. Logging from the handler itself waited forever on the
+    EventLog lock when the signal landed in a log write (the loop stopped with thrust applied,
+    its link watchdog with it); ``Event.set`` takes a lock too (a second signal during the
+    first handler's ``set``)."""
 
     def __init__(self) -> None:
         self.vehicle: Any = None  # the Vehicle, once made
-        self.signum: int | None = None
+        self.signum: int | None = None  # the stop signal received, if any
+        self.stats_wanted = False  # a SIGUSR1 not yet answered
         self._saved: dict[int, Any] = {}
         names = ["SIGINT", "SIGTERM"]
         if hasattr(signal, "SIGHUP") and signal.getsignal(signal.SIGHUP) != signal.SIG_IGN:
@@ -195,16 +205,48 @@ class _Signals:
             pass
 
     def _stop(self, signum, frame) -> None:
-        self.signum = signum
-        if self.vehicle is not None:
-            self.vehicle.loop.stop()
-        else:
+        self.signum = signum  # a plain store: no lock, nothing that can wait
+        if self.vehicle is None:
             raise _Interrupted
 
     def _stats(self, signum, frame) -> None:
+        if self.vehicle is not None:
+            self.stats_wanted = True
+
+    def watch(self, vehicle) -> None:
+        """From now on signals act on ``vehicle``: its loop calls :meth:`attend` before each
+        cycle and each wait, so a flag set by a handler is acted on within one pass (at most
+        a period); a stop that came before the loop starts stops it at its first pass."""
+        loop = vehicle.loop
+        cycle, idle = loop.cycle, loop.idle
+
+        def attended_cycle(t):
+            self.attend()
+            if not loop.stopped:  # a stop flagged before this cycle: no cycle after it
+                cycle(t)
+
+        def attended_idle(timeout):
+            self.attend()
+            if loop.stopped:
+                return
+            if idle is not None:
+                idle(timeout)
+            else:  # what the loop does without an idle
+                time.sleep(timeout)
+
+        loop.cycle, loop.idle = attended_cycle, attended_idle
+        self.vehicle = vehicle
+
+    def attend(self) -> None:
+        """Act on what the handlers flagged, from the loop's own code (locks are safe here)."""
         v = self.vehicle
-        if v is not None:
+        if v is None:
+            return
+        if self.stats_wanted:
+            self.stats_wanted = False
             v.log("STATS", v.loop_stats().line())
+        if self.signum is not None and not v.loop.stopped:
+            v.loop.stop()
 
     def restore(self) -> None:
         for signum, handler in self._saved.items():
@@ -292,7 +334,7 @@ def _fly(args, cfg, url, clock, backend, signals: _Signals) -> int:
         vehicle = Vehicle(cfg, link, backend, clock=clock, log=log)
         # from here a stop signal stops the loop (a hang-up too: the ssh session to the
         # vehicle computer dropped), thrusters to zero and power off
-        signals.vehicle = vehicle
+        signals.watch(vehicle)
         log("START", f"link {url}" + (f", config {cfg.source}" if cfg.source else "")
             + f", pid {os.getpid()}")
         code = 0
