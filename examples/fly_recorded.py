@@ -46,9 +46,11 @@ def seconds_arg(argv: list[str]) -> float:
         sys.exit(0)
     if len(argv) > 2:
         usage_error("usage: [SECONDS]")
-    try:
-        seconds = float(argv[1]) if len(argv) > 1 else 20.0
-    except ValueError:
+    from astro.station.commands import CommandError, decimal_number
+
+    try:  # ASCII digits as the station reads them: not '2_0', '４' or '1e3'
+        seconds = decimal_number(argv[1], "SECONDS") if len(argv) > 1 else 20.0
+    except CommandError:
         usage_error(f"SECONDS must be a number, got {argv[1]!r}")
     # at least one whole cycle, else there is nothing to replay (1e-9 as in record())
     if not CYCLE_S - 1e-9 <= seconds <= 3600:

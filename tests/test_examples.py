@@ -31,6 +31,9 @@ def test_fly_recorded_counts_the_whole_cycles_in_the_time(seconds, rows):
 
 @pytest.mark.parametrize("arg, msg", [
     ("abc", "SECONDS must be a number, got 'abc'"),
+    ("2_0", "SECONDS must be a number, got '2_0'"),  # ASCII digits only, as the station reads
+    ("\uff14", "SECONDS must be a number, got '\uff14'"),
+    ("1e3", "SECONDS must be a number, got '1e3'"),
     ("-1", "SECONDS must be in 0.40..3600 (at least one 0.40 s cycle), got -1"),
     ("0.1", "SECONDS must be in 0.40..3600 (at least one 0.40 s cycle), got 0.1"),
 ])

@@ -1,13 +1,18 @@
 """What the command-line programs share: one-line user errors, output any terminal can
-take, and opening the configured link.
+take, program output that fails in one line, and opening the configured link.
 
 A user's mistake (a bad flag, a bad configuration value, a port that does not open) is
-reported as one line and exit status 2, never as a traceback.
+reported as one line and exit status 2, never as a traceback. Program output (a printed
+config, a list, decoded messages) goes through :func:`write_output`: a reader that closed
+the pipe (``| head``, ``| true``) ends the program quietly with status 0, as
+examples/fly_recorded.py does; any other failure (``> /dev/full``, a closed stdout ``>&-``)
+is one line ``prog: error: cannot write …`` and status 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -47,16 +52,81 @@ def tolerant_output(*streams) -> None:
             stream.reconfigure(errors="replace")
 
 
+class OutputError(Exception):
+    """Program output could not be written: ``broken_pipe`` when the reader went away."""
+
+    def __init__(self, message: str, broken_pipe: bool = False):
+        super().__init__(message)
+        self.broken_pipe = broken_pipe
+
+
+def output_problem(e: BaseException) -> str:
+    """What went wrong writing output, in a few words (``No space left on device``)."""
+    if isinstance(e, OSError):
+        return e.strerror or str(e)
+    return str(e) or type(e).__name__
+
+
+def write_output(text: str, stream=None) -> None:
+    """Write ``text`` to ``stream`` (default: stdout, looked up now) and flush it.
+
+    :class:`OutputError` if it cannot: stdout closed (None), a closed pipe (``broken_pipe``),
+    a full disk or any other OSError, a closed file (ValueError)."""
+    out = sys.stdout if stream is None else stream
+    if out is None:
+        raise OutputError("cannot write to standard output: it is closed")
+    try:
+        out.write(text)
+        out.flush()
+    except BrokenPipeError:
+        raise OutputError("cannot write to standard output: the reader closed the pipe",
+                          broken_pipe=True) from None
+    except (OSError, ValueError) as e:
+        raise OutputError(f"cannot write to standard output: {output_problem(e)}") from None
+
+
+def discard_stdout() -> None:
+    """Point stdout's file descriptor at the null device, so what is still buffered does not
+    fail again (``Exception ignored … BrokenPipeError``) when Python exits."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # None, closed, or not a real file
+        return
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, fd)
+        os.close(null)
+    except OSError:
+        pass
+
+
+def output_failed(prog: str, e: OutputError) -> int:
+    """The exit status for an :class:`OutputError`: 0 and nothing said for a closed pipe
+    (the reader has what it wanted), else one line on stderr and 1."""
+    discard_stdout()
+    if e.broken_pipe:
+        return 0
+    if sys.stderr is not None:
+        try:
+            print(f"{prog}: error: {e}", file=sys.stderr)
+        except (OSError, ValueError):
+            pass
+    return 1
+
+
 def run_main(prog: str, run: Callable[[Sequence[str] | None], int],
              argv: Sequence[str] | None = None) -> None:
-    """Run a program's ``run(argv)`` and exit: 2 with one line for a UsageError, 0 on Ctrl-C.
-    Output that the terminal's encoding cannot show is replaced (``tolerant_output``)."""
+    """Run a program's ``run(argv)`` and exit: 2 with one line for a UsageError, 0 on Ctrl-C,
+    an :class:`OutputError` as :func:`output_failed` says. Output that the terminal's
+    encoding cannot show is replaced (``tolerant_output``)."""
     tolerant_output()
     try:
         code = run(argv)
     except UsageError as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         code = 2
+    except OutputError as e:
+        code = output_failed(prog, e)
     except KeyboardInterrupt:
         code = 0
     sys.exit(code)

@@ -253,3 +253,24 @@ def test_a_huge_whole_number_is_refused_in_one_short_line():
     with pytest.raises(CommandError, match="roll 9{40}… is outside 0…255") as info:
         execute(StationState(), "p", "9" * 300 + " 8 8")
     assert len(str(info.value)) < 100
+
+
+@pytest.mark.parametrize("tok", ["9" * 400, "-" + "9" * 400, "9" * 400 + ".5"])
+def test_a_decimal_number_too_long_to_be_finite_is_refused_naming_the_field(tok):
+    # GIVEN a number of 400 digits, which float() turns into inf
+    from astro.station.commands import decimal_number
+
+    # WHEN it is read as a script's time  THEN it is refused, the field named, shortened
+    with pytest.raises(CommandError) as e:
+        decimal_number(tok, "wait")
+    msg = str(e.value)
+    assert msg.startswith("wait '") and "too large" in msg and len(msg) < 120
+
+
+def test_a_wait_of_400_digits_does_not_wait_forever():
+    # GIVEN the script line `wait 999…9` (400 digits)  WHEN parsed
+    from astro.station import script
+
+    # THEN it is refused (before: ('time', inf), a wait that never ends)
+    with pytest.raises(script.ScriptError, match="too large"):
+        script.parse("wait " + "9" * 400)

@@ -126,7 +126,7 @@ def _interrupted(out, planned, before, created) -> str:
 def main(argv=None) -> int:
     from pathlib import Path
 
-    from astro.cli_support import tolerant_output
+    from astro.cli_support import OutputError, output_failed, tolerant_output, write_output
 
     from . import backend, report, run, scenarios
 
@@ -150,12 +150,10 @@ def main(argv=None) -> int:
     try:
         prog = scenarios.load()
         if args.list:
-            for scn in prog.scenarios:
-                print(scn.name)
+            names = [scn.name for scn in prog.scenarios]
             for sw in prog.sweeps:  # a sweep, then each of its runs (also runnable alone)
-                print(sw.name)
-                for mm in sw.members:
-                    print(f"  {mm.name}")
+                names += [sw.name] + [f"  {mm.name}" for mm in sw.members]
+            write_output("".join(f"{n}\n" for n in names))
             return 0
         if not args.out:
             raise ValueError("--out DIR is required")
@@ -192,6 +190,8 @@ def main(argv=None) -> int:
         path = report.write(out, prog, runs, results, profile=args.profile, seed=args.seed,
                             params_note=note, force=args.force,
                             runtime_s=time.monotonic() - t0, skipped=skipped)
+    except OutputError as exc:  # --list into a closed pipe is no user error
+        return output_failed("astro-experiments", exc)
     except (ValueError, FileExistsError, OSError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"astro-experiments: error: {exc}\n")
         return 2
@@ -200,10 +200,13 @@ def main(argv=None) -> int:
             sys.stderr.write("\n")  # end the progress bar's line
         sys.stderr.write(f"astro-experiments: {_interrupted(out, planned, before, created)}\n")
         return 130
-    print(report.table_text(results, skipped))
     not_judged = f"{len(skipped)} not judged (runs not selected); " if skipped else ""
-    print(f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; {not_judged}"
-          f"report: {path} ({time.monotonic() - t0:.1f} s in all)")
+    try:  # the report is written: output that fails now loses only this summary
+        write_output(f"{report.table_text(results, skipped)}\n"
+                     f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; "
+                     f"{not_judged}report: {path} ({time.monotonic() - t0:.1f} s in all)\n")
+    except OutputError as exc:
+        return output_failed("astro-experiments", exc)
     return 0
 
 

@@ -12,7 +12,7 @@ import argparse
 import sys
 import time
 
-from astro.cli_support import ExitingParser
+from astro.cli_support import ExitingParser, OutputError, output_failed, write_output
 
 from .links import LinkError, PtyBridge, open_serial
 from .parser import Parser
@@ -37,14 +37,16 @@ def _baud(text: str) -> int:
 
 
 def _show(parser: Parser, data: bytes, now: float, out) -> None:
-    for msg in parser.feed(data, now):
-        print(f"{now:10.3f}  {msg.frame.hex(' ').upper():24}  {msg.name:9} {msg.value!r}", file=out)
+    lines = [f"{now:10.3f}  {msg.frame.hex(' ').upper():24}  {msg.name:9} {msg.value!r}\n"
+             for msg in parser.feed(data, now)]
+    if lines:  # one write for what one read decoded
+        write_output("".join(lines), out)
 
 
 def cmd_bridge(args, out) -> int:
     with PtyBridge(baudrate=args.baud) as bridge:
         pace = f"paced at {args.baud} baud" if args.baud else "unpaced"
-        print(f"{bridge.port_a} <-> {bridge.port_b}  ({pace}; Ctrl-C to stop)", file=out, flush=True)
+        write_output(f"{bridge.port_a} <-> {bridge.port_b}  ({pace}; Ctrl-C to stop)\n", out)
         try:
             while True:
                 time.sleep(3600)
@@ -64,7 +66,8 @@ def cmd_decode(args, out) -> int:
     _show(parser, data, 0.0, out)
     parser.flush()
     st = parser.stats
-    print(f"{st.messages} messages, {st.bad} bad bytes, {st.dropped_bytes} bytes of an incomplete message", file=out)
+    write_output(f"{st.messages} messages, {st.bad} bad bytes, {st.dropped_bytes} bytes of an "
+                 "incomplete message\n", out)
     return 0
 
 
@@ -87,7 +90,8 @@ def cmd_monitor(args, out) -> int:
                 parser.expire(now)
     except KeyboardInterrupt:
         st = parser.stats
-        print(f"{st.bytes_in} bytes: {st.messages} messages, {st.bad} bad, {st.dropped} dropped", file=out)
+        write_output(f"{st.bytes_in} bytes: {st.messages} messages, {st.bad} bad, "
+                     f"{st.dropped} dropped\n", out)
         return 0
     except LinkError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -96,8 +100,14 @@ def cmd_monitor(args, out) -> int:
         link.close()
 
 
-def main(argv=None, out=sys.stdout) -> int:
-    ap = ExitingParser(prog="python -m astro.pivecs", description="PIVECS tools (docs/pivecs.md)")
+PROG = "python -m astro.pivecs"
+
+
+def main(argv=None, out=None) -> int:
+    """Run one tool; its output goes to ``out`` (default: stdout, looked up now). A reader
+    that closes the pipe (``| head``) ends it quietly, status 0; any other failure to write
+    is one line and status 1 (cli_support.write_output)."""
+    ap = ExitingParser(prog=PROG, description="PIVECS tools (docs/pivecs.md)")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="{bridge,decode,monitor}")
     b = sub.add_parser("bridge", help="two pseudo-terminals joined back to back")
     b.add_argument("--baud", type=_baud, default=None, help="pace the relay at this rate (bit/s, 11 bits a byte)")
@@ -109,7 +119,10 @@ def main(argv=None, out=sys.stdout) -> int:
     m.add_argument("port", help="device path or pyserial URL")
     m.add_argument("--baud", type=_baud, default=9600, help="bit/s (default 9600, 8O1)")
     args = ap.parse_args(argv)
-    return {"bridge": cmd_bridge, "decode": cmd_decode, "monitor": cmd_monitor}[args.cmd](args, out)
+    try:
+        return {"bridge": cmd_bridge, "decode": cmd_decode, "monitor": cmd_monitor}[args.cmd](args, out)
+    except OutputError as e:
+        return output_failed(PROG, e)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from astro.cli_support import OneLineParser, UsageError, open_link, run_main
+from astro.cli_support import OneLineParser, UsageError, open_link, run_main, write_output
 
 PROG = "astro-run"
 
@@ -122,7 +122,7 @@ def run(argv: Sequence[str] | None = None) -> int:
 
         import astro.station.config  # noqa: F401
 
-        sys.stdout.write(cfgmod.describe())
+        write_output(cfgmod.describe())
         return 0
     if args.script and not args.headless:
         raise UsageError("--script needs --headless")

@@ -11,6 +11,7 @@ must now be sent; `protocol` builds their bytes from the state.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -114,10 +115,14 @@ def whole_number(tok: str, name: str) -> int:
 
 def decimal_number(tok: str, name: str) -> float:
     """`tok` as a decimal number (`2`, `2.5`, `.5`, `-10`; ASCII, no exponent, no inf or
-    nan); CommandError naming `name` if not. A script's times and bounds use this one."""
+    nan, not so long it overflows to inf: 400 nines); CommandError naming `name` if not. A
+    script's times and bounds use this one."""
     if not _DECIMAL.fullmatch(tok):
         raise CommandError(f"{name} {shortened(tok)!r} is not a number")
-    return float(tok)
+    value = float(tok)
+    if not math.isfinite(value):
+        raise CommandError(f"{name} {shortened(tok)!r} is too large")
+    return value
 
 
 def parse_values(cmd: Command, text: str) -> tuple[int, ...]:

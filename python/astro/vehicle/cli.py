@@ -19,7 +19,7 @@ import sys
 import time
 from typing import Any, Sequence
 
-from astro.cli_support import OneLineParser, UsageError, open_link, run_main
+from astro.cli_support import OneLineParser, UsageError, open_link, run_main, write_output
 
 PROG = "astro-vehicle"
 
@@ -273,7 +273,7 @@ def _run(argv: Sequence[str] | None, signals: _Signals) -> int:
     if args.print_config:
         from astro import config as cfgmod
 
-        sys.stdout.write(cfgmod.describe())
+        write_output(cfgmod.describe())
         return 0
     cfg = _configure(args)
     url = args.port or cfg.link.port

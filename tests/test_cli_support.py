@@ -1,0 +1,83 @@
+"""Program output that cannot be written: a closed pipe ends quietly, anything else is one
+line and exit 1 (cli_support.write_output), in every command-line program."""
+
+import io
+import os
+import subprocess
+import sys
+
+import pytest
+
+from astro import cli_support
+
+PROGRAMS = {
+    "astro-vehicle --print-config": ["-c", "from astro.vehicle.cli import main; main()",
+                                     "--print-config"],
+    "astro-run --print-config": ["-c", "from astro.station.cli import main; main()",
+                                 "--print-config"],
+    "astro-experiments --list": ["-m", "astro.experiments.cli", "--list"],
+    "pivecs decode": ["-m", "astro.pivecs", "decode", "vehicle"] + ["C4 1E 2D 01 00"] * 3000,
+}
+
+
+def _run(args, **kw):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    return subprocess.run([sys.executable, *args], env=env, stderr=subprocess.PIPE, text=True,
+                          timeout=120, **kw)
+
+
+@pytest.mark.parametrize("name", PROGRAMS)
+def test_a_reader_that_closes_the_pipe_ends_the_program_quietly(name):
+    # GIVEN a pipe whose reader has gone (`| head -1`, `| true`)
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        # WHEN the program writes its output into it
+        p = _run(PROGRAMS[name], stdout=w)
+    finally:
+        os.close(w)
+    # THEN it exits 0 and says nothing (no traceback, no "error: Broken pipe")
+    assert p.returncode == 0, p.stderr
+    assert p.stderr == ""
+
+
+@pytest.mark.parametrize("name", PROGRAMS)
+def test_a_full_disk_is_one_line_and_exit_1(name):
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    # GIVEN stdout on a full device  WHEN the program writes its output
+    with open("/dev/full", "w") as full:
+        p = _run(PROGRAMS[name], stdout=full)
+    # THEN one line names what failed, exit 1
+    assert p.returncode == 1
+    assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
+    assert "cannot write to standard output: No space left on device" in p.stderr
+
+
+@pytest.mark.parametrize("name", PROGRAMS)
+def test_a_closed_stdout_is_one_line_and_exit_1(name):
+    # GIVEN the program started with stdout closed (`>&-`)  WHEN it writes its output
+    p = _run(PROGRAMS[name], preexec_fn=lambda: os.close(1))
+    # THEN one line, exit 1 (before: AttributeError: 'NoneType' object has no attribute 'write')
+    assert p.returncode == 1
+    assert p.stderr.strip().endswith("cannot write to standard output: it is closed")
+    assert p.stderr.count("\n") == 1
+
+
+def test_write_output_raises_one_kind_of_error():
+    # GIVEN streams that fail in each way  WHEN written  THEN OutputError, pipe told apart
+    class Broken(io.StringIO):
+        def write(self, s):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    closed = io.StringIO()
+    closed.close()
+    with pytest.raises(cli_support.OutputError) as e:
+        cli_support.write_output("x", Broken())
+    assert e.value.broken_pipe
+    with pytest.raises(cli_support.OutputError) as e:
+        cli_support.write_output("x", closed)
+    assert not e.value.broken_pipe
+    out = io.StringIO()
+    cli_support.write_output("x\n", out)
+    assert out.getvalue() == "x\n"
