@@ -265,3 +265,89 @@ def test_a_config_file_and_a_script_may_start_with_a_byte_order_mark(tmp_path):
                           capture_output=True, text=True, cwd=tmp_path, timeout=60)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "cmd t=" in proc.stdout and "line 1: wait time 0.5" in proc.stdout
+
+
+def _headless(tmp_path, script_text, *extra, stdout):
+    script = tmp_path / "s.txt"
+    script.write_text(script_text)
+    (tmp_path / "dr").mkdir(exist_ok=True)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[station]\ndata_dir = "dr"\nfile_pattern = "bp.dat"\n')
+    return subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                           "--headless", "--script", str(script), "--config", str(cfg),
+                           "--time-scale", "20", *extra],
+                          stdout=stdout, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                          timeout=120)
+
+
+DUMP_SCRIPT = ("wait heard 20\nswitch power on\nswitch data on\nwait 3\nswitch data off\n"
+               "wait dump 60\nquit\n")
+
+
+def _closed_pipe():
+    import os as os_mod
+
+    r, w = os_mod.pipe()
+    os_mod.close(r)  # `| head` that has gone
+    return w
+
+
+@pytest.mark.parametrize("where", ["closed pipe", "full disk"])
+def test_headless_telemetry_lost_does_not_lose_the_run(tmp_path, where):
+    # GIVEN a script that takes a data run and waits for its dump
+    if where == "full disk" and not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    out = _closed_pipe() if where == "closed pipe" else open("/dev/full", "w")
+    try:
+        # WHEN its stdout cannot be written from the first line on
+        proc = _headless(tmp_path, DUMP_SCRIPT, stdout=out)
+    finally:
+        os.close(out) if isinstance(out, int) else out.close()
+    # THEN the script still runs to its end and the run is saved ...
+    assert sorted(p.name for p in (tmp_path / "dr").iterdir()) == ["bp.csv", "bp.dat"]
+    # ... one line says the output was lost and that the script went on, no traceback, exit 1
+    err = [ln for ln in proc.stderr.splitlines() if ln.startswith("astro-run")]
+    assert err == [ln for ln in err if "cannot write to standard output" in ln] and len(err) == 1
+    assert "the script goes on" in err[0]
+    assert "Traceback" not in proc.stderr
+    assert proc.returncode == 1
+
+
+def test_headless_output_lost_during_a_run_still_says_data_not_saved(tmp_path):
+    # GIVEN a script that ends (quit) in the middle of a data run, its stdout a closed pipe
+    out = _closed_pipe()
+    try:
+        proc = _headless(tmp_path, "wait heard 20\nswitch power on\nswitch data on\nwait 2\n"
+                         "quit\n", stdout=out)
+    finally:
+        os.close(out)
+    # THEN the DATA NOT SAVED line still comes on stderr, exit 1
+    assert "astro-run: DATA NOT SAVED: data run in progress" in proc.stderr
+    assert "Traceback" not in proc.stderr and proc.returncode == 1
+
+
+def test_headless_without_a_script_stops_when_its_output_is_lost(tmp_path):
+    # GIVEN a headless station keeping the link alive (no script), stdout a closed pipe
+    out = _closed_pipe()
+    try:
+        proc = subprocess.run([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                               "--headless", "--time-scale", "20", "--data-dir", str(tmp_path)],
+                              stdout=out, stderr=subprocess.PIPE, text=True, timeout=60)
+    finally:
+        os.close(out)
+    # THEN it stops (it has nothing else to give), one line says so, exit 1
+    assert proc.returncode == 1
+    assert "cannot write to standard output" in proc.stderr and "stopping" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_a_vehicle_log_that_cannot_be_written_is_one_line_and_exit_1(tmp_path):
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    # GIVEN --vehicle-log on a full disk  WHEN the script runs
+    proc = _headless(tmp_path, DUMP_SCRIPT, "--vehicle-log", "/dev/full",
+                     stdout=subprocess.DEVNULL)
+    # THEN the run is saved, one line names the log, no traceback (was: at log close), exit 1
+    assert (tmp_path / "dr" / "bp.dat").exists()
+    assert proc.stderr.count("cannot write the vehicle log: No space left on device") == 1
+    assert "Traceback" not in proc.stderr and proc.returncode == 1

@@ -32,3 +32,55 @@ def test_telemetry_is_on_a_fixed_grid_and_waits_end_on_time_at_any_time_scale(sc
     starts = [float(t) for t in re.findall(r"^cmd t=(\S+)", out.getvalue(), re.M)]
     assert starts == [pytest.approx(0.0, abs=0.05), pytest.approx(10.0, abs=0.05)]
     assert clock() == pytest.approx(15.0, abs=0.05)
+
+
+def _runner(out, **kw):
+    clock = ManualClock()
+    _, link = memory_link_pair(clock=clock)
+    engine = StationEngine(link, clock=clock)
+    return clock, HeadlessRunner(engine, out=out, telemetry_interval=0.5,
+                                 sleep=lambda wall: clock.advance(wall), **kw)
+
+
+class _Broken(io.StringIO):
+    def write(self, s):
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_script_goes_on_when_its_output_is_lost():
+    # GIVEN a runner whose output fails from the first line
+    said = []
+    clock, runner = _runner(_Broken(), on_output_lost=lambda e, goes_on: said.append(goes_on))
+    # WHEN it runs a script of waits
+    code = runner.run(parse("wait 3\nwait 2\n"))
+    # THEN every step still runs (the clock went the whole 5 s), the loss said once, "goes on"
+    assert clock() == pytest.approx(5.0, abs=0.05)
+    assert said == [True] and runner.output_lost is not None and runner.output_lost.broken_pipe
+    assert code == 0  # the steps did not fail; astro-run makes the lost output exit 1
+
+
+def test_keeping_the_link_alive_stops_when_the_output_is_lost():
+    # GIVEN a runner with no script, its output failing
+    said = []
+    clock, runner = _runner(_Broken(), on_output_lost=lambda e, goes_on: said.append(goes_on))
+    # WHEN it runs  THEN it stops at its next poll (not an hour later), the loss said once
+    from astro.station.headless import Stopped
+
+    with pytest.raises(Stopped):
+        runner.run(None)
+    assert said == [False] and clock() < 1.0
+
+
+def test_a_stop_request_is_a_flag_acted_on_at_the_next_poll():
+    # GIVEN a runner in a long wait
+    out = io.StringIO()
+    clock, runner = _runner(out)
+    from astro.station.headless import Stopped
+
+    # WHEN a signal handler asks it to stop: only the flag is set (nothing written) ...
+    runner.request_stop(15)
+    assert runner.stop_signal == 15 and out.getvalue() == ""
+    # THEN the wait ends at its next poll
+    with pytest.raises(Stopped):
+        runner.run(parse("wait 100\n"))
+    assert clock() < 1.0

@@ -157,6 +157,13 @@ def run(argv: Sequence[str] | None = None) -> int:
                          f"({url}) there is none; log on the vehicle (astro-vehicle --log FILE)")
     vehicle = None
     log_stream = None
+    log_errors: list[OSError] = []
+
+    def log_failed(e: OSError) -> None:  # once, from the vehicle's thread
+        log_errors.append(e)
+        print(f"{PROG}: error: cannot write the vehicle log: {e.strerror or e}; the run goes "
+              "on, the vehicle unrecorded (exit status 1)", file=sys.stderr)
+
     if url:
         link = open_link(cfg.link, url, clock)
     else:
@@ -172,7 +179,8 @@ def run(argv: Sequence[str] | None = None) -> int:
         elif args.headless:
             log_stream = sys.stderr
         try:
-            vehicle = Vehicle(cfg, veh_link, clock=clock, log=EventLog(log_stream))
+            vehicle = Vehicle(cfg, veh_link, clock=clock,
+                              log=EventLog(log_stream, on_error=log_failed))
         except (ImportError, ValueError) as e:
             raise UsageError(f"cannot start the simulated vehicle: {e}") from None
         vehicle.start()
@@ -187,22 +195,24 @@ def run(argv: Sequence[str] | None = None) -> int:
     def leave() -> None:
         _deliver_before_leaving(engine, clock, vehicle, cfg.vehicle.period)
 
+    code = 1
     try:
         if args.headless:
-            return _run_headless(engine, steps, cfg, leave)
-        from .console import SecsConsole
+            code = _run_headless(engine, steps, cfg, leave)
+        else:
+            from .console import SecsConsole
 
-        st = cfg.station
-        # the console calls leave() itself, while its link thread still runs: a changed
-        # panel goes out only when the vehicle next asks for it
-        app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
-                          jog_step=st.jog_step, bell=st.bell, gamepad=gamepad,
-                          before_leaving=leave)
-        code = app.run()
-        line, _lost = app.exit_report
-        if line:
-            print(f"{PROG}: {line}", file=sys.stderr)
-        return code if isinstance(code, int) else (app.return_code or 0)
+            st = cfg.station
+            # the console calls leave() itself, while its link thread still runs: a changed
+            # panel goes out only when the vehicle next asks for it
+            app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
+                              jog_step=st.jog_step, bell=st.bell, gamepad=gamepad,
+                              before_leaving=leave)
+            result = app.run()
+            line, _lost = app.exit_report
+            if line:
+                print(f"{PROG}: {line}", file=sys.stderr)
+            code = result if isinstance(result, int) else (app.return_code or 0)
     finally:
         engine.stop()
         if vehicle is not None:
@@ -212,7 +222,13 @@ def run(argv: Sequence[str] | None = None) -> int:
         except OSError:
             pass
         if log_stream not in (None, sys.stderr):
-            log_stream.close()
+            try:
+                log_stream.close()
+            except OSError as e:  # what was still buffered (already said, if it failed before)
+                if not log_errors:
+                    log_failed(e)
+    # the run is not lost, but the vehicle's record of it is
+    return max(code, 1) if log_errors else code
 
 
 def _deliver_before_leaving(engine, clock, vehicle, period: float) -> None:
@@ -234,28 +250,34 @@ def _deliver_before_leaving(engine, clock, vehicle, period: float) -> None:
 
 
 def _run_headless(engine, steps, cfg, leave) -> int:
-    def _term(signum, frame):
-        raise KeyboardInterrupt
+    from .headless import HeadlessRunner
 
+    def output_lost(e, goes_on: bool) -> None:
+        then = ("the script goes on, its telemetry discarded" if goes_on
+                else "stopping, as without a script the telemetry is all it gives")
+        print(f"{PROG}: error: {e}; {then} (exit status 1)", file=sys.stderr)
+
+    runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval,
+                            on_output_lost=output_lost)
+    # A handler only sets the runner's flag, acted on at its next poll: raising at once could
+    # land inside a lock's holder or a line being written
     sigs = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
     saved = {sig: signal.getsignal(sig) for sig in sigs}
     try:
-        for sig in sigs[1:]:
-            signal.signal(sig, _term)
-        return _headless_body(engine, steps, cfg, sigs, leave)
+        for sig in sigs:
+            signal.signal(sig, lambda signum, frame: runner.request_stop(signum))
+        code = _headless_body(engine, runner, steps, sigs, leave)
+        return 1 if runner.output_lost is not None else code
     finally:
         for sig, handler in saved.items():
             signal.signal(sig, handler)
 
 
-def _headless_body(engine, steps, cfg, sigs, leave) -> int:
-    from .headless import HeadlessRunner
-
+def _headless_body(engine, runner, steps, sigs, leave) -> int:
     engine.run_in_thread()
-    runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval)
     try:
         code = runner.run(steps)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # a stop signal (the runner's Stopped), or Ctrl-C before it
         code = 0
     except RuntimeError as e:  # the link failed: nothing more reaches the vehicle
         print(f"{PROG}: error: {e}", file=sys.stderr)

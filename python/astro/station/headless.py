@@ -12,8 +12,15 @@ Output, one line each, flushed at once (so a pipe or a test sees it live):
 `telemetry_interval` seconds of station time, on a fixed grid (a late line does not delay
 the next). With no script the station keeps the link
 alive (answers, polls) and prints telemetry until stopped (Ctrl-C / SIGTERM).
-Exit status: 0 done, 1 a step failed (a refused key or switch, a `wait` that timed out) or
-the link failed.
+Exit status: 0 done, 1 a step failed (a refused key or switch, a `wait` that timed out),
+the link failed or the output was lost.
+
+Output that cannot be written (the reader of a pipe gone, `| head`; a full disk) does not
+stop a script: losing the telemetry must not lose a run, so the steps go on with their
+output discarded (the data files are written, a `DATA NOT SAVED` line still comes on stderr)
+after one line on stderr saying so; the exit status is then 1. With no script, telemetry is
+all the runner gives, so it stops as on SIGTERM. A stop signal only sets a flag
+(:meth:`HeadlessRunner.request_stop`), acted on at the next poll (:class:`Stopped`).
 """
 
 from __future__ import annotations
@@ -23,6 +30,8 @@ import time
 from collections.abc import Callable
 from typing import TextIO
 
+from astro.cli_support import OutputError, write_output
+
 from .commands import CommandError
 from .engine import StationEngine
 from .script import Step
@@ -30,6 +39,11 @@ from .state import HC_CENTRE, StationState
 
 
 POLL_WALL_S = 0.02  # a wait looks at the state at least this often (wall seconds)
+
+
+class Stopped(KeyboardInterrupt):
+    """The runner stops at its next poll: a stop signal came (request_stop), or, with no
+    script, its output was lost. A KeyboardInterrupt, so it leaves as Ctrl-C always did."""
 
 
 def telemetry_line(s: StationState, now: float) -> str:
@@ -59,8 +73,15 @@ class HeadlessRunner:
     """Runs script steps against a StationEngine whose link thread is already running."""
 
     def __init__(self, engine: StationEngine, *, out: TextIO | None = None,
-                 telemetry_interval: float = 1.0, sleep: Callable[[float], None] | None = None) -> None:
+                 telemetry_interval: float = 1.0, sleep: Callable[[float], None] | None = None,
+                 on_output_lost: Callable[[OutputError, bool], None] | None = None) -> None:
         self.engine = engine
+        # called once when output first fails, with the error and whether the runner goes on
+        # (a script does; keeping the link alive without output does not)
+        self.on_output_lost = on_output_lost
+        self.output_lost: OutputError | None = None
+        self.stop_signal: int | None = None  # set by a signal handler: no lock, no output
+        self._keep_alive = False
         # sys.stdout when the runner starts, not when this module was imported (a caller may
         # have redirected it since)
         self.out = sys.stdout if out is None else out
@@ -77,8 +98,20 @@ class HeadlessRunner:
 
     # ---- output ------------------------------------------------------------------------
     def _print(self, line: str) -> None:
-        self.out.write(line + "\n")
-        self.out.flush()
+        if self.output_lost is not None:
+            return  # discarded: the steps go on without it
+        try:
+            write_output(line + "\n", self.out)
+        except OutputError as e:
+            self.output_lost = e
+            if self.on_output_lost is not None:
+                self.on_output_lost(e, not self._keep_alive)
+
+    def request_stop(self, signum: int) -> None:
+        """For a signal handler: only a flag, which the next poll acts on (service raises
+        :class:`Stopped`). A handler that raised or wrote at once could land inside a lock's
+        holder or a line being written."""
+        self.stop_signal = signum
 
     def _events(self, s: StationState) -> None:
         # state.log is a bounded deque: what is new is counted by the total ever added
@@ -95,6 +128,8 @@ class HeadlessRunner:
 
     def service(self) -> StationState:
         """Print new events and, when due, a telemetry line; returns a fresh snapshot."""
+        if self.stop_signal is not None or (self._keep_alive and self.output_lost is not None):
+            raise Stopped
         if self.engine.error is not None:
             raise RuntimeError(f"link failed: {self.engine.error}")
         s = self.engine.snapshot()
@@ -127,6 +162,7 @@ class HeadlessRunner:
     def run(self, steps: list[Step] | None) -> int:
         """Run `steps` (None: keep the link alive until interrupted); returns the exit status."""
         if steps is None:
+            self._keep_alive = True
             while True:
                 self.idle(3600.0)
         for step in steps:
