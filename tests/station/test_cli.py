@@ -351,3 +351,31 @@ def test_a_vehicle_log_that_cannot_be_written_is_one_line_and_exit_1(tmp_path):
     assert (tmp_path / "dr" / "bp.dat").exists()
     assert proc.stderr.count("cannot write the vehicle log: No space left on device") == 1
     assert "Traceback" not in proc.stderr and proc.returncode == 1
+
+
+@pytest.mark.parametrize("pattern,needle", [
+    ("r%n%t.dat", "expands to a name with the control character '\\n'"),
+    ("r\\tx.dat", "contains the control character '\\t'"),
+    ("run_%Q.dat", "has '%Q', which is no strftime code"),
+    ("run_%H%", "has '%', which is no strftime code"),
+])
+def test_a_file_pattern_with_control_characters_or_unknown_codes_is_refused(
+        tmp_path, capsys, pattern, needle):
+    # GIVEN a [station] file_pattern giving control characters, or a % code strftime lacks
+    cfg = tmp_path / "a.toml"
+    cfg.write_text(f'[station]\nfile_pattern = "{pattern}"\n')
+    # WHEN astro-run starts  THEN one line naming the key, exit 2, nothing written
+    code, err = run(["--headless", "--config", str(cfg), "--data-dir", str(tmp_path),
+                     "--script", str(tmp_path / "none.txt")], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith("astro-run: error: [station] file_pattern ")
+    assert needle in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.toml"]
+
+
+@pytest.mark.parametrize("pattern", ["r%%Q.dat", "run_%-d_%Ey.dat", "astro_%Y%m%d_%H%M%S.dat"])
+def test_a_file_pattern_of_known_codes_and_literal_percent_is_accepted(pattern):
+    # GIVEN patterns of real strftime codes (with glibc's flags) or %%  THEN no problem
+    from astro.station.cli import file_pattern_problem
+
+    assert file_pattern_problem(pattern) is None

@@ -25,7 +25,8 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
     Key("file_pattern", str, "astro_%Y%m%d_%H%M%S.dat", "data file name (strftime pattern) used "
         "when no name was given with `a`; checked at start-up: it must expand to a file name "
         "(not hidden) in a folder that exists and takes new files, short enough for the "
-        "longest name its dump may write (docs/station.md)"),
+        "longest name its dump may write, with no control characters (not %n, %t) and no "
+        "unknown % code (docs/station.md)"),
     Key("telemetry_interval", float, 1.0, "headless mode prints a telemetry line this often, "
         "on a fixed grid of station time (scaled by --time-scale)", unit="s", range=(0.01, 3600.0)),
     Key("refresh", float, 0.2, "console refresh period", unit="s", range=(0.02, 10.0)),
@@ -49,3 +50,4 @@ SECTION = register(Section("station", "Operator station (SECS, astro-run).", [
     Key("gamepad_deadzone", float, 0.08, "axis values smaller than this read as centred",
         unit="fraction of full travel", range=(0.0, 0.9)),
 ]))  # fmt: skip
+
