@@ -25,6 +25,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import math
+import re
 from astro.scalars import shortened
 from astro.toml_compat import tomllib
 from dataclasses import dataclass, field
@@ -245,9 +246,18 @@ def _ensure_section(name: str) -> Section:
             _register_all()  # the hint and the list name every section
         near = difflib.get_close_matches(name, list(_REGISTRY), n=1)
         hint = f" (did you mean [{near[0]}]?)" if near else ""
-        raise ConfigError(f"unknown section [{name}]{hint}; known sections: "
+        raise ConfigError(f"unknown section [{_shown_name(name)}]{hint}; known sections: "
                           + ", ".join(f"[{s}]" for s in sorted(_REGISTRY)))
     return _REGISTRY[name]
+
+
+def _shown_name(name: str) -> str:
+    """A section or key name from a file as an error shows it: a plain name as it is, any
+    other (a newline, a quote, a space, 300 characters) escaped as a repr and shortened, so
+    the error stays one line as it does for values."""
+    if re.fullmatch(r"[A-Za-z0-9_.-]{1,40}", name):
+        return name
+    return shortened(repr(name), 60)
 
 
 def _check_key(sec: Section, key: str, value: Any, origin: str) -> Any:
@@ -256,7 +266,8 @@ def _check_key(sec: Section, key: str, value: Any, origin: str) -> Any:
     except KeyError:
         near = difflib.get_close_matches(key, [k.name for k in sec.keys], n=1)
         hint = f" (did you mean {sec.name}.{near[0]}?)" if near else ""
-        raise ConfigError(f"{origin}: unknown key {sec.name}.{key}{hint}; [{sec.name}] has: "
+        raise ConfigError(f"{origin}: unknown key {sec.name}.{_shown_name(key)}{hint}; "
+                          f"[{sec.name}] has: "
                           + ", ".join(k.name for k in sec.keys)) from None
     try:
         return k.check(value, f"{sec.name}.{key}")

@@ -198,3 +198,28 @@ def test_a_file_starting_with_a_byte_order_mark_loads(tmp_path):
     f.write_bytes(b"\xef\xbb\xbf[vehicle]\nperiod = 0.5\n")
     # WHEN loaded THEN the mark is ignored
     assert c.load(f).vehicle.period == 0.5
+
+
+@pytest.mark.parametrize("toml_text, shown", [
+    ('[vehicle]\n"per\\niod" = 1\n', "unknown key vehicle.'per\\niod'"),
+    ('["veh\\nicle"]\nperiod = 1\n', "unknown section ['veh\\nicle']"),
+    ('[vehicle]\n"' + "k" * 300 + '" = 1\n', "unknown key vehicle.'kkkk"),
+])
+def test_a_name_with_a_newline_or_too_long_is_shown_escaped_on_one_line(tmp_path, toml_text,
+                                                                        shown):
+    # GIVEN a file whose key or section name holds a newline, or is 300 characters long
+    f = tmp_path / "a.toml"
+    f.write_text(toml_text)
+    # WHEN loaded  THEN the error is one line, the name escaped as a value is, and shortened
+    with pytest.raises(c.ConfigError) as e:
+        c.load(str(f))
+    msg = str(e.value)
+    assert "\n" not in msg and shown in msg
+    assert len(msg) < 400
+
+
+def test_a_plain_unknown_name_is_shown_as_it_is(tmp_path):
+    f = tmp_path / "a.toml"
+    f.write_text("[vehicle]\nperod = 1\n")
+    with pytest.raises(c.ConfigError, match=r"unknown key vehicle\.perod \("):
+        c.load(str(f))
