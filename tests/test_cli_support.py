@@ -81,3 +81,14 @@ def test_write_output_raises_one_kind_of_error():
     out = io.StringIO()
     cli_support.write_output("x\n", out)
     assert out.getvalue() == "x\n"
+
+
+@pytest.mark.parametrize("parser", [cli_support.OneLineParser, cli_support.ExitingParser])
+def test_options_are_taken_only_as_spelled(parser, capsys):
+    # GIVEN a program's parser with --period  WHEN given a prefix of it (--per)
+    p = parser(prog="x")
+    p.add_argument("--period", type=float)
+    # THEN it is refused as an unknown option (a later option could make it mean another)
+    with pytest.raises((cli_support.UsageError, SystemExit)):
+        p.parse_args(["--per", "0.1"])
+    assert p.parse_args(["--period", "0.1"]).period == 0.1

@@ -21,14 +21,23 @@ class UsageError(Exception):
     """A mistake of the user's: reported as one line, exit status 2."""
 
 
-class OneLineParser(argparse.ArgumentParser):
+class _ExactOptions(argparse.ArgumentParser):
+    """Options only as documented: no prefixes (``--per`` for ``--period``), which a later
+    option could make mean something else or ambiguous in a script written today."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
+
+class OneLineParser(_ExactOptions):
     """An argument parser whose errors are :class:`UsageError` (one line, no usage dump)."""
 
     def error(self, message: str):
         raise UsageError(message)
 
 
-class ExitingParser(argparse.ArgumentParser):
+class ExitingParser(_ExactOptions):
     """An argument parser whose errors print one line and exit with status 2 (no usage
     dump), for a ``main`` that returns its status so a test can call it; subcommand parsers
     are of this class too."""

@@ -379,3 +379,21 @@ def test_a_file_pattern_of_known_codes_and_literal_percent_is_accepted(pattern):
     from astro.station.cli import file_pattern_problem
 
     assert file_pattern_problem(pattern) is None
+
+
+def test_headless_with_gamepad_true_warns_in_one_line_that_it_is_not_used(tmp_path, capsys,
+                                                                          monkeypatch):
+    # GIVEN [station] gamepad = true and no pygame
+    monkeypatch.setitem(sys.modules, "pygame", None)
+    cfg = tmp_path / "g.toml"
+    cfg.write_text("[station]\ngamepad = true\n")
+    script = tmp_path / "s.txt"
+    script.write_text("quit\n")
+    # WHEN astro-run runs headless
+    code, err = run(["--headless", "--config", str(cfg), "--script", str(script),
+                     "--data-dir", str(tmp_path), "--time-scale", "20"], capsys)
+    # THEN it says once that the gamepad is not used (before: silently ignored), and runs
+    warn = [ln for ln in err.splitlines() if "gamepad" in ln]
+    assert warn == ["astro-run: warning: [station] gamepad = true is not used with --headless "
+                    "(the script's thc/rhc steps set the hand controllers)"]
+    assert code == 0

@@ -171,7 +171,10 @@ def run(argv: Sequence[str] | None = None) -> int:
         raise UsageError("the console needs a terminal; use --headless (with --script FILE) "
                          "when there is none")
     gamepad = None
-    if cfg.station.gamepad and not args.headless:
+    if cfg.station.gamepad and args.headless:
+        print(f"{PROG}: warning: [station] gamepad = true is not used with --headless (the "
+              "script's thc/rhc steps set the hand controllers)", file=sys.stderr)
+    elif cfg.station.gamepad:
         from .gamepad import GamepadError, open_gamepad
 
         try:
