@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import sys
 import time
+import unicodedata
 from collections.abc import Sequence
 
-from astro.cli_support import OneLineParser, UsageError, open_link, run_main
+from astro.cli_support import OneLineParser, UsageError, open_link, run_main, write_output
 
 PROG = "astro-run"
 
@@ -60,6 +62,35 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+# The strftime codes of C89, POSIX and glibc; anything else after a % (``%Q``, a lone ``%`` at
+# the end) is refused rather than kept as literal text, since it is almost surely a typo.
+STRFTIME_CODES = "aAbBcCdDeFgGhHIjklmMnpPrRsStTuUVwWxXyYzZ%"
+_CODE = re.compile(r"%[_\-0^#]?[0-9]*[EO]?(.?)", re.S)
+
+
+def _control(text: str) -> str | None:
+    """The first control character in ``text`` (a newline, a tab, ...), if any."""
+    return next((c for c in text if unicodedata.category(c) == "Cc"), None)
+
+
+def file_pattern_problem(pattern: str) -> str | None:
+    """Why ``[station] file_pattern`` is no file name pattern as text (None: it is): an
+    unknown % code, or a control character in it or in what it expands to (``%n``, ``%t``),
+    which would go into a file name and split the headless event lines. The folder and the
+    name it gives are datafile.pattern_problem's. NUL is left to that one."""
+    ch = _control(pattern.replace("\x00", ""))
+    if ch is not None:
+        return f"contains the control character {ch!r}"
+    for m in _CODE.finditer(pattern):
+        if m.group(1) == "" or m.group(1) not in STRFTIME_CODES:
+            return (f"has {m.group(0)!r}, which is no strftime code (write %% for a literal %)")
+    if "\x00" not in pattern:
+        ch = _control(time.strftime(pattern))
+        if ch is not None:
+            return f"expands to a name with the control character {ch!r} (%n is a newline, %t a tab)"
+    return None
+
+
 def _configure(args):
     from astro import config as cfgmod
 
@@ -85,7 +116,8 @@ def _configure(args):
     if problem:
         raise UsageError(f"data folder {cfg.station.data_dir!r} {problem}")
     # Checked now, not at dump time: a run whose file cannot be named would be lost.
-    problem = pattern_problem(cfg.station.data_dir, cfg.station.file_pattern)
+    problem = (file_pattern_problem(cfg.station.file_pattern)
+               or pattern_problem(cfg.station.data_dir, cfg.station.file_pattern))
     if problem:
         raise UsageError(f"[station] file_pattern {cfg.station.file_pattern!r} {problem}")
     return cfg
@@ -122,7 +154,7 @@ def run(argv: Sequence[str] | None = None) -> int:
 
         import astro.station.config  # noqa: F401
 
-        sys.stdout.write(cfgmod.describe())
+        write_output(cfgmod.describe())
         return 0
     if args.script and not args.headless:
         raise UsageError("--script needs --headless")
@@ -139,7 +171,10 @@ def run(argv: Sequence[str] | None = None) -> int:
         raise UsageError("the console needs a terminal; use --headless (with --script FILE) "
                          "when there is none")
     gamepad = None
-    if cfg.station.gamepad and not args.headless:
+    if cfg.station.gamepad and args.headless:
+        print(f"{PROG}: warning: [station] gamepad = true is not used with --headless (the "
+              "script's thc/rhc steps set the hand controllers)", file=sys.stderr)
+    elif cfg.station.gamepad:
         from .gamepad import GamepadError, open_gamepad
 
         try:
@@ -157,6 +192,13 @@ def run(argv: Sequence[str] | None = None) -> int:
                          f"({url}) there is none; log on the vehicle (astro-vehicle --log FILE)")
     vehicle = None
     log_stream = None
+    log_errors: list[OSError] = []
+
+    def log_failed(e: OSError) -> None:  # once, from the vehicle's thread
+        log_errors.append(e)
+        print(f"{PROG}: error: cannot write the vehicle log: {e.strerror or e}; the run goes "
+              "on, the vehicle unrecorded (exit status 1)", file=sys.stderr)
+
     if url:
         link = open_link(cfg.link, url, clock)
     else:
@@ -172,7 +214,8 @@ def run(argv: Sequence[str] | None = None) -> int:
         elif args.headless:
             log_stream = sys.stderr
         try:
-            vehicle = Vehicle(cfg, veh_link, clock=clock, log=EventLog(log_stream))
+            vehicle = Vehicle(cfg, veh_link, clock=clock,
+                              log=EventLog(log_stream, on_error=log_failed))
         except (ImportError, ValueError) as e:
             raise UsageError(f"cannot start the simulated vehicle: {e}") from None
         vehicle.start()
@@ -187,22 +230,24 @@ def run(argv: Sequence[str] | None = None) -> int:
     def leave() -> None:
         _deliver_before_leaving(engine, clock, vehicle, cfg.vehicle.period)
 
+    code = 1
     try:
         if args.headless:
-            return _run_headless(engine, steps, cfg, leave)
-        from .console import SecsConsole
+            code = _run_headless(engine, steps, cfg, leave)
+        else:
+            from .console import SecsConsole
 
-        st = cfg.station
-        # the console calls leave() itself, while its link thread still runs: a changed
-        # panel goes out only when the vehicle next asks for it
-        app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
-                          jog_step=st.jog_step, bell=st.bell, gamepad=gamepad,
-                          before_leaving=leave)
-        code = app.run()
-        line, _lost = app.exit_report
-        if line:
-            print(f"{PROG}: {line}", file=sys.stderr)
-        return code if isinstance(code, int) else (app.return_code or 0)
+            st = cfg.station
+            # the console calls leave() itself, while its link thread still runs: a changed
+            # panel goes out only when the vehicle next asks for it
+            app = SecsConsole(engine, refresh=st.refresh, chart_span=st.chart_span,
+                              jog_step=st.jog_step, bell=st.bell, gamepad=gamepad,
+                              before_leaving=leave)
+            result = app.run()
+            line, _lost = app.exit_report
+            if line:
+                print(f"{PROG}: {line}", file=sys.stderr)
+            code = result if isinstance(result, int) else (app.return_code or 0)
     finally:
         engine.stop()
         if vehicle is not None:
@@ -212,7 +257,13 @@ def run(argv: Sequence[str] | None = None) -> int:
         except OSError:
             pass
         if log_stream not in (None, sys.stderr):
-            log_stream.close()
+            try:
+                log_stream.close()
+            except OSError as e:  # what was still buffered (already said, if it failed before)
+                if not log_errors:
+                    log_failed(e)
+    # the run is not lost, but the vehicle's record of it is
+    return max(code, 1) if log_errors else code
 
 
 def _deliver_before_leaving(engine, clock, vehicle, period: float) -> None:
@@ -234,28 +285,34 @@ def _deliver_before_leaving(engine, clock, vehicle, period: float) -> None:
 
 
 def _run_headless(engine, steps, cfg, leave) -> int:
-    def _term(signum, frame):
-        raise KeyboardInterrupt
+    from .headless import HeadlessRunner
 
+    def output_lost(e, goes_on: bool) -> None:
+        then = ("the script goes on, its telemetry discarded" if goes_on
+                else "stopping, as without a script the telemetry is all it gives")
+        print(f"{PROG}: error: {e}; {then} (exit status 1)", file=sys.stderr)
+
+    runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval,
+                            on_output_lost=output_lost)
+    # A handler only sets the runner's flag, acted on at its next poll: raising at once could
+    # land inside a lock's holder or a line being written
     sigs = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
     saved = {sig: signal.getsignal(sig) for sig in sigs}
     try:
-        for sig in sigs[1:]:
-            signal.signal(sig, _term)
-        return _headless_body(engine, steps, cfg, sigs, leave)
+        for sig in sigs:
+            signal.signal(sig, lambda signum, frame: runner.request_stop(signum))
+        code = _headless_body(engine, runner, steps, sigs, leave)
+        return 1 if runner.output_lost is not None else code
     finally:
         for sig, handler in saved.items():
             signal.signal(sig, handler)
 
 
-def _headless_body(engine, steps, cfg, sigs, leave) -> int:
-    from .headless import HeadlessRunner
-
+def _headless_body(engine, runner, steps, sigs, leave) -> int:
     engine.run_in_thread()
-    runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval)
     try:
         code = runner.run(steps)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # a stop signal (the runner's Stopped), or Ctrl-C before it
         code = 0
     except RuntimeError as e:  # the link failed: nothing more reaches the vehicle
         print(f"{PROG}: error: {e}", file=sys.stderr)
