@@ -16,7 +16,6 @@ import math
 import os
 import signal
 import sys
-import time
 from typing import Any, Sequence
 
 from astro.cli_support import OneLineParser, UsageError, open_link, run_main, write_output
@@ -217,24 +216,7 @@ class _Signals:
         """From now on signals act on ``vehicle``: its loop calls :meth:`attend` before each
         cycle and each wait, so a flag set by a handler is acted on within one pass (at most
         a period); a stop that came before the loop starts stops it at its first pass."""
-        loop = vehicle.loop
-        cycle, idle = loop.cycle, loop.idle
-
-        def attended_cycle(t):
-            self.attend()
-            if not loop.stopped:  # a stop flagged before this cycle: no cycle after it
-                cycle(t)
-
-        def attended_idle(timeout):
-            self.attend()
-            if loop.stopped:
-                return
-            if idle is not None:
-                idle(timeout)
-            else:  # what the loop does without an idle
-                time.sleep(timeout)
-
-        loop.cycle, loop.idle = attended_cycle, attended_idle
+        vehicle.loop.on_pass = self.attend
         self.vehicle = vehicle
 
     def attend(self) -> None:

@@ -150,13 +150,15 @@ class FixedRateLoop:
     ``idle(timeout_wall)`` is called with the wall seconds left before the next deadline (or
     before ``wake_at()``, an optional earlier loop time at which ``on_wake(t)`` must run, used
     by the link watchdog); it must return within about that time. With no ``idle`` the loop
-    sleeps.
+    sleeps. ``on_pass()``, if given, runs at the top of every pass (before each cycle and
+    each wait): where work flagged by a signal handler is done, from the loop's own thread.
     """
 
     def __init__(self, period: float, clock: ScaledClock, cycle: Callable[[float], None],
                  idle: Callable[[float], None] | None = None,
                  wake_at: Callable[[], float | None] | None = None,
-                 on_wake: Callable[[float], None] | None = None):
+                 on_wake: Callable[[float], None] | None = None,
+                 on_pass: Callable[[], None] | None = None):
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period = {period!r} must be > 0 s")
         self.period = period
@@ -165,6 +167,7 @@ class FixedRateLoop:
         self.idle = idle
         self.wake_at = wake_at
         self.on_wake = on_wake
+        self.on_pass = on_pass
         self.stats = LoopStats(period)
         self._stop = threading.Event()
 
@@ -187,6 +190,10 @@ class FixedRateLoop:
         n = 0  # index of the next deadline, t0 + n·period
         done = 0
         while not self._stop.is_set():
+            if self.on_pass is not None:
+                self.on_pass()  # may stop the loop: then no cycle or wait after it
+                if self._stop.is_set():
+                    return
             deadline = t0 + n * self.period
             now = clock.now()
             if end is not None and now >= end - _EPS:
