@@ -6,9 +6,11 @@ import ast
 import inspect
 import math
 import re
+import warnings
 from pathlib import Path
 
 import astro_core
+import numpy as np
 import pytest
 
 OFF = [0] * 8
@@ -711,6 +713,9 @@ def test_given_bytes_for_motor_levels_then_they_are_read_as_integers_as_the_cont
     (lambda: astro_core.run_closed_loop({"duration": 1e300}), r"^scenario\.duration = 1e300 s must be in"),
     (lambda: astro_core.run_closed_loop({"duration": 1, "initial": {"depth": 1e300}}), r"^scenario\.initial\.depth = 1e300 ft"),
     (lambda: astro_core.Plant(params={"mass_dry_kg": 1e300}), r"mass_dry_kg = 1e300 is outside"),
+    (lambda: astro_core.Plant(seed=0).set_velocity(velocity=[1e300, 0, 0]), r"^velocity = \(1e300, 0, 0\) m/s must be finite"),
+    (lambda: astro_core.Plant(seed=0).set_velocity(omega=[0, -1e200, 0]), r"^omega\[1\] = -1e200 deg/s must be finite"),
+    (lambda: astro_core.Plant(seed=0).set_velocity(velocity=[1e-300, 31, 0]), r"^velocity = \(1e-300, 31, 0\) m/s must be finite"),
 ])
 def test_given_a_huge_float_then_the_message_prints_it_short(call, needle):
     # GIVEN a number far out of range WHEN refused THEN the message prints it in exponent form
@@ -728,3 +733,36 @@ def test_given_ordinary_numbers_then_messages_print_them_as_before():
         astro_core.Plant().step([0] * 8, 5000.0)
     with pytest.raises(ValueError, match=r"^scenario\.duration = 0\.0001 s is shorter"):
         astro_core.run_closed_loop({"duration": 0.0001})
+
+
+# --- masked arrays ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("call, message", [
+    (lambda p, v: p.set_velocity(velocity=v), r"^velocity\[1\] = masked is not a number$"),
+    (lambda p, v: p.set_velocity(omega=v), r"^omega\[1\] = masked is not a number$"),
+    (lambda p, v: p.push(0, 1, force=v), r"^force\[1\] = masked is not a number$"),
+    (lambda p, v: p.hold(0, 1, position=v), r"^position\[1\] = masked is not a number$"),
+])
+@pytest.mark.parametrize("masked", [
+    lambda: np.ma.array([1.0, 2.0, -1.0], mask=[0, 1, 0]),
+    lambda: [1.0, np.ma.masked, -1.0],
+])
+def test_given_a_masked_element_in_a_plant_vector_then_refused_naming_it_as_the_controller_does(call, message, masked):
+    # GIVEN a plant and a vector whose element 1 is masked (numpy would read it as NaN, warning)
+    p = astro_core.Plant(seed=0)
+    state = lambda: (p.truth().depth, tuple(p.truth().position), tuple(p.truth().velocity), p.time)  # noqa: E731
+    before = state()
+    # WHEN given THEN ValueError names the element, as Controller.step names a masked count
+    # ("gyros[1] = masked is not an integer"), with no numpy warning, and nothing changed
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match=message):
+            call(p, masked())
+    assert state() == before
+
+
+def test_given_a_masked_array_with_nothing_masked_then_it_is_its_values():
+    # GIVEN a masked array with no element masked WHEN a velocity THEN it is set as given
+    p = astro_core.Plant(seed=0)
+    p.set_velocity(velocity=np.ma.array([0.5, 0.0, 0.0], mask=[0, 0, 0]))
+    assert p.truth().velocity[0] == pytest.approx(0.5)

@@ -2,6 +2,8 @@
 tests can swap one for the other"): the same value, or the same exception type and message
 (docs/controller.md §8, §11)."""
 
+import warnings
+
 import astro_core
 import numpy as np
 import pytest
@@ -12,6 +14,7 @@ G = [2048, 2048, 1523, 2573]
 R = [2048, 2048, 2048]
 GA = np.array([G, G])
 RA = np.array([R, R])
+VIEW = memoryview(b"\x00\x00")  # one object: its repr holds its address
 
 
 class FloatTypeError(float):
@@ -63,6 +66,26 @@ def _motors(mod, gauges, gyros=R):
     return mod.step(mod.Controller(), gauges, gyros).motors
 
 
+def _restored(mod, **entries):
+    """A fresh controller's state with ``entries`` added or replaced, restored: its state."""
+    c = mod.Controller()
+    c.__setstate__(c.__getstate__() | entries)
+    return c.__getstate__()
+
+
+def _gains_restored(mod, **entries):
+    s = mod.Controller().__getstate__()
+    s["gains"] = s["gains"] | entries
+    c = mod.Controller()
+    c.__setstate__(s)
+    return c.__getstate__()
+
+
+def _from_fields(mod, **entries):
+    fields = astro_core.Controller().step(G, R).to_dict() | entries
+    return mod.Output._from_fields(fields).to_dict()
+
+
 CASES = {
     # 3a: a float subclass whose __float__ raises: the core reads the value the float holds
     "panel-float-subclass-TypeError": lambda mod: _panel_after(mod, FloatTypeError(3.0)),
@@ -96,6 +119,32 @@ CASES = {
     "bytes-too-long": lambda mod: _gains_after(mod, i=b"\x01\x02\x03"),
     # 4: a 2-D memoryview is its rows, as a 2-D ndarray
     "gains-2-D-ndarray": lambda mod: _gains_after(mod, p=np.zeros((2, 3), int)),
+    # an unknown key is shown by its repr in both, on one line, whatever it holds
+    "state-unknown-key-quote": lambda mod: _restored(mod, **{'a"b': 0}),
+    "state-unknown-key-newline": lambda mod: _restored(mod, **{"x\ny": 0}),
+    "state-unknown-key-apostrophe": lambda mod: _restored(mod, **{"it's": 0}),
+    "state-unknown-key-backslash": lambda mod: _restored(mod, **{"a\\b": 0}),
+    "state-unknown-key-control": lambda mod: _restored(mod, **{"\x01\t": 0}),
+    "state-unknown-key-non-ascii": lambda mod: _restored(mod, **{"pan\u00e9l": 0}),
+    "state-unknown-key-long": lambda mod: _restored(mod, **{"x" * 200: 0}),
+    "state-unknown-key-near": lambda mod: _restored(mod, panle=0),
+    "state-unknown-key-int": lambda mod: _restored(mod, **{3: 0}),
+    "gains-unknown-key-quote": lambda mod: _gains_restored(mod, **{'de"pth': (1, 2, 3)}),
+    "fields-unknown-key-newline": lambda mod: _from_fields(mod, **{"flips\n": 0}),
+    # bytes are integers to Python: never read as sums, angles or gains k
+    "state-esum-bytes": lambda mod: _restored(mod, esum=b"\x00\x00"),
+    "state-esum-bytearray": lambda mod: _restored(mod, esum=bytearray(2)),
+    "state-esum-memoryview": lambda mod: _restored(mod, esum=VIEW),
+    "state-desired-bytes": lambda mod: _restored(mod, desired=b"\x00\x00"),
+    "state-gains-bytes": lambda mod: _gains_restored(mod, i=b"\x01\x02"),
+    "fields-esum-bytes": lambda mod: _from_fields(mod, esum=b"\x00\x00"),
+    "fields-k-bytearray": lambda mod: _from_fields(mod, k=bytearray(3)),
+    # a masked element is no number: refused by name, not read as NaN
+    "state-esum-masked": lambda mod: _restored(mod, esum=np.ma.array([0.0, 1.0], mask=[0, 1])),
+    "state-desired-masked-in-list": lambda mod: _restored(mod, desired=[np.ma.masked, 0.0]),
+    "state-esum-masked-nothing": lambda mod: _restored(mod, esum=np.ma.array([0.0, 1.0], mask=[0, 0])),
+    "fields-k-masked": lambda mod: _from_fields(mod, k=np.ma.array([0.0, 1.0, 2.0], mask=[0, 0, 1])),
+    "gyros-masked": lambda mod: _motors(mod, G, np.ma.array(R, mask=[0, 1, 0])),
     # 3d: reprs
     "bank-repr": lambda mod: repr(mod.ControllerBank(3)),
     "controller-repr": lambda mod: repr(_panel_set(mod.Controller(), 0xEC)),
@@ -105,9 +154,12 @@ CASES = {
 
 @pytest.mark.parametrize("call", CASES.values(), ids=CASES.keys())
 def test_given_an_input_when_given_to_both_then_they_answer_alike(call):
-    # GIVEN an input WHEN the core and the reference take it
-    core = _outcome(astro_core, call)
-    ref = _outcome(reference, call)
+    # GIVEN an input WHEN the core and the reference take it (a numpy warning an error: an
+    # input is refused or read, not read as something else with a warning)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        core = _outcome(astro_core, call)
+        ref = _outcome(reference, call)
     # THEN the same value, or the same exception type and message
     assert ref == core
 
@@ -156,3 +208,48 @@ def test_given_a_2d_memoryview_for_gains_then_both_refuse_it_by_name():
 
 def test_given_a_bank_then_its_repr_is_the_cores():
     assert repr(reference.ControllerBank(3)) == "ControllerBank(3 controllers)" == repr(astro_core.ControllerBank(3))
+
+
+@pytest.mark.parametrize(("key", "shown"), [
+    ('a"b', """'a"b'"""),
+    ("x\ny", r"'x\ny'"),
+    ("it's", """"it's\""""),
+    ("panle", "'panle' (did you mean 'panel'?)"),
+    (3, "3"),
+])
+def test_given_an_unknown_key_then_both_show_its_repr_on_one_line(key, shown):
+    # GIVEN a state with an unknown key holding a quote, a newline, an apostrophe, or none
+    for mod in (astro_core, reference):
+        c = mod.Controller()
+        # WHEN restored THEN the key is shown as Python's repr shows it, one line
+        with pytest.raises(ValueError) as e:
+            c.__setstate__(c.__getstate__() | {key: 0})
+        assert str(e.value) == f"state has an unknown entry {shown}", mod
+        assert "\n" not in str(e.value)
+
+
+def test_given_a_long_unknown_key_then_both_cut_its_repr_to_80_characters():
+    for mod in (astro_core, reference):
+        c = mod.Controller()
+        with pytest.raises(ValueError) as e:
+            c.__setstate__(c.__getstate__() | {"x" * 200: 0})
+        assert str(e.value) == "state has an unknown entry '" + "x" * 79 + "…", mod
+
+
+@pytest.mark.parametrize("value", [b"\x00\x00", bytearray(2), memoryview(b"\x00\x00")])
+def test_given_bytes_for_saved_sums_then_both_refuse_them_as_no_numbers(value):
+    # GIVEN esum as bytes (integers 0..255 to Python, never sums: docs/controller.md §8)
+    for mod in (astro_core, reference):
+        c = mod.Controller()
+        # WHEN restored THEN refused by name, as the core refuses them
+        with pytest.raises(ValueError, match=r"^state\.esum must be a sequence of 2 numbers, got "):
+            c.__setstate__(c.__getstate__() | {"esum": value})
+
+
+def test_given_a_masked_saved_sum_then_both_refuse_it_by_name_without_a_warning():
+    for mod in (astro_core, reference):
+        c = mod.Controller()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with pytest.raises(ValueError, match=r"^state\.esum\[1\] = masked is not a number$"):
+                c.__setstate__(c.__getstate__() | {"esum": np.ma.array([0.0, 1.0], mask=[0, 1])})

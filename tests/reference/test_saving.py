@@ -412,9 +412,9 @@ def test_every_output_real_cycles_produce_is_accepted_by_both():
 # --- unknown entries ---------------------------------------------------------------------
 
 @pytest.mark.parametrize(("extra", "match"), [
-    ({"panle": 0}, r'^state has an unknown entry "panle" \(did you mean "panel"\?\)$'),
-    ({"old_sign": 0}, r'^state has an unknown entry "old_sign" \(did you mean "old_signs"\?\)$'),
-    ({"version": 2}, r'^state has an unknown entry "version"$'),
+    ({"panle": 0}, r"^state has an unknown entry 'panle' \(did you mean 'panel'\?\)$"),
+    ({"old_sign": 0}, r"^state has an unknown entry 'old_sign' \(did you mean 'old_signs'\?\)$"),
+    ({"version": 2}, r"^state has an unknown entry 'version'$"),
     ({3: 0}, r'^state has an unknown entry 3$'),
 ])
 def test_a_state_with_an_unknown_entry_is_refused_by_name(impl, extra, match):
@@ -430,13 +430,13 @@ def test_a_state_with_an_unknown_entry_is_refused_by_name(impl, extra, match):
 def test_a_state_with_an_unknown_gain_is_refused_by_name(impl):
     s = impl.Controller().__getstate__()
     s["gains"] = dict(s["gains"], dept=(1, 2, 3))
-    with pytest.raises(ValueError, match=r'^state\["gains"\] has an unknown entry "dept" \(did you mean "depth"\?\)$'):
+    with pytest.raises(ValueError, match=r'^state\["gains"\] has an unknown entry \'dept\' \(did you mean \'depth\'\?\)$'):
         impl.Controller().__setstate__(s)
 
 
 @pytest.mark.parametrize(("extra", "match"), [
-    ({"flip": 0}, r'^fields has an unknown entry "flip" \(did you mean "flips"\?\)$'),
-    ({"motor_levels": 0}, r'^fields has an unknown entry "motor_levels"$'),
+    ({"flip": 0}, r"^fields has an unknown entry 'flip' \(did you mean 'flips'\?\)$"),
+    ({"motor_levels": 0}, r"^fields has an unknown entry 'motor_levels'$"),
 ])
 def test_fields_with_an_unknown_entry_are_refused_the_same_in_both(extra, match):
     fields = astro_core.Controller().step([2048] * 4, [2048] * 3).to_dict() | extra
@@ -447,5 +447,5 @@ def test_fields_with_an_unknown_entry_are_refused_the_same_in_both(extra, match)
 
 def test_a_bank_state_with_an_unknown_entry_is_refused_naming_its_index(impl):
     good = impl.Controller().__getstate__()
-    with pytest.raises(ValueError, match=r'^states\[1\] has an unknown entry "esums" \(did you mean "esum"\?\)$'):
+    with pytest.raises(ValueError, match=r"^states\[1\] has an unknown entry 'esums' \(did you mean 'esum'\?\)$"):
         impl.ControllerBank(2).__setstate__([good, dict(good, esums=(0.0, 0.0))])

@@ -16,7 +16,7 @@ import math
 from . import mixer
 from .csem import ESUM_LIMIT, PI, TMAX
 from .panel import euler_to_rad
-from .validate import flag, floats, items, number, ranged, vector
+from .validate import flag, floats, items, number, ranged, short_repr, vector
 
 PROFILES = ("thesis",)
 GAIN_COUNTS = (("p", 3), ("d", 3), ("i", 2), ("depth", 3))
@@ -42,15 +42,16 @@ def _entry(d: dict, name: str, key: str):
 
 def _dict(name: str, value, known) -> dict:
     """`value` as a dict with no key outside `known` (a misspelt entry would be silently
-    dropped otherwise): ValueError naming the first unknown key, with a "did you mean"."""
+    dropped otherwise): ValueError naming the first unknown key by its repr, with a "did you
+    mean"."""
     if not isinstance(value, dict):
         raise ValueError(f"{name} must be a dict, got {type(value).__name__}")
     for key in value:
         if not (isinstance(key, str) and key in known):
+            # the key's repr (one line whatever it holds), as the core's args::no_unknown_keys
             near = _nearest(key, known) if isinstance(key, str) else None
-            hint = f' (did you mean "{near}"?)' if near else ""
-            shown = f'"{key}"' if isinstance(key, str) else repr(key)
-            raise ValueError(f"{name} has an unknown entry {shown}{hint}")
+            hint = f" (did you mean {short_repr(near)}?)" if near else ""
+            raise ValueError(f"{name} has an unknown entry {short_repr(key)}{hint}")
     return value
 
 

@@ -2,9 +2,23 @@
 
 import itertools
 import numbers
+import sys
 from collections.abc import Mapping, Set
 
-from astro.scalars import as_integer, is_bool as _is_bool
+from astro.scalars import as_integer, is_bool as _is_bool, shortened
+
+
+def short_repr(value) -> str:
+    """``repr(value)`` for a message, cut to 80 characters as the core cuts one."""
+    return shortened(repr(value), 80)
+
+
+def _masked(value) -> bool:
+    """Is ``value`` numpy's ``masked`` (what a masked array gives at a masked element)? As a
+    float it is NaN, with numpy's warning; refused by name instead, as the core refuses it.
+    numpy is not imported: without ``numpy.ma`` loaded, nothing is masked."""
+    ma = sys.modules.get("numpy.ma")
+    return ma is not None and value is ma.masked
 
 
 def real(value) -> float:
@@ -50,6 +64,8 @@ def number(name: str, value) -> float:
     """A float or an int (anything float() takes as a number, not a string), bools refused;
     as the core's saved-state and Output checks read angles and sums. An int too large for a
     float raises OverflowError, as in the core (a value of the right kind, out of reach)."""
+    if _masked(value):
+        raise ValueError(f"{name} = masked is not a number")
     kind = type(value)
     if _is_bool(value) or not (hasattr(kind, "__float__") or hasattr(kind, "__index__")):
         raise ValueError(f"{name} = {value!r} is not a number")
@@ -62,11 +78,13 @@ def number(name: str, value) -> float:
 def items(name: str, values, n: int, what: str = "integers") -> list:
     """The n items of a sequence, unconverted. bytes, bytearray and memoryview are sequences
     of integers (a natural encoding of hand-controller and gain bytes, as the core reads
-    them); strings, sets and dicts are refused (their order is arbitrary, or a string's
+    them), so refused where the items are ``"numbers"`` (docs/controller.md §8: never sums
+    or angles); strings, sets and dicts are refused (their order is arbitrary, or a string's
     characters are no counts). A wrong length is counted for anything with a length; any
     other iterable is read for n + 1 items at most, so "got more" (the core's messages)."""
-    if isinstance(values, (str, Set, Mapping)):
-        raise ValueError(f"{name} must be a sequence of {n} {what}, got {values!r}")
+    byte_string = isinstance(values, (bytes, bytearray, memoryview))
+    if isinstance(values, (str, Set, Mapping)) or (what == "numbers" and byte_string):
+        raise ValueError(f"{name} must be a sequence of {n} {what}, got {short_repr(values)}")
     if isinstance(values, (list, tuple)):
         if len(values) != n:
             raise ValueError(f"{name} must have {n} values, got {len(values)}")
@@ -84,7 +102,7 @@ def items(name: str, values, n: int, what: str = "integers") -> list:
         # n + 1 items at most: enough to tell a wrong length, and an endless iterator ends
         got = list(itertools.islice(values, n + 1))
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of {n} {what}, got {values!r}") from None
+        raise ValueError(f"{name} must be a sequence of {n} {what}, got {short_repr(values)}") from None
     if len(got) > n:
         raise ValueError(f"{name} must have {n} values, got more")
     if len(got) != n:

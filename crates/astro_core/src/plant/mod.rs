@@ -461,14 +461,15 @@ impl Plant {
                 // the side the value is on: the wall at −half (surface `surf`) or +half
                 let (i, wall) = if v < 0.0 { (surf, -half) } else { (surf + 1, half) };
                 let (at, why) = match by[i] {
-                    None => (String::new(), format!("{margin} the walls at {name} = ±{half} m; closer, the hull is in the wall at any attitude")),
+                    None => (String::new(), format!("{margin} the walls at {name} = ±{half} m; closer, the hull is in the wall at any attitude", half = Num(half))),
                     Some(j) => (
                         poses[j].label.to_string(),
                         format!(
                             "at {} the hull reaches {:.3} m from the body origin toward the wall at {name} = {wall} m, \
                              and a placed pose may be {a} m into it",
                             att_of(j),
-                            reach[j][i]
+                            reach[j][i],
+                            wall = Num(wall)
                         ),
                     ),
                 };
@@ -484,14 +485,15 @@ impl Plant {
         let bottom_ft = pool.depth_m / FT;
         if depth_ft > lim.depth_ft {
             let (at, why) = match by[0] {
-                None => (String::new(), format!("{margin} the bottom at {bottom_ft} ft; deeper, the hull is through the bottom at any attitude; {air}")),
+                None => (String::new(), format!("{margin} the bottom at {bottom_ft} ft; deeper, the hull is through the bottom at any attitude; {air}", bottom_ft = Num(bottom_ft))),
                 Some(j) => (
                     poses[j].label.to_string(),
                     format!(
                         "at {} the hull's lowest corner is {:.3} m below the body origin, and a placed pose may be \
                          {a} m into the bottom at {bottom_ft} ft; {air}",
                         att_of(j),
-                        reach[j][0]
+                        reach[j][0],
+                        bottom_ft = Num(bottom_ft)
                     ),
                 ),
             };
@@ -537,7 +539,8 @@ impl Plant {
                  at this attitude {name} must be in {:.3}..{:.3} m ({why}){note}",
                 ceil_mm(lo),
                 floor_mm(hi),
-                v = Num(v)
+                v = Num(v),
+                wall = Num(wall)
             )
         }))
     }
@@ -578,7 +581,8 @@ impl Plant {
                     "{p} is outside the pool: {name} must be in {:.3}..{:.3} m ({margin} from the walls at \
                      {name} = ±{half} m; closer, the hull is in the wall at any attitude)",
                     ceil_mm(-max),
-                    floor_mm(max)
+                    floor_mm(max),
+                    half = Num(half)
                 )));
             }
         }
@@ -610,9 +614,9 @@ impl Plant {
             Num(pos.x),
             Num(pos.y),
             Num(pos.z),
-            floor_mm(pool.half_len),
-            floor_mm(pool.half_wid),
-            ceil_mm(-pool.depth_m)
+            Num(floor_mm(pool.half_len)),
+            Num(floor_mm(pool.half_wid)),
+            Num(ceil_mm(-pool.depth_m))
         )))
     }
 
@@ -653,13 +657,15 @@ impl Plant {
         if !v_mps.iter().all(|v| v.is_finite()) || !(speed <= MAX_SPEED_MPS) {
             return Err(PlantError::Arg(format!(
                 "{prefix}velocity = ({}, {}, {}) m/s must be finite with a speed of at most {MAX_SPEED_MPS} m/s",
-                v_mps[0], v_mps[1], v_mps[2]
+                Num(v_mps[0]),
+                Num(v_mps[1]),
+                Num(v_mps[2])
             )));
         }
         if let Some(k) = (0..3).find(|&k| !(omega_dps[k].abs() <= MAX_RATE_DPS)) {
             return Err(PlantError::Arg(format!(
                 "{prefix}omega[{k}] = {} deg/s must be finite and within ±{MAX_RATE_DPS} deg/s",
-                omega_dps[k]
+                Num(omega_dps[k])
             )));
         }
         Ok(())

@@ -43,7 +43,8 @@ impl fmt::Display for ParamError {
         match self {
             ParamError::Unknown(n) => write!(f, "unknown plant parameter {n:?}"),
             ParamError::OutOfRange { name, value, min, max } => {
-                write!(f, "plant parameter {name} = {value} is outside {min}..{max}", value = super::Num(*value))
+                let (value, min, max) = (super::Num(*value), super::Num(*min), super::Num(*max));
+                write!(f, "plant parameter {name} = {value} is outside {min}..{max}")
             }
             ParamError::Inconsistent(m) => write!(f, "{m}"),
         }
@@ -262,8 +263,11 @@ impl Params {
                      cb_{na}_m, cg_{nb}_m, cb_{nb}_m, mass_dry_kg and water_carried_kg), below the \
                      plausible minimum {min:.3} kg m^2 (m × ({MIN_GYRATION_RADIUS_M} m)²): raise {name} or \
                      water_inertia, or bring the CG and CB nearer the origin",
-                    self.water_inertia,
+                    super::Num(self.water_inertia),
                     r2.sqrt(),
+                    i_dry = super::Num(i_dry),
+                    i_o = super::Num(i_o),
+                    m = super::Num(m),
                 )));
             }
         }

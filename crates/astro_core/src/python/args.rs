@@ -4,7 +4,7 @@
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyByteArray, PyBytes, PyDict, PyFrozenSet, PyList, PyMemoryView, PySet, PyString, PyTuple};
+use pyo3::types::{PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMemoryView, PySet, PyString, PyTuple};
 
 pub(super) fn err(msg: String) -> PyErr {
     PyValueError::new_err(msg)
@@ -52,6 +52,22 @@ pub(super) fn byte_string(obj: &Bound<'_, PyAny>) -> bool {
     obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() || obj.is_instance_of::<PyMemoryView>()
 }
 
+/// Is `item` numpy's `masked` (what iterating a masked array gives at a masked element)?
+/// Converted, it is NaN with numpy's "converting a masked element to nan" warning, or the
+/// value hidden under the mask; refused by name instead, as the batch calls refuse a masked
+/// count. Exact ints and floats are no such thing and skip the look-up; numpy is looked up
+/// once, only for another kind of item.
+fn is_masked(item: &Bound<'_, PyAny>) -> bool {
+    if item.is_exact_instance_of::<PyFloat>() || item.is_exact_instance_of::<PyInt>() {
+        return false;
+    }
+    static MASKED: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    match MASKED.get_or_try_init(item.py(), || item.py().import("numpy.ma").and_then(|ma| ma.getattr("masked")).map(Bound::unbind)) {
+        Ok(m) => item.is(m.bind(item.py())),
+        Err(_) => false, // no numpy: nothing is masked
+    }
+}
+
 /// What the values of a sequence are: integers (bytes welcome) or numbers (bytes refused).
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub(super) enum Values {
@@ -61,8 +77,8 @@ pub(super) enum Values {
 
 /// A sequence of exactly N values, each through `conv` (named `name[i]`): tuples and lists on
 /// a fast path; sets, dicts and strings refused (and bytes unless the values are
-/// integers); a memoryview only 1-D; a sized object's length checked first; an iterator
-/// read for at most N + 1 items.
+/// integers); a masked element (numpy's `masked`) refused by name; a memoryview only 1-D; a
+/// sized object's length checked first; an iterator read for at most N + 1 items.
 #[inline(always)]
 pub(super) fn seq_of<T: Copy + Default, const N: usize>(
     obj: &Bound<'_, PyAny>,
@@ -71,6 +87,15 @@ pub(super) fn seq_of<T: Copy + Default, const N: usize>(
     conv: impl Fn(&Bound<'_, PyAny>, &dyn Fn() -> String) -> PyResult<T>,
 ) -> PyResult<[T; N]> {
     let mut out = [T::default(); N];
+    let kind = if what == Values::Integers { "integers" } else { "numbers" };
+    // each item through `conv`, a masked one refused first, as "= masked is not an integer"
+    let conv = |item: &Bound<'_, PyAny>, i: usize| -> PyResult<T> {
+        if is_masked(item) {
+            let a = if what == Values::Integers { "an integer" } else { "a number" };
+            return Err(err(format!("{name}[{i}] = masked is not {a}")));
+        }
+        conv(item, &|| format!("{name}[{i}]"))
+    };
     let check_len = |n: usize| -> PyResult<()> {
         if n != N {
             Err(err(format!("{name} must have {N} values, got {n}")))
@@ -81,16 +106,15 @@ pub(super) fn seq_of<T: Copy + Default, const N: usize>(
     if let Ok(t) = obj.cast::<PyTuple>() {
         check_len(t.len())?;
         for (i, item) in t.iter().enumerate() {
-            out[i] = conv(&item, &|| format!("{name}[{i}]"))?;
+            out[i] = conv(&item, i)?;
         }
     } else if let Ok(l) = obj.cast::<PyList>() {
         check_len(l.len())?;
         for (i, item) in l.iter().enumerate() {
-            out[i] = conv(&item, &|| format!("{name}[{i}]"))?;
+            out[i] = conv(&item, i)?;
         }
     } else {
         let py = obj.py();
-        let kind = if what == Values::Integers { "integers" } else { "numbers" };
         let msg = || format!("{name} must be a sequence of {N} {kind}, got {}", repr(obj));
         if unordered(obj) || (what == Values::Numbers && byte_string(obj)) {
             return Err(err(msg()));
@@ -116,7 +140,7 @@ pub(super) fn seq_of<T: Copy + Default, const N: usize>(
         }
         check_len(items.len())?;
         for (i, item) in items.iter().enumerate() {
-            out[i] = conv(item, &|| format!("{name}[{i}]"))?;
+            out[i] = conv(item, i)?;
         }
     }
     Ok(out)
@@ -154,20 +178,18 @@ pub(super) fn nearest<'a>(key: &str, known: &[&'a str]) -> Option<&'a str> {
 }
 
 /// ValueError for the first key of `d` not in `known`, named `{name} has an unknown entry
-/// "key"` with a "did you mean" hint; keys are compared as the strings they are (a non-string
-/// key is unknown by its repr).
+/// 'key'` (the key's repr, cut as [`repr`] cuts one) with a "did you mean" hint; keys are
+/// compared as the strings they are (a non-string key is always unknown).
 pub(super) fn no_unknown_keys(d: &Bound<'_, PyDict>, name: &str, known: &[&str]) -> PyResult<()> {
     for k in d.keys() {
         let s: Option<String> = k.extract().ok();
         if s.as_deref().is_some_and(|s| known.contains(&s)) {
             continue;
         }
-        let shown = match &s {
-            Some(s) => format!("{s:?}"),
-            None => repr(&k),
-        };
-        let hint = s.as_deref().and_then(|s| nearest(s, known)).map(|n| format!(" (did you mean {n:?}?)")).unwrap_or_default();
-        return Err(err(format!("{name} has an unknown entry {shown}{hint}")));
+        // Python's repr, as the reference shows a key: one line whatever the key holds
+        let hint = s.as_deref().and_then(|s| nearest(s, known));
+        let hint = hint.map(|n| format!(" (did you mean {}?)", repr(PyString::new(d.py(), n).as_any()))).unwrap_or_default();
+        return Err(err(format!("{name} has an unknown entry {}{hint}", repr(&k))));
     }
     Ok(())
 }
