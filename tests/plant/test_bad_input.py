@@ -766,3 +766,18 @@ def test_given_a_masked_array_with_nothing_masked_then_it_is_its_values():
     p = astro_core.Plant(seed=0)
     p.set_velocity(velocity=np.ma.array([0.5, 0.0, 0.0], mask=[0, 0, 0]))
     assert p.truth().velocity[0] == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("call", [
+    lambda p: p.set_pose(roll=np.ma.masked),
+    lambda p: p.step([0] * 8, np.ma.masked),
+    lambda p: p.push(np.ma.masked, 1.0, force=[1.0, 0.0, 0.0]),
+], ids=["set_pose-roll", "step-dt", "push-t_start"])
+def test_given_a_masked_single_number_then_refused_naming_it_without_a_warning(call):
+    # GIVEN numpy's masked constant where one number is meant WHEN passed THEN a ValueError
+    # naming the argument, as for a masked element of a vector, and no numpy warning
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match=r"= masked is not a number"):
+            call(astro_core.Plant(seed=0))

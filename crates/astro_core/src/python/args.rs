@@ -57,7 +57,7 @@ pub(super) fn byte_string(obj: &Bound<'_, PyAny>) -> bool {
 /// value hidden under the mask; refused by name instead, as the batch calls refuse a masked
 /// count. Exact ints and floats are no such thing and skip the look-up; numpy is looked up
 /// once, only for another kind of item.
-fn is_masked(item: &Bound<'_, PyAny>) -> bool {
+pub(crate) fn is_masked(item: &Bound<'_, PyAny>) -> bool {
     if item.is_exact_instance_of::<PyFloat>() || item.is_exact_instance_of::<PyInt>() {
         return false;
     }

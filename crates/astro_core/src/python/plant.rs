@@ -18,7 +18,7 @@ use crate::plant::rigid_body::{quat_zyx, rot_of};
 use crate::plant::{check_motors, LeakBox, Num, Params, Plant, PlantError, Reading, Truth, PARAM_TABLE};
 use nalgebra::Vector3;
 
-use super::args::{seq_of, shortened, unordered, Values};
+use super::args::{is_masked, seq_of, shortened, unordered, Values};
 
 fn err(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
@@ -99,6 +99,10 @@ fn float(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     if obj.is_instance_of::<PyBool>() {
         // an int to Python, but True as a force or an angle is a slip (the controller refuses it too)
         return Err(bad(obj, |r| format!("{name} must be a number, got {r}")));
+    }
+    if is_masked(obj) {
+        // numpy.ma.masked would convert to NaN with a warning: refused by name, as in a vector
+        return Err(err(format!("{name} = masked is not a number")));
     }
     obj.extract().map_err(|e| {
         bad_value(obj, e, |f, r| match f {
