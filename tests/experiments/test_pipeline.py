@@ -232,6 +232,7 @@ def test_cli_params_the_plant_refuses_are_refused_before_out_is_made(fake_core, 
     assert cli.main(["--out", str(out), "--scenario", "roll_step", "--params", str(params)]) == 2
     err = capsys.readouterr().err
     assert "unknown plant parameter 'no_such_param'" in err and err.count("\n") == 1
+    assert err.startswith(f"astro-experiments: error: --params {params}: ")  # where it came from
     assert not flown and not out.exists()
 
 

@@ -172,7 +172,8 @@ def main(argv=None) -> int:
         if args.params == "":  # no file named: not "the fitted set"
             raise ValueError(f"--params must name a TOML file, got {args.params!r}")
         params, note = run.resolve_params(args.params, use_defaults=args.defaults)
-        backend.check_params(params)  # a value the plant refuses: refused before --out is made
+        # a value the plant refuses: refused before --out is made, naming where it came from
+        backend.check_params(params, source=f"--params {args.params}" if args.params else None)
         selected = run.select(prog, names)
         # report.md and every figure this selection draws: one that exists (without
         # --force) or is a folder is refused now, not after the runs have been flown
