@@ -142,7 +142,10 @@ def test_name_taken_warning_checks_both_files_of_the_pair(tmp_path):
 
 
 @pytest.mark.parametrize("name,needle", [(".dat", "has no file name before its extension"),
-                                         (".hidden.dat", "starts with '.'")])
+                                         (".CSV", "has no file name before its extension"),
+                                         (".hidden.dat", "starts with '.' \\(a hidden file\\)"),
+                                         (".hidden", "starts with '.' \\(a hidden file\\)"),
+                                         (".txt", "starts with '.' \\(a hidden file\\)")])
 def test_a_name_without_a_proper_file_name_is_refused_and_the_old_one_kept(tmp_path, name, needle):
     # GIVEN a station whose data file is run.dat
     s = StationState()

@@ -3,6 +3,8 @@
 import asyncio
 import time
 
+import pytest
+
 from astro.pivecs import Side, Status, memory_link_pair
 from astro.pivecs.dispatcher import Endpoint
 from astro.station.console import SecsConsole
@@ -565,3 +567,147 @@ def test_the_footer_keeps_its_full_labels_in_a_wide_terminal(tmp_path):
     row = asyncio.run(_footer(tmp_path, (160, 40)))
     # THEN the labels are the full ones, and the palette key is there
     assert "p Set proportional gains" in row and "^p palette" in row
+
+
+def panel_rows(app, selector: str) -> list[str]:
+    """The rows a panel shows on screen, inside its border and padding."""
+    box = app.query_one(selector).content_region
+    return [line[box.x:box.right].rstrip() for line in screen_lines(app)[box.y:box.bottom]]
+
+
+def wrapped_rows(app, selector: str) -> int:
+    """How many more rows a panel shows than its text has lines (0: none wrapped)."""
+    text = app.query_one(selector).render()
+    lines = str(text.plain if hasattr(text, "plain") else text).split("\n")
+    return len([r for r in panel_rows(app, selector)]) - len(lines)
+
+
+def in_row(row: str, values: list[str]) -> bool:
+    """Whether `values` stand one after the other on `row` (one row: none wrapped away)."""
+    words = row.split()
+    return any(words[i:i + len(values)] == values for i in range(len(words)))
+
+
+async def _panel_rows_fit(tmp_path, size):
+    app, veh, frames = make(tmp_path)
+    # the widest values each row can show: gauges 4095, gyro counts 0 (−89.67 … −90.22 °/s),
+    # hand controllers at 0 (−128 from centre), a long time since last heard
+    veh.on_request("TXPGAUGE", lambda: (4095, 4095, 4095, 4095))
+    veh.on_request("TXGYROS", lambda: (0, 0, 0))
+    async with app.run_test(size=size) as pilot:
+        app.engine.call(app.engine.protocol.set_hand_controllers, [0] * 3, [0] * 3)
+        await pilot.press("s")
+        s = app.engine.state
+        assert await until(pilot, veh, lambda: s.gauges is not None and s.gyros is not None)
+        await pump(pilot, veh, 0.4)  # past a refresh
+        # WHEN the three panels are read off the screen
+        uplink = panel_rows(app, "#uplink")
+        middle = panel_rows(app, "#attitude")
+        # THEN each triple (and the four gauges) is whole on one row, with its label
+        rows = "\n".join(uplink)
+        assert any(r.startswith("THC:") and in_row(r, ["-128"] * 3) for r in uplink), rows
+        assert any(r.startswith("RHC:") and in_row(r, ["-128"] * 3) for r in uplink), rows
+        assert any(in_row(r, ["-89.67", "-89.74", "-90.22"]) for r in uplink), rows
+        assert any(in_row(r, ["4095"] * 4) for r in uplink), rows
+        assert any("Gyros" in r and "°/s" in r for r in uplink), rows
+        # AND the link rows are whole: rx with tx, "heard" with its "s ago"
+        rows = "\n".join(middle)
+        assert any("rx" in r and "/s" in r and "tx" in r for r in middle), rows
+        assert any("heard" in r and r.endswith("s ago") for r in middle), rows
+        # AND no row of any panel wrapped onto a second line
+        for panel in ("#status", "#attitude", "#uplink"):
+            assert wrapped_rows(app, panel) == 0, (panel, panel_rows(app, panel))
+
+
+@pytest.mark.parametrize("size", [(80, 24), (120, 40), (200, 50)])
+def test_panel_rows_are_whole_in_80_120_and_200_columns(tmp_path, size):
+    # GIVEN the console with the uplink display on, in a terminal of `size`
+    asyncio.run(_panel_rows_fit(tmp_path, size))
+
+
+async def _waiting_for_dump(tmp_path):
+    app, veh, frames = make(tmp_path)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await take_data(pilot, veh)  # a run the vehicle saw
+        await pump(pilot, veh)
+        assert "TAKING DATA" in str(app.query_one("#status").render())
+        # WHEN switch 8 goes off and the vehicle has not started its dump (here: it never
+        # says it is dumping, as when the link is lost)
+        await pilot.press("8")
+        await pump(pilot, veh, 0.4)
+        status = "\n".join(panel_rows(app, "#status"))
+        # THEN the status panel says the run waits for its dump, not that data is idle
+        assert app.engine.call(app.engine.protocol.unsaved) == (
+            "data run ended but its dump has not started")
+        assert "RUN ENDED" in status and "waiting for the dump" in status, status
+        assert "idle" not in status, status
+        # AND it fits the 80-column panel (no row wrapped)
+        assert wrapped_rows(app, "#status") == 0, status
+        # AND the quit warning says the same
+        await pilot.press("escape")
+        await pump(pilot, veh, 0.3)
+        assert "data run ended but its dump has not started" in str(app.query_one("#message").render())
+        assert app.is_running
+
+
+def test_the_status_panel_shows_a_run_waiting_for_its_dump(tmp_path):
+    # GIVEN a console whose data run ended (switch 8 off) before its dump began
+    asyncio.run(_waiting_for_dump(tmp_path))
+
+
+def test_the_data_status_names_each_pending_state():
+    from astro.station.console import data_status
+    from astro.station.state import TKDATA, Dump, StationState
+
+    # GIVEN a station in each data state
+    s = StationState()
+    # WHEN nothing is pending THEN idle
+    assert data_status(s) == "idle"
+    # WHEN a run ended and its dump has not started (the quit warning's pending state)
+    pending = "data run ended but its dump has not started"
+    assert "waiting for the dump" in data_status(s, pending)
+    # WHEN an earlier dump was written and a later run waits: not "idle (last run …)"
+    s.dumps_done, s.dump = 1, Dump(announced=2, gauges=[(1,) * 4] * 2, gyros=[(1,) * 3] * 2, finished=True)
+    assert "idle" not in data_status(s, pending) and "waiting for the dump" in data_status(s, pending)
+    assert "idle" in data_status(s) and "last run 2 samples" in data_status(s)
+    # WHEN taking data the vehicle has seen, or one it has not yet (nothing to lose)
+    s.switches = TKDATA
+    assert "TAKING DATA" in data_status(s, "data run in progress (switch 8 on)")
+    assert "TAKING DATA" in data_status(s) and "not seen" in data_status(s)
+    # WHEN dumping THEN the counters, gauges/gyros of the announced count
+    s.switches, s.dump = 0, Dump(announced=9, gauges=[(1,) * 4] * 3, gyros=[(1,) * 3] * 2)
+    assert "DUMPING" in data_status(s, "dump in progress") and "3/2 of 9" in data_status(s, "x")
+
+
+def test_every_panel_row_fits_the_columns_a_panel_has_at_80():
+    from rich.text import Text
+
+    from astro.station.console import PANEL_COLUMNS, attitude_text, status_text, uplink_text
+    from astro.station.state import TKDATA, Dump, StationState
+
+    # GIVEN a station whose every value is at its widest: leaks in every box, gains 255,
+    # angles at their limits, hand controllers at 0, gyro counts 0, gauges 4095, a dump of
+    # 65535 samples, a long time since last heard, a lost link
+    s = StationState(status=0x0E, iris=15, euler_des=[-180, -90], display=True, link_lost=True,
+                     thc=[0] * 3, rhc=[0] * 3, gyros=(0, 0, 0), gauges=(4095,) * 4,
+                     attitude=(-179.9, -89.9, 999.99), switches=0xFF, dumps_done=1)
+    s.gains.prop = s.gains.rate = s.gains.depth = [255] * 3
+    s.gains.integral = [255] * 2
+    s.link.rx_rate = s.link.tx_rate = 999.9
+    s.link.bad_messages, s.link.last_heard = 99999, 0.0
+    gauges, gyros = [(4095,) * 4] * 65535, [(0,) * 3] * 65535
+    texts = {"uplink": uplink_text(s), "attitude": attitude_text(s, 99999.0)}
+    # WHEN the data status is in each of its states
+    for dump, switches, pending in (
+        (Dump(announced=65535, gauges=gauges, gyros=gyros), 0, "dump in progress"),
+        (None, TKDATA, "data run in progress"), (None, TKDATA, None),
+        (None, 0, "data run ended but its dump has not started"),
+        (Dump(announced=65535, gauges=gauges, gyros=gyros, finished=True), 0, None),
+        (None, 0, None),
+    ):
+        s.dump, s.switches = dump, switches
+        texts[f"status {switches} {pending}"] = status_text(s, pending)
+    # THEN every row fits the columns inside a panel at 80 (a long file name aside)
+    for what, text in texts.items():
+        for row in Text.from_markup(text).plain.split("\n"):
+            assert len(row) <= PANEL_COLUMNS, (what, row)

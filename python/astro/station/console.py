@@ -62,20 +62,27 @@ FOOTER_SHORT = {"a": "File", "e": "Euler", "t": "Send Euler", "p": "Prop", "r": 
 BELL_EVERY = 2.0  # s between bells while an alarm stands (the 1990 loop beeped every pass)
 
 
+# Every row of the three panels fits PANEL_COLUMNS, the columns inside a panel's border and
+# padding at 80 (a third of the screen), so none wraps: a value that would not fit beside its
+# label goes on a row of its own under it (gyros, gauges, the data status's details).
+PANEL_COLUMNS = 22
+
+
 def _fmt_gains(values) -> str:
-    # 0..255 in three columns: a label and three gains fit the 22 columns a panel has at 80
+    # 0..255 in three columns: a label and three gains fit PANEL_COLUMNS
     return " ".join(f"{v:3d}" for v in values)
 
 
-def status_text(s: StationState) -> str:
-    """The Fig. 2.3.3 panel as text (also used by the headless printer's tests)."""
+def status_text(s: StationState, pending: str | None = None) -> str:
+    """The Fig. 2.3.3 panel as text; `pending` is what quitting now would lose
+    (StationProtocol.unsaved), for the data status."""
     leaks = s.leaks()
     lines = []
     for box in ("control", "camera", "battery"):
         mark = "[b white on red] WATER! [/]" if box in leaks else "[green]dry[/]"
         lines.append(f"{box.capitalize():8s} box  {mark}")
     lines.append("")
-    lines.append(f"Data      {data_status(s)}")
+    lines.append(f"Data      {data_status(s, pending)}")
     lines.append(f"Aperture  {s.iris:02X}")
     # roll and pitch on lines of their own: together they wrap at 80 columns
     lines.append(f"Roll des  {s.euler_des[0]:4d}°")
@@ -85,22 +92,30 @@ def status_text(s: StationState) -> str:
     lines.append(f"Rate      {_fmt_gains(g.rate)}")
     lines.append(f"Intgrl    {_fmt_gains(g.integral)}")
     lines.append(f"Depth     {_fmt_gains(g.depth)}")
-    lines.append(f"File      {s.data_file or '(automatic name)'}")
+    lines.append(f"File      {s.data_file or '(automatic)'}")
     if s.last_file:
         lines.append(f"Last file {s.last_file}")
     return "\n".join(lines)
 
 
-def data_status(s: StationState) -> str:
-    """Data taking / dump status with the sample counters (RX_PGauge p, RX_Gyros g)."""
+def data_status(s: StationState, pending: str | None = None) -> str:
+    """Data taking / dump status with the sample counters (RX_PGauge p, RX_Gyros g): the
+    state, and on a row of its own below the details. `pending` is what quitting now would
+    lose (StationProtocol.unsaved, the quit warning's words; None: nothing), so the panel
+    names the same pending states the quit warning does: a dump in progress, a run in
+    progress, a run ended whose dump has not started (link lost, or not yet begun)."""
     d = s.dump
     if d is not None and not d.finished:
-        return f"[b yellow]DUMPING[/] {len(d.gauges)}/{len(d.gyros)} of {d.announced}"
+        return f"[b yellow]DUMPING[/]\n{len(d.gauges)}/{len(d.gyros)} of {d.announced}"
     if s.switches & TKDATA:
+        if pending is None:  # the vehicle never saw it: no run yet, nothing to lose (unsaved)
+            return "[b yellow]TAKING DATA[/]\nnot seen by vehicle"
         return "[b yellow]TAKING DATA[/]"
+    if pending is not None:  # neither dumping nor taking data: a run ended, its dump not begun
+        return "[b yellow]RUN ENDED[/]\nwaiting for the dump"
     if s.dumps_done:
         n = len(d.complete_samples()) if d is not None else 0
-        return f"idle (last run {n} samples)"
+        return f"idle\nlast run {n} samples"
     return "idle"
 
 
@@ -108,12 +123,13 @@ def uplink_text(s: StationState) -> str:
     """The optional `s` display: THC, RHC, switches, gyros (°/s), gauges (counts)."""
     if not s.display:
         return "[dim]uplink display off (s)[/]"
+    # (each row within PANEL_COLUMNS: the gyro rates and the four gauges under their labels)
     thc = " ".join(f"{v - HC_CENTRE:4d}" for v in s.thc)
     rhc = " ".join(f"{v - HC_CENTRE:4d}" for v in s.rhc)
-    gyro = "  ".join(f"{r:6.2f}" for r in gyro_rates_dps(s.gyros)) if s.gyros else "—"
+    gyro = " ".join(f"{r:6.2f}" for r in gyro_rates_dps(s.gyros)) if s.gyros else "—"
     gauges = " ".join(f"{v:4d}" for v in s.gauges) if s.gauges else "—"
-    return (f"THC:      {thc}\nRHC:      {rhc}\nSwitches: {s.switches:02X}\n"
-            f"Gyros:    {gyro} °/s\nPGauges:  {gauges}")
+    return (f"THC:  {thc}\nRHC:  {rhc}\nSwitches: {s.switches:02X}\n"
+            f"Gyros (°/s):\n{gyro}\nPGauges:\n{gauges}")
 
 
 def attitude_text(s: StationState, now: float) -> str:
@@ -126,8 +142,9 @@ def attitude_text(s: StationState, now: float) -> str:
     L = s.link
     heard = "never" if L.last_heard is None else f"{now - L.last_heard:5.1f} s ago"
     state = "[b white on red] LINK LOST [/]" if s.link_lost else "[green]up[/]"
-    return (f"{att}\n\nLink  {state}\nrx {L.rx_rate:5.1f}/s  tx {L.tx_rate:5.1f}/s\n"
-            f"bad {L.bad_messages}   heard {heard}")
+    # (each row within PANEL_COLUMNS: bad messages and time since heard on rows of their own)
+    return (f"{att}\n\nLink  {state}\nrx {L.rx_rate:5.1f}/s tx {L.tx_rate:5.1f}/s\n"
+            f"bad   {L.bad_messages}\nheard {heard}")
 
 
 _WRAP_CONSOLE = Console(file=io.StringIO())  # rich wraps with it (no output)
@@ -315,10 +332,13 @@ class SecsConsole(App):
         if self.gamepad is not None:
             thc, rhc = self.gamepad.read()
             self.engine.call(self.engine.protocol.set_hand_controllers, thc, rhc)
-        s = self.engine.snapshot()
+        # the state and what quitting now would lose (the quit warning's words, which the
+        # data status follows), taken together so the two agree
+        p = self.engine.protocol
+        s, pending = self.engine.call(lambda: (p.state.snapshot(), p.unsaved()))
         now = self.engine.clock()
         status = self.query_one("#status", Static)
-        status.update(status_text(s))
+        status.update(status_text(s, pending))
         status.set_class(bool(s.leaks()), "alarm")
         att = self.query_one("#attitude", Static)
         att.update(attitude_text(s, now))
@@ -339,7 +359,7 @@ class SecsConsole(App):
             self.query_one(f"#chart-{q}", Sparkline).data = data
             rng = f"{min(data):.1f}…{max(data):.1f}" if recent else "—"
             self.query_one(f"#label-{q}", Static).update(f"{q:5s} {rng} {unit}")
-        if self._quit_armed is not None and self.engine.call(self.engine.protocol.unsaved) is None:
+        if self._quit_armed is not None and pending is None:
             self._quit_armed = None  # the run was saved: the next quit needs no confirmation
         if not self._prompt_key and time.monotonic() >= self._said_until:
             self._show_messages([Text(line) for line in list(s.log)[-2:]])

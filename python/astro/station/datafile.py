@@ -257,12 +257,13 @@ def name_problem(name: str) -> str | None:
 def stem_problem(name: str) -> str | None:
     """Why `name` cannot name a run's files for want of a proper file name (None: it can).
 
-    It needs a name before its extension (`.dat` or `sub/` would write hidden `.dat` /
-    `.csv` files), and must not start with '.': such a file is hidden, and `.NAME.XXXXXXXX.tmp`
-    is what start-up clears away as the leftover of an interrupted write."""
+    It needs a name before its extension (`.dat`, `.csv` or `sub/` would write hidden `.dat` /
+    `.csv` files), and must not start with '.': such a file is hidden (`.hidden`, `.run.dat`),
+    and `.NAME.XXXXXXXX.tmp` is what start-up clears away as the leftover of an interrupted
+    write. Only a data file's extension alone (file_pair's `.dat` / `.csv`), or no name at
+    all, is "no file name"; any other name starting with '.' is said to be hidden."""
     base = os.path.basename(name)
-    stem = base.rsplit(".", 1)[0] if "." in base else base
-    if not stem:
+    if base in ("", ".") or base.lower() in (".dat", ".csv"):
         return "has no file name before its extension"
     if base.startswith("."):
         return "starts with '.' (a hidden file)"
