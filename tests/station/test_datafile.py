@@ -188,3 +188,21 @@ def test_csv_rows_carry_the_set_point_in_force_from_their_sample_on(tmp_path):
         desired = [tuple(r[2:4]) for r in list(csv.reader(fh))[1:]]
     assert desired == [("45", "0")] * 3 + [("10", "-10")] * 2
     assert datafile.read_1990(dat).euler == (45, 0)
+
+
+def test_a_raw_recording_gets_rate_columns_with_the_body_rates_sign():
+    # GIVEN one sample as the vehicle stores it with [vehicle] record = "raw": A/D counts, the
+    # roll and yaw counts 229 below 2048 (they fall with a positive body rate, RdAtoD flips
+    # them), the pitch count 229 above
+    row = (2048, 2048, 2048, 2048, 2048 - 229, 2048 + 229, 2048 - 229)
+    level = lambda g: (0.0, 0.0, 0.0)  # noqa: E731 (roll, pitch, depth: not what is tested)
+    # WHEN the CSV is made for a raw and for an adjusted recording
+    raw = list(csv.DictReader(datafile.format_csv((0, 0), [row], 0.4, level, raw_gyros=True).splitlines()))[0]
+    adj = list(csv.DictReader(datafile.format_csv((0, 0), [row], 0.4, level).splitlines()))[0]
+    # THEN the raw one reads all three as positive rates of about 10 deg/s (the station's
+    # formulas on the flipped counts), where read as adjusted counts roll and yaw are negative
+    rates = [float(raw[k]) for k in ("roll_rate_dps", "pitch_rate_dps", "yaw_rate_dps")]
+    assert all(9.0 < r < 11.0 for r in rates), rates
+    assert float(adj["roll_rate_dps"]) < -9.0 and float(adj["yaw_rate_dps"]) < -9.0
+    # AND the stored counts themselves are written as the vehicle sent them
+    assert raw["gyro_roll_counts"] == str(2048 - 229)

@@ -144,6 +144,7 @@ def _engine(cfg, link, clock):
         link_lost_after=st.link_lost_after, period_s=cfg.vehicle.period, data_dir=st.data_dir,
         file_pattern=st.file_pattern, counts_per_foot=st.counts_per_foot,
         depth_zero_counts=st.depth_zero_counts, min_answer_interval=st.min_answer_interval,
+        raw_gyros=cfg.vehicle.record == "raw",
     )
 
 

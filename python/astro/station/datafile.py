@@ -166,14 +166,23 @@ def read_1990_runs(path: str | os.PathLike) -> list[Run]:
 Setpoints = Sequence[tuple[int, tuple[int, int]]]
 
 
+def flipped_raw_gyros(counts: Sequence[int]) -> tuple[int, int, int]:
+    """Raw A/D gyro counts as RdAtoD's flip leaves them with no zero offsets: roll and yaw
+    0xFFF − count (their raw count falls with positive body rate), pitch as it is."""
+    r, p, y = counts
+    return 0xFFF - r, p, 0xFFF - y
+
+
 def format_csv(
     euler: Sequence[int], rows: Sequence[Row], period_s: float, attitude: AttitudeFn,
-    setpoints: Setpoints = (),
+    setpoints: Setpoints = (), raw_gyros: bool = False,
 ) -> str:
     """CSV text: one line per sample, time = index × `period_s` [s] (the vehicle's cycle).
 
     The desired angles of sample k are those of the last `setpoints` entry starting at or
-    before k, else `euler` (the run's angles at its start)."""
+    before k, else `euler` (the run's angles at its start). `raw_gyros`: the rows hold the
+    A/D counts (`[vehicle] record = "raw"`), whose roll and yaw fall with a positive rate, so
+    the rate columns flip them first as RdAtoD does (0xFFF − count; no zero offsets)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
@@ -184,7 +193,7 @@ def format_csv(
             desired = tuple(changes[i][1])
             i += 1
         roll, pitch, depth = attitude(row[:4])
-        rates = gyro_rates_dps(row[4:7])
+        rates = gyro_rates_dps(flipped_raw_gyros(row[4:7]) if raw_gyros else row[4:7])
         w.writerow(
             [k, f"{k * period_s:.3f}", desired[0], desired[1], *row]
             + [f"{roll:.3f}", f"{pitch:.3f}", f"{depth:.4f}"]
@@ -377,6 +386,7 @@ def write_run(
     period_s: float,
     attitude: AttitudeFn,
     setpoints: Setpoints = (),
+    raw_gyros: bool = False,
 ) -> tuple[str, str]:
     """Write the 1990 file and the CSV for one run; returns the two paths actually used.
 
@@ -393,7 +403,7 @@ def write_run(
         except FileExistsError:
             continue
         try:
-            write_new(csv_name, format_csv(euler, rows, period_s, attitude, setpoints))
+            write_new(csv_name, format_csv(euler, rows, period_s, attitude, setpoints, raw_gyros))
         except FileExistsError:
             os.unlink(dat)
             continue

@@ -72,6 +72,7 @@ class StationProtocol:
         counts_per_foot: float = 14.0,
         depth_zero_counts: float = 2048.0,
         min_answer_interval: float = 0.05,
+        raw_gyros: bool = False,
     ) -> None:
         from .units import attitude_fn
 
@@ -81,6 +82,7 @@ class StationProtocol:
         self.resend_after = resend_after
         self.link_lost_after = link_lost_after
         self.period_s = period_s
+        self.raw_gyros = raw_gyros  # the vehicle stores A/D counts ([vehicle] record = "raw")
         self.data_dir = data_dir
         self.file_pattern = file_pattern
         self.attitude = attitude or attitude_fn(counts_per_foot, depth_zero_counts)
@@ -597,7 +599,7 @@ class StationProtocol:
         csv_problem = ""
         try:
             dat, csv_name = datafile.write_run(name, d.euler, rows, self.period_s, self.attitude,
-                                               d.setpoints)
+                                               d.setpoints, raw_gyros=self.raw_gyros)
         except datafile.CsvNotWritten as e:
             # the 1990 file is complete on disk: say exactly what was and was not saved
             dat, csv_name = e.dat, None
