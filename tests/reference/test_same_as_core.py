@@ -108,6 +108,9 @@ CASES = {
     "batch-thc-wrong-width": lambda mod: mod.step_batch(mod.Controller(), GA, RA, thc=np.zeros((2, 2))),
     "batch-object-dtype-huge": lambda mod: mod.step_batch(mod.Controller(), np.array([[10**30, 1, 2, 3]], object), RA[:1]),
     "batch-none-gyros": lambda mod: mod.step_batch(mod.Controller(), GA, None),
+    "batch-unknown-field": lambda mod: mod.step_batch(mod.Controller(), GA, RA, fields=["motorz"]),
+    "batch-unknown-field-quote": lambda mod: mod.step_batch(mod.Controller(), GA, RA, fields=['a"b\n']),
+    "batch-unknown-field-long": lambda mod: mod.step_batch(mod.Controller(), GA, RA, fields=["m" * 300]),
     "bank-object-dtype": lambda mod: mod.step_bank(mod.ControllerBank(2), GA.astype(object), RA),
     "batch-empty-object-1-D": lambda mod: len(mod.step_batch(mod.Controller(), np.zeros(0, object), np.zeros((0, 3)))["motors"]),
     # 3c: a list or a tuple too long is counted; another iterable is read one item past

@@ -37,7 +37,7 @@ def _field_names(fields) -> tuple:
         if not isinstance(name, str):
             raise ValueError(f"fields entries must be strings, got {name!r}")
         if name not in FIELDS:
-            raise ValueError(f"fields: unknown field {name!r} (known: {', '.join(FIELDS)})")
+            raise ValueError(f"fields: unknown field {validate.short_repr(name)} (known: {', '.join(FIELDS)})")
     return tuple(n for n in FIELDS if n in names)
 
 

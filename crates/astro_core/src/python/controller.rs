@@ -952,7 +952,7 @@ fn fields_arg(fields: Option<&Bound<'_, PyAny>>) -> PyResult<u32> {
             .map_err(|_| err(format!("fields entries must be strings, got {}", repr(&item))))?;
         match FIELDS.iter().position(|&n| n == name) {
             Some(i) => want |= 1 << i,
-            None => return Err(err(format!("fields: unknown field {name:?} (known: {})", FIELDS.join(", ")))),
+            None => return Err(err(format!("fields: unknown field {} (known: {})", repr(&item), FIELDS.join(", ")))),
         }
     }
     Ok(want)
