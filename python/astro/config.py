@@ -410,7 +410,8 @@ register(Section("gains", "Initial controller gains (Table 5.2.1); the station m
 ]))
 
 register(Section("plant", "The simulated vehicle (astro_core.Plant) used when no vehicle is attached.", [
-    Key("seed", int, 0, "random seed of sensor noise and disturbances", range=(0, 2**63 - 1)),
+    Key("seed", int, 0, "random seed of sensor noise and disturbances (Plant(seed=...) takes "
+        "0..2**64-1; a TOML integer stops at 2**63-1)", range=(0, 2**63 - 1)),
     Key("actuation_delay", float, 0.0, "thruster commands take effect this fraction of the "
         "control period after the sensors are read: 0 = at once (our loop), 0.75 = the 1990 "
         "vehicle, whose 8088 spent most of each cycle computing", unit="periods",
