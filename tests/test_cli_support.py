@@ -17,7 +17,21 @@ PROGRAMS = {
                                  "--print-config"],
     "astro-experiments --list": ["-m", "astro.experiments.cli", "--list"],
     "pivecs decode": ["-m", "astro.pivecs", "decode", "vehicle"] + ["C4 1E 2D 01 00"] * 3000,
+    # prints the image it wrote: a 1990 file of three samples, made fresh for each test
+    "astro-plot": lambda tmp: ["-m", "astro.experiments.plot_file", _run_1990(tmp),
+                               "--out", str(tmp / "r.png")],
 }
+
+
+def _run_1990(tmp) -> str:
+    path = tmp / "r.dat"
+    path.write_text("   0\t   0\n   3\n" + "2048\t2048\t2048\t2048\t2048\t2048\t2048\n" * 3)
+    return str(path)
+
+
+def _args(name, tmp):
+    a = PROGRAMS[name]
+    return a(tmp) if callable(a) else a
 
 
 def _run(args, **kw):
@@ -27,13 +41,13 @@ def _run(args, **kw):
 
 
 @pytest.mark.parametrize("name", PROGRAMS)
-def test_a_reader_that_closes_the_pipe_ends_the_program_quietly(name):
+def test_a_reader_that_closes_the_pipe_ends_the_program_quietly(name, tmp_path):
     # GIVEN a pipe whose reader has gone (`| head -1`, `| true`)
     r, w = os.pipe()
     os.close(r)
     try:
         # WHEN the program writes its output into it
-        p = _run(PROGRAMS[name], stdout=w)
+        p = _run(_args(name, tmp_path), stdout=w)
     finally:
         os.close(w)
     # THEN it exits 0 and says nothing (no traceback, no "error: Broken pipe")
@@ -42,12 +56,12 @@ def test_a_reader_that_closes_the_pipe_ends_the_program_quietly(name):
 
 
 @pytest.mark.parametrize("name", PROGRAMS)
-def test_a_full_disk_is_one_line_and_exit_1(name):
+def test_a_full_disk_is_one_line_and_exit_1(name, tmp_path):
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
     # GIVEN stdout on a full device  WHEN the program writes its output
     with open("/dev/full", "w") as full:
-        p = _run(PROGRAMS[name], stdout=full)
+        p = _run(_args(name, tmp_path), stdout=full)
     # THEN one line names what failed, exit 1
     assert p.returncode == 1
     assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
@@ -55,9 +69,9 @@ def test_a_full_disk_is_one_line_and_exit_1(name):
 
 
 @pytest.mark.parametrize("name", PROGRAMS)
-def test_a_closed_stdout_is_one_line_and_exit_1(name):
+def test_a_closed_stdout_is_one_line_and_exit_1(name, tmp_path):
     # GIVEN the program started with stdout closed (`>&-`)  WHEN it writes its output
-    p = _run(PROGRAMS[name], preexec_fn=lambda: os.close(1))
+    p = _run(_args(name, tmp_path), preexec_fn=lambda: os.close(1))
     # THEN one line, exit 1 (before: AttributeError: 'NoneType' object has no attribute 'write')
     assert p.returncode == 1
     assert p.stderr.strip().endswith("cannot write to standard output: it is closed")
@@ -92,3 +106,33 @@ def test_options_are_taken_only_as_spelled(parser, capsys):
     with pytest.raises((cli_support.UsageError, SystemExit)):
         p.parse_args(["--per", "0.1"])
     assert p.parse_args(["--period", "0.1"]).period == 0.1
+
+
+def test_astro_plot_saves_its_figure_even_when_stdout_is_lost(tmp_path):
+    # GIVEN stdout on a full device WHEN astro-plot draws a file THEN the image is there
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    with open("/dev/full", "w") as full:
+        p = _run(_args("astro-plot", tmp_path), stdout=full)
+    assert p.returncode == 1 and (tmp_path / "r.png").stat().st_size > 0
+
+
+def test_fit_check_keeps_its_status_when_the_reader_goes_and_says_a_full_disk():
+    # GIVEN the fitter's check on one seed (a few seconds): its status says whether every
+    # target is in band
+    args = ["-m", "astro.experiments.fit", "--check", "--seeds", "0"]
+    normal = _run(args, stdout=subprocess.DEVNULL)
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        # WHEN its reader has gone THEN it says nothing and keeps the check's own status
+        piped = _run(args, stdout=w)
+    finally:
+        os.close(w)
+    assert piped.stderr == "" and piped.returncode == normal.returncode
+    if os.path.exists("/dev/full"):
+        # AND on a full disk one line says so, exit 1
+        with open("/dev/full", "w") as full:
+            p = _run(args, stdout=full)
+        assert p.returncode == 1 and p.stderr.count("\n") == 1
+        assert "cannot write to standard output: No space left on device" in p.stderr

@@ -109,6 +109,27 @@ def discard_stdout() -> None:
         pass
 
 
+class LosableOutput:
+    """Program output that may be lost without losing the program's work: each call writes
+    through :func:`write_output` until one fails; from then on output is dropped and the
+    first failure kept (``lost``), so a fit still writes its result file and astro-plot
+    still saves every figure. ``status(prog)``: None while nothing was lost, else what
+    :func:`output_failed` returns for it."""
+
+    def __init__(self) -> None:
+        self.lost: OutputError | None = None
+
+    def __call__(self, text: str) -> None:
+        if self.lost is None:
+            try:
+                write_output(text)
+            except OutputError as e:
+                self.lost = e
+
+    def status(self, prog: str) -> int | None:
+        return None if self.lost is None else output_failed(prog, self.lost)
+
+
 def output_failed(prog: str, e: OutputError) -> int:
     """The exit status for an :class:`OutputError`: 0 and nothing said for a closed pipe
     (the reader has what it wanted), else one line on stderr and 1."""

@@ -772,7 +772,9 @@ def test_given_a_masked_array_with_nothing_masked_then_it_is_its_values():
     lambda p: p.set_pose(roll=np.ma.masked),
     lambda p: p.step([0] * 8, np.ma.masked),
     lambda p: p.push(np.ma.masked, 1.0, force=[1.0, 0.0, 0.0]),
-], ids=["set_pose-roll", "step-dt", "push-t_start"])
+    lambda p: p.set_pose(roll=np.ma.array(5.0, mask=True)),
+    lambda p: p.set_velocity([np.ma.masked_invalid(np.nan), 0.0, 0.0]),
+], ids=["set_pose-roll", "step-dt", "push-t_start", "set_pose-0-d", "set_velocity-0-d"])
 def test_given_a_masked_single_number_then_refused_naming_it_without_a_warning(call):
     # GIVEN numpy's masked constant where one number is meant WHEN passed THEN a ValueError
     # naming the argument, as for a masked element of a vector, and no numpy warning

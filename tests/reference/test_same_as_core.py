@@ -148,6 +148,10 @@ CASES = {
     "state-esum-masked-nothing": lambda mod: _restored(mod, esum=np.ma.array([0.0, 1.0], mask=[0, 0])),
     "fields-k-masked": lambda mod: _from_fields(mod, k=np.ma.array([0.0, 1.0, 2.0], mask=[0, 0, 1])),
     "gyros-masked": lambda mod: _motors(mod, G, np.ma.array(R, mask=[0, 1, 0])),
+    # a 0-d masked array hides its value as np.ma.masked does (masked_invalid, masked_greater)
+    "gyros-0-d-masked": lambda mod: _motors(mod, G, [np.ma.array(4000, mask=True), 2048, 2048]),
+    "state-esum-0-d-masked": lambda mod: _restored(mod, esum=[np.ma.array(5.0, mask=True), 0.0]),
+    "gyros-0-d-unmasked": lambda mod: _motors(mod, G, [np.ma.array(2048, mask=False), 2048, 2048]),
     # 3d: reprs
     "bank-repr": lambda mod: repr(mod.ControllerBank(3)),
     "controller-repr": lambda mod: repr(_panel_set(mod.Controller(), 0xEC)),

@@ -320,11 +320,12 @@ def fit(budget: int, seeds, start: dict, log=print, stages=None,
 
 
 def print_table(params, seeds, out=None) -> bool:
-    """Every target against its band for each seed (to ``out``, default the current
-    stdout); True if all are in band."""
+    """Every target against its band for each seed (to ``out``: a stream, or a callable
+    taking text; default the current stdout); True if all are in band."""
     from .report import table_text
 
     out = out or sys.stdout
+    emit = out if callable(out) and not hasattr(out, "write") else out.write
     ok_all = True
     prog = scenarios.load()
     scns = [prog.get(n) for n in runs_needed()]
@@ -332,16 +333,16 @@ def print_table(params, seeds, out=None) -> bool:
     for s in seeds:
         res = judge(run.run_many(scns, seed=s, params=params))
         ok_all &= all(ok for *_, ok in res)
-        out.write(f"seed {s}: {sum(ok for *_, ok in res)} of {len(res)} targets in band\n")
-        out.write(table_text(res) + "\n")
+        emit(f"seed {s}: {sum(ok for *_, ok in res)} of {len(res)} targets in band\n")
+        emit(table_text(res) + "\n")
         for t, v, ok in res:
             per.setdefault(t.key, [t, [], 0])[1].append(v)
             per[t.key][2] += ok
     if len(seeds) > 1:
-        out.write(f"over seeds {','.join(map(str, seeds))}: target, values, in band\n")
+        emit(f"over seeds {','.join(map(str, seeds))}: target, values, in band\n")
         for key, (t, vals, n_ok) in per.items():
-            out.write(f"{key:<28} {' '.join(f'{v:8.3g}' for v in vals)}  band {t.band_text():<22}"
-                      f" {n_ok}/{len(vals)}\n")
+            emit(f"{key:<28} {' '.join(f'{v:8.3g}' for v in vals)}  band {t.band_text():<22}"
+                 f" {n_ok}/{len(vals)}\n")
     return ok_all
 
 
@@ -452,7 +453,9 @@ def _check_writable(out: Path) -> None:
 
 
 def main(argv=None) -> int:
-    from astro.cli_support import tolerant_output
+    from astro.cli_support import LosableOutput, tolerant_output
+
+    say = LosableOutput()  # a lost stdout loses the table, never the fit's result file
 
     from .cli import _Parser, seed_value
 
@@ -519,12 +522,13 @@ def main(argv=None) -> int:
         if args.write:  # a search's result is not lost to a file it cannot write at the end
             _check_writable(out)
         if args.check:
-            print(f"plant parameters: {note}")
-            return 0 if print_table(start, seeds) else 1
+            say(f"plant parameters: {note}\n")
+            ok = print_table(start, seeds, say)
+            return say.status(ap.prog) or (0 if ok else 1)
         defaults = run.plant_defaults()
         params, scores = fit(args.budget, seeds, start, stages=args.stage, method=args.method,
                              objective=args.objective, sigma=args.sigma, source=source)
-        ok = print_table(params, seeds)
+        ok = print_table(params, seeds, say)
         if args.write:
             from .figures import write_text_atomic
 
@@ -535,11 +539,11 @@ def main(argv=None) -> int:
                                   force=True)
             except OSError as exc:
                 raise ValueError(f"--out {out}: cannot write it: {exc.strerror or exc}") from None
-            print(f"wrote {out}")
+            say(f"wrote {out}\n")
     except (ValueError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"{ap.prog}: error: {exc}\n")
         return 2
-    return 0 if ok else 1
+    return say.status(ap.prog) or (0 if ok else 1)
 
 
 if __name__ == "__main__":

@@ -256,7 +256,9 @@ def _run_number(s):
 
 
 def main(argv=None) -> int:
-    from astro.cli_support import tolerant_output
+    from astro.cli_support import LosableOutput, tolerant_output
+
+    say = LosableOutput()
 
     from .cli import _Parser
     from .figures import figure_format, save_figure
@@ -334,11 +336,12 @@ def main(argv=None) -> int:
             fig = plot(data, title(data, src.name, sample_times(data, args.period), run),
                        args.period, args.counts_per_foot, args.zero_counts)
             save_figure(fig, out, force=args.force)
-            print(out)
+            say(f"{out}\n")
     except (DataFileError, OSError) as exc:
         sys.stderr.write(f"astro-plot: error: {exc}\n")
         return 2
-    return 0
+    lost = say.status("astro-plot")  # every figure is saved even if stdout went away
+    return 0 if lost is None else lost
 
 
 if __name__ == "__main__":

@@ -18,7 +18,12 @@ def _masked(value) -> bool:
     float it is NaN, with numpy's warning; refused by name instead, as the core refuses it.
     numpy is not imported: without ``numpy.ma`` loaded, nothing is masked."""
     ma = sys.modules.get("numpy.ma")
-    return ma is not None and value is ma.masked
+    if ma is None:
+        return False
+    if value is ma.masked:
+        return True
+    # a 0-d masked array (np.ma.array(4000, mask=True), masked_invalid(nan)) hides its value too
+    return isinstance(value, ma.MaskedArray) and value.ndim == 0 and bool(value.mask)
 
 
 def real(value) -> float:
@@ -32,6 +37,8 @@ def integer(name: str, value) -> int:
     """An int, anything with __index__ (numpy integers), or a float with a whole value
     (2048.0, what numpy's rounding gives). NaN, 2048.5 and bools are refused; so is a value
     whose conversion raises TypeError or ValueError (docs/controller.md §8)."""
+    if _masked(value):  # a 0-d masked array has an __index__: the value under its mask
+        raise ValueError(f"{name} = masked is not an integer")
     wrong = f"{name} = {value!r} is not an integer"
     if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
         # float, numpy float16..longdouble: a whole value only (False for NaN and ±inf too);

@@ -61,11 +61,21 @@ pub(crate) fn is_masked(item: &Bound<'_, PyAny>) -> bool {
     if item.is_exact_instance_of::<PyFloat>() || item.is_exact_instance_of::<PyInt>() {
         return false;
     }
-    static MASKED: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
-    match MASKED.get_or_try_init(item.py(), || item.py().import("numpy.ma").and_then(|ma| ma.getattr("masked")).map(Bound::unbind)) {
-        Ok(m) => item.is(m.bind(item.py())),
-        Err(_) => false, // no numpy: nothing is masked
+    static MA: pyo3::sync::PyOnceLock<(Py<PyAny>, Py<PyAny>)> = pyo3::sync::PyOnceLock::new();
+    let py = item.py();
+    let Ok((masked, array)) = MA.get_or_try_init(py, || -> PyResult<_> {
+        let ma = py.import("numpy.ma")?;
+        Ok((ma.getattr("masked")?.unbind(), ma.getattr("MaskedArray")?.unbind()))
+    }) else {
+        return false; // no numpy: nothing is masked
+    };
+    if item.is(masked.bind(py)) {
+        return true;
     }
+    // a 0-d masked array (np.ma.array(4000, mask=True), masked_invalid(nan)) hides its value too
+    item.is_instance(array.bind(py)).unwrap_or(false)
+        && item.getattr("ndim").and_then(|n| n.extract::<usize>()).map(|n| n == 0).unwrap_or(false)
+        && item.getattr("mask").and_then(|m| m.is_truthy()).unwrap_or(false)
 }
 
 /// What the values of a sequence are: integers (bytes welcome) or numbers (bytes refused).
