@@ -19,7 +19,7 @@ motors: tuple[int, ...] = out.motors
 roll: float = out.roll + out.pitch
 again = ctl.step(np.asarray([2048] * 4), np.asarray([2048] * 3))
 batch = astro_core.step_batch(ctl, np.full((10, 4), 2048), np.full((10, 3), 2048))
-first: np.ndarray = batch["motors"]
+rows: int = batch["motors"].shape[0]
 plant = astro_core.Plant(seed=0)
 reading = plant.step(np.zeros(8, dtype=np.int64), 0.4)
 plant.push(0.0, 1.0, force=np.array([1.0, 0.0, 0.0]))

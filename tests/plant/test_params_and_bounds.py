@@ -42,7 +42,7 @@ def test_given_inertia_below_the_minimum_about_the_cg_when_plant_then_value_erro
 
 def test_given_the_defaults_and_the_fitted_set_then_accepted():
     # GIVEN the plant defaults and python/astro/experiments/fitted_params.toml
-    import tomllib
+    from astro.toml_compat import tomllib
     from pathlib import Path
     import astro.experiments
     toml = Path(astro.experiments.__file__).with_name("fitted_params.toml")
