@@ -111,20 +111,25 @@ def discard_stdout() -> None:
 
 class LosableOutput:
     """Program output that may be lost without losing the program's work: each call writes
-    through :func:`write_output` until one fails; from then on output is dropped and the
-    first failure kept (``lost``), so a fit still writes its result file and astro-plot
-    still saves every figure. ``status(prog)``: None while nothing was lost, else what
-    :func:`output_failed` returns for it."""
+    through :func:`write_output` (to ``stream``, default stdout looked up at each call) until
+    one fails; from then on output is dropped and the first failure kept (``lost``, also
+    passed once to ``on_lost``), so a fit still writes its result file, astro-plot still
+    saves every figure and a headless script still does its data work. ``status(prog)``:
+    None while nothing was lost, else what :func:`output_failed` returns for it."""
 
-    def __init__(self) -> None:
+    def __init__(self, stream=None, on_lost: Callable[[OutputError], None] | None = None) -> None:
+        self.stream = stream
+        self.on_lost = on_lost
         self.lost: OutputError | None = None
 
     def __call__(self, text: str) -> None:
         if self.lost is None:
             try:
-                write_output(text)
+                write_output(text, self.stream)
             except OutputError as e:
                 self.lost = e
+                if self.on_lost is not None:
+                    self.on_lost(e)
 
     def status(self, prog: str) -> int | None:
         return None if self.lost is None else output_failed(prog, self.lost)

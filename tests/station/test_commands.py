@@ -55,14 +55,22 @@ def test_gain_commands_store_and_send(key, text, attr, expected, msg):
         ("e", "181 0", "roll 181 is outside"),
         ("e", "0 -91", "pitch -91 is outside"),
         ("e", "", "needs 2"),
+        # only ASCII whole numbers, the field named: int() takes digit groups and other digits
+        ("p", "1_0 2 3", "roll '1_0' is not a whole number"),
+        ("p", "\u0663 2 3", "roll '\u0663' is not a whole number"),  # Arabic-Indic three
+        ("e", "45 \uff10", "pitch '\uff10' is not a whole number"),  # full-width zero
+        ("l", "40 40 ４０", "z '４０' is not a whole number"),
+        ("r", "+ 8 8", "roll '\\+' is not a whole number"),
     ],
 )
 def test_invalid_input_is_refused_and_changes_nothing(key, text, needle):
     s = StationState()
-    before = (list(s.gains.prop), list(s.gains.rate), list(s.gains.integral), list(s.euler_des))
+    gains = s.gains
+    before = (list(gains.prop), list(gains.rate), list(gains.integral), list(gains.depth),
+              list(s.euler_des))
     with pytest.raises(CommandError, match=needle):
         execute(s, key, text)
-    assert before == (s.gains.prop, s.gains.rate, s.gains.integral, s.euler_des)
+    assert before == (gains.prop, gains.rate, gains.integral, gains.depth, s.euler_des)
 
 
 def test_limits_are_accepted():
@@ -216,26 +224,6 @@ def test_a_confirms_the_pair_of_files_the_dump_will_write(tmp_path, given):
     out = execute(StationState(), "a", str(tmp_path / given))
     # THEN the confirmation names both files written: out.dat and out.csv
     assert out.note == f"data files {tmp_path / 'out.dat'} and {tmp_path / 'out.csv'}"
-
-
-@pytest.mark.parametrize(
-    "key,text,needle",
-    [
-        ("p", "1_0 2 3", "roll '1_0' is not a whole number"),  # int() takes digit groups
-        ("p", "\u0663 2 3", "roll '\u0663' is not a whole number"),  # Arabic-Indic three
-        ("e", "45 \uff10", "pitch '\uff10' is not a whole number"),  # full-width zero
-        ("l", "40 40 ４０", "z '４０' is not a whole number"),
-        ("r", "+ 8 8", "roll '\\+' is not a whole number"),
-    ],
-)
-def test_only_ascii_whole_numbers_are_accepted_naming_the_field(key, text, needle):
-    # GIVEN a station WHEN a gain or angle is typed with a digit group or non-ASCII digits
-    s = StationState()
-    before = (list(s.gains.prop), list(s.gains.rate), list(s.gains.depth), list(s.euler_des))
-    # THEN it is refused naming the field, and nothing changes
-    with pytest.raises(CommandError, match=needle):
-        execute(s, key, text)
-    assert before == (s.gains.prop, s.gains.rate, s.gains.depth, s.euler_des)
 
 
 def test_signed_ascii_whole_numbers_are_still_accepted():

@@ -30,7 +30,7 @@ import time
 from collections.abc import Callable
 from typing import TextIO
 
-from astro.cli_support import OutputError, write_output
+from astro.cli_support import LosableOutput, OutputError
 
 from .commands import CommandError
 from .engine import StationEngine
@@ -79,12 +79,12 @@ class HeadlessRunner:
         # called once when output first fails, with the error and whether the runner goes on
         # (a script does; keeping the link alive without output does not)
         self.on_output_lost = on_output_lost
-        self.output_lost: OutputError | None = None
         self.stop_signal: int | None = None  # set by a signal handler: no lock, no output
         self._keep_alive = False
         # sys.stdout when the runner starts, not when this module was imported (a caller may
         # have redirected it since)
         self.out = sys.stdout if out is None else out
+        self._say = LosableOutput(self.out, on_lost=self._lost)
         self.interval = telemetry_interval
         self.clock = engine.clock
         # station seconds per wall second: the runner sleeps in wall time (time.sleep) but
@@ -97,15 +97,17 @@ class HeadlessRunner:
         self.failures = 0
 
     # ---- output ------------------------------------------------------------------------
+    @property
+    def output_lost(self) -> OutputError | None:
+        """The first failure to write output (after it, output is discarded), or None."""
+        return self._say.lost
+
+    def _lost(self, e: OutputError) -> None:
+        if self.on_output_lost is not None:
+            self.on_output_lost(e, not self._keep_alive)
+
     def _print(self, line: str) -> None:
-        if self.output_lost is not None:
-            return  # discarded: the steps go on without it
-        try:
-            write_output(line + "\n", self.out)
-        except OutputError as e:
-            self.output_lost = e
-            if self.on_output_lost is not None:
-                self.on_output_lost(e, not self._keep_alive)
+        self._say(line + "\n")  # once lost, discarded: the steps go on without it
 
     def request_stop(self, signum: int) -> None:
         """For a signal handler: only a flag, which the next poll acts on (service raises
