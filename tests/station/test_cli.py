@@ -376,9 +376,9 @@ def test_a_file_pattern_with_control_characters_or_unknown_codes_is_refused(
 @pytest.mark.parametrize("pattern", ["r%%Q.dat", "run_%-d_%Ey.dat", "astro_%Y%m%d_%H%M%S.dat"])
 def test_a_file_pattern_of_known_codes_and_literal_percent_is_accepted(pattern):
     # GIVEN patterns of real strftime codes (with glibc's flags) or %%  THEN no problem
-    from astro.station.cli import file_pattern_problem
+    from astro.station.datafile import pattern_problem
 
-    assert file_pattern_problem(pattern) is None
+    assert pattern_problem(".", pattern) is None
 
 
 def test_headless_with_gamepad_true_warns_in_one_line_that_it_is_not_used(tmp_path, capsys,

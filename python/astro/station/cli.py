@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import signal
 import sys
 import time
-import unicodedata
 from collections.abc import Sequence
 
 from astro.cli_support import OneLineParser, UsageError, open_link, run_main, write_output
@@ -62,35 +60,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-# The strftime codes of C89, POSIX and glibc; anything else after a % (``%Q``, a lone ``%`` at
-# the end) is refused rather than kept as literal text, since it is almost surely a typo.
-STRFTIME_CODES = "aAbBcCdDeFgGhHIjklmMnpPrRsStTuUVwWxXyYzZ%"
-_CODE = re.compile(r"%[_\-0^#]?[0-9]*[EO]?(.?)", re.S)
-
-
-def _control(text: str) -> str | None:
-    """The first control character in ``text`` (a newline, a tab, ...), if any."""
-    return next((c for c in text if unicodedata.category(c) == "Cc"), None)
-
-
-def file_pattern_problem(pattern: str) -> str | None:
-    """Why ``[station] file_pattern`` is no file name pattern as text (None: it is): an
-    unknown % code, or a control character in it or in what it expands to (``%n``, ``%t``),
-    which would go into a file name and split the headless event lines. The folder and the
-    name it gives are datafile.pattern_problem's. NUL is left to that one."""
-    ch = _control(pattern.replace("\x00", ""))
-    if ch is not None:
-        return f"contains the control character {ch!r}"
-    for m in _CODE.finditer(pattern):
-        if m.group(1) == "" or m.group(1) not in STRFTIME_CODES:
-            return (f"has {m.group(0)!r}, which is no strftime code (write %% for a literal %)")
-    if "\x00" not in pattern:
-        ch = _control(time.strftime(pattern))
-        if ch is not None:
-            return f"expands to a name with the control character {ch!r} (%n is a newline, %t a tab)"
-    return None
-
-
 def _configure(args):
     from astro import config as cfgmod
 
@@ -116,8 +85,7 @@ def _configure(args):
     if problem:
         raise UsageError(f"data folder {cfg.station.data_dir!r} {problem}")
     # Checked now, not at dump time: a run whose file cannot be named would be lost.
-    problem = (file_pattern_problem(cfg.station.file_pattern)
-               or pattern_problem(cfg.station.data_dir, cfg.station.file_pattern))
+    problem = pattern_problem(cfg.station.data_dir, cfg.station.file_pattern)
     if problem:
         raise UsageError(f"[station] file_pattern {cfg.station.file_pattern!r} {problem}")
     return cfg

@@ -19,9 +19,11 @@ import errno
 import io
 import os
 import random
+import re
 import string
 import tempfile
 import time
+import unicodedata
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -302,6 +304,35 @@ def widest_name(data_dir: str, pattern: str) -> str:
     return max(names, key=lambda n: len(os.fsencode(os.path.basename(n))))
 
 
+# The strftime codes of C89, POSIX and glibc; anything else after a % (``%Q``, a lone ``%`` at
+# the end) is refused rather than kept as literal text, since it is almost surely a typo.
+STRFTIME_CODES = "aAbBcCdDeFgGhHIjklmMnpPrRsStTuUVwWxXyYzZ%"
+_CODE = re.compile(r"%[_\-0^#]?[0-9]*[EO]?(.?)", re.S)
+
+
+def _control(text: str) -> str | None:
+    """The first control character in ``text`` (a newline, a tab, ...), if any."""
+    return next((c for c in text if unicodedata.category(c) == "Cc"), None)
+
+
+def _pattern_text_problem(pattern: str) -> str | None:
+    """Why ``[station] file_pattern`` is no file name pattern as text (None: it is): an
+    unknown % code, or a control character in it or in what it expands to (``%n``, ``%t``),
+    which would go into a file name and split the headless event lines. NUL is the
+    caller's."""
+    ch = _control(pattern.replace("\x00", ""))
+    if ch is not None:
+        return f"contains the control character {ch!r}"
+    for m in _CODE.finditer(pattern):
+        if m.group(1) == "" or m.group(1) not in STRFTIME_CODES:
+            return (f"has {m.group(0)!r}, which is no strftime code (write %% for a literal %)")
+    if "\x00" not in pattern:
+        ch = _control(time.strftime(pattern))
+        if ch is not None:
+            return f"expands to a name with the control character {ch!r} (%n is a newline, %t a tab)"
+    return None
+
+
 def pattern_problem(data_dir: str, pattern: str) -> str | None:
     """Why `[station] file_pattern` cannot name data files in `data_dir` (None: it can).
 
@@ -309,6 +340,9 @@ def pattern_problem(data_dir: str, pattern: str) -> str | None:
     or a name that would be a hidden file."""
     if "\x00" in pattern:
         return "contains a NUL byte"
+    problem = _pattern_text_problem(pattern)
+    if problem:
+        return problem
     try:
         name = auto_name(data_dir, pattern)
     except ValueError as e:
