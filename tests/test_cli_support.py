@@ -136,3 +136,38 @@ def test_fit_check_keeps_its_status_when_the_reader_goes_and_says_a_full_disk():
             p = _run(args, stdout=full)
         assert p.returncode == 1 and p.stderr.count("\n") == 1
         assert "cannot write to standard output: No space left on device" in p.stderr
+
+
+HELP = {
+    "astro-run": ["-c", "from astro.station.cli import main; main()"],
+    "astro-vehicle": ["-c", "from astro.vehicle.cli import main; main()"],
+    "astro-experiments": ["-m", "astro.experiments.cli"],
+    "fit": ["-m", "astro.experiments.fit"],
+    "astro-plot": ["-m", "astro.experiments.plot_file"],
+    "pivecs": ["-m", "astro.pivecs"],
+}
+
+
+@pytest.mark.parametrize("name", HELP)
+def test_help_that_cannot_be_written_is_one_line_and_exit_1(name):
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    # GIVEN stdout on a full device  WHEN a program is asked for --help
+    with open("/dev/full", "w") as full:
+        p = _run([*HELP[name], "--help"], stdout=full)
+    # THEN it says so in one line and exits 1 (argparse alone drops the error and exits 0)
+    assert p.returncode == 1, p.stderr
+    assert p.stderr.count("\n") == 1
+    assert "cannot write to standard output: No space left on device" in p.stderr
+
+
+@pytest.mark.parametrize("name", HELP)
+def test_help_into_a_closed_pipe_is_quiet(name):
+    # GIVEN a pipe whose reader has gone  WHEN --help is written into it  THEN exit 0, silent
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        p = _run([*HELP[name], "--help"], stdout=w)
+    finally:
+        os.close(w)
+    assert (p.returncode, p.stderr) == (0, "")

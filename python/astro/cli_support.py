@@ -29,6 +29,18 @@ class _ExactOptions(argparse.ArgumentParser):
         kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
 
+    def _print_message(self, message, file=None):
+        # argparse drops a failed write of --help or --version (exit 0 with nothing shown);
+        # stdout's text goes through write_output so that failure is reported as any other
+        # program output's is. Other streams keep argparse's behaviour.
+        if file is not None and file is not sys.stdout:
+            return super()._print_message(message, file)
+        if message:
+            try:
+                write_output(message)
+            except OutputError as e:
+                sys.exit(output_failed(self.prog, e))
+
 
 class OneLineParser(_ExactOptions):
     """An argument parser whose errors are :class:`UsageError` (one line, no usage dump)."""
