@@ -38,6 +38,35 @@ def test_given_the_theta_e_example_then_the_doc_quotes_both_values_and_the_exact
     assert "6e-18" not in DOC
 
 
+def test_given_the_half_turn_example_then_both_give_10_where_a_literal_acos_gives_11():
+    # GIVEN §5.1's half-turn example: gauges (1651, 1651, 2247, 2643), desired (180°, −87°),
+    # P gains (1, 1, 3), P alone
+    g = [1651, 1651, 2247, 2643]
+    for mod in (astro_core, reference):
+        c = mod.Controller()
+        c.set_gains(p=(1, 1, 3))
+        c.set_euler(180, -87)
+        c.set_panel(0xC0)
+        # WHEN one cycle runs THEN the yaw term is 10, from 10.99998572…, as the doc says
+        o = c.step(g, [2048] * 3)
+        assert o.prop[2] == 10
+        assert -o.k[2] * o.theta_e * 3 / 10 == pytest.approx(10.99998572, abs=1e-8)
+        assert o.theta_e - 180 == pytest.approx(3.19e-6, abs=5e-9)
+    # AND the listing's acos of the closed-form arg (Eq. (14)) lands on 11.000052
+    y, x = g[0] - g[1], g[3] - g[2]
+    gc = math.atan2(y, x)
+    q = (g[2] + g[3]) // 2 - (g[0] + g[1]) // 2
+    bc = math.atan2(-q, int(x / math.cos(gc)))
+    gd, bd = euler_to_rad(180, -87)
+    cdb, cdg = math.cos(bd - bc), math.cos(gd - gc)
+    th = math.acos(max(-1.0, min(1.0, (cdb * (1.0 + cdg) + cdg - 1.0) / 2.0)))
+    k2 = math.sin(bd - bc) * (math.sin(gd) + math.sin(gc)) / (2.0 * math.sin(th))
+    literal = -(k2 * th * 180.0 / PI) * 3 / 10.0
+    assert literal == pytest.approx(11.000052, abs=1e-6)
+    for quoted in ("10.99998572", "11.000052", "3.19e-6°"):
+        assert quoted in DOC
+
+
 def test_given_the_batch_dtype_example_then_both_refuse_it_with_the_quoted_message():
     # GIVEN §11's quoted refusal of a dtype that is neither integer nor float
     m = re.search(r"\(`\"(gauges must be an integer array of shape \(N, 4\), got dtype dtype\('([^']+)'\))\"`", DOC)
