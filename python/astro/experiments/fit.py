@@ -1,7 +1,8 @@
 """Fit the simulator's free parameters so the thesis profile lands in the SPEC §5 bands.
 
     python -m astro.experiments.fit [--budget N] [--seeds 0,1] [--method es|cmaes]
-                                    [--objective distance|count] [--write] [--check]
+                                    [--objective distance|count] [--write [--out FILE]
+                                    [--force]] [--check]
 
 Two stages, each a seeded search in normalised parameter space, over the parameters listed
 in ``STAGES`` and inside the ranges given there (each inside the plant's own documented
@@ -17,7 +18,10 @@ so one "never" does not outweigh several near misses).
 ``--write`` saves the result to fitted_params.toml (or ``--out FILE``) with, for every number,
 its unit, range, the plant default it replaces and the targets that decided it, the command
 as typed, and the header of the file it replaces (its history).  Without ``--out`` it writes
-the checkout's file; an installed (not editable) package's copy is refused.  ``--check`` only evaluates
+the checkout's file; an installed (not editable) package's copy is refused.  What is at the
+file is checked before the search: a fitted set fit wrote is replaced, anything else only
+with ``--force`` (whole), and a symbolic link, a device or pipe, or a file it cannot read
+never (``replaced_text``).  ``--check`` only evaluates
 the committed set and prints every target against its band (exit 1 on any miss).
 """
 
@@ -27,7 +31,9 @@ import argparse
 import datetime as _dt
 import itertools
 import math
+import os
 import shlex
+import stat
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -452,6 +458,61 @@ def _check_writable(out: Path) -> None:
         raise ValueError(f"--out {out}: {out.parent} {problem}")
 
 
+_NOT_REGULAR = ((stat.S_ISLNK, "a symbolic link"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory"))
+
+
+def fitted_problem(text: str) -> str:
+    """Why ``text`` is not a fitted-parameter file fit writes ("" if it is one): valid TOML
+    with a ``[params]`` table, and above that table the header's first line (``to_toml``)."""
+    from astro.toml_compat import tomllib
+
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        return f"not valid TOML: {exc}"
+    if not isinstance(doc.get("params"), dict):
+        return "no [params] table"
+    head, sep, _ = ("\n" + text).partition("\n[params]\n")  # the line to_toml writes
+    if not sep or _HEADER_TEMPLATE[0] not in head.splitlines():
+        return "not the header fit writes above [params]"
+    return ""
+
+
+def replaced_text(out: Path, force: bool) -> str:
+    """What ``--write`` replaces at ``out``, checked before any search (ValueError, one line,
+    if it must not be replaced): "" for nothing there, or for a regular file that is not a
+    fitted set (``fitted_problem``) with ``force``; the text of a fitted set, whose header
+    ``to_toml`` keeps. A non-regular file (a symbolic link too, even a dangling one) or one
+    that cannot be read is refused even with ``force``."""
+    try:
+        mode = os.lstat(out).st_mode
+    except FileNotFoundError:
+        return ""
+    except OSError as exc:
+        raise ValueError(f"--out {out}: cannot look at it: {exc.strerror or exc}") from None
+    kind = next((what for test, what in _NOT_REGULAR if test(mode)), None)
+    if kind is not None or not stat.S_ISREG(mode):
+        raise ValueError(f"--out {out} is {kind or 'a special file'}, not a regular file: "
+                         "fit --write replaces only a regular file (not even with --force)")
+    try:
+        text = out.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        problem = f"not UTF-8 text: byte {exc.start} is {exc.object[exc.start]:#04x}"
+    except OSError as exc:
+        raise ValueError(f"--out {out}: cannot read it ({exc.strerror or exc}), so cannot tell "
+                         "whether it is a fitted set whose header to keep") from None
+    else:
+        problem = fitted_problem(text)
+    if not problem:
+        return text
+    if force:
+        return ""  # replaced whole: none of its lines pass for a fit's history
+    raise ValueError(f"--out {out} exists and is not a fitted-parameter file fit writes "
+                     f"({problem}); give --force to replace it whole")
+
+
 def main(argv=None) -> int:
     from astro.cli_support import LosableOutput, tolerant_output
 
@@ -482,6 +543,9 @@ def main(argv=None) -> int:
     ap.add_argument("--write", action="store_true", help="save fitted_params.toml")
     ap.add_argument("--out", default=None,
                     help="file --write saves to (default: the committed fitted set)")
+    ap.add_argument("--force", action="store_true",
+                    help="let --write replace an --out that is not a fitted set fit wrote "
+                         "(replaced whole; never a file that is not a regular one)")
     ap.add_argument("--check", action="store_true", help="only evaluate the fitted set")
     args = ap.parse_args(argv)
     if args.sigma is not None and args.method != "cmaes":
@@ -489,6 +553,8 @@ def main(argv=None) -> int:
                  "has no use for it")
     if args.out is not None and not args.write:
         ap.error("--out names the file --write saves to; give --write too")
+    if args.force and not args.write:
+        ap.error("--force lets --write replace its --out; give --write too")
     if args.check and args.write:
         ap.error("--check only evaluates the fitted set, so --write would save nothing new")
     if args.write and args.out is None and installed_copy(run.FITTED_FILE):
@@ -521,6 +587,7 @@ def main(argv=None) -> int:
         check_params(start, source=source)  # refused by the plant: before any search or table
         if args.write:  # a search's result is not lost to a file it cannot write at the end
             _check_writable(out)
+            replaced = replaced_text(out, args.force)  # nor a file it must not replace
         if args.check:
             say(f"plant parameters: {note}\n")
             ok = print_table(start, seeds, say)
@@ -533,7 +600,6 @@ def main(argv=None) -> int:
             from .figures import write_text_atomic
 
             command = " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
-            replaced = out.read_text(encoding="utf-8") if out.is_file() else ""
             try:
                 write_text_atomic(out, to_toml(params, defaults, seeds, scores, command, replaced),
                                   force=True)
