@@ -397,3 +397,79 @@ def test_headless_with_gamepad_true_warns_in_one_line_that_it_is_not_used(tmp_pa
     assert warn == ["astro-run: warning: [station] gamepad = true is not used with --headless "
                     "(the script's thc/rhc steps set the hand controllers)"]
     assert code == 0
+
+
+def _full_disk_for(monkeypatch, *suffixes):
+    """Writes of data files ending in one of `suffixes` fail as on a full disk (ENOSPC)."""
+    import errno
+
+    from astro.station import datafile
+
+    real = datafile.write_new
+
+    def full(path, text):
+        if str(path).endswith(suffixes):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real(path, text)
+
+    monkeypatch.setattr(datafile, "write_new", full)
+
+
+def _headless_in_process(tmp_path, capsys, script_text):
+    script = tmp_path / "s.txt"
+    script.write_text(script_text)
+    (tmp_path / "dr").mkdir(exist_ok=True)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(f'[station]\ndata_dir = "{tmp_path / "dr"}"\nfile_pattern = "bp.dat"\n')
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--headless", "--script", str(script), "--config", str(cfg),
+                  "--time-scale", "20"])
+    out, err = capsys.readouterr()
+    return info.value.code, out, err
+
+
+def test_headless_run_whose_csv_was_not_saved_says_so_on_stderr_and_exits_1(tmp_path, capsys,
+                                                                           monkeypatch):
+    # GIVEN a disk that takes the 1990 file but has no room left for the CSV
+    _full_disk_for(monkeypatch, ".csv")
+    # WHEN a script takes a data run and waits for its dump
+    code, out, err = _headless_in_process(tmp_path, capsys, DUMP_SCRIPT)
+    # THEN the 1990 file is kept and the event says exactly what was saved ...
+    assert sorted(p.name for p in (tmp_path / "dr").iterdir()) == ["bp.dat"]
+    assert "(1990 format only); CSV NOT SAVED: cannot write" in out
+    # ... the same one line comes on stderr, prefixed as the quit case's, and the run failed
+    said = [ln for ln in err.splitlines() if "NOT SAVED" in ln]
+    assert len(said) == 1 and said[0].startswith("astro-run: wrote ")
+    assert "(1990 format only); CSV NOT SAVED: cannot write" in said[0]
+    assert "No space left on device" in said[0]
+    assert "Traceback" not in err
+    assert code == 1
+
+
+def test_headless_run_with_nothing_saved_says_data_not_saved_on_stderr_and_exits_1(
+        tmp_path, capsys, monkeypatch):
+    # GIVEN a disk with no room for any data file
+    _full_disk_for(monkeypatch, ".dat", ".csv")
+    # WHEN a script takes a data run and waits for its dump
+    code, out, err = _headless_in_process(tmp_path, capsys, DUMP_SCRIPT)
+    # THEN no file, the event on stdout, and one astro-run: DATA NOT SAVED line on stderr
+    assert not list((tmp_path / "dr").iterdir())
+    assert "evt t=" in out and "DATA NOT SAVED: cannot write" in out
+    said = [ln for ln in err.splitlines() if "NOT SAVED" in ln]
+    assert len(said) == 1 and said[0].startswith("astro-run: DATA NOT SAVED: cannot write ")
+    assert said[0].endswith("No space left on device")
+    assert code == 1
+
+
+def test_headless_run_whose_csv_fails_without_wait_dump_still_exits_1(tmp_path, capsys,
+                                                                     monkeypatch):
+    # GIVEN a disk with no room for the CSV, and a script that only waits long enough for the
+    # dump (no `wait dump` step, which could fail on its own)
+    _full_disk_for(monkeypatch, ".csv")
+    code, out, err = _headless_in_process(
+        tmp_path, capsys, "wait heard 20\nswitch power on\nswitch data on\nwait 3\n"
+        "switch data off\nwait 30\n")
+    # THEN the dump was written (1990 only) while the script ran, said on stderr, exit 1
+    assert "(1990 format only); CSV NOT SAVED" in out
+    assert sum("astro-run: " in ln and "CSV NOT SAVED" in ln for ln in err.splitlines()) == 1
+    assert code == 1

@@ -445,6 +445,74 @@ def test_a_save_whose_csv_fails_says_the_1990_file_was_saved(tmp_path, monkeypat
     assert b.s.dumps_done == 1 and not (tmp_path / "run.csv").exists()
 
 
+def _csv_refused(monkeypatch):
+    real = datafile.write_new
+
+    def picky(path, text):
+        if str(path).endswith(".csv"):
+            raise OSError(28, "No space left on device")
+        real(path, text)
+
+    monkeypatch.setattr(datafile, "write_new", picky)
+
+
+def test_stopping_with_a_whole_dump_whose_csv_fails_counts_as_data_lost(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, and a disk that takes the .dat but refuses the CSV
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    _csv_refused(monkeypatch)
+    # WHEN the station stops
+    line, lost = b.p.abandon()
+    # THEN the line says what was and was not saved, and it counts as data lost
+    assert "wrote 2 samples to" in line and "CSV NOT SAVED" in line
+    assert lost is True
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
+
+
+def test_the_runner_says_each_unsaved_run_once_and_fails(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, a disk that refuses the CSV, and a runner that
+    # reports unsaved data (astro-run puts it on stderr)
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    _csv_refused(monkeypatch)
+    said = []
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=b.run,
+                            on_data_lost=said.append)
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)  # the vehicle ends its dump
+    # WHEN the script waits for the dump, then a while longer
+    code = runner.run(parse("wait dump 300\nwait 5\n"))
+    # THEN the event is on the output, said once to on_data_lost, and the run fails
+    assert "(1990 format only); CSV NOT SAVED" in out.getvalue()
+    assert len(said) == 1 and said[0].startswith("wrote 2 samples to") and "CSV NOT SAVED" in said[0]
+    assert runner.unsaved == said
+    assert code == 1
+
+
+def test_leaving_headless_with_a_whole_dump_whose_csv_fails_says_it_once_and_fails(
+        tmp_path, monkeypatch, capsys):
+    # GIVEN a headless station leaving (quit) with a dump all in, the disk refusing the CSV
+    import io
+
+    from astro.station import cli
+    from astro.station.headless import HeadlessRunner
+
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    _csv_refused(monkeypatch)
+    said = []
+    runner = HeadlessRunner(b.engine, out=io.StringIO(), on_data_lost=said.append)
+    # WHEN its last words save the dump
+    lost = cli._last_words(b.engine, runner, [])
+    # THEN the one stderr line is the quit's (astro-run: …), not repeated, and data was lost
+    err = [ln for ln in capsys.readouterr().err.splitlines() if "NOT SAVED" in ln]
+    assert len(err) == 1 and err[0].startswith("astro-run: wrote 2 samples to")
+    assert "CSV NOT SAVED" in err[0] and said == []
+    assert lost is True
+
+
 def test_a_take_data_toggle_the_vehicle_never_saw_leaves_nothing_pending(tmp_path):
     # GIVEN take data switched on and off before the vehicle asked for the panel
     b = Bench(tmp_path)

@@ -261,8 +261,11 @@ def _run_headless(engine, steps, cfg, leave) -> int:
                 else "stopping, as without a script the telemetry is all it gives")
         print(f"{PROG}: error: {e}; {then} (exit status 1)", file=sys.stderr)
 
+    def data_lost(line: str) -> None:  # on stderr too, as the last words' DATA NOT SAVED
+        print(f"{PROG}: {line}", file=sys.stderr)
+
     runner = HeadlessRunner(engine, telemetry_interval=cfg.station.telemetry_interval,
-                            on_output_lost=output_lost)
+                            on_output_lost=output_lost, on_data_lost=data_lost)
     # A handler only sets the runner's flag, acted on at its next poll: raising at once could
     # land inside a lock's holder or a line being written
     sigs = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
@@ -282,7 +285,7 @@ def _headless_body(engine, runner, steps, sigs, leave) -> int:
     try:
         code = runner.run(steps)
     except KeyboardInterrupt:  # a stop signal (the runner's Stopped), or Ctrl-C before it
-        code = 0
+        code = 1 if runner.unsaved else 0  # a run already not saved is not undone by stopping
     except RuntimeError as e:  # the link failed: nothing more reaches the vehicle
         print(f"{PROG}: error: {e}", file=sys.stderr)
         _last_words(engine, runner, sigs)
@@ -299,8 +302,10 @@ def _last_words(engine, runner, sigs, leave=None) -> bool:
         signal.signal(sig, signal.SIG_IGN)  # a signal must not cut the file write short
     if leave is not None:
         leave()  # the commands of the last steps still reach the vehicle
+    runner.print_events()  # what came meanwhile (a dump written during leave(), say)
     line, lost = engine.call(engine.protocol.abandon)
-    runner.print_events()  # the file written, if any, as evt lines
+    # the file written, if any, as evt lines; what was not saved of it is in `line`
+    runner.print_events(report_unsaved=False)
     if line:
         print(f"{PROG}: {line}", file=sys.stderr)
     return lost

@@ -13,7 +13,9 @@ Output, one line each, flushed at once (so a pipe or a test sees it live):
 the next). With no script the station keeps the link
 alive (answers, polls) and prints telemetry until stopped (Ctrl-C / SIGTERM).
 Exit status: 0 done, 1 a step failed (a refused key or switch, a `wait` that timed out),
-the link failed or the output was lost.
+a run's data was not saved (no file, or the 1990 file without its CSV: the event line is
+also given to `on_data_lost`, which astro-run prints on stderr), the link failed or the
+output was lost.
 
 Output that cannot be written (the reader of a pipe gone, `| head`; a full disk) does not
 stop a script: losing the telemetry must not lose a run, so the steps go on with their
@@ -74,8 +76,13 @@ class HeadlessRunner:
 
     def __init__(self, engine: StationEngine, *, out: TextIO | None = None,
                  telemetry_interval: float = 1.0, sleep: Callable[[float], None] | None = None,
-                 on_output_lost: Callable[[OutputError, bool], None] | None = None) -> None:
+                 on_output_lost: Callable[[OutputError, bool], None] | None = None,
+                 on_data_lost: Callable[[str], None] | None = None) -> None:
         self.engine = engine
+        # called with each event line saying a run's data was not saved, in whole or in part
+        # (DATA NOT SAVED, CSV NOT SAVED: StationState.unsaved_lines), even with output lost
+        self.on_data_lost = on_data_lost
+        self.unsaved: list[str] = []  # those lines: each makes the run fail (exit status 1)
         # called once when output first fails, with the error and whether the runner goes on
         # (a script does; keeping the link alive without output does not)
         self.on_output_lost = on_output_lost
@@ -115,18 +122,24 @@ class HeadlessRunner:
         holder or a line being written."""
         self.stop_signal = signum
 
-    def _events(self, s: StationState) -> None:
+    def _events(self, s: StationState, report_unsaved: bool = True) -> None:
         # state.log is a bounded deque: what is new is counted by the total ever added
         new = min(s.log_total - self._log_seen, len(s.log))
         for k, line in enumerate(list(s.log)[len(s.log) - new:], start=s.log_total - new + 1):
             if k not in self._quiet:
                 self._print(f"evt t={self.clock():.2f} {line}")
+            if k in s.unsaved_lines:
+                self.unsaved.append(line)
+                if report_unsaved and self.on_data_lost is not None:
+                    self.on_data_lost(line)
         self._quiet = {k for k in self._quiet if k > s.log_total}
         self._log_seen = s.log_total
 
-    def print_events(self) -> None:
-        """Print the events not yet printed, even after the link failed (the last words)."""
-        self._events(self.engine.snapshot())
+    def print_events(self, report_unsaved: bool = True) -> None:
+        """Print the events not yet printed, even after the link failed (the last words).
+        `report_unsaved=False`: a caller says the unsaved data among them itself (the line
+        `abandon` returns holds it), so `on_data_lost` is not called for them."""
+        self._events(self.engine.snapshot(), report_unsaved)
 
     def service(self) -> StationState:
         """Print new events and, when due, a telemetry line; returns a fresh snapshot."""
@@ -171,7 +184,7 @@ class HeadlessRunner:
             if not self.do(step):
                 break
         self.service()
-        return 1 if self.failures else 0
+        return 1 if self.failures or self.unsaved else 0
 
     def do(self, step: Step) -> bool:
         """Run one step; False means stop (quit; or a leave key, which script.parse refuses

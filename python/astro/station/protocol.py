@@ -606,7 +606,7 @@ class StationProtocol:
             csv_problem = f"; CSV NOT SAVED: cannot write {e.csv_name}: {e.strerror or e.cause}"
         except OSError as e:
             s.save_failures += 1
-            s.note(f"DATA NOT SAVED: cannot write {name}: {e.strerror or e}")
+            self._note_unsaved(f"DATA NOT SAVED: cannot write {name}: {e.strerror or e}")
             return False
         self.files.append((dat, csv_name))
         s.last_file = dat
@@ -615,6 +615,8 @@ class StationProtocol:
         wanted = datafile.file_pair(name)[0]
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
         where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"
+        # the file's line: one that says the CSV was not saved is an unsaved run's
+        note = self._note_unsaved if csv_problem else s.note
         if partial:
             of = f"{d.announced}" if self._count_known else "?"
             if cut_short:
@@ -629,12 +631,19 @@ class StationProtocol:
                        "by unseen; times count from the first sample received")
             else:
                 why = "the vehicle ended its dump early"
-            s.note(f"wrote a PARTIAL run, {len(rows)} of {of} samples ({why}), to "
-                   f"{where}{renamed}{csv_problem}")
+            note(f"wrote a PARTIAL run, {len(rows)} of {of} samples ({why}), to "
+                 f"{where}{renamed}{csv_problem}")
             return True
         short = f" (vehicle announced {d.announced})" if len(rows) != d.announced else ""
-        s.note(f"wrote {len(rows)} samples to {where}{short}{renamed}{csv_problem}")
+        note(f"wrote {len(rows)} samples to {where}{short}{renamed}{csv_problem}")
         return True
+
+    def _note_unsaved(self, text: str) -> None:
+        """Log a line saying a run's data was not saved (all of it, or its CSV), marked so
+        (`state.unsaved_lines`): the headless station repeats it on stderr and fails."""
+        s = self.state
+        s.note(text)
+        s.unsaved_lines += (s.log_total,)
 
     # ---- leaving -----------------------------------------------------------------------
     def unsaved(self) -> str | None:
@@ -669,7 +678,8 @@ class StationProtocol:
         Take data on that the vehicle was never sent is no run, said as when it goes off.
         Afterwards the protocol handles nothing more (`_closed`): the station is leaving, and
         a vehicle still dumping what was just saved, or falling silent, is no news.
-        Returns (a line for the operator or None, whether data was lost).
+        Returns (a line for the operator or None, whether data was lost: a run not saved,
+        or saved without its CSV).
         """
         try:
             return self._abandon()
@@ -679,8 +689,10 @@ class StationProtocol:
     def _abandon(self) -> tuple[str | None, bool]:
         lost = self.unsaved()
         if lost is None and self._dump_active():
-            ok = self._finish_dump()
-            return self.state.log[-1], not ok
+            before = self.state.unsaved_lines
+            self._finish_dump()
+            # lost: not written, or written without its CSV
+            return self.state.log[-1], self.state.unsaved_lines != before
         if lost is not None and self._dump_active() and self.state.dump.complete_samples():
             saved = self._finish_dump(cut_short=True)
             if saved:

@@ -129,6 +129,10 @@ class StationState:
     # dump` waits for, so a run whose save failed or whose dump the vehicle lost delays no later wait
     last_run_dumped: int = 0
     save_failures: int = 0  # dumps whose files could not be written
+    # the log lines (numbered as log_total counts them) saying a run's data was not saved, in
+    # whole (DATA NOT SAVED) or in part (CSV NOT SAVED): astro-run --headless repeats each
+    # on stderr and exits 1. A tuple, replaced on change, so a snapshot shares it safely
+    unsaved_lines: tuple[int, ...] = ()
     last_file: str | None = None  # last data file written (1990 format)
     link: LinkHealth = field(default_factory=LinkHealth)
     link_lost: bool = False
