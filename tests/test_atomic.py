@@ -54,3 +54,67 @@ def test_each_writer_keeps_its_semantics(tmp_path):
     with pytest.raises(FileExistsError):
         datafile.write_new(tmp_path / "d.dat", "2\n")
     assert sorted(os.listdir(tmp_path)) == ["d.dat", "t.md"]
+
+
+def _aged(path, age_s):
+    """Make ``path`` look ``age_s`` seconds old."""
+    t = os.path.getmtime(path) - age_s
+    os.utime(path, (t, t), follow_symlinks=False)
+
+
+def test_a_stale_temporary_of_the_file_to_write_is_removed_a_live_one_kept(tmp_path):
+    # GIVEN what a writer killed before its rename leaves (an old `.NAME.XXXXXXXX.tmp`),
+    # a live temporary of the same name (a concurrent writer), another file's old temporary,
+    # and an old hidden file of another shape
+    stale = tmp_path / ".img10.png.oefcubc2.tmp"
+    live = tmp_path / ".img10.png.a1b2c3d4.tmp"
+    other = tmp_path / ".img11.png.oefcubc2.tmp"
+    odd = tmp_path / ".img10.png.toolongname.tmp"
+    for p in (stale, live, other, odd):
+        p.write_bytes(b"\x89PNG half")
+    for p in (stale, other, odd):
+        _aged(p, atomic.STALE_TEMP_AGE_S + 5)
+    # WHEN the writer of img10.png tidies before writing
+    removed = atomic.remove_stale_temps(tmp_path / "img10.png")
+    # THEN only the stale temporary of img10.png is gone, and it is the one reported
+    assert removed == [str(stale)]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        p.name for p in (live, other, odd))
+
+
+def test_stale_temp_removal_leaves_links_folders_and_a_missing_folder_alone(tmp_path):
+    # GIVEN an old symbolic link and an old folder shaped like a temporary of r.md
+    target = tmp_path / "keep.txt"
+    target.write_text("mine")
+    link = tmp_path / ".r.md.abcdefgh.tmp"
+    link.symlink_to(target)
+    folder = tmp_path / ".r.md.zyxwvuts.tmp"
+    folder.mkdir()
+    _aged(link, 600)
+    _aged(folder, 600)
+    # WHEN r.md's writer tidies THEN neither is touched (only regular files of ours are)
+    assert atomic.remove_stale_temps(tmp_path / "r.md") == []
+    assert link.is_symlink() and folder.is_dir() and target.read_text() == "mine"
+    # AND a folder that does not exist is no error: nothing to tidy
+    assert atomic.remove_stale_temps(tmp_path / "nowhere" / "r.md") == []
+
+
+def test_a_write_failure_names_the_file_not_its_temporary(tmp_path):
+    # GIVEN a write that fails as a full disk does, inside write_failure_named
+    p = tmp_path / "img.png"
+
+    def fill(fh):
+        raise OSError(28, "No space left on device")
+
+    # WHEN written THEN WriteFailed (an OSError) names the file meant and the reason
+    with pytest.raises(atomic.WriteFailed) as info:
+        with atomic.write_failure_named(p):
+            atomic.write_atomic(p, fill, binary=True)
+    assert str(info.value) == f"cannot write {p}: No space left on device"
+    assert isinstance(info.value, OSError) and info.value.errno == 28
+    assert os.listdir(tmp_path) == []
+    # AND "exists" refusals are not write failures: they pass through as they are
+    p.write_bytes(b"x")
+    with pytest.raises(FileExistsError, match="exists"):
+        with atomic.write_failure_named(p):
+            figures.write_text_atomic(p, "new")

@@ -11,14 +11,21 @@ same folder (`.NAME.XXXXXXXX.tmp`, tempfile.mkstemp), fsync it, then put it in p
 - replacing what is there (`replace=True`, the experiments' --force): os.replace.
 
 The temporary file is removed whatever happens, unless the process dies first: such a
-leftover is what astro.station.leftovers looks for.
+leftover is what astro.station.leftovers looks for in the data folder; the experiments'
+writers (report.md, the figures, astro-plot's image) instead remove, before writing a
+file, a leftover temporary of that file older than STALE_TEMP_AGE_S (remove_stale_temps:
+a younger one may be a concurrent writer's, still at work). write_failure_named makes a
+failed write name the file meant, not its hidden temporary.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import tempfile
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import IO
 
 
@@ -69,6 +76,63 @@ def link_new(tmp: str, path: str) -> None:
 def temp_name_prefix(path: str) -> str:
     """The start of the temporary file names used for `path` (`.NAME.`)."""
     return "." + os.path.basename(path) + "."
+
+
+# A temporary file of ours: `.NAME.XXXXXXXX.tmp`, mkstemp's eight random characters.
+TEMP_NAME = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp$")
+STALE_TEMP_AGE_S = 60.0  # a temporary older than this is a dead writer's, not a live one's
+
+
+def remove_stale_temps(path: str | os.PathLike, min_age_s: float = STALE_TEMP_AGE_S,
+                       now: float | None = None) -> list[str]:
+    """Remove the temporary files of `path` (`.NAME.XXXXXXXX.tmp` in its folder) that a
+    writer killed before its rename left, i.e. those older than `min_age_s`; return their
+    paths. Only regular files of that exact name pattern are touched (no link, no folder,
+    no other file's temporary); one that cannot be removed is left, silently."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    name = os.path.basename(path)
+    now = time.time() if now is None else now
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:  # no folder (yet), or one that cannot be listed: nothing to tidy
+        return []
+    removed = []
+    for entry in entries:
+        m = TEMP_NAME.match(entry.name)
+        if not m or m["name"] != name:
+            continue
+        try:
+            if not entry.is_file(follow_symlinks=False):
+                continue
+            if now - entry.stat(follow_symlinks=False).st_mtime < min_age_s:
+                continue
+            os.unlink(entry.path)
+        except OSError:
+            continue
+        removed.append(entry.path)
+    return sorted(removed)
+
+
+class WriteFailed(OSError):
+    """Writing `filename` failed (a full disk, a folder that refuses files, an I/O error):
+    str() is one line, `cannot write FILE: REASON`, naming the file meant, not a temporary."""
+
+    def __str__(self) -> str:
+        return f"cannot write {self.filename}: {self.strerror}"
+
+
+@contextmanager
+def write_failure_named(path: str | os.PathLike) -> Iterator[None]:
+    """Within it, an OSError writing `path` becomes WriteFailed naming `path` with the
+    reason (its strerror); FileExistsError and IsADirectoryError, a writer's own refusals of
+    what is in the way, pass through as they are."""
+    try:
+        yield
+    except (FileExistsError, IsADirectoryError, WriteFailed):
+        raise
+    except OSError as exc:
+        raise WriteFailed(exc.errno, exc.strerror or str(exc), os.fspath(path)) from None
 
 
 def write_atomic(

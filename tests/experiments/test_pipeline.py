@@ -3,7 +3,11 @@
 These check plumbing (what is recorded when, what the files say, how errors surface), not
 the simulator's physics — that is test_thesis_profile.py, on astro_core's own plant."""
 
+import errno
 import math
+import os
+import signal
+import time
 
 import numpy as np
 import pytest
@@ -509,3 +513,163 @@ def test_ctrl_c_while_the_report_is_written_names_what_was_written(fake_core, tm
     # AND the figure is whole, no report (nor a temporary file) is left, and figures/ stays
     assert (out / "figures" / "roll_step.png").read_bytes()[:4] == b"\x89PNG"
     assert sorted(p.name for p in out.rglob("*")) == ["figures", "roll_step.png"]
+
+
+def _disk_full_for(monkeypatch, name):
+    """Make the atomic write of any file called ``name`` fail as a full disk does, after its
+    temporary file was created (the temporary is then removed, as on a real ENOSPC)."""
+    from astro import atomic
+    real = figures.write_atomic
+
+    def write_atomic(path, fill, **kw):
+        if os.path.basename(path) == name:
+            def full(fh):
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+            return real(path, full, **kw)
+        return real(path, fill, **kw)
+
+    monkeypatch.setattr(figures, "write_atomic", write_atomic)
+    return atomic
+
+
+def test_a_full_disk_at_report_md_names_it_and_the_figure_written_exit_1(
+        fake_core, tmp_path, capsys, monkeypatch):
+    # GIVEN a disk that fills up once the figure is written, as report.md is written
+    _disk_full_for(monkeypatch, "report.md")
+    out = tmp_path / "rep"
+    # WHEN run THEN exit 1 (no usage error) and one line naming the file that failed, why,
+    # and what was written (the figure, which a rerun needs --force to replace)
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 1
+    err = capsys.readouterr().err.splitlines()  # the progress line, then the message
+    assert err[-1] == (f"astro-experiments: error: cannot write {out / 'report.md'}: No space "
+                       f"left on device; wrote figures/roll_step.png in {out} but not report.md")
+    assert len(err) == 2 and "Errno" not in err[-1]
+    # AND the figure is whole and no temporary file is left
+    assert (out / "figures" / "roll_step.png").read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in out.rglob("*")) == ["figures", "roll_step.png"]
+
+
+def test_a_full_disk_at_the_first_figure_removes_the_folders_it_created(
+        fake_core, tmp_path, capsys, monkeypatch):
+    # GIVEN a disk with no room for the first figure, and an --out (and parent) to create
+    _disk_full_for(monkeypatch, "roll_step.png")
+    out = tmp_path / "new" / "rep"
+    # WHEN run THEN exit 1, one line naming the figure and that nothing was written
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1] == (f"astro-experiments: error: cannot write {out / 'figures' / 'roll_step.png'}"
+                       ": No space left on device; nothing written")
+    # AND the empty folders it created are gone, so a rerun is not blocked by anything
+    assert not (tmp_path / "new").exists()
+
+
+@pytest.fixture
+def sigterm_noted():
+    """A SIGTERM handler that only notes the signal, so a run that ignores SIGTERM fails its
+    test instead of killing pytest; the one before is put back afterwards."""
+    noted = []
+    saved = signal.signal(signal.SIGTERM, lambda signum, frame: noted.append(signum))
+    yield noted
+    signal.signal(signal.SIGTERM, saved)
+
+
+def test_sigterm_takes_the_ctrl_c_path_exit_143(fake_core, tmp_path, capsys, monkeypatch,
+                                                sigterm_noted):
+    # GIVEN a run that receives SIGTERM while the report is being written, its figure done
+    def terminated(*a, **k):
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(1000):  # the Python-level handler runs between bytecodes
+            time.sleep(0.001)
+        raise AssertionError("SIGTERM did not stop the run")
+
+    monkeypatch.setattr(report, "write_text_atomic", terminated)
+    before = signal.getsignal(signal.SIGTERM)
+    out = tmp_path / "rep"
+    # WHEN run THEN exit 143 (128 + SIGTERM) and Ctrl-C's one line, no traceback
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 143
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1] == (f"astro-experiments: interrupted: wrote figures/roll_step.png in {out} "
+                       "but not report.md")
+    assert "Traceback" not in "".join(err)
+    # AND the previous SIGTERM handler is back once main returns (and was not the one run)
+    assert signal.getsignal(signal.SIGTERM) is before and not sigterm_noted
+
+
+def test_sigterm_while_flying_removes_the_folders_it_created(fake_core, tmp_path, capsys,
+                                                             monkeypatch, sigterm_noted):
+    # GIVEN a run into a new --out that receives SIGTERM while the scenarios are flown
+    def terminated(*a, **k):
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(1000):
+            time.sleep(0.001)
+        raise AssertionError("SIGTERM did not stop the run")
+
+    monkeypatch.setattr(run, "run_many", terminated)
+    out = tmp_path / "new" / "rep"
+    # WHEN run THEN exit 143, "nothing written", and no empty folder is left
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 143
+    assert capsys.readouterr().err == "astro-experiments: interrupted: nothing written\n"
+    assert not (tmp_path / "new").exists()
+
+
+def test_a_killed_run_s_stale_temporaries_are_removed_a_live_one_kept(
+        fake_core, tmp_path, capsys):
+    # GIVEN an --out where an earlier run was SIGKILLed before its renames: an old temporary
+    # of the figure and of report.md, and a fresh one (a concurrent writer's, still live)
+    from astro import atomic
+    out = tmp_path / "rep"
+    (out / "figures").mkdir(parents=True)
+    stale_fig = out / "figures" / ".roll_step.png.fzk51x73.tmp"
+    stale_rep = out / ".report.md.kmg4hi2b.tmp"
+    live = out / "figures" / ".roll_step.png.abcd1234.tmp"
+    for p in (stale_fig, stale_rep, live):
+        p.write_bytes(b"half")
+    old = time.time() - atomic.STALE_TEMP_AGE_S - 5
+    for p in (stale_fig, stale_rep):
+        os.utime(p, (old, old))
+    # WHEN the run is made again THEN it succeeds, the stale temporaries are gone and the
+    # live one is left alone
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 0
+    assert sorted(p.name for p in out.rglob("*")) == sorted(
+        ["figures", "report.md", "roll_step.png", live.name])
+
+
+def test_a_dangling_figures_link_is_named_as_such(fake_core, tmp_path, capsys):
+    # GIVEN an existing --out whose figures is a symbolic link to nothing
+    out = tmp_path / "e"
+    out.mkdir()
+    (out / "figures").symlink_to(tmp_path / "gone")
+    # WHEN run THEN exit 2 and one line naming figures as the problem, not "File exists"
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"astro-experiments: error: --out {out}: {out / 'figures'} is a symbolic "
+                   "link to nothing, not the figures' folder\n")
+    # AND so is an --out that is itself a dangling link
+    dangling = tmp_path / "d"
+    dangling.symlink_to(tmp_path / "gone")
+    assert cli.main(["--out", str(dangling), "--scenario", "roll_step", "--defaults"]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"astro-experiments: error: --out {dangling} is a symbolic link to nothing, "
+                   "not a directory\n")
+
+
+def test_an_existing_read_only_out_is_named_not_writable(fake_core, tmp_path, capsys,
+                                                         monkeypatch):
+    # GIVEN an existing --out in which no folder can be made (a non-root user's read-only
+    # folder: root ignores the mode, so the refusal is the mkdir's, as the OS gives it)
+    out = tmp_path / "ro"
+    out.mkdir()
+    real = type(out).mkdir
+
+    def mkdir(self, *a, **k):
+        if self.parent == out:
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(self))
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(type(out), "mkdir", mkdir)
+    # WHEN run THEN one line saying --out exists but cannot be written, not "cannot create it"
+    assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"astro-experiments: error: --out {out}: cannot create {out / 'figures'}: "
+                   f"{out} is not writable (Permission denied)\n")
+    assert out.is_dir()  # it was there before: it stays

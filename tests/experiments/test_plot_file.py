@@ -1,6 +1,9 @@
 """astro-plot on small generated station files (1990 format and CSV)."""
 
+import errno
 import math
+import os
+import time
 
 import numpy as np
 import pytest
@@ -511,3 +514,61 @@ def test_a_file_that_cannot_be_read_is_named(tmp_path, capsys, monkeypatch):
     err = one_line_error(capsys)
     assert f"error: cannot read {src}: Input/output error" in err, err
     assert not (tmp_path / "run_dat.png").exists()
+
+
+def test_an_image_that_cannot_be_written_is_named_exit_1(files, tmp_path, capsys, monkeypatch):
+    # GIVEN a disk that is full when the image is written
+    from astro.experiments import figures
+    _, csv_path = files
+    real = figures.write_atomic
+
+    def full(path, fill, **kw):
+        def no_room(fh):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(path, no_room, **kw)
+
+    monkeypatch.setattr(figures, "write_atomic", full)
+    img = tmp_path / "img10.png"
+    # WHEN plotted THEN exit 1 (no usage error) and one line naming the image and the reason
+    assert plot_file.main([str(csv_path), "--out", str(img)]) == 1
+    err = one_line_error(capsys)
+    assert err == f"astro-plot: error: cannot write {img}: No space left on device\n", err
+    # AND neither the image nor a temporary file is left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.dat"]
+
+
+def test_an_image_in_a_folder_that_refuses_files_is_named_not_its_temporary(
+        files, capsys, monkeypatch):
+    # GIVEN a folder where no file can be created (read-only: the temporary's creation fails,
+    # naming the hidden temporary, as mkstemp's PermissionError does)
+    from astro import atomic
+    _, csv_path = files
+
+    def refused(dir=None, prefix="", suffix="", **kw):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES),
+                              os.path.join(dir, prefix + "71kb8zdq" + suffix))
+
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", refused)
+    png = csv_path.parent / "run_csv.png"
+    # WHEN plotted THEN the one line names the image asked for, not the temporary
+    assert plot_file.main([str(csv_path)]) == 1
+    err = one_line_error(capsys)
+    assert err == f"astro-plot: error: cannot write {png}: Permission denied\n", err
+    assert ".tmp" not in err
+
+
+def test_a_stale_temporary_of_the_image_is_removed_a_live_one_kept(files, capsys):
+    # GIVEN the image's temporaries: one a SIGKILLed run left long ago, one a concurrent
+    # astro-plot is writing now
+    from astro import atomic
+    _, csv_path = files
+    stale = csv_path.parent / ".img10.png.oefcubc2.tmp"
+    live = csv_path.parent / ".img10.png.k2m4n6p8.tmp"
+    for p in (stale, live):
+        p.write_bytes(b"\x89PNG half")
+    old = time.time() - atomic.STALE_TEMP_AGE_S - 5
+    os.utime(stale, (old, old))
+    # WHEN the image is plotted THEN it is written, the stale temporary gone, the live kept
+    assert plot_file.main([str(csv_path), "--out", str(csv_path.parent / "img10.png")]) == 0
+    assert not stale.exists() and live.exists()
+    assert (csv_path.parent / "img10.png").read_bytes()[:4] == b"\x89PNG"

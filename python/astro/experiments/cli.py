@@ -2,12 +2,17 @@
 
 Runs the thesis's chapter 5 programme (SPEC §6) in the simulator, judges every SPEC §5
 target it has the runs for, and writes DIR/report.md with figures.  User errors print one
-line and exit with status 2; an existing report is never replaced without --force.
+line and exit with status 2; an existing report is never replaced without --force.  A file
+that cannot be written (a full disk) is one line naming it and what was written, status 1;
+Ctrl-C (130) and SIGTERM (143) say what was written; either way the folders this run
+created are removed again if they are still empty.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
+import signal
 import sys
 import time
 
@@ -61,34 +66,66 @@ def _seed(s: str) -> int:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def _dangling(path) -> bool:
+    """Whether ``path`` is a symbolic link to nothing (no folder can be made in its place)."""
+    return path.is_symlink() and not path.exists()
+
+
 def _check_out(out) -> None:
     """--out must be (or be creatable as) a directory whose report.md is not a directory."""
+    if _dangling(out):
+        raise ValueError(f"--out {out} is a symbolic link to nothing, not a directory")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is not a directory")
     for parent in out.parents:
+        if _dangling(parent):
+            raise ValueError(f"--out {out}: {parent} is a symbolic link to nothing, "
+                             "not a directory")
         if parent.exists():
             if not parent.is_dir():
                 raise ValueError(f"--out {out}: {parent} is a file, not a directory")
             break
     if (out / "report.md").is_dir():
         raise ValueError(f"--out {out}: {out / 'report.md'} is a directory, not the report")
-    if (out / "figures").exists() and not (out / "figures").is_dir():
-        raise ValueError(f"--out {out}: {out / 'figures'} is a file, not the figures' folder")
+    figures = out / "figures"
+    if _dangling(figures):
+        raise ValueError(f"--out {out}: {figures} is a symbolic link to nothing, "
+                         "not the figures' folder")
+    if figures.exists() and not figures.is_dir():
+        raise ValueError(f"--out {out}: {figures} is a file, not the figures' folder")
 
 
-def _make_out(out) -> None:
-    """Create --out and its figures/ and prove a file can be written there, before anything
-    is flown: a run's work is not lost to a folder that turns out unwritable at the end."""
+# mkdir's refusals that mean the folder it was to be made in cannot be written
+_NOT_WRITABLE = (errno.EACCES, errno.EPERM, errno.EROFS)
+
+
+def _make_out(out, created) -> None:
+    """Create --out and its figures/ (``created``: those missing, ``_missing_dirs``) and
+    prove a file can be written there, before anything is flown: a run's work is not lost to
+    a folder that turns out unwritable at the end. On a refusal the folders made here are
+    removed again and the message names the folder that could not be made, or written."""
     from astro.station.datafile import folder_problem
 
     try:
-        (out / "figures").mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ValueError(f"--out {out}: cannot create it: {e.strerror or e}") from None
-    for folder in (out, out / "figures"):
-        problem = folder_problem(str(folder))
-        if problem:
-            raise ValueError(f"--out {out}: {folder} {problem}")
+        for folder in reversed(created):  # shallowest first
+            try:
+                folder.mkdir()
+            except FileExistsError:  # made meanwhile (another run): fine if a folder
+                if not folder.is_dir():
+                    raise
+            except OSError as e:
+                reason = e.strerror or str(e)
+                if e.errno in _NOT_WRITABLE:
+                    reason = f"{folder.parent} is not writable ({reason})"
+                what = "it" if folder == out else str(folder)
+                raise ValueError(f"--out {out}: cannot create {what}: {reason}") from None
+        for folder in (out, out / "figures"):
+            problem = folder_problem(str(folder))
+            if problem:
+                raise ValueError(f"--out {out}: {folder} {problem}")
+    except BaseException:
+        _remove_empty(created)
+        raise
 
 
 def _missing_dirs(out) -> list:
@@ -96,6 +133,15 @@ def _missing_dirs(out) -> list:
     parents), deepest first: those an interrupted run removes again if they are empty."""
     missing = [p for p in (out / "figures", out, *out.parents) if not p.exists()]
     return sorted(missing, key=lambda p: len(p.parts), reverse=True)
+
+
+def _remove_empty(created) -> None:
+    """Remove the folders this run created (deepest first) that are still empty."""
+    for folder in created:
+        try:
+            folder.rmdir()  # only an empty one: a folder holding anything stays
+        except OSError:
+            pass
 
 
 def _file_state(path):
@@ -107,25 +153,41 @@ def _file_state(path):
     return (st.st_ino, st.st_mtime_ns, st.st_size)
 
 
-def _interrupted(out, planned, before, created) -> str:
-    """After Ctrl-C: remove the folders this run created that are still empty and say, in
-    one line, which of the planned files it wrote (each is whole: written atomically)."""
-    for folder in created:
-        try:
-            folder.rmdir()  # only an empty one: a folder holding anything stays
-        except OSError:
-            pass
+def _stopped(out, planned, before, created) -> str:
+    """After a run stopped part way (Ctrl-C, SIGTERM, a file that could not be written):
+    remove the folders this run created that are still empty and say which of the planned
+    files it wrote (each is whole: written atomically): "nothing written" or "wrote
+    figures/roll_step.png in DIR but not report.md"."""
+    _remove_empty(created)
     written = [rel for rel in planned if _file_state(out / rel) != before.get(rel)]
     if not written:
-        return "interrupted: nothing written"
+        return "nothing written"
     shown = ", ".join(written[:4]) + (f" and {len(written) - 4} more" if len(written) > 4 else "")
-    return (f"interrupted: wrote {shown} in {out}"
+    return (f"wrote {shown} in {out}"
             + ("" if "report.md" in written else " but not report.md"))
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is so that it takes Ctrl-C's path."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated
+
+
+def _catch_sigterm():
+    """Make SIGTERM take Ctrl-C's path (message, clean-up); the handler it replaces, to be
+    put back, or None where none can be set (not the main thread)."""
+    try:
+        return signal.signal(signal.SIGTERM, _on_sigterm)
+    except (ValueError, OSError, AttributeError):
+        return None
 
 
 def main(argv=None) -> int:
     from pathlib import Path
 
+    from astro.atomic import WriteFailed
     from astro.cli_support import OutputError, output_failed, tolerant_output, write_output
 
     from . import backend, report, run, scenarios
@@ -147,6 +209,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     out, planned, before, created = None, [], {}, []  # what a Ctrl-C has to account for
+    saved_sigterm = _catch_sigterm()
     try:
         prog = scenarios.load()
         if args.list:
@@ -181,7 +244,7 @@ def main(argv=None) -> int:
         planned = report.planned_files(prog, {s.name for s in selected})
         before = {rel: _file_state(out / rel) for rel in planned}
         created = _missing_dirs(out)
-        _make_out(out)
+        _make_out(out, created)
         t0 = time.monotonic()
         runs = run.run_many(selected, seed=args.seed, params=params, profile=args.profile,
                             progress=Progress(len(selected)))
@@ -193,14 +256,23 @@ def main(argv=None) -> int:
                             runtime_s=time.monotonic() - t0, skipped=skipped)
     except OutputError as exc:  # --list into a closed pipe is no user error
         return output_failed("astro-experiments", exc)
+    except WriteFailed as exc:  # a full disk, say: no user error; what was written is named
+        sys.stderr.write(f"astro-experiments: error: {exc}; "
+                         f"{_stopped(out, planned, before, created)}\n")
+        return 1
     except (ValueError, FileExistsError, OSError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"astro-experiments: error: {exc}\n")
         return 2
-    except KeyboardInterrupt:  # Ctrl-C: no traceback, no empty folders, 128 + SIGINT
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: no traceback, no empty folders
         if getattr(sys.stderr, "isatty", lambda: False)():
             sys.stderr.write("\n")  # end the progress bar's line
-        sys.stderr.write(f"astro-experiments: {_interrupted(out, planned, before, created)}\n")
-        return 130
+        sys.stderr.write("astro-experiments: interrupted: "
+                         f"{_stopped(out, planned, before, created)}\n")
+        # 128 + the signal: SIGTERM 143, SIGINT 130
+        return 128 + (signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT)
+    finally:
+        if saved_sigterm is not None:
+            signal.signal(signal.SIGTERM, saved_sigterm)
     not_judged = f"{len(skipped)} not judged (runs not selected); " if skipped else ""
     try:  # the report is written: output that fails now loses only this summary
         write_output(f"{report.table_text(results, skipped)}\n"

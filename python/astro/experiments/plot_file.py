@@ -256,6 +256,7 @@ def _run_number(s):
 
 
 def main(argv=None) -> int:
+    from astro.atomic import WriteFailed, remove_stale_temps, write_failure_named
     from astro.cli_support import LosableOutput, tolerant_output
 
     say = LosableOutput()
@@ -335,8 +336,13 @@ def main(argv=None) -> int:
             run = f"run {k} of {len(runs)}, " if several else ""
             fig = plot(data, title(data, src.name, sample_times(data, args.period), run),
                        args.period, args.counts_per_foot, args.zero_counts)
-            save_figure(fig, out, force=args.force)
+            remove_stale_temps(out)  # what a killed astro-plot left (not a live writer's)
+            with write_failure_named(out):
+                save_figure(fig, out, force=args.force)
             say(f"{out}\n")
+    except WriteFailed as exc:  # a full disk, a folder refusing files: no usage error
+        sys.stderr.write(f"astro-plot: error: {exc}\n")
+        return 1
     except (DataFileError, OSError) as exc:
         sys.stderr.write(f"astro-plot: error: {exc}\n")
         return 2

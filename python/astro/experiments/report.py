@@ -5,7 +5,8 @@ band, the simulated thesis-profile value and whether it is in the band.  Then on
 per run with its PNG (figures.py) and its own numbers.  Nothing is overwritten unless
 ``force`` (then the replaced report's figures this one does not show are removed, if that
 report is this tool's and they are PNGs this tool writes: see ``write``); every file is
-written atomically.
+written atomically, after removing a stale temporary of it that a killed run left, and a
+file that cannot be written is named (astro.atomic.WriteFailed: ``_save``).
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from astro.atomic import taken
+from astro.atomic import remove_stale_temps, taken, write_failure_named
 
 from . import metrics as m
 from .figures import (DEPTH_BAND_FT, attitude_figure, error_angle_figure, save_png,
@@ -85,13 +86,22 @@ def run_summary(scn: Scenario, r: Trajectory) -> dict[str, float]:
     return out
 
 
+def _save(path: Path, save: Callable[[], Path]) -> Path:
+    """Write one of the report's files with ``save()``: first remove the stale temporaries
+    of ``path`` a killed run left (older than astro.atomic.STALE_TEMP_AGE_S, so a concurrent
+    writer's is kept); an OSError writing it becomes astro.atomic.WriteFailed naming it."""
+    remove_stale_temps(path)
+    with write_failure_named(path):
+        return save()
+
+
 def _figure(scn: Scenario, r: Trajectory, path: Path, force: bool) -> Path:
     fig = attitude_figure(
         r.t, r.roll, r.pitch, scn.desired,
         f"{figure_label(scn.figure)} (simulated): {scn.title}",
         depth_ft=r.depth_ft if scn.powered else None,
         hold_ft=r.hold_ft if scn.depth_hold else None)
-    return save_png(fig, path, force=force)
+    return _save(path, lambda: save_png(fig, path, force=force))
 
 
 def _whole_sweeps(prog: Programme, names: Collection[str]):
@@ -210,7 +220,7 @@ def _sweep_figure(prog: Programme, runs: Mapping[str, Trajectory], path: Path, f
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    return save_png(fig, path, force=force)
+    return _save(path, lambda: save_png(fig, path, force=force))
 
 
 def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
@@ -276,14 +286,15 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
         sensors = error = None
         if not scn.powered:
             label = figure_label(scn.sensor_figure or scn.figure)
-            sensors = save_png(sensor_figure(r.t, r.gauges, r.rates_dps,
-                                             f"{label} (simulated): {scn.title}"),
-                               figdir / _png(scn, "sensors"), force=force)
+            fig = sensor_figure(r.t, r.gauges, r.rates_dps, f"{label} (simulated): {scn.title}")
+            path = figdir / _png(scn, "sensors")
+            sensors = _save(path, lambda: save_png(fig, path, force=force))
         if scn.error_figure and r.theta_e is not None:
-            error = save_png(error_angle_figure(
+            fig = error_angle_figure(
                 r.t, r.theta_e, f"{figure_label(scn.error_figure)} (simulated): {scn.title}",
-                "Error Angle φe (equivalent angle-axis)"),
-                figdir / _png(scn, "error"), force=force)
+                "Error Angle φe (equivalent angle-axis)")
+            path = figdir / _png(scn, "error")
+            error = _save(path, lambda: save_png(fig, path, force=force))
         written += [p.name for p in (png, sensors, error) if p is not None]
         figs = figure_label(scn.figure) + "".join(
             f", {what} {figure_label(f)}" for what, f in (
@@ -318,7 +329,8 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
             lines += ["Files in figures/ that the replaced report showed and this one does "
                       f"not were kept, not removed ({why}): "
                       + ", ".join(f"`{n}`" for n in kept) + ".", ""]
-    write_text_atomic(report, "\n".join(lines) + "\n", force=force)
+    text = "\n".join(lines) + "\n"
+    _save(report, lambda: write_text_atomic(report, text, force=force))
     for n in stale:
         try:
             (figdir / n).unlink()
