@@ -26,16 +26,15 @@ from __future__ import annotations
 import csv
 import io
 import os
-import re
 import stat
 import time
 
+from astro.atomic import STALE_TEMP_AGE_S as MIN_AGE_S
+from astro.atomic import TEMP_NAME as LEFTOVER
 from astro.atomic import fsync_dir, link_new
 
 from .datafile import CSV_COLUMNS, parse_1990
 
-MIN_AGE_S = 60.0  # younger leftovers may belong to a write still in progress
-LEFTOVER = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp$")  # mkstemp's names, ours
 DATA_EXTENSIONS = (".dat", ".csv")
 
 
