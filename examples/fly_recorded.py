@@ -60,6 +60,9 @@ def seconds_arg(argv: list[str]) -> float:
 
 
 def main() -> None:
+    from astro.cli_support import tolerant_output
+
+    tolerant_output()  # an ASCII-only stdout prints `roll?` rather than failing on the °
     seconds = seconds_arg(sys.argv)
     ctl = astro_core.Controller()
     ctl.set_panel(0xEC)

@@ -263,7 +263,7 @@ def test_whole_floats_count_as_their_integers():
     assert a.gains == b.gains and a.panel == b.panel
     # AND numpy's other float types count the same; the reference agrees on all of it
     assert a.step(list(g.astype(np.float32)), [2048] * 3) == b.step([2100, 1990, 1800, 2300], [2048] * 3)
-    for bad, msg in (([np.float32(2048.5)] * 4, r"gauges\[0\] = np\.float32\(2048\.5\) is not an integer"),
+    for bad, msg in (([np.float32(2048.5)] * 4, r"gauges\[0\] = (np\.float32\(2048\.5\)|2048\.5) is not an integer"),
                      ([np.float64(5000.0)] * 4, r"gauges\[0\] = 5000\.0 is outside 0\.\.4095")):
         for mod in (astro_core, reference):
             with pytest.raises(ValueError, match=msg):

@@ -108,10 +108,11 @@ def test_status_bits_are_the_pvsecs_h_names():
         (STATION_TABLE, "RXGYROS", None, "RXGYROS: cannot encode None"),
         (VEHICLE_TABLE, "RXTHC", 5, "RXTHC: cannot encode 5"),
         # a numpy integer out of range, a bool (numpy's too) and a float are no counts
-        (STATION_TABLE, "RXPGAUGE", np.array([4096, 0, 0, 0], dtype=np.int64), r"Gauges.g1 must be an int 0..4095, got np.int64\(4096"),
+        # (numpy 2 shows numpy scalars as np.int64(4096), numpy 1 as 4096)
+        (STATION_TABLE, "RXPGAUGE", np.array([4096, 0, 0, 0], dtype=np.int64), r"Gauges.g1 must be an int 0..4095, got (np\.int64\()?4096"),
         (STATION_TABLE, "RXGYROS", (0, True, 0), r"Gyros.pitch must be an int 0..4095, got True"),
-        (VEHICLE_TABLE, "RXEULER", (np.True_, 0), r"Euler.roll must be an int of degrees −255..255, got np.True_"),
-        (VEHICLE_TABLE, "RXTHC", (0, np.float64(1.0), 0), r"Translation.y must be an int 0..255, got np.float64\(1.0\)"),
+        (VEHICLE_TABLE, "RXEULER", (np.True_, 0), r"Euler.roll must be an int of degrees −255..255, got (np\.True_|True)$"),
+        (VEHICLE_TABLE, "RXTHC", (0, np.float64(1.0), 0), r"Translation.y must be an int 0..255, got (np\.float64\(1\.0\)|1\.0)$"),
         (STATION_TABLE, "RXCOUNT", 2048.0, "count must be an int 0..65535, got 2048.0"),
     ],
 )
