@@ -1,6 +1,6 @@
 """Controller speed, side by side in one run: astro_core.step(), the batch calls, the reference.
 
-    source .venv/bin/activate && python benches/bench_controller.py           # ≈ 15 s
+    source .venv/bin/activate && python benches/bench_controller.py           # ≈ 25–40 s
     python benches/bench_controller.py --quick                               # smoke run
 
 Every workload runs the thesis profile with all terms on (panel 0xEC: power, P, D, depth,

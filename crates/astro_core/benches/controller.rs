@@ -5,6 +5,8 @@
 
 use std::hint::black_box;
 
+mod common;
+
 use astro_core::controller::{Controller, Profile, RawInput};
 use criterion::{criterion_group, Criterion};
 
@@ -139,7 +141,7 @@ fn fixed_cycles(n: usize) {
 }
 
 fn main() {
-    if let Some(n) = std::env::var("ASTRO_BENCH_CYCLES").ok().and_then(|v| v.parse().ok()) {
+    if let Some(n) = common::env_count("ASTRO_BENCH_CYCLES", 0) {
         fixed_cycles(n);
         return;
     }

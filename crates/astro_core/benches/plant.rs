@@ -15,6 +15,8 @@ use astro_core::plant::{Params, Plant};
 use criterion::{criterion_group, Criterion};
 use std::hint::black_box;
 
+mod common;
+
 fn scenario(period: f64) -> Scenario {
     Scenario {
         duration_s: 120.0,
@@ -82,18 +84,18 @@ fn kernel(reps: usize) {
 
 fn main() {
     #[cfg(target_arch = "x86_64")]
-    if let Ok(r) = std::env::var("ASTRO_PLANT_KERNEL") {
+    if let Some(r) = common::env_count("ASTRO_PLANT_KERNEL", 1) {
         assert!(
             std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"),
             "ASTRO_PLANT_KERNEL needs a CPU with AVX2 and FMA"
         );
-        kernel(r.parse().expect("ASTRO_PLANT_KERNEL: a count"));
+        kernel(r);
         return;
     }
     if let Ok(p) = std::env::var("ASTRO_PLANT_ONCE") {
         let period: f64 = p.parse().expect("ASTRO_PLANT_ONCE must be a control period in s");
         // ASTRO_PLANT_REPS=n: n runs, then the fastest and the median wall time (ms) on stdout.
-        let reps: usize = std::env::var("ASTRO_PLANT_REPS").map_or(1, |r| r.parse().expect("ASTRO_PLANT_REPS: a count"));
+        let reps = common::env_count("ASTRO_PLANT_REPS", 1).unwrap_or(1);
         let mut ms: Vec<f64> = (0..reps)
             .map(|_| {
                 let t0 = std::time::Instant::now();
