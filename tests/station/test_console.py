@@ -711,3 +711,24 @@ def test_every_panel_row_fits_the_columns_a_panel_has_at_80():
     for what, text in texts.items():
         for row in Text.from_markup(text).plain.split("\n"):
             assert len(row) <= PANEL_COLUMNS, (what, row)
+
+
+def test_the_link_panel_says_waiting_not_up_before_anything_is_heard():
+    from rich.text import Text
+
+    from astro.station.console import attitude_text
+    from astro.station.state import StationState
+
+    def link_row(s, now):
+        rows = Text.from_markup(attitude_text(s, now)).plain.split("\n")
+        return next(r for r in rows if r.startswith("Link"))
+
+    # GIVEN a station that has heard nothing from the vehicle (no vehicle on the port)
+    s = StationState()
+    # WHEN the panel is drawn THEN the link state is `waiting`, never `up`
+    assert link_row(s, 0.5) == "Link  waiting"
+    # AND once the vehicle is heard it is up, and after a loss LINK LOST
+    s.link.last_heard = 0.4
+    assert link_row(s, 0.5) == "Link  up"
+    s.link_lost = True
+    assert "LINK LOST" in link_row(s, 3.0)

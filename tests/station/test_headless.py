@@ -84,3 +84,18 @@ def test_a_stop_request_is_a_flag_acted_on_at_the_next_poll():
     with pytest.raises(Stopped):
         runner.run(parse("wait 100\n"))
     assert clock() < 1.0
+
+
+def test_the_telemetry_line_says_waiting_not_up_before_the_vehicle_is_heard():
+    from astro.station.headless import telemetry_line
+    from astro.station.state import StationState
+
+    # GIVEN a station that has heard nothing yet
+    s = StationState()
+    # WHEN a telemetry line is made THEN the link is waiting, not up
+    assert telemetry_line(s, 0.5).endswith(" heard=- link=waiting")
+    # AND once a message was heard it is up; once nothing is heard for link_lost_after, LOST
+    s.link.last_heard = 0.4
+    assert telemetry_line(s, 0.5).endswith(" link=up")
+    s.link_lost = True
+    assert telemetry_line(s, 3.0).endswith(" link=LOST")

@@ -1254,3 +1254,58 @@ def test_nothing_is_said_about_the_link_after_the_shutdowns_file_is_written(tmp_
     b.run(5.0)
     # THEN no line follows the file's: no "no dump was announced", no LINK LOST
     assert b.s.log_total == said, list(b.s.log)[-3:]
+
+
+def test_the_camera_aperture_in_force_goes_out_again_when_the_link_is_heard_after_a_loss(tmp_path):
+    # GIVEN a vehicle that was heard and given aperture 02 (`i` twice)
+    b = Bench(tmp_path, link_lost_after=0.5)
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    b.p.command("i")
+    b.p.command("i")
+    b.run(0.2)
+    assert [v for n, v in b.got if n == "RXCAMERA"] == [0, 1, 2]  # (0: sent at link-up)
+    # WHEN the link is lost, `i` is pressed while it is (03, sent into the void), and a
+    # restarted vehicle (iris 0 again) is heard
+    b.run(1.0)
+    assert b.s.link_lost
+    b.p.command("i")
+    assert b.s.log[-1] == "camera aperture 03"
+    b.run(0.1)  # (the bench's vehicle reads it; the dead one did not)
+    assert b.s.link_lost
+    b.got.clear()
+    b.veh.send("RXSTATS", Status.NONE)
+    b.run(0.3)
+    # THEN the aperture in force goes out with the gains and the Euler angles, and the
+    # message line says so
+    assert not b.s.link_lost
+    assert [v for n, v in b.got if n == "RXCAMERA"] == [3]
+    assert {"RXPGAIN", "RXEULER", "RXCAMERA"} <= set(b.names())
+    assert b.s.log[-2] == ("sent camera aperture 03 and gains P 8 8 8, D 8 8 10, I 6 7, "
+                           "depth 40 40 40; Euler angles 0 0"), list(b.s.log)
+
+
+def test_a_count_answered_before_the_dump_began_is_not_the_dumps_count(tmp_path):
+    # GIVEN a run the vehicle saw has ended; the vehicle, still recording, answered a count
+    # request with its live count (21) just before it began the dump of 22 samples
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "c.dat"))
+    b.p.set_switch("data", True)
+    b.run(0.3)
+    b.p.set_switch("data", False)
+    b.run(0.3)
+    b.veh.send("RXCOUNT", 21)  # the live count, not an announcement
+    b.run(0.05)
+    # WHEN the vehicle announces its dump as ASTROMSG.C does (RXCOUNT 22, then the dumping bit)
+    v.dump(22)
+    b.run(0.05)
+    # THEN the message, the panel's count and the file all use the announced 22
+    assert "dump started: 22 samples" in b.s.log, list(b.s.log)
+    assert not any(line.startswith("dump started: 21") for line in b.s.log)
+    assert b.s.dump.announced == 22
+    b.run(5.0)
+    assert b.s.log[-1].startswith("wrote 22 samples to "), list(b.s.log)
+    run = datafile.read_1990(tmp_path / "c.dat")
+    assert run.rows[0] == (100, 200, 300, 400, 2048, 2048, 2000)  # the first stored sample, not a live one
+    assert len(run.rows) == 22

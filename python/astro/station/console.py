@@ -141,7 +141,8 @@ def attitude_text(s: StationState, now: float) -> str:
         att = "Roll      —\nPitch     —\nDepth     —"
     L = s.link
     heard = "never" if L.last_heard is None else f"{now - L.last_heard:5.1f} s ago"
-    state = "[b white on red] LINK LOST [/]" if s.link_lost else "[green]up[/]"
+    state = {"LOST": "[b white on red] LINK LOST [/]", "waiting": "[yellow]waiting[/]",
+             "up": "[green]up[/]"}[s.link_state]
     # (each row within PANEL_COLUMNS: bad messages and time since heard on rows of their own)
     return (f"{att}\n\nLink  {state}\nrx {L.rx_rate:5.1f}/s tx {L.tx_rate:5.1f}/s\n"
             f"bad   {L.bad_messages}\nheard {heard}")

@@ -8,6 +8,8 @@ Output, one line each, flushed at once (so a pipe or a test sees it live):
     cmd t=3.00 line 4: key p 8 8 8
     err t=3.00 line 4: refused: ...
 
+`link` is `waiting` until the vehicle is first heard, then `up`, or `LOST` while nothing is
+heard for `link_lost_after` s (StationState.link_state, as the console's link panel).
 `t` is station time [s] (loop time, scaled by --time-scale). Telemetry lines come every
 `telemetry_interval` seconds of station time, on a fixed grid (a late line does not delay
 the next). With no script the station keeps the link
@@ -68,7 +70,7 @@ def telemetry_line(s: StationState, now: float) -> str:
     return (f"tlm t={now:.2f} {att} panel={s.switches:02X} status={status} "
             f"leaks={','.join(s.leaks()) or '-'} data={data} samples={samples} "
             f"files={s.dumps_done} rx={L.rx_rate:.1f}/s tx={L.tx_rate:.1f}/s bad={L.bad_messages} "
-            f"heard={heard} link={'LOST' if s.link_lost else 'up'}")
+            f"heard={heard} link={s.link_state}")
 
 
 class HeadlessRunner:

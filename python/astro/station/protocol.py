@@ -16,10 +16,13 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
   the vehicle dumps (it ignores the panel then), also just before the station hears that
   dump start, and before the vehicle has been sent the panel with take data off at all (it
   would never see the run end: two runs here, one there);
-- at link-up and when the link is heard after a loss the gains and the desired Euler angles
-  in force (the last sent) go out; a run or dump during which the link was lost is written
-  as partial (a vehicle restarted behind the loss recorded or dumped only part of it);
-- the dump: RXCOUNT (or the status dumping bit) starts it, each RXPGAUGE / RXGYROS is the
+- at link-up and when the link is heard after a loss the gains, the desired Euler angles
+  in force (the last sent) and the camera aperture in force go out; a run or dump during
+  which the link was lost is written as partial (a vehicle restarted behind the loss
+  recorded or dumped only part of it);
+- the dump: RXCOUNT and then the status dumping bit start it (the count heard last before
+  that bit is the dump's: an earlier one may be a recording vehicle's live count; the bit
+  alone asks for the count with TXCOUNT), each RXPGAUGE / RXGYROS is the
   next stored sample and asks for the one after (RX_PGauge, RX_Gyros), and when the dumping
   bit clears the run is written (datafile.write_run: the 1990 file and a CSV, whose rows
   carry the desired angles in force at each sample, mapped from when each RXEULER was sent
@@ -106,9 +109,12 @@ class StationProtocol:
         self._recheck: tuple[int, int] | None = None
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
-        # RXCOUNT heard with no run of ours ended: a leftover dump (a run an earlier station
-        # left behind) if the vehicle's status then says it is dumping; forgotten when not
-        self._leftover_count: int | None = None
+        # RXCOUNT heard with no dump under way: the dump's count if the vehicle's status then
+        # says it is dumping (ASTROMSG.C announces RXCOUNT, then the dumping bit): of our run
+        # if one ended, else a leftover (a run an earlier station left behind); forgotten
+        # when a status says it is not (an answer to a TXCOUNT from a vehicle still
+        # recording is its live count, not the dump's)
+        self._count_heard: int | None = None
         # we asked for that count (TXCOUNT) on finding a dump already under way: its first
         # samples went by before this station heard of it
         self._leftover_asked = False
@@ -399,7 +405,8 @@ class StationProtocol:
         them), so the panel never shows gains the vehicle is not flying: a vehicle starts
         from its own configuration's [gains] (AstroInit's Table 5.2.1 by default), and one
         restarted behind a lost link starts from them again. So do the desired Euler angles
-        last sent (a restarted vehicle starts from 0 0, even mid-run)."""
+        last sent (a restarted vehicle starts from 0 0, even mid-run) and the camera aperture
+        (it starts from iris 0; one set while the link was lost never reached it)."""
         s = self.state
         if self._closed:
             return
@@ -415,12 +422,16 @@ class StationProtocol:
                 self._out("TXSTATS")  # still dumping, or restarted? (no sample asked till then)
 
     def _send_setpoints(self) -> None:
+        """The gains, the desired Euler angles last sent and the camera aperture in force
+        (what `i` / `d` last set: the panel's), at link-up and when heard after a loss."""
         for name in GAINS:
             self.send(name)
         self._euler_went(self._euler_sent)
         self._out("RXEULER", self._euler_sent)
+        self.send("RXCAMERA")
         g = self.state.gains
-        self.state.note(f"sent gains P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
+        self.state.note(f"sent camera aperture {self.state.iris:02X} and gains "
+                        f"P {' '.join(map(str, g.prop))}, D {' '.join(map(str, g.rate))}, "
                         f"I {' '.join(map(str, g.integral))}, depth {' '.join(map(str, g.depth))}; "
                         f"Euler angles {' '.join(map(str, self._euler_sent))}")
 
@@ -444,11 +455,13 @@ class StationProtocol:
                     self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
                 self._ask_next()  # all samples may be in: a vehicle still dumping wants more
             elif self._expect_dump:
-                self._start_dump(None, now)  # our run's dump (its RXCOUNT may have been lost)
-            elif self._leftover_count is not None:
-                # announced (RXCOUNT, then the dumping bit, as ASTROMSG.C sends them), but not
-                # a run this station took: an earlier station's run, kept under its own name
-                self._start_dump(self._leftover_count, now, own=False)
+                # our run's dump, announced (RXCOUNT, then the dumping bit, as ASTROMSG.C
+                # sends them); None: its RXCOUNT was lost, asked for
+                self._start_dump(self._count_heard, now)
+            elif self._count_heard is not None:
+                # announced, but not a run this station took: an earlier station's run,
+                # kept under its own name
+                self._start_dump(self._count_heard, now, own=False)
             else:
                 # no run ended, no count announced: a vehicle dumping says so with RXCOUNT
                 # first; ask for it, and start only if a dumping status follows the answer
@@ -459,7 +472,7 @@ class StationProtocol:
                 return
             self._seen_dumping = True
         else:
-            self._leftover_count = None  # the vehicle is not dumping: no leftover
+            self._count_heard = None  # the vehicle is not dumping: that count announced no dump
             self._leftover_asked = False
             if self._dump_active() and (self._seen_dumping or self._all_in()
                                         or self._recheck is not None):
@@ -470,16 +483,21 @@ class StationProtocol:
         return self._count_known and min(len(d.gauges), len(d.gyros)) >= d.announced
 
     def _rx_count(self, value, now) -> None:
-        if not (self._dump_active() or self._expect_dump):
+        """A dump under way takes the count at once (the answer to its TXCOUNT). Otherwise
+        the count starts nothing by itself: a dump starts on the dumping bit that follows
+        (`_rx_stats`), with the count heard last, so an answer to an earlier TXCOUNT that a
+        vehicle still recording gave (its live count) is not taken for the dump's."""
+        if self._dump_active():
+            self._start_dump(int(value), now)
+            return
+        if not self._expect_dump:
             # only a run that ended (or a dump in progress) makes the vehicle send a count
             d = self.state.dump
             if d is not None and d.finished and int(value) == d.announced:
                 return  # a late answer to our own TXCOUNT for the dump just written
             self.state.note(f"ignored RXCOUNT {int(value)}: no data run has ended")
-            self._leftover_count = int(value)
             self._leftover_joined = self._leftover_asked  # (asked again if answered twice)
-            return
-        self._start_dump(int(value), now)
+        self._count_heard = int(value)
 
     def _start_dump(self, count: int | None, now: float, own: bool = True) -> None:
         """RXCOUNT (count known) or the dumping bit (count asked for with TXCOUNT); `own`:
@@ -494,7 +512,7 @@ class StationProtocol:
             self._leftover_asked = self._leftover_joined = False
             if own:
                 self._expect_dump = False
-            self._leftover_count = None
+            self._count_heard = None
             self._seen_dumping = False
             self._count_known = False
             self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}

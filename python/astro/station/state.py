@@ -157,6 +157,16 @@ class StationState:
         self.switches = (self.switches | bit) if on else (self.switches & ~bit & 0xFF)
         return self.switches
 
+    # ---- link -----------------------------------------------------------------------
+    @property
+    def link_state(self) -> str:
+        """What the link panel and the telemetry line say of the link: `LOST` (nothing heard
+        for `link_lost_after` s, also when nothing was ever heard), `waiting` (nothing heard
+        yet: no vehicle has answered, so the link is not known to be up), else `up`."""
+        if self.link_lost:
+            return "LOST"
+        return "waiting" if self.link.last_heard is None else "up"
+
     # ---- status ---------------------------------------------------------------------
     @property
     def dumping(self) -> bool:
