@@ -111,6 +111,31 @@ def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
     assert not list(tmp_path.glob("*.dat"))
 
 
+@pytest.mark.parametrize("fails", [True, False])
+def test_headless_signal_after_a_failed_step_keeps_the_failure(tmp_path, fails):
+    # GIVEN a headless script whose second step times out (or, as a control, waits on)
+    import signal as signal_mod
+
+    script = tmp_path / "s.txt"
+    step = "wait roll 80 90 0.4" if fails else "wait 0.4"
+    script.write_text(f"wait heard 20\n{step}\nswitch power on\nwait 1000\n")
+    proc = subprocess.Popen([sys.executable, "-c", "from astro.station import cli; cli.main()",
+                             "--headless", "--script", str(script), "--time-scale", "4",
+                             "--data-dir", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        for line in proc.stdout:
+            if "line 3: switch power on" in line:  # past the step that failed (or not)
+                break
+        # WHEN the station is stopped by SIGTERM in the long wait
+        proc.send_signal(signal_mod.SIGTERM)
+        proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    # THEN a failed step still makes the exit status 1 ("1 if any step failed"); else 0
+    assert proc.returncode == (1 if fails else 0)
+
+
 def test_non_utf8_script_is_one_line_exit_2(tmp_path, capsys):
     # GIVEN a script file that is not UTF-8 text
     script = tmp_path / "s.txt"

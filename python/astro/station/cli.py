@@ -285,7 +285,8 @@ def _headless_body(engine, runner, steps, sigs, leave) -> int:
     try:
         code = runner.run(steps)
     except KeyboardInterrupt:  # a stop signal (the runner's Stopped), or Ctrl-C before it
-        code = 1 if runner.unsaved else 0  # a run already not saved is not undone by stopping
+        # a step already failed or a run already not saved is not undone by stopping
+        code = 1 if runner.failures or runner.unsaved else 0
     except RuntimeError as e:  # the link failed: nothing more reaches the vehicle
         print(f"{PROG}: error: {e}", file=sys.stderr)
         _last_words(engine, runner, sigs)
