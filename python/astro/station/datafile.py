@@ -32,7 +32,9 @@ from astro.scalars import shortened
 
 from .state import gyro_rates_dps
 
-Row = Sequence[int]  # seven raw counts: g1, g2, g3, g4, gyro roll, pitch, yaw (0–4095)
+# seven stored counts: g1, g2, g3, g4, gyro roll, pitch, yaw (0–4095), as the vehicle stored
+# them: by default ([vehicle] record = "adjusted") zero-adjusted, roll and yaw flipped (4095 − x)
+Row = Sequence[int]
 AttitudeFn = Callable[[Sequence[int]], tuple[float, float, float]]  # gauges → roll°, pitch°, depth ft
 
 CSV_COLUMNS = (
@@ -58,7 +60,8 @@ CSV_COLUMNS = (
 
 @dataclass(frozen=True)
 class Run:
-    """A run as read back from a 1990 file: desired angles [deg] and raw sample rows."""
+    """A run as read back from a 1990 file: desired angles [deg] and the stored sample rows
+    (see `Row`: by default the roll and yaw gyros are flipped, unlike step()'s A/D counts)."""
 
     euler: tuple[int, int]
     rows: list[tuple[int, ...]]
