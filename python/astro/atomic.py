@@ -83,6 +83,33 @@ TEMP_NAME = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp$")
 STALE_TEMP_AGE_S = 60.0  # a temporary older than this is a dead writer's, not a live one's
 
 
+def stale_temps(folder: str, wanted: Callable[[str], bool], min_age_s: float = STALE_TEMP_AGE_S,
+                now: float | None = None) -> list[tuple[str, str]]:
+    """(temporary's path, the name it was written for) of each temporary file of ours in
+    `folder` (`.NAME.XXXXXXXX.tmp`, a regular file, no link or folder) whose NAME `wanted`
+    accepts and that is older than `min_age_s`: a writer killed before its rename left it
+    (a younger one may be a live writer's). A folder that cannot be listed has none."""
+    now = time.time() if now is None else now
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:  # no folder (yet), or one that cannot be listed: nothing to tidy
+        return []
+    found = []
+    for entry in entries:
+        m = TEMP_NAME.match(entry.name)
+        if not m or not wanted(m["name"]):
+            continue
+        try:
+            if not entry.is_file(follow_symlinks=False):
+                continue
+            if now - entry.stat(follow_symlinks=False).st_mtime < min_age_s:
+                continue
+        except OSError:
+            continue
+        found.append((entry.path, m["name"]))
+    return found
+
+
 def remove_stale_temps(path: str | os.PathLike, min_age_s: float = STALE_TEMP_AGE_S,
                        now: float | None = None) -> list[str]:
     """Remove the temporary files of `path` (`.NAME.XXXXXXXX.tmp` in its folder) that a
@@ -90,27 +117,15 @@ def remove_stale_temps(path: str | os.PathLike, min_age_s: float = STALE_TEMP_AG
     paths. Only regular files of that exact name pattern are touched (no link, no folder,
     no other file's temporary); one that cannot be removed is left, silently."""
     path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
     name = os.path.basename(path)
-    now = time.time() if now is None else now
-    try:
-        entries = list(os.scandir(folder))
-    except OSError:  # no folder (yet), or one that cannot be listed: nothing to tidy
-        return []
     removed = []
-    for entry in entries:
-        m = TEMP_NAME.match(entry.name)
-        if not m or m["name"] != name:
-            continue
+    for temp, _ in stale_temps(os.path.dirname(os.path.abspath(path)), lambda n: n == name,
+                               min_age_s, now):
         try:
-            if not entry.is_file(follow_symlinks=False):
-                continue
-            if now - entry.stat(follow_symlinks=False).st_mtime < min_age_s:
-                continue
-            os.unlink(entry.path)
+            os.unlink(temp)
         except OSError:
             continue
-        removed.append(entry.path)
+        removed.append(temp)
     return sorted(removed)
 
 

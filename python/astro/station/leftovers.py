@@ -30,8 +30,7 @@ import stat
 import time
 
 from astro.atomic import STALE_TEMP_AGE_S as MIN_AGE_S
-from astro.atomic import TEMP_NAME as LEFTOVER
-from astro.atomic import fsync_dir, link_new
+from astro.atomic import fsync_dir, link_new, stale_temps
 
 from .datafile import CSV_COLUMNS, parse_1990
 
@@ -41,24 +40,8 @@ DATA_EXTENSIONS = (".dat", ".csv")
 def find(folder: str, extensions=DATA_EXTENSIONS, now: float | None = None) -> list[tuple[str, str]]:
     """(leftover path, the name it was meant for) of each data-file leftover in `folder`
     old enough to be dead; 1990 files first, since a CSV is judged by its restored twin."""
-    now = time.time() if now is None else now
-    found = []
-    try:
-        entries = list(os.scandir(folder))
-    except OSError:
-        return []
-    for entry in entries:
-        m = LEFTOVER.match(entry.name)
-        if not m or os.path.splitext(m["name"])[1].lower() not in extensions:
-            continue
-        try:
-            if not entry.is_file(follow_symlinks=False):
-                continue
-            if now - entry.stat(follow_symlinks=False).st_mtime < MIN_AGE_S:
-                continue
-        except OSError:
-            continue
-        found.append((entry.path, os.path.join(folder, m["name"])))
+    found = [(temp, os.path.join(folder, name)) for temp, name in stale_temps(
+        folder, lambda n: os.path.splitext(n)[1].lower() in extensions, MIN_AGE_S, now)]
     return sorted(found, key=lambda f: (_is_csv(f[1]), f[1]))
 
 
