@@ -1,7 +1,10 @@
-"""`astro-experiments --out DIR [--scenario NAME]... [--profile thesis] [--seed N] [--force]`
+"""`astro-experiments --out DIR [--scenarios FILE] [--scenario NAME]... [--profile thesis] [--seed N] [--force]`
 
-Runs the thesis's chapter 5 programme (SPEC §6) in the simulator, judges every SPEC §5
-target it has the runs for, and writes DIR/report.md with figures.  User errors print one
+Runs the thesis's chapter 5 programme (SPEC §6) in the simulator, or the programme a
+user's ``--scenarios FILE`` defines (the same schema, docs/experiments.md), judges every
+SPEC §5 target it has the runs for (from a user's file: only runs defined as the thesis
+programme defines them), and writes DIR/report.md with figures, naming the programme
+file and its SHA-256.  User errors print one
 line and exit with status 2; an existing report is never replaced without --force.  A file
 that cannot be written (a full disk) is one line naming it and what was written, status 1;
 Ctrl-C (130) and SIGTERM (143) say what was written; either way the folders this run
@@ -12,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import math
 import signal
 import sys
 import time
@@ -167,6 +171,29 @@ def _stopped(out, planned, before, created) -> str:
             + ("" if "report.md" in written else " but not report.md"))
 
 
+def _check_starts(selected, params, source) -> None:
+    """ValueError (one line, starting with ``source``, the programme file, when given) naming
+    the first run whose start the plant refuses (zeroed or released outside the pool: a
+    ``start_x`` in the end wall, a ``start_depth_ft`` through the bottom), asked of the
+    plant as the run would place it, before --out is made or anything is flown."""
+    from . import backend
+
+    plant = backend._core().Plant(seed=0, params=dict(params) if params else None)
+    pp = plant.params()
+    pool_depth, pool_length = float(pp["pool_depth_ft"]), float(pp.get("pool_length_m", math.inf))
+    for scn in selected:
+        try:
+            depth, x = backend.start_depth(scn, pool_depth), backend.start_x(scn, pool_length)
+            roll, pitch = backend.start_attitude(scn)
+            # zeroed level (at heading 0 stepped, at its heading by the runner), released
+            for r, p, yaw in ((0.0, 0.0, 0.0), (0.0, 0.0, scn.start_yaw),
+                              (roll, pitch, scn.start_yaw)):
+                plant.set_pose(roll=r, pitch=p, yaw=yaw, depth=depth, x=x, y=0.0)
+        except ValueError as exc:
+            msg = str(exc) if str(exc).startswith("scenario ") else f"scenario {scn.name!r}: {exc}"
+            raise ValueError(f"{source}: {msg}" if source else msg) from None
+
+
 class _Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the program is so that it takes Ctrl-C's path."""
 
@@ -195,6 +222,9 @@ def main(argv=None) -> int:
     tolerant_output()  # the target table's en dashes on an ASCII or latin-1 stdout
     ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="directory for report.md and figures/ (required)")
+    ap.add_argument("--scenarios", metavar="FILE",
+                    help="fly the programme this TOML file defines (schema: docs/experiments.md) "
+                         "instead of the thesis's built-in one")
     ap.add_argument("--scenario", action="append", metavar="NAME",
                     help="run only this scenario, sweep or sweep member such as pd_sweep_d_12 "
                          "(repeatable; default: all)")
@@ -211,7 +241,11 @@ def main(argv=None) -> int:
     out, planned, before, created = None, [], {}, []  # what a Ctrl-C has to account for
     saved_sigterm = _catch_sigterm()
     try:
-        prog = scenarios.load()
+        if args.scenarios == "":  # no file named: not "the built-in programme"
+            raise ValueError(f"--scenarios must name a TOML file, got {args.scenarios!r}")
+        thesis = scenarios.load()
+        # a user's file: every problem in it is one line naming it, before --out is made
+        prog = thesis if args.scenarios is None else scenarios.load(args.scenarios)
         if args.list:
             names = [scn.name for scn in prog.scenarios]
             for sw in prog.sweeps:  # a sweep, then each of its runs (also runnable alone)
@@ -238,6 +272,7 @@ def main(argv=None) -> int:
         # a value the plant refuses: refused before --out is made, naming where it came from
         backend.check_params(params, source=f"--params {args.params}" if args.params else None)
         selected = run.select(prog, names)
+        _check_starts(selected, params, prog.source if prog is not thesis else None)
         # report.md and every figure this selection draws: one that exists (without
         # --force) or is a folder is refused now, not after the runs have been flown
         report.check_free(out, prog, {s.name for s in selected}, force=args.force)
@@ -250,7 +285,11 @@ def main(argv=None) -> int:
                             progress=Progress(len(selected)))
         from .judge import judge, unjudged
 
-        results, skipped = judge(runs), unjudged(runs)
+        # SPEC §5's bands are the thesis programme's: a user's run is judged only when it
+        # is flown as the thesis programme flies the run of that name
+        alike = scenarios.runs_flown_alike(prog, thesis)
+        judged = {n: r for n, r in runs.items() if n in alike}
+        results, skipped = judge(judged), unjudged(judged)
         path = report.write(out, prog, runs, results, profile=args.profile, seed=args.seed,
                             params_note=note, force=args.force,
                             runtime_s=time.monotonic() - t0, skipped=skipped)
@@ -273,7 +312,9 @@ def main(argv=None) -> int:
     finally:
         if saved_sigterm is not None:
             signal.signal(signal.SIGTERM, saved_sigterm)
-    not_judged = f"{len(skipped)} not judged (runs not selected); " if skipped else ""
+    why = ("runs not selected or not defined as in the thesis programme"
+           if prog.sha256 != thesis.sha256 else "runs not selected")
+    not_judged = f"{len(skipped)} not judged ({why}); " if skipped else ""
     try:  # the report is written: output that fails now loses only this summary
         write_output(f"{report.table_text(results, skipped)}\n"
                      f"{sum(ok for *_, ok in results)} of {len(results)} targets in band; "

@@ -24,7 +24,7 @@ from astro.atomic import remove_stale_temps, taken, write_failure_named
 from . import metrics as m
 from .figures import (DEPTH_BAND_FT, attitude_figure, error_angle_figure, save_png,
                       sensor_figure, write_text_atomic)
-from .scenarios import Programme, Scenario, figure_label
+from .scenarios import Programme, Scenario, figure_label, load
 from .targets import Target
 from .trajectory import Trajectory
 
@@ -159,6 +159,26 @@ TITLE = "# ASTRO chapter 5 test programme, simulated"
 MARKER = "<!-- written by astro-experiments (python/astro/experiments/report.py) -->"
 
 
+def programme_title(source) -> str:
+    """report.md's first line for a programme that is not the thesis's (a user's file)."""
+    return f"# ASTRO test programme {Path(source).name}, simulated (not the thesis programme)"
+
+
+def programme_line(prog: Programme, thesis: Programme) -> str:
+    """The report's line naming the programme file flown: its path and the first 12 hex
+    digits of its SHA-256; for another file than the thesis programme's, that it is not
+    that one and what that means for the targets."""
+    path = os.path.abspath(prog.source)
+    if prog.sha256 == thesis.sha256:
+        same = "" if Path(path) == Path(os.path.abspath(thesis.source)) else (
+            ", the same bytes as the built-in one")
+        return f"Programme: the thesis programme, `{path}` (sha256 {prog.sha256[:12]}{same})."
+    return (f"Programme: `{path}` (sha256 {prog.sha256[:12]}), a user's programme, **not** the "
+            f"thesis programme (`{thesis.source.name}`, sha256 {thesis.sha256[:12]}): a SPEC §5 "
+            "target is judged only when the file defines each run it needs as the thesis "
+            "programme does.")
+
+
 def is_ours(text: str) -> bool:
     """True when ``text`` is a report.md this tool wrote: it carries MARKER, or (a report
     from before the marker) it starts with TITLE and has the "Controller profile **" line
@@ -195,7 +215,8 @@ def _replaced(prog: Programme, figdir: Path, old: list[str], ours: bool,
               written: Collection[str]) -> tuple[list[str], list[str]]:
     """The old report's figures the new one does not write, split into those to remove
     (a PNG name own_figures lists, a file, and the old report is_ours) and those kept."""
-    mine = own_figures(prog) if ours else set()
+    # a report of the thesis programme replaced by one of a user's file: its figures too
+    mine = (own_figures(prog) | own_figures(load())) if ours else set()
     left = [n for n in old if n not in written and os.path.lexists(figdir / n)]
     stale = [n for n in left if n in mine and n.endswith(".png") and (figdir / n).is_file()]
     return stale, [n for n in left if n not in stale]
@@ -244,16 +265,26 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
     old_figures, old_ours = _named_figures(report) if report.is_file() else ([], False)
 
     passed = sum(ok for _, _, ok in results)
+    thesis = load()
+    own = prog.source is not None and prog.sha256 != thesis.sha256  # a user's programme
+    flown = [scn for scn in prog.all_runs() if scn.name in runs]
+    cycles = sorted({scn.cycle_s for scn in flown}) or [thesis.scenarios[0].cycle_s]
+    cycle = (f"{cycles[0]:.2f} s cycle" if len(cycles) == 1
+             else "cycles of " + ", ".join(f"{c:g}" for c in cycles) + " s")
     lines = [
-        TITLE,
+        programme_title(prog.source) if own else TITLE,
         MARKER,
         "",
-        f"Controller profile **{profile}**, plant seed {seed}, 0.40 s cycle; plant parameters: "
-        f"{params_note}.  Thesis: W. M. Power, MIT 1990, chapter 5 (figures cited by number).",
+        f"Controller profile **{profile}**, plant seed {seed}, {cycle}; plant parameters: "
+        f"{params_note}.  Thesis: W. M. Power, MIT 1990, chapter 5"
+        + (".  Figures are labelled as the programme file labels them."
+           if own else " (figures cited by number)."),
     ]
     if runtime_s is not None:
         lines.append(f"The {len(runs)} runs took {runtime_s:.1f} s of simulation (figures and "
                      "this report not included).")
+    if prog.source is not None:
+        lines += ["", programme_line(prog, thesis)]
     lines += [
         "",
         f"## Targets (SPEC §5): {passed} of {len(results)} in band",
@@ -265,8 +296,10 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
         lines.append(f"| {t.test} | {t.figure} | {t.thesis} | {t.band_text()} | "
                      f"{_fmt(v)} {t.unit} | {'yes' if ok else '**no**'} |")
     if skipped:
-        lines += ["", f"Not judged here ({len(skipped)} targets): their runs were not in this "
-                      "selection.", ""]
+        why = ("their runs were not in this selection, or not defined in the programme file "
+               "as the thesis programme defines them." if own
+               else "their runs were not in this selection.")
+        lines += ["", f"Not judged here ({len(skipped)} targets): {why}", ""]
         lines += [f"- `{t.key}` ({t.test}): needs {', '.join(f'`{n}`' for n in need)}"
                   for t, need in skipped]
     lines += ["", "How each value is measured:", ""]
@@ -276,7 +309,9 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
     sweep_png = _sweep_figure(prog, runs, figdir / SWEEPS_PNG, force)
     if sweep_png:
         written.append(sweep_png.name)
-        lines += ["", "## Gain sweeps (§5.1, §5.2 first session)", "",
+        where = ", ".join(dict.fromkeys(figure_label(sw.figure)
+                                        for sw in _whole_sweeps(prog, runs)))
+        lines += ["", f"## Gain sweeps ({where})", "",
                   f"![gain sweeps](figures/{sweep_png.name})", ""]
 
     lines += ["", "## Runs", ""]

@@ -8,6 +8,7 @@ newtons, newton-metres, feet, raw hand-controller bytes (0..255, 0x80 centre).
 from __future__ import annotations
 
 import difflib
+import hashlib
 import re
 from astro.toml_compat import tomllib
 from dataclasses import dataclass, field, replace
@@ -36,9 +37,9 @@ GROUPS = (
 _SCENARIO_KEYS = {
     "name", "group", "figure", "depth_figure", "title", "panel", "p", "d", "i", "depth",
     "desired", "desired_before", "start_attitude", "start_yaw", "start_x", "start_depth_ft",
-    "cycle_s", "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction", "sweep",
+    "cycle_s", "pre_roll_s", "record_s", "events", "hold", "thc", "yaw_correction",
     "sensor_figure", "error_figure",
-}
+}  # (no "sweep": only the loader sets a run's sweep, on a [[sweep]]'s members)
 #: [defaults] keys every scenario falls back on: the file must give each one.
 _REQUIRED_DEFAULTS = (
     "cycle_s", "pre_roll_s", "record_s", "desired_before", "panel", "p", "d", "i", "depth",
@@ -153,6 +154,11 @@ class Sweep:
 class Programme:
     scenarios: tuple[Scenario, ...]
     sweeps: tuple[Sweep, ...]
+    #: the file it was loaded from (``load``; None from ``from_dict``) and the SHA-256 of
+    #: that file's bytes, hex: what a report names so that a user's programme is never
+    #: mistaken for the thesis's
+    source: Path | None = field(default=None, compare=False)
+    sha256: str | None = field(default=None, compare=False)
 
     def get(self, name: str) -> Scenario:
         for s in self.all_runs():
@@ -169,8 +175,9 @@ class Programme:
 
 
 def figure_label(figure: str) -> str:
-    """"Fig. 5.2.2" for a thesis figure number, the text itself for a section ("§5.1")."""
-    return figure if figure.startswith("§") else f"Fig. {figure}"
+    """"Fig. 5.2.2" for a thesis figure number (a label starting with a digit); the text
+    itself for anything else: a section ("§5.1"), a user's own label ("my 30° step")."""
+    return f"Fig. {figure}" if figure[:1].isdigit() else figure
 
 
 def _fail(where: str, msg: str) -> ScenarioError:
@@ -336,7 +343,8 @@ def _scenario(raw: dict[str, Any], defaults: dict[str, Any]) -> Scenario:
                           _num(where, "yaw_correction.levels_per_dps", yaw["levels_per_dps"], 0, 15),
                           int(_num(where, "yaw_correction.max_levels", yaw["max_levels"], 0, 15)))
     return Scenario(
-        name=name, group=c["group"], figure=str(c["figure"]), title=str(c["title"]),
+        name=name, group=c["group"], figure=_text(where, "figure", c["figure"]),
+        title=_text(where, "title", c["title"]),
         panel=_panel(where, c["panel"]),
         p=_ints(where, "p", c["p"], 3, 0, 255), d=_ints(where, "d", c["d"], 3, 0, 255),
         i=_ints(where, "i", c["i"], 2, 0, 255), depth=_ints(where, "depth", c["depth"], 3, 0, 255),
@@ -374,6 +382,7 @@ def _sweep(raw: dict[str, Any], by_name: dict[str, Scenario]) -> Sweep:
         raise _fail(where, f"gain = {gain!r} must be 'p', 'd' or 'i'")
     values = _ints(where, "values", raw["values"], None, 0, 255)
     figure = _text(where, "figure", raw["figure"])
+    title = _text(where, "title", raw["title"])
     base = by_name[raw["base"]]
     width = 2 if gain == "i" else 3
 
@@ -384,21 +393,58 @@ def _sweep(raw: dict[str, Any], by_name: dict[str, Scenario]) -> Sweep:
         own = {} if gains == getattr(base, gain) else dict(
             figure=figure, depth_figure=None, sensor_figure=None, error_figure=None)
         return replace(base, name=f"{raw['name']}_{v}", **{gain: gains},
-                       title=f"{raw['title']} — {gain.upper()} = {v}",
+                       title=f"{title} — {gain.upper()} = {v}",
                        sweep=raw["name"], sweep_value=v, **own)
 
     members = tuple(member(v) for v in values)
-    return Sweep(raw["name"], raw["base"], figure, str(raw["title"]), gain, values, members)
+    return Sweep(raw["name"], raw["base"], figure, title, gain, values, members)
 
 
 def load(path: str | Path = DEFAULT_FILE) -> Programme:
-    """Read and validate a scenario file; raises ScenarioError naming the bad entry."""
+    """Read and validate a scenario file; raises ScenarioError, one line starting with the
+    file's path: a missing or unreadable file, one that is not UTF-8 text, bad TOML (with
+    its line and column), or the bad entry and key (``from_dict``'s message).  The
+    Programme returned carries the path and the SHA-256 of the bytes read."""
     path = Path(path)
     try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read it: {exc.strerror or exc}") from None
+    try:
+        text = data.decode("utf-8-sig")  # a byte-order mark (Notepad writes one) is dropped
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start} is "
+                            f"{data[exc.start]:#04x}), so not a TOML scenario file") from None
+    try:
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
-    return from_dict(doc)
+    try:
+        prog = from_dict(doc)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{path}: {exc}") from None
+    return replace(prog, source=path, sha256=hashlib.sha256(data).hexdigest())
+
+
+#: A run's fields that only label it (in the report), not how it is flown.
+_LABELS = dict(group="", title="", figure="", depth_figure=None, sensor_figure=None,
+               error_figure=None, sweep=None, sweep_value=None)
+
+
+def flown_alike(a: Scenario, b: Scenario) -> bool:
+    """Whether two runs are flown the same: equal in every field but their labels (group,
+    title, figures, the sweep they are listed under); the name too, which seeds the run."""
+    return replace(a, **_LABELS) == replace(b, **_LABELS)
+
+
+def runs_flown_alike(prog: Programme, ref: Programme) -> set[str]:
+    """The names of ``prog``'s runs that ``ref`` has, flown alike (``flown_alike``): the
+    runs a SPEC §5 target may be judged on when ``ref`` is the thesis programme."""
+    theirs = {s.name: s for s in ref.all_runs()}
+    return {s.name for s in prog.all_runs()
+            if s.name in theirs and flown_alike(s, theirs[s.name])}
 
 
 def _top_level_form(name, doc) -> str:
@@ -428,6 +474,8 @@ def from_dict(doc: dict[str, Any]) -> Programme:
         if not isinstance(doc.get(key, []), list):
             raise ScenarioError(f"{key} must be an array of tables ([[{key}]]), got {doc[key]!r}")
     scenarios = tuple(_scenario(raw, defaults) for raw in doc.get("scenario", []))
+    if not scenarios:
+        raise ScenarioError("no [[scenario]]: a programme needs at least one run")
     by_name: dict[str, Scenario] = {}
     for s in scenarios:
         if s.name in by_name:
