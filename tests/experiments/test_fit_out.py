@@ -150,15 +150,17 @@ def test_an_out_that_cannot_be_read_is_refused_before_the_search(fake_core, tmp_
     # GIVEN an existing --out whose read fails (as a mode-600 file of another user does)
     out = _fitted(tmp_path / "theirs.toml")
     before = out.read_bytes()
-    real = Path.read_text
+    real_text, real_bytes = Path.read_text, Path.read_bytes
 
-    def read_text(self, *a, **k):
-        if Path(self) == out:
-            raise PermissionError(13, "Permission denied", str(self))
-        return real(self, *a, **k)
+    def refused(real):
+        def read(self, *a, **k):
+            if Path(self) == out:
+                raise PermissionError(13, "Permission denied", str(self))
+            return real(self, *a, **k)
+        return read
 
-    monkeypatch.setattr(Path, "read_text", read_text)
-    monkeypatch.setattr(Path, "read_bytes", lambda self: read_text(self))
+    monkeypatch.setattr(Path, "read_text", refused(real_text))
+    monkeypatch.setattr(Path, "read_bytes", refused(real_bytes))
     _no_search(monkeypatch)
     for extra in ([], ["--force"]):
         # WHEN fit --write --out names it THEN one line naming it and the reason, exit 2,

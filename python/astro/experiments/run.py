@@ -13,7 +13,7 @@ free-flight operator needs (its yaw stick reacts to each cycle).  Units: s, deg,
 
 from __future__ import annotations
 
-from astro.toml_compat import tomllib
+from astro.toml_compat import read_toml
 import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -32,17 +32,7 @@ def load_params(path: str | Path) -> dict[str, float]:
     """Plant overrides from a TOML file: ``[params] name = value`` or
     ``name = { value = v, source = "..." }`` (the fitted file's form, with provenance)."""
     path = Path(path)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such parameter file") from None
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start} is {exc.object[exc.start]:#04x}), "
-                         "so not a TOML parameter file") from None
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read it: {exc.strerror or exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    _, doc = read_toml(path, "parameter file")
     table = doc.get("params")
     if not isinstance(table, dict):
         raise ValueError(f"{path}: needs a [params] table")

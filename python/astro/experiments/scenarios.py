@@ -10,7 +10,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import re
-from astro.toml_compat import tomllib
+from astro.toml_compat import read_toml
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -407,20 +407,9 @@ def load(path: str | Path = DEFAULT_FILE) -> Programme:
     Programme returned carries the path and the SHA-256 of the bytes read."""
     path = Path(path)
     try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read it: {exc.strerror or exc}") from None
-    try:
-        text = data.decode("utf-8-sig")  # a byte-order mark (Notepad writes one) is dropped
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start} is "
-                            f"{data[exc.start]:#04x}), so not a TOML scenario file") from None
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+        data, doc = read_toml(path, "scenario file")
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
     try:
         prog = from_dict(doc)
     except ScenarioError as exc:
