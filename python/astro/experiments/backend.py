@@ -202,6 +202,27 @@ def check_params(params: dict, core=None, source: str | None = None) -> None:
         raise ValueError(f"{source}: {exc}" if source else str(exc)) from None
 
 
+def check_starts(selected, params, source=None) -> None:
+    """ValueError (one line, starting with ``source``, the programme file, when given) naming
+    the first run whose start the plant refuses (zeroed or released outside the pool: a
+    ``start_x`` in the end wall, a ``start_depth_ft`` through the bottom), asked of the
+    plant as the run would place it, before --out is made or anything is flown."""
+    plant = _core().Plant(seed=0, params=dict(params) if params else None)
+    pp = plant.params()
+    pool_depth, pool_length = float(pp["pool_depth_ft"]), float(pp.get("pool_length_m", math.inf))
+    for scn in selected:
+        try:
+            depth, x = start_depth(scn, pool_depth), start_x(scn, pool_length)
+            roll, pitch = start_attitude(scn)
+            # zeroed level (at heading 0 stepped, at its heading by the runner), released
+            for r, p, yaw in ((0.0, 0.0, 0.0), (0.0, 0.0, scn.start_yaw),
+                              (roll, pitch, scn.start_yaw)):
+                plant.set_pose(roll=r, pitch=p, yaw=yaw, depth=depth, x=x, y=0.0)
+        except ValueError as exc:
+            msg = str(exc) if str(exc).startswith("scenario ") else f"scenario {scn.name!r}: {exc}"
+            raise ValueError(f"{source}: {msg}" if source else msg) from None
+
+
 def fly_runner(scn: Scenario, *, seed: int, params: dict, core=None) -> Trajectory:
     core = core or _core()
     pp = _plant(core, seed, params).params()

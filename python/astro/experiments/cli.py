@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import errno
-import math
 import signal
 import sys
 import time
@@ -171,29 +170,6 @@ def _stopped(out, planned, before, created) -> str:
             + ("" if "report.md" in written else " but not report.md"))
 
 
-def _check_starts(selected, params, source) -> None:
-    """ValueError (one line, starting with ``source``, the programme file, when given) naming
-    the first run whose start the plant refuses (zeroed or released outside the pool: a
-    ``start_x`` in the end wall, a ``start_depth_ft`` through the bottom), asked of the
-    plant as the run would place it, before --out is made or anything is flown."""
-    from . import backend
-
-    plant = backend._core().Plant(seed=0, params=dict(params) if params else None)
-    pp = plant.params()
-    pool_depth, pool_length = float(pp["pool_depth_ft"]), float(pp.get("pool_length_m", math.inf))
-    for scn in selected:
-        try:
-            depth, x = backend.start_depth(scn, pool_depth), backend.start_x(scn, pool_length)
-            roll, pitch = backend.start_attitude(scn)
-            # zeroed level (at heading 0 stepped, at its heading by the runner), released
-            for r, p, yaw in ((0.0, 0.0, 0.0), (0.0, 0.0, scn.start_yaw),
-                              (roll, pitch, scn.start_yaw)):
-                plant.set_pose(roll=r, pitch=p, yaw=yaw, depth=depth, x=x, y=0.0)
-        except ValueError as exc:
-            msg = str(exc) if str(exc).startswith("scenario ") else f"scenario {scn.name!r}: {exc}"
-            raise ValueError(f"{source}: {msg}" if source else msg) from None
-
-
 class _Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the program is so that it takes Ctrl-C's path."""
 
@@ -272,7 +248,7 @@ def main(argv=None) -> int:
         # a value the plant refuses: refused before --out is made, naming where it came from
         backend.check_params(params, source=f"--params {args.params}" if args.params else None)
         selected = run.select(prog, names)
-        _check_starts(selected, params, prog.source if prog is not thesis else None)
+        backend.check_starts(selected, params, prog.source if prog is not thesis else None)
         # report.md and every figure this selection draws: one that exists (without
         # --force) or is a folder is refused now, not after the runs have been flown
         report.check_free(out, prog, {s.name for s in selected}, force=args.force)
