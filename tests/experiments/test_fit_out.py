@@ -216,3 +216,25 @@ def test_force_without_write_is_refused_in_one_line(capsys, monkeypatch):
     err = capsys.readouterr().err
     assert exc.value.code == 2 and err.count("\n") == 1
     assert "--force lets --write replace its --out; give --write too" in err
+
+
+def test_a_full_disk_at_the_write_is_named_and_exit_1_not_a_usage_error(
+        fake_core, tmp_path, monkeypatch, capsys):
+    # GIVEN a fit whose result cannot be written (the disk is full)
+    import errno
+
+    from astro.experiments import figures
+
+    _quick_search(monkeypatch)
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(figures, "write_text_atomic", full)
+    out = tmp_path / "new.toml"
+    # WHEN fit --write runs  THEN one line naming the file and the reason, exit 1 (a write
+    # failure is no user error, as in astro-experiments and astro-plot), nothing left
+    assert fit.main(_argv(out)) == 1
+    err = capsys.readouterr().err
+    assert err == f"{PROG}cannot write {out}: No space left on device\n"
+    assert not out.exists()

@@ -1,5 +1,7 @@
 """Station protocol over a real PIVECS link pair against a scripted vehicle Endpoint."""
 
+import sys
+
 from astro.pivecs import Gauges, Gyros, ManualClock, Side, Status, memory_link_pair
 from astro.pivecs.dispatcher import Endpoint
 from astro.station import datafile
@@ -511,6 +513,34 @@ def test_leaving_headless_with_a_whole_dump_whose_csv_fails_says_it_once_and_fai
     assert len(err) == 1 and err[0].startswith("astro-run: wrote 2 samples to")
     assert "CSV NOT SAVED" in err[0] and said == []
     assert lost is True
+
+
+def test_a_dump_saved_without_its_csv_during_the_exit_drain_still_fails_the_run(
+        tmp_path, monkeypatch, capsys):
+    # GIVEN a headless station whose script has ended while a dump is still under way, the
+    # disk refusing the CSV
+    import io
+
+    from astro.pivecs import Status
+    from astro.station import cli
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    _csv_refused(monkeypatch)
+    runner = HeadlessRunner(b.engine, out=io.StringIO(), telemetry_interval=1000, sleep=b.run,
+                            on_data_lost=lambda line: print("astro-run:", line, file=sys.stderr))
+    b.engine.run_in_thread = lambda: None
+
+    def leave():  # the exit drain: meanwhile the vehicle ends its dump, the station writes it
+        b.veh.on_request("TXSTATS", lambda: Status.NONE)
+        b.run(3.0)
+
+    # WHEN the station leaves
+    code = cli._headless_body(b.engine, runner, parse("wait 0.1\n"), [], leave)
+    # THEN the CSV NOT SAVED said on stderr makes the exit status 1, as the doc promises
+    assert "CSV NOT SAVED" in capsys.readouterr().err
+    assert code == 1
 
 
 def test_a_take_data_toggle_the_vehicle_never_saw_leaves_nothing_pending(tmp_path):

@@ -600,11 +600,16 @@ def main(argv=None) -> int:
             from .figures import write_text_atomic
 
             command = " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+            from astro.atomic import WriteFailed, write_failure_named
+
             try:
-                write_text_atomic(out, to_toml(params, defaults, seeds, scores, command, replaced),
-                                  force=True)
-            except OSError as exc:
-                raise ValueError(f"--out {out}: cannot write it: {exc.strerror or exc}") from None
+                with write_failure_named(out):
+                    write_text_atomic(out, to_toml(params, defaults, seeds, scores, command,
+                                                   replaced), force=True)
+            except OSError as exc:  # a full disk, say: no user error (as astro-experiments)
+                msg = exc if isinstance(exc, WriteFailed) else f"cannot write {out}: {exc.strerror or exc}"
+                sys.stderr.write(f"{ap.prog}: error: {msg}\n")
+                return 1
             say(f"wrote {out}\n")
     except (ValueError, run.RunnerUnavailable) as exc:
         sys.stderr.write(f"{ap.prog}: error: {exc}\n")

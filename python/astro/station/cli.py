@@ -293,7 +293,8 @@ def _headless_body(engine, runner, steps, sigs, leave) -> int:
         return 1
     # Stopped by a signal, a `quit` or the script's end
     lost = _last_words(engine, runner, sigs, leave)
-    return 1 if lost else code
+    # the exit drain may have written a dump without its CSV (runner.unsaved grew meanwhile)
+    return 1 if lost or runner.unsaved else code
 
 
 def _last_words(engine, runner, sigs, leave=None) -> bool:
