@@ -1,7 +1,7 @@
 """`astro-experiments --scenarios FILE`: a user's programme, in the built-in file's schema,
 flown instead of the thesis's; its errors named by file and key before anything is made or
 flown; its report naming the file and its hash, judging only the thesis's own runs; and the
-schema as docs/experiments.md documents it, with its example loaded and flown."""
+schema as docs/scenarios.md documents it, with its example loaded and flown."""
 
 import hashlib
 import re
@@ -12,7 +12,7 @@ import pytest
 from astro.experiments import cli, judge, report, scenarios as sc
 from astro.toml_compat import tomllib
 
-DOC = Path(__file__).resolve().parents[2] / "docs" / "experiments.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "scenarios.md"
 
 SMALL = """\
 [defaults]
@@ -45,10 +45,10 @@ desired_before = [0, 10]
 
 
 def _doc_example() -> str:
-    """The TOML of docs/experiments.md's complete example (the block after its marker)."""
+    """The TOML of docs/scenarios.md's complete example (the block after its marker)."""
     m = re.search(r"<!-- example: my_programme.toml -->\n```toml\n(.*?)```", DOC.read_text(
         encoding="utf-8"), re.S)
-    assert m, "docs/experiments.md lost its marked example"
+    assert m, "docs/scenarios.md lost its marked example"
     return m.group(1)
 
 
@@ -281,8 +281,7 @@ def test_a_thesis_run_copied_unchanged_is_judged(fake_core, tmp_path, capsys):
 def test_every_key_of_the_schema_is_documented():
     # GIVEN the documentation of --scenarios FILE
     text = DOC.read_text(encoding="utf-8")
-    section = text[text.index("## Your own programme (`--scenarios FILE`)"):
-                   text.index("## Targets and how they are measured")]
+    section = text  # docs/scenarios.md is that documentation, whole
     # THEN every key, table, panel switch and group the loader accepts is named in it
     keys = (sc._SCENARIO_KEYS | sc._SWEEP_KEYS | sc._EVENT_KEYS | sc._HOLD_KEYS
             | {"levels_per_deg", "levels_per_dps", "max_levels"} | set(sc.PANEL_BITS)
@@ -299,7 +298,7 @@ def test_every_key_of_the_schema_is_documented():
 
 
 def test_the_documented_example_loads(tmp_path):
-    # GIVEN the complete example of docs/experiments.md, saved as a file
+    # GIVEN the complete example of docs/scenarios.md, saved as a file
     f = _write(tmp_path, _doc_example(), "my_programme.toml")
     # WHEN loaded by the loader --scenarios uses
     prog = sc.load(f)

@@ -1,7 +1,7 @@
 """`astro-experiments --out DIR [--scenarios FILE] [--scenario NAME]... [--profile thesis] [--seed N] [--force]`
 
 Runs the thesis's chapter 5 programme (SPEC §6) in the simulator, or the programme a
-user's ``--scenarios FILE`` defines (the same schema, docs/experiments.md), judges every
+user's ``--scenarios FILE`` defines (the same schema, docs/scenarios.md), judges every
 SPEC §5 target it has the runs for (from a user's file: only runs defined as the thesis
 programme defines them), and writes DIR/report.md with figures, naming the programme
 file and its SHA-256.  User errors print one
@@ -199,7 +199,7 @@ def main(argv=None) -> int:
     ap = _Parser(prog="astro-experiments", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="directory for report.md and figures/ (required)")
     ap.add_argument("--scenarios", metavar="FILE",
-                    help="fly the programme this TOML file defines (schema: docs/experiments.md) "
+                    help="fly the programme this TOML file defines (schema: docs/scenarios.md) "
                          "instead of the thesis's built-in one")
     ap.add_argument("--scenario", action="append", metavar="NAME",
                     help="run only this scenario, sweep or sweep member such as pd_sweep_d_12 "
