@@ -6,7 +6,6 @@ minor page faults per call (fresh output buffers are page-faulted in by the kern
 The 10^6 random rows of bench_controller.py, thesis profile, panel 0xEC; 4 calls each.
 """
 
-import argparse
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -15,6 +14,7 @@ import time
 
 import astro_core
 import numpy as np
+from astro.cli_support import ExitingParser
 
 
 def main(n: int = 1_000_000, calls: int = 4) -> None:
@@ -37,5 +37,5 @@ def main(n: int = 1_000_000, calls: int = 4) -> None:
 
 
 if __name__ == "__main__":
-    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help; no options
+    ExitingParser(description=__doc__.splitlines()[0]).parse_args()  # --help; no options
     main()

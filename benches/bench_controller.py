@@ -9,7 +9,6 @@ median of the repeats (per cycle) and the ratios the targets are stated in (issu
 cycle ≤ 100 ns, step() ≤ 1 µs and ≥ 10× the reference, batch ≥ 10 M cycles/s).
 """
 
-import argparse
 import os
 
 # numpy's OpenBLAS server threads spin on this 2-core box and steal time from the batch calls
@@ -24,6 +23,7 @@ import astro_core
 import numpy as np
 
 import astro.reference as reference
+from astro.cli_support import ExitingParser
 
 
 def make_inputs(n, seed=1990):
@@ -55,7 +55,7 @@ def per_call(stmt_fn, calls, repeat):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = ExitingParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small counts, for a smoke run")
     args = ap.parse_args(argv)
     q = args.quick

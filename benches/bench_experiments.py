@@ -11,6 +11,8 @@ one run of each backend on the same scenario, for the ratio.
 from __future__ import annotations
 
 import argparse
+
+from astro.cli_support import ExitingParser
 import statistics
 import tempfile
 import time
@@ -30,7 +32,7 @@ def _at_least_one(s: str) -> int:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
+    ap = ExitingParser()
     ap.add_argument("--repeat", type=_at_least_one, default=3, help="runs per phase (median)")
     ap.add_argument("--no-report", action="store_true")
     args = ap.parse_args()

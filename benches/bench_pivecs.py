@@ -17,13 +17,13 @@ is the median over the repeats of bytes in / wall time, in MB/s (10⁶ bytes/s).
 
 from __future__ import annotations
 
-import argparse
 import random
 import statistics
 import sys
 import time
 
 from astro.pivecs import STATION_TABLE, VEHICLE_TABLE, Parser
+from astro.cli_support import ExitingParser
 
 
 def traffic(rng: random.Random, table, n_bytes: int, weights=None) -> bytes:
@@ -59,7 +59,7 @@ def throughput(table, data: bytes, chunk: int, method: str, repeats: int) -> flo
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = ExitingParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small buffers, 3 repeats")
     args = ap.parse_args(argv)
     n_bytes, repeats = (100_000, 3) if args.quick else (500_000, 7)

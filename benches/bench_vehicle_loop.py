@@ -5,7 +5,6 @@ paced memory link) for a few seconds of wall time per case and prints the loop's
 statistics (LoopStats). Usage: python benches/bench_vehicle_loop.py [--seconds S]
 """
 
-import argparse
 import os
 
 import astro_core
@@ -13,6 +12,7 @@ import astro_core
 from astro.config import defaults
 from astro.pivecs import Endpoint, Side, memory_link_pair
 from astro.vehicle import EventLog, ScaledClock, SimBackend, Vehicle
+from astro.cli_support import ExitingParser
 
 
 def run(period, scale, wall_s, station=True):
@@ -33,7 +33,7 @@ def run(period, scale, wall_s, station=True):
 
 
 def main():
-    ap = argparse.ArgumentParser()
+    ap = ExitingParser()
     ap.add_argument("--seconds", type=float, default=4.0, help="wall seconds per case")
     a = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f}")
