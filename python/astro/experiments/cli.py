@@ -219,9 +219,8 @@ def main(argv=None) -> int:
     try:
         if args.scenarios == "":  # no file named: not "the built-in programme"
             raise ValueError(f"--scenarios must name a TOML file, got {args.scenarios!r}")
-        thesis = scenarios.load()
         # a user's file: every problem in it is one line naming it, before --out is made
-        prog = thesis if args.scenarios is None else scenarios.load(args.scenarios)
+        prog = scenarios.thesis() if args.scenarios is None else scenarios.load(args.scenarios)
         if args.list:
             names = [scn.name for scn in prog.scenarios]
             for sw in prog.sweeps:  # a sweep, then each of its runs (also runnable alone)
@@ -248,7 +247,7 @@ def main(argv=None) -> int:
         # a value the plant refuses: refused before --out is made, naming where it came from
         backend.check_params(params, source=f"--params {args.params}" if args.params else None)
         selected = run.select(prog, names)
-        backend.check_starts(selected, params, prog.source if prog is not thesis else None)
+        backend.check_starts(selected, params, None if prog.is_thesis else prog.source)
         # report.md and every figure this selection draws: one that exists (without
         # --force) or is a folder is refused now, not after the runs have been flown
         report.check_free(out, prog, {s.name for s in selected}, force=args.force)
@@ -263,7 +262,7 @@ def main(argv=None) -> int:
 
         # SPEC §5's bands are the thesis programme's: a user's run is judged only when it
         # is flown as the thesis programme flies the run of that name
-        alike = scenarios.runs_flown_alike(prog, thesis)
+        alike = scenarios.runs_flown_alike(prog, scenarios.thesis())
         judged = {n: r for n, r in runs.items() if n in alike}
         results, skipped = judge(judged), unjudged(judged)
         path = report.write(out, prog, runs, results, profile=args.profile, seed=args.seed,
@@ -289,7 +288,7 @@ def main(argv=None) -> int:
         if saved_sigterm is not None:
             signal.signal(signal.SIGTERM, saved_sigterm)
     why = ("runs not selected or not defined as in the thesis programme"
-           if prog.sha256 != thesis.sha256 else "runs not selected")
+           if not prog.is_thesis else "runs not selected")
     not_judged = f"{len(skipped)} not judged ({why}); " if skipped else ""
     try:  # the report is written: output that fails now loses only this summary
         write_output(f"{report.table_text(results, skipped)}\n"

@@ -24,7 +24,7 @@ from astro.atomic import remove_stale_temps, taken, write_failure_named
 from . import metrics as m
 from .figures import (DEPTH_BAND_FT, attitude_figure, error_angle_figure, save_png,
                       sensor_figure, write_text_atomic)
-from .scenarios import Programme, Scenario, figure_label, load
+from .scenarios import Programme, Scenario, figure_label, thesis
 from .targets import Target
 from .trajectory import Trajectory
 
@@ -164,17 +164,18 @@ def programme_title(source) -> str:
     return f"# ASTRO test programme {Path(source).name}, simulated (not the thesis programme)"
 
 
-def programme_line(prog: Programme, thesis: Programme) -> str:
+def programme_line(prog: Programme) -> str:
     """The report's line naming the programme file flown: its path and the first 12 hex
     digits of its SHA-256; for another file than the thesis programme's, that it is not
     that one and what that means for the targets."""
     path = os.path.abspath(prog.source)
-    if prog.sha256 == thesis.sha256:
-        same = "" if Path(path) == Path(os.path.abspath(thesis.source)) else (
+    builtin = thesis()
+    if prog.is_thesis:
+        same = "" if Path(path) == Path(os.path.abspath(builtin.source)) else (
             ", the same bytes as the built-in one")
         return f"Programme: the thesis programme, `{path}` (sha256 {prog.sha256[:12]}{same})."
     return (f"Programme: `{path}` (sha256 {prog.sha256[:12]}), a user's programme, **not** the "
-            f"thesis programme (`{thesis.source.name}`, sha256 {thesis.sha256[:12]}): a SPEC §5 "
+            f"thesis programme (`{builtin.source.name}`, sha256 {builtin.sha256[:12]}): a SPEC §5 "
             "target is judged only when the file defines each run it needs as the thesis "
             "programme does.")
 
@@ -216,7 +217,7 @@ def _replaced(prog: Programme, figdir: Path, old: list[str], ours: bool,
     """The old report's figures the new one does not write, split into those to remove
     (a PNG name own_figures lists, a file, and the old report is_ours) and those kept."""
     # a report of the thesis programme replaced by one of a user's file: its figures too
-    mine = (own_figures(prog) | own_figures(load())) if ours else set()
+    mine = (own_figures(prog) | own_figures(thesis())) if ours else set()
     left = [n for n in old if n not in written and os.path.lexists(figdir / n)]
     stale = [n for n in left if n in mine and n.endswith(".png") and (figdir / n).is_file()]
     return stale, [n for n in left if n not in stale]
@@ -265,10 +266,9 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
     old_figures, old_ours = _named_figures(report) if report.is_file() else ([], False)
 
     passed = sum(ok for _, _, ok in results)
-    thesis = load()
-    own = prog.source is not None and prog.sha256 != thesis.sha256  # a user's programme
+    own = not prog.is_thesis  # a user's programme
     flown = [scn for scn in prog.all_runs() if scn.name in runs]
-    cycles = sorted({scn.cycle_s for scn in flown}) or [thesis.scenarios[0].cycle_s]
+    cycles = sorted({scn.cycle_s for scn in flown}) or [thesis().scenarios[0].cycle_s]
     cycle = (f"{cycles[0]:.2f} s cycle" if len(cycles) == 1
              else "cycles of " + ", ".join(f"{c:g}" for c in cycles) + " s")
     lines = [
@@ -284,7 +284,7 @@ def write(out_dir: str | Path, prog: Programme, runs: Mapping[str, Trajectory],
         lines.append(f"The {len(runs)} runs took {runtime_s:.1f} s of simulation (figures and "
                      "this report not included).")
     if prog.source is not None:
-        lines += ["", programme_line(prog, thesis)]
+        lines += ["", programme_line(prog)]
     lines += [
         "",
         f"## Targets (SPEC §5): {passed} of {len(results)} in band",

@@ -8,6 +8,7 @@ newtons, newton-metres, feet, raw hand-controller bytes (0..255, 0x80 centre).
 from __future__ import annotations
 
 import difflib
+import functools
 import hashlib
 import re
 from astro.toml_compat import read_toml
@@ -172,6 +173,12 @@ class Programme:
 
     def names(self) -> list[str]:
         return [s.name for s in self.scenarios] + [sw.name for sw in self.sweeps]
+
+    @property
+    def is_thesis(self) -> bool:
+        """The thesis programme: the built-in file's bytes (wherever this copy was read
+        from), or a programme built in code (``from_dict``: no file to be another's)."""
+        return self.source is None or self.sha256 == thesis().sha256
 
 
 def figure_label(figure: str) -> str:
@@ -398,6 +405,12 @@ def _sweep(raw: dict[str, Any], by_name: dict[str, Scenario]) -> Sweep:
 
     members = tuple(member(v) for v in values)
     return Sweep(raw["name"], raw["base"], figure, title, gain, values, members)
+
+
+@functools.cache
+def thesis() -> Programme:
+    """The thesis programme, the built-in file, loaded once."""
+    return load(DEFAULT_FILE)
 
 
 def load(path: str | Path = DEFAULT_FILE) -> Programme:
