@@ -3,6 +3,7 @@
 //! the gauges and gyros in §4.0).
 
 use super::params::Params;
+use super::reached;
 use super::rigid_body::{add_wrench, quat_zyx, BodyState};
 use nalgebra::{Matrix3, Quaternion, Vector3, Vector6};
 
@@ -45,8 +46,9 @@ impl Hold {
     }
 }
 
+/// Is a window of `dur` s from `t0` on at `t` ([`reached`] its start, not its end)?
 fn active(t: f64, t0: f64, dur: f64) -> bool {
-    t >= t0 && t < t0 + dur
+    reached(t, t0) && !reached(t, t0 + dur)
 }
 
 #[derive(Debug, Clone, Default)]

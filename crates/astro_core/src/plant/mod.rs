@@ -52,6 +52,26 @@ impl std::fmt::Display for Num {
     }
 }
 
+/// How close the clock must come to a scheduled time to have reached it, s: 1 ns, 10⁻⁵ of
+/// the shortest physics step, so it absorbs only the rounding of sums of decimal times (a
+/// runner's t_k plus its zeroing's length, a push's start plus its duration).
+pub const TIME_TOL_S: f64 = 1e-9;
+
+/// Has a clock reading `now` reached the scheduled time `t` (within [`TIME_TOL_S`])? The one
+/// comparison behind every schedule: leaks, pushes, holds, jets (each physics step at its
+/// start time) and the runner's schedules (at each t_k). An event due at `t` takes effect at
+/// the first step (or cycle) at or after `t`; one that ends at `t` is over there.
+///
+/// ```
+/// use astro_core::plant::reached;
+/// assert!(reached(2.0, 2.0) && reached(1.9999999999998905, 2.0) && !reached(1.999, 2.0));
+/// assert!(!reached(1e300, f64::INFINITY));
+/// ```
+#[inline(always)]
+pub fn reached(now: f64, t: f64) -> bool {
+    now >= t - TIME_TOL_S
+}
+
 /// Raw sensor counts, as RdAtoD reads them from the A/D (before any zero adjustment).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Reading {
@@ -203,12 +223,14 @@ pub fn check_motors(m: &[i64]) -> Result<[i8; 8], PlantError> {
     Ok(out)
 }
 
-/// A stretch of sub-steps with the motors held: n steps of h s.
+/// A stretch of sub-steps with the motors held: n steps of h s, `dt` s in all as asked (the
+/// clock adds `dt`, not n × h).
 #[derive(Debug, Clone, Copy)]
 struct Segment {
     motors: [i8; 8],
     n: usize,
     h: f64,
+    dt: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -227,7 +249,10 @@ pub struct Plant {
     gusts: Vec<f64>,
     rng_sensor: Pcg64Mcg,
     rng_env: Pcg64Mcg,
+    /// The clock, s: `t` + `t_lo` is the exact sum of the durations flown ([`Plant::tick`]);
+    /// during a flight `t` is the current sub-step's start.
     t: f64,
+    t_lo: f64,
     last_sample: f64,
     h: f64,
     /// Tests: always take the general (nalgebra) path, to check the fast one against it.
@@ -327,6 +352,7 @@ impl Plant {
             rng_sensor,
             rng_env,
             t: 0.0,
+            t_lo: 0.0,
             last_sample: 0.0,
             h: params.physics_dt_s,
             general_only: false,
@@ -339,8 +365,20 @@ impl Plant {
         &self.params
     }
 
+    /// The plant clock, s: the sum of the durations flown, rounded once (no rounding builds
+    /// up over sub-steps: `advance(0.4)` ten times reads 4.0, `advance(3600)` 3600.0).
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// Move the clock on by `dt` s, keeping `t` + `t_lo` the exact sum (Knuth's two-sum; the
+    /// sum of a run's durations needs far fewer than the pair's 106 bits).
+    fn tick(&mut self, dt: f64) {
+        let s = self.t + dt;
+        let b = s - self.t;
+        let e = (self.t - (s - b)) + (dt - b) + self.t_lo;
+        self.t = s + e;
+        self.t_lo = e - (self.t - s);
     }
 
     /// Place the vehicle at rest: angles in degrees (ZYX), depth in ft, x/y in m. Unchecked:
@@ -704,7 +742,7 @@ impl Plant {
 
     /// RXSTATS leak bits (SPEC §4) at the plant's current time.
     pub fn leak_bits(&self) -> u8 {
-        self.leaks.iter().filter(|(t, _)| self.t >= *t).fold(0, |b, (_, w)| b | w.bit())
+        self.leaks.iter().filter(|(t, _)| reached(self.t, *t)).fold(0, |b, (_, w)| b | w.bit())
     }
 
     /// True while divers are holding the vehicle.
@@ -858,7 +896,7 @@ impl Plant {
             return Err(PlantError::Motor { index: i, value: i64::from(motors[i]) });
         }
         let n = (dt / self.h - 1e-9).ceil().max(1.0) as usize;
-        Ok(Segment { motors: *motors, n, h: dt / n as f64 })
+        Ok(Segment { motors: *motors, n, h: dt / n as f64, dt })
     }
 
     fn run_segments(&mut self, segs: &[Segment]) {
@@ -897,7 +935,10 @@ impl Plant {
             }
             self.thrusters.command(&s.motors);
             self.thrusters.set_step(s.h);
+            let t0 = self.t;
             self.run_substeps(s.n, &m);
+            self.t = t0;
+            self.tick(s.dt);
         }
     }
 
@@ -955,8 +996,8 @@ impl Plant {
             c += self.pool.jet_wrench(self.t, &s.pos, &r, &self.gusts);
         }
         for &(t0, which) in &self.leaks {
-            if self.t > t0 {
-                let kg = (self.params.leak_rate_kg_s * (self.t - t0)).min(30.0);
+            if reached(self.t, t0) {
+                let kg = (self.params.leak_rate_kg_s * (self.t - t0)).clamp(0.0, 30.0);
                 let f = r.transpose() * Vector3::new(0.0, 0.0, -kg * G);
                 let m = which.position().cross(&f);
                 add_wrench(&mut c, &f, &m);
@@ -966,13 +1007,16 @@ impl Plant {
     }
 
     /// The sub-step loop: the state stays flat from step to step (it goes back to
-    /// `self.state` only around the rare paths and at the end).
+    /// `self.state` only around the rare paths and at the end). Step i starts at
+    /// `t0 + i·h` (`self.t`, what the schedules see); the caller sets the clock after it.
     #[inline(always)]
     fn run_substeps<S: fast::Lanes>(&mut self, n: usize, m: &fast::Scaled<S>) {
         let h = m.h();
+        let t0 = self.t;
         let mut xs = fast::St::<S>::load(&fast::to_flat(&self.state));
         let mut depth = self.fast.cb_depth(&xs.store());
-        for _ in 0..n {
+        for i in 0..n {
+            self.t = t0 + i as f64 * h;
             let x = xs.store();
             let pos = Vector3::new(x[0], x[1], x[2]);
             let holding = self.divers.holding(self.t);
@@ -995,7 +1039,6 @@ impl Plant {
                 // Free flight (the usual case): the flat, straight-line RK4 of fast.rs.
                 (xs, depth) = self.fast.step_st(&xs, &c, buoy, m);
                 self.thrusters.advance();
-                self.t += h;
             } else {
                 self.state = fast::from_flat(&x);
                 self.substep_general(h, &Vector6::from(c.to6()), touching, holding, buoy);
@@ -1040,7 +1083,6 @@ impl Plant {
         s.quat *= 0.5 * (3.0 - s.quat.norm_squared());
         self.state = s;
         self.thrusters.advance();
-        self.t += h;
     }
 }
 

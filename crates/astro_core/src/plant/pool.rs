@@ -8,6 +8,7 @@
 //! RK4 is never reset or upset.
 
 use super::params::{Params, FT, INCH};
+use super::reached;
 use super::rigid_body::add_wrench;
 use nalgebra::{Matrix3, Vector3, Vector6};
 
@@ -186,7 +187,7 @@ impl Pool {
     pub fn jet_wrench(&self, t: f64, pos: &Vector3<f64>, r: &Matrix3<f64>, gusts: &[f64]) -> Vector6<f64> {
         let mut out = Vector6::zeros();
         for (j, g) in self.jets.iter().zip(gusts) {
-            if t < j.t_start || t >= j.t_end {
+            if !reached(t, j.t_start) || reached(t, j.t_end) {
                 continue;
             }
             let rel = pos - j.pos;

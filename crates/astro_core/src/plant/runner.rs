@@ -14,7 +14,7 @@
 
 use super::divers::{Hold, Push};
 use super::pool::Jet;
-use super::{LeakBox, Num, Params, Plant, PlantError, Reading, Truth};
+use super::{reached, LeakBox, Num, Params, Plant, PlantError, Reading, Truth};
 use crate::controller::{Controller, Gains, Profile, RawInput};
 
 /// Length of each zeroing phase, s.
@@ -212,10 +212,10 @@ fn cycles(s: &Scenario) -> usize {
     (s.duration_s / s.control_period_s + 1e-9).floor() as usize
 }
 
-/// Value of a step schedule at time t (last entry with time ≤ t), if any is due.
+/// Value of a step schedule at time t (last entry whose time t has [`reached`]), if any is due.
 fn due<T: Copy>(sched: &[(f64, T)], next: &mut usize, t: f64) -> Option<T> {
     let mut out = None;
-    while *next < sched.len() && sched[*next].0 <= t + 1e-9 {
+    while *next < sched.len() && reached(t, sched[*next].0) {
         out = Some(sched[*next].1);
         *next += 1;
     }

@@ -153,6 +153,44 @@ fn given_leak_then_bit_sets_at_its_time() {
 }
 
 #[test]
+fn given_flights_then_the_clock_is_the_sum_of_their_durations_not_of_the_sub_steps() {
+    // GIVEN fresh plants WHEN flown 2 s, 3600 s, and 0.4 s ten times
+    let mut p = Plant::new(Params::default(), 0);
+    p.advance(&OFF, 2.0).unwrap();
+    // THEN the clock reads the time flown (it read 1.9999999999998905 and 3600.000000274667)
+    assert_eq!(p.time(), 2.0);
+    let mut p = Plant::new(Params::default(), 0);
+    p.advance(&OFF, 3600.0).unwrap();
+    assert_eq!(p.time(), 3600.0);
+    let mut p = Plant::new(Params::default(), 0);
+    for _ in 0..10 {
+        p.advance(&OFF, 0.4).unwrap();
+    }
+    assert_eq!(p.time(), 4.0);
+    // AND a run's worth of runner cycles (actuation delay + rest of the period) keeps k × period
+    let mut p = Plant::new(Params::default(), 0);
+    for k in 1..=500 {
+        p.advance_pair((&OFF, 0.015), (&OFF, 0.02 - 0.015)).unwrap();
+        assert!((p.time() - k as f64 * 0.02).abs() <= TIME_TOL_S * 1e-3, "cycle {k}: {}", p.time());
+    }
+}
+
+#[test]
+fn given_leak_due_at_the_end_of_a_flight_then_its_bit_is_set_there_and_water_only_after() {
+    // GIVEN a leak due at 2 s WHEN flown to 2 s THEN its bit is set, and no water yet
+    let (mut a, mut b) = (Plant::new(balanced(), 0), Plant::new(balanced(), 0));
+    a.add_leak(2.0, LeakBox::Camera);
+    a.advance(&OFF, 2.0).unwrap();
+    b.advance(&OFF, 2.0).unwrap();
+    assert_eq!(a.leak_bits(), 0x02);
+    assert_eq!(a.truth(), b.truth());
+    // AND a step later the water has weighed on it
+    a.advance(&OFF, 0.01).unwrap();
+    b.advance(&OFF, 0.01).unwrap();
+    assert!(a.truth().depth > b.truth().depth);
+}
+
+#[test]
 fn given_random_commands_for_many_steps_then_state_stays_finite() {
     // 10^5 physics steps here (debug build); the 10^6 run is in tests/plant via the runner.
     let mut plant = Plant::new(Params::default(), 9);
