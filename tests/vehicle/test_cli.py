@@ -379,3 +379,26 @@ def test_the_simulator_backend_is_ready_before_the_loop_starts():
     # the first read takes no import
     loaded, first_read = r.stdout.split()
     assert loaded == "True" and float(first_read) < 0.1, r.stderr
+
+
+def test_a_run_never_dumped_is_reported_on_stderr_when_the_vehicle_stops(tmp_path,
+                                                                         monkeypatch, capsys):
+    from astro.pivecs import memory_link_pair
+
+    # GIVEN a station that has switched take data on (a memory link in place of the port)
+    def open_link(link_cfg, url, clock):
+        veh, stn = memory_link_pair(clock=clock.now, sleep=clock.sleep)
+        stn.write(b"\xB1\x81")
+        return veh
+
+    monkeypatch.setattr(cli, "open_link", open_link)
+    log = tmp_path / "v.log"
+    # WHEN the vehicle stops (--duration) before take data goes off
+    code, _, err = run_main(["--port", "mem://", "--time-scale", "10", "--duration", "2",
+                             "--log", str(log)], capsys)
+    # THEN exit 0, and the lost samples are said in the log and in one line on stderr
+    assert code == 0
+    text = log.read_text()
+    assert " DATA run of " in text and "samples discarded (never dumped)" in text
+    lines = [ln for ln in err.splitlines() if "discarded" in ln]
+    assert len(lines) == 1 and lines[0].startswith("astro-vehicle: warning: run of ")

@@ -309,3 +309,61 @@ def test_depth_switched_on_after_a_dump_holds_the_depth_of_that_moment():
     assert h.v.ctl.hold_depth == sum(deeper) // 4
     h.cycle()
     assert h.v.out.depth == (0, 0, 0)
+
+
+def test_a_take_data_pulse_between_two_cycles_gives_a_run_of_one_sample():
+    # GIVEN a powered vehicle that has run a cycle
+    h = Harness()
+    h.send(b"\xB1\x80")
+    h.cycle()
+    last = (*h.v.out.pgauge, *h.v.out.gyros)
+    h.wire()
+    # WHEN take data goes on and off again before its next cycle
+    h.send(b"\xB1\x81")
+    h.send(b"\xB1\x80")
+    # THEN the run holds the sample of the pass that saw the up edge (WPVASTRO.C stores
+    # one on that pass): RXCOUNT 1, and the dump sends it
+    assert h.wire() == b"\xCA\x00\x01\xB1\x01"
+    h.send(b"\x70\x78")
+    (n1, g), (n2, y), (n3, s) = decode_all(h.wire())
+    assert (n1, n2, n3, int(s)) == ("RXPGAUGE", "RXGYROS", "RXSTATS", 0)
+    assert (*g, *y) == tuple(min(max(int(v), 0), 4095) for v in last)
+    assert any("DUMP start: 1 samples" in ln for ln in h.log.lines())
+
+
+def test_a_run_the_vehicle_stops_in_is_said_to_be_discarded():
+    # GIVEN a vehicle taking data
+    h = Harness()
+    h.send(b"\xB1\x81")
+    # WHEN it is stopped after 3 cycles, the run never dumped
+    h.v.run(duration=1.2)
+    # THEN the log says the samples are gone, before its STOP line
+    lines = h.log.lines()
+    said = [i for i, ln in enumerate(lines) if "DATA run of 3 samples discarded (never dumped)"
+            in ln]
+    assert said and said[0] < [i for i, ln in enumerate(lines) if " STOP " in ln][0]
+    assert h.v.discarded == "run of 3 samples discarded (never dumped)"
+
+
+def test_a_vehicle_stopped_without_a_run_says_nothing_of_one():
+    # GIVEN a vehicle whose run was dumped
+    h = Harness()
+    h.send(b"\xB1\x81")
+    h.cycle(2)
+    h.send(b"\xB1\x80")
+    h.send(b"\x70\x78\x70\x78")
+    # WHEN it stops THEN no DATA discarded line
+    h.v.run(duration=0.5)
+    assert not any("discarded" in ln for ln in h.log.lines()) and h.v.discarded is None
+
+
+def test_a_dump_the_vehicle_stops_in_is_said_to_be_cut_short():
+    # GIVEN a vehicle dumping a run of 3 samples, 1 sent
+    h = Harness()
+    _take_data(h, 3)
+    h.send(b"\xB1\x80")
+    h.send(b"\x70\x78")
+    # WHEN it stops THEN the log says the rest is lost
+    h.v.run(duration=0.5)
+    assert any("DATA run of 3 samples discarded (dump stopped after 1 sent)" in ln
+               for ln in h.log.lines())

@@ -56,10 +56,12 @@ def test_hand_controllers_reach_the_thrusters_and_are_asked_for_again_while_powe
     # WHEN the THC pushes full +x (0xFF)
     h.send(b"\xA3\xFF\x80\x80")
     assert h.v.thc == (0xFF, 0x80, 0x80)
-    assert h.wire() == b"\x50"  # RX_THC: pvRequest(TXTHC)
+    # (this station answers no request, so the chains re-ask each kind one request_interval
+    # later, RequestChain's retry: the wire also holds those, 60 and then 50)
+    assert h.wire().count(b"\x50") == 1  # RX_THC: pvRequest(TXTHC)
     h.send(b"\xAB\x80\x80\x00")  # full negative yaw on the RHC
     assert h.v.rhc == (0x80, 0x80, 0x00)
-    assert h.wire() == b"\x58"
+    assert h.wire().count(b"\x58") == 1
     h.cycle()
     # THEN JetSelect: x = +15 on the four X units, yaw −15: LSX/USX 15-15=0, LPX/UPX 15+15→15
     assert h.v.motors == (0, 0, 15, 15, 0, 0, 0, 0)
@@ -386,3 +388,108 @@ def test_extension_requests_answer_loop_stats_and_thruster_words():
     h.send(b"\x40")
     words = STATION_EXT["RXMOTORS"].decode(h.wire()[1:])
     assert tuple(words) == (0, 0, 0, 0, 0b0110_0000)
+
+
+def _panel_requests_over(h, seconds, step=0.005):
+    """Loop times (s) at which the vehicle's TXSPANEL requests are seen on the wire over the
+    next ``seconds``, the station answering none; the vehicle wakes as its loop would."""
+    seen = []
+    end = h.clock.now() + seconds
+    while h.clock.now() < end:
+        h.advance(step)
+        h.v._on_wake(h.clock.now())
+        seen += [h.clock.now()] * [n for n, _ in decode_all(h.stn_link.read_available())
+                                   ].count("TXSPANEL")
+    return seen
+
+
+def test_a_chain_request_the_station_does_not_answer_is_asked_again_one_interval_later():
+    # GIVEN a chaining vehicle (request_interval 0.06 s; the WLEN re-poll 30 s away) whose
+    # chain has just asked for the panel again on an answer
+    h = Harness(chain_requests=True)
+    h.advance(0.1)
+    h.send(b"\xB1\x80")
+    assert decode_all(h.wire()).count(("TXSPANEL", None)) == 1
+    asked = h.v.endpoint.last_requested["TXSPANEL"]
+    # WHEN the station does not answer that request (an answer of its came late, so the
+    # next request fell inside its min_answer_interval)
+    seen = _panel_requests_over(h, asked + 0.1 - h.clock.now())
+    # THEN the chain asks again one request_interval after it, not at the re-poll
+    assert len(seen) == 1
+    assert seen[0] - asked == pytest.approx(0.06, abs=0.008)
+    # AND once the station answers, the chain runs on at request_interval
+    asked = h.v.endpoint.last_requested["TXSPANEL"]
+    h.stn_link.write(b"\xB1\x80")
+    seen = _panel_requests_over(h, 0.065)
+    assert len(seen) == 1 and seen[0] - asked == pytest.approx(0.06, abs=0.008)
+
+
+def test_a_chain_on_a_silent_link_gives_up_after_a_few_retries():
+    # GIVEN a chain whose station has stopped answering
+    h = Harness(chain_requests=True)
+    h.advance(0.1)
+    h.send(b"\xB1\x80")
+    h.wire()
+    # WHEN 1 s passes in silence
+    seen = _panel_requests_over(h, 1.0)
+    # THEN the chain retried CHAIN_RETRIES times, one request_interval apart, and stopped
+    # (the WLEN re-poll, link_timeout / 2, is what asks a silent link)
+    from astro.vehicle.handlers import CHAIN_RETRIES
+
+    assert len(seen) == CHAIN_RETRIES
+    assert all(b - a == pytest.approx(0.06, abs=0.008) for a, b in zip(seen, seen[1:]))
+
+
+@pytest.mark.parametrize("panel_on, panel_off", [(0x80, 0x00), (0x80, 0x82), (0x81, 0x80)],
+                         ids=["power-off", "hc-disabled", "dump"])
+def test_a_scheduled_hand_controller_request_is_not_sent_once_polling_stops(panel_on,
+                                                                           panel_off):
+    # GIVEN a chaining vehicle, powered, whose TXTHC/TXRHC chain requests are scheduled
+    # (answers came sooner than request_interval after the requests)
+    h = Harness(chain_requests=True)
+    h.advance(0.1)
+    h.send(bytes((0xB1, panel_on)))  # the watches ask 50 58 now
+    h.stn_link.write(b"\xA3\x80\x80\x80\xAB\x80\x80\x80")
+    h.advance(0.02)
+    h.v._idle(0.0)
+    assert h.v.chain.next_time() is not None
+    # WHEN, before they go out, main power goes off / the HCs are disabled / a dump starts
+    h.stn_link.write(bytes((0xB1, panel_off)))
+    h.advance(0.01)
+    h.v._idle(0.0)
+    h.stn_link.read_available()
+    for _ in range(30):
+        h.advance(0.005)
+        h.v._on_wake(h.clock.now())
+    # THEN no TXTHC / TXRHC goes out (RXTHC/RXRHC: "while power on, HC enabled, not dumping")
+    names = [n for n, _ in decode_all(h.stn_link.read_available())]
+    assert "TXTHC" not in names and "TXRHC" not in names
+
+
+def test_a_chain_does_not_ask_twice_for_an_answer_that_is_only_slow():
+    from astro.vehicle.handlers import RequestChain
+
+    # GIVEN a chain whose answers take 0.1 s to come back (a full line, a time-scaled
+    # vehicle on a 9600-baud port): longer than request_interval
+    t = [0.0]
+    ep = _Ep(lambda: t[0])
+    chain = RequestChain(ep, lambda: t[0], min_interval=0.06)
+    chain.again("TXSPANEL")
+    ep.sent.clear()
+    t[0] = 0.05  # (its first answer, 0.05 s after the request)
+    chain.again("TXSPANEL")
+    t[0] = 0.06
+    chain.service(t[0])
+    assert ep.sent == ["TXSPANEL"]
+    t[0] = 0.16  # the next answer 0.1 s after its request
+    chain.again("TXSPANEL")
+    assert ep.sent == ["TXSPANEL", "TXSPANEL"]
+    # WHEN the next answer is as slow THEN no retry goes out before twice that round trip
+    assert chain.retry_delay() == pytest.approx(0.2)
+    for t[0] in (0.22, 0.30, 0.35):
+        chain.service(t[0])
+    assert ep.sent == ["TXSPANEL", "TXSPANEL"]
+    # AND one that stays unanswered is asked again then
+    t[0] = 0.36
+    chain.service(t[0])
+    assert ep.sent == ["TXSPANEL"] * 3 and chain.retried == 1

@@ -328,6 +328,9 @@ def _fly(args, cfg, url, clock, backend, signals: _Signals) -> int:
             log("ERROR", f"link failed: {e}")
             print(f"{PROG}: error: link failed: {e}", file=sys.stderr)
             code = 1
+        if vehicle.discarded and args.log is not None:
+            # said on stderr too, as the other warnings are (with no --log the log is stderr)
+            print(f"{PROG}: warning: {vehicle.discarded}", file=sys.stderr)
         # the run is not lost, but its record is
         return max(code, 1) if log.write_error is not None else code
     finally:

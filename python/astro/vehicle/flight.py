@@ -152,6 +152,10 @@ class Vehicle:
         self.link_errors = 0
         self._link_error_run = 0
         self._full_logged = False
+        # the sample the last cycle read ((gauges, gyros) as [vehicle] record stores them):
+        # a run that ends before its first cycle holds this one
+        self._sample: tuple[Any, Any] | None = None
+        self.discarded: str | None = None  # said at the stop: a run lost, never dumped
         self._next_status = 0.0
         self._next_stats = vc.stats_interval if vc.stats_interval > 0 else None
         self._lock = threading.RLock()
@@ -234,6 +238,11 @@ class Vehicle:
             self.backend.set_power(on)
 
     def _begin_dump(self, t: float) -> None:
+        if self.data.recording and self.data.count == 0 and self._sample is not None:
+            # WPVASTRO.C stores a sample on the very pass that sees the up-clock, so every
+            # run the 1990 vehicle saw holds one: a take-data pulse that ended before our next
+            # cycle holds the reading of the last cycle (the freshest), not none
+            self.data.record(*self._sample)
         count = self.data.stop(t)
         self.panel = 0
         self._sync_controller_panel()  # main power off (WPVASTRO.C: outp(CNTRL3, BIT7|BOFF))
@@ -430,6 +439,7 @@ class Vehicle:
             # switched on after the dump captures today's depth: the panel is all off here,
             # so this step computes the gauges and nothing else.
             self.out = self.ctl.step(counts[:4], counts[4:], CENTRE, CENTRE)
+            self._sample = self._sample_of(counts, self.out)
             self._dump_cycle(t)
             return
         if self.panel & SwitchPanel.ZERO_RESET:
@@ -449,14 +459,19 @@ class Vehicle:
                                               for i, m in enumerate(out.motors)), out.signs)
             if zero_step:  # never the new directions at full level without the zero step
                 self._write(tuple(out.motors), out.signs)
+        self._sample = self._sample_of(counts, out)
         if self.data.recording:
-            if self.config.vehicle.record == "raw":
-                ok = self.data.record(counts[:4], counts[4:])
-            else:
-                ok = self.data.record(out.pgauge, out.gyros)
+            ok = self.data.record(*self._sample)
             if not ok and not self._full_logged:
                 self._full_logged = True
                 self.log("DATA", f"buffer full at {self.data.count} samples: dropping")
+
+    def _sample_of(self, counts, out) -> tuple[Any, Any]:
+        """(gauges, gyros) of a cycle as ``[vehicle] record`` stores them: A/D counts (raw)
+        or the 1990 pgauge[] and gyros[] (adjusted)."""
+        if self.config.vehicle.record == "raw":
+            return tuple(counts[:4]), tuple(counts[4:])
+        return tuple(out.pgauge), tuple(out.gyros)
 
     def _end_dump(self) -> None:
         self.data.end_dump()
@@ -502,6 +517,14 @@ class Vehicle:
 
     def _halt(self) -> None:
         with self._lock:
+            d = self.data
+            if d.recording and d.count:
+                self.discarded = f"run of {d.count} samples discarded (never dumped)"
+            elif d.dumping and not d.finished():
+                self.discarded = (f"run of {d.count} samples discarded (dump stopped after "
+                                  f"{min(d.progress)} sent)")
+            if self.discarded:
+                self.log("DATA", self.discarded)
             try:
                 self._write(ZERO8)
                 self.backend.set_power(False)

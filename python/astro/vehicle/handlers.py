@@ -24,6 +24,7 @@ Vehicle` (its controller, switch state, data taker, backend) and answer through 
 
 from __future__ import annotations
 
+from collections import deque
 from typing import TYPE_CHECKING
 
 from astro.pivecs import Status, SwitchPanel
@@ -33,11 +34,15 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from .flight import Vehicle
 
-__all__ = ["install", "HANDLED", "RequestChain"]
+__all__ = ["install", "HANDLED", "RequestChain", "CHAIN_RETRIES"]
 
 HANDLED = ("COMTEST", "COMAOK", "SHUTDN", "STOP", "TXSTATS", "TXPGAUGE", "TXGYROS", "TXCOUNT",
            "RXTHC", "RXRHC", "RXSPANEL", "RXCAMERA", "RXEULER", "RXPGAIN", "RXRGAIN", "RXIGAIN",
            "RXDPGAIN")
+
+
+CHAIN_RETRIES = 3  # a chain request left unanswered is sent again this many times
+RTT_SAMPLES = 4  # round trips (request to answer) the retry delay is judged on
 
 
 class RequestChain:
@@ -50,15 +55,35 @@ class RequestChain:
     own or a WLEN watch's re-request, whichever was later), and a kind already scheduled is
     not scheduled twice, so duplicate chains merge into one. ``enabled = False`` leaves only
     the WLEN watches.
+
+    A chain request that no answer follows (our station refuses a repeat within its
+    ``min_answer_interval`` of its last answer, so one answer sent late makes the next
+    request come too soon; or the line lost a byte) is sent again ``retry_delay()`` after
+    it: ``min_interval``, or twice the longest of the last ``RTT_SAMPLES`` round trips (from
+    the first unanswered request of a kind to its answer) if that is longer, so an answer
+    that is only slow (a line that runs full, a time-scaled vehicle on a 9600-baud port) is
+    not asked for twice. Up to ``retries`` times; then the chain ends and the WLEN watch's
+    re-poll (``link_timeout / 2``) is left, so a silent link is not asked 16 times a second.
+    An answer of the kind resets the count. ``guards`` maps a kind to a predicate
+    checked when its request would go out: one that is false then drops the request and
+    ends the chain (the hand controllers are asked for only while polled). With
+    ``min_interval = 0`` (1990) there are no retries.
     """
 
-    def __init__(self, ep, clock, min_interval: float, enabled: bool = True):
+    def __init__(self, ep, clock, min_interval: float, enabled: bool = True,
+                 guards: dict | None = None, retries: int = CHAIN_RETRIES):
         self.ep = ep
         self.clock = clock
         self.min_interval = min_interval
         self.enabled = enabled
-        self._due: dict[str, float] = {}
+        self.guards = dict(guards or {})
+        self.retries = retries if min_interval > 0 else 0
+        self._due: dict[str, float] = {}  # the next request of a kind an answer asked for
+        self._retry: dict[str, tuple[float, int]] = {}  # (when, retries left) while unanswered
+        self._asked: dict[str, float] = {}  # when the first unanswered chain request went out
+        self._rtts: deque[float] = deque(maxlen=RTT_SAMPLES)
         self.merged = 0
+        self.retried = 0
 
     def _earliest(self, name: str, now: float) -> float:
         last = self.ep.last_requested.get(name)
@@ -68,6 +93,10 @@ class RequestChain:
         """An answer to ``name`` arrived: ask again (now or when the interval allows)."""
         if not self.enabled:
             return
+        self._retry.pop(name, None)  # answered: no retry
+        asked = self._asked.pop(name, None)
+        if asked is not None:
+            self._rtts.append(self.clock() - asked)
         if name in self._due:
             self.merged += 1
             return
@@ -75,20 +104,45 @@ class RequestChain:
         self.service(self.clock())
 
     def service(self, now: float) -> None:
-        """Send every request that is due (one a watch sent meanwhile moves it on)."""
-        for name, t in list(self._due.items()):
-            t = max(t, self._earliest(name, now))
-            if t <= now + 1e-9:
-                del self._due[name]
-                self.ep.request(name)
+        """Send every request that is due (one a watch sent meanwhile moves it on) and whose
+        guard allows it; a chain request unanswered for ``min_interval`` is sent again."""
+        for name in list(self._due) + [n for n in self._retry if n not in self._due]:
+            if name in self._due:
+                t, left = self._due[name], self.retries
             else:
-                self._due[name] = t
+                t, left = self._retry[name]
+            t = max(t, self._earliest(name, now))
+            if t > now + 1e-9:
+                if name in self._due:
+                    self._due[name] = t
+                else:
+                    self._retry[name] = (t, left)
+                continue
+            retry = name not in self._due
+            self._due.pop(name, None)
+            self._retry.pop(name, None)
+            guard = self.guards.get(name)
+            if guard is not None and not guard():
+                continue  # no longer polled: the chain ends here
+            self.ep.request(name)
+            self._asked.setdefault(name, now)
+            if retry:
+                self.retried += 1
+            if left > 0:
+                self._retry[name] = (now + self.retry_delay(), left - 1)
+
+    def retry_delay(self) -> float:
+        """Loop s after which an unanswered chain request is sent again."""
+        return max(self.min_interval, 2 * max(self._rtts, default=0.0))
 
     def next_time(self) -> float | None:
-        return min(self._due.values()) if self._due else None
+        times = list(self._due.values()) + [t for t, _ in self._retry.values()]
+        return min(times) if times else None
 
     def cancel(self, name: str) -> None:
         self._due.pop(name, None)
+        self._retry.pop(name, None)
+        self._asked.pop(name, None)
 
 
 def _hc_polling(v: "Vehicle") -> bool:
@@ -103,7 +157,11 @@ def install(v: "Vehicle") -> None:
     """Register every handler and the WLEN watches on ``v.endpoint``; sets ``v.chain``."""
     ep = v.endpoint
     vc = v.config.vehicle
-    v.chain = RequestChain(ep, v.now, vc.request_interval, vc.chain_requests)
+    # the hand controllers' guard is checked again when a chained request would go out: one
+    # scheduled before power off, HC disabled (0x02) or a dump began is not sent
+    v.chain = RequestChain(ep, v.now, vc.request_interval, vc.chain_requests,
+                           guards={"TXTHC": lambda: _hc_polling(v),
+                                   "TXRHC": lambda: _hc_polling(v)})
 
     def rx_spanel(msg: "Message") -> None:
         v.apply_panel(int(msg.value), v.now())
@@ -113,11 +171,15 @@ def install(v: "Vehicle") -> None:
         v.thc = tuple(msg.value)
         if _hc_polling(v):
             v.chain.again("TXTHC")
+        else:
+            v.chain.cancel("TXTHC")  # answered: no retry either
 
     def rx_rhc(msg: "Message") -> None:
         v.rhc = tuple(msg.value)
         if _hc_polling(v):
             v.chain.again("TXRHC")
+        else:
+            v.chain.cancel("TXRHC")
 
     def rx_camera(msg: "Message") -> None:
         v.set_iris(int(msg.value))
