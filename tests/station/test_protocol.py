@@ -143,7 +143,7 @@ def test_take_data_edges_send_euler_and_panel():
 
 
 def test_dump_is_collected_and_written(tmp_path):
-    # GIVEN a vehicle holding three stored samples that dumps them as ASTROMSG.C does
+    # GIVEN a vehicle holding three stored samples that dumps them as WPVASTRO.C and ASTROMSG.C do
     b = Bench(tmp_path)
     stored = [((100 + k, 200, 300, 400), (2048, 2048 + k, 2000)) for k in range(3)]
     idx = {"g": 0, "y": 0}
@@ -668,7 +668,7 @@ def test_sent_within_tells_whether_the_station_wrote_lately():
 
 
 class _DumpingVehicle:
-    """The bench's vehicle dumping as ASTROMSG.C does: `dump(n)` sends RXCOUNT n and RXSTATS
+    """The bench's vehicle dumping as WPVASTRO.C and ASTROMSG.C do: `dump(n)` sends RXCOUNT n and RXSTATS
     with the dumping bit; while dumping TXPGAUGE / TXGYROS give the next stored sample and
     TXSTATS the dumping bit until both streams are sent, otherwise live values and 00.
     TXCOUNT is answered with the last count, dumping or not (TX_Count). It asks for the panel
@@ -782,7 +782,7 @@ def test_a_leftover_joined_part_way_says_its_first_samples_went_by_unseen(tmp_pa
     v.count, v.dumping, v.sent = 5, True, {"g": 3, "y": 3}
     b.p.command("a", str(tmp_path / "run.dat"))
     # WHEN the dumping status arrives, the station collects what is left, and the vehicle
-    # sends status 00 after its last sample (ASTROMSG.C)
+    # sends status 00 after its last sample (WPVASTRO.C's main loop)
     b.veh.send("RXSTATS", Status.DUMPING)
     for _ in range(600):
         b.run(0.005)
@@ -1327,7 +1327,7 @@ def test_a_count_answered_before_the_dump_began_is_not_the_dumps_count(tmp_path)
     b.run(0.3)
     b.veh.send("RXCOUNT", 21)  # the live count, not an announcement
     b.run(0.05)
-    # WHEN the vehicle announces its dump as ASTROMSG.C does (RXCOUNT 22, then the dumping bit)
+    # WHEN the vehicle announces its dump as WPVASTRO.C's main loop does (RXCOUNT 22, then the dumping bit)
     v.dump(22)
     b.run(0.05)
     # THEN the message, the panel's count and the file all use the announced 22

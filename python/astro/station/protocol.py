@@ -110,7 +110,7 @@ class StationProtocol:
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
         # RXCOUNT heard with no dump under way: the dump's count if the vehicle's status then
-        # says it is dumping (ASTROMSG.C announces RXCOUNT, then the dumping bit): of our run
+        # says it is dumping (WPVASTRO.C's main loop announces RXCOUNT, then the dumping bit): of our run
         # if one ended, else a leftover (a run an earlier station left behind); forgotten
         # when a status says it is not (an answer to a TXCOUNT from a vehicle still
         # recording is its live count, not the dump's)
@@ -455,8 +455,8 @@ class StationProtocol:
                     self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
                 self._ask_next()  # all samples may be in: a vehicle still dumping wants more
             elif self._expect_dump:
-                # our run's dump, announced (RXCOUNT, then the dumping bit, as ASTROMSG.C
-                # sends them); None: its RXCOUNT was lost, asked for
+                # our run's dump, announced (RXCOUNT, then the dumping bit, as WPVASTRO.C's
+                # main loop sends them); None: its RXCOUNT was lost, asked for
                 self._start_dump(self._count_heard, now)
             elif self._count_heard is not None:
                 # announced, but not a run this station took: an earlier station's run,
