@@ -110,10 +110,10 @@ class StationProtocol:
         self._count_known = False
         self._expect_dump = False  # a run ended: the vehicle will announce its count
         # RXCOUNT heard with no dump under way: the dump's count if the vehicle's status then
-        # says it is dumping (WPVASTRO.C's main loop announces RXCOUNT, then the dumping bit): of our run
-        # if one ended, else a leftover (a run an earlier station left behind); forgotten
-        # when a status says it is not (an answer to a TXCOUNT from a vehicle still
-        # recording is its live count, not the dump's)
+        # says it is dumping (WPVASTRO.C's main loop announces RXCOUNT, then the dumping
+        # bit): of our run if one ended, else a leftover (a run an earlier station left
+        # behind); forgotten when a status says it is not (an answer to a TXCOUNT from a
+        # vehicle still recording is its live count, not the dump's)
         self._count_heard: int | None = None
         # we asked for that count (TXCOUNT) on finding a dump already under way: its first
         # samples went by before this station heard of it
