@@ -432,12 +432,14 @@ def test_a_chain_on_a_silent_link_gives_up_after_a_few_retries():
     h.wire()
     # WHEN 1 s passes in silence
     seen = _panel_requests_over(h, 1.0)
-    # THEN the chain retried CHAIN_RETRIES times, one request_interval apart, and stopped
-    # (the WLEN re-poll, link_timeout / 2, is what asks a silent link)
+    # THEN the chain retried CHAIN_RETRIES times, the first one request_interval after the
+    # request, each later one twice as long after the one before (Karn's back-off), and
+    # stopped (the WLEN re-poll, link_timeout / 2, is what asks a silent link)
     from astro.vehicle.handlers import CHAIN_RETRIES
 
     assert len(seen) == CHAIN_RETRIES
-    assert all(b - a == pytest.approx(0.06, abs=0.008) for a, b in zip(seen, seen[1:]))
+    gaps = [b - a for a, b in zip(seen, seen[1:])]
+    assert gaps == pytest.approx([0.06 * 2 ** (i + 1) for i in range(len(gaps))], abs=0.008)
 
 
 @pytest.mark.parametrize("panel_on, panel_off", [(0x80, 0x00), (0x80, 0x82), (0x81, 0x80)],
@@ -493,3 +495,51 @@ def test_a_chain_does_not_ask_twice_for_an_answer_that_is_only_slow():
     t[0] = 0.36
     chain.service(t[0])
     assert ep.sent == ["TXSPANEL"] * 3 and chain.retried == 1
+
+
+def _fly_chain(latency, seconds, answer=lambda i: True, step=0.001, interval=0.06, settle=2.0):
+    """A RequestChain against a station answering request i after `latency` s when
+    `answer(i)`; returns (chain, requests sent, most requests in flight at once after the
+    first `settle` s)."""
+    from astro.vehicle.handlers import RequestChain
+
+    t = [0.0]
+    ep = _Ep(lambda: t[0])
+    chain = RequestChain(ep, lambda: t[0], min_interval=interval)
+    pending, most = [], 0
+    chain.again("TXSPANEL")
+    while t[0] < seconds:
+        t[0] += step
+        while len(pending) < len(ep.sent):  # each new request: its answer, if any, is due
+            i = len(pending)
+            pending.append(t[0] - step + latency if answer(i) else None)
+        for i, due in enumerate(pending):
+            if due is not None and due <= t[0]:
+                pending[i] = None
+                chain.again("TXSPANEL")
+        chain.service(t[0])
+        if t[0] > settle:
+            most = max(most, sum(d is not None for d in pending))
+    return chain, [tt for tt in range(len(ep.sent))], most
+
+
+def test_a_slow_station_gets_one_request_at_a_time_at_its_own_pace():
+    # GIVEN a station that answers every request, 0.2 s after it (a line running full),
+    # longer than request_interval (0.06 s)
+    chain, sent, most = _fly_chain(latency=0.2, seconds=20.0)
+    # WHEN the chain runs for 20 s
+    # THEN, once it has measured the round trip, it keeps one request in flight and asks
+    # once per round trip (5/s), not at the 1/request_interval cap (16.7/s) with two or
+    # three in flight (before Karn's rule and back-off: 16.7/s, three in flight)
+    assert most == 1
+    assert len(sent) / 20.0 == pytest.approx(5.0, abs=0.3)
+    assert chain.retry_delay() == pytest.approx(0.4, abs=0.01)  # twice the true round trip
+
+
+def test_round_trips_are_not_taken_across_a_retry():
+    # GIVEN a station that misses every fourth request and answers the rest in 10 ms
+    chain, sent, _ = _fly_chain(latency=0.01, seconds=10.0, answer=lambda i: i % 4 != 3)
+    # THEN the retry delay stays at request_interval (a lost-then-retried request's long
+    # "round trip" is no sample: Karn's rule), so retries stay one interval behind
+    assert chain.retry_delay() == pytest.approx(0.06)
+    assert chain.retried > 0

@@ -59,15 +59,19 @@ class RequestChain:
     A chain request that no answer follows (our station refuses a repeat within its
     ``min_answer_interval`` of its last answer, so one answer sent late makes the next
     request come too soon; or the line lost a byte) is sent again ``retry_delay()`` after
-    it: ``min_interval``, or twice the longest of the last ``RTT_SAMPLES`` round trips (from
-    the first unanswered request of a kind to its answer) if that is longer, so an answer
-    that is only slow (a line that runs full, a time-scaled vehicle on a 9600-baud port) is
-    not asked for twice. Up to ``retries`` times; then the chain ends and the WLEN watch's
-    re-poll (``link_timeout / 2``) is left, so a silent link is not asked 16 times a second.
-    An answer of the kind resets the count. ``guards`` maps a kind to a predicate
-    checked when its request would go out: one that is false then drops the request and
-    ends the chain (the hand controllers are asked for only while polled). With
-    ``min_interval = 0`` (1990) there are no retries.
+    it, and each further time twice as long after the one before (Karn's back-off, kept for
+    later requests until a round trip is measured again), up to ``retries`` times; then the chain ends and the WLEN watch's re-poll (``link_timeout /
+    2``) is left, so a silent link is not asked 16 times a second. ``retry_delay()`` is
+    ``min_interval``, or twice the longest of the last ``RTT_SAMPLES`` round trips if that
+    is longer, so an answer that is only slow (a line that runs full, a time-scaled
+    vehicle on a 9600-baud port) is not asked for twice. Round trips are taken only from
+    requests sent once (Karn's rule): an answer after a retry may be either request's.
+    When a retried request's late answer has been taken, the retries' own answers may follow
+    within as long again: they are taken without asking again while the chain's next
+    request is out, so two requests of a kind are not kept in flight. An answer of the kind resets the count.
+    ``guards`` maps a kind to a predicate checked when its request would go out: one that
+    is false then drops the request and ends the chain (the hand controllers are asked for
+    only while polled). With ``min_interval = 0`` (1990) there are no retries.
     """
 
     def __init__(self, ep, clock, min_interval: float, enabled: bool = True,
@@ -79,9 +83,12 @@ class RequestChain:
         self.guards = dict(guards or {})
         self.retries = retries if min_interval > 0 else 0
         self._due: dict[str, float] = {}  # the next request of a kind an answer asked for
-        self._retry: dict[str, tuple[float, int]] = {}  # (when, retries left) while unanswered
-        self._asked: dict[str, float] = {}  # when the first unanswered chain request went out
+        # while unanswered: (when to retry, retries left); retries left -1: give up then
+        self._retry: dict[str, tuple[float, int]] = {}
+        self._sent: dict[str, tuple[float, int]] = {}  # since the last answer: (first, count)
+        self._owed: dict[str, tuple[int, float]] = {}  # answers of retries taken as one: (n, until)
         self._rtts: deque[float] = deque(maxlen=RTT_SAMPLES)
+        self._backoff = 1  # Karn: doubled by each retry, back to 1 by a measured round trip
         self.merged = 0
         self.retried = 0
 
@@ -93,25 +100,37 @@ class RequestChain:
         """An answer to ``name`` arrived: ask again (now or when the interval allows)."""
         if not self.enabled:
             return
+        now = self.clock()
+        owed, until = self._owed.pop(name, (0, 0.0))
+        if owed and now <= until:
+            if owed > 1:
+                self._owed[name] = (owed - 1, until)
+            if name in self._sent:
+                return  # a retried request's second answer: the chain's next request is out
         self._retry.pop(name, None)  # answered: no retry
-        asked = self._asked.pop(name, None)
-        if asked is not None:
-            self._rtts.append(self.clock() - asked)
+        first, n = self._sent.pop(name, (now, 0))
+        if n == 1:
+            self._rtts.append(now - first)
+            self._backoff = 1
+        elif n > 1:  # answered after a retry: whose answer it was is unknown (Karn); the
+            # retries' answers, if any, come within as long again as this one took
+            self._owed[name] = (n - 1, now + (now - first))
         if name in self._due:
             self.merged += 1
             return
-        self._due[name] = self._earliest(name, self.clock())
-        self.service(self.clock())
+        self._due[name] = self._earliest(name, now)
+        self.service(now)
 
     def service(self, now: float) -> None:
         """Send every request that is due (one a watch sent meanwhile moves it on) and whose
-        guard allows it; a chain request unanswered for ``min_interval`` is sent again."""
+        guard allows it; a chain request left unanswered is sent again (see the class)."""
         for name in list(self._due) + [n for n in self._retry if n not in self._due]:
             if name in self._due:
                 t, left = self._due[name], self.retries
             else:
                 t, left = self._retry[name]
-            t = max(t, self._earliest(name, now))
+            if left >= 0:
+                t = max(t, self._earliest(name, now))
             if t > now + 1e-9:
                 if name in self._due:
                     self._due[name] = t
@@ -122,17 +141,22 @@ class RequestChain:
             self._due.pop(name, None)
             self._retry.pop(name, None)
             guard = self.guards.get(name)
-            if guard is not None and not guard():
-                continue  # no longer polled: the chain ends here
+            if left < 0 or (guard is not None and not guard()):
+                # retries used up, or no longer polled: the chain ends here
+                self._sent.pop(name, None)
+                self._owed.pop(name, None)
+                continue
             self.ep.request(name)
-            self._asked.setdefault(name, now)
+            first, n = self._sent.get(name, (now, 0))
+            self._sent[name] = (first, n + 1)
             if retry:
                 self.retried += 1
-            if left > 0:
-                self._retry[name] = (now + self.retry_delay(), left - 1)
+                self._backoff = min(2 * self._backoff, 64)
+            if self.retries:
+                self._retry[name] = (now + self.retry_delay() * self._backoff, left - 1)
 
     def retry_delay(self) -> float:
-        """Loop s after which an unanswered chain request is sent again."""
+        """Loop s after which an unanswered chain request is first sent again."""
         return max(self.min_interval, 2 * max(self._rtts, default=0.0))
 
     def next_time(self) -> float | None:
@@ -140,9 +164,8 @@ class RequestChain:
         return min(times) if times else None
 
     def cancel(self, name: str) -> None:
-        self._due.pop(name, None)
-        self._retry.pop(name, None)
-        self._asked.pop(name, None)
+        for pending in (self._due, self._retry, self._sent, self._owed):
+            pending.pop(name, None)
 
 
 def _hc_polling(v: "Vehicle") -> bool:
