@@ -345,6 +345,27 @@ def test_a_run_the_vehicle_stops_in_is_said_to_be_discarded():
     assert h.v.discarded == "run of 3 samples discarded (never dumped)"
 
 
+def test_a_second_stop_after_the_run_was_dumped_says_no_loss():
+    # GIVEN a vehicle stopped while taking data (the stop said the run was not dumped)
+    h = Harness()
+    h.send(b"\xB1\x81")
+    h.v.run(duration=1.2)
+    assert h.v.discarded
+    # WHEN it runs again, the run ends and is dumped whole, and it stops again
+    h.send(b"\xB1\x80")
+    for _ in range(40):
+        h.cycle()
+        for req in (b"\x70", b"\x78"):  # TXPGAUGE, TXGYROS
+            h.send(req)
+        h.wire()
+        if not h.v.data.dumping:
+            break
+    assert not h.v.data.dumping
+    h.v.run(duration=0.4)
+    # THEN the second stop says nothing was lost
+    assert h.v.discarded is None
+
+
 def test_a_vehicle_stopped_without_a_run_says_nothing_of_one():
     # GIVEN a vehicle whose run was dumped
     h = Harness()

@@ -517,6 +517,7 @@ class Vehicle:
 
     def _halt(self) -> None:
         with self._lock:
+            self.discarded = None  # what this stop loses, not an earlier one (run() again)
             d = self.data
             if d.recording and d.count:
                 self.discarded = f"run of {d.count} samples discarded (never dumped)"
