@@ -570,8 +570,9 @@ def test_a_dump_the_vehicle_ends_early_is_kept_under_a_partial_name(tmp_path):
     assert not (tmp_path / "e.dat").exists() and not (tmp_path / "e.csv").exists()
     assert len(datafile.read_1990(tmp_path / "e_partial.dat").rows) == 3
     assert (tmp_path / "e_partial.csv").exists()
-    assert b.s.log[-1] == (f"wrote a PARTIAL run, 3 of 6 samples (the vehicle ended its dump "
-                           f"early), to {tmp_path / 'e_partial.dat'} and {tmp_path / 'e_partial.csv'}")
+    assert b.s.log[-1] == (f"wrote a PARTIAL run, 3 of 6 samples (the dump ended before every "
+                           f"announced sample arrived (lost on the line, or the vehicle ended it "
+                           f"early)), to {tmp_path / 'e_partial.dat'} and {tmp_path / 'e_partial.csv'}")
 
 
 def test_a_partial_name_is_never_overwritten(tmp_path):
@@ -1339,3 +1340,124 @@ def test_a_count_answered_before_the_dump_began_is_not_the_dumps_count(tmp_path)
     run = datafile.read_1990(tmp_path / "c.dat")
     assert run.rows[0] == (100, 200, 300, 400, 2048, 2048, 2000)  # the first stored sample, not a live one
     assert len(run.rows) == 22
+
+
+def _split_run_script(b, v, script, cut_after=1.0, cut=3, rest=2, pulse=None):
+    """Run `script` headless on bench `b`: `cut_after` s after the vehicle was first sent
+    take data on, it ends the run itself and dumps `cut` samples (a corrupted panel byte or
+    a stray SHUTDN: switch 8 is still on here); when it is sent take data off it dumps the
+    `rest` it recorded since (None: none). `pulse`: seconds after that off at which line
+    noise gives it a take-data pulse of one sample, which it dumps too."""
+    import io
+
+    from astro.station.headless import HeadlessRunner
+    from astro.station.script import parse
+
+    seen = {}
+
+    def sleep(dt):
+        b.run(dt)
+        panels = [int(value) & 0x01 for name, value in b.got if name == "RXSPANEL"]
+        if "on" not in seen and any(panels):
+            seen["on"] = b.clock()
+        if "on" in seen and "cut" not in seen and b.clock() - seen["on"] >= cut_after:
+            seen["cut"] = b.clock()
+            v.dump(cut)
+        if "cut" in seen and "off" not in seen and panels and not panels[-1] and not v.dumping:
+            seen["off"] = b.clock()
+            if rest is not None:
+                v.dump(rest)
+        if pulse is not None and "off" in seen and "pulse" not in seen \
+                and b.clock() - seen["off"] >= pulse and not v.dumping:
+            seen["pulse"] = b.clock()
+            v.dump(1)
+
+    out = io.StringIO()
+    runner = HeadlessRunner(b.engine, out=out, telemetry_interval=1000, sleep=sleep)
+    return runner.run(parse(script)), out.getvalue()
+
+
+def test_a_run_the_vehicle_splits_while_switch_8_is_on_is_saved_as_two_partial_parts(tmp_path):
+    # GIVEN a run at (45, 0) the vehicle saw, which it ends itself 1 s in (line noise cleared
+    # take data in one panel byte, or a stray SHUTDN) and dumps (3 samples) while switch 8 is
+    # still on here; it records again once its dump is over (the panel still says take data)
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    # WHEN the script switches take data off 3 s in and waits for the dump (2 samples)
+    code, log = _split_run_script(
+        b, v, "switch data on\nwait 3\nswitch data off\nwait dump 30\n")
+    # THEN neither part passes for the whole run: the first is a partial part of this run,
+    # with its desired angles, saying the vehicle ended it early
+    assert not (tmp_path / "run.dat").exists() and not list(tmp_path.glob("*leftover*"))
+    first = datafile.read_1990(tmp_path / "run_partial.dat")
+    assert len(first.rows) == 3 and tuple(first.euler) == (45, 0)
+    assert "dump started: 3 samples of this run, which the vehicle ended early (switch 8 is " \
+           "still on: line noise?)" in log
+    assert ("wrote a PARTIAL run, 3 of 3 samples (the vehicle ended this run early (switch 8 "
+            "was still on: line noise?))") in log
+    assert "did not start" not in log
+    # AND the remainder is partial too, saying its time column cannot be aligned
+    rest = datafile.read_1990(tmp_path / "run_partial_1.dat")
+    assert len(rest.rows) == 2 and tuple(rest.euler) == (45, 0)
+    assert "wrote a PARTIAL run, 2 of 2 samples (the rest of a run the vehicle ended early" in log
+    assert "cannot be aligned with the run's start" in log
+    # AND `wait dump` returned for the remainder, and the run fails: not saved as a whole
+    assert "timed out" not in log and b.s.runs_ended == 1 and b.s.last_run_dumped == 1
+    assert code == 1
+
+
+def test_a_split_runs_off_during_its_first_dump_awaits_no_remainder_and_a_noise_pulse_is_no_run_of_it(tmp_path):
+    # GIVEN a run the vehicle saw, which it ends itself (3 samples announced) while switch 8
+    # is on here, and take data switched off as the station hears that dump start: the
+    # vehicle, dumping, ignores the panel, so it records no remainder
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(0.5)
+    v.dump(3)
+    for _ in range(100):  # the station alone: it hears the announcement, the vehicle waits
+        b.engine.step(0.005)
+        if b.s.dump is not None:
+            break
+    assert b.s.dump is not None and not b.s.dump.finished
+    b.p.set_switch("data", False)
+    b.run(3.0)
+    # THEN the first part is this run's, partial; the off awaits no dump, and says why
+    assert len(datafile.read_1990(tmp_path / "run_partial.dat").rows) == 3
+    assert b.s.runs_ended == 0 and b.p.unsaved() is None
+    assert any("was not given take data on again" in line for line in b.s.log)
+    # WHEN line noise later gives the vehicle a take-data pulse, and it dumps one sample
+    v.dump(1)
+    b.run(3.0)
+    # THEN that sample is not taken as the run: a leftover, whose message does not blame an
+    # earlier station only
+    assert not (tmp_path / "run.dat").exists()
+    assert len(datafile.read_1990(tmp_path / "run_leftover.dat").rows) == 1
+    note = next(line for line in b.s.log if line.startswith("dump started: 1 samples"))
+    assert "did not start" in note and "line noise" in note
+
+
+def test_a_dump_after_a_runs_own_dump_finished_is_a_leftover_not_that_run(tmp_path):
+    # GIVEN a run taken, ended and dumped whole (2 samples)
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.take_data(0.5)
+    b.run(0.3)
+    v.dump(2)
+    b.run(3.0)
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
+    # WHEN line noise gives the vehicle a take-data pulse, and it dumps the one sample taken
+    v.dump(1)
+    b.run(3.0)
+    # THEN that sample is a leftover, saying it may be line noise's; the run's file stands
+    assert len(datafile.read_1990(tmp_path / "run_leftover.dat").rows) == 1
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
+    assert b.s.runs_dumped == 1 and b.s.dumps_done == 2
+    assert ("dump started: 1 samples of a run this station did not start (an earlier "
+            "station's, or one line noise started; desired angles unknown, written as 0 0)") in b.s.log

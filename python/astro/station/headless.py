@@ -15,8 +15,9 @@ heard for `link_lost_after` s (StationState.link_state, as the console's link pa
 the next). With no script the station keeps the link
 alive (answers, polls) and prints telemetry until stopped (Ctrl-C / SIGTERM).
 Exit status: 0 done, 1 a step failed (a refused key or switch, a `wait` that timed out),
-a run's data was not saved (no file, or the 1990 file without its CSV: the event line is
-also given to `on_data_lost`, which astro-run prints on stderr), the link failed or the
+a run's data was not saved (no file, the 1990 file without its CSV, or only partial parts
+of a run the vehicle split: the event line is also given to `on_data_lost`, which astro-run
+prints on stderr), the link failed or the
 output was lost.
 
 Output that cannot be written (the reader of a pipe gone, `| head`; a full disk) does not

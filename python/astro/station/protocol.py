@@ -29,8 +29,13 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
   onto the run's sample clock, ±1 sample: `_run_setpoints`);
 - leaving (`abandon`): what is pending is saved or said, then nothing more is handled;
 - with no run of its own ended, a dump starts only when announced (RXCOUNT, then the
-  dumping bit): a leftover of an earlier station's run, written as `NAME_leftover.dat`
-  and not counted by `wait dump`; a dumping bit alone only asks the vehicle for its count.
+  dumping bit). One that begins while this station's run is on (switch 8 on, the vehicle
+  sent it) is that run's, cut by the vehicle (a corrupted panel byte, a stray SHUTDN: line
+  noise): written as partial with the run's angles, and so is what the vehicle records after
+  it (`Dump.split`; each says so, as a line `state.unsaved_lines` marks: not saved as a
+  whole run). Any other is a leftover (an earlier station's run, or one line noise started),
+  written as `NAME_leftover.dat` and not counted by `wait dump`; a dumping bit alone only
+  asks the vehicle for its count.
 
 Message handling itself is `on_message(name, value, now)`, so it can be driven without a link.
 """
@@ -100,7 +105,8 @@ class StationProtocol:
         # whether the link was lost during it, its set points by sample: datafile.Setpoints);
         # its dump is labelled with these, not with a later run's (a run may start while the
         # vehicle, unheard, still dumps this one)
-        self._ended: tuple[int, tuple[int, int], bool, tuple] = (0, (0, 0), False, ())
+        # and "rest" if the vehicle had split it (Dump.split), else ""
+        self._ended: tuple[int, tuple[int, int], bool, tuple, str] = (0, (0, 0), False, (), "")
         self._status_at = float("-inf")  # when a status (RXSTATS) was last heard
         self._restored_at = float("-inf")  # when the link was last heard after a loss
         # the link was lost during the dump: the samples received by then (gauges, gyros);
@@ -120,6 +126,9 @@ class StationProtocol:
         self._leftover_asked = False
         self._leftover_joined = False
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
+        # the vehicle ended this run itself while switch 8 was on, and dumped that part: it
+        # records again only once sent take data on after that dump (_run_seen again)
+        self._run_split = False
         self._run_edge: float | None = None  # when it was first sent that panel: sample 0's clock
         self._run_sends: list[tuple[float, tuple[int, int]]] = []  # RXEULER sent, this run
         self._closed = False  # abandon() has run: the station is leaving, nothing more is said
@@ -171,9 +180,12 @@ class StationProtocol:
             return None
         self._last_answer[name] = (now, value)
         if name == "RXSPANEL" and value & TKDATA:
-            if not self._run_seen:
-                self._run_edge = now  # the vehicle records from its reading of this panel
-            self._run_seen = True  # the vehicle has this run's take-data switch
+            # (a vehicle dumping ignores the panel: switch 8 is on during a dump only when the
+            # vehicle split the run, and records again from a panel after that dump)
+            if not self._dump_active():
+                if not self._run_seen:
+                    self._run_edge = now  # the vehicle records from its reading of this panel
+                self._run_seen = True  # the vehicle has this run's take-data switch
         elif name == "RXSPANEL" and self._expect_dump and self._off_sent is None:
             self._off_sent = now  # the vehicle ends its run and starts the dump on reading this
         elif name == "RXEULER":
@@ -341,6 +353,7 @@ class StationProtocol:
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self._run_started = self.clock()
             self._run_seen = False
+            self._run_split = False
             self._run_edge = None
             self._run_sends = []
             self._run_link_lost = s.link_lost  # a run started with the link lost: lost during it
@@ -362,7 +375,7 @@ class StationProtocol:
             self._off_sent = None
             s.runs_ended += 1
             self._ended = (s.runs_ended, self._run_euler, self._run_link_lost,
-                           self._run_setpoints())
+                           self._run_setpoints(), "rest" if self._run_split else "")
             s.note("data taking stopped; waiting for the dump")
         return s.switches
 
@@ -370,6 +383,9 @@ class StationProtocol:
         """Why the run taken now (take data on since `_run_started`) is none: the vehicle
         was never sent the panel with take data on, so it recorded nothing."""
         on_for = self.clock() - self._run_started
+        if self._run_split:
+            return ("the vehicle ended this run early (switch 8 was still on: line noise?) and "
+                    "was not given take data on again before it went off: it recorded nothing more")
         if self.state.link_lost:
             return (f"take data was on {on_for:.1f} s, but the vehicle was not heard "
                     "(link lost), so it never saw it: no run")
@@ -459,9 +475,11 @@ class StationProtocol:
                 # main loop sends them); None: its RXCOUNT was lost, asked for
                 self._start_dump(self._count_heard, now)
             elif self._count_heard is not None:
-                # announced, but not a run this station took: an earlier station's run,
-                # kept under its own name
-                self._start_dump(self._count_heard, now, own=False)
+                # announced, though no run ended here: with this station's run on (the
+                # vehicle was sent take data on), the vehicle ended it itself (line noise);
+                # else a run this station did not take, kept under its own name
+                self._start_dump(self._count_heard, now, own=False,
+                                 cut=bool(s.switches & TKDATA) and self._run_seen)
             else:
                 # no run ended, no count announced: a vehicle dumping says so with RXCOUNT
                 # first; ask for it, and start only if a dumping status follows the answer
@@ -499,15 +517,26 @@ class StationProtocol:
             self._leftover_joined = self._leftover_asked  # (asked again if answered twice)
         self._count_heard = int(value)
 
-    def _start_dump(self, count: int | None, now: float, own: bool = True) -> None:
+    def _start_dump(self, count: int | None, now: float, own: bool = True,
+                    cut: bool = False) -> None:
         """RXCOUNT (count known) or the dumping bit (count asked for with TXCOUNT); `own`:
-        of the run this station ended (else a leftover, its desired angles unknown)."""
+        of the run this station ended (else a leftover, its desired angles unknown); `cut`
+        (with own False): of the run still on here, which the vehicle ended itself."""
         s = self.state
         if not self._dump_active():
-            run, euler, lost, setpoints = self._ended if own else (0, (0, 0), False, ())
-            s.dump = Dump(announced=count or 0, euler=euler, own=own,
+            if cut:
+                # no run number: `wait dump` waits for the rest, dumped when switch 8 goes off
+                run, euler, lost, setpoints, split = (0, self._run_euler, self._run_link_lost,
+                                                      self._run_setpoints(), "cut")
+                self._run_split = True
+                self._run_seen, self._run_edge = False, None
+            elif own:
+                run, euler, lost, setpoints, split = self._ended
+            else:
+                run, euler, lost, setpoints, split = 0, (0, 0), False, (), ""
+            s.dump = Dump(announced=count or 0, euler=euler, own=own or cut,
                           joined=not own and self._leftover_joined, run=run,
-                          link_lost="run" if lost else "", setpoints=setpoints)
+                          link_lost="run" if lost else "", setpoints=setpoints, split=split)
             self._recheck = None
             self._leftover_asked = self._leftover_joined = False
             if own:
@@ -516,8 +545,15 @@ class StationProtocol:
             self._seen_dumping = False
             self._count_known = False
             self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
-            whose = "" if own else (" of a run this station did not start (left by an earlier "
-                                    "station; desired angles unknown, written as 0 0)")
+            if own:
+                whose = (" of this run recorded after the vehicle ended it early (its times "
+                         "cannot be aligned with the run's start)" if split == "rest" else "")
+            elif cut:
+                whose = (" of this run, which the vehicle ended early (switch 8 is still on: "
+                         "line noise?)")
+            else:
+                whose = (" of a run this station did not start (an earlier station's, or one "
+                         "line noise started; desired angles unknown, written as 0 0)")
             s.note(f"dump started: {count if count is not None else '?'} samples{whose}")
         self._dump_activity = now
         if count is None:
@@ -611,7 +647,9 @@ class StationProtocol:
         # shorter run.
         # A run during which the link was lost may hold only what a vehicle restarted behind
         # the loss recorded, and its count cannot tell: it is partial whatever it holds.
-        partial = cut_short or bool(d.link_lost) or (self._count_known and len(rows) < d.announced)
+        # Neither part of a run the vehicle split (Dump.split) is the whole run.
+        partial = (cut_short or bool(d.link_lost) or bool(d.split)
+                   or (self._count_known and len(rows) < d.announced))
         if partial:
             name = datafile.partial_name(name)
         csv_problem = ""
@@ -629,18 +667,27 @@ class StationProtocol:
         self.files.append((dat, csv_name))
         s.last_file = dat
         s.dumps_done += 1
-        s.runs_dumped += d.own
+        s.runs_dumped += d.own and d.split != "cut"
         wanted = datafile.file_pair(name)[0]
         renamed = " (name taken: not overwritten)" if os.path.abspath(dat) != os.path.abspath(wanted) else ""
         where = f"{dat} and {csv_name}" if csv_name else f"{dat} (1990 format only)"
-        # the file's line: one that says the CSV was not saved is an unsaved run's
-        note = self._note_unsaved if csv_problem else s.note
+        # the file's line: one that says the CSV was not saved, or holds part of a run the
+        # vehicle split, is an unsaved run's (not saved as a whole run)
+        note = self._note_unsaved if csv_problem or d.split else s.note
         if partial:
             of = f"{d.announced}" if self._count_known else "?"
             if cut_short:
                 why = "the station stopped during its dump"
             elif d.link_lost == "dump":
                 why = "the link was lost during the dump"
+            elif d.split == "cut":
+                why = "the vehicle ended this run early (switch 8 was still on: line noise?)"
+                if d.joined:
+                    why += "; its first samples went by unseen"
+            elif d.split == "rest":
+                why = ("the rest of a run the vehicle ended early (switch 8 was still on: line "
+                       "noise?): times count from this part's first sample, which cannot be "
+                       "aligned with the run's start")
             elif d.link_lost == "run":
                 why = ("the link was lost during the run, so the vehicle may have restarted "
                        "and recorded only part of it")
@@ -648,7 +695,8 @@ class StationProtocol:
                 why = ("this station found the dump already under way, so its first samples went "
                        "by unseen; times count from the first sample received")
             else:
-                why = "the vehicle ended its dump early"
+                why = ("the dump ended before every announced sample arrived (lost on the line, "
+                       "or the vehicle ended it early)")
             note(f"wrote a PARTIAL run, {len(rows)} of {of} samples ({why}), to "
                  f"{where}{renamed}{csv_problem}")
             return True
@@ -657,7 +705,8 @@ class StationProtocol:
         return True
 
     def _note_unsaved(self, text: str) -> None:
-        """Log a line saying a run's data was not saved (all of it, or its CSV), marked so
+        """Log a line saying a run's data was not saved (all of it, its CSV, or as a whole
+        run: a part of a run the vehicle split), marked so
         (`state.unsaved_lines`): the headless station repeats it on stderr and fails."""
         s = self.state
         s.note(text)

@@ -78,12 +78,16 @@ class Dump:
     # (datafile.Setpoints; the CSV's per-row desired angles, ±1 sample around a change)
     setpoints: tuple[tuple[int, tuple[int, int]], ...] = ()
     finished: bool = False  # the dumping bit has cleared and the run was written
-    own: bool = True  # of a run this station ended (False: a leftover of an earlier station)
+    own: bool = True  # of a run this station took (False: a leftover, its angles unknown)
     joined: bool = False  # a leftover found already dumping: its first samples went by unseen
     run: int = 0  # own: the run it is of, as runs_ended numbers them (the last ended at its start)
     # "run" / "dump": the link was lost during the run or the dump, so the file may hold only
     # part of it (a vehicle restarted behind the loss); "": it was not
     link_lost: str = ""
+    # "cut": the part of a run the vehicle ended itself (line noise) while switch 8 was still
+    # on here; "rest": what it recorded after that, dumped at take data off (its time column
+    # counts from its own first sample); "": the run was not split. Either is partial
+    split: str = ""
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
@@ -124,13 +128,14 @@ class StationState:
     dump: Dump | None = None
     runs_ended: int = 0  # data runs this station ended that the vehicle saw (`wait dump`)
     dumps_done: int = 0  # dumps written, leftovers included
-    runs_dumped: int = 0  # of those, dumps of runs this station itself ended
+    runs_dumped: int = 0  # of those, dumps of runs this station itself ended (not a split's first part)
     # the last run (as runs_ended numbers them) whose dump ended, written or not: what `wait
     # dump` waits for, so a run whose save failed or whose dump the vehicle lost delays no later wait
     last_run_dumped: int = 0
     save_failures: int = 0  # dumps whose files could not be written
     # the log lines (numbered as log_total counts them) saying a run's data was not saved, in
-    # whole (DATA NOT SAVED) or in part (CSV NOT SAVED): astro-run --headless repeats each
+    # whole (DATA NOT SAVED) or in part (CSV NOT SAVED; a part of a run the vehicle split,
+    # Dump.split): astro-run --headless repeats each
     # on stderr and exits 1. A tuple, replaced on change, so a snapshot shares it safely
     unsaved_lines: tuple[int, ...] = ()
     last_file: str | None = None  # last data file written (1990 format)
