@@ -11,12 +11,11 @@ one run of each backend on the same scenario, for the ratio.
 from __future__ import annotations
 
 import argparse
-
-from astro.cli_support import ExitingParser
 import statistics
 import tempfile
 import time
 
+from astro.cli_support import ExitingParser
 from astro.experiments import backend, report, run, scenarios
 from astro.experiments.judge import judge
 

@@ -361,7 +361,7 @@ register(Section("vehicle", "Flight software on the vehicle (WPVASTRO.C main loo
     Key("request_interval", float, 0.06, "chained requests of one kind are at least this far "
         "apart, so the duplicate chains that unsolicited answers start merge into one (above "
         "the station's min_answer_interval, so our station answers them; one left unanswered is "
-        "asked again, up to 3 times); "
+        "asked again, a few times, each wait twice the last); "
         "0 = as soon as each answer arrives (1990)", unit="s", range=(0.0, 10.0)),
     Key("link_timeout", float, 1.0, "no message from the station for this long: all "
         "thrusters zero until a fresh switch-panel message", unit="s", range=(0.05, 60.0)),

@@ -247,7 +247,7 @@ def main(argv=None) -> int:
         # a value the plant refuses: refused before --out is made, naming where it came from
         backend.check_params(params, source=f"--params {args.params}" if args.params else None)
         selected = run.select(prog, names)
-        backend.check_starts(selected, params, None if prog.is_thesis else prog.source)
+        backend.check_starts(selected, params, prog.source if args.scenarios else None)
         # report.md and every figure this selection draws: one that exists (without
         # --force) or is a folder is refused now, not after the runs have been flown
         report.check_free(out, prog, {s.name for s in selected}, force=args.force)

@@ -178,7 +178,7 @@ class Evaluator:
     def __init__(self, keys, seeds, prog=None, objective: str = "distance"):
         self.keys = tuple(keys)
         self.seeds = tuple(seeds)
-        self.prog = prog or scenarios.load()
+        self.prog = prog or scenarios.thesis()
         self.scns = [self.prog.get(n) for n in runs_needed(self.keys)]
         self.term = OBJECTIVES[objective]
         self.calls = 0
@@ -333,7 +333,7 @@ def print_table(params, seeds, out=None) -> bool:
     out = out or sys.stdout
     emit = out if callable(out) and not hasattr(out, "write") else out.write
     ok_all = True
-    prog = scenarios.load()
+    prog = scenarios.thesis()
     scns = [prog.get(n) for n in runs_needed()]
     per: dict[str, list] = {}
     for s in seeds:
