@@ -10,29 +10,18 @@ one run of each backend on the same scenario, for the ratio.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import tempfile
 import time
 
-from astro.cli_support import ExitingParser
+from astro.cli_support import ExitingParser, at_least
 from astro.experiments import backend, report, run, scenarios
 from astro.experiments.judge import judge
 
 
-def _at_least_one(s: str) -> int:
-    try:
-        n = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {s!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1 (a median needs a run), got {n}")
-    return n
-
-
 def main() -> None:
     ap = ExitingParser()
-    ap.add_argument("--repeat", type=_at_least_one, default=3, help="runs per phase (median)")
+    ap.add_argument("--repeat", type=at_least("--repeat", 1, "a median needs a run"), default=3, help="runs per phase (median)")
     ap.add_argument("--no-report", action="store_true")
     args = ap.parse_args()
     prog = scenarios.load()

@@ -59,6 +59,22 @@ class ExitingParser(_ExactOptions):
         sys.exit(2)
 
 
+def at_least(flag: str, minimum: int, why: str) -> Callable[[str], int]:
+    """An argparse ``type``: an integer >= ``minimum``, else one line naming ``flag``
+    (``--budget must be >= 0 (evaluations per stage), got -1``)."""
+
+    def parse(s: str) -> int:
+        try:
+            v = int(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} must be an integer, got {s!r}") from None
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f"{flag} must be >= {minimum} ({why}), got {v}")
+        return v
+
+    return parse
+
+
 def tolerant_output(*streams) -> None:
     """Let ``streams`` (default stdout and stderr) print what their encoding cannot show.
 

@@ -421,17 +421,6 @@ def refresh_plant_defaults(text: str, defaults: dict) -> str:
 SIGMA_MAX = 1.0  # the normalised coordinates span 0..1: a first step beyond that is no step
 
 
-def _budget(s: str) -> int:
-    """argparse type for --budget: an integer >= 0 (0: only the start is scored)."""
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--budget must be an integer, got {s!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"--budget must be >= 0 (evaluations per stage), got {v}")
-    return v
-
-
 def _sigma(s: str) -> float:
     """argparse type for --sigma: a step in normalised coordinates, 0 < S <= 1."""
     try:
@@ -514,7 +503,7 @@ def replaced_text(out: Path, force: bool) -> str:
 
 
 def main(argv=None) -> int:
-    from astro.cli_support import LosableOutput, tolerant_output
+    from astro.cli_support import LosableOutput, at_least, tolerant_output
 
     say = LosableOutput()  # a lost stdout loses the table, never the fit's result file
 
@@ -522,7 +511,7 @@ def main(argv=None) -> int:
 
     tolerant_output()  # the target table's en dashes on an ASCII or latin-1 stdout
     ap = _Parser(prog="python -m astro.experiments.fit", description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=_budget, default=60,
+    ap.add_argument("--budget", type=at_least("--budget", 0, "evaluations per stage"), default=60,
                     help="evaluations per stage, >= 0 (default 60)")
     ap.add_argument("--seeds", default="0,1", help="plant seeds the score sums over")
     ap.add_argument("--from-defaults", action="store_true",
