@@ -417,11 +417,18 @@ def test_a_chain_request_the_station_does_not_answer_is_asked_again_one_interval
     # THEN the chain asks again one request_interval after it, not at the re-poll
     assert len(seen) == 1
     assert seen[0] - asked == pytest.approx(0.06, abs=0.008)
-    # AND once the station answers, the chain runs on at request_interval
-    asked = h.v.endpoint.last_requested["TXSPANEL"]
+    # AND once the station answers, the chain asks again when the retry's answer, had the
+    # first request's been only late, would be in (twice as long after the retry as the
+    # answer took after the first request)
+    first, retried = asked, h.v.endpoint.last_requested["TXSPANEL"]
     h.stn_link.write(b"\xB1\x80")
-    seen = _panel_requests_over(h, 0.065)
-    assert len(seen) == 1 and seen[0] - asked == pytest.approx(0.06, abs=0.008)
+    answered = h.clock.now()
+    seen = _panel_requests_over(h, 0.3)
+    # (the answer is read at the vehicle's next wake, ≤ 5 ms after it was written)
+    assert seen and seen[0] - retried == pytest.approx(2 * (answered - first), abs=0.02)
+    # AND that request, unanswered too, is retried after the backed-off delay: twice
+    # request_interval, kept until a round trip is measured again (Karn)
+    assert len(seen) >= 2 and seen[1] - seen[0] == pytest.approx(0.12, abs=0.008)
 
 
 def test_a_chain_on_a_silent_link_gives_up_after_a_few_retries():
@@ -543,3 +550,12 @@ def test_round_trips_are_not_taken_across_a_retry():
     # "round trip" is no sample: Karn's rule), so retries stay one interval behind
     assert chain.retry_delay() == pytest.approx(0.06)
     assert chain.retried > 0
+
+
+def test_one_lost_request_costs_one_retry_not_the_rate():
+    # GIVEN a station answering in 10 ms that misses one request (the fourth)
+    chain, sent, most = _fly_chain(latency=0.01, seconds=10.0, answer=lambda i: i != 3)
+    # THEN that request is retried once and the chain goes on at its pace (16.7/s), not
+    # taking the next real answer for the lost one's and backing off (1.8/s)
+    assert chain.retried == 1
+    assert len(sent) / 10.0 > 15.0 and most == 1

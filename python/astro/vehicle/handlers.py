@@ -66,9 +66,12 @@ class RequestChain:
     is longer, so an answer that is only slow (a line that runs full, a time-scaled
     vehicle on a 9600-baud port) is not asked for twice. Round trips are taken only from
     requests sent once (Karn's rule): an answer after a retry may be either request's.
-    When a retried request's late answer has been taken, the retries' own answers may follow
-    within as long again: they are taken without asking again while the chain's next
-    request is out, so two requests of a kind are not kept in flight. An answer of the kind resets the count.
+    After an answer to a retried request (whose answer it was is unknown: the original's,
+    late, with the retries' still to come, or the retry's, the original lost) the next
+    request waits until the retries' answers, if any, would be in: twice as long after the
+    last retry as the answer took after the first request. A late answer then finds no
+    request out and merges, so two requests of a kind are not kept in flight, and a lost
+    one costs one such wait. An answer of the kind resets the count.
     ``guards`` maps a kind to a predicate checked when its request would go out: one that
     is false then drops the request and ends the chain (the hand controllers are asked for
     only while polled). With ``min_interval = 0`` (1990) there are no retries.
@@ -85,8 +88,8 @@ class RequestChain:
         self._due: dict[str, float] = {}  # the next request of a kind an answer asked for
         # while unanswered: (when to retry, retries left); retries left -1: give up then
         self._retry: dict[str, tuple[float, int]] = {}
-        self._sent: dict[str, tuple[float, int]] = {}  # since the last answer: (first, count)
-        self._owed: dict[str, tuple[int, float]] = {}  # answers of retries taken as one: (n, until)
+        # chain requests of a kind sent since its last answer: (first, last, count)
+        self._sent: dict[str, tuple[float, float, int]] = {}
         self._rtts: deque[float] = deque(maxlen=RTT_SAMPLES)
         self._backoff = 1  # Karn: doubled by each retry, back to 1 by a measured round trip
         self.merged = 0
@@ -101,24 +104,18 @@ class RequestChain:
         if not self.enabled:
             return
         now = self.clock()
-        owed, until = self._owed.pop(name, (0, 0.0))
-        if owed and now <= until:
-            if owed > 1:
-                self._owed[name] = (owed - 1, until)
-            if name in self._sent:
-                return  # a retried request's second answer: the chain's next request is out
         self._retry.pop(name, None)  # answered: no retry
-        first, n = self._sent.pop(name, (now, 0))
+        first, last, n = self._sent.pop(name, (now, now, 0))
         if n == 1:
             self._rtts.append(now - first)
             self._backoff = 1
-        elif n > 1:  # answered after a retry: whose answer it was is unknown (Karn); the
-            # retries' answers, if any, come within as long again as this one took
-            self._owed[name] = (n - 1, now + (now - first))
         if name in self._due:
             self.merged += 1
             return
-        self._due[name] = self._earliest(name, now)
+        due = self._earliest(name, now)
+        if n > 1:  # after a retry: let the retries' answers, if any, come in first (Karn)
+            due = max(due, last + 2 * (now - first))
+        self._due[name] = due
         self.service(now)
 
     def service(self, now: float) -> None:
@@ -144,11 +141,10 @@ class RequestChain:
             if left < 0 or (guard is not None and not guard()):
                 # retries used up, or no longer polled: the chain ends here
                 self._sent.pop(name, None)
-                self._owed.pop(name, None)
                 continue
             self.ep.request(name)
-            first, n = self._sent.get(name, (now, 0))
-            self._sent[name] = (first, n + 1)
+            first, _, n = self._sent.get(name, (now, now, 0))
+            self._sent[name] = (first, now, n + 1)
             if retry:
                 self.retried += 1
                 self._backoff = min(2 * self._backoff, 64)
@@ -164,7 +160,7 @@ class RequestChain:
         return min(times) if times else None
 
     def cancel(self, name: str) -> None:
-        for pending in (self._due, self._retry, self._sent, self._owed):
+        for pending in (self._due, self._retry, self._sent):
             pending.pop(name, None)
 
 
