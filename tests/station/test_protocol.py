@@ -35,11 +35,13 @@ class Bench:
 
     def take_data(self, seconds=0.1):
         """A data run the vehicle sees: take data on, the vehicle asks for the panel (as the
-        real one does continuously), and `seconds` later take data off."""
+        real one does continuously), and `seconds` later take data off, which it asks for too
+        (it ends the run and dumps it on reading that panel)."""
         self.p.set_switch("data", True)
         self.veh.request("TXSPANEL")
         self.run(seconds)
         self.p.set_switch("data", False)
+        self.veh.request("TXSPANEL")
 
 
 def test_station_answers_the_vehicle_requests():
@@ -1427,9 +1429,10 @@ def test_a_split_runs_off_during_its_first_dump_awaits_no_remainder_and_a_noise_
     assert b.s.dump is not None and not b.s.dump.finished
     b.p.set_switch("data", False)
     b.run(3.0)
-    # THEN the first part is this run's, partial; the off awaits no dump, and says why
+    # THEN the first part is this run's, partial; the off awaits no further dump, and says
+    # why: the run has ended, and that part under way was its dump (`wait dump` waits for it)
     assert len(datafile.read_1990(tmp_path / "run_partial.dat").rows) == 3
-    assert b.s.runs_ended == 0 and b.p.unsaved() is None
+    assert b.s.runs_ended == 1 and b.s.last_run_dumped == 1 and b.p.unsaved() is None
     assert any("was not given take data on again" in line for line in b.s.log)
     # WHEN line noise later gives the vehicle a take-data pulse, and it dumps one sample
     v.dump(1)
@@ -1461,3 +1464,145 @@ def test_a_dump_after_a_runs_own_dump_finished_is_a_leftover_not_that_run(tmp_pa
     assert b.s.runs_dumped == 1 and b.s.dumps_done == 2
     assert ("dump started: 1 samples of a run this station did not start (an earlier "
             "station's, or one line noise started; desired angles unknown, written as 0 0)") in b.s.log
+
+
+def test_wait_dump_waits_for_the_split_part_of_a_run_switched_off_during_its_dump(tmp_path):
+    # GIVEN a run the vehicle ends itself 1 s in (line noise) and dumps (55 samples) while
+    # switch 8 is on here; the script switches take data off during that dump, which the
+    # vehicle ignores (it records no remainder)
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    # WHEN it waits for the dump
+    code, log = _split_run_script(
+        b, v, "switch data on\nwait 1.1\nswitch data off\nwait dump 30\n", cut=55, rest=None)
+    # THEN the off came during that dump, and `wait dump` waited for it: all 55 samples are
+    # saved as this run's first (and only) part before the script ends
+    assert log.index("dump started: 55 samples of this run") < log.index("switch data off")
+    assert "no dump to wait for" not in log and "timed out" not in log
+    assert b.s.dump is not None and b.s.dump.finished
+    part = datafile.read_1990(tmp_path / "run_partial.dat")
+    assert len(part.rows) == 55 and tuple(part.euler) == (45, 0)
+    assert "wrote a PARTIAL run, 55 of 55 samples (the vehicle ended this run early" in log
+    # AND the run counts as ended and dumped; not whole, so the script fails
+    assert b.s.runs_ended == 1 and b.s.last_run_dumped == 1 and b.p.unsaved() is None
+    assert code == 1
+
+
+def test_wait_dump_with_switch_8_on_waits_for_the_split_part_under_way(tmp_path):
+    # GIVEN a run the vehicle ends itself (40 samples dumped) while switch 8 stays on here
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    # WHEN the script waits for the dump during that dump, no run having ended here
+    code, log = _split_run_script(b, v, "switch data on\nwait 1.1\nwait dump 30\n", cut=40,
+                                  rest=None)
+    # THEN it waits until that part of its own run is written
+    assert log.index("dump started: 40 samples of this run") < log.index("wait dump")
+    assert "no dump to wait for" not in log and "timed out" not in log
+    assert b.s.dump is not None and b.s.dump.finished
+    assert len(datafile.read_1990(tmp_path / "run_partial.dat").rows) == 40
+
+
+def test_a_station_started_while_the_vehicle_dumps_an_earlier_run_does_not_take_it_for_its_own(tmp_path):
+    # GIVEN a vehicle part way through dumping an earlier station's run (30 samples, 2 sent)
+    # when this station starts, at (45, 0), with take data on before any status is heard
+    from astro.pivecs import Status
+
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    v.count, v.dumping, v.sent = 30, True, {"g": 2, "y": 2}
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")  # the vehicle, dumping, ignores this panel
+    for _ in range(1200):
+        b.run(0.005)
+        if v.dumping and min(v.sent.values()) >= v.count:
+            v.dumping = False
+            b.veh.send("RXSTATS", Status.NONE)
+    # THEN that dump is a leftover (angles unknown), not the first part of this run
+    log = " ".join(b.s.log)
+    assert "ended early" not in log and "did not start" in log
+    left = datafile.read_1990(tmp_path / "run_leftover_partial.dat")
+    assert len(left.rows) == 27 and tuple(left.euler) == (0, 0)  # 3 went by before it joined
+    assert not list(tmp_path.glob("run_partial*"))
+    # WHEN the vehicle, its dump over, records this run (5 samples) and dumps it at take data off
+    b.veh.request("TXSPANEL")
+    b.run(2.0)
+    b.p.set_switch("data", False)
+    b.veh.request("TXSPANEL")
+    b.run(0.3)
+    v.dump(5)
+    b.run(3.0)
+    # THEN this run is saved whole with its angles, and nothing is said to be unsaved
+    run = datafile.read_1990(tmp_path / "run.dat")
+    assert len(run.rows) == 5 and tuple(run.euler) == (45, 0)
+    assert b.s.unsaved_lines == () and b.s.runs_dumped == 1
+    assert "cannot be aligned" not in " ".join(b.s.log)
+
+
+def test_a_run_the_vehicle_cut_before_it_was_sent_take_data_off_is_a_partial_part(tmp_path):
+    # GIVEN a run the vehicle saw, which it ends itself and announces (3 samples) just
+    # before switch 8 goes off here: the vehicle was never sent take data off
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(2.0)
+    v.dump(3)
+    b.p.set_switch("data", False)
+    # WHEN the station hears that dump
+    b.run(4.0)
+    # THEN it is this run's split-off part: partial, saying why, and not saved as whole
+    assert not (tmp_path / "run.dat").exists()
+    part = datafile.read_1990(tmp_path / "run_partial.dat")
+    assert len(part.rows) == 3 and tuple(part.euler) == (45, 0)
+    assert any(line.startswith("wrote a PARTIAL run, 3 of 3 samples (the vehicle ended this "
+                               "run early (switch 8 was still on: line noise?))")
+               for line in b.s.log)
+    assert b.s.unsaved_lines and b.s.last_run_dumped == 1 and b.s.runs_dumped == 0
+
+
+def test_the_middle_part_of_a_run_split_twice_says_its_times_cannot_be_aligned(tmp_path):
+    # GIVEN a run the vehicle ends itself twice while switch 8 is on (3, then 2 samples),
+    # and whose rest (2 samples) it dumps at take data off
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(1.0)
+    v.dump(3)
+    b.run(3.0)
+    v.dump(2)
+    b.run(3.0)
+    b.p.set_switch("data", False)
+    b.veh.request("TXSPANEL")
+    b.run(0.3)
+    v.dump(2)
+    b.run(3.0)
+    # THEN three partial parts: only the first counts its times from the run's start
+    wrote = [line for line in b.s.log if line.startswith("wrote a PARTIAL run")]
+    assert len(wrote) == 3, b.s.log
+    assert "cannot be aligned" not in wrote[0]
+    assert "the vehicle ended this run early" in wrote[1] and "cannot be aligned" in wrote[1]
+    assert "the rest of a run" in wrote[2] and "cannot be aligned" in wrote[2]
+    started = [line for line in b.s.log if line.startswith("dump started")]
+    assert "cannot be aligned" not in started[0] and "cannot be aligned" in started[1]
+
+
+def test_a_count_announcing_a_leftover_is_not_called_ignored_before_it_is_used(tmp_path):
+    # GIVEN no run ended here
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    # WHEN the vehicle announces a dump (RXCOUNT, then the dumping bit)
+    v.dump(2)
+    b.run(3.0)
+    # THEN the count starts the leftover, and no line says it was ignored
+    assert len(datafile.read_1990(tmp_path / "run_leftover.dat").rows) == 2
+    assert not any("ignored RXCOUNT" in line for line in b.s.log), b.s.log

@@ -241,10 +241,11 @@ class HeadlessRunner:
                            and s.status_known and not s.link_lost)
         elif what == "dump":
             # the runs ended so far that the vehicle saw (a take-data pulse too brief for it,
-            # or with no vehicle heard, is no run: protocol.set_switch)
+            # or with no vehicle heard, is no run: protocol.set_switch), and a dump of this
+            # station's own under way (a part the vehicle split off the run still on)
             snap = self.engine.snapshot()
             want, failed = snap.runs_ended, snap.save_failures
-            if want == 0:
+            if want == 0 and not snap.own_dump_under_way():
                 # only the script ends a run: with none ended, no dump will come for it
                 self.print_events()
                 self._print(f"evt t={self.clock():.2f} line {step.line}: wait dump: no data run "
@@ -253,7 +254,8 @@ class HeadlessRunner:
             # the dump of that run (or a later one), not a count of dumps: a leftover of an
             # earlier station's run is not one this script ended, and an earlier run whose
             # save failed or whose dump the vehicle lost must not make every later wait time out
-            ok = self.idle(step.args[1], lambda s: s.last_run_dumped >= want or s.save_failures > failed)
+            ok = self.idle(step.args[1], lambda s: s.save_failures > failed
+                           or (s.last_run_dumped >= want and not s.own_dump_under_way()))
             if ok and self.engine.snapshot().save_failures > failed:
                 self.failures += 1
                 self._print(f"err t={self.clock():.2f} line {step.line}: wait dump failed: "

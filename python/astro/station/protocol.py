@@ -28,14 +28,15 @@ side STATION (it recognises PVSECS.MSG and sends PVASTRO.MSG headers):
   carry the desired angles in force at each sample, mapped from when each RXEULER was sent
   onto the run's sample clock, ±1 sample: `_run_setpoints`);
 - leaving (`abandon`): what is pending is saved or said, then nothing more is handled;
-- with no run of its own ended, a dump starts only when announced (RXCOUNT, then the
-  dumping bit). One that begins while this station's run is on (switch 8 on, the vehicle
-  sent it) is that run's, cut by the vehicle (a corrupted panel byte, a stray SHUTDN: line
-  noise): written as partial with the run's angles, and so is what the vehicle records after
-  it (`Dump.split`; each says so, as a line `state.unsaved_lines` marks: not saved as a
-  whole run). Any other is a leftover (an earlier station's run, or one line noise started),
-  written as `NAME_leftover.dat` and not counted by `wait dump`; a dumping bit alone only
-  asks the vehicle for its count.
+- with no run of its own ended, a dump starts only when announced (RXCOUNT, then the dumping
+  bit). One that begins while this station's run is on (switch 8 on, the vehicle sent it,
+  and a status since said it was not dumping: `_vehicle_recording`) is that run's, cut by
+  the vehicle (a corrupted panel byte, a stray SHUTDN: line noise): written as partial with
+  the run's angles, and so is what the vehicle records after it (`Dump.split`; each says so,
+  as a line `state.unsaved_lines` marks: not saved as a whole run; so is a dump of a run
+  ended here that starts before the vehicle was sent take data off). Any other is a leftover
+  (an earlier station's run, or one line noise started), written as `NAME_leftover.dat` and
+  not counted by `wait dump`; a dumping bit alone only asks the vehicle for its count.
 
 Message handling itself is `on_message(name, value, now)`, so it can be driven without a link.
 """
@@ -55,6 +56,13 @@ POLLS = ("TXSTATS", "TXPGAUGE", "TXGYROS")
 ANSWERS = ("TXTHC", "TXRHC", "TXSPANEL", "TXEULER", "TXPGAIN", "TXRGAIN", "TXIGAIN", "TXDPGAIN")
 GAINS = ("RXPGAIN", "RXRGAIN", "RXIGAIN", "RXDPGAIN")  # sent at link-up and link restored
 DATA = ("RXSTATS", "RXPGAUGE", "RXGYROS", "RXCOUNT", "COMAOK", "SHUTDN", "STOP")
+UNALIGNED = "cannot be aligned with the run's start"  # a split run's later part's times
+
+
+def noise(tense: str = "was") -> str:
+    """Why the vehicle ended a run itself while switch 8 was on here (a run it split:
+    Dump.split): "(switch 8 was still on: line noise?)", or "is" while it still is."""
+    return f"(switch 8 {tense} still on: line noise?)"
 
 
 class StationProtocol:
@@ -105,9 +113,10 @@ class StationProtocol:
         # whether the link was lost during it, its set points by sample: datafile.Setpoints);
         # its dump is labelled with these, not with a later run's (a run may start while the
         # vehicle, unheard, still dumps this one)
-        # and "rest" if the vehicle had split it (Dump.split), else ""
-        self._ended: tuple[int, tuple[int, int], bool, tuple, str] = (0, (0, 0), False, (), "")
+        # and its part (Dump.part) if the vehicle had split it: what it recorded since, else 0
+        self._ended: tuple[int, tuple[int, int], bool, tuple, int] = (0, (0, 0), False, (), 0)
         self._status_at = float("-inf")  # when a status (RXSTATS) was last heard
+        self._idle_at = float("-inf")  # when a status without the dumping bit was last heard
         self._restored_at = float("-inf")  # when the link was last heard after a loss
         # the link was lost during the dump: the samples received by then (gauges, gyros);
         # none is asked for until a status says whether the vehicle still dumps (a vehicle
@@ -126,9 +135,9 @@ class StationProtocol:
         self._leftover_asked = False
         self._leftover_joined = False
         self._run_seen = False  # the vehicle was sent the panel with take data on, this run
-        # the vehicle ended this run itself while switch 8 was on, and dumped that part: it
-        # records again only once sent take data on after that dump (_run_seen again)
-        self._run_split = False
+        # the parts of this run the vehicle ended itself while switch 8 was on, and dumped: it
+        # records again only once sent take data on after such a dump (_run_seen again)
+        self._run_parts = 0
         self._run_edge: float | None = None  # when it was first sent that panel: sample 0's clock
         self._run_sends: list[tuple[float, tuple[int, int]]] = []  # RXEULER sent, this run
         self._closed = False  # abandon() has run: the station is leaving, nothing more is said
@@ -353,7 +362,7 @@ class StationProtocol:
             self._run_euler = (s.euler_des[0], s.euler_des[1])
             self._run_started = self.clock()
             self._run_seen = False
-            self._run_split = False
+            self._run_parts = 0
             self._run_edge = None
             self._run_sends = []
             self._run_link_lost = s.link_lost  # a run started with the link lost: lost during it
@@ -370,12 +379,20 @@ class StationProtocol:
                 # on and off between two of the vehicle's panel requests, or with no vehicle
                 # heard: it never had take data on, so it recorded nothing and will dump nothing
                 s.note(self._no_run())
+                if self._run_parts:
+                    # but it did record the parts it split off: the run has ended, and is
+                    # dumped once the part under way (if any) is
+                    s.runs_ended += 1
+                    if self._dump_active() and s.dump.split == "cut":
+                        s.dump.run = s.runs_ended
+                    else:
+                        s.last_run_dumped = max(s.last_run_dumped, s.runs_ended)
                 return s.switches
             self._expect_dump = True
             self._off_sent = None
             s.runs_ended += 1
             self._ended = (s.runs_ended, self._run_euler, self._run_link_lost,
-                           self._run_setpoints(), "rest" if self._run_split else "")
+                           self._run_setpoints(), self._run_parts + 1 if self._run_parts else 0)
             s.note("data taking stopped; waiting for the dump")
         return s.switches
 
@@ -383,9 +400,9 @@ class StationProtocol:
         """Why the run taken now (take data on since `_run_started`) is none: the vehicle
         was never sent the panel with take data on, so it recorded nothing."""
         on_for = self.clock() - self._run_started
-        if self._run_split:
-            return ("the vehicle ended this run early (switch 8 was still on: line noise?) and "
-                    "was not given take data on again before it went off: it recorded nothing more")
+        if self._run_parts:
+            return (f"the vehicle ended this run early {noise()} and was not given take data "
+                    "on again before it went off: it recorded nothing more")
         if self.state.link_lost:
             return (f"take data was on {on_for:.1f} s, but the vehicle was not heard "
                     "(link lost), so it never saw it: no run")
@@ -475,11 +492,10 @@ class StationProtocol:
                 # main loop sends them); None: its RXCOUNT was lost, asked for
                 self._start_dump(self._count_heard, now)
             elif self._count_heard is not None:
-                # announced, though no run ended here: with this station's run on (the
-                # vehicle was sent take data on), the vehicle ended it itself (line noise);
-                # else a run this station did not take, kept under its own name
-                self._start_dump(self._count_heard, now, own=False,
-                                 cut=bool(s.switches & TKDATA) and self._run_seen)
+                # announced, though no run ended here: with this station's run on and the
+                # vehicle recording it, the vehicle ended it itself (line noise); else a run
+                # this station did not take, kept under its own name
+                self._start_dump(self._count_heard, now, own=False, cut=self._vehicle_recording())
             else:
                 # no run ended, no count announced: a vehicle dumping says so with RXCOUNT
                 # first; ask for it, and start only if a dumping status follows the answer
@@ -490,11 +506,22 @@ class StationProtocol:
                 return
             self._seen_dumping = True
         else:
+            self._idle_at = now
+            if self._count_heard is not None and not self._expect_dump and not self._dump_active():
+                s.note(f"ignored RXCOUNT {self._count_heard}: no data run has ended, and the "
+                       "vehicle's status says it is not dumping")
             self._count_heard = None  # the vehicle is not dumping: that count announced no dump
             self._leftover_asked = False
             if self._dump_active() and (self._seen_dumping or self._all_in()
                                         or self._recheck is not None):
                 self._finish_dump()
+
+    def _vehicle_recording(self) -> bool:
+        """The vehicle records this station's run: switch 8 is on, the vehicle was sent it,
+        and a status heard since then said it was not dumping (a dumping vehicle ignores the
+        panel: a dump then is an earlier run's, not a part of this one)."""
+        return (bool(self.state.switches & TKDATA) and self._run_seen
+                and self._run_edge is not None and self._idle_at > self._run_edge)
 
     def _all_in(self) -> bool:
         d = self.state.dump
@@ -513,7 +540,7 @@ class StationProtocol:
             d = self.state.dump
             if d is not None and d.finished and int(value) == d.announced:
                 return  # a late answer to our own TXCOUNT for the dump just written
-            self.state.note(f"ignored RXCOUNT {int(value)}: no data run has ended")
+            # kept until a status says whether the vehicle dumps (_rx_stats): said if not
             self._leftover_joined = self._leftover_asked  # (asked again if answered twice)
         self._count_heard = int(value)
 
@@ -525,18 +552,29 @@ class StationProtocol:
         s = self.state
         if not self._dump_active():
             if cut:
-                # no run number: `wait dump` waits for the rest, dumped when switch 8 goes off
-                run, euler, lost, setpoints, split = (0, self._run_euler, self._run_link_lost,
-                                                      self._run_setpoints(), "cut")
-                self._run_split = True
+                # no run number yet: `wait dump` waits for the rest, dumped when switch 8 goes
+                # off (that off numbers this part's run if it records no rest: set_switch)
+                self._run_parts += 1
+                run, euler, lost, setpoints, split, part = (
+                    0, self._run_euler, self._run_link_lost, self._run_setpoints(), "cut",
+                    self._run_parts)
                 self._run_seen, self._run_edge = False, None
             elif own:
-                run, euler, lost, setpoints, split = self._ended
+                run, euler, lost, setpoints, part = self._ended
+                split = "rest" if part else ""
+                if self._off_sent is None:
+                    # the vehicle was never sent take data off: it ended the run itself
+                    split, part = "cut", part or 1
             else:
-                run, euler, lost, setpoints, split = 0, (0, 0), False, (), ""
+                run, euler, lost, setpoints, split, part = 0, (0, 0), False, (), "", 0
+                if s.switches & TKDATA:
+                    # the vehicle, dumping, ignored the panels sent with this run's take data
+                    # on: it records this run from the first one after this dump
+                    self._run_seen, self._run_edge = False, None
             s.dump = Dump(announced=count or 0, euler=euler, own=own or cut,
                           joined=not own and self._leftover_joined, run=run,
-                          link_lost="run" if lost else "", setpoints=setpoints, split=split)
+                          link_lost="run" if lost else "", setpoints=setpoints, split=split,
+                          part=part)
             self._recheck = None
             self._leftover_asked = self._leftover_joined = False
             if own:
@@ -545,12 +583,14 @@ class StationProtocol:
             self._seen_dumping = False
             self._count_known = False
             self._outstanding = {"TXPGAUGE": 0, "TXGYROS": 0}
-            if own:
-                whose = (" of this run recorded after the vehicle ended it early (its times "
-                         "cannot be aligned with the run's start)" if split == "rest" else "")
-            elif cut:
-                whose = (" of this run, which the vehicle ended early (switch 8 is still on: "
-                         "line noise?)")
+            later = f" (its times {UNALIGNED})" if part > 1 else ""
+            if split == "rest":
+                whose = f" of this run recorded after the vehicle ended it early{later}"
+            elif split == "cut":
+                tense = "is" if s.switches & TKDATA else "was"
+                whose = f" of this run, which the vehicle ended early {noise(tense)}{later}"
+            elif own:
+                whose = ""
             else:
                 whose = (" of a run this station did not start (an earlier station's, or one "
                          "line noise started; desired angles unknown, written as 0 0)")
@@ -680,14 +720,16 @@ class StationProtocol:
                 why = "the station stopped during its dump"
             elif d.link_lost == "dump":
                 why = "the link was lost during the dump"
-            elif d.split == "cut":
-                why = "the vehicle ended this run early (switch 8 was still on: line noise?)"
-                if d.joined:
-                    why += "; its first samples went by unseen"
-            elif d.split == "rest":
-                why = ("the rest of a run the vehicle ended early (switch 8 was still on: line "
-                       "noise?): times count from this part's first sample, which cannot be "
-                       "aligned with the run's start")
+            elif d.split:
+                later = f": times count from this part's first sample, which {UNALIGNED}"
+                if d.split == "cut":
+                    why = f"the vehicle ended this run early {noise()}"
+                    if d.joined:
+                        why += "; its first samples went by unseen"
+                else:
+                    why = f"the rest of a run the vehicle ended early {noise()}"
+                if d.part > 1:
+                    why += later
             elif d.link_lost == "run":
                 why = ("the link was lost during the run, so the vehicle may have restarted "
                        "and recorded only part of it")

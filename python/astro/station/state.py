@@ -85,9 +85,13 @@ class Dump:
     # part of it (a vehicle restarted behind the loss); "": it was not
     link_lost: str = ""
     # "cut": the part of a run the vehicle ended itself (line noise) while switch 8 was still
-    # on here; "rest": what it recorded after that, dumped at take data off (its time column
-    # counts from its own first sample); "": the run was not split. Either is partial
+    # on here (or before it was sent take data off); "rest": what it recorded after that,
+    # dumped at take data off (its time column counts from its own first sample); "": the run
+    # was not split. Either is partial
     split: str = ""
+    # a split run's part: 1 its first (times count from the run's start), 2, 3 … a later one
+    # (times count from its own first sample: they cannot be aligned with the run's start)
+    part: int = 0
 
     def complete_samples(self) -> list[tuple[int, ...]]:
         """Rows of seven raw counts (g1..g4, gyro roll, pitch, yaw) received so far."""
@@ -176,6 +180,12 @@ class StationState:
     @property
     def dumping(self) -> bool:
         return bool(self.status & DATADUMP)
+
+    def own_dump_under_way(self) -> bool:
+        """A dump of this station's own run, or of a part the vehicle split off it, is being
+        received (`wait dump` waits for it)."""
+        d = self.dump
+        return d is not None and not d.finished and d.own
 
     def leaks(self) -> list[str]:
         """Boxes reporting water ("control", "camera", "battery"), from the status byte."""
