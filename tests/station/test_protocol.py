@@ -670,6 +670,16 @@ def test_sent_within_tells_whether_the_station_wrote_lately():
     assert not b.engine.sent_within(0.4)
 
 
+def _bench_for_a_run_at_45(tmp_path):
+    """A bench whose vehicle dumps as WPVASTRO.C does, and a station set to take a run at
+    (45, 0) into run.dat: (bench, vehicle)."""
+    b = Bench(tmp_path)
+    v = _DumpingVehicle(b)
+    b.p.command("a", str(tmp_path / "run.dat"))
+    b.p.command("e", "45 0")
+    return b, v
+
+
 class _DumpingVehicle:
     """The bench's vehicle dumping as WPVASTRO.C and ASTROMSG.C do: `dump(n)` sends RXCOUNT n and RXSTATS
     with the dumping bit; while dumping TXPGAUGE / TXGYROS give the next stored sample and
@@ -837,10 +847,7 @@ def test_a_take_data_pulse_the_vehicle_never_saw_is_no_run_and_wait_dump_awaits_
 def test_take_data_while_the_vehicle_starts_its_dump_is_refused(tmp_path):
     # GIVEN a run at (45, 0) the vehicle saw has ended and the vehicle was sent take data
     # off, so it begins its dump (the station has not heard that yet)
-    b = Bench(tmp_path)
-    v = _DumpingVehicle(b)
-    b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.command("e", "45 0")
+    b, v = _bench_for_a_run_at_45(tmp_path)
     b.take_data(0.5)
     b.run(0.2)
     assert b.s.runs_ended == 1 and not [v for n, v in b.got if n == "RXSPANEL"][-1] & 0x01
@@ -1383,10 +1390,7 @@ def test_a_run_the_vehicle_splits_while_switch_8_is_on_is_saved_as_two_partial_p
     # GIVEN a run at (45, 0) the vehicle saw, which it ends itself 1 s in (line noise cleared
     # take data in one panel byte, or a stray SHUTDN) and dumps (3 samples) while switch 8 is
     # still on here; it records again once its dump is over (the panel still says take data)
-    b = Bench(tmp_path)
-    v = _DumpingVehicle(b)
-    b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.command("e", "45 0")
+    b, v = _bench_for_a_run_at_45(tmp_path)
     # WHEN the script switches take data off 3 s in and waits for the dump (2 samples)
     code, log = _split_run_script(
         b, v, "switch data on\nwait 3\nswitch data off\nwait dump 30\n")
@@ -1414,10 +1418,7 @@ def test_a_split_runs_off_during_its_first_dump_awaits_no_remainder_and_a_noise_
     # GIVEN a run the vehicle saw, which it ends itself (3 samples announced) while switch 8
     # is on here, and take data switched off as the station hears that dump start: the
     # vehicle, dumping, ignores the panel, so it records no remainder
-    b = Bench(tmp_path)
-    v = _DumpingVehicle(b)
-    b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.command("e", "45 0")
+    b, v = _bench_for_a_run_at_45(tmp_path)
     b.p.set_switch("data", True)
     b.veh.request("TXSPANEL")
     b.run(0.5)
@@ -1470,10 +1471,7 @@ def test_wait_dump_waits_for_the_split_part_of_a_run_switched_off_during_its_dum
     # GIVEN a run the vehicle ends itself 1 s in (line noise) and dumps (55 samples) while
     # switch 8 is on here; the script switches take data off during that dump, which the
     # vehicle ignores (it records no remainder)
-    b = Bench(tmp_path)
-    v = _DumpingVehicle(b)
-    b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.command("e", "45 0")
+    b, v = _bench_for_a_run_at_45(tmp_path)
     # WHEN it waits for the dump
     code, log = _split_run_script(
         b, v, "switch data on\nwait 1.1\nswitch data off\nwait dump 30\n", cut=55, rest=None)
@@ -1546,10 +1544,7 @@ def test_a_station_started_while_the_vehicle_dumps_an_earlier_run_does_not_take_
 def test_a_run_the_vehicle_cut_before_it_was_sent_take_data_off_is_a_partial_part(tmp_path):
     # GIVEN a run the vehicle saw, which it ends itself and announces (3 samples) just
     # before switch 8 goes off here: the vehicle was never sent take data off
-    b = Bench(tmp_path)
-    v = _DumpingVehicle(b)
-    b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.command("e", "45 0")
+    b, v = _bench_for_a_run_at_45(tmp_path)
     b.p.set_switch("data", True)
     b.veh.request("TXSPANEL")
     b.run(2.0)
