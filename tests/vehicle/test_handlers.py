@@ -251,10 +251,12 @@ class _Ep:
     def __init__(self, clock):
         self.clock = clock
         self.sent = []
+        self.times = []
         self.last_requested = {}
 
     def request(self, name):
         self.sent.append(name)
+        self.times.append(self.clock())
         self.last_requested[name] = self.clock()
 
 
@@ -506,8 +508,8 @@ def test_a_chain_does_not_ask_twice_for_an_answer_that_is_only_slow():
 
 def _fly_chain(latency, seconds, answer=lambda i: True, step=0.001, interval=0.06, settle=2.0):
     """A RequestChain against a station answering request i after `latency` s when
-    `answer(i)`; returns (chain, requests sent, most requests in flight at once after the
-    first `settle` s)."""
+    `answer(i)`; returns (chain, the requests' send times, most requests in flight at once
+    after the first `settle` s)."""
     from astro.vehicle.handlers import RequestChain
 
     t = [0.0]
@@ -527,7 +529,7 @@ def _fly_chain(latency, seconds, answer=lambda i: True, step=0.001, interval=0.0
         chain.service(t[0])
         if t[0] > settle:
             most = max(most, sum(d is not None for d in pending))
-    return chain, [tt for tt in range(len(ep.sent))], most
+    return chain, ep.times, most
 
 
 def test_a_slow_station_gets_one_request_at_a_time_at_its_own_pace():
@@ -559,3 +561,13 @@ def test_one_lost_request_costs_one_retry_not_the_rate():
     # taking the next real answer for the lost one's and backing off (1.8/s)
     assert chain.retried == 1
     assert len(sent) / 10.0 > 15.0 and most == 1
+
+
+def test_three_lost_requests_in_a_row_cost_no_long_stall():
+    # GIVEN a station answering in 10 ms that misses three requests in a row
+    chain, sent, _ = _fly_chain(latency=0.01, seconds=10.0, answer=lambda i: i not in (3, 4, 5))
+    # THEN once it answers again the chain goes on within a few request intervals: the wait
+    # for late answers is judged on the round trip measured before, not on the outage
+    # (that made a 0.85 s stall: stale hand controllers, near the 1 s link timeout)
+    gaps = [b - a for a, b in zip(sent, sent[1:])]
+    assert max(gaps) < 0.5 and len(sent) / 10.0 > 15.0

@@ -68,8 +68,9 @@ class RequestChain:
     requests sent once (Karn's rule): an answer after a retry may be either request's.
     After an answer to a retried request (whose answer it was is unknown: the original's,
     late, with the retries' still to come, or the retry's, the original lost) the next
-    request waits until the retries' answers, if any, would be in: twice as long after the
-    last retry as the answer took after the first request. A late answer then finds no
+    request waits until the retries' answers, if any, would be in: twice the round trip
+    measured before after the last retry (with none measured yet, twice as long as the
+    answer took after the first request). A late answer then finds no
     request out and merges, so two requests of a kind are not kept in flight, and a lost
     one costs one such wait. An answer of the kind resets the count.
     ``guards`` maps a kind to a predicate checked when its request would go out: one that
@@ -113,8 +114,11 @@ class RequestChain:
             self.merged += 1
             return
         due = self._earliest(name, now)
-        if n > 1:  # after a retry: let the retries' answers, if any, come in first (Karn)
-            due = max(due, last + 2 * (now - first))
+        if n > 1:  # after a retry: let the retries' answers, if any, come in first (Karn):
+            # twice the round trip measured before, or, with none yet, twice this answer's
+            # time since the first request (not that after an outage: it grows with it)
+            rtt = max(self._rtts) if self._rtts else now - first
+            due = max(due, last + 2 * rtt)
         self._due[name] = due
         self.service(now)
 
