@@ -191,14 +191,19 @@ def test_an_out_of_another_user_is_refused_in_one_line():
         before = out.read_bytes()
         # WHEN nobody runs fit --write --out on it, with a search that would crash
         src = str(Path(fit.__file__).resolve().parents[2])
-        env = {"PATH": os.environ.get("PATH", ""), "PYTHONPATH": src, "HOME": str(folder)}
+        # the caller's environment (a shared-library Python needs its LD_LIBRARY_PATH), with
+        # nobody's home and the source tree first
+        env = dict(os.environ, PYTHONPATH=src, HOME=str(folder))
         proc = subprocess.run(
             [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable,
              "-c", "import sys; from astro.experiments import fit; fit.fit = None; "
                    "sys.exit(fit.main(sys.argv[1:]))", *_argv(out)],
             capture_output=True, text=True, env=env, cwd=str(folder), timeout=120)
-        if "ModuleNotFoundError" in proc.stderr or "ImportError" in proc.stderr:
-            pytest.skip(f"astro is not importable as nobody: {proc.stderr[-200:]}")
+        if proc.returncode not in (0, 1, 2) or "ModuleNotFoundError" in proc.stderr \
+                or "ImportError" in proc.stderr:
+            # nobody cannot start this interpreter (one under /root, mode 700, a shared
+            # libpython there) or import astro: the patched-read test above covers the check
+            pytest.skip(f"cannot run this Python as nobody: {proc.stderr[-200:]}")
         # THEN exit 2, one line naming the file and why, and the file is untouched
         assert proc.returncode == 2, proc.stderr
         assert proc.stderr.count("\n") == 1 and f"--out {out}: cannot read it" in proc.stderr
