@@ -573,16 +573,19 @@ def sigterm_noted():
     signal.signal(signal.SIGTERM, saved)
 
 
+def _sigterm_self(*a, **k):
+    """Stands in for a step of the run: sends this process SIGTERM and waits for the
+    handler (Python runs it between bytecodes), which must stop the run."""
+    os.kill(os.getpid(), signal.SIGTERM)
+    for _ in range(1000):
+        time.sleep(0.001)
+    raise AssertionError("SIGTERM did not stop the run")
+
+
 def test_sigterm_takes_the_ctrl_c_path_exit_143(fake_core, tmp_path, capsys, monkeypatch,
                                                 sigterm_noted):
     # GIVEN a run that receives SIGTERM while the report is being written, its figure done
-    def terminated(*a, **k):
-        os.kill(os.getpid(), signal.SIGTERM)
-        for _ in range(1000):  # the Python-level handler runs between bytecodes
-            time.sleep(0.001)
-        raise AssertionError("SIGTERM did not stop the run")
-
-    monkeypatch.setattr(report, "write_text_atomic", terminated)
+    monkeypatch.setattr(report, "write_text_atomic", _sigterm_self)
     before = signal.getsignal(signal.SIGTERM)
     out = tmp_path / "rep"
     # WHEN run THEN exit 143 (128 + SIGTERM) and Ctrl-C's one line, no traceback
@@ -598,13 +601,7 @@ def test_sigterm_takes_the_ctrl_c_path_exit_143(fake_core, tmp_path, capsys, mon
 def test_sigterm_while_flying_removes_the_folders_it_created(fake_core, tmp_path, capsys,
                                                              monkeypatch, sigterm_noted):
     # GIVEN a run into a new --out that receives SIGTERM while the scenarios are flown
-    def terminated(*a, **k):
-        os.kill(os.getpid(), signal.SIGTERM)
-        for _ in range(1000):
-            time.sleep(0.001)
-        raise AssertionError("SIGTERM did not stop the run")
-
-    monkeypatch.setattr(run, "run_many", terminated)
+    monkeypatch.setattr(run, "run_many", _sigterm_self)
     out = tmp_path / "new" / "rep"
     # WHEN run THEN exit 143, "nothing written", and no empty folder is left
     assert cli.main(["--out", str(out), "--scenario", "roll_step", "--defaults"]) == 143

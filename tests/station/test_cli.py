@@ -84,26 +84,34 @@ def test_gamepad_mapping_and_missing_pygame(monkeypatch):
         open_gamepad(object())
 
 
-@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
-def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
-    # GIVEN a headless station in the middle of a data run
-    import signal as signal_mod
-
+def _headless_signalled(tmp_path, script_text, when, sig):
+    """Run a headless station on `script_text` (×4, data in tmp_path), send it `sig` once a
+    stdout line contains `when`; (the process, its (stdout rest, stderr))."""
     script = tmp_path / "s.txt"
-    script.write_text("wait heard 20\nswitch power on\nswitch data on\nwait 1000\n")
+    script.write_text(script_text)
     proc = subprocess.Popen([sys.executable, "-c", "from astro.station import cli; cli.main()",
                              "--headless", "--script", str(script), "--time-scale", "4",
                              "--data-dir", str(tmp_path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         for line in proc.stdout:
-            if "taking data at" in line:  # the run has started
+            if when in line:
                 break
-        # WHEN it is signalled
-        proc.send_signal(getattr(signal_mod, sig))
-        out, err = proc.communicate(timeout=30)
+        proc.send_signal(sig)
+        return proc, proc.communicate(timeout=30)
     finally:
         proc.kill()
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_headless_signal_during_a_run_says_what_was_not_saved(tmp_path, sig):
+    # GIVEN a headless station in the middle of a data run
+    import signal as signal_mod
+
+    # WHEN it is signalled once the run has started
+    proc, (out, err) = _headless_signalled(
+        tmp_path, "wait heard 20\nswitch power on\nswitch data on\nwait 1000\n",
+        "taking data at", getattr(signal_mod, sig))
     # THEN it exits 1 with one clear line naming the run that was not saved, no traceback
     assert proc.returncode == 1
     assert "astro-run: DATA NOT SAVED: data run in progress" in err
@@ -116,22 +124,10 @@ def test_headless_signal_after_a_failed_step_keeps_the_failure(tmp_path, fails):
     # GIVEN a headless script whose second step times out (or, as a control, waits on)
     import signal as signal_mod
 
-    script = tmp_path / "s.txt"
     step = "wait roll 80 90 0.4" if fails else "wait 0.4"
-    script.write_text(f"wait heard 20\n{step}\nswitch power on\nwait 1000\n")
-    proc = subprocess.Popen([sys.executable, "-c", "from astro.station import cli; cli.main()",
-                             "--headless", "--script", str(script), "--time-scale", "4",
-                             "--data-dir", str(tmp_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
-    try:
-        for line in proc.stdout:
-            if "line 3: switch power on" in line:  # past the step that failed (or not)
-                break
-        # WHEN the station is stopped by SIGTERM in the long wait
-        proc.send_signal(signal_mod.SIGTERM)
-        proc.communicate(timeout=30)
-    finally:
-        proc.kill()
+    # WHEN the station is stopped by SIGTERM in the long wait, past the step that failed
+    proc, _ = _headless_signalled(tmp_path, f"wait heard 20\n{step}\nswitch power on\nwait 1000\n",
+                                  "line 3: switch power on", signal_mod.SIGTERM)
     # THEN a failed step still makes the exit status 1 ("1 if any step failed"); else 0
     assert proc.returncode == (1 if fails else 0)
 
