@@ -299,9 +299,7 @@ def test_stopping_during_a_run_says_what_is_not_saved(tmp_path):
     # GIVEN a data run in progress (take data on, the vehicle given the panel, nothing
     # dumped yet)
     b = Bench(tmp_path)
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(0.2)
+    _start_a_run_the_vehicle_sees(b, 0.2)
     # WHEN the station stops THEN it reports the run as not saved and writes nothing
     assert "data run in progress" in b.p.unsaved()
     line, lost = b.p.abandon()
@@ -427,28 +425,6 @@ def test_wait_dump_fails_as_soon_as_the_file_cannot_be_written(tmp_path, monkeyp
     assert "DATA NOT SAVED: cannot write" in out.getvalue()
 
 
-def test_a_save_whose_csv_fails_says_the_1990_file_was_saved(tmp_path, monkeypatch):
-    # GIVEN a dump with every sample in, and a disk that takes the .dat but refuses the CSV
-    b = _dumping_bench(tmp_path, announced=2, have=2)
-    real = datafile.write_new
-
-    def picky(path, text):
-        if str(path).endswith(".csv"):
-            raise OSError(28, "No space left on device")
-        real(path, text)
-
-    monkeypatch.setattr(datafile, "write_new", picky)
-    # WHEN the vehicle ends its dump
-    b.veh.on_request("TXSTATS", lambda: Status.NONE)
-    b.run(3.0)  # past the stalled-dump re-ask (2 s), which asks for the status
-    # THEN the message says the 1990 file was written and the CSV was not, not "DATA NOT SAVED"
-    note = [line for line in b.s.log if "samples to" in line][-1]
-    assert "(1990 format only)" in note and "CSV NOT SAVED" in note and "No space left" in note
-    assert not any("DATA NOT SAVED" in line for line in b.s.log)
-    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
-    assert b.s.dumps_done == 1 and not (tmp_path / "run.csv").exists()
-
-
 def _csv_refused(monkeypatch):
     real = datafile.write_new
 
@@ -458,6 +434,21 @@ def _csv_refused(monkeypatch):
         real(path, text)
 
     monkeypatch.setattr(datafile, "write_new", picky)
+
+
+def test_a_save_whose_csv_fails_says_the_1990_file_was_saved(tmp_path, monkeypatch):
+    # GIVEN a dump with every sample in, and a disk that takes the .dat but refuses the CSV
+    b = _dumping_bench(tmp_path, announced=2, have=2)
+    _csv_refused(monkeypatch)
+    # WHEN the vehicle ends its dump
+    b.veh.on_request("TXSTATS", lambda: Status.NONE)
+    b.run(3.0)  # past the stalled-dump re-ask (2 s), which asks for the status
+    # THEN the message says the 1990 file was written and the CSV was not, not "DATA NOT SAVED"
+    note = [line for line in b.s.log if "samples to" in line][-1]
+    assert "(1990 format only)" in note and "CSV NOT SAVED" in note and "No space left" in note
+    assert not any("DATA NOT SAVED" in line for line in b.s.log)
+    assert len(datafile.read_1990(tmp_path / "run.dat").rows) == 2
+    assert b.s.dumps_done == 1 and not (tmp_path / "run.csv").exists()
 
 
 def test_stopping_with_a_whole_dump_whose_csv_fails_counts_as_data_lost(tmp_path, monkeypatch):
@@ -554,9 +545,7 @@ def test_a_take_data_toggle_the_vehicle_never_saw_leaves_nothing_pending(tmp_pat
     # THEN no run existed on the vehicle: nothing is reported unsaved, quitting is plain
     assert b.p.unsaved() is None
     # WHEN a run the vehicle did see (it asked for the panel while switch 8 was on) ends
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(0.2)
+    _start_a_run_the_vehicle_sees(b, 0.2)
     b.p.set_switch("data", False)
     # THEN its dump is awaited, and a quit now would say so
     assert "dump has not started" in b.p.unsaved()
@@ -668,6 +657,13 @@ def test_sent_within_tells_whether_the_station_wrote_lately():
     assert b.engine.sent_within(0.4)
     b.clock.advance(5.0)
     assert not b.engine.sent_within(0.4)
+
+
+def _start_a_run_the_vehicle_sees(b, seconds):
+    """Switch 8 on, the vehicle asks for the panel (so it records), then `seconds` s flown."""
+    b.p.set_switch("data", True)
+    b.veh.request("TXSPANEL")
+    b.run(seconds)
 
 
 def _bench_for_a_run_at_45(tmp_path):
@@ -853,9 +849,7 @@ def test_take_data_while_the_vehicle_starts_its_dump_is_refused(tmp_path):
     assert b.s.runs_ended == 1 and not [v for n, v in b.got if n == "RXSPANEL"][-1] & 0x01
     # WHEN take data goes on and off (the vehicle asks for the panel in between), then the
     # dump arrives
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(0.1)
+    _start_a_run_the_vehicle_sees(b, 0.1)
     b.p.set_switch("data", False)
     v.dump(2)
     b.run(3.0)
@@ -1005,9 +999,7 @@ def test_a_vehicle_restarted_behind_a_lost_link_mid_run_gets_the_runs_angles_and
     b = Bench(tmp_path, link_lost_after=0.5)
     b.p.command("a", str(tmp_path / "k.dat"))
     b.p.command("e", "20 0")
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(0.2)
+    _start_a_run_the_vehicle_sees(b, 0.2)
     assert [tuple(v) for n, v in b.got if n == "RXEULER"] == [(20, 0), (20, 0)]
     # WHEN the link is lost mid-run and a restarted vehicle is heard
     b.run(1.0)
@@ -1419,9 +1411,7 @@ def test_a_split_runs_off_during_its_first_dump_awaits_no_remainder_and_a_noise_
     # is on here, and take data switched off as the station hears that dump start: the
     # vehicle, dumping, ignores the panel, so it records no remainder
     b, v = _bench_for_a_run_at_45(tmp_path)
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(0.5)
+    _start_a_run_the_vehicle_sees(b, 0.5)
     v.dump(3)
     for _ in range(100):  # the station alone: it hears the announcement, the vehicle waits
         b.engine.step(0.005)
@@ -1545,9 +1535,7 @@ def test_a_run_the_vehicle_cut_before_it_was_sent_take_data_off_is_a_partial_par
     # GIVEN a run the vehicle saw, which it ends itself and announces (3 samples) just
     # before switch 8 goes off here: the vehicle was never sent take data off
     b, v = _bench_for_a_run_at_45(tmp_path)
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(2.0)
+    _start_a_run_the_vehicle_sees(b, 2.0)
     v.dump(3)
     b.p.set_switch("data", False)
     # WHEN the station hears that dump
@@ -1568,9 +1556,7 @@ def test_the_middle_part_of_a_run_split_twice_says_its_times_cannot_be_aligned(t
     b = Bench(tmp_path)
     v = _DumpingVehicle(b)
     b.p.command("a", str(tmp_path / "run.dat"))
-    b.p.set_switch("data", True)
-    b.veh.request("TXSPANEL")
-    b.run(1.0)
+    _start_a_run_the_vehicle_sees(b, 1.0)
     v.dump(3)
     b.run(3.0)
     v.dump(2)
